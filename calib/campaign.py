@@ -1,0 +1,381 @@
+"""Campaigns: run a doe.yaml's design and optimiser against real LIGGGHTS.
+
+The loop is ask -> run -> tell. Every simulation is a *run* with an input hash
+(:func:`calib.store.run_key`); a run already finished in the store is never started
+again, so a killed campaign, rerun, replays the same asks, finds their results and
+continues where it stopped. A failed run is recorded with LIGGGHTS's message and
+told to the optimiser as a failure; the campaign goes on.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from calib.designs import make_design
+from calib.doe import Doe, Target
+from calib.objectives import mean_and_se, objective
+from calib.optimisers import Ask, Declaration, make_optimiser
+from calib.simulation import simulate
+from calib.store import RunRecord, Store, run_key
+
+Point = dict[str, Any]
+
+
+@dataclass
+class RunSpec:
+    """One simulation: a point, a condition and a replicate seed."""
+
+    point: Point
+    condition: str
+    replicate: int
+    phase: str
+    trial: int
+
+
+@dataclass
+class CampaignResult:
+    out_dir: Path
+    started: int  # simulations started by this invocation
+    total: int  # simulations in the store
+    declared: Declaration | None
+    best_point: Point | None
+    best_objective: float
+    records: list[RunRecord] = field(default_factory=list)
+
+
+class LocalExecutor:
+    """Runs simulations in a thread pool (each one is a LIGGGHTS subprocess)."""
+
+    def __init__(self, jobs: int):
+        self.pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="calib-run")
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        return self.pool.submit(fn, *args)
+
+    def shutdown(self) -> None:
+        self.pool.shutdown(wait=True)
+
+
+class CampaignProgress:
+    """Runs done, best so far, time per run and ETA: one updating line on a terminal,
+    a plain log line per finished run otherwise."""
+
+    def __init__(self, budget: int, stream=sys.stderr):
+        self.budget, self.stream = budget, stream
+        self.tty = stream.isatty()
+        self.t0 = time.monotonic()
+        self.started = 0
+
+    def update(self, done: int, rec: RunRecord | None, best: float, reused: int) -> None:
+        el = time.monotonic() - self.t0
+        per = el / self.started if self.started else float("nan")
+        left = max(self.budget - done, 0)
+        eta = per * left if self.started else float("nan")
+        what = ""
+        if rec is not None:
+            shown = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in rec.point_items()}
+            what = f" | last: {rec.condition} rep {rec.replicate} {shown} -> {rec.status}"
+        text = (
+            f"runs {done}/{self.budget} (reused {reused}) | best objective {best:.3g} | "
+            f"{per:.0f} s/run | ETA {eta / 60:.1f} min{what}"
+        )
+        if self.tty:
+            self.stream.write("\r" + text[:200].ljust(200))
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+
+
+def _point_items(self: RunRecord):
+    return self.params.items()
+
+
+RunRecord.point_items = _point_items  # type: ignore[attr-defined]
+
+
+class Campaign:
+    """A doe.yaml bound to an output folder (its store, runs, beds and report)."""
+
+    def __init__(self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False):
+        self.doe = doe
+        self.out = Path(out_dir)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.store = Store(self.out / "campaign.sqlite")
+        self.jobs = jobs or doe.jobs
+        self.started = 0
+        self.reused = 0
+        self.quiet = quiet
+        self.progress = CampaignProgress(doe.budget)
+
+    # ------------------------------------------------------------- one run
+
+    def _run_one(self, spec: RunSpec) -> RunRecord:
+        case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
+        key = run_key(case)
+        rec = self.store.get(key)
+        if rec is not None and rec.status not in ("running", "pending"):
+            self.reused += 1
+            return rec
+        run_dir = self.out / "runs" / key
+        if not self.store.claim(
+            key,
+            trial=spec.trial,
+            phase=spec.phase,
+            condition=spec.condition,
+            replicate=spec.replicate,
+            params=spec.point,
+            run_dir=str(run_dir),
+        ):
+            self.reused += 1
+            return self.store.get(key)  # type: ignore[return-value]
+        self.started += 1
+        self.progress.started += 1
+        try:
+            res = simulate(
+                case,
+                run_dir,
+                np_ranks=self.doe.np,
+                beds_dir=self.out / "beds",
+                bed_case=self.doe.bed_case_for(spec.condition, spec.replicate),
+            )
+            status = res.outcome.status.value
+            measures = dict(res.measures)
+            message = res.outcome.message
+            if status == "completed" and "error" in measures:
+                status, message = "measure_failed", measures["error"]
+            wall, loop = res.outcome.wall_s, res.outcome.loop_s
+        except Exception as exc:  # a crash of one run is data, not the end of the campaign
+            status, measures, message, wall, loop = "incomplete", {}, f"{type(exc).__name__}: {exc}", 0.0, 0.0
+        self.store.finish(key, status, measures, message, wall, loop)
+        return self.store.get(key)  # type: ignore[return-value]
+
+    def run_specs(self, specs: list[RunSpec], best: Callable[[], float]) -> list[RunRecord]:
+        """Run specs (at most ``jobs`` at once), keeping their order in the result."""
+        ex = LocalExecutor(self.jobs)
+        futures: dict[Future, int] = {ex.submit(self._run_one, s): i for i, s in enumerate(specs)}
+        out: list[RunRecord | None] = [None] * len(specs)
+        try:
+            pending = set(futures)
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in done:
+                    rec = f.result()
+                    out[futures[f]] = rec
+                    if not self.quiet:
+                        self.progress.update(self.store.count(), rec, best(), self.reused)
+        finally:
+            ex.shutdown()
+        return [r for r in out if r is not None]
+
+    # ------------------------------------------------------------- the loop
+
+    def _specs(
+        self, point: Point, replicates: list[int], phase: str, trial: int, conditions: list[str] | None = None
+    ) -> list[RunSpec]:
+        conds = conditions or list(self.doe.conditions)
+        return [RunSpec(point, c, r, phase, trial) for r in replicates for c in conds]
+
+    def _values(self, recs: list[RunRecord], targets: list[Target]) -> dict[str, float] | None:
+        """Target values of one replicate's runs (one per condition); None if any failed."""
+        vals = {}
+        for t in targets:
+            match = [r for r in recs if r.condition == t.condition]
+            if not match or not match[0].ok or t.measure not in match[0].measures:
+                return None
+            vals[t.name] = float(match[0].measures[t.measure])
+        return vals
+
+    def run(self) -> CampaignResult:
+        doe = self.doe
+        opt_cfg = doe.optimiser
+        reps = opt_cfg["replicates"]
+        opt = make_optimiser(
+            opt_cfg["kind"],
+            doe.parameters,
+            doe.targets,
+            doe.tolerance,
+            reps,
+            opt_cfg["verify_replicates"],
+            opt_cfg["seed"],
+        )
+        self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+        trial = 0
+        seed_next: dict[str, int] = {}  # fresh replicate seeds per point, in ask order
+        best_obj = [math.inf]
+
+        def tell_point(point: Point, recs: list[RunRecord], reps_used: list[int]) -> None:
+            for r in reps_used:
+                v = self._values([x for x in recs if x.replicate == r], doe.targets)
+                opt.tell(point, v)
+                if v is not None:
+                    best_obj[0] = min(best_obj[0], objective(v, doe.targets))
+
+        # design phase: the points run as a batch
+        design = make_design(
+            doe.design["kind"],
+            doe.parameters,
+            doe.design["runs"],
+            doe.design["levels"],
+            doe.design["table"],
+            doe.design["seed"],
+        )
+        feed_design = opt_cfg["kind"] == "surrogate"
+        specs = []
+        plan: list[tuple[Point, list[int]]] = []
+        budget_left = doe.budget
+        for pt in design:
+            rs = list(range(1, reps + 1))
+            n = len(rs) * len(doe.conditions)
+            if n > budget_left:
+                break
+            budget_left -= n
+            specs += self._specs(pt, rs, "design", trial)
+            plan.append((pt, rs))
+            seed_next[_pkey(pt)] = reps + 1
+            trial += 1
+        recs = self.run_specs(specs, lambda: best_obj[0])
+        for pt, rs in plan:
+            mine = [r for r in recs if r.params == _jsonable_point(pt)]
+            if feed_design:
+                tell_point(pt, mine, rs)
+            else:
+                for r in rs:
+                    v = self._values([x for x in mine if x.replicate == r], doe.targets)
+                    if v is not None:
+                        best_obj[0] = min(best_obj[0], objective(v, doe.targets))
+
+        # search phase: ask / run / tell until declared or out of budget
+        batch = opt_cfg["batch"] or self.jobs
+        while budget_left > 0 and opt.declared is None:
+            asks: list[Ask] = opt.ask(batch)
+            if not asks:
+                break
+            specs, plan = [], []
+            for a in asks:
+                # verification seeds come from a range no search run used
+                k = _pkey(a.point) + ("|verify" if a.phase == "verify" else "")
+                first = seed_next.get(k, 501 if a.phase == "verify" else 1)
+                rs = list(range(first, first + a.replicates))
+                n = len(rs) * len(doe.conditions)
+                if n > budget_left:
+                    rs = rs[: max(0, budget_left // len(doe.conditions))]
+                    n = len(rs) * len(doe.conditions)
+                if not rs:
+                    continue
+                seed_next[k] = first + len(rs)
+                budget_left -= n
+                specs += self._specs(a.point, rs, a.phase, trial)
+                plan.append((a.point, rs))
+                trial += 1
+            if not specs:
+                break
+            recs = self.run_specs(specs, lambda: best_obj[0])
+            for pt, rs in plan:
+                tell_point(pt, [r for r in recs if r.params == _jsonable_point(pt)], rs)
+        if opt.declared is None and opt_cfg["kind"] == "surrogate":
+            opt.ask(0)  # let the model state its best guess for the record
+        if not self.quiet:
+            self.progress.close()
+
+        declared = opt.declared
+        best_point = declared.point if declared else self._best_observed()
+        self.store.set_meta("declared", _declaration_json(declared) if declared else None)
+        self.store.set_meta("best_point", best_point)
+        self.store.set_meta("optimiser_history", getattr(opt, "history", []))
+        if best_point is not None and (doe.validation_conditions or doe.validation_targets):
+            self.validate(best_point)
+        self.write_best(best_point, declared)
+        return CampaignResult(
+            self.out,
+            self.started,
+            self.store.count(),
+            declared,
+            best_point,
+            best_obj[0],
+            self.store.records(),
+        )
+
+    def _best_observed(self) -> Point | None:
+        """The point whose replicate-mean objective is lowest (no model)."""
+        by_point: dict[str, list[RunRecord]] = {}
+        for r in self.store.records():
+            by_point.setdefault(_pkey(r.params), []).append(r)
+        best, best_obj = None, math.inf
+        for recs in by_point.values():
+            means = {}
+            for t in self.doe.targets:
+                vals = [r.measures.get(t.measure) for r in recs if r.condition == t.condition and r.ok]
+                means[t.name] = mean_and_se([v for v in vals if v is not None])[0]
+            o = objective(means, self.doe.targets)
+            if o < best_obj:
+                best, best_obj = recs[0].params, o
+        return best
+
+    def validate(self, point: Point) -> list[RunRecord]:
+        """Run the calibrated point on the validation conditions (not used for fitting)."""
+        conds = list(self.doe.validation_conditions) or list(self.doe.conditions)
+        reps = list(range(1001, 1001 + self.doe.validation_replicates))  # seeds no search used
+        specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
+        return self.run_specs(specs, lambda: math.nan)
+
+    def write_best(self, point: Point | None, declared: Declaration | None) -> Path:
+        payload: dict[str, Any] = {"campaign": self.doe.name, "declared": declared is not None}
+        if point is not None:
+            payload["parameters"] = {k: v for k, v in point.items()}
+        if declared is not None:
+            payload["runs_to_declaration"] = declared.runs_used
+            payload["note"] = declared.note
+            payload["predicted"] = {k: {"mean": v[0], "sd": v[1]} for k, v in declared.predicted.items()}
+            if declared.uncertainty:
+                payload["plausible_range"] = {k: list(v) for k, v in declared.uncertainty.items()}
+        path = self.out / "best.yaml"
+        path.write_text(yaml.safe_dump(_plain(payload), sort_keys=False))
+        return path
+
+
+def _pkey(point: Point) -> str:
+    return repr(sorted(_jsonable_point(point).items()))
+
+
+def _jsonable_point(point: Point) -> dict[str, Any]:
+    import json
+
+    return json.loads(json.dumps(point, default=str))
+
+
+def _plain(o: Any) -> Any:
+    if isinstance(o, dict):
+        return {str(k): _plain(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_plain(v) for v in o]
+    if hasattr(o, "item"):
+        return o.item()
+    return o
+
+
+def _declaration_json(d: Declaration) -> dict[str, Any]:
+    return {
+        "point": d.point,
+        "predicted": d.predicted,
+        "runs_used": d.runs_used,
+        "note": d.note,
+        "uncertainty": d.uncertainty,
+    }
+
+
+def run_campaign(doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False) -> CampaignResult:
+    """Library entry point of ``calib run``."""
+    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet).run()

@@ -1,0 +1,178 @@
+"""The ``calib`` command line: a thin layer over the library.
+
+Each command parses its arguments, calls one library function and prints what a
+user needs; errors become one clear line and exit code 2 (bad input) or 1 (failed run).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import typer
+
+from calib.config import apply_overrides, load_case, parse_value
+from calib.errors import CalibError
+from calib.resources import find_case
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Calibrate DEM models of sand and soil with real LIGGGHTS.",
+)
+
+
+class StepProgress:
+    """Live progress of one LIGGGHTS run: an updating line on a terminal, plain
+    log lines (every 10 %) otherwise."""
+
+    def __init__(self, label: str = "", stream=sys.stderr):
+        self.stream, self.label = stream, label
+        self.tty = stream.isatty()
+        self.t0 = time.monotonic()
+        self.last_decile: dict[str, int] = {}
+
+    def __call__(self, stage: str, step: int, total: int) -> None:
+        if total <= 0:
+            return
+        frac = min(step / total, 1.0)
+        el = time.monotonic() - self.t0
+        eta = el / frac - el if frac > 0.01 else float("nan")
+        text = f"{self.label}{stage}: step {step}/{total} ({100 * frac:4.1f} %), {el:5.0f} s elapsed, ETA {eta:4.0f} s"
+        if self.tty:
+            self.stream.write("\r" + text + " " * 4)
+            self.stream.flush()
+        else:
+            dec = int(frac * 10)
+            if dec > self.last_decile.get(stage, -1):
+                self.last_decile[stage] = dec
+                self.stream.write(text + "\n")
+                self.stream.flush()
+
+    def done(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+
+
+def _fail(exc: Exception, code: int = 2) -> None:
+    typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(code)
+
+
+def _overrides(pairs: list[str]) -> dict:
+    out = {}
+    for p in pairs:
+        if "=" not in p:
+            raise CalibError(f"--set expects NAME=VALUE, got '{p}' (e.g. --set mu_r=0.2)")
+        k, v = p.split("=", 1)
+        out[k.strip()] = parse_value(v)
+    return out
+
+
+@app.command()
+def render(
+    case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
+    out: Path = typer.Option(..., "--out", help="folder for the decks and meshes"),
+    set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
+):
+    """Write the LIGGGHTS decks and STL meshes of a case without running them."""
+    from calib.simulation import render_case
+
+    try:
+        c = load_case(find_case(case))
+        if set_:
+            c = apply_overrides(c, _overrides(set_))
+        paths = render_case(c, out)
+    except CalibError as exc:
+        _fail(exc)
+    for p in paths:
+        typer.echo(str(p))
+
+
+@app.command()
+def simulate(
+    case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
+    out: Path = typer.Option(..., "--out", help="run folder"),
+    set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
+    np: int = typer.Option(0, "--np", help="MPI ranks (default: the case's run.np)"),
+):
+    """Run one case through LIGGGHTS; write result.json (and force.csv for a tool)."""
+    from calib.simulation import simulate as run_sim
+
+    try:
+        c = load_case(find_case(case))
+        if set_:
+            c = apply_overrides(c, _overrides(set_))
+        prog = StepProgress()
+        res = run_sim(c, out, np_ranks=np or None, progress=prog)
+        prog.done()
+    except CalibError as exc:
+        _fail(exc)
+    o = res.outcome
+    typer.echo(f"{o.status.value}: {o.message}" if o.message else o.status.value)
+    shown = {k: v for k, v in res.measures.items() if not isinstance(v, list)}
+    typer.echo(json.dumps(shown, indent=1))
+    typer.echo(f"results in {out / 'result.json'}")
+    if not res.ok:
+        raise typer.Exit(1)
+
+
+@app.command()
+def run(
+    doe_file: Path = typer.Argument(..., help="campaign description (doe.yaml)"),
+    out: Path = typer.Option(
+        None, "--out", help="campaign folder (default: beside doe.yaml, named after it)"
+    ),
+    jobs: int = typer.Option(0, "--jobs", help="simulations at once (default: the doe's jobs)"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+):
+    """Run a calibration campaign; resumes from its store, then writes the report."""
+    from calib.campaign import run_campaign
+    from calib.doe import load_doe
+    from calib.report import write_report
+
+    try:
+        doe = load_doe(doe_file)
+    except CalibError as exc:
+        _fail(exc)
+    folder = out or doe_file.parent / f"{doe_file.stem}.campaign"
+    res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet)
+    page = write_report(doe, folder)
+    typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / 'campaign.sqlite'})")
+    if res.declared:
+        typer.echo(f"calibrated after {res.declared.runs_used} simulations: {res.declared.point}")
+    else:
+        typer.echo(f"not declared within the budget; best observed: {res.best_point}")
+    typer.echo(f"best parameters: {folder / 'best.yaml'}")
+    typer.echo(f"report: {page}")
+
+
+@app.command()
+def report(
+    campaign: Path = typer.Argument(..., help="campaign folder (holds campaign.sqlite)"),
+    doe_file: Path = typer.Option(None, "--doe", help="doe.yaml (default: the one the campaign ran)"),
+):
+    """Write report.html for a campaign folder from its store."""
+    from calib.doe import load_doe
+    from calib.report import write_report
+    from calib.store import Store
+
+    db = campaign / "campaign.sqlite"
+    if not db.is_file():
+        _fail(CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml' first)"))
+    try:
+        source = doe_file or Path(Store(db).get_meta("doe", {}).get("source", ""))
+        doe = load_doe(source)
+    except CalibError as exc:
+        _fail(exc)
+    typer.echo(str(write_report(doe, campaign)))
+
+
+def main() -> None:  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,464 @@
+"""Case files: loading YAML with line numbers, validating against a schema, overrides.
+
+A *case* describes one lab test to simulate: the test, particles, material and
+interaction parameters, geometry, run control and the measure to take. It is a
+plain YAML file (see ``docs/cases.md``); :func:`load_case` validates it and fills
+defaults, and :func:`apply_overrides` applies ``--set NAME=VALUE`` changes.
+
+Every error names the file, the line and the dotted key path, so a user can go
+straight to the typo. The same machinery validates doe.yaml (:mod:`calib.doe`).
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from calib.errors import ConfigError
+
+OFF = "off"  # the spelling of a switched-off model (rolling resistance, cohesion)
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+class Located(dict):
+    """A dict that remembers the source line of each key (``lines[key]``)."""
+
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.lines: dict[str, int] = {}
+        self.line: int | None = None
+
+
+class LocatedList(list):
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.lines: list[int] = []
+        self.line: int | None = None
+
+
+def _convert(node: yaml.Node, file: str) -> Any:
+    if isinstance(node, yaml.MappingNode):
+        out = Located()
+        out.line = node.start_mark.line + 1
+        for knode, vnode in node.value:
+            key = _convert(knode, file)
+            if not isinstance(key, (str, int, float)):
+                raise ConfigError("mapping keys must be plain names", file, knode.start_mark.line + 1)
+            key = str(key)
+            if key in out:
+                raise ConfigError("duplicate key", file, knode.start_mark.line + 1, key)
+            out[key] = _convert(vnode, file)
+            out.lines[key] = knode.start_mark.line + 1
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        out = LocatedList()
+        out.line = node.start_mark.line + 1
+        for v in node.value:
+            out.append(_convert(v, file))
+            out.lines.append(v.start_mark.line + 1)
+        return out
+    # scalars: let PyYAML's resolver type them, but keep 'off'/'no' as the string 'off'
+    # (YAML 1.1 reads them as False, which would be a confusing number for a model switch)
+    if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:bool":
+        if node.value.lower() in ("off", "no"):
+            return OFF
+    return _scalar(node)
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    loader = yaml.SafeLoader("")
+    try:
+        value = loader.construct_object(node, deep=True)
+    finally:
+        loader.dispose()
+    # PyYAML reads 1e6 (no dot) as a string; engineers write it all the time
+    if isinstance(value, str) and node.style is None:
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
+def load_yaml(path: str | Path) -> Located:
+    """Read a YAML mapping, keeping line numbers. Raises ConfigError naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("file not found (check the path)", path)
+    text = path.read_text()
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark else None
+        raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", path, line) from None
+    if node is None or not isinstance(node, yaml.MappingNode):
+        raise ConfigError("expected a mapping of keys at the top level", path, 1)
+    return _convert(node, str(path))
+
+
+# ------------------------------------------------------------------------- schema
+
+
+@dataclass
+class F:
+    """One field of a schema: ``kind`` is float, int, str, bool, 'float_or_off',
+    'float_or_auto', 'list' or a nested schema (dict). ``choices`` restrict values."""
+
+    kind: Any
+    default: Any = None
+    required: bool = False
+    choices: tuple | None = None
+    check: Callable[[Any], str | None] | None = None
+    doc: str = ""
+
+
+def positive(v: Any) -> str | None:
+    return None if v is None or v == OFF or (isinstance(v, (int, float)) and v > 0) else "must be > 0"
+
+
+def nonneg(v: Any) -> str | None:
+    return None if v is None or v == OFF or (isinstance(v, (int, float)) and v >= 0) else "must be >= 0"
+
+
+def fraction(v: Any) -> str | None:
+    return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
+
+
+def _type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
+    is_num = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if kind is float:
+        return is_num, float(v) if is_num else v
+    if kind is int:
+        return isinstance(v, int) and not isinstance(v, bool), v
+    if kind is str:
+        return isinstance(v, str), v
+    if kind is bool:
+        return isinstance(v, bool), v
+    if kind == "float_or_off":
+        if v in (OFF, None, False):
+            return True, OFF
+        return is_num, float(v) if is_num else v
+    if kind == "float_or_auto":
+        if v == "auto":
+            return True, v
+        return is_num, float(v) if is_num else v
+    if kind == "list":
+        return isinstance(v, list), v
+    if kind == "any":
+        return True, v
+    raise TypeError(kind)
+
+
+_KIND_NAMES = {
+    float: "a number",
+    int: "an integer",
+    str: "a string",
+    bool: "true or false",
+    "float_or_off": "a number or 'off'",
+    "float_or_auto": "a number or 'auto'",
+    "list": "a list",
+    "any": "a value",
+}
+
+
+def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: str = "") -> dict:
+    """Check ``data`` against ``schema``; return a plain dict with defaults filled.
+
+    Unknown keys, wrong types, missing required keys and failed checks raise
+    ConfigError with file, line and dotted key path (and a did-you-mean hint).
+    """
+    if not isinstance(data, dict):
+        raise ConfigError("expected a mapping", file, getattr(data, "line", None), prefix or None)
+    lines = getattr(data, "lines", {})
+    for key in data:
+        if key not in schema:
+            hint = difflib.get_close_matches(key, list(schema), n=1)
+            msg = "unknown key" + (f" (did you mean '{hint[0]}'?)" if hint else "")
+            msg += f"; allowed here: {', '.join(sorted(schema))}"
+            raise ConfigError(msg, file, lines.get(key), prefix + key)
+    out: dict[str, Any] = {}
+    for key, f in schema.items():
+        path = prefix + key
+        line = lines.get(key, getattr(data, "line", None))
+        if key not in data or data[key] is None and f.kind != "float_or_off":
+            if isinstance(f.kind, dict):
+                sub = data.get(key) or Located()
+                out[key] = validate(sub, f.kind, file, path + ".")
+                continue
+            if f.required:
+                raise ConfigError("required key is missing", file, getattr(data, "line", None), path)
+            out[key] = copy.deepcopy(f.default)
+            continue
+        v = data[key]
+        if isinstance(f.kind, dict):
+            out[key] = validate(v, f.kind, file, path + ".")
+            continue
+        ok, v = _type_ok(f.kind, v)
+        if not ok:
+            raise ConfigError(f"expected {_KIND_NAMES[f.kind]}, got {data[key]!r}", file, line, path)
+        if f.choices is not None and v not in f.choices:
+            raise ConfigError(f"{v!r} is not one of {', '.join(map(str, f.choices))}", file, line, path)
+        if f.check is not None:
+            problem = f.check(v)
+            if problem:
+                raise ConfigError(f"{v!r} {problem}", file, line, path)
+        out[key] = v
+    return out
+
+
+# --------------------------------------------------------------------- case schema
+
+TESTS = ("angle_of_repose", "sandbin", "plough")
+
+
+def _interaction(friction: float, rolling: Any, cohesion: Any) -> dict[str, F]:
+    return {
+        "friction": F(float, friction, check=nonneg, doc="Coulomb (static) friction coefficient"),
+        "restitution": F(float, 0.3, check=fraction, doc="coefficient of restitution"),
+        "rolling_friction": F("float_or_off", rolling, check=nonneg, doc="epsd2 coefficient, or off"),
+        "cohesion_J_m3": F("float_or_off", cohesion, check=nonneg, doc="SJKR cohesion energy density"),
+    }
+
+
+CASE_SCHEMA: dict[str, F] = {
+    "test": F(str, required=True, choices=TESTS),
+    "name": F(str, ""),
+    "description": F(str, ""),
+    "particles": F(
+        {
+            "radius_m": F(float, required=True, check=positive),
+            "radius_spread": F(
+                float, 0.0, check=nonneg, doc="PSD: radii r(1-s), r, r(1+s) in equal volume; 0 = monodisperse"
+            ),
+            "density_kg_m3": F(float, 2650.0, check=positive),
+            "count": F(int, required=True, check=positive),
+            "seed": F(int, 1, check=positive, doc="replicate number; mapped to LIGGGHTS primes"),
+        }
+    ),
+    "material": F(
+        {
+            "youngs_modulus_Pa": F(float, 1.7e6, check=positive),
+            "poisson_ratio": F(float, 0.3),
+            "tool_youngs_modulus_Pa": F(float, 2.2e9, check=positive),
+            "tool_poisson_ratio": F(float, 0.3),
+            "wall_youngs_modulus_Pa": F(float, 2.2e9, check=positive),
+            "wall_poisson_ratio": F(float, 0.3),
+        }
+    ),
+    "sand_sand": F(_interaction(0.7, 0.14, OFF)),
+    "sand_tool": F(_interaction(0.4, 0.14, OFF)),
+    "sand_wall": F(_interaction(0.5, 0.14, OFF)),
+    "contact": F(
+        {
+            "stiffness_ratio": F(
+                "float_or_auto",
+                "auto",
+                doc="coefficientMaxElasticStiffness k2/k1; auto = 1/e^2 (Walton-Braun)",
+            ),
+            "plasticity_depth": F(float, 0.05, check=positive),
+            "adhesion_stiffness": F(float, 0.0, check=nonneg),
+            "characteristic_velocity_m_s": F(float, 0.5, check=positive),
+            "cohesion_model": F(str, "sjkr", choices=("sjkr", "sjkr2")),
+        }
+    ),
+    "run": F(
+        {
+            "timestep_s": F("float_or_auto", "auto"),
+            "np": F(int, 1, check=positive, doc="MPI ranks"),
+            "timeout_s": F(float, 3600.0, check=positive),
+            "thermo_every": F(int, 2000, check=positive),
+        }
+    ),
+    "cylinder": F(
+        {
+            "inner_diameter_m": F(float, 0.100, check=positive),
+            "height_m": F(float, 0.20, check=positive),
+            "fill_height_m": F(
+                float,
+                0.19,
+                check=positive,
+                doc="top of the pour region; loose pouring needs ~3x the sample volume",
+            ),
+            "lift_speed_m_s": F(float, 0.05, check=positive),
+            "lift_height_m": F(float, 0.10, check=positive),
+            "settle_s": F(float, 0.3, check=positive),
+            "rest_s": F(float, 0.4, check=positive),
+            "plate_radius_m": F(float, 0.16, check=positive),
+        }
+    ),
+    "bin": F(
+        {
+            "length_m": F(float, 0.5, check=positive),
+            "width_m": F(float, 0.2, check=positive),
+            "fill_height_m": F(float, 0.38, check=positive, doc="height of the pour region"),
+            "fill_s": F(float, 1.0, check=positive),
+            "resettle_s": F(
+                float, 0.05, check=nonneg, doc="settling after the restart with this run's parameters"
+            ),
+            "clearance_m": F(
+                float, 0.4, check=positive, doc="room behind x = 0 where the tool waits before it enters"
+            ),
+            "box_height_m": F(float, 0.6, check=positive, doc="top of the simulation box"),
+            "bed_density_kg_m3": F(
+                "float_or_off", OFF, doc="particle density of the bed fill if not particles.density"
+            ),
+        }
+    ),
+    "tool": F(
+        {
+            "kind": F(str, "box", choices=("box", "tine", "ripper", "mouldboard", "blade", "stl")),
+            "wing": F(int, 0, choices=(0, 1, 2, 3)),
+            "element": F(str, "Org"),
+            "width_m": F(float, 0.03, check=positive),
+            "thickness_m": F(float, 0.01, check=positive),
+            "height_m": F(float, 0.25, check=positive),
+            "rake_deg": F(float, 45.0, check=positive),
+            "file": F(str, ""),
+            "scale": F(float, 1.0, check=positive, doc="STL unit scale, 0.001 for mm files"),
+            "depth_m": F(float, 0.1, check=positive),
+            "speed_m_s": F(float, 0.1, check=positive),
+            "travel_m": F(float, 0.3, check=positive),
+            "start_gap_m": F(float, 0.002, check=nonneg, doc="gap between the tool front and x=0"),
+            "sample_every_s": F(float, 0.01, check=positive, doc="force output interval"),
+        }
+    ),
+    "measure": F(
+        {
+            "window_m": F("list", None, doc="[x0, x1] travel window for steady means"),
+            "active_length_m": F(float, None, doc="alternatively: the last L metres of travel"),
+            "furrow": F(bool, False, doc="measure the furrow profile behind the tool"),
+        }
+    ),
+}
+
+ALIASES: dict[str, str] = {
+    "E": "material.youngs_modulus_Pa",
+    "mu_s": "sand_sand.friction",
+    "mu_r": "sand_sand.rolling_friction",
+    "mu_tool": "sand_tool.friction",
+    "mu_r_tool": "sand_tool.rolling_friction",
+    "mu_wall": "sand_wall.friction",
+    "e": "sand_sand.restitution",
+    "ced": "sand_sand.cohesion_J_m3",
+    "ced_tool": "sand_tool.cohesion_J_m3",
+    "rho": "particles.density_kg_m3",
+    "seed": "particles.seed",
+    "depth": "tool.depth_m",
+    "speed": "tool.speed_m_s",
+    "k_ratio": "contact.stiffness_ratio",
+}
+
+
+@dataclass
+class Case:
+    """A validated case: ``data`` holds every section with defaults filled."""
+
+    data: dict
+    source: Path | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def test(self) -> str:
+        return self.data["test"]
+
+    def __getitem__(self, key: str) -> Any:
+        return self.data[key]
+
+    def get(self, path: str) -> Any:
+        node: Any = self.data
+        for part in resolve_name(path).split("."):
+            node = node[part]
+        return node
+
+    def with_values(self, values: dict[str, Any]) -> Case:
+        """A copy with dotted-path (or alias) values replaced; validated again."""
+        return apply_overrides(self, values)
+
+    @property
+    def base_dir(self) -> Path:
+        return self.source.parent if self.source else Path.cwd()
+
+
+def resolve_name(name: str) -> str:
+    return ALIASES.get(name, name)
+
+
+def _check_consistency(data: dict, file: Any) -> None:
+    if data["test"] in ("sandbin", "plough"):
+        win = data["measure"]["window_m"]
+        if win is not None:
+            if len(win) != 2 or not all(isinstance(w, (int, float)) for w in win) or win[0] >= win[1]:
+                raise ConfigError(
+                    "expected [x0, x1] with x0 < x1 (metres of travel)", file, None, "measure.window_m"
+                )
+        if data["tool"]["kind"] == "stl" and not data["tool"]["file"]:
+            raise ConfigError("tool.kind is stl but tool.file is empty", file, None, "tool.file")
+
+
+def load_case(path: str | Path) -> Case:
+    """Load and validate a case YAML file."""
+    path = Path(path)
+    raw = load_yaml(path)
+    data = validate(raw, CASE_SCHEMA, path)
+    _check_consistency(data, path)
+    return Case(data=data, source=path.resolve())
+
+
+def case_from_dict(raw: dict, source: Path | None = None) -> Case:
+    data = validate(raw, CASE_SCHEMA, source)
+    _check_consistency(data, source)
+    return Case(data=data, source=source)
+
+
+def parse_value(text: str) -> Any:
+    """``--set`` values: numbers, 'off', 'auto', true/false, or strings."""
+    t = text.strip()
+    if t.lower() in ("off", "none", "no"):
+        return OFF
+    if t.lower() in ("true", "false"):
+        return t.lower() == "true"
+    try:
+        return int(t)
+    except ValueError:
+        pass
+    try:
+        return float(t)
+    except ValueError:
+        return t
+
+
+def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
+    """Return a new Case with dotted-path values set (aliases allowed), revalidated."""
+    data = copy.deepcopy(case.data)
+    for name, value in values.items():
+        path = resolve_name(name)
+        parts = path.split(".")
+        node: Any = data
+        schema: Any = CASE_SCHEMA
+        for i, part in enumerate(parts):
+            if not isinstance(schema, dict) or part not in schema:
+                known = sorted(ALIASES) + [
+                    f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind
+                ]
+                hint = difflib.get_close_matches(path, known, n=1)
+                raise ConfigError(
+                    "unknown parameter" + (f" (did you mean '{hint[0]}'?)" if hint else ""), None, None, name
+                )
+            f = schema[part]
+            if i < len(parts) - 1:
+                node = node[part]
+                schema = f.kind
+            else:
+                node[part] = value
+    new = case_from_dict(data, case.source)
+    new.overrides = {**case.overrides, **{resolve_name(k): v for k, v in values.items()}}
+    return new

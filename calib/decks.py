@@ -1,0 +1,411 @@
+"""LIGGGHTS input decks from ``string.Template`` files.
+
+Templates live in ``templates/`` (shipped inside the package as ``calib/templates``).
+They use ``@{name}`` placeholders: a :class:`string.Template` with ``@`` as delimiter,
+because ``$`` and ``${...}`` belong to LIGGGHTS's own variables. Shared pieces
+(header, contact model, walls, fill, monitor, finish) are rendered once and spliced
+into the three test templates: ``aor.in``, ``bin_fill.in`` and ``tool_pass.in``.
+
+A :class:`Deck` is everything one LIGGGHTS run needs: the deck text, the mesh files
+and what it expects (atom count, markers). Rendering is deterministic: the same case
+gives byte-identical decks and meshes, so a run's identity is the hash of its inputs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import string
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from calib import __version__, geometry
+from calib.config import Case
+from calib.errors import TemplateError
+from calib.materials import contact_setup, timestep_s
+from calib.resources import template_dir
+
+
+class DeckTemplate(string.Template):
+    delimiter = "@"
+
+
+@cache
+def _template_text(name: str) -> str:
+    path = template_dir() / name
+    if not path.is_file():
+        known = sorted(str(p.relative_to(template_dir())) for p in template_dir().rglob("*.in"))
+        raise TemplateError(f"no template '{name}' in {template_dir()}; known: {', '.join(known)}")
+    return path.read_text()
+
+
+def render_template(name: str, values: dict[str, Any]) -> str:
+    """Render one template; a placeholder without a value is an error naming it."""
+    text = _template_text(name)
+    try:
+        return DeckTemplate(text).substitute({k: _fmt(v) for k, v in values.items()})
+    except KeyError as exc:
+        raise TemplateError(f"template '{name}' needs a value for '@{{{exc.args[0]}}}'") from None
+    except ValueError as exc:
+        raise TemplateError(f"template '{name}': {exc}") from None
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.10g}"
+    if isinstance(v, (list, tuple)):
+        return " ".join(_fmt(x) for x in v)
+    return str(v)
+
+
+# ------------------------------------------------------------------------ seeds
+
+
+def _is_prime(n: int) -> bool:
+    if n < 2 or n % 2 == 0:
+        return n == 2
+    return all(n % d for d in range(3, int(math.isqrt(n)) + 1, 2))
+
+
+def prime_seeds(replicate: int, count: int = 4) -> list[int]:
+    """LIGGGHTS wants primes > 10000 as seeds: map replicate n to ``count`` distinct ones."""
+    out, n = [], 15485863 + 7919 * 1000 * (replicate - 1)
+    while len(out) < count:
+        n += 1
+        if _is_prime(n):
+            out.append(n)
+            n += 7919
+    return out
+
+
+# ------------------------------------------------------------------------- decks
+
+
+@dataclass
+class Deck:
+    """One LIGGGHTS run's inputs. ``files`` maps relative paths to contents;
+    ``needs`` lists files that must come from an earlier run (bed.restart)."""
+
+    name: str
+    text: str
+    files: dict[str, bytes] = field(default_factory=dict)
+    needs: dict[str, Path] = field(default_factory=dict)
+    expected_atoms: int | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def digest(self) -> str:
+        """sha256 of the deck and its files (not of ``needs`` paths, which are
+        identified by the digest of the run that made them, in ``meta['bed_id']``)."""
+        h = hashlib.sha256(self.text.encode())
+        for k in sorted(self.files):
+            h.update(k.encode())
+            h.update(self.files[k])
+        h.update(str(self.meta.get("bed_id", "")).encode())
+        return h.hexdigest()
+
+    def write(self, run_dir: Path) -> Path:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "post").mkdir(exist_ok=True)
+        for rel, data in self.files.items():
+            p = run_dir / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(data)
+        deck = run_dir / f"in.{self.name}"
+        deck.write_text(self.text)
+        return deck
+
+
+def _stl_bytes(mesh: geometry.Mesh, tmp_name: str) -> bytes:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        p = geometry.write_stl(mesh, Path(d) / tmp_name)
+        return p.read_bytes()
+
+
+def _contact_values(case: Case, check_every: int) -> tuple[dict[str, Any], str]:
+    cs = contact_setup(case)
+    rolling = (
+        f"fix m9 all property/global coefficientRollingFriction peratomtypepair 3 {_fmt(cs.rolling_friction)}"
+        if cs.rolling
+        else "# rolling resistance: off"
+    )
+    cohesion = (
+        f"fix m10 all property/global cohesionEnergyDensity peratomtypepair 3 {_fmt(cs.cohesion_J_m3)}"
+        if cs.cohesion
+        else "# cohesion: off"
+    )
+    values = {
+        "model": cs.model,
+        "youngs": cs.youngs,
+        "poisson": cs.poisson,
+        "restitution": cs.restitution,
+        "friction": cs.friction,
+        "vchar": cs.characteristic_velocity_m_s,
+        "stiffness_ratio": cs.stiffness_ratio,
+        "adhesion": [cs.adhesion_stiffness] * 9,
+        "plasticity": [cs.plasticity_depth] * 9,
+        "rolling_fix": rolling,
+        "cohesion_fix": cohesion,
+        "dt_s": timestep_s(case),
+        "check_every": check_every,
+    }
+    return values, cs.model
+
+
+def _walls(model: str, planes: list[tuple[str, str, float]]) -> str:
+    return "".join(
+        render_template("common/wall.in", {"id": i, "model": model, "plane": p, "position": pos})
+        for i, p, pos in planes
+    )
+
+
+def _fill(case: Case, region: str, count: int, vz: float, density: float) -> str:
+    p = case["particles"]
+    seeds = prime_seeds(p["seed"], 6)
+    r, s = p["radius_m"], p["radius_spread"]
+    radii = [r] if s == 0 else [r * (1 - s), r, r * (1 + s)]
+    templates, dist = [], []
+    for k, rk in enumerate(radii, start=1):
+        templates.append(
+            render_template(
+                "common/particle.in",
+                {"id": f"pts{k}", "seed": seeds[2 + k], "density": density, "radius": rk},
+            ).rstrip()
+        )
+        dist += [f"pts{k}", 1.0 / len(radii)]  # equal mass (volume) fractions
+    return render_template(
+        "common/fill.in",
+        {
+            "count": count,
+            "region": region,
+            "templates": "\n".join(templates),
+            "seed_dist": seeds[0],
+            "n_templates": len(radii),
+            "distribution": dist,
+            "seed_insert": seeds[1],
+            "vz": vz,
+        },
+    )
+
+
+def _processors(case: Case, layout: str) -> str:
+    return "* * *" if case["run"]["np"] == 1 else layout
+
+
+def _common(case: Case, title: str, extra_thermo: str, check_every: int) -> dict[str, Any]:
+    contact, model = _contact_values(case, check_every)
+    r_max = case["particles"]["radius_m"] * (1 + case["particles"]["radius_spread"])
+    return {
+        "calib_version": __version__,
+        "title": title,
+        "model": model,
+        "contact": render_template("common/contact.in", contact),
+        "monitor": render_template(
+            "common/monitor.in", {"thermo_extra": extra_thermo, "thermo_every": case["run"]["thermo_every"]}
+        ),
+        "finish": render_template("common/finish.in", {"final_dump": "post/final.dump"}),
+        "skin_m": r_max,
+        "dt_s": contact["dt_s"],
+        # LIGGGHTS refuses E > 1 GPa in SI units unless told (steel, PET-G tools)
+        "hard_particles": "hard_particles  yes" if max(contact["youngs"]) > 1e9 else "",
+    }
+
+
+def _steps(duration_s: float, dt: float) -> int:
+    return max(1, round(duration_s / dt))
+
+
+def aor_deck(case: Case) -> Deck:
+    """Lifting-cylinder angle of repose: fill, settle, lift, rest, final dump."""
+    cyl, p = case["cylinder"], case["particles"]
+    c = _common(case, f"angle of repose, {case['name'] or 'case'}", "f_cyl[3]", 1000)
+    dt = c["dt_s"]
+    r_in = cyl["inner_diameter_m"] / 2
+    r_max = p["radius_m"] * (1 + p["radius_spread"])
+    top = cyl["height_m"] + cyl["lift_height_m"] + 0.01
+    R = cyl["plate_radius_m"]
+    mesh = geometry.lifting_cylinder(cyl["inner_diameter_m"], cyl["height_m"])
+    values = {
+        **c,
+        "header": render_template(
+            "common/header.in",
+            {**c, "processors": _processors(case, "* * 1"), "box": [-R, R, -R, R, -0.005, top]},
+        ),
+        "walls": _walls(c["model"], [("plate", "zplane", 0.0)]),
+        "cylinder_stl": "meshes/cylinder.stl",
+        "fill_radius_m": r_in - r_max - 0.001,
+        "fill_z0_m": r_max + 0.001,
+        "fill_z1_m": min(cyl["fill_height_m"], cyl["height_m"] - r_max),
+        "fill": _fill(case, "fillreg", p["count"], -0.2, p["density_kg_m3"]),
+        "n_settle": _steps(cyl["settle_s"], dt),
+        "lift_speed_m_s": cyl["lift_speed_m_s"],
+        "n_lift": _steps(cyl["lift_height_m"] / cyl["lift_speed_m_s"], dt),
+        "n_rest": _steps(cyl["rest_s"], dt),
+    }
+    steps = values["n_settle"] + values["n_lift"] + values["n_rest"]
+    return Deck(
+        "aor",
+        render_template("aor.in", values),
+        files={"meshes/cylinder.stl": _stl_bytes(mesh, "cylinder.stl")},
+        expected_atoms=p["count"],
+        meta={"dt_s": dt, "steps": steps, "particles": p["count"]},
+    )
+
+
+# ---------------------------------------------------------------------- bin tests
+
+
+def bin_box(case: Case) -> list[float]:
+    """Simulation box of a bin test (m): [xlo, xhi, ylo, yhi, zlo, zhi]. The space
+    behind x = 0 holds the tool before it enters."""
+    b = case["bin"]
+    return [
+        -b["clearance_m"],
+        b["length_m"] + 0.01,
+        -b["width_m"] / 2 - 0.01,
+        b["width_m"] / 2 + 0.01,
+        -0.01,
+        b["box_height_m"],
+    ]
+
+
+def _bin_walls(case: Case, model: str) -> str:
+    b = case["bin"]
+    return _walls(
+        model,
+        [
+            ("wx0", "xplane", 0.0),
+            ("wx1", "xplane", b["length_m"]),
+            ("wy0", "yplane", -b["width_m"] / 2),
+            ("wy1", "yplane", b["width_m"] / 2),
+            ("wz0", "zplane", 0.0),
+        ],
+    )
+
+
+def bed_case_values(case: Case) -> dict[str, Any]:
+    """The inputs that define a settled bed; runs with equal values share one bed."""
+    keep = {k: case[k] for k in ("particles", "bin", "material", "sand_sand", "sand_wall", "contact")}
+    keep["bin"] = {k: v for k, v in case["bin"].items() if k != "resettle_s"}
+    keep["run"] = {"timestep_s": case["run"]["timestep_s"]}
+    return keep
+
+
+def fill_deck(case: Case) -> Deck:
+    """Pour and settle the bin; write bed.restart and post/final.dump."""
+    b, p = case["bin"], case["particles"]
+    c = _common(case, f"bin fill, {case['name'] or 'case'}", "", 1000)
+    dt = c["dt_s"]
+    rho = p["density_kg_m3"] if b["bed_density_kg_m3"] == "off" else b["bed_density_kg_m3"]
+    r_max = p["radius_m"] * (1 + p["radius_spread"])
+    values = {
+        **c,
+        "header": render_template(
+            "common/header.in", {**c, "processors": _processors(case, "1 * 1"), "box": bin_box(case)}
+        ),
+        "walls": _bin_walls(case, c["model"]),
+        "ins_block": [
+            r_max,
+            b["length_m"] - r_max,
+            -b["width_m"] / 2 + r_max,
+            b["width_m"] / 2 - r_max,
+            r_max,
+            b["fill_height_m"],
+        ],
+        "fill": _fill(case, "insreg", p["count"], -0.5, rho),
+        "n_fill": _steps(b["fill_s"], dt),
+    }
+    return Deck(
+        "fill",
+        render_template("bin_fill.in", values),
+        expected_atoms=p["count"],
+        meta={"dt_s": dt, "steps": values["n_fill"], "particles": p["count"]},
+    )
+
+
+def tool_mesh(case: Case) -> geometry.Mesh:
+    """The tool in the tool convention: front at x = 0, lowest point z = 0, centred y."""
+    t = case["tool"]
+    kind = t["kind"]
+    if kind == "box":
+        return geometry.box_tool(t["width_m"], t["thickness_m"], t["height_m"])
+    if kind == "blade":
+        return geometry.inclined_blade(t["width_m"], t["height_m"], t["rake_deg"])
+    if kind == "tine":
+        return geometry.tine(t["wing"])
+    if kind == "ripper":
+        return geometry.ripper_element(t["element"])
+    if kind == "mouldboard":
+        return geometry.mouldboard(width_m=t["width_m"])
+    path = Path(t["file"])
+    if not path.is_absolute():
+        path = case.base_dir / path
+    mesh = geometry.load_stl(path, scale=t["scale"])
+    # bring a user's mesh into the tool convention: front (max x) at 0, bottom at 0, centred y
+    lo, hi = mesh.bounds()
+    return mesh.translated(-hi[0], -(lo[1] + hi[1]) / 2, -lo[2])
+
+
+def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:
+    """Move the tool through the bed from ``bed_restart``. ``bed_surface_m`` (m) is the
+    settled surface height; the tool bottom goes to bed_surface_m - depth."""
+    t, b, p = case["tool"], case["bin"], case["particles"]
+    c = _common(case, f"tool pass, {case['name'] or 'case'}", "f_tool[1] f_tool[3] f_tool[7]", 1000)
+    dt = c["dt_s"]
+    mesh = tool_mesh(case)
+    z_tool = bed_surface_m - t["depth_m"]
+    x0 = -t["start_gap_m"]
+    lo, hi = mesh.bounds()
+    box = bin_box(case)
+    geometry.check_fits(
+        mesh.translated(x0, 0.0, z_tool),
+        box[0::2],
+        box[1::2],
+        "tool at its start (raise bin.clearance_m or bin.box_height_m)",
+    )
+    geometry.check_fits(
+        mesh.translated(x0 + t["travel_m"], 0.0, z_tool),
+        box[0::2],
+        box[1::2],
+        "tool at the end of its travel (shorten tool.travel_m or lengthen the bin)",
+    )
+    print_every = max(1, round(t["sample_every_s"] / dt))
+    values = {
+        **c,
+        "header": render_template(
+            "common/restart_header.in",
+            {**c, "processors": _processors(case, "1 * 1"), "restart": "bed.restart"},
+        ),
+        "density_kg_m3": p["density_kg_m3"],
+        "walls": _bin_walls(case, c["model"]),
+        "tool_stl": "meshes/tool.stl",
+        "tool_x0_m": x0,
+        "tool_z_m": z_tool,
+        "depth_m": t["depth_m"],
+        "speed_m_s": t["speed_m_s"],
+        "travel_m": t["travel_m"],
+        "n_resettle": _steps(b["resettle_s"], dt) if b["resettle_s"] > 0 else 0,
+        "n_pass": _steps(t["travel_m"] / t["speed_m_s"], dt),
+        "print_every": print_every,
+        "force_file": "post/force.txt",
+    }
+    steps = values["n_resettle"] + values["n_pass"]
+    return Deck(
+        "pass",
+        render_template("tool_pass.in", values),
+        files={"meshes/tool.stl": _stl_bytes(mesh, "tool.stl")},
+        needs={"bed.restart": bed_restart},
+        expected_atoms=None,
+        meta={
+            "dt_s": dt,
+            "steps": steps,
+            "particles": p["count"],
+            "tool_z_m": z_tool,
+            "bed_surface_m": bed_surface_m,
+            "bed_id": bed_id,
+            "tool_bounds_m": [lo.tolist(), hi.tolist()],
+        },
+    )

@@ -1,0 +1,407 @@
+"""doe.yaml: one file that describes a calibration campaign.
+
+It names the case, the parameters to search, the conditions to simulate, the measured
+targets, the design, the optimiser, the budget and the parallelism. It is validated
+completely on load: any problem raises :class:`calib.errors.ConfigError` with the
+file, line and key path, before a single simulation starts. ``docs/doe.md`` and
+``cases/smoke/doe_aor.yaml`` show every key.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from calib.config import (
+    ALIASES,
+    CASE_SCHEMA,
+    OFF,
+    Case,
+    F,
+    apply_overrides,
+    load_case,
+    load_yaml,
+    positive,
+    resolve_name,
+    validate,
+)
+from calib.errors import CalibError, ConfigError
+from calib.resources import find_case
+
+PARAM_SCHEMA = {
+    "bounds": F("list", None, doc="[low, high] for a continuous parameter"),
+    "scale": F(str, "linear", choices=("linear", "log")),
+    "levels": F("list", None, doc="discrete values; 'off' switches a model off"),
+    "start": F("any", None, doc="starting value for trial-and-error"),
+    "step": F(float, None, check=positive, doc="first step for trial-and-error"),
+    "unit": F(str, ""),
+}
+
+TARGET_SCHEMA = {
+    "name": F(str, ""),
+    "measure": F(str, required=True, doc="a result key, e.g. angle_deg or draught_N"),
+    "condition": F(str, ""),
+    "mean": F(float, None),
+    "sd": F(float, None, check=positive),
+    "n": F(int, 3, check=positive),
+    "trace": F(str, "", doc="CSV of a recorded trace (x_m, Fx_N, ...)"),
+    "window_m": F("list", None),
+    "weight": F(float, 1.0, check=positive),
+}
+
+DOE_SCHEMA: dict[str, F] = {
+    "name": F(str, ""),
+    "description": F(str, ""),
+    "case": F(str, required=True, doc="path of the case YAML (relative to this file) or a shipped case"),
+    "set": F("any", None, doc="fixed overrides of the case, NAME: value"),
+    "parameters": F("any", None, doc="NAME: {bounds|levels, scale, start, step}"),
+    "conditions": F("any", None, doc="NAME: {case overrides}; default one condition 'default'"),
+    "targets": F("list", None),
+    "design": F(
+        {
+            "kind": F(str, "lhs", choices=("none", "table", "factorial", "lhs", "sobol", "oat")),
+            "runs": F(int, 0, doc="points for lhs/sobol (0: 2 x parameters + 2)"),
+            "levels": F(int, 3, check=positive, doc="levels per continuous parameter (factorial)"),
+            "table": F("list", None, doc="explicit points, a list of NAME: value mappings"),
+            "seed": F(int, 0),
+        }
+    ),
+    "optimiser": F(
+        {
+            "kind": F(str, "surrogate", choices=("none", "trial_and_error", "surrogate")),
+            "replicates": F(int, 1, check=positive, doc="seeds per evaluated point"),
+            "verify_replicates": F(int, 3, doc="fresh seeds at the declared point before it is trusted"),
+            "seed": F(int, 0),
+            "batch": F(int, 0, doc="points asked at once (0: = jobs)"),
+        }
+    ),
+    "budget": F(int, 30, check=positive, doc="most simulations to start (replicates included)"),
+    "tolerance": F(
+        float, 2.0, check=positive, doc="declare when |sim - target| <= tolerance x combined scatter"
+    ),
+    "jobs": F(int, 1, check=positive, doc="simulations at once"),
+    "np": F(int, 1, check=positive, doc="MPI ranks per simulation"),
+    "validation": F(
+        {
+            "conditions": F("any", None),
+            "targets": F("list", None),
+            "replicates": F(int, 3, check=positive),
+        }
+    ),
+}
+
+
+@dataclass
+class Parameter:
+    """A searched parameter: continuous (``bounds``, linear/log) or discrete ``levels``."""
+
+    name: str  # as written in doe.yaml (an alias or a dotted case path)
+    path: str
+    bounds: tuple[float, float] | None = None
+    scale: str = "linear"
+    levels: list[Any] | None = None
+    start: Any = None
+    step: float | None = None
+
+    @property
+    def discrete(self) -> bool:
+        return self.levels is not None
+
+    def to_unit(self, value: Any) -> float:
+        """Map a value to [0, 1] (discrete: its level index; 'off' counts as 0)."""
+        if self.discrete:
+            nums = [level_number(v) for v in self.levels]
+            x = level_number(value)
+            i = int(np.argmin([abs(x - n) for n in nums]))
+            return i / max(1, len(self.levels) - 1)
+        lo, hi = self.bounds
+        v = float(value)
+        if self.scale == "log":
+            return (math.log(v) - math.log(lo)) / (math.log(hi) - math.log(lo))
+        return (v - lo) / (hi - lo)
+
+    def from_unit(self, u: float) -> Any:
+        u = float(np.clip(u, 0.0, 1.0))
+        if self.discrete:
+            return self.levels[int(round(u * (len(self.levels) - 1)))]
+        lo, hi = self.bounds
+        if self.scale == "log":
+            return float(math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))))
+        return float(lo + u * (hi - lo))
+
+
+def level_number(v: Any) -> float:
+    return 0.0 if v == OFF or v is None else float(v)
+
+
+@dataclass
+class Target:
+    """A measured value to match: mean ± sd over n repeats of ``measure`` at ``condition``."""
+
+    name: str
+    measure: str
+    condition: str
+    mean: float
+    sd: float
+    n: int
+    weight: float = 1.0
+    trace: pd.DataFrame | None = None
+    window_m: tuple[float, float] | None = None
+
+
+@dataclass
+class Doe:
+    source: Path
+    name: str
+    case: Case
+    parameters: list[Parameter]
+    conditions: dict[str, dict[str, Any]]
+    targets: list[Target]
+    design: dict[str, Any]
+    optimiser: dict[str, Any]
+    budget: int
+    tolerance: float
+    jobs: int
+    np: int
+    validation_conditions: dict[str, dict[str, Any]] = field(default_factory=dict)
+    validation_targets: list[Target] = field(default_factory=list)
+    validation_replicates: int = 3
+
+    def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
+        """The case of one run: base case + condition + parameters + replicate seed."""
+        values = {**self.all_conditions()[condition], **params, "particles.seed": replicate}
+        return apply_overrides(self.case, values)
+
+    def bed_case_for(self, condition: str, replicate: int) -> Case:
+        """The case whose bed a run starts from: the searched parameters are left at the
+        base values, so all trials of a condition and replicate share one settled bed."""
+        return apply_overrides(self.case, {**self.all_conditions()[condition], "particles.seed": replicate})
+
+    def all_conditions(self) -> dict[str, dict[str, Any]]:
+        return {**self.conditions, **self.validation_conditions}
+
+
+def _err(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) -> ConfigError:
+    lines = getattr(raw, "lines", {})
+    line = lines.get(subkey) if subkey is not None else getattr(raw, "line", None)
+    return ConfigError(msg, path, line or getattr(raw, "line", None), key)
+
+
+def _check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) -> None:
+    target = resolve_name(name)
+    parts = target.split(".")
+    ok = (
+        len(parts) == 2
+        and parts[0] in CASE_SCHEMA
+        and isinstance(CASE_SCHEMA[parts[0]].kind, dict)
+        and parts[1] in CASE_SCHEMA[parts[0]].kind
+    )
+    if not ok:
+        import difflib
+
+        known = sorted(ALIASES) + [
+            f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind
+        ]
+        hint = difflib.get_close_matches(name, known, n=1)
+        raise ConfigError(
+            "not a case parameter"
+            + (f" (did you mean '{hint[0]}'?)" if hint else "")
+            + "; use an alias (E, mu_r, mu_s, mu_tool, ...) or section.key",
+            path,
+            line_of,
+            key,
+        )
+
+
+def _mapping(raw: Any, path: Path, key: str) -> dict:
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise ConfigError("expected a mapping of NAME: value", path, getattr(raw, "line", None), key)
+    return raw
+
+
+def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
+    m = _mapping(raw, path, key)
+    for name in m:
+        _check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
+    return dict(m)
+
+
+def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
+    out = []
+    for i, t in enumerate(raw or []):
+        tkey = f"{key}[{i}]"
+        v = validate(t, TARGET_SCHEMA, path, tkey + ".")
+        cond = v["condition"] or next(iter(conditions))
+        if cond not in conditions:
+            raise _err(
+                f"unknown condition '{cond}'; defined: {', '.join(conditions)}",
+                t,
+                tkey + ".condition",
+                path,
+                "condition",
+            )
+        trace = None
+        win = None
+        if v["window_m"] is not None:
+            w = v["window_m"]
+            if len(w) != 2 or not all(isinstance(x, (int, float)) for x in w) or w[0] >= w[1]:
+                raise _err("expected [x0, x1] with x0 < x1", t, tkey + ".window_m", path, "window_m")
+            win = (float(w[0]), float(w[1]))
+        if v["trace"]:
+            tp = (path.parent / v["trace"]).resolve()
+            if not tp.is_file():
+                raise _err(f"trace file not found: {tp}", t, tkey + ".trace", path, "trace")
+            trace = pd.read_csv(tp)
+            col = "Fx_N" if v["measure"].startswith("draught") else "Fz_N"
+            if "x_m" not in trace or col not in trace:
+                raise _err(f"trace {tp} needs columns x_m and {col}", t, tkey + ".trace", path, "trace")
+            sel = trace if win is None else trace[(trace.x_m >= win[0]) & (trace.x_m <= win[1])]
+            if v["mean"] is None:
+                v["mean"] = float(sel[col].mean())
+            if v["sd"] is None:
+                v["sd"] = float(sel[col].std(ddof=1))
+        if v["mean"] is None or v["sd"] is None:
+            raise _err("a target needs mean and sd (or a trace to take them from)", t, tkey, path)
+        out.append(
+            Target(
+                v["name"] or f"{v['measure']}@{cond}",
+                v["measure"],
+                cond,
+                v["mean"],
+                v["sd"],
+                v["n"],
+                v["weight"],
+                trace,
+                win,
+            )
+        )
+    return out
+
+
+def load_doe(path: str | Path) -> Doe:
+    """Load and fully validate a doe.yaml; nothing runs if this raises."""
+    path = Path(path).resolve()
+    raw = load_yaml(path)
+    v = validate(raw, DOE_SCHEMA, path)
+    case_ref = Path(v["case"])
+    case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
+    if not case_path.is_file():
+        shipped = find_case(v["case"])
+        if not shipped.is_file():
+            raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
+        case_path = shipped
+    case = load_case(case_path)
+    fixed = _overrides(raw.get("set"), path, "set")
+    if fixed:
+        try:
+            case = apply_overrides(case, fixed)
+        except ConfigError as exc:
+            raise _err(exc.message, raw.get("set"), "set", path) from None
+
+    params = []
+    praw = _mapping(raw.get("parameters"), path, "parameters")
+    for name, spec in praw.items():
+        key = f"parameters.{name}"
+        _check_case_path(name, path, praw, key, praw.lines.get(name))
+        p = validate(spec, PARAM_SCHEMA, path, key + ".")
+        if (p["bounds"] is None) == (p["levels"] is None):
+            raise _err("give either bounds: [low, high] or levels: [...]", spec, key, path)
+        if p["bounds"] is not None:
+            b = p["bounds"]
+            if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
+                raise _err("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
+            if b[0] >= b[1]:
+                raise _err(
+                    f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",
+                    spec,
+                    key + ".bounds",
+                    path,
+                    "bounds",
+                )
+            if p["scale"] == "log" and b[0] <= 0:
+                raise _err("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
+            bounds = (float(b[0]), float(b[1]))
+        else:
+            bounds = None
+            if len(p["levels"]) < 1:
+                raise _err("levels must not be empty", spec, key + ".levels", path, "levels")
+        params.append(
+            Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], p["start"], p["step"])
+        )
+
+    conditions = {}
+    craw = _mapping(raw.get("conditions"), path, "conditions")
+    for cname, cspec in craw.items():
+        conditions[cname] = _overrides(cspec, path, f"conditions.{cname}")
+    if not conditions:
+        conditions = {"default": {}}
+    vraw = raw.get("validation") or {}
+    vconds = {}
+    vc = _mapping(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
+    for cname, cspec in vc.items():
+        if cname in conditions:
+            raise _err(
+                f"validation condition '{cname}' is also a fitting condition",
+                vc,
+                f"validation.conditions.{cname}",
+                path,
+                cname,
+            )
+        vconds[cname] = _overrides(cspec, path, f"validation.conditions.{cname}")
+
+    targets = _targets(raw.get("targets"), path, "targets", conditions)
+    if v["optimiser"]["kind"] != "none" and not targets:
+        raise _err("an optimiser needs at least one target", raw, "targets", path)
+    vtargets = _targets(
+        vraw.get("targets") if isinstance(vraw, dict) else None,
+        path,
+        "validation.targets",
+        {**conditions, **vconds} if vconds else conditions,
+    )
+    design = v["design"]
+    if design["kind"] == "table":
+        if not design["table"]:
+            raise _err(
+                "design kind 'table' needs a table: list of points", raw.get("design"), "design.table", path
+            )
+        names = {p.name for p in params} | {p.path for p in params}
+        for i, row in enumerate(design["table"]):
+            if not isinstance(row, dict):
+                raise _err(
+                    "each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path
+                )
+            for k in row:
+                if k not in names:
+                    _check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
+    doe = Doe(
+        path,
+        v["name"] or path.stem,
+        case,
+        params,
+        conditions,
+        targets,
+        design,
+        v["optimiser"],
+        v["budget"],
+        v["tolerance"],
+        v["jobs"],
+        v["np"],
+        vconds,
+        vtargets,
+        v["validation"]["replicates"],
+    )
+    # render one case per condition now, so a bad override or a missing STL fails before any run
+    try:
+        for cname in doe.all_conditions():
+            mid = {p.name: p.from_unit(0.5) for p in params}
+            doe.case_for(cname, mid, 1)
+    except CalibError as exc:
+        raise ConfigError(f"condition '{cname}': {exc}", path, None, f"conditions.{cname}") from None
+    return doe

@@ -1,0 +1,57 @@
+"""The small error hierarchy of calib.
+
+Every error a user can cause carries enough context to fix it: the file (and line
+where there is one), the key or variable, and what was expected. Failed *runs* are
+not exceptions: they are :class:`calib.runner.Outcome` values recorded as data.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class CalibError(Exception):
+    """Base class of every error calib raises on purpose."""
+
+
+class ConfigError(CalibError):
+    """A case file or doe.yaml is invalid.
+
+    ``file``, ``line`` (1-based, or None) and ``key`` (dotted path, e.g.
+    ``parameters.E.bounds``) locate the problem.
+    """
+
+    def __init__(
+        self, message: str, file: str | Path | None = None, line: int | None = None, key: str | None = None
+    ):
+        self.file = str(file) if file is not None else None
+        self.line = line
+        self.key = key
+        self.message = message
+        where = []
+        if self.file:
+            where.append(self.file + (f":{line}" if line else ""))
+        if key:
+            where.append(f"key '{key}'")
+        prefix = ", ".join(where)
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class TemplateError(CalibError):
+    """A deck template cannot be rendered (missing variable, unknown template)."""
+
+
+class GeometryError(CalibError):
+    """An STL mesh is missing, unreadable or degenerate."""
+
+
+class ParseError(CalibError):
+    """A LIGGGHTS output file is missing, truncated or not what was expected."""
+
+    def __init__(self, message: str, file: str | Path | None = None):
+        self.file = str(file) if file is not None else None
+        super().__init__(f"{self.file}: {message}" if self.file else message)
+
+
+class LiggghtsNotFound(CalibError):
+    """The ``liggghts`` executable is not on PATH."""

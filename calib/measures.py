@@ -1,0 +1,414 @@
+"""Lab measures computed from parsed LIGGGHTS output (pure functions, SI units).
+
+* :func:`pile_angle` - angle of repose of a pile from one dump snapshot.
+* :func:`steady_force`, :func:`energy_J` - tool forces from a ``fix print`` trace.
+* :func:`furrow_profile`, :func:`furrow_area_m2` - soil surface after a tool pass.
+* :func:`total_force`, :func:`relative_error`, :func:`ucgul_errors` - comparisons.
+
+Atom tables are DataFrames with at least ``x, y, z, radius`` (m), as returned in
+:attr:`calib.parsers.Snapshot.atoms`. Force traces have ``t_s, x_m, Fx_N, Fy_N, Fz_N``
+as returned by :func:`calib.parsers.read_fix_print`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+_BATCHES = 10  # batch-means batches for the standard error of a steady mean
+
+
+def _require(df: pd.DataFrame, cols: tuple[str, ...], what: str) -> None:
+    if missing := [c for c in cols if c not in df.columns]:
+        raise ValueError(f"{what}: missing column(s) {missing}; has {list(df.columns)}")
+
+
+# ------------------------------------------------------------------------ pile angle
+
+
+@dataclass
+class PileAngle:
+    """Result of :func:`pile_angle`. Angles in degrees, lengths in metres.
+
+    ``angle_deg`` is the documented measure (mean of the sector fits);
+    ``angle_all_deg`` the single all-azimuth fit; ``sector_deg`` one value per sector
+    (NaN where that fit failed); ``sector_sd_deg`` the sample SD of the valid sector
+    angles (NaN with fewer than two); ``height_m`` the pile height above the floor;
+    ``base_radius_m`` the 99th percentile radial distance of bottom-layer particles;
+    ``cone_deg`` = atan(height / base radius); ``n_bins`` the radial bins used by the
+    all-azimuth fit.
+    """
+
+    angle_deg: float
+    angle_all_deg: float
+    sector_deg: list[float]
+    sector_sd_deg: float
+    height_m: float
+    n_particles: int
+    base_radius_m: float
+    cone_deg: float
+    n_bins: int
+
+
+def _flank_fit(r: np.ndarray, top: np.ndarray, dr: float, lo: float, hi: float) -> tuple[float, int]:
+    """Fit the flank of a surface profile; return (angle_deg or NaN, bins used).
+
+    r, top: shape (n,), radial distance and particle top height above the floor (m).
+    """
+    if len(r) == 0:
+        return math.nan, 0
+    idx = (r // dr).astype(np.int64)
+    h = np.full(int(idx.max()) + 1, -np.inf)
+    np.maximum.at(h, idx, top)  # surface = highest particle top in each ring
+    occupied = np.isfinite(h)
+    rc = (np.flatnonzero(occupied) + 0.5) * dr
+    hc = h[occupied]
+    hmax = hc.max()
+    # Beyond the peak only, and inside the band: excludes the cap and the toe.
+    sel = (rc > rc[np.argmax(hc)]) & (hc > lo * hmax) & (hc < hi * hmax)
+    n = int(sel.sum())
+    if n < 3:
+        return math.nan, n
+    slope = np.polyfit(rc[sel], hc[sel], 1)[0]
+    return math.degrees(math.atan(-slope)), n
+
+
+def pile_angle(
+    atoms: pd.DataFrame,
+    sectors: int = 8,
+    lo: float = 0.15,
+    hi: float = 0.85,
+    max_z: float | None = None,
+    floor_z: float | None = None,
+) -> PileAngle:
+    """Angle of repose of a pile of spheres.
+
+    Method: particles with ``z > max_z`` (if given; e.g. stuck in a lifted cylinder)
+    are dropped. The centre is the mean (x, y) of the particles; heights are measured
+    from ``floor_z`` (default: the lowest particle bottom, min(z - radius), i.e. the
+    plate). Radial bins of width one mean diameter get a surface height
+    h = max(z + radius) of their particles. A straight line is fitted to h(r) over the
+    bins beyond the peak with ``lo * hmax < h < hi * hmax``; angle = atan(-slope).
+    Each of ``sectors`` equal azimuthal sectors is fitted the same way (its own hmax);
+    ``angle_deg`` is the mean of the successful sector fits (the documented measure,
+    less noisy than the all-azimuth fit), falling back to the all-azimuth fit if no
+    sector fit succeeds.
+
+    ``atoms``: shape (n, >=4) with ``x, y, z, radius`` (m). Raises ValueError for
+    missing columns, or when fewer than 3 bins qualify in the all-azimuth fit.
+    """
+    _require(atoms, ("x", "y", "z", "radius"), "pile_angle")
+    if sectors < 1:
+        raise ValueError(f"pile_angle: sectors must be >= 1, got {sectors}")
+    if not 0.0 <= lo < hi <= 1.0:
+        raise ValueError(f"pile_angle: need 0 <= lo < hi <= 1, not {lo}, {hi}")
+    df = atoms if max_z is None else atoms[atoms["z"] <= max_z]
+    x, y, z, rad = (df[c].to_numpy(dtype=float) for c in ("x", "y", "z", "radius"))
+    n = len(x)
+    hint = "(rolling resistance 0? particles lost?)"
+    if n == 0:
+        raise ValueError(f"no pile formed: no particles below max_z={max_z} {hint}")
+    z0 = float(np.min(z - rad)) if floor_z is None else float(floor_z)
+    xc, yc = x.mean(), y.mean()
+    r = np.hypot(x - xc, y - yc)
+    top = z + rad - z0
+    rmean = float(rad.mean())
+    dr = 2.0 * rmean
+    angle_all, nbins = _flank_fit(r, top, dr, lo, hi)
+    height = float(top.max())
+    if nbins < 3:
+        raise ValueError(
+            f"no pile formed: only {nbins} radial bins on the flank between {lo:.0%} and "
+            f"{hi:.0%} of the peak height ({n} particles, height {height * 1e3:.1f} mm, "
+            f"{height / dr:.1f} diameters) {hint}"
+        )
+    theta = np.arctan2(y - yc, x - xc)
+    sec = np.minimum(((theta + np.pi) / (2 * np.pi) * sectors).astype(np.int64), sectors - 1)
+    sector_deg = [_flank_fit(r[sec == k], top[sec == k], dr, lo, hi)[0] for k in range(sectors)]
+    valid = np.array([a for a in sector_deg if not math.isnan(a)])
+    angle = float(valid.mean()) if len(valid) else angle_all
+    sector_sd = float(valid.std(ddof=1)) if len(valid) > 1 else math.nan
+    bottom = (z - z0) < 2.5 * rmean  # first layer or so, where the base ends
+    base = float(np.percentile(r[bottom], 99)) if bottom.any() else float(r.max())
+    cone = math.degrees(math.atan2(height, base)) if base > 0 else math.nan
+    return PileAngle(
+        angle_deg=angle,
+        angle_all_deg=angle_all,
+        sector_deg=sector_deg,
+        sector_sd_deg=sector_sd,
+        height_m=height,
+        n_particles=n,
+        base_radius_m=base,
+        cone_deg=cone,
+        n_bins=nbins,
+    )
+
+
+# ------------------------------------------------------------------------ tool force
+
+
+@dataclass
+class SteadyForce:
+    """Steady-state tool forces (N) over a travel window (m).
+
+    Means, sample SDs (ddof=1) and batch-means standard errors of the mean of the
+    draught ``Fx_N``, the vertical force ``Fz_N`` (force of the soil on the tool,
+    +z up) and the lateral force ``Fy_N`` (mean only; NaN when the trace has none).
+    """
+
+    draught_N: float
+    draught_sd_N: float
+    draught_se_N: float
+    vertical_N: float
+    vertical_sd_N: float
+    vertical_se_N: float
+    lateral_N: float
+    n_samples: int
+    window_m: tuple[float, float]
+
+
+def _sd(v: np.ndarray) -> float:
+    """Sample SD (ddof=1) of shape (n,) values; NaN for n < 2."""
+    return float(v.std(ddof=1)) if len(v) > 1 else math.nan
+
+
+def _batch_se(v: np.ndarray, batches: int = _BATCHES) -> float:
+    """Batch-means standard error of the mean of a time-ordered series, shape (n,).
+
+    ``batches`` contiguous near-equal batches; SE = SD(batch means) / sqrt(batches).
+    Batches longer than the correlation time are nearly independent, so this does not
+    understate the error as SD / sqrt(n) does for autocorrelated DEM forces.
+    """
+    n = len(v)
+    if n < 2:
+        return math.nan
+    k = min(batches, n)
+    means = np.array([b.mean() for b in np.array_split(v, k)])
+    return float(means.std(ddof=1) / math.sqrt(k))
+
+
+def _resolve_window(
+    x: np.ndarray,
+    window_m: tuple[float, float] | None,
+    active_length_m: float | None,
+    travel_from_m: float | None,
+) -> tuple[float, float]:
+    xmin, xmax = float(np.nanmin(x)), float(np.nanmax(x))
+    if window_m is not None:
+        if active_length_m is not None or travel_from_m is not None:
+            raise ValueError("steady_force: give window_m, or active_length_m/travel_from_m, not both")
+        x0, x1 = (float(v) for v in window_m)
+    elif travel_from_m is not None:
+        x0 = float(travel_from_m)
+        x1 = xmax if active_length_m is None else min(xmax, x0 + float(active_length_m))
+    elif active_length_m is not None:
+        if active_length_m <= 0:
+            raise ValueError(f"steady_force: active_length_m must be > 0, got {active_length_m}")
+        x0, x1 = xmax - float(active_length_m), xmax
+    else:
+        x0, x1 = xmin, xmax
+    if x0 > x1:
+        raise ValueError(f"steady_force: window start {x0} m is after its end {x1} m")
+    return x0, x1
+
+
+def steady_force(
+    trace: pd.DataFrame,
+    window_m: tuple[float, float] | None = None,
+    active_length_m: float | None = None,
+    travel_from_m: float | None = None,
+) -> SteadyForce:
+    """Steady draught and vertical force of a tool over a window of its travel.
+
+    Args:
+        trace: rows in time order with ``x_m`` (tool travel from its start, m),
+            ``Fx_N`` (draught, positive against travel), ``Fz_N`` (+z up, soil on
+            tool), optional ``Fy_N`` and ``t_s`` (rows are sorted by t_s if present).
+        window_m: (x0, x1); rows with x0 <= x_m <= x1 are used.
+        active_length_m: without window_m, the last ``active_length_m`` of travel.
+        travel_from_m: without window_m, the travel from this x on (to the end, or to
+            travel_from_m + active_length_m when both are given).
+            With none of the three, the whole trace is used.
+
+    The SEs are batch means over 10 contiguous batches (see :func:`_batch_se`).
+
+    Raises:
+        ValueError: missing columns, or no sample in the window (the message names
+            the window and the travel range of the trace).
+    """
+    _require(trace, ("x_m", "Fx_N", "Fz_N"), "steady_force")
+    df = trace.sort_values("t_s", kind="stable") if "t_s" in trace.columns else trace
+    df = df.dropna(subset=["x_m", "Fx_N", "Fz_N"])
+    if df.empty:
+        raise ValueError("steady_force: the force trace has no complete rows")
+    x = df["x_m"].to_numpy(dtype=float)
+    x0, x1 = _resolve_window(x, window_m, active_length_m, travel_from_m)
+    sel = (x >= x0) & (x <= x1)
+    if not sel.any():
+        raise ValueError(
+            f"steady_force: window x_m in [{x0:.4g}, {x1:.4g}] m holds no samples; the trace "
+            f"covers x_m {x.min():.4g} .. {x.max():.4g} m ({len(x)} rows)"
+        )
+    fx = df["Fx_N"].to_numpy(dtype=float)[sel]
+    fz = df["Fz_N"].to_numpy(dtype=float)[sel]
+    lateral = float(df["Fy_N"].to_numpy(dtype=float)[sel].mean()) if "Fy_N" in df.columns else math.nan
+    n = int(sel.sum())
+    return SteadyForce(
+        draught_N=float(fx.mean()),
+        draught_sd_N=_sd(fx),
+        draught_se_N=_batch_se(fx),
+        vertical_N=float(fz.mean()),
+        vertical_sd_N=_sd(fz),
+        vertical_se_N=_batch_se(fz),
+        lateral_N=lateral,
+        n_samples=n,
+        window_m=(x0, x1),
+    )
+
+
+def energy_J(trace: pd.DataFrame, window_m: tuple[float, float] | None = None) -> float:
+    """Work of the draught over a travel window: integral of Fx_N dx_m, J.
+
+    Rows are sorted by ``x_m``; Fx is linearly interpolated at the window edges, so a
+    constant F over a window of length L gives F*L; then the trapezoid rule. Only the
+    part of the window the trace covers counts; ``window_m=None`` takes the whole trace.
+
+    Raises:
+        ValueError: missing columns, < 2 samples, or a window outside the trace.
+    """
+    _require(trace, ("x_m", "Fx_N"), "energy_J")
+    df = trace.dropna(subset=["x_m", "Fx_N"]).sort_values("x_m", kind="stable")
+    x = df["x_m"].to_numpy(dtype=float)
+    f = df["Fx_N"].to_numpy(dtype=float)
+    if len(x) < 2:
+        raise ValueError(f"energy_J: need at least 2 samples, the trace has {len(x)}")
+    x0, x1 = (float(x[0]), float(x[-1])) if window_m is None else map(float, window_m)
+    a, b = max(x0, float(x[0])), min(x1, float(x[-1]))
+    inner = (x > a) & (x < b)
+    if b <= a:
+        raise ValueError(
+            f"energy_J: window [{x0:.4g}, {x1:.4g}] m does not overlap the trace "
+            f"x_m {x[0]:.4g} .. {x[-1]:.4g} m"
+        )
+    xs = np.concatenate(([a], x[inner], [b]))
+    fs = np.concatenate(([np.interp(a, x, f)], f[inner], [np.interp(b, x, f)]))
+    return float(np.trapezoid(fs, xs))
+
+
+# ---------------------------------------------------------------------------- furrow
+
+
+def _cells(lo: float, hi: float, cell: float) -> tuple[int, float]:
+    """Number of cells tiling [lo, hi) exactly, and their width (close to ``cell``)."""
+    if hi <= lo:
+        raise ValueError(f"furrow_profile: empty range ({lo}, {hi})")
+    k = max(1, round((hi - lo) / cell))
+    return k, (hi - lo) / k
+
+
+def furrow_profile(
+    atoms: pd.DataFrame,
+    x_range_m: tuple[float, float],
+    y_range_m: tuple[float, float],
+    cell_m: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Surface height profile across the travel direction, averaged along it.
+
+    Particles with x0 <= x < x1 and y0 <= y < y1 are binned on an (x cell, y cell)
+    grid; each column's surface is max(z + radius). The profile at each y cell is the
+    mean over the x cells that hold particles. ``cell_m`` defaults to 2 * mean radius
+    (of the particles in the region), and is adjusted slightly so that whole cells
+    tile each range.
+
+    Returns:
+        (y_m, z_m): both shape (K,), the y cell centres and surface heights (m);
+        NaN where no x cell of that y cell holds a particle.
+    """
+    _require(atoms, ("x", "y", "z", "radius"), "furrow_profile")
+    (x0, x1), (y0, y1) = map(float, x_range_m), map(float, y_range_m)
+    x, y, z, rad = (atoms[c].to_numpy(dtype=float) for c in ("x", "y", "z", "radius"))
+    m = (x >= x0) & (x < x1) & (y >= y0) & (y < y1)
+    if cell_m is None:
+        rr = rad[m] if m.any() else rad
+        if len(rr) == 0:
+            raise ValueError("furrow_profile: no particles to size the cells (give cell_m)")
+        cell_m = 2.0 * float(rr.mean())
+    if cell_m <= 0:
+        raise ValueError(f"furrow_profile: cell_m must be > 0, got {cell_m}")
+    nx, dx = _cells(x0, x1, cell_m)
+    ny, dy = _cells(y0, y1, cell_m)
+    yc = y0 + (np.arange(ny) + 0.5) * dy
+    ix = np.minimum(((x[m] - x0) / dx).astype(np.int64), nx - 1)
+    iy = np.minimum(((y[m] - y0) / dy).astype(np.int64), ny - 1)
+    grid = np.full(nx * ny, -np.inf)
+    np.maximum.at(grid, ix * ny + iy, z[m] + rad[m])
+    grid = grid.reshape(nx, ny)
+    filled = np.isfinite(grid)
+    count = filled.sum(axis=0)
+    total = np.where(filled, grid, 0.0).sum(axis=0)
+    return yc, np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
+def furrow_area_m2(y_m: np.ndarray, z_m: np.ndarray, z_ref_m: float | np.ndarray) -> float:
+    """Furrow profile area (ucgul2020): area below the undisturbed surface, m^2.
+
+    Integrates max(z_ref - z, 0) over y with the profile taken piecewise linear
+    between samples (the trapezoid rule, with segments that cross z_ref split exactly
+    at the crossing). Ridges above z_ref do not count. NaN samples are dropped (the
+    line joins their neighbours).
+
+    Args:
+        y_m, z_m: shape (K,), profile positions and heights (m), any order.
+        z_ref_m: reference surface height (m), scalar or shape (K,).
+    """
+    y, z = np.asarray(y_m, dtype=float), np.asarray(z_m, dtype=float)
+    d = np.broadcast_to(np.asarray(z_ref_m, dtype=float), y.shape) - z  # depth
+    ok = np.isfinite(y) & np.isfinite(d)
+    y, d = y[ok], d[ok]
+    if len(y) < 2:
+        return 0.0
+    order = np.argsort(y, kind="stable")
+    y, d = y[order], d[order]
+    h = np.diff(y)
+    a, b = d[:-1], d[1:]
+    both = (a >= 0) & (b >= 0)
+    cross = (a * b) < 0
+    area = np.sum(np.where(both, 0.5 * (a + b) * h, 0.0))
+    # Positive part of a segment crossing zero: triangle of height p over h*p/(|a|+|b|).
+    p = np.maximum(a, b)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tri = np.where(cross, 0.5 * h * p * p / (np.abs(a) + np.abs(b)), 0.0)
+    return float(area + np.sum(tri))
+
+
+# ------------------------------------------------------------------------ comparison
+
+
+def total_force(draught_N: float, vertical_N: float) -> float:
+    """Magnitude of the draught-vertical resultant, sqrt(d^2 + v^2), N."""
+    return math.hypot(draught_N, vertical_N)
+
+
+def relative_error(sim: float, meas: float) -> float:
+    """Unsigned relative error |sim - meas| / |meas| (a fraction, not percent)."""
+    if meas == 0:
+        raise ValueError("relative_error: the measured value is 0")
+    return abs(sim - meas) / abs(meas)
+
+
+def ucgul_errors(
+    sim_draught: float, sim_vertical: float, meas_draught: float, meas_vertical: float
+) -> tuple[float, float]:
+    """Ucgul's force errors (E_d, E_v), fractions of the measured total force.
+
+    E_d = |md - sd| / F, E_v = |mv - sv| / F with F = sqrt(md^2 + mv^2): normalising
+    both by the total keeps a small vertical force from inflating its error.
+    """
+    ftot = total_force(meas_draught, meas_vertical)
+    if ftot == 0:
+        raise ValueError("ucgul_errors: the measured total force is 0")
+    e_d = abs(meas_draught - sim_draught) / ftot
+    return e_d, abs(meas_vertical - sim_vertical) / ftot

@@ -1,0 +1,61 @@
+"""Distances between simulated and measured values.
+
+The campaign objective scales each target's miss by its measured scatter, so an angle
+in degrees and a draught in newtons can be summed; the papers' own measures (relative
+error; ucgul2020's E_d and E_v against the measured total force) are reported too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from calib.doe import Target
+
+
+def z_score(sim_mean: float, target: Target) -> float:
+    """(sim - measured mean) / measured sd."""
+    return (sim_mean - target.mean) / target.sd
+
+
+def objective(sim_means: Mapping[str, float], targets: Sequence[Target]) -> float:
+    """Weighted mean of squared z-scores over targets; inf if any target has no value."""
+    total, wsum = 0.0, 0.0
+    for t in targets:
+        v = sim_means.get(t.name)
+        if v is None or not math.isfinite(v):
+            return math.inf
+        total += t.weight * z_score(v, t) ** 2
+        wsum += t.weight
+    return total / wsum if wsum else math.inf
+
+
+def tolerance_band(target: Target, k: float, sim_sd: float, n_sim: int) -> float:
+    """Half-width of the accepted band around the target: k x sqrt(sd_measured^2 +
+    sd_sim^2 / n_sim), the measured scatter combined with the simulated mean's
+    standard error (the verification rule of the calibration benchmark)."""
+    return k * math.sqrt(target.sd**2 + (sim_sd**2 / max(n_sim, 1)))
+
+
+def relative_error(sim: float, measured: float) -> float:
+    """|sim - measured| / |measured|, a fraction."""
+    return abs(sim - measured) / abs(measured)
+
+
+def ucgul_errors(
+    sim_draught: float, sim_vertical: float, meas_draught: float, meas_vertical: float
+) -> tuple[float, float]:
+    """ucgul2020's E_d, E_v: |measured - simulated| / measured total force (fractions)."""
+    total = math.hypot(meas_draught, meas_vertical)
+    return abs(meas_draught - sim_draught) / total, abs(meas_vertical - sim_vertical) / total
+
+
+def mean_and_se(values: Sequence[float]) -> tuple[float, float, int]:
+    """Mean, its standard error and the count of finite values."""
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], float)
+    if len(v) == 0:
+        return math.nan, math.nan, 0
+    se = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
+    return float(v.mean()), se, len(v)

@@ -1,0 +1,392 @@
+"""Optimisers behind one ask/tell interface (as Optuna's): ``ask(n)`` proposes up to n
+points, ``tell(point, values)`` reports one simulation's measures at a point, and
+``declared`` holds the calibrated point once the optimiser's stop rule is met.
+
+One DEM run is a noisy sample, not a function value (NOTES.md: 1.5 deg seed-to-seed
+on a small pile; 7 % on a draught from the MPI split alone). So:
+
+* :class:`SurrogateOptimiser` fits a Gaussian process *with a fitted noise term* to
+  every simulation (replicates are separate observations), picks the next point by
+  the expected squared miss E[(f(x) - target)^2] = (mu - target)^2 + sigma_f^2, and
+  declares only when the model's *mean* response (not a lucky run) sits inside the
+  tolerance band with its own uncertainty included, then spends ``verify`` fresh
+  seeds at that point before it trusts it;
+* :class:`TrialAndError` is the papers' manual practice: move one parameter at a
+  time, keep a move if the single run got closer, stop at the first run inside the
+  band. It is here to be compared with, and it chases noise as the papers did.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+from scipy.optimize import minimize
+from scipy.stats import qmc
+
+from calib.doe import Parameter, Target
+from calib.objectives import objective, tolerance_band
+
+Point = dict[str, Any]
+
+
+@dataclass
+class Ask:
+    """A point to simulate and how many replicate seeds (``replicates``) it needs;
+    ``phase`` is 'search' or 'verify'."""
+
+    point: Point
+    replicates: int = 1
+    phase: str = "search"
+
+
+@dataclass
+class Declaration:
+    point: Point
+    predicted: dict[str, tuple[float, float]]  # target -> (mean, sd of the mean), model units
+    runs_used: int
+    note: str = ""
+    uncertainty: dict[str, tuple[float, float]] = field(default_factory=dict)  # param -> interval
+
+
+# ----------------------------------------------------------------------- the GP
+
+
+class GaussianProcess:
+    """GP regression on the unit cube: linear mean + squared-exponential kernel with
+    per-dimension length scales + white noise, hyperparameters by maximum marginal
+    likelihood. X: (n, d) in [0, 1]; y: (n,)."""
+
+    def __init__(self, X: np.ndarray, y: np.ndarray, seed: int = 0):
+        self.X = np.asarray(X, float)
+        self.y = np.asarray(y, float)
+        n, d = self.X.shape
+        A = np.c_[np.ones(n), self.X]
+        # linear trend first: a calibration response is mostly monotone in each parameter
+        self.beta = (
+            np.linalg.lstsq(A, self.y, rcond=None)[0] if n > d + 1 else np.r_[self.y.mean(), np.zeros(d)]
+        )
+        r = self.y - A @ self.beta
+        self.scale = float(r.std()) or float(self.y.std()) or 1.0
+        self.r = r / self.scale
+        self._fit(seed)
+
+    def _K(self, A: np.ndarray, B: np.ndarray, ell: np.ndarray, sf2: float) -> np.ndarray:
+        D = ((A[:, None, :] - B[None, :, :]) / ell) ** 2
+        return sf2 * np.exp(-0.5 * D.sum(-1))
+
+    def _nll(self, theta: np.ndarray) -> float:
+        d = self.X.shape[1]
+        ell, sf2, sn2 = np.exp(theta[:d]), np.exp(theta[d]), np.exp(theta[d + 1])
+        K = self._K(self.X, self.X, ell, sf2) + (sn2 + 1e-8) * np.eye(len(self.X))
+        try:
+            c = cho_factor(K, lower=True)
+        except np.linalg.LinAlgError:
+            return 1e10
+        a = cho_solve(c, self.r)
+        return float(0.5 * self.r @ a + np.log(np.diag(c[0])).sum())
+
+    def _fit(self, seed: int) -> None:
+        d = self.X.shape[1]
+        rng = np.random.default_rng(seed)
+        bounds = [(math.log(0.08), math.log(4.0))] * d + [
+            (math.log(1e-3), math.log(10.0)),
+            (math.log(1e-4), math.log(4.0)),
+        ]
+        best = None
+        starts = [np.r_[np.full(d, math.log(0.5)), 0.0, math.log(0.3)]]
+        starts += [np.array([rng.uniform(lo, hi) for lo, hi in bounds]) for _ in range(4)]
+        for s in starts:
+            res = minimize(self._nll, s, method="L-BFGS-B", bounds=bounds)
+            if best is None or res.fun < best.fun:
+                best = res
+        th = best.x
+        self.ell, self.sf2, self.sn2 = np.exp(th[:d]), float(np.exp(th[d])), float(np.exp(th[d + 1]))
+        K = self._K(self.X, self.X, self.ell, self.sf2) + (self.sn2 + 1e-8) * np.eye(len(self.X))
+        self._c = cho_factor(K, lower=True)
+        self._a = cho_solve(self._c, self.r)
+
+    @property
+    def noise_sd(self) -> float:
+        """Estimated run-to-run noise (sd of one simulation), in y units."""
+        return math.sqrt(self.sn2) * self.scale
+
+    def predict(self, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Posterior mean and sd of the *noise-free* response at Xs (m, d)."""
+        Xs = np.atleast_2d(Xs)
+        Ks = self._K(Xs, self.X, self.ell, self.sf2)
+        mu = Ks @ self._a
+        v = cho_solve(self._c, Ks.T)
+        var = np.maximum(self.sf2 - np.einsum("ij,ji->i", Ks, v), 1e-12)
+        trend = np.c_[np.ones(len(Xs)), Xs] @ self.beta
+        return trend + mu * self.scale, np.sqrt(var) * self.scale
+
+
+# ------------------------------------------------------------------ optimisers
+
+
+class _Base:
+    def __init__(
+        self,
+        params: list[Parameter],
+        targets: list[Target],
+        tolerance: float = 2.0,
+        replicates: int = 1,
+        verify: int = 3,
+        seed: int = 0,
+    ):
+        self.params, self.targets = params, targets
+        self.k = tolerance
+        self.replicates, self.verify = replicates, verify
+        self.seed = seed
+        self.obs: list[tuple[Point, dict[str, float] | None]] = []
+        self.declared: Declaration | None = None
+
+    def u(self, point: Point) -> np.ndarray:
+        return np.array([p.to_unit(point[p.name]) for p in self.params])
+
+    def point(self, u: np.ndarray) -> Point:
+        return {p.name: p.from_unit(x) for p, x in zip(self.params, u, strict=True)}
+
+    def tell(self, point: Point, values: dict[str, float] | None) -> None:
+        """One simulation's target values at ``point`` (None: the run failed)."""
+        self.obs.append((dict(point), values))
+
+    @property
+    def runs(self) -> int:
+        return len(self.obs)
+
+
+class SurrogateOptimiser(_Base):
+    """GP surrogate per target; next point by expected squared miss; noise-aware stop."""
+
+    def __init__(self, *a, n_candidates: int = 2048, **kw):
+        super().__init__(*a, **kw)
+        self.n_candidates = n_candidates
+        self._verifying: Point | None = None
+        self._verify_start = 0
+        self.gps: dict[str, GaussianProcess] = {}
+        self.history: list[dict[str, Any]] = []
+
+    def _fit(self) -> bool:
+        good = [(self.u(p), v) for p, v in self.obs if v is not None]
+        if len(good) < 3:
+            return False
+        X = np.array([g[0] for g in good])
+        self.gps = {}
+        for t in self.targets:
+            ys = np.array([g[1].get(t.name, np.nan) for g in good], float)
+            m = np.isfinite(ys)
+            if m.sum() < 3:
+                return False
+            self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed)
+        return True
+
+    def _expected_loss(self, U: np.ndarray) -> np.ndarray:
+        loss = np.zeros(len(U))
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(U)
+            loss += t.weight * ((mu - t.mean) ** 2 + sd**2) / t.sd**2
+        return loss
+
+    def _candidates(self) -> np.ndarray:
+        d = len(self.params)
+        sob = qmc.Sobol(d=d, scramble=True, seed=self.seed + self.runs).random(self.n_candidates)
+        done = np.array([self.u(p) for p, _ in self.obs]) if self.obs else np.zeros((0, d))
+        rng = np.random.default_rng(self.seed + 7 * self.runs)
+        local = (
+            (done[rng.integers(0, len(done), 256)] + rng.normal(0, 0.05, (256, d)))
+            if len(done)
+            else np.zeros((0, d))
+        )
+        return np.clip(np.vstack([sob, local, done]), 0, 1)
+
+    def _band(self, t: Target, n: int) -> float:
+        return tolerance_band(t, self.k, self.gps[t.name].noise_sd, n)
+
+    def _check_declare(self, U: np.ndarray, loss: np.ndarray) -> None:
+        i = int(np.argmin(loss))
+        best = U[i]
+        pred, inside = {}, True
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(best[None])
+            pred[t.name] = (float(mu[0]), float(sd[0]))
+            # the model's mean, plus two of its own sd, must sit well inside the band
+            if abs(mu[0] - t.mean) + 2 * sd[0] > 0.6 * self._band(t, max(self.verify, 1)):
+                inside = False
+        self.history.append(
+            {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
+        )
+        if inside and self._verifying is None:
+            if self.verify > 0:
+                self._verifying, self._verify_start = self.point(best), self.runs
+            else:
+                self.declared = Declaration(
+                    self.point(best), pred, self.runs, "model inside band", self._intervals(U, best)
+                )
+
+    def _intervals(self, U: np.ndarray, best: np.ndarray) -> dict[str, tuple[float, float]]:
+        """Per parameter: the range of candidates whose predicted miss is inside the
+        band for every target (a plausible-set width, the calibration's uncertainty)."""
+        ok = np.ones(len(U), bool)
+        for t in self.targets:
+            mu, _ = self.gps[t.name].predict(U)
+            ok &= np.abs(mu - t.mean) <= self._band(t, max(self.verify, 1))
+        out = {}
+        for j, p in enumerate(self.params):
+            vals = U[ok, j] if ok.any() else best[j : j + 1]
+            lo, hi = p.from_unit(vals.min()), p.from_unit(vals.max())
+            out[p.name] = (lo, hi) if not p.discrete else (str(lo), str(hi))
+        return out
+
+    def _verified(self) -> bool:
+        """After the verify runs: is their mean inside the band (measured scatter
+        combined with their own standard error)?"""
+        vals = [v for p, v in self.obs[self._verify_start :] if v is not None]
+        if len(vals) < self.verify:
+            return False
+        for t in self.targets:
+            ys = np.array([v[t.name] for v in vals if t.name in v], float)
+            sd = ys.std(ddof=1) if len(ys) > 1 else self.gps[t.name].noise_sd
+            if abs(ys.mean() - t.mean) > tolerance_band(t, self.k, sd, len(ys)):
+                return False
+        return True
+
+    def ask(self, n: int = 1) -> list[Ask]:
+        if self.declared:
+            return []
+        if self._verifying is not None:
+            done = self.runs - self._verify_start
+            if done < self.verify:
+                return [Ask(self._verifying, self.verify - done, "verify")]
+            if self._fit():
+                U = self._candidates()
+                loss = self._expected_loss(U)
+                if self._verified():
+                    best = self.u(self._verifying)
+                    pred = {
+                        t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None]))
+                        for t in self.targets
+                    }
+                    self.declared = Declaration(
+                        self._verifying,
+                        pred,
+                        self.runs,
+                        "verified with fresh seeds",
+                        self._intervals(U, best),
+                    )
+                    return []
+            self._verifying = None  # failed verification: its runs stay as data, search on
+        if not self._fit():
+            rng = np.random.default_rng(self.seed + self.runs)
+            return [Ask(self.point(rng.random(len(self.params))), self.replicates) for _ in range(n)]
+        U = self._candidates()
+        loss = self._expected_loss(U)
+        self._check_declare(U, loss)
+        if self._verifying is not None:
+            return [Ask(self._verifying, self.verify, "verify")]
+        if self.declared:
+            return []
+        asks, chosen = [], []
+        order = np.argsort(loss)
+        for i in order:
+            # a batch spreads out: no two asks closer than 0.08 in the unit cube
+            if all(np.linalg.norm(U[i] - c) > 0.08 for c in chosen):
+                chosen.append(U[i])
+                asks.append(Ask(self.point(U[i]), self.replicates))
+            if len(asks) == n:
+                break
+        return asks
+
+
+class TrialAndError(_Base):
+    """One factor at a time from ``start``, the way kure2021 and ucgul2020 calibrated:
+    each step judged by a single run; stop at the first run inside the band."""
+
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.current: Point = {
+            p.name: (p.start if p.start is not None else p.from_unit(0.5)) for p in self.params
+        }
+        self.current_loss = math.inf
+        self.steps = {p.name: (p.step if p.step else None) for p in self.params}
+        self.unit_step = {p.name: 0.25 for p in self.params}
+        self.i = 0
+        self.direction = 1
+        self.tried_both = False
+        self._pending: Point | None = None
+        self.stalled = False
+
+    def _move(self, point: Point, p: Parameter, direction: int) -> Point:
+        if p.discrete:
+            idx = p.levels.index(point[p.name]) if point[p.name] in p.levels else 0
+            j = int(np.clip(idx + direction, 0, len(p.levels) - 1))
+            return {**point, p.name: p.levels[j]}
+        if self.steps[p.name]:
+            lo, hi = p.bounds
+            return {**point, p.name: float(np.clip(point[p.name] + direction * self.steps[p.name], lo, hi))}
+        u = p.to_unit(point[p.name]) + direction * self.unit_step[p.name]
+        return {**point, p.name: p.from_unit(u)}
+
+    def ask(self, n: int = 1) -> list[Ask]:
+        if self.declared or self.stalled:
+            return []
+        if not self.obs:
+            self._pending = dict(self.current)
+        else:
+            p = self.params[self.i % len(self.params)]
+            self._pending = self._move(self.current, p, self.direction)
+        return [Ask(self._pending, 1)]
+
+    def tell(self, point: Point, values: dict[str, float] | None) -> None:
+        super().tell(point, values)
+        loss = objective(values or {}, self.targets)
+        inside = values is not None and all(
+            t.name in values and abs(values[t.name] - t.mean) <= tolerance_band(t, self.k, 0.0, 1)
+            for t in self.targets
+        )
+        if loss < self.current_loss:
+            self.current, self.current_loss = dict(point), loss
+            self.tried_both = False
+        elif self.obs and len(self.obs) > 1:
+            if not self.tried_both:
+                self.direction, self.tried_both = -self.direction, True
+            else:
+                p = self.params[self.i % len(self.params)]
+                self.unit_step[p.name] /= 2
+                if self.steps[p.name]:
+                    self.steps[p.name] /= 2
+                self.i += 1
+                self.direction, self.tried_both = 1, False
+                if all(s < 0.01 for s in self.unit_step.values()):
+                    self.stalled = True
+        if inside:
+            self.declared = Declaration(
+                dict(point),
+                {t.name: (values[t.name], math.nan) for t in self.targets},
+                self.runs,
+                "first single run inside the band",
+            )
+
+
+class NoOptimiser(_Base):
+    """Design only: nothing to ask."""
+
+    def ask(self, n: int = 1) -> list[Ask]:
+        return []
+
+
+def make_optimiser(
+    kind: str,
+    params: list[Parameter],
+    targets: list[Target],
+    tolerance: float,
+    replicates: int,
+    verify: int,
+    seed: int,
+) -> _Base:
+    cls = {"surrogate": SurrogateOptimiser, "trial_and_error": TrialAndError, "none": NoOptimiser}[kind]
+    return cls(params, targets, tolerance=tolerance, replicates=replicates, verify=verify, seed=seed)

@@ -1,0 +1,280 @@
+"""A campaign's report: one self-contained ``report.html`` (PNG plots inlined as data
+URIs, so it opens offline and can be mailed) plus the plots as PNG files.
+
+Sections: the declared calibration, the simulated-vs-measured comparison with the
+papers' tests (F, Welch, ANOVA), convergence, force traces over the recordings,
+parameter sensitivity and the full runs table (like kure2021's Table 3).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from calib.doe import Doe, Target  # noqa: E402
+from calib.objectives import objective  # noqa: E402
+from calib.stats import compare  # noqa: E402
+from calib.store import RunRecord, Store  # noqa: E402
+
+
+def _png(fig, path: Path) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    data = buf.getvalue()
+    path.write_bytes(data)
+    return f'<img alt="{path.stem}" src="data:image/png;base64,{base64.b64encode(data).decode()}">'
+
+
+def _key(params: dict) -> str:
+    return repr(sorted(params.items()))
+
+
+def _values(recs: list[RunRecord], t: Target) -> list[float]:
+    return [
+        float(r.measures[t.measure])
+        for r in recs
+        if r.ok and r.condition == t.condition and t.measure in r.measures
+    ]
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.4g}"
+    return html.escape(str(v))
+
+
+def _table(df: pd.DataFrame) -> str:
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_fmt(v)}</td>" for v in row) + "</tr>" for row in df.itertuples(index=False)
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _convergence(recs: list[RunRecord], doe: Doe, out: Path) -> str:
+    objs = []
+    by_rep: dict[tuple, list[RunRecord]] = {}
+    for r in recs:
+        if r.phase == "validate":
+            continue
+        by_rep.setdefault((_key(r.params), r.replicate), []).append(r)
+    for group in by_rep.values():
+        vals = {}
+        for t in doe.targets:
+            v = _values(group, t)
+            if v:
+                vals[t.name] = v[0]
+        objs.append(objective(vals, doe.targets))
+    if not objs:
+        return "<p>No finished runs yet.</p>"
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    y = np.array(objs, float)
+    x = np.arange(1, len(y) + 1)
+    ok = np.isfinite(y)
+    ax.semilogy(x[ok], y[ok] + 1e-6, "o", ms=4, label="one run (replicate)")
+    best = np.minimum.accumulate(np.where(ok, y, np.inf))
+    ax.semilogy(x, best + 1e-6, "-", label="best single run so far")
+    ax.set_xlabel("simulation (in campaign order)")
+    ax.set_ylabel("objective: mean z$^2$ (-)")
+    ax.legend(fontsize=8)
+    return _png(fig, out / "convergence.png")
+
+
+def _sim_vs_meas(
+    recs: list[RunRecord],
+    targets: list[Target],
+    point: dict | None,
+    out: Path,
+    name: str,
+    phase: str | None = None,
+) -> tuple[str, pd.DataFrame]:
+    if not targets or point is None:
+        return "", pd.DataFrame()
+    mine = [r for r in recs if _key(r.params) == _key(point) and (phase is None or r.phase == phase)]
+    rows = []
+    for t in targets:
+        c = compare(_values(mine, t), t.mean, t.sd, t.n)
+        rows.append(
+            {
+                "target": t.name,
+                "measure": t.measure,
+                "condition": t.condition,
+                "measured_mean": t.mean,
+                "measured_sd": t.sd,
+                "measured_n": t.n,
+                "sim_mean": c.sim_mean,
+                "sim_sd": c.sim_sd,
+                "sim_n": c.sim_n,
+                "diff_percent": 100 * (c.sim_mean - t.mean) / t.mean if t.mean else math.nan,
+                "F_test_p": c.f_p,
+                "welch_t_p": c.welch_p,
+                "anova_p": c.anova_p,
+            }
+        )
+    df = pd.DataFrame(rows)
+    fig, ax = plt.subplots(figsize=(max(4, 1.2 * len(rows) + 2), 3.2))
+    x = np.arange(len(rows))
+    ax.errorbar(x - 0.1, df.measured_mean, yerr=df.measured_sd, fmt="s", label="measured (mean ± sd)")
+    ax.errorbar(x + 0.1, df.sim_mean, yerr=df.sim_sd.fillna(0), fmt="o", label="simulated (mean ± sd)")
+    ax.set_xticks(x, [f"{r['measure']}\n{r['condition']}" for r in rows], fontsize=8)
+    ax.legend(fontsize=8)
+    ax.set_title("simulated vs measured", fontsize=10)
+    return _png(fig, out / f"{name}.png"), df
+
+
+def _traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
+    parts = []
+    for i, t in enumerate(doe.targets):
+        if t.trace is None or point is None:
+            continue
+        runs = [r for r in recs if _key(r.params) == _key(point) and r.condition == t.condition and r.ok]
+        fig, ax = plt.subplots(figsize=(6, 3.2))
+        col = "Fx_N" if t.measure.startswith("draught") else "Fz_N"
+        ax.plot(t.trace["x_m"], t.trace[col], color="k", lw=1, label="recorded")
+        for r in runs[:5]:
+            f = Path(r.run_dir) / "force.csv"
+            if f.is_file():
+                d = pd.read_csv(f)
+                ax.plot(d["x_m"], d[col], lw=0.8, alpha=0.7, label=f"simulated, seed {r.replicate}")
+        ax.set_xlabel("travel x (m)")
+        ax.set_ylabel(f"{col.replace('_N', '')} (N)")
+        ax.legend(fontsize=7)
+        parts.append(_png(fig, out / f"trace_{i}.png"))
+    return "".join(parts)
+
+
+def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.DataFrame]:
+    import statsmodels.api as sm
+
+    pcols = [c for c in table.columns if c.startswith("param:")]
+    if table.empty or not pcols or not doe.targets:
+        return "", pd.DataFrame()
+    fig, axes = plt.subplots(
+        len(doe.targets), len(pcols), squeeze=False, figsize=(3.2 * len(pcols), 2.6 * len(doe.targets))
+    )
+    rows = []
+    for i, t in enumerate(doe.targets):
+        sub = table[(table.condition == t.condition) & (table.status == "completed")]
+        if t.measure not in sub:
+            continue
+        y = pd.to_numeric(sub[t.measure], errors="coerce")
+        X = pd.DataFrame({c[6:]: pd.to_numeric(sub[c].replace("off", 0.0), errors="coerce") for c in pcols})
+        ok = y.notna() & X.notna().all(axis=1)
+        for j, c in enumerate(X.columns):
+            ax = axes[i][j]
+            ax.plot(X[c][ok], y[ok], "o", ms=4)
+            ax.set_xlabel(c, fontsize=8)
+            ax.set_ylabel(t.measure, fontsize=8)
+        if ok.sum() > len(X.columns) + 1:
+            Z = (X[ok] - X[ok].mean()) / X[ok].std(ddof=0).replace(0, 1)
+            fit = sm.OLS(y[ok].to_numpy(), sm.add_constant(Z.to_numpy())).fit()
+            for j, c in enumerate(X.columns):
+                rows.append(
+                    {
+                        "measure": t.measure,
+                        "condition": t.condition,
+                        "parameter": c,
+                        "effect_per_sd": fit.params[j + 1],
+                        "p_value": fit.pvalues[j + 1],
+                        "r_squared": fit.rsquared,
+                    }
+                )
+    fig.tight_layout()
+    return _png(fig, out / "sensitivity.png"), pd.DataFrame(rows)
+
+
+CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
+table{border-collapse:collapse;font-size:12px;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px}
+th{background:#eee}img{max-width:100%;margin:0.5em 0}h2{border-bottom:1px solid #ccc}"""
+
+
+def write_report(doe: Doe, out_dir: Path) -> Path:
+    """Write ``report.html`` and its PNGs into ``out_dir`` from the campaign store."""
+    out = Path(out_dir)
+    store = Store(out / "campaign.sqlite")
+    recs = store.records()
+    table = store.table()
+    declared = store.get_meta("declared")
+    point = declared["point"] if declared else store.get_meta("best_point")
+    figs = out / "plots"
+    figs.mkdir(exist_ok=True)
+    started = len(recs)
+    failed = sum(1 for r in recs if not r.ok)
+    parts = [
+        f"<h1>Calibration report: {html.escape(doe.name)}</h1>",
+        f"<p>Case <code>{html.escape(str(doe.case.source))}</code>, test "
+        f"{html.escape(doe.case.test)}; {started} simulations in the store ({failed} failed), "
+        f"optimiser {doe.optimiser['kind']}, design {doe.design['kind']}.</p>",
+    ]
+    parts.append("<h2>Calibrated parameters</h2>")
+    if point:
+        state = (
+            ("declared after " + str(declared["runs_used"]) + " simulations: " + declared["note"])
+            if declared
+            else "not declared (budget spent); best observed point shown"
+        )
+        parts.append(f"<p>{html.escape(state)}</p>")
+        parts.append(
+            _table(
+                pd.DataFrame(
+                    [
+                        {
+                            "parameter": k,
+                            "value": v,
+                            "plausible range": (declared or {}).get("uncertainty", {}).get(k, ""),
+                        }
+                        for k, v in point.items()
+                    ]
+                )
+            )
+        )
+    img, df = _sim_vs_meas(recs, doe.targets, point, figs, "sim_vs_measured")
+    if img:
+        parts += [
+            "<h2>Simulated vs measured (fitted targets)</h2>",
+            img,
+            _table(df),
+            "<p>F-test: variances; Welch: unpaired t-test of means (kure2021 Table 4); "
+            "ANOVA: one-way, simulation against experiment (katinas2025).</p>",
+        ]
+    if doe.validation_targets:
+        img, df = _sim_vs_meas(recs, doe.validation_targets, point, figs, "validation", phase="validate")
+        parts += ["<h2>Validation (conditions not used for fitting)</h2>", img, _table(df)]
+    parts += ["<h2>Convergence</h2>", _convergence(recs, doe, figs)]
+    tr = _traces(recs, doe, point, figs)
+    if tr:
+        parts += ["<h2>Force traces</h2>", tr]
+    img, sens = _sensitivity(table, doe, figs)
+    if img:
+        parts += ["<h2>Parameter sensitivity</h2>", img]
+        if not sens.empty:
+            parts.append(_table(sens))
+    if not table.empty:
+        cols = [c for c in table.columns if c not in ("key",)]
+        keep = [
+            c
+            for c in cols
+            if c.startswith("param:")
+            or c in ("trial", "phase", "condition", "replicate", "status", "wall_s", "message")
+            or c in {t.measure for t in doe.targets + doe.validation_targets}
+        ]
+        parts += ["<h2>All runs</h2>", _table(table[keep])]
+    page = (
+        f"<!doctype html><html><head><meta charset='utf-8'><title>calib report: "
+        f"{html.escape(doe.name)}</title><style>{CSS}</style></head><body>{''.join(parts)}</body></html>"
+    )
+    path = out / "report.html"
+    path.write_text(page)
+    return path

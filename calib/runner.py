@@ -1,0 +1,287 @@
+"""Run one LIGGGHTS deck in its own folder and classify what happened.
+
+write input -> execute -> read results, as ASE's calculators do. Every run ends in an
+:class:`Outcome` with a :class:`Status`; a failed run is data, never an exception
+that stops a campaign. Facts this module is built on (../shared/liggghts/NOTES.md):
+
+* ``ERROR on proc 0`` lines are lost when serial LIGGGHTS writes to a file: serial
+  runs go through ``stdbuf -o0`` so the line reaches stdout.txt;
+* LIGGGHTS exits 0 when every atom is lost or the time step is far too large, so the
+  atom counts and the end-of-deck marker ``CALIB_END`` are checked;
+* SIGKILL of mpirun orphans its ranks: a timeout sends SIGTERM to the whole process
+  group first, and the child gets SIGTERM if calib itself dies (PR_SET_PDEATHSIG).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+from pathlib import Path
+
+from calib.decks import Deck
+from calib.errors import LiggghtsNotFound
+from calib.parsers import read_log
+
+
+class Status(str, Enum):
+    COMPLETED = "completed"
+    LIGGGHTS_ERROR = "liggghts_error"
+    PARTICLES_LOST = "particles_lost"
+    TIMESTEP_TOO_LARGE = "timestep_too_large"
+    TIMEOUT = "timeout"
+    KILLED = "killed"
+    INCOMPLETE = "incomplete"  # exited 0 without reaching the end of the deck
+
+
+@dataclass
+class Outcome:
+    """How one run ended. ``message`` is LIGGGHTS's own text where it gave one."""
+
+    status: Status
+    message: str = ""
+    returncode: int | None = None
+    wall_s: float = 0.0
+    loop_s: float = 0.0
+    steps: int = 0
+    natoms_start: int | None = None
+    natoms_end: int | None = None
+    run_dir: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == Status.COMPLETED
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["status"] = self.status.value
+        return d
+
+    @classmethod
+    def from_json(cls, d: dict) -> Outcome:
+        return cls(**{**d, "status": Status(d["status"])})
+
+
+LOST_TOLERANCE = 0.02  # share of atoms that may leave the box before a run counts as failed
+
+
+def liggghts_executable() -> str:
+    exe = os.environ.get("CALIB_LIGGGHTS", "liggghts")
+    if shutil.which(exe) is None and not Path(exe).is_file():
+        raise LiggghtsNotFound(
+            f"'{exe}' not found. Install Debian's LIGGGHTS: "
+            "apt-get update && apt-get install -y --no-install-recommends liggghts"
+        )
+    return exe
+
+
+def command(deck_file: str, np: int = 1, executable: str | None = None) -> list[str]:
+    """The argv for a run (no shell)."""
+    exe = executable or liggghts_executable()
+    args = [exe, "-in", deck_file, "-log", "log.liggghts"]
+    if np > 1:
+        return ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(np), *args]
+    if shutil.which("stdbuf"):
+        return ["stdbuf", "-o0", "-e0", *args]
+    return args
+
+
+def _die_with_parent() -> None:
+    # runs in the child between fork and exec: SIGTERM it if calib dies
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+_STEP_ROW = re.compile(rb"^\s*(\d+)\s+[-+0-9.eE]+\s")
+
+
+def _last_step(path: Path, nbytes: int = 4096) -> int | None:
+    try:
+        with path.open("rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            size = fh.tell()
+            fh.seek(max(0, size - nbytes))
+            tail = fh.read().splitlines()
+    except OSError:
+        return None
+    for line in reversed(tail):
+        m = _STEP_ROW.match(line)
+        if m:
+            return int(m.group(1))
+    return None
+
+
+def _kill_group(proc: subprocess.Popen, grace_s: float = 10.0) -> None:
+    """SIGTERM the whole process group (mpirun passes it on to its ranks), then SIGKILL."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    try:
+        proc.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+
+
+def run_deck(
+    deck: Deck,
+    run_dir: Path,
+    np: int = 1,
+    timeout_s: float = 3600.0,
+    executable: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Outcome:
+    """Write ``deck`` into ``run_dir``, run LIGGGHTS there and classify the result.
+
+    ``progress(step, total_steps)`` is called about once a second while it runs.
+    The outcome is also written to ``run_dir/outcome.json``.
+    """
+    run_dir = Path(run_dir)
+    deck_path = deck.write(run_dir)
+    for name, src in deck.needs.items():
+        dst = run_dir / name
+        if dst.exists() or dst.is_symlink():
+            dst.unlink()
+        os.symlink(Path(src).resolve(), dst)  # a bed restart is shared, not copied
+    argv = command(deck_path.name, np=np, executable=executable)
+    stdout = run_dir / "stdout.txt"
+    t0 = time.monotonic()
+    timed_out = False
+    step0: int | None = None
+    with stdout.open("wb") as out:
+        proc = subprocess.Popen(
+            argv,
+            cwd=run_dir,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
+        )
+        try:
+            while True:
+                try:
+                    proc.wait(timeout=1.0)
+                    break
+                except subprocess.TimeoutExpired:
+                    pass
+                if time.monotonic() - t0 > timeout_s:
+                    timed_out = True
+                    _kill_group(proc)
+                    break
+                if progress is not None:
+                    step = _last_step(stdout)
+                    if step is not None:
+                        # a restart continues the step count: report steps of this run
+                        step0 = step if step0 is None else step0
+                        progress(step - step0, int(deck.meta.get("steps", 0)))
+        except BaseException:
+            _kill_group(proc, grace_s=5.0)  # Ctrl-C or an error: leave no ranks behind
+            raise
+    wall = time.monotonic() - t0
+    outcome = classify(
+        proc.returncode, stdout.read_text(errors="replace"), deck, timed_out=timed_out, timeout_s=timeout_s
+    )
+    outcome.wall_s = wall
+    outcome.run_dir = str(run_dir)
+    (run_dir / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=1))
+    return outcome
+
+
+def classify(
+    returncode: int | None,
+    stdout_text: str,
+    deck: Deck | None = None,
+    timed_out: bool = False,
+    timeout_s: float | None = None,
+) -> Outcome:
+    """Pure classification of a finished run from its exit code and screen output."""
+    log = read_log(text=stdout_text)
+    expected = deck.expected_atoms if deck else None
+    start = _int_or_none(log.markers.get("NATOMS"))
+    end = _int_or_none(log.markers.get("NATOMS_END"))
+    if end is None and log.runs:
+        atoms = log.runs[-1].data.get("Atoms")
+        if atoms is not None and len(atoms):
+            end = int(atoms.iloc[-1])
+    steps = sum(r.nsteps or 0 for r in log.runs)
+    base = dict(
+        returncode=returncode,
+        loop_s=log.total_loop_time_s,
+        steps=steps,
+        natoms_start=start,
+        natoms_end=end,
+        warnings=[w for w in log.warnings if w.strip() != "WARNING:"][:20],
+    )
+    dt_warn = [w for w in log.warnings if "rayleigh" in w.lower() or "hertz" in w.lower()]
+    if timed_out:
+        return Outcome(
+            Status.TIMEOUT,
+            f"no result within the timeout of {timeout_s:.0f} s; "
+            "raise run.timeout_s or reduce particles.count",
+            **base,
+        )
+    if log.errors:
+        msg = log.errors[0]
+        if "time-step" in msg:
+            return Outcome(Status.TIMESTEP_TOO_LARGE, msg, **base)
+        if "Lost atoms" in msg:
+            return Outcome(
+                Status.PARTICLES_LOST, msg + " (the counts LIGGGHTS prints here are wrong)", **base
+            )
+        return Outcome(Status.LIGGGHTS_ERROR, msg, **base)
+    if returncode is not None and returncode != 0:
+        if returncode < 0 or returncode in (128 + 9, 128 + 15, 137, 143):
+            sig = -returncode if returncode < 0 else returncode - 128
+            return Outcome(Status.KILLED, f"LIGGGHTS was killed by signal {sig}", **base)
+        tail = [ln for ln in stdout_text.splitlines()[-20:] if ln.strip()]
+        hint = "MPI_ABORT without an ERROR line" if "MPI_ABORT" in stdout_text else "no ERROR line"
+        if returncode == 136 or "Floating point exception" in stdout_text:
+            hint = "floating point exception (SIGFPE) inside LIGGGHTS"
+        return Outcome(
+            Status.LIGGGHTS_ERROR, f"exit code {returncode}, {hint}: " + (tail[-1] if tail else ""), **base
+        )
+    reference = start if start is not None else expected
+    if reference and end is not None and end < reference * (1 - LOST_TOLERANCE):
+        msg = f"{reference - end} of {reference} particles left the box"
+        dt_frac = deck.meta.get("dt_fraction_rayleigh") if deck else None
+        if dt_warn or (dt_frac is not None and dt_frac > 0.3):
+            return Outcome(
+                Status.TIMESTEP_TOO_LARGE,
+                msg
+                + "; time step too large: "
+                + (dt_warn[0] if dt_warn else f"dt is {100 * dt_frac:.0f} % of the Rayleigh time"),
+                **base,
+            )
+        return Outcome(Status.PARTICLES_LOST, msg + " (no pile or bed? rolling resistance off?)", **base)
+    if "END" not in log.markers:
+        if reference == 0 or end == 0:
+            return Outcome(Status.PARTICLES_LOST, "no particles in the simulation", **base)
+        return Outcome(
+            Status.INCOMPLETE, "LIGGGHTS stopped before the end of the deck (no CALIB_END marker)", **base
+        )
+    if reference and start is not None and expected and start < expected * 0.95:
+        base["warnings"] = [f"only {start} of {expected} particles were inserted"] + base["warnings"]
+    return Outcome(Status.COMPLETED, "", **base)
+
+
+def _int_or_none(v: str | None) -> int | None:
+    try:
+        return int(float(v)) if v is not None else None
+    except ValueError:
+        return None

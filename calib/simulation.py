@@ -1,0 +1,340 @@
+"""One simulation of a case, end to end: render -> run LIGGGHTS -> parse -> measure.
+
+:func:`simulate` is what ``calib simulate`` calls and what a campaign calls per run.
+Bin tests run in two stages: a *bed* (pour and settle, ``bed.restart``) that is made
+once and reused by every pass whose bed inputs are equal, then the *pass* of the tool.
+
+Results are a flat dict of measures with units in the key names (``angle_deg``,
+``draught_N``...), written to ``result.json``; a tool pass also writes ``force.csv``
+with ``t_s,x_m,Fx_N,Fy_N,Fz_N`` (x_m = travel since the pass started, Fx_N the
+draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from calib import measures
+from calib.config import Case
+from calib.decks import Deck, aor_deck, bed_case_values, fill_deck, pass_deck
+from calib.materials import rayleigh_time_s
+from calib.parsers import read_dump, read_fix_print
+from calib.runner import Outcome, Status, run_deck
+
+Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
+
+
+@dataclass
+class SimResult:
+    """``measures`` are the lab quantities; ``outcome`` says how the (last) run ended."""
+
+    outcome: Outcome
+    measures: dict[str, Any] = field(default_factory=dict)
+    run_dir: Path | None = None
+    trace: pd.DataFrame | None = None
+    bed_reused: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome.ok and "error" not in self.measures
+
+
+def _annotate(deck: Deck, case: Case) -> Deck:
+    p, m = case["particles"], case["material"]
+    t_r = rayleigh_time_s(
+        p["radius_m"] * (1 - p["radius_spread"]),
+        p["density_kg_m3"],
+        m["youngs_modulus_Pa"],
+        m["poisson_ratio"],
+    )
+    deck.meta["dt_fraction_rayleigh"] = deck.meta["dt_s"] / t_r
+    return deck
+
+
+def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -> list[Path]:
+    """Write the decks and meshes of a case without running (``calib render``)."""
+    out_dir = Path(out_dir)
+    if case.test == "angle_of_repose":
+        return [aor_deck(case).write(out_dir)]
+    fill = fill_deck(case).write(out_dir / "bed")
+    surface = bed_surface_m if bed_surface_m is not None else _guess_surface(case)
+    passd = pass_deck(case, out_dir / "bed" / "bed.restart", surface).write(out_dir / "pass")
+    return [fill, passd]
+
+
+def _guess_surface(case: Case) -> float:
+    """Bed height estimate (m) before the bed exists: random loose packing ~0.6."""
+    b, p = case["bin"], case["particles"]
+    vol = p["count"] * 4 / 3 * np.pi * p["radius_m"] ** 3 * (1 + 3 * p["radius_spread"] ** 2)
+    return float(vol / 0.6 / (b["length_m"] * b["width_m"]))
+
+
+# ---------------------------------------------------------------------- the beds
+
+
+def bed_id(case: Case) -> str:
+    """Identity of a settled bed: hash of the fill deck (all that defines the bed)."""
+    return fill_deck(case).digest()[:16]
+
+
+@contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    # two runs that need the same bed must not both pour it
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+@dataclass
+class Bed:
+    dir: Path
+    id: str
+    surface_m: float
+    outcome: Outcome
+    reused: bool
+
+
+def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progress | None = None) -> Bed:
+    """Pour and settle the bed of ``case`` once; later calls reuse it."""
+    deck = _annotate(fill_deck(case), case)
+    bid = deck.digest()[:16]
+    bdir = Path(beds_dir) / bid
+    done = bdir / "bed.json"
+    with _locked(Path(beds_dir) / f".{bid}.lock"):
+        if done.is_file():
+            info = json.loads(done.read_text())
+            return Bed(bdir, bid, info["surface_m"], Outcome.from_json(info["outcome"]), True)
+        # serial fill: insert/pack under MPI may insert fewer particles (NOTES.md)
+        cb = (lambda s, n: progress("bed", s, n)) if progress else None
+        out = run_deck(deck, bdir, np=1, timeout_s=case["run"]["timeout_s"], progress=cb)
+        surface = float("nan")
+        if out.ok:
+            try:
+                atoms = read_dump(bdir / "post" / "final.dump").atoms
+                surface = bed_surface_m(atoms, case)
+            except Exception as exc:  # a bed we cannot measure is a failed bed
+                out = Outcome(Status.INCOMPLETE, f"bed dump unreadable: {exc}", run_dir=str(bdir))
+        if out.ok:
+            done.write_text(
+                json.dumps({"surface_m": surface, "outcome": out.to_json(), "bed_id": bid}, indent=1)
+            )
+        return Bed(bdir, bid, surface, out, False)
+
+
+def bed_surface_m(atoms: pd.DataFrame, case: Case) -> float:
+    """Mean height (m) of the settled surface, away from the walls by two diameters."""
+    b = case["bin"]
+    d = 2 * case["particles"]["radius_m"]
+    x = (2 * d, b["length_m"] - 2 * d)
+    y = (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d)
+    _, z = measures.furrow_profile(atoms, x, y)
+    return float(np.nanmean(z))
+
+
+# -------------------------------------------------------------------- simulate
+
+
+def simulate(
+    case: Case,
+    out_dir: Path,
+    np_ranks: int | None = None,
+    beds_dir: Path | None = None,
+    bed_case: Case | None = None,
+    progress: Progress | None = None,
+) -> SimResult:
+    """Run ``case`` in ``out_dir`` and measure it. Writes result.json (and force.csv).
+
+    ``bed_case`` is the case whose bed a tool pass starts from (default: ``case``):
+    a campaign passes its base case so that every trial shares one bed, re-settled
+    for ``bin.resettle_s`` with the trial's own parameters.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    np_ranks = np_ranks or case["run"]["np"]
+    if case.test == "angle_of_repose":
+        result = _simulate_aor(case, out_dir, np_ranks, progress)
+    else:
+        result = _simulate_bin(
+            case, out_dir, np_ranks, beds_dir or out_dir / "beds", bed_case or case, progress
+        )
+    write_result(result, out_dir)
+    return result
+
+
+def write_result(result: SimResult, out_dir: Path) -> None:
+    payload = {
+        "status": result.outcome.status.value,
+        "message": result.outcome.message,
+        "measures": result.measures,
+        "outcome": result.outcome.to_json(),
+        "bed_reused": result.bed_reused,
+    }
+    (out_dir / "result.json").write_text(json.dumps(payload, indent=1, default=_jsonable))
+    if result.trace is not None:
+        result.trace.to_csv(out_dir / "force.csv", index=False, float_format="%.6g")
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | None) -> SimResult:
+    deck = _annotate(aor_deck(case), case)
+    cb = (lambda s, n: progress("aor", s, n)) if progress else None
+    out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
+    res = SimResult(out, run_dir=out_dir)
+    if not out.ok:
+        return res
+    try:
+        atoms = read_dump(out_dir / "post" / "final.dump").atoms
+        # particles held up in the lifted cylinder are not part of the pile
+        pa = measures.pile_angle(atoms, max_z=case["cylinder"]["height_m"])
+    except (ValueError, Exception) as exc:  # no pile formed is a result, not a crash
+        res.measures = {"error": str(exc)}
+        return res
+    res.measures = {
+        "angle_deg": pa.angle_deg,
+        "angle_sd_deg": pa.sector_sd_deg,
+        "angle_all_azimuth_deg": pa.angle_all_deg,
+        "cone_angle_deg": pa.cone_deg,
+        "pile_height_m": pa.height_m,
+        "base_radius_m": pa.base_radius_m,
+        "particles": pa.n_particles,
+        "sector_angles_deg": list(pa.sector_deg),
+        "wall_s": out.wall_s,
+        "loop_s": out.loop_s,
+    }
+    return res
+
+
+def steady_window(case: Case) -> tuple[float, float]:
+    """The steady window (m of travel) from ``measure``: window_m, the last
+    active_length_m, or by default 40-95 % of the travel."""
+    m, travel = case["measure"], case["tool"]["travel_m"]
+    if m["window_m"]:
+        return float(m["window_m"][0]), float(m["window_m"][1])
+    if m["active_length_m"]:
+        return max(0.0, travel - m["active_length_m"]), travel
+    return 0.4 * travel, 0.95 * travel
+
+
+def read_trace(run_dir: Path, deck: Deck, case: Case) -> pd.DataFrame:
+    """force.txt -> DataFrame t_s, x_m, Fx_N (draught, + against travel), Fy_N, Fz_N."""
+    raw = read_fix_print(Path(run_dir) / "post" / "force.txt")
+    dt = deck.meta["dt_s"]
+    t0 = _resettle_steps(deck) * dt
+    t = raw.iloc[:, 0].to_numpy() - t0
+    trace = pd.DataFrame(
+        {
+            "t_s": t,
+            "x_m": case["tool"]["speed_m_s"] * t,
+            "Fx_N": -raw.iloc[:, 2].to_numpy(),
+            "Fy_N": raw.iloc[:, 3].to_numpy(),
+            "Fz_N": raw.iloc[:, 4].to_numpy(),
+        }
+    )
+    return trace[trace["t_s"] > 0].reset_index(drop=True)
+
+
+def _resettle_steps(deck: Deck) -> int:
+    for line in deck.text.splitlines():
+        if line.startswith("run ") or line.startswith("run\t"):
+            return int(line.split()[1])  # the first run of a pass deck is the re-settle
+    return 0
+
+
+def _simulate_bin(
+    case: Case, out_dir: Path, np_ranks: int, beds_dir: Path, bed_case: Case, progress: Progress | None
+) -> SimResult:
+    bed = prepare_bed(bed_case, beds_dir, progress=progress)
+    if not bed.outcome.ok:
+        bad = Outcome(
+            bed.outcome.status,
+            f"bed: {bed.outcome.message}",
+            **{k: v for k, v in bed.outcome.to_json().items() if k not in ("status", "message")},
+        )
+        return SimResult(bad, run_dir=out_dir)
+    deck = _annotate(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
+    cb = (lambda s, n: progress("pass", s, n)) if progress else None
+    out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
+    res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)
+    if not out.ok:
+        return res
+    try:
+        trace = read_trace(out_dir, deck, case)
+        res.trace = trace
+        win = steady_window(case)
+        sf = measures.steady_force(trace, window_m=win)
+        res.measures = {
+            "draught_N": sf.draught_N,
+            "draught_sd_N": sf.draught_sd_N,
+            "draught_se_N": sf.draught_se_N,
+            "vertical_N": sf.vertical_N,
+            "vertical_sd_N": sf.vertical_sd_N,
+            "vertical_se_N": sf.vertical_se_N,
+            "lateral_N": sf.lateral_N,
+            "total_force_N": measures.total_force(sf.draught_N, sf.vertical_N),
+            "energy_J": measures.energy_J(trace, win),
+            "window_m": list(win),
+            "samples": sf.n_samples,
+            "bed_surface_m": bed.surface_m,
+            "tool_bottom_z_m": deck.meta["tool_z_m"],
+            "bed_id": bed.id,
+            "wall_s": out.wall_s,
+            "loop_s": out.loop_s,
+        }
+        if case["measure"]["furrow"] or case.test == "plough":
+            rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
+            res.measures.update(_furrow(out_dir, case, bed.surface_m, rear))
+    except (ValueError, Exception) as exc:
+        res.measures = {"error": f"{type(exc).__name__}: {exc}"}
+    return res
+
+
+def _furrow(run_dir: Path, case: Case, z_ref: float, tool_rear_x_m: float) -> dict[str, Any]:
+    """Furrow profile across y at the end of the pass, averaged along x over the
+    stretch the tool has fully left: from two particle diameters past the bin's front
+    wall to two diameters before the tool's rear (``tool_rear_x_m``)."""
+    atoms = read_dump(Path(run_dir) / "post" / "final.dump").atoms
+    b = case["bin"]
+    d = 2 * case["particles"]["radius_m"]
+    lo, hi = 2 * d, tool_rear_x_m - 2 * d
+    if hi - lo < 2 * d:
+        return {
+            "furrow_error": f"no stretch behind the tool to measure (x {lo:.3f}-{hi:.3f} m): "
+            "lengthen tool.travel_m"
+        }
+    y, z = measures.furrow_profile(atoms, (lo, hi), (-b["width_m"] / 2 + d, b["width_m"] / 2 - d))
+    area = measures.furrow_area_m2(y, z, z_ref)
+    return {
+        "furrow_area_m2": area,
+        "furrow_area_mm2": area * 1e6,
+        "furrow_x_range_m": [lo, hi],
+        "furrow_y_m": [float(v) for v in y],
+        "furrow_z_m": [float(v) for v in z],
+    }
+
+
+def result_digest(case: Case) -> str:
+    return hashlib.sha256(json.dumps(case.data, sort_keys=True, default=str).encode()).hexdigest()
+
+
+__all__ = ["simulate", "render_case", "prepare_bed", "SimResult", "bed_case_values"]

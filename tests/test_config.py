@@ -1,0 +1,93 @@
+from __future__ import annotations
+
+import pytest
+
+from calib.config import OFF, apply_overrides, load_case, parse_value
+from calib.errors import ConfigError
+from calib.resources import cases_dir
+
+CASES = cases_dir()
+
+BASE = """\
+test: sandbin
+particles:
+  radius_m: 0.008
+  count: 100
+sand_sand: {friction: 0.7, rolling_friction: off}
+tool:
+  depth_m: 0.08
+"""
+
+
+def test_shipped_smoke_cases_load():
+    for name in ("aor", "sandbin", "plough"):
+        case = load_case(CASES / "smoke" / f"{name}.yaml")
+        assert case.test in ("angle_of_repose", "sandbin", "plough")
+
+
+def test_defaults_and_off(write):
+    case = load_case(write("c.yaml", BASE))
+    assert case["sand_sand"]["rolling_friction"] == OFF
+    assert case["sand_tool"]["friction"] == 0.4  # default filled
+    assert case["particles"]["density_kg_m3"] == 2650.0
+
+
+def test_exponent_without_dot_is_a_number(write):
+    case = load_case(write("c.yaml", BASE + "material:\n  youngs_modulus_Pa: 2e6\n"))
+    assert case["material"]["youngs_modulus_Pa"] == 2e6
+
+
+@pytest.mark.parametrize(
+    "extra, line, key, words",
+    [
+        ("  depht_m: 0.1\n", 8, "tool.depht_m", "did you mean 'depth_m'"),
+        ("  speed_m_s: fast\n", 8, "tool.speed_m_s", "expected a number"),
+        ("  kind: plow\n", 8, "tool.kind", "not one of"),
+        ("  travel_m: -0.2\n", 8, "tool.travel_m", "must be > 0"),
+    ],
+)
+def test_bad_case_names_file_line_key(write, extra, line, key, words):
+    path = write("bad.yaml", BASE + extra)
+    with pytest.raises(ConfigError) as err:
+        load_case(path)
+    e = err.value
+    assert e.file == str(path) and e.line == line and e.key == key
+    assert words in str(e)
+
+
+def test_unknown_top_level_key(write):
+    with pytest.raises(ConfigError) as err:
+        load_case(write("bad.yaml", BASE + "partikles: {}\n"))
+    assert err.value.line == 8 and err.value.key == "partikles"
+
+
+def test_missing_required(write):
+    with pytest.raises(ConfigError) as err:
+        load_case(write("bad.yaml", "test: sandbin\nparticles: {count: 10}\n"))
+    assert err.value.key == "particles.radius_m"
+
+
+def test_not_yaml(write):
+    with pytest.raises(ConfigError) as err:
+        load_case(write("bad.yaml", "test: [sandbin\n"))
+    assert "not valid YAML" in str(err.value)
+
+
+def test_overrides_aliases_and_revalidation(write):
+    case = load_case(write("c.yaml", BASE))
+    new = apply_overrides(case, {"mu_r": 0.2, "tool.depth_m": 0.1, "E": 3e6})
+    assert new["sand_sand"]["rolling_friction"] == 0.2
+    assert new["tool"]["depth_m"] == 0.1
+    assert new["material"]["youngs_modulus_Pa"] == 3e6
+    assert case["tool"]["depth_m"] == 0.08  # the original is untouched
+    with pytest.raises(ConfigError, match="did you mean"):
+        apply_overrides(case, {"mu_rr": 0.2})
+    with pytest.raises(ConfigError, match="expected a number"):
+        apply_overrides(case, {"depth": "deep"})
+
+
+def test_parse_value():
+    assert parse_value("off") == OFF
+    assert parse_value("3") == 3
+    assert parse_value("2e6") == 2e6
+    assert parse_value("stl") == "stl"

@@ -1,0 +1,90 @@
+"""doe.yaml validation: each bad file names its file, line and key; nothing runs."""
+
+from __future__ import annotations
+
+import pytest
+
+from calib.doe import load_doe
+from calib.errors import ConfigError
+from calib.resources import cases_dir
+
+CASES = cases_dir()
+
+CASE = (CASES / "smoke" / "aor.yaml").resolve()
+
+GOOD = f"""\
+name: t
+case: {CASE}
+parameters:
+  mu_r: {{bounds: [0.02, 0.6]}}
+  E: {{bounds: [1e6, 1e7], scale: log}}
+targets:
+  - measure: angle_deg
+    mean: 26.0
+    sd: 0.5
+budget: 10
+"""
+
+
+def test_good_doe_loads(write):
+    doe = load_doe(write("doe.yaml", GOOD))
+    assert [p.path for p in doe.parameters] == ["sand_sand.rolling_friction", "material.youngs_modulus_Pa"]
+    assert doe.targets[0].condition == "default"
+    p = doe.parameters[1]
+    assert p.from_unit(p.to_unit(3e6)) == pytest.approx(3e6)
+
+
+def test_shipped_example_loads():
+    doe = load_doe(CASES / "smoke" / "doe_aor.yaml")
+    assert doe.optimiser["kind"] == "surrogate" and doe.jobs == 2
+
+
+# (what is wrong, replace this, with this, line expected, key expected, words in message)
+BAD = [
+    ("unknown key", "budget: 10", "budgett: 10", 10, "budgett", "did you mean 'budget'"),
+    ("wrong type", "budget: 10", "budget: ten", 10, "budget", "expected an integer"),
+    ("bounds order", "[0.02, 0.6]", "[0.6, 0.02]", 4, "parameters.mu_r.bounds", "wrong order"),
+    ("log of zero", "[1e6, 1e7], scale: log", "[0, 1e7], scale: log", 5, "parameters.E.bounds", "log scale"),
+    ("unknown parameter", "  mu_r: {", "  mu_rr: {", 4, "parameters.mu_rr", "did you mean 'mu_r'"),
+    ("bad scale", "scale: log", "scale: logarithmic", 5, "parameters.E.scale", "not one of"),
+    ("missing case file", f"case: {CASE}", "case: nosuch.yaml", 2, "case", "not found"),
+    ("target key", "    sd: 0.5", "    sdev: 0.5", 9, "targets[0].sdev", "did you mean 'sd'"),
+    (
+        "target condition",
+        "    sd: 0.5",
+        "    sd: 0.5\n    condition: slow",
+        10,
+        "targets[0].condition",
+        "unknown condition",
+    ),
+    (
+        "bounds and levels",
+        "{bounds: [0.02, 0.6]}",
+        "{bounds: [0.02, 0.6], levels: [0.1]}",
+        4,
+        "parameters.mu_r",
+        "either bounds",
+    ),
+    (
+        "trace missing",
+        "    sd: 0.5",
+        "    sd: 0.5\n    trace: nosuch.csv",
+        10,
+        "targets[0].trace",
+        "not found",
+    ),
+    ("bad design", "budget: 10", "budget: 10\ndesign: {kind: random}", 11, "design.kind", "not one of"),
+]
+
+
+@pytest.mark.parametrize("what, old, new, line, key, words", BAD, ids=[b[0] for b in BAD])
+def test_bad_doe(write, what, old, new, line, key, words):
+    assert old in GOOD
+    path = write("doe.yaml", GOOD.replace(old, new, 1))
+    with pytest.raises(ConfigError) as err:
+        load_doe(path)
+    e = err.value
+    assert e.file == str(path), what
+    assert e.key == key, str(e)
+    assert e.line == line, str(e)
+    assert words in str(e)

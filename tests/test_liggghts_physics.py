@@ -1,0 +1,93 @@
+"""Real LIGGGHTS at reduced particle counts: every smoke case runs and measures, and the
+responses a DEM engineer insists on come out with contrasts far above DEM noise
+(NOTES.md: ~1.5-3 deg seed-to-seed on a small pile, 1-2 N on a small tine's draught)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from calib.config import load_case
+from calib.resources import cases_dir
+from calib.runner import Status
+from calib.simulation import simulate
+
+CASES = cases_dir()
+
+pytestmark = pytest.mark.liggghts
+
+
+def smoke(name: str):
+    return load_case(CASES / "smoke" / f"{name}.yaml")
+
+
+@pytest.fixture(scope="module")
+def beds(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("beds")
+
+
+def test_smoke_aor_runs_and_measures(tmp_path):
+    res = simulate(smoke("aor"), tmp_path)
+    assert res.outcome.status == Status.COMPLETED, res.outcome.message
+    m = res.measures
+    assert 12 < m["angle_deg"] < 40 and m["angle_sd_deg"] > 0
+    assert m["particles"] == 1200
+    assert (tmp_path / "result.json").is_file()
+
+
+def test_more_rolling_resistance_steeper_pile(tmp_path):
+    low = simulate(smoke("aor").with_values({"mu_r": 0.03}), tmp_path / "low")
+    high = simulate(smoke("aor").with_values({"mu_r": 0.5}), tmp_path / "high")
+    assert low.ok and high.ok
+    # seen here: 17.8 vs 28.6 deg; one run's noise is ~1.5-3 deg
+    assert high.measures["angle_deg"] - low.measures["angle_deg"] > 5.0
+
+
+def test_smoke_sandbin_runs_and_writes_force_csv(tmp_path, beds):
+    res = simulate(smoke("sandbin"), tmp_path, beds_dir=beds)
+    assert res.ok, res.outcome.message
+    m = res.measures
+    assert 15 < m["draught_N"] < 80 and m["draught_se_N"] > 0 and m["energy_J"] > 0
+    head = (tmp_path / "force.csv").read_text().splitlines()[0]
+    assert head == "t_s,x_m,Fx_N,Fy_N,Fz_N"
+    assert m["window_m"] == [0.08, 0.19]
+
+
+def test_deeper_tool_more_draught(tmp_path, beds):
+    base = smoke("sandbin")
+    shallow = simulate(base.with_values({"depth": 0.05}), tmp_path / "s", beds_dir=beds, bed_case=base)
+    deep = simulate(base.with_values({"depth": 0.09}), tmp_path / "d", beds_dir=beds, bed_case=base)
+    assert shallow.ok and deep.ok and deep.bed_reused
+    # seen here: 15.8 vs 38.3 N from one bed
+    assert deep.measures["draught_N"] > 1.6 * shallow.measures["draught_N"]
+
+
+def test_tool_friction_raises_tool_force(tmp_path, beds):
+    base = smoke("sandbin")
+    lo = simulate(base.with_values({"mu_tool": 0.1}), tmp_path / "lo", beds_dir=beds, bed_case=base)
+    hi = simulate(base.with_values({"mu_tool": 0.8}), tmp_path / "hi", beds_dir=beds, bed_case=base)
+    assert lo.ok and hi.ok
+    assert hi.measures["draught_N"] > 1.15 * lo.measures["draught_N"]
+    assert hi.measures["draught_N"] - lo.measures["draught_N"] > 3 * max(
+        hi.measures["draught_se_N"], lo.measures["draught_se_N"]
+    )
+
+
+def test_smoke_plough_runs_with_furrow(tmp_path):
+    res = simulate(smoke("plough"), tmp_path)
+    assert res.ok, res.outcome.message
+    m = res.measures
+    assert m["draught_N"] > 50 and m["vertical_N"] < 0  # the blade is pulled down, as in ucgul2020
+    assert "furrow_area_mm2" in m
+
+
+def test_cohesion_raises_plough_force(tmp_path):
+    base = smoke("plough").with_values({"ced": 1e5})
+    on = simulate(base, tmp_path / "on", beds_dir=tmp_path / "beds")
+    off = simulate(
+        base.with_values({"ced": "off"}), tmp_path / "off", beds_dir=tmp_path / "beds", bed_case=base
+    )
+    assert on.ok and off.ok and off.bed_reused
+    # seen here: 322 vs 166 N
+    assert on.measures["draught_N"] > 1.4 * off.measures["draught_N"]

@@ -1,0 +1,91 @@
+"""Designs, the GP surrogate and the ask/tell optimisers on analytic noisy functions
+(unit tests of the search logic; the real-LIGGGHTS campaign is in test_liggghts_campaign)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from calib.designs import full_factorial, latin_hypercube, make_design, one_factor_at_a_time, sobol
+from calib.doe import Parameter, Target
+from calib.optimisers import GaussianProcess, SurrogateOptimiser, TrialAndError
+from calib.stats import anova_from_stats, compare, f_test
+
+MU = Parameter("mu_r", "sand_sand.rolling_friction", bounds=(0.0, 1.0))
+E = Parameter("E", "material.youngs_modulus_Pa", bounds=(1e6, 1e7), scale="log")
+RR = Parameter("rr", "sand_sand.rolling_friction", levels=["off", 0.12, 0.2])
+
+
+def test_designs():
+    assert len(full_factorial([MU, RR], levels=3)) == 9
+    lhs = latin_hypercube([MU, E], 8, seed=1)
+    assert len(lhs) == 8 and all(1e6 <= p["E"] <= 1e7 for p in lhs)
+    # a Latin hypercube puts one point in each of the 8 strata of every parameter
+    assert sorted(int(p["mu_r"] * 8) for p in lhs) == list(range(8))
+    assert len(sobol([MU, E], 5)) == 5
+    oat = one_factor_at_a_time([MU, RR])
+    assert oat[0] == {"mu_r": 0.5, "rr": 0.12} and {"mu_r": 0.5, "rr": "off"} in oat
+    assert make_design("table", [MU], rows=[{"mu_r": 0.1}]) == [{"mu_r": 0.1}]
+
+
+def test_gp_separates_noise_from_trend():
+    rng = np.random.default_rng(0)
+    X = rng.random((40, 1))
+    y = 15 + 25 * X[:, 0] + rng.normal(0, 1.5, 40)
+    gp = GaussianProcess(X, y)
+    mu, sd = gp.predict(np.array([[0.5]]))
+    assert mu[0] == pytest.approx(27.5, abs=1.2)
+    assert 0.8 < gp.noise_sd < 2.5  # it learned the run-to-run noise instead of chasing it
+    assert sd[0] < 1.0
+
+
+def noisy_pile(rng):
+    return lambda p: 15 + 25 * p["mu_r"] + rng.normal(0, 1.5)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_surrogate_declares_a_point_that_verifies(seed):
+    rng = np.random.default_rng(100 + seed)
+    f = noisy_pile(rng)
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
+    opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, seed=seed)
+    for p in latin_hypercube([MU], 4, seed=seed):
+        opt.tell(p, {"angle": f(p)})
+    while opt.declared is None and opt.runs < 40:
+        for a in opt.ask(2):
+            for _ in range(a.replicates):
+                opt.tell(a.point, {"angle": f(a.point)})
+    assert opt.declared is not None, "no declaration within 40 runs"
+    true = 15 + 25 * opt.declared.point["mu_r"]
+    band = 2.0 * np.sqrt(0.5**2 + 1.5**2 / 5)
+    assert abs(true - 26.0) < band
+    assert opt.declared.runs_used <= 40
+
+
+def test_trial_and_error_moves_one_factor_and_stops_inside():
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
+    p = Parameter("mu_r", "x", bounds=(0.0, 1.0), start=0.1, step=0.2)
+    opt = TrialAndError([p], [target], tolerance=2.0)
+    for _ in range(30):
+        asks = opt.ask(1)
+        if not asks:
+            break
+        opt.tell(asks[0].point, {"angle": 15 + 25 * asks[0].point["mu_r"]})
+    assert opt.declared is not None
+    assert abs(15 + 25 * opt.declared.point["mu_r"] - 26) <= 1.0
+
+
+def test_failed_runs_are_data():
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
+    opt = SurrogateOptimiser([MU], [target], seed=0)
+    opt.tell({"mu_r": 0.0}, None)
+    assert opt.runs == 1 and opt.ask(1)
+
+
+def test_stats_from_summaries():
+    F, p = f_test(6.1, 10, 2.9, 10)
+    assert F == pytest.approx((6.1 / 2.9) ** 2) and p < 0.05
+    c = compare([56.0, 50.0, 62.0, 58.0, 55.0], 57.3, 2.9, 5)
+    assert 0.05 < c.welch_p <= 1.0
+    F2, p2 = anova_from_stats([(10, 1, 5), (20, 1, 5)])
+    assert p2 < 1e-6 and F2 > 100

@@ -1,0 +1,20 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import calib
+from calib.resources import cases_dir, find_case, template_dir
+
+
+def test_templates_and_cases_are_found():
+    assert (template_dir() / "aor.in").is_file()
+    assert (template_dir() / "common" / "contact.in").is_file()
+    assert (cases_dir() / "smoke" / "aor.yaml").is_file()
+    assert find_case("smoke/aor").is_file()
+
+
+def test_installed_wheel_ships_its_data():
+    pkg = Path(calib.__file__).parent
+    if "site-packages" in str(pkg):  # a non-editable install: data must be inside the package
+        assert template_dir() == pkg / "templates"
+        assert cases_dir() == pkg / "cases"

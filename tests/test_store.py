@@ -1,0 +1,46 @@
+from __future__ import annotations
+
+import threading
+
+from calib.config import load_case
+from calib.resources import cases_dir
+from calib.store import Store, run_key
+
+CASES = cases_dir()
+
+
+def test_run_key_is_the_hash_of_inputs():
+    c = load_case(CASES / "smoke" / "aor.yaml")
+    assert run_key(c) == run_key(load_case(CASES / "smoke" / "aor.yaml"))
+    assert run_key(c) != run_key(c.with_values({"seed": 2}))
+    assert run_key(c) != run_key(c.with_values({"mu_r": 0.15}))
+
+
+def test_claim_finish_skip(tmp_path):
+    s = Store(tmp_path / "c.sqlite")
+    kw = dict(trial=0, phase="design", condition="default", replicate=1, params={"mu_r": 0.1}, run_dir="r")
+    assert s.claim("k1", **kw)
+    s.finish("k1", "completed", {"angle_deg": 25.0}, "", 10.0, 9.5)
+    assert not s.claim("k1", **kw)  # finished work is skipped
+    rec = s.get("k1")
+    assert rec.ok and rec.measures["angle_deg"] == 25.0 and rec.params == {"mu_r": 0.1}
+    # a run left 'running' by a killed campaign is claimed again
+    assert s.claim("k2", **kw)
+    assert Store(tmp_path / "c.sqlite").claim("k2", **kw)
+    s.finish("k2", "liggghts_error", {}, "ERROR: Invalid fix style", 1.0, 0.0)
+    t = s.table()
+    assert list(t.key) == ["k1", "k2"] and t.loc[1, "message"].startswith("ERROR")
+
+
+def test_concurrent_claims_start_a_key_once(tmp_path):
+    s = Store(tmp_path / "c.sqlite")
+    kw = dict(trial=0, phase="design", condition="default", replicate=1, params={}, run_dir="r")
+    s.claim("k", **kw)
+    s.finish("k", "completed", {}, "", 1.0, 1.0)
+    wins = []
+    threads = [threading.Thread(target=lambda: wins.append(s.claim("k", **kw))) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert wins == [False] * 8 and s.count() == 1

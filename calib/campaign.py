@@ -86,7 +86,7 @@ class CampaignProgress:
             what = f" | last: {rec.condition} rep {rec.replicate} {shown} -> {rec.status}"
         text = (
             f"runs {done}/{self.budget} (reused {reused}) | best objective {best:.3g} | "
-            f"{per:.0f} s/run | ETA {eta / 60:.1f} min{what}"
+            f"{per:.0f} s/run (wall, all jobs) | ETA {eta / 60:.1f} min{what}"
         )
         if self.tty:
             self.stream.write("\r" + text[:200].ljust(200))
@@ -119,6 +119,7 @@ class Campaign:
         self.reused = 0
         self.quiet = quiet
         self.progress = CampaignProgress(doe.budget)
+        self.best_seen = math.inf
 
     # ------------------------------------------------------------- one run
 
@@ -162,6 +163,15 @@ class Campaign:
         self.store.finish(key, status, measures, message, wall, loop)
         return self.store.get(key)  # type: ignore[return-value]
 
+    def _note_best(self, rec: RunRecord) -> None:
+        """Best single-replicate objective so far, for the progress display."""
+        if rec.phase == "validate":
+            return
+        same = [r for r in self.store.records() if r.params == rec.params and r.replicate == rec.replicate]
+        v = self._values(same, self.doe.targets)
+        if v is not None:
+            self.best_seen = min(self.best_seen, objective(v, self.doe.targets))
+
     def run_specs(self, specs: list[RunSpec], best: Callable[[], float]) -> list[RunRecord]:
         """Run specs (at most ``jobs`` at once), keeping their order in the result."""
         ex = LocalExecutor(self.jobs)
@@ -174,8 +184,9 @@ class Campaign:
                 for f in done:
                     rec = f.result()
                     out[futures[f]] = rec
+                    self._note_best(rec)
                     if not self.quiet:
-                        self.progress.update(self.store.count(), rec, best(), self.reused)
+                        self.progress.update(self.store.count(), rec, self.best_seen, self.reused)
         finally:
             ex.shutdown()
         return [r for r in out if r is not None]

@@ -70,13 +70,17 @@ def _is_prime(n: int) -> bool:
 
 
 def prime_seeds(replicate: int, count: int = 4) -> list[int]:
-    """LIGGGHTS wants primes > 10000 as seeds: map replicate n to ``count`` distinct ones."""
-    out, n = [], 15485863 + 7919 * 1000 * (replicate - 1)
-    while len(out) < count:
-        n += 1
-        if _is_prime(n):
-            out.append(n)
-            n += 7919
+    """LIGGGHTS wants primes > 10000 (and below 2^31) as seeds: replicate n gets
+    ``count`` distinct primes from its own window [100003 + 40009 (n-1), +40009)."""
+    if not 1 <= replicate <= 50000 or count > 6:
+        raise ValueError(f"replicate must be 1..50000 (got {replicate}) and count <= 6")
+    start = 100003 + 40009 * (replicate - 1)
+    out = []
+    for k in range(count):
+        n = start + 6007 * k
+        while not _is_prime(n):
+            n += 1
+        out.append(n)
     return out
 
 

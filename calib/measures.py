@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy.integrate import trapezoid
 
 _BATCHES = 10  # batch-means batches for the standard error of a steady mean
 
@@ -295,7 +296,7 @@ def energy_J(trace: pd.DataFrame, window_m: tuple[float, float] | None = None) -
         )
     xs = np.concatenate(([a], x[inner], [b]))
     fs = np.concatenate(([np.interp(a, x, f)], f[inner], [np.interp(b, x, f)]))
-    return float(np.trapezoid(fs, xs))
+    return float(trapezoid(fs, xs))
 
 
 # ---------------------------------------------------------------------------- furrow

@@ -169,6 +169,8 @@ class SurrogateOptimiser(_Base):
         self._verifying: Point | None = None
         self._verify_start = 0
         self.gps: dict[str, GaussianProcess] = {}
+        self._bad: list[np.ndarray] = []  # points whose verification runs all failed
+        self._cooldown = False
         self.history: list[dict[str, Any]] = []
 
     def _fit(self) -> bool:
@@ -220,7 +222,8 @@ class SurrogateOptimiser(_Base):
         self.history.append(
             {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
         )
-        if inside and self._verifying is None:
+        near_bad = any(np.linalg.norm(best - b) < 0.05 for b in self._bad)
+        if inside and self._verifying is None and not self._cooldown and not near_bad:
             if self.verify > 0:
                 self._verifying, self._verify_start = self.point(best), self.runs
             else:
@@ -279,7 +282,12 @@ class SurrogateOptimiser(_Base):
                         self._intervals(U, best),
                     )
                     return []
-            self._verifying = None  # failed verification: its runs stay as data, search on
+            # failed verification: its runs stay as data; search at least one batch before
+            # verifying again, and never re-verify a point whose verification runs all failed
+            if not any(v is not None for _, v in self.obs[self._verify_start:]):
+                self._bad.append(self.u(self._verifying))
+            self._verifying = None
+            self._cooldown = True
         if not self._fit():
             rng = np.random.default_rng(self.seed + self.runs)
             return [Ask(self.point(rng.random(len(self.params))), self.replicates) for _ in range(n)]
@@ -290,7 +298,8 @@ class SurrogateOptimiser(_Base):
             return [Ask(self._verifying, self.verify, "verify")]
         if self.declared:
             return []
-        asks, chosen = [], []
+        self._cooldown = False
+        asks, chosen = [], list(self._bad)
         order = np.argsort(loss)
         for i in order:
             # a batch spreads out: no two asks closer than 0.08 in the unit cube

@@ -126,15 +126,29 @@ def run(
         None, "--out", help="campaign folder (default: beside doe.yaml, named after it)"
     ),
     jobs: int = typer.Option(0, "--jobs", help="simulations at once (default: the doe's jobs)"),
+    case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
+    budget: int = typer.Option(None, "--budget", help="replace the doe's budget"),
+    set_: list[str] = typer.Option([], "--set", help="fixed NAME=VALUE for every run, repeatable"),
+    params_from: Path = typer.Option(
+        None, "--params-from", help="fix the parameters of an earlier campaign's best.yaml"
+    ),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report."""
+    import yaml
+
     from calib.campaign import run_campaign
     from calib.doe import load_doe
     from calib.report import write_report
 
     try:
-        doe = load_doe(doe_file)
+        fixed = _overrides(set_)
+        if params_from is not None:
+            if not params_from.is_file():
+                raise CalibError(f"{params_from}: no such best.yaml (run the earlier campaign first)")
+            best = yaml.safe_load(params_from.read_text()) or {}
+            fixed = {**best.get("parameters", {}), **fixed}
+        doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget)
     except CalibError as exc:
         _fail(exc)
     folder = out or doe_file.parent / f"{doe_file.stem}.campaign"

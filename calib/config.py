@@ -267,6 +267,13 @@ CASE_SCHEMA: dict[str, F] = {
             "plasticity_depth": F(float, 0.05, check=positive),
             "adhesion_stiffness": F(float, 0.0, check=nonneg),
             "characteristic_velocity_m_s": F(float, 0.5, check=positive),
+            "yield_strength_Pa": F(
+                "float_or_off",
+                OFF,
+                check=positive,
+                doc="EDEM hysteretic-spring yield strength: sets k1 = 5 r_eq Y "
+                "(overrides characteristic_velocity_m_s)",
+            ),
             "cohesion_model": F(str, "sjkr", choices=("sjkr", "sjkr2")),
         }
     ),
@@ -355,7 +362,29 @@ ALIASES: dict[str, str] = {
     "depth": "tool.depth_m",
     "speed": "tool.speed_m_s",
     "k_ratio": "contact.stiffness_ratio",
+    "Y": "contact.yield_strength_Pa",
 }
+
+
+# one name, several case keys: "rolling resistance off" in Rocky's sense is off everywhere
+GROUP_ALIASES: dict[str, tuple[str, ...]] = {
+    "rolling_resistance": (
+        "sand_sand.rolling_friction",
+        "sand_tool.rolling_friction",
+        "sand_wall.rolling_friction",
+    ),
+    "restitution": ("sand_sand.restitution", "sand_tool.restitution", "sand_wall.restitution"),
+    "cohesion": ("sand_sand.cohesion_J_m3",),
+}
+
+
+def expand(values: dict[str, Any]) -> dict[str, Any]:
+    """Replace group aliases by each of their case keys."""
+    out: dict[str, Any] = {}
+    for k, v in values.items():
+        for path in GROUP_ALIASES.get(k, (k,)):
+            out[path] = v
+    return out
 
 
 @dataclass
@@ -389,6 +418,9 @@ class Case:
 
 
 def resolve_name(name: str) -> str:
+    """The case key a parameter name stands for (the first one, for a group alias)."""
+    if name in GROUP_ALIASES:
+        return GROUP_ALIASES[name][0]
     return ALIASES.get(name, name)
 
 
@@ -439,16 +471,18 @@ def parse_value(text: str) -> Any:
 def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
     """Return a new Case with dotted-path values set (aliases allowed), revalidated."""
     data = copy.deepcopy(case.data)
-    for name, value in values.items():
+    for name, value in expand(values).items():
         path = resolve_name(name)
         parts = path.split(".")
         node: Any = data
         schema: Any = CASE_SCHEMA
         for i, part in enumerate(parts):
             if not isinstance(schema, dict) or part not in schema:
-                known = sorted(ALIASES) + [
-                    f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind
-                ]
+                known = (
+                    sorted(ALIASES)
+                    + sorted(GROUP_ALIASES)
+                    + [f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind]
+                )
                 hint = difflib.get_close_matches(path, known, n=1)
                 raise ConfigError(
                     "unknown parameter" + (f" (did you mean '{hint[0]}'?)" if hint else ""), None, None, name

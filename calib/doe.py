@@ -20,6 +20,7 @@ import pandas as pd
 from calib.config import (
     ALIASES,
     CASE_SCHEMA,
+    GROUP_ALIASES,
     OFF,
     Case,
     F,
@@ -193,6 +194,8 @@ def _err(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) ->
 
 
 def _check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) -> None:
+    if name in GROUP_ALIASES:
+        return
     target = resolve_name(name)
     parts = target.split(".")
     ok = (
@@ -285,11 +288,25 @@ def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
     return out
 
 
-def load_doe(path: str | Path) -> Doe:
-    """Load and fully validate a doe.yaml; nothing runs if this raises."""
+def load_doe(
+    path: str | Path,
+    case: str | Path | None = None,
+    fixed: dict[str, Any] | None = None,
+    budget: int | None = None,
+) -> Doe:
+    """Load and fully validate a doe.yaml; nothing runs if this raises.
+
+    ``case`` replaces the doe's case file (e.g. a smoke or paper-scale variant),
+    ``fixed`` adds fixed overrides (e.g. parameters calibrated by an earlier campaign),
+    ``budget`` replaces the budget.
+    """
     path = Path(path).resolve()
     raw = load_yaml(path)
     v = validate(raw, DOE_SCHEMA, path)
+    if budget is not None:
+        v["budget"] = budget
+    if case is not None:
+        v["case"] = str(Path(case).resolve())
     case_ref = Path(v["case"])
     case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
     if not case_path.is_file():
@@ -298,7 +315,7 @@ def load_doe(path: str | Path) -> Doe:
             raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
         case_path = shipped
     case = load_case(case_path)
-    fixed = _overrides(raw.get("set"), path, "set")
+    fixed = {**_overrides(raw.get("set"), path, "set"), **(fixed or {})}
     if fixed:
         try:
             case = apply_overrides(case, fixed)

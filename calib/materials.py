@@ -168,8 +168,24 @@ def contact_setup(case: Case) -> ContactSetup:
         stiffness_ratio=_matrix(*(ratio(p) for p in pairs)),
         adhesion_stiffness=c["adhesion_stiffness"],
         plasticity_depth=c["plasticity_depth"],
-        characteristic_velocity_m_s=c["characteristic_velocity_m_s"],
+        characteristic_velocity_m_s=_v_char(case),
     )
+
+
+def _v_char(case: Case) -> float:
+    """characteristicVelocity: as given, or solved from an EDEM yield strength so that
+    the sand-sand k1 equals 5 r_eq Y at the nominal radius (a PSD matches it there only)."""
+    c, p, m = case["contact"], case["particles"], case["material"]
+    if c["yield_strength_Pa"] == OFF:
+        return c["characteristic_velocity_m_s"]
+    return edem_yield_to_hooke(
+        c["yield_strength_Pa"],
+        case["sand_sand"]["restitution"],
+        p["radius_m"],
+        p["density_kg_m3"],
+        m["youngs_modulus_Pa"],
+        m["poisson_ratio"],
+    )["characteristic_velocity_m_s"]
 
 
 def auto_timestep_s(case: Case) -> float:

@@ -284,7 +284,7 @@ class SurrogateOptimiser(_Base):
                     return []
             # failed verification: its runs stay as data; search at least one batch before
             # verifying again, and never re-verify a point whose verification runs all failed
-            if not any(v is not None for _, v in self.obs[self._verify_start:]):
+            if not any(v is not None for _, v in self.obs[self._verify_start :]):
                 self._bad.append(self.u(self._verifying))
             self._verifying = None
             self._cooldown = True

@@ -1,0 +1,31 @@
+# kure2021 at reduced scale: soil box with the tine and its wing (type 0 = 45 deg), 0.1 m
+# deep at 0.1 m/s. The paper: 1.5 x 0.5 x 0.5 m box, 97,072 spheres of 10 mm (Rocky DEM).
+# Here: 0.7 x 0.3 m bin, 16 mm spheres (~10k), so about 4 min per pass on one core.
+test: sandbin
+name: kure2021-reduced
+particles:
+  radius_m: 0.008
+  count: 10000
+  density_kg_m3: 2650        # particle density; the paper's bulk density is 1533 kg/m3
+material:
+  youngs_modulus_Pa: 2.0e6   # searched (Table 3: 8 down to 1.7 MPa)
+  poisson_ratio: 0.3
+  tool_youngs_modulus_Pa: 2.2e9   # PET-G, printed tool
+sand_sand: {friction: 0.7, restitution: 0.3, rolling_friction: 0.14}   # Table 2 (static)
+sand_tool: {friction: 0.4, restitution: 0.3, rolling_friction: 0.14}   # Table 2: DoE
+sand_wall: {friction: 0.5, restitution: 0.3, rolling_friction: 0.14}
+bin:
+  length_m: 0.7
+  width_m: 0.3
+  fill_height_m: 0.5
+  fill_s: 1.0
+  clearance_m: 0.15
+  box_height_m: 0.6
+tool:
+  kind: tine
+  wing: 0
+  depth_m: 0.10
+  speed_m_s: 0.10
+  travel_m: 0.45
+measure:
+  window_m: [0.2, 0.4]       # the paper's active length: 0.2 m of fully engaged travel

@@ -49,6 +49,13 @@ def _values(recs: list[RunRecord], t: Target) -> list[float]:
     ]
 
 
+def _range(r: Any) -> str:
+    """'lo - hi' for the model's plausible parameter range."""
+    if not r:
+        return ""
+    return " - ".join(f"{x:.4g}" if isinstance(x, float) else str(x) for x in r)
+
+
 def _fmt(v: Any) -> str:
     if isinstance(v, float):
         return "" if math.isnan(v) else f"{v:.4g}"
@@ -233,7 +240,7 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
                         {
                             "parameter": k,
                             "value": v,
-                            "plausible range": (declared or {}).get("uncertainty", {}).get(k, ""),
+                            "plausible range": _range((declared or {}).get("uncertainty", {}).get(k)),
                         }
                         for k, v in point.items()
                     ]

@@ -3,7 +3,27 @@ PY ?= python3
 JOBS ?= 2
 OUT ?= out
 
-.PHONY: setup demo test unit lint bench kure2021 katinas2025 ucgul2020
+.PHONY: setup demo test unit lint bench kure2021 katinas2025 ucgul2020 papers-smoke
+
+# paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes) or paper
+# (the paper's particle counts, for a cluster; see docs/papers.md)
+SCALE ?= reduced
+CALIB = cd /tmp && calib
+P = $(CURDIR)/cases
+O = $(CURDIR)/$(OUT)/$(SCALE)
+ifeq ($(SCALE),smoke)
+  KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3
+  KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 3
+  KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
+  KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 2
+  UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3
+else ifeq ($(SCALE),paper)
+  KURE_CASE = --case $(P)/kure2021/case_paper.yaml
+  KURE_T3 = --case $(P)/kure2021/case_paper.yaml
+  KAT_AOR = --case $(P)/katinas2025/aor_paper_speed.yaml
+  KAT_SB = --case $(P)/katinas2025/sandbin_paper.yaml
+  UCG = --case $(P)/ucgul2020/case_paper.yaml
+endif
 
 setup:
 	scripts/setup.sh
@@ -15,7 +35,7 @@ demo: setup
 # installs the package non-editably, then runs the fast unit tests and the
 # real-LIGGGHTS tests (two at a time: this machine has two cores)
 test: setup
-	cd /tmp && $(PY) -m pytest $(CURDIR)/tests -p no:cacheprovider -n $(JOBS) -q \
+	cd /tmp && $(PY) -m pytest $(CURDIR)/tests -p no:cacheprovider -n $(JOBS) --dist loadfile -q \
 	    --rootdir=$(CURDIR) -o addopts="" -W ignore::DeprecationWarning
 
 unit:
@@ -27,3 +47,18 @@ lint:
 
 bench: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
+
+kure2021:
+	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(KURE_T3) --quiet
+	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(KURE_CASE)
+	$(CALIB) paper kure2021 $(O)/kure2021 $(O)/kure2021_table3 --out $(O)/kure2021_comparison.md
+
+katinas2025:
+	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(KAT_AOR)
+	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(KAT_SB) \
+	    --params-from $(O)/katinas2025_aor/best.yaml
+	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin --out $(O)/katinas2025_comparison.md
+
+ucgul2020:
+	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(UCG)
+	$(CALIB) paper ucgul2020 $(O)/ucgul2020 --out $(O)/ucgul2020_comparison.md

@@ -33,8 +33,9 @@ def direct(run_dir: Path, deck: str) -> float:
     shutil.rmtree(copy, ignore_errors=True)
     shutil.copytree(run_dir, copy, symlinks=True)
     t0 = time.monotonic()
-    subprocess.run(["liggghts", "-in", deck, "-log", "log.direct"], cwd=copy, check=True,
-                   stdout=subprocess.DEVNULL)
+    subprocess.run(
+        ["liggghts", "-in", deck, "-log", "log.direct"], cwd=copy, check=True, stdout=subprocess.DEVNULL
+    )
     return time.monotonic() - t0
 
 
@@ -65,19 +66,29 @@ def main() -> None:
             psteps += sum((r.nsteps or 0) * (r.natoms or 0) for r in log.runs)
         deck = "in.aor" if name == "aor" else "in.pass"
         dwall = direct(run_dir, deck)
-        rows.append({
-            "case": name, "particles": case["particles"]["count"],
-            "p_steps_per_s": psteps / loop, "loop_s": loop, "liggghts_wall_s": proc_wall,
-            "startup_share_pct": 100 * (proc_wall - loop) / loop,
-            "calib_overhead_pct": 100 * (total - proc_wall) / loop,
-            "last_stage_direct_wall_s": dwall, "last_stage_calib_wall_s": stages[-1][1].wall_s,
-        })
-    print(f"{'case':8} {'particles':>9} {'p-steps/s':>11} {'loop s':>7} {'LIGGGHTS s':>10} "
-          f"{'startup %':>9} {'calib %':>8} {'direct s':>8} {'via calib s':>11}")
+        rows.append(
+            {
+                "case": name,
+                "particles": case["particles"]["count"],
+                "p_steps_per_s": psteps / loop,
+                "loop_s": loop,
+                "liggghts_wall_s": proc_wall,
+                "startup_share_pct": 100 * (proc_wall - loop) / loop,
+                "calib_overhead_pct": 100 * (total - proc_wall) / loop,
+                "last_stage_direct_wall_s": dwall,
+                "last_stage_calib_wall_s": stages[-1][1].wall_s,
+            }
+        )
+    print(
+        f"{'case':8} {'particles':>9} {'p-steps/s':>11} {'loop s':>7} {'LIGGGHTS s':>10} "
+        f"{'startup %':>9} {'calib %':>8} {'direct s':>8} {'via calib s':>11}"
+    )
     for r in rows:
-        print(f"{r['case']:8} {r['particles']:9d} {r['p_steps_per_s']:11.3g} {r['loop_s']:7.1f} "
-              f"{r['liggghts_wall_s']:10.1f} {r['startup_share_pct']:9.2f} {r['calib_overhead_pct']:8.2f} "
-              f"{r['last_stage_direct_wall_s']:8.1f} {r['last_stage_calib_wall_s']:11.1f}")
+        print(
+            f"{r['case']:8} {r['particles']:9d} {r['p_steps_per_s']:11.3g} {r['loop_s']:7.1f} "
+            f"{r['liggghts_wall_s']:10.1f} {r['startup_share_pct']:9.2f} {r['calib_overhead_pct']:8.2f} "
+            f"{r['last_stage_direct_wall_s']:8.1f} {r['last_stage_calib_wall_s']:11.1f}"
+        )
     (args.out / "throughput.json").write_text(json.dumps(rows, indent=1))
 
 

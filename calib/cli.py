@@ -184,6 +184,26 @@ def report(
     typer.echo(str(write_report(doe, campaign)))
 
 
+@app.command()
+def paper(
+    name: str = typer.Argument(..., help="kure2021, katinas2025 or ucgul2020"),
+    campaigns: list[Path] = typer.Argument(
+        ..., help="campaign folders, in the order the paper's flow runs them"
+    ),
+    out: Path = typer.Option(None, "--out", help="Markdown file (default: beside the first campaign)"),
+):
+    """Set a paper's tables beside this project's campaign results (Markdown)."""
+    from calib.papers import write
+
+    target = out or campaigns[0].parent / f"{name}_comparison.md"
+    try:
+        path = write(name, campaigns, target)
+    except (FileNotFoundError, ValueError) as exc:
+        _fail(exc)
+    typer.echo(path.read_text())
+    typer.echo(f"written to {path}")
+
+
 def main() -> None:  # pragma: no cover
     app()
 

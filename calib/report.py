@@ -257,7 +257,7 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
             "ANOVA: one-way, simulation against experiment (katinas2025).</p>",
         ]
     if doe.validation_targets:
-        img, df = _sim_vs_meas(recs, doe.validation_targets, point, figs, "validation", phase="validate")
+        img, df = _sim_vs_meas(recs, doe.validation_targets, point, figs, "validation")
         parts += ["<h2>Validation (conditions not used for fitting)</h2>", img, _table(df)]
     parts += ["<h2>Convergence</h2>", _convergence(recs, doe, figs)]
     tr = _traces(recs, doe, point, figs)

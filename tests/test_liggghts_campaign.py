@@ -44,7 +44,7 @@ jobs: {jobs}
 """
 
 
-def doe_file(folder: Path, budget: int = 4, jobs: int = 2) -> Path:
+def doe_file(folder: Path, budget: int = 4, jobs: int = 1) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     p = folder / "doe.yaml"
     p.write_text(DOE.format(case=(CASES / "smoke" / "aor.yaml").resolve(), budget=budget, jobs=jobs))

@@ -1,0 +1,291 @@
+"""Side-by-side comparisons of this project's campaigns with the three papers' tables.
+
+Each function reads finished campaign folders (their stores) and the paper's transcribed
+tables (``cases/<paper>/paper.yaml``) and returns Markdown: the paper's numbers beside
+ours, table by table, with the differences stated in plain words.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from calib.resources import cases_dir
+from calib.stats import compare
+from calib.store import RunRecord, Store
+
+
+def paper(name: str) -> dict[str, Any]:
+    return yaml.safe_load((cases_dir() / name / "paper.yaml").read_text())
+
+
+def _store(folder: Path) -> Store:
+    db = Path(folder) / "campaign.sqlite"
+    if not db.is_file():
+        raise FileNotFoundError(f"{db}: no campaign here (run its make target first)")
+    return Store(db)
+
+
+def _best(store: Store) -> dict[str, Any] | None:
+    d = store.get_meta("declared")
+    return d["point"] if d else store.get_meta("best_point")
+
+
+def _at(recs: list[RunRecord], point: dict | None, condition: str, measure: str) -> list[float]:
+    return [
+        float(r.measures[measure])
+        for r in recs
+        if r.ok
+        and r.condition == condition
+        and measure in r.measures
+        and (point is None or r.params == point)
+    ]
+
+
+def _ms(v: list[float]) -> str:
+    if not v:
+        return "n/a"
+    m = np.mean(v)
+    return f"{m:.1f} ± {np.std(v, ddof=1):.1f} (n={len(v)})" if len(v) > 1 else f"{m:.1f} (n=1)"
+
+
+def _pct(a: float, b: float) -> str:
+    return "n/a" if not (math.isfinite(a) and math.isfinite(b)) or b == 0 else f"{100 * (a - b) / b:+.1f} %"
+
+
+def _mean(v: list[float]) -> float:
+    return float(np.mean(v)) if v else math.nan
+
+
+def _runs_note(store: Store) -> str:
+    recs = store.records()
+    d = store.get_meta("declared")
+    wall = sum(r.wall_s or 0 for r in recs)
+    used = f"declared after {d['runs_used']} simulations" if d else "not declared within the budget"
+    return f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
+
+
+SCALE_NOTE = (
+    "Reduced scale (coarser spheres, a smaller bin, fewer particles across the tool) is the "
+    "likely cause of differences in absolute force; trends and rankings are the fairer test."
+)
+
+
+def kure2021(calibration: Path, table3: Path | None = None) -> str:
+    """kure2021: Table 3 replay trends, the calibration, Table 4 validation."""
+    p = paper("kure2021")
+    out = ["# kure2021 beside calib", ""]
+    if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
+        st = _store(table3)
+        recs = st.records()
+        out += [
+            "## Table 3 replayed (wing 0, 0.1 m deep, 0.1 m/s)",
+            "",
+            "| run | E (MPa) | rolling | mu_tool | paper force (N) | calib draught (N) |",
+            "|---|---|---|---|---|---|",
+        ]
+        ours = []
+        for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
+            pt = {
+                "E": float(f"{E * 1e6:.3g}"),
+                "rolling_resistance": "off" if rr is None else rr,
+                "mu_tool": mus,
+            }
+            v = [
+                float(r.measures["draught_N"])
+                for r in recs
+                if r.ok and "draught_N" in r.measures and _same(r.params, pt)
+            ]
+            ours.append(_mean(v))
+            out.append(f"| {run} | {E} | {'off' if rr is None else rr} | {mus} | {f} | {_ms(v)} |")
+        paper_f = [r[5] for r in p["doe_table3"]["rows"]]
+        out += [
+            "",
+            f"- E 8 → 2 MPa, rolling off (runs 1→4): paper {_pct(paper_f[3], paper_f[0])}, "
+            f"calib {_pct(ours[3], ours[0])}.",
+            f"- Rolling resistance off → 0.15 at E 2 MPa (runs 4→5): paper {_pct(paper_f[4], paper_f[3])}, "
+            f"calib {_pct(ours[4], ours[3])}.",
+            f"- Rolling 0.15 → 0.20 (runs 5→7): paper {_pct(paper_f[6], paper_f[4])}, "
+            f"calib {_pct(ours[6], ours[4])}.",
+            f"- Run 17 (the paper's choice): paper {paper_f[16]} N, calib {ours[16]:.1f} N "
+            f"against the measured 57.3 N.",
+            "",
+        ]
+    st = _store(calibration)
+    recs = st.records()
+    best = _best(st)
+    out += [
+        "## Calibration on wing 0",
+        "",
+        f"The paper: 18 manual runs, chosen run 17 (E 1.7 MPa, rolling 0.14, sand-tool 0.4). "
+        f"calib: {_runs_note(st)}; calibrated {best}.",
+        "",
+        "## Table 4: validation on all wings",
+        "",
+        "| wing | measured (N) | paper model (N) | paper p | calib (N) | calib Welch p | calib F-test p |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for wing, meas, msd, model, mosd, pp in p["validation_table4"]["rows"]:
+        v = _at(recs, best, f"wing{wing}", "draught_N")
+        c = compare(v, meas, msd, 3)
+        out.append(
+            f"| {wing} | {meas} ± {msd} | {model} ± {mosd} | {pp} | {_ms(v)} | {c.welch_p:.3g} | {c.f_p:.3g} |"
+        )
+    out += ["", "Measured scatter n = 3 is assumed (the paper does not print it). " + SCALE_NOTE, ""]
+    return "\n".join(out)
+
+
+def _same(a: dict, b: dict) -> bool:
+    for k, v in b.items():
+        x = a.get(k)
+        if isinstance(v, float) and isinstance(x, (int, float)):
+            if not math.isclose(v, x, rel_tol=1e-6):
+                return False
+        elif str(x) != str(v):
+            return False
+    return True
+
+
+def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
+    """katinas2025: the angle-of-repose calibration and Table 3 (14 elements)."""
+    p = paper("katinas2025")
+    a = p["angle_of_repose"]
+    st = _store(aor)
+    best = _best(st)
+    v = _at(st.records(), best, next(iter({r.condition for r in st.records()}), "lift"), "angle_deg")
+    out = [
+        "# katinas2025 beside calib",
+        "",
+        "## Angle of repose",
+        "",
+        "| | measured | paper simulation | calib |",
+        "|---|---|---|---|",
+        f"| angle (deg) | {a['measured_deg']} ± {a['measured_sd_deg']} | {a['simulated_deg']} ± "
+        f"{a['simulated_sd_deg']} | {_ms(v)} |",
+        f"| static friction | | {a['calibrated']['static_friction']} | {best.get('mu_s', 'n/a') if best else 'n/a'} |",
+        f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | "
+        f"{best.get('mu_r', 'n/a') if best else 'n/a'} |",
+        "",
+        f"calib: {_runs_note(st)}. The paper lifts at {a['lift_speed_m_s']} m/s; the reduced case lifts "
+        "faster, which lowers the angle for the same parameters (22-24 deg at 0.05 m/s against 28-31 deg "
+        "at 0.01 m/s were seen on this LIGGGHTS), so the calibrated friction and rolling resistance come out "
+        "higher than the paper's.",
+        "",
+    ]
+    if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
+        return "\n".join(out)
+    sb = _store(sandbin)
+    recs = sb.records()
+    rows = p["results_table3"]["rows"]
+    out += [
+        "## Table 3: draught and energy over 0.3-0.5 m of travel",
+        "",
+        "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    ours: dict[str, float] = {}
+    for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in rows:
+        f = _at(recs, None, el, "draught_N")
+        e = _at(recs, None, el, "energy_J")
+        ours[el] = _mean(f)
+        out.append(
+            f"| {el} | {ef} | {sf} | {_ms(f)} | {_pct(_mean(f), ef)} | {_pct(sf, ef)} | {eenergy} | {_ms(e)} |"
+        )
+    exp = {r[0]: r[3] for r in rows}
+    sim = {r[0]: r[1] for r in rows}
+
+    def rank(d: dict[str, float]) -> str:
+        return " < ".join(k for k, _ in sorted(d.items(), key=lambda kv: kv[1]) if math.isfinite(d[k]))
+
+    def change(d: dict[str, float]) -> str:
+        return ", ".join(f"{k} {_pct(d[k], d['Org'])}" for k in ("N2", "N5", "N1", "N3", "D3"))
+
+    out += [
+        "",
+        "Ranking, least draught first:",
+        "",
+        f"- experiment: {rank(exp)}",
+        f"- paper simulation: {rank(sim)}",
+        f"- calib: {rank(ours)}",
+        "",
+        "Change from the original element:",
+        "",
+        f"- experiment: {change(exp)}",
+        f"- paper simulation: {change(sim)}",
+        f"- calib: {change(ours)}",
+        "",
+        "The paper's simulation sits 0.9-12.2 % above experiment; its authors blame the printed tool "
+        "surface. " + SCALE_NOTE + " With 12 mm spheres the 26-35 mm elements are two to three particles "
+        "wide, so shape differences between elements are at the edge of what this scale resolves.",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def ucgul2020(campaign: Path) -> str:
+    """ucgul2020: calibration on test 11, predictions of tests 1-11, furrow areas, trends."""
+    p = paper("ucgul2020")
+    st = _store(campaign)
+    recs = st.records()
+    best = _best(st)
+    furrow = {r[0]: (r[1], r[2], r[3]) for r in p["furrow_table5"]["rows"]}
+    out = [
+        "# ucgul2020 beside calib",
+        "",
+        "## Calibration on test 11",
+        "",
+        f"The paper (Table 3): 8 trial-and-error runs; restitution 0.3, yield strength 2 MPa; total force "
+        f"5.721 kN against the measured 5.609 kN. calib: {_runs_note(st)}; calibrated {best}.",
+        "",
+        "## Tests 1-11 (Table 1), furrow areas (Table 5)",
+        "",
+        "| test | width (mm) | depth (m) | speed (m/s) | calib draught (N) | calib vertical (N) | "
+        "furrow measured (mm²) | paper DEM error | calib furrow (mm²) | calib error |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    draught: dict[int, float] = {}
+    for t, w, d, v in p["tests_table1"]["rows"]:
+        cond = f"test{t}"
+        dr = _at(recs, best, cond, "draught_N")
+        vt = _at(recs, best, cond, "vertical_N")
+        fa = _at(recs, best, cond, "furrow_area_mm2")
+        draught[t] = _mean(dr)
+        meas, _dem, err = furrow[t]
+        ferr = abs(_mean(fa) - meas) / meas * 100 if fa else math.nan
+        out.append(
+            f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {ferr:.1f} % |"
+        )
+    sp = [(3, 9), (4, 10), (5, 11)]
+    dp = [(3, 5), (6, 8), (9, 11)]
+    out += [
+        "",
+        "Trends of the draught:",
+        "",
+        "- speed 1.25 → 2.78 m/s (depth 0.125, 0.175, 0.225 m): measured +3 to +21 %; calib "
+        + ", ".join(_pct(draught[b], draught[a]) for a, b in sp)
+        + ".",
+        "- depth 0.125 → 0.225 m (speed 1.25, 2.08, 2.78 m/s): measured +56 to +77 %; calib "
+        + ", ".join(_pct(draught[b], draught[a]) for a, b in dp)
+        + ".",
+        "",
+        "Test 11's measured draught (~5.50 kN) and vertical force (~1.12 kN down) are derived from "
+        "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
+        + SCALE_NOTE
+        + " The reduced bin is 1.5 m long, so the steady window is short.",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def write(name: str, folders: list[Path], out: Path) -> Path:
+    fn = {"kure2021": kure2021, "katinas2025": katinas2025, "ucgul2020": ucgul2020}.get(name)
+    if fn is None:
+        raise ValueError(f"unknown paper '{name}'; known: kure2021, katinas2025, ucgul2020")
+    text = fn(*folders)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return out

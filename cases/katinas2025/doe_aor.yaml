@@ -1,0 +1,16 @@
+# katinas2025 step 1: calibrate sand-sand static friction and rolling resistance on the
+# angle of repose, 29.73 +- 0.18 deg (the paper's calibrated values: 0.7 and 0.14).
+name: katinas2025-aor
+case: aor.yaml
+parameters:
+  mu_s: {bounds: [0.4, 0.9], start: 0.7, step: 0.1}
+  mu_r: {bounds: [0.05, 0.5], start: 0.14, step: 0.05}
+conditions:
+  lift: {}
+targets:
+  - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5}
+design: {kind: lhs, runs: 6, seed: 0}
+optimiser: {kind: surrogate, replicates: 1, verify_replicates: 4, seed: 0}
+budget: 24
+tolerance: 2.0
+jobs: 2

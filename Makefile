@@ -9,13 +9,15 @@ OUT ?= out
 # (the paper's particle counts, for a cluster; see docs/papers.md)
 SCALE ?= reduced
 CALIB = cd /tmp && calib
+RUNJOBS ?=
+RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),)
 P = $(CURDIR)/cases
 O = $(CURDIR)/$(OUT)/$(SCALE)
 ifeq ($(SCALE),smoke)
   KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3
   KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 3
   KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
-  KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 2
+  KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 4 --conditions Org,N2
   UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3
 else ifeq ($(SCALE),paper)
   KURE_CASE = --case $(P)/kure2021/case_paper.yaml
@@ -49,16 +51,16 @@ bench: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
 
 kure2021:
-	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(KURE_T3) --quiet
-	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(KURE_CASE)
+	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(RJ) $(KURE_T3) --quiet
+	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(RJ) $(KURE_CASE)
 	$(CALIB) paper kure2021 $(O)/kure2021 $(O)/kure2021_table3 --out $(O)/kure2021_comparison.md
 
 katinas2025:
-	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(KAT_AOR)
-	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(KAT_SB) \
+	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(RJ) $(KAT_AOR)
+	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(RJ) $(KAT_SB) \
 	    --params-from $(O)/katinas2025_aor/best.yaml
 	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin --out $(O)/katinas2025_comparison.md
 
 ucgul2020:
-	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(UCG)
+	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(RJ) $(UCG)
 	$(CALIB) paper ucgul2020 $(O)/ucgul2020 --out $(O)/ucgul2020_comparison.md

@@ -575,10 +575,11 @@ def grainlearning(
     most_prob = {
         n: round(float(v), 5) for n, v in zip(names, calibration.get_most_prob_params(), strict=True)
     }
+    sigma = float(np.ravel(system.sigma_max)[0])  # minimize_scalar may leave a 1-element array
     why = (
-        f"sigma {system.sigma_max:.3g} < sigma_tol {sigma_tol:.3g}"
+        f"sigma {sigma:.3g} < sigma_tol {sigma_tol:.3g}"
         if declared
-        else f"max_runs {max_runs} reached (sigma {system.sigma_max:.3g}, sigma_tol {sigma_tol:.3g})"
+        else f"max_runs {max_runs} reached (sigma {sigma:.3g}, sigma_tol {sigma_tol:.3g})"
     )
     note = (
         f"{why}; {iterations} iterations x {num_samples} samples; posterior mean; "

@@ -132,6 +132,9 @@ def run(
     params_from: Path = typer.Option(
         None, "--params-from", help="fix the parameters of an earlier campaign's best.yaml"
     ),
+    conditions: str = typer.Option(
+        None, "--conditions", help="only these fitting conditions, comma separated"
+    ),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report."""
@@ -148,7 +151,8 @@ def run(
                 raise CalibError(f"{params_from}: no such best.yaml (run the earlier campaign first)")
             best = yaml.safe_load(params_from.read_text()) or {}
             fixed = {**best.get("parameters", {}), **fixed}
-        doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget)
+        only = [c.strip() for c in conditions.split(",")] if conditions else None
+        doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget, only=only)
     except CalibError as exc:
         _fail(exc)
     folder = out or doe_file.parent / f"{doe_file.stem}.campaign"

@@ -293,12 +293,14 @@ def load_doe(
     case: str | Path | None = None,
     fixed: dict[str, Any] | None = None,
     budget: int | None = None,
+    only: list[str] | None = None,
 ) -> Doe:
     """Load and fully validate a doe.yaml; nothing runs if this raises.
 
     ``case`` replaces the doe's case file (e.g. a smoke or paper-scale variant),
     ``fixed`` adds fixed overrides (e.g. parameters calibrated by an earlier campaign),
-    ``budget`` replaces the budget.
+    ``budget`` replaces the budget, ``only`` keeps just these fitting conditions (and
+    the targets on them).
     """
     path = Path(path).resolve()
     raw = load_yaml(path)
@@ -373,7 +375,22 @@ def load_doe(
             )
         vconds[cname] = _overrides(cspec, path, f"validation.conditions.{cname}")
 
-    targets = _targets(raw.get("targets"), path, "targets", conditions)
+    raw_t = raw.get("targets")
+    if only:
+        unknown = [c for c in only if c not in conditions]
+        if unknown:
+            raise ConfigError(
+                f"unknown condition(s) {', '.join(unknown)}; defined: {', '.join(conditions)}",
+                path,
+                getattr(raw.get("conditions"), "line", None),
+                "conditions",
+            )
+        first = next(iter(conditions))
+        conditions = {k: v for k, v in conditions.items() if k in only}
+        raw_t = [
+            t for t in (raw_t or []) if isinstance(t, dict) and (t.get("condition") or first) in conditions
+        ]
+    targets = _targets(raw_t, path, "targets", conditions)
     if v["optimiser"]["kind"] != "none" and not targets:
         raise _err("an optimiser needs at least one target", raw, "targets", path)
     vtargets = _targets(

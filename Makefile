@@ -12,7 +12,7 @@ CALIB = cd /tmp && calib
 RUNJOBS ?=
 RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),)
 P = $(CURDIR)/cases
-O = $(CURDIR)/$(OUT)/$(SCALE)
+O = $(abspath $(OUT)/$(SCALE))
 ifeq ($(SCALE),smoke)
   KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3
   KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 3
@@ -32,7 +32,7 @@ setup:
 
 # the main job end to end on a small default case: a real calibration campaign
 demo: setup
-	cd /tmp && calib run $(CURDIR)/cases/smoke/doe_aor.yaml --out $(CURDIR)/$(OUT)/demo
+	cd /tmp && calib run $(CURDIR)/cases/smoke/doe_aor.yaml --out $(abspath $(OUT))/demo
 
 # installs the package non-editably, then runs the fast unit tests and the
 # real-LIGGGHTS tests (two at a time: this machine has two cores)

@@ -378,6 +378,7 @@ def acces(
         proc = subprocess.Popen(
             [sys.executable, str(Path(__file__).resolve()), "--acces-runner", str(config)],
             cwd=workdir,
+            env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"},  # no __pycache__ outside workdir
             stdout=log,
             stderr=subprocess.STDOUT,
             start_new_session=True,
@@ -398,7 +399,8 @@ def acces(
     runs = _count_records(eval_dir)
     declared = status["status"] == "converged"
     if declared and status.get("met_target_sigma"):
-        why = f"target_sigma {defaults['target_sigma']} met (sigma {status.get('sigma', float('nan')):.3g})"
+        stds = [round(x, 3) for x in status.get("scaled_stds", [])]
+        why = f"target_sigma {defaults['target_sigma']} met (sigma {status.get('sigma', float('nan')):.3g}, scaled stds {stds})"
     elif declared:
         why = f"CMA-ES stop {status.get('cma_stop')}"
     else:
@@ -411,6 +413,10 @@ def acces(
 
 
 # --------------------------------------------------------------------------- GrainLearning
+
+
+class _AllRunsFailed(Exception):
+    """Every simulation of a GrainLearning iteration failed."""
 
 
 def _gl_num_samples(num_params: int) -> int:
@@ -448,7 +454,18 @@ def grainlearning(
     sigma falls below ``sigma_tol`` (``declared=True``); ``sigma_tol`` is also the floor of
     the likelihood width. Iterations run until then or until the next one would take the
     total past ``max_runs`` (``declared=False``). A failed (NaN) run is given a value far
-    from the target, i.e. a zero likelihood.
+    from the target, i.e. a zero likelihood; an iteration where every run failed stops it
+    (``declared=False``).
+
+    Behaviour worth knowing when reading the results: the sigma search is
+    ``minimize_scalar(bounded, xatol=0.01)`` between 1e-6 and the previous sigma, so once
+    sigma is below ~0.01 the search returns its first golden-section point, i.e. sigma
+    shrinks by 0.382 per iteration whatever the data; "convergence" then comes after a
+    fixed number of iterations (4 for 27 +- 0.5 deg). And with few samples the posterior
+    can collapse onto one sample, which its mixture model cannot be fitted to (sklearn
+    raises on NaN): GrainLearning cannot go on, the driver stops there with the posterior
+    of that iteration, ``declared`` per the stop test of that iteration (it is applied
+    before the next samples would be needed) and the failure in ``note``.
 
     ``point`` is the posterior mean (``system.estimated_params``) over the samples of the
     last iteration, after it; the most probable sample (``get_most_prob_params()``) is in
@@ -510,14 +527,13 @@ def grainlearning(
         samples = [dict(zip(names, map(float, row), strict=True)) for row in calib.system.param_data]
         with ThreadPoolExecutor(max_workers=slots) as pool:
             values = list(pool.map(run_one, samples))
-        calib.peer_failed = sum(not math.isfinite(v) for v in values)
+        if not any(math.isfinite(v) for v in values):
+            raise _AllRunsFailed  # no information in this iteration: the posterior would be 0/0
         sim = [np.array([[v if math.isfinite(v) else failed_value]]) for v in values]
         calib.system.set_sim_data(sim)
 
     class Calibration(BayesianCalibration):
         """BayesianCalibration whose sample error survives a single scalar observation."""
-
-        peer_failed = 0
 
         def compute_errors(self) -> None:
             obs = self.system.obs_data  # (num_obs, num_steps)
@@ -549,40 +565,57 @@ def grainlearning(
 
     declared = False
     iterations = 0
-    all_failed = False
+    stopped = ""  # why GrainLearning stopped early on its own, if it did
     with open(workdir / "grainlearning.log", "w") as log, contextlib.redirect_stdout(log):
         # run() without its num_iter loop: the same run_one_iteration per iteration, with the
         # budget checked before each one (max_iter iterations fit in max_runs)
         while iterations < max_iter:
             print(f"Bayesian calibration iter No. {calibration.curr_iter}")
-            declared = bool(calibration.run_one_iteration())
-            iterations += 1
-            if calibration.peer_failed == num_samples:
-                all_failed = True  # no information: the posterior is meaningless
+            estimate_before = calibration.system.estimated_params
+            try:
+                declared = bool(calibration.run_one_iteration())
+            except _AllRunsFailed:
+                iterations += 1
+                stopped = f"every run of iteration {iterations} failed"
                 break
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                # GrainLearning's own failure, typically a degenerate ensemble (one sample
+                # holding all the weight) that its mixture model cannot be fitted to
+                iterations += 1
+                stopped = f"GrainLearning raised {type(exc).__name__} in iteration {iterations}"
+                print(f"{stopped}: {exc}")
+                if calibration.system.estimated_params is not estimate_before:
+                    # the inference finished, only drawing the next samples failed: apply
+                    # run_one_iteration's own stop test to it
+                    sigma = float(np.ravel(calibration.system.sigma_max)[0])
+                    declared = sigma < calibration.system.sigma_tol
+                    stopped += " while resampling"
+                break
+            iterations += 1
             if declared:
                 break
 
     runs = counter["k"]
     system = calibration.system
-    if all_failed:
+    if system.estimated_params is None:
         point = {n: float("nan") for n in names}
-        return PeerResult(
-            "grainlearning", point, runs, False, f"every run of iteration {iterations} failed; stopped"
-        )
+        return PeerResult("grainlearning", point, runs, False, f"{stopped}; no estimate")
     mean = system.estimated_params[-1]
     point = {n: float(v) for n, v in zip(names, mean, strict=True)}
     most_prob = {
         n: round(float(v), 5) for n, v in zip(names, calibration.get_most_prob_params(), strict=True)
     }
     sigma = float(np.ravel(system.sigma_max)[0])  # minimize_scalar may leave a 1-element array
-    why = (
-        f"sigma {sigma:.3g} < sigma_tol {sigma_tol:.3g}"
-        if declared
-        else f"max_runs {max_runs} reached (sigma {sigma:.3g}, sigma_tol {sigma_tol:.3g})"
-    )
+    if declared:
+        why = f"sigma {sigma:.3g} < sigma_tol {sigma_tol:.3g}"
+    elif stopped:
+        why = f"{stopped} (sigma {sigma:.3g}, sigma_tol {sigma_tol:.3g})"
+    else:
+        why = f"max_runs {max_runs} reached (sigma {sigma:.3g}, sigma_tol {sigma_tol:.3g})"
+    if stopped and declared:
+        why += f"; then {stopped}"
     note = (
-        f"{why}; {iterations} iterations x {num_samples} samples; posterior mean; "
+        f"{why}; {iterations} iterations x {num_samples} samples; point = posterior mean; "
         f"most probable sample {most_prob}; ess_target 0.3, GMM 1 component (defaults)"
     )
     return PeerResult("grainlearning", point, runs, declared, note)

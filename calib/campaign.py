@@ -150,7 +150,7 @@ class Campaign:
                 run_dir,
                 np_ranks=self.doe.np,
                 beds_dir=self.out / "beds",
-                bed_case=self.doe.bed_case_for(spec.condition, spec.replicate),
+                bed_case=self.doe.bed_case_for(spec.condition, spec.replicate, spec.point),
             )
             status = res.outcome.status.value
             measures = dict(res.measures)
@@ -337,9 +337,11 @@ class Campaign:
 
     def validate(self, point: Point) -> list[RunRecord]:
         """Run the calibrated point on the validation conditions (not used for fitting)."""
-        conds = list(self.doe.validation_conditions) or list(self.doe.conditions)
+        # the fitted conditions too, at the same fresh seeds: a Table 4 of every condition
+        conds = list(self.doe.conditions) + list(self.doe.validation_conditions)
         reps = list(range(1001, 1001 + self.doe.validation_replicates))  # seeds no search used
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
+        self.progress.budget = self.store.count() + len(specs)
         return self.run_specs(specs, lambda: math.nan)
 
     def write_best(self, point: Point | None, declared: Declaration | None) -> Path:

@@ -25,6 +25,7 @@ from calib.config import (
     Case,
     F,
     apply_overrides,
+    expand,
     load_case,
     load_yaml,
     positive,
@@ -33,6 +34,9 @@ from calib.config import (
 )
 from calib.errors import CalibError, ConfigError
 from calib.resources import find_case
+
+# case keys that change the particles of a bed (a restart fixes them)
+BED_LEVEL = ("particles.radius_m", "particles.radius_spread", "particles.count", "bin.")
 
 PARAM_SCHEMA = {
     "bounds": F("list", None, doc="[low, high] for a continuous parameter"),
@@ -178,10 +182,14 @@ class Doe:
         values = {**self.all_conditions()[condition], **params, "particles.seed": replicate}
         return apply_overrides(self.case, values)
 
-    def bed_case_for(self, condition: str, replicate: int) -> Case:
-        """The case whose bed a run starts from: the searched parameters are left at the
-        base values, so all trials of a condition and replicate share one settled bed."""
-        return apply_overrides(self.case, {**self.all_conditions()[condition], "particles.seed": replicate})
+    def bed_case_for(self, condition: str, replicate: int, params: dict[str, Any] | None = None) -> Case:
+        """The case whose bed a run starts from: pass-level parameters (E, friction,
+        density...) are left at the base values, so all trials of a condition and
+        replicate share one settled bed; bed-level ones (particle size and count, PSD,
+        bin) make their own bed, since a restart fixes the particles."""
+        bed_level = {k: v for k, v in expand(params or {}).items() if resolve_name(k).startswith(BED_LEVEL)}
+        return apply_overrides(self.case, {**self.all_conditions()[condition], **bed_level,
+                                           "particles.seed": replicate})
 
     def all_conditions(self) -> dict[str, dict[str, Any]]:
         return {**self.conditions, **self.validation_conditions}

@@ -27,7 +27,7 @@ import pandas as pd
 from calib import measures
 from calib.config import Case
 from calib.decks import Deck, aor_deck, bed_case_values, fill_deck, pass_deck
-from calib.materials import rayleigh_time_s
+from calib.materials import contact_setup, rayleigh_time_s
 from calib.parsers import read_dump, read_fix_print
 from calib.runner import Outcome, Status, run_deck
 
@@ -261,10 +261,26 @@ def _resettle_steps(deck: Deck) -> int:
     return 0
 
 
+def compatible_bed_case(case: Case, bed_case: Case) -> Case:
+    """A restart only fits a deck with the same contact-model switches (rolling
+    resistance adds contact history: 'restarted fix has incompatible data size'). If the
+    run switches a model the bed does not have (or the reverse), the bed is made with
+    the run's switches, so one bed still serves every run with the same switches."""
+    if contact_setup(case).model == contact_setup(bed_case).model:
+        return bed_case
+    values = {}
+    for pair in ("sand_sand", "sand_tool", "sand_wall"):
+        for key in ("rolling_friction", "cohesion_J_m3"):
+            mine, bed = case[pair][key], bed_case[pair][key]
+            if (mine == "off") != (bed == "off"):
+                values[f"{pair}.{key}"] = mine
+    return bed_case.with_values(values)
+
+
 def _simulate_bin(
     case: Case, out_dir: Path, np_ranks: int, beds_dir: Path, bed_case: Case, progress: Progress | None
 ) -> SimResult:
-    bed = prepare_bed(bed_case, beds_dir, progress=progress)
+    bed = prepare_bed(compatible_bed_case(case, bed_case), beds_dir, progress=progress)
     if not bed.outcome.ok:
         bad = Outcome(
             bed.outcome.status,

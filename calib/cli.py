@@ -208,6 +208,57 @@ def paper(
     typer.echo(f"written to {path}")
 
 
+@app.command()
+def diagnose(
+    doe_file: Path = typer.Argument(..., help="the model: doe.yaml (its case, conditions, parameters)"),
+    measured: Path = typer.Option(..., "--measured", help="recordings CSV (condition, x_m/t_s, Fx_N[, Fz_N, bed])"),
+    out: Path = typer.Option(..., "--out", help="diagnosis folder"),
+    params_from: Path = typer.Option(None, "--params-from", help="calibrated best.yaml to start from"),
+    calibrate: bool = typer.Option(False, "--calibrate", help="run the doe's calibration first"),
+    replicates: int = typer.Option(2, "--replicates", help="seeds per simulated condition"),
+    held_out: str = typer.Option(None, "--held-out", help="conditions never used for fitting, comma separated"),
+    candidates: str = typer.Option(None, "--candidates", help="catalogue subset, comma separated"),
+    jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
+    budget: int = typer.Option(6, "--budget", help="re-calibration runs per fitted condition"),
+):
+    """Locate where the model misses the recordings, name the missing physics, add it,
+    re-calibrate and compare the fit before and after (diagnosis.json)."""
+    import yaml
+
+    from calib.campaign import run_campaign
+    from calib.diagnosis import CATALOGUE
+    from calib.diagnosis import diagnose as run_diag
+    from calib.doe import load_doe
+
+    try:
+        fixed = {}
+        if params_from is not None:
+            if not params_from.is_file():
+                raise CalibError(f"{params_from}: no such best.yaml")
+            fixed = (yaml.safe_load(params_from.read_text()) or {}).get("parameters", {})
+        doe = load_doe(doe_file, fixed=fixed)
+        if calibrate and doe.parameters:
+            res = run_campaign(doe, out / "calibration", quiet=False)
+            doe = load_doe(doe_file, fixed=res.best_point or {})
+        names = [c.strip() for c in candidates.split(",")] if candidates else None
+        for n in names or []:
+            if n not in CATALOGUE:
+                raise CalibError(f"unknown candidate '{n}'; the catalogue: {', '.join(CATALOGUE)}")
+        held = [c.strip() for c in held_out.split(",")] if held_out else None
+        result = run_diag(doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs,
+                          budget=budget)
+    except CalibError as exc:
+        _fail(exc)
+    top = result["missing_physics"][0]
+    typer.echo(f"mismatch detected: {result['mismatch']['detected']}; missing physics: {top['effect']}")
+    if result["note"]:
+        typer.echo(result["note"])
+    f = result["fit"]
+    typer.echo(f"fit rmse (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
+               f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f})")
+    typer.echo(f"written {out / 'diagnosis.json'}")
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -199,7 +199,8 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     sim = {r[0]: r[1] for r in rows}
 
     def rank(d: dict[str, float]) -> str:
-        return " < ".join(k for k, _ in sorted(d.items(), key=lambda kv: kv[1]) if math.isfinite(d[k]))
+        finite = {k: v for k, v in d.items() if math.isfinite(v)}
+        return " < ".join(k for k, _ in sorted(finite.items(), key=lambda kv: kv[1]))
 
     def change(d: dict[str, float]) -> str:
         return ", ".join(f"{k} {_pct(d[k], d['Org'])}" for k in ("N2", "N5", "N1", "N3", "D3"))

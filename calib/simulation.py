@@ -270,7 +270,7 @@ def compatible_bed_case(case: Case, bed_case: Case) -> Case:
         return bed_case
     values = {}
     for pair in ("sand_sand", "sand_tool", "sand_wall"):
-        for key in ("rolling_friction", "cohesion_J_m3"):
+        for key in ("rolling_friction",):  # cohesion adds no contact history: beds are shared
             mine, bed = case[pair][key], bed_case[pair][key]
             if (mine == "off") != (bed == "off"):
                 values[f"{pair}.{key}"] = mine

@@ -461,7 +461,7 @@ def grainlearning(
     ``minimize_scalar(bounded, xatol=0.01)`` between 1e-6 and the previous sigma, so once
     sigma is below ~0.01 the search returns its first golden-section point, i.e. sigma
     shrinks by 0.382 per iteration whatever the data; "convergence" then comes after a
-    fixed number of iterations (4 for 27 +- 0.5 deg). And with few samples the posterior
+    fixed number of iterations after the first (4 in all in the analytic self-check). And with few samples the posterior
     can collapse onto one sample, which its mixture model cannot be fitted to (sklearn
     raises on NaN): GrainLearning cannot go on, the driver stops there with the posterior
     of that iteration, ``declared`` per the stop test of that iteration (it is applied

@@ -13,7 +13,6 @@ import math
 import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,10 +21,10 @@ import yaml
 
 from calib.designs import make_design
 from calib.doe import Doe, Target
+from calib.executors import LocalExecutor, execute_run
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Ask, Declaration, make_optimiser
-from calib.simulation import simulate
-from calib.store import RunRecord, Store, run_key
+from calib.store import LOST, RunRecord, Store, run_key
 
 Point = dict[str, Any]
 
@@ -50,19 +49,6 @@ class CampaignResult:
     best_point: Point | None
     best_objective: float
     records: list[RunRecord] = field(default_factory=list)
-
-
-class LocalExecutor:
-    """Runs simulations in a thread pool (each one is a LIGGGHTS subprocess)."""
-
-    def __init__(self, jobs: int):
-        self.pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="calib-run")
-
-    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
-        return self.pool.submit(fn, *args)
-
-    def shutdown(self) -> None:
-        self.pool.shutdown(wait=True)
 
 
 class CampaignProgress:
@@ -109,7 +95,8 @@ RunRecord.point_items = _point_items  # type: ignore[attr-defined]
 class Campaign:
     """A doe.yaml bound to an output folder (its store, runs, beds and report)."""
 
-    def __init__(self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False):
+    def __init__(self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False,
+                 executor: Any = None):
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -118,77 +105,67 @@ class Campaign:
         self.started = 0
         self.reused = 0
         self.quiet = quiet
+        self.executor = executor  # None: a local thread pool of `jobs` per batch
         self.progress = CampaignProgress(doe.budget)
         self.best_seen = math.inf
 
     # ------------------------------------------------------------- one run
 
-    def _run_one(self, spec: RunSpec) -> RunRecord:
+    def _claim(self, spec: RunSpec) -> tuple[RunRecord | None, tuple | None]:
+        """Either the stored record of a finished run, or the arguments of a new one
+        (claimed in the store first, so no key is ever submitted twice at once)."""
         case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
         key = run_key(case)
         rec = self.store.get(key)
-        if rec is not None and rec.status not in ("running", "pending"):
+        if rec is not None and rec.status not in ("running", "pending") and not rec.message.startswith(LOST):
             self.reused += 1
-            return rec
+            return rec, None
         run_dir = self.out / "runs" / key
-        if not self.store.claim(
-            key,
-            trial=spec.trial,
-            phase=spec.phase,
-            condition=spec.condition,
-            replicate=spec.replicate,
-            params=spec.point,
-            run_dir=str(run_dir),
-        ):
+        if not self.store.claim(key, trial=spec.trial, phase=spec.phase, condition=spec.condition,
+                                replicate=spec.replicate, params=spec.point, run_dir=str(run_dir)):
             self.reused += 1
-            return self.store.get(key)  # type: ignore[return-value]
-        self.started += 1
-        self.progress.started += 1
-        try:
-            res = simulate(
-                case,
-                run_dir,
-                np_ranks=self.doe.np,
-                beds_dir=self.out / "beds",
-                bed_case=self.doe.bed_case_for(spec.condition, spec.replicate, spec.point),
-            )
-            status = res.outcome.status.value
-            measures = dict(res.measures)
-            message = res.outcome.message
-            if status == "completed" and "error" in measures:
-                status, message = "measure_failed", measures["error"]
-            wall, loop = res.outcome.wall_s, res.outcome.loop_s
-        except Exception as exc:  # a crash of one run is data, not the end of the campaign
-            status, measures, message, wall, loop = "incomplete", {}, f"{type(exc).__name__}: {exc}", 0.0, 0.0
-        self.store.finish(key, status, measures, message, wall, loop)
+            return self.store.get(key), None
+        bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
+        src = str(case.source) if case.source else None
+        return None, (key, (case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np))
+
+    def _finish(self, key: str, result: dict[str, Any]) -> RunRecord:
+        self.store.finish(key, result["status"], result["measures"], result["message"], result["wall_s"],
+                          result["loop_s"])
         return self.store.get(key)  # type: ignore[return-value]
 
-    def _note_best(self, rec: RunRecord) -> None:
-        """Best single-replicate objective so far, for the progress display."""
-        if rec.phase == "validate":
-            return
-        same = [r for r in self.store.records() if r.params == rec.params and r.replicate == rec.replicate]
-        v = self._values(same, self.doe.targets)
-        if v is not None:
-            self.best_seen = min(self.best_seen, objective(v, self.doe.targets))
-
-    def run_specs(self, specs: list[RunSpec], best: Callable[[], float]) -> list[RunRecord]:
-        """Run specs (at most ``jobs`` at once), keeping their order in the result."""
-        ex = LocalExecutor(self.jobs)
-        futures: dict[Future, int] = {ex.submit(self._run_one, s): i for i, s in enumerate(specs)}
+    def run_specs(self, specs: list[RunSpec], best: Callable[[], float] | None = None) -> list[RunRecord]:
+        """Run specs (at most ``jobs`` at once on the local executor), keeping their order.
+        Each result is stored the moment its simulation ends."""
         out: list[RunRecord | None] = [None] * len(specs)
+        futures: dict[Any, tuple[int, str]] = {}
+        own = self.executor is None
+        ex = self.executor or LocalExecutor(self.jobs)
         try:
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in done:
-                    rec = f.result()
-                    out[futures[f]] = rec
-                    self._note_best(rec)
-                    if not self.quiet:
-                        self.progress.update(self.store.count(), rec, self.best_seen, self.reused)
+            for i, spec in enumerate(specs):
+                rec, job = self._claim(spec)
+                if rec is not None:
+                    out[i] = rec
+                    continue
+                key, args = job
+                self.started += 1
+                self.progress.started += 1
+                futures[ex.submit(execute_run, *args)] = (i, key)
+            for f in ex.as_completed(list(futures)):
+                i, key = futures[f]
+                try:
+                    result = f.result()
+                except Exception as exc:  # a lost worker after its retries: data, not a crash
+                    result = {"status": "killed", "measures": {}, "message": f"{LOST}: {exc}",
+                              "wall_s": 0.0, "loop_s": 0.0}
+                rec = self._finish(key, result)
+                out[i] = rec
+                self._note_best(rec)
+                if not self.quiet:
+                    self.progress.update(self.store.count(), rec, self.best_seen, self.reused)
         finally:
-            ex.shutdown()
+            if own:
+                ex.shutdown()
         return [r for r in out if r is not None]
 
     # ------------------------------------------------------------- the loop
@@ -389,6 +366,7 @@ def _declaration_json(d: Declaration) -> dict[str, Any]:
     }
 
 
-def run_campaign(doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False) -> CampaignResult:
-    """Library entry point of ``calib run``."""
-    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet).run()
+def run_campaign(doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False,
+                 executor: Any = None) -> CampaignResult:
+    """Library entry point of ``calib run``; ``executor`` e.g. a DaskExecutor."""
+    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet, executor=executor).run()

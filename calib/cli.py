@@ -135,6 +135,8 @@ def run(
     conditions: str = typer.Option(
         None, "--conditions", help="only these fitting conditions, comma separated"
     ),
+    executor: str = typer.Option("local", "--executor", help="local (thread pool) or dask"),
+    scheduler: str = typer.Option(None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report."""
@@ -155,8 +157,15 @@ def run(
         doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget, only=only)
     except CalibError as exc:
         _fail(exc)
+    from calib.executors import make_executor
+
     folder = out or doe_file.parent / f"{doe_file.stem}.campaign"
-    res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet)
+    ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
+    try:
+        res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet, executor=ex)
+    finally:
+        if ex is not None:
+            ex.shutdown()
     page = write_report(doe, folder)
     typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / 'campaign.sqlite'})")
     if res.declared:

@@ -198,7 +198,8 @@ def locate(res: Residuals, windows: dict[str, tuple[float, float]], xmax: dict[s
             if not np.isfinite(x).all() or np.ptp(x) == 0:
                 continue
             y, w = res.r[sel], 1 / res.se[sel] ** 2
-            fit = sm.WLS(y, sm.add_constant(x), weights=w).fit()
+            # the weights are known scatter, not relative: test the slope with a fixed scale
+            fit = sm.WLS(y, sm.add_constant(x), weights=w).fit(cov_type="fixed scale")
             p = float(fit.pvalues[1])
             if p < alpha:
                 trends.append({"observable": obs, "variable": var, "slope_N_per_unit": float(fit.params[1]),
@@ -207,19 +208,20 @@ def locate(res: Residuals, windows: dict[str, tuple[float, float]], xmax: dict[s
 
 
 def time_shift_s(rec: pd.DataFrame, sim: pd.DataFrame, speed: float, col: str = "Fx_N") -> float:
-    """Lag (s) of the recorded mean trace behind the simulated one, by cross-correlation
-    on a common travel grid (positive: the recording responds later)."""
-    lo = max(rec.x_m.min(), sim.x_m.min())
-    hi = min(rec.x_m.max(), sim.x_m.max())
-    if hi <= lo:
-        return math.nan
-    grid = np.linspace(lo, hi, 400)
-    a = np.interp(grid, *zip(*sorted(zip(rec.x_m, rec[col], strict=True)), strict=True))
-    b = np.interp(grid, *zip(*sorted(zip(sim.x_m, sim[col], strict=True)), strict=True))
-    a, b = a - a.mean(), b - b.mean()
-    c = np.correlate(a, b, mode="full")
-    lag = (np.argmax(c) - (len(grid) - 1)) * (grid[1] - grid[0])
-    return float(lag / speed)
+    """Delay (s) of the recorded trace's rise behind the simulated one: the travel at
+    which each first reaches half its final-half mean, divided by the speed (positive:
+    the recording responds later, as a slow load cell or a soft frame would)."""
+
+    def half_rise(tr: pd.DataFrame) -> float:
+        tr = tr.sort_values("x_m")
+        x, f = tr.x_m.to_numpy(), tr[col].to_numpy()
+        level = np.mean(f[len(f) // 2:])
+        if not np.isfinite(level) or level == 0:
+            return math.nan
+        above = np.nonzero(f >= 0.5 * level)[0] if level > 0 else np.nonzero(f <= 0.5 * level)[0]
+        return float(x[above[0]]) if len(above) else math.nan
+
+    return (half_rise(rec) - half_rise(sim)) / speed
 
 
 # ------------------------------------------------------------------- catalogue

@@ -65,6 +65,9 @@ FINISHED = (
 )
 
 
+LOST = "worker lost"  # a run whose worker died: infrastructure, not a result; rerun on resume
+
+
 def run_key(case: Case) -> str:
     """The identity of a run: sha256 of the canonical JSON of the validated case."""
     blob = json.dumps({"calib": __version__.split(".")[0], "case": case.data}, sort_keys=True, default=str)
@@ -129,8 +132,8 @@ class Store:
         now = time.time()
         with self._conn() as c:
             c.execute("BEGIN IMMEDIATE")
-            row = c.execute("SELECT status FROM runs WHERE key=?", (key,)).fetchone()
-            if row and row[0] in FINISHED:
+            row = c.execute("SELECT status, message FROM runs WHERE key=?", (key,)).fetchone()
+            if row and row[0] in FINISHED and not (row[1] or "").startswith(LOST):
                 c.execute("COMMIT")
                 return False
             if row:

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tests_support import tiny_doe
 
 from calib.campaign import run_campaign
 from calib.doe import load_doe
@@ -25,30 +26,8 @@ CASES = cases_dir()
 
 pytestmark = pytest.mark.liggghts
 
-DOE = """\
-name: tiny
-case: {case}
-set:
-  particles.count: 500
-  cylinder.settle_s: 0.12
-  cylinder.lift_height_m: 0.07
-  cylinder.rest_s: 0.15
-parameters:
-  mu_r: {{bounds: [0.05, 0.5], start: 0.1, step: 0.1}}
-targets:
-  - {{measure: angle_deg, mean: 24.0, sd: 1.0, n: 5}}
-design: {{kind: lhs, runs: 2, seed: 3}}
-optimiser: {{kind: surrogate, replicates: 1, verify_replicates: 2, seed: 0}}
-budget: {budget}
-jobs: {jobs}
-"""
-
-
 def doe_file(folder: Path, budget: int = 4, jobs: int = 1) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    p = folder / "doe.yaml"
-    p.write_text(DOE.format(case=(CASES / "smoke" / "aor.yaml").resolve(), budget=budget, jobs=jobs))
-    return p
+    return tiny_doe(folder, budget=budget, jobs=jobs)
 
 
 def table(folder: Path) -> list[tuple]:

@@ -1,0 +1,130 @@
+"""Where a campaign's simulations run: a local thread pool (the default) or Dask.
+
+Both take the same job, :func:`execute_run`: one simulation from plain data (the case
+as a dict, paths as strings), returning plain data. The campaign claims each run in its
+store *before* submitting it (so a parameter set is never submitted twice at once) and
+writes each result as its future completes (so a lost worker or a killed client loses
+no finished run). LIGGGHTS's timeout is enforced by the runner inside the task, around
+the LIGGGHTS process itself, and a killed worker's LIGGGHTS gets SIGTERM from the
+kernel (PR_SET_PDEATHSIG), so no rank outlives its worker.
+
+Dask: ``DaskExecutor(address)`` connects to a running scheduler (e.g. one started by
+dask-jobqueue on SLURM or PBS, see ``docs/cluster.md``); without an address it starts a
+LocalCluster with ``jobs`` single-threaded worker processes. MPI ranks per run are
+started inside the task (``mpirun -np N``), since dask-jobqueue does not manage MPI.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+
+def execute_run(case_data: dict, source: str | None, run_dir: str, beds_dir: str, bed_case_data: dict,
+                np_ranks: int) -> dict[str, Any]:
+    """One simulation, from plain data to plain data (safe to ship to a Dask worker)."""
+    from calib.config import Case
+    from calib.simulation import simulate
+
+    src = Path(source) if source else None
+    t0 = time.time()
+    try:
+        res = simulate(Case(data=case_data, source=src), Path(run_dir), np_ranks=np_ranks,
+                       beds_dir=Path(beds_dir), bed_case=Case(data=bed_case_data, source=src))
+        status = res.outcome.status.value
+        measures = dict(res.measures)
+        message = res.outcome.message
+        if status == "completed" and "error" in measures:
+            status, message = "measure_failed", measures["error"]
+        return {"status": status, "measures": measures, "message": message, "wall_s": res.outcome.wall_s,
+                "loop_s": res.outcome.loop_s, "started": t0, "ended": time.time()}
+    except Exception as exc:  # a crash of one run is data, not the end of the campaign
+        return {"status": "incomplete", "measures": {}, "message": f"{type(exc).__name__}: {exc}",
+                "wall_s": time.time() - t0, "loop_s": 0.0, "started": t0, "ended": time.time()}
+
+
+class LocalExecutor:
+    """Simulations in a thread pool: each one is a LIGGGHTS subprocess."""
+
+    name = "local"
+
+    def __init__(self, jobs: int = 1):
+        self.pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="calib-run")
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        return self.pool.submit(fn, *args)
+
+    def as_completed(self, futures: Iterable[Any]) -> Iterator[Any]:
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            yield from done
+
+    def shutdown(self) -> None:
+        self.pool.shutdown(wait=True)
+
+
+class DaskExecutor:
+    """Simulations as Dask tasks (``distributed``): a scheduler address, or a LocalCluster."""
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, jobs: int = 1):
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        if address:
+            self.client = Client(address)
+        else:
+            # one single-threaded worker process per simulation slot
+            self.cluster = LocalCluster(n_workers=max(1, jobs), threads_per_worker=1, processes=True,
+                                        dashboard_address=None)
+            self.client = Client(self.cluster)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        # pure=False: the store, not Dask's cache, decides what is already done
+        return self.client.submit(fn, *args, pure=False, retries=1)
+
+    def as_completed(self, futures: Iterable[Any]) -> Iterator[Any]:
+        from distributed import as_completed
+
+        yield from as_completed(list(futures))
+
+    def shutdown(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def make_executor(kind: str, jobs: int, address: str | None = None) -> LocalExecutor | DaskExecutor:
+    if kind == "local":
+        return LocalExecutor(jobs)
+    if kind == "dask":
+        return DaskExecutor(address, jobs)
+    raise ValueError(f"unknown executor '{kind}' (local or dask)")
+
+
+def slurm_cluster(mpi_ranks: int = 1, memory: str = "8GB", walltime: str = "04:00:00", queue: str | None = None,
+                  account: str | None = None, **kw: Any):
+    """A dask-jobqueue SLURMCluster for calib: one worker per SLURM job running one
+    simulation at a time (one Dask thread), with ``mpi_ranks`` CPUs reserved for the
+    ``mpirun -np N`` that each task starts itself (set the doe's ``np`` to match).
+    Scale it with ``cluster.scale(jobs=K)`` and pass ``cluster.scheduler_address`` to
+    ``calib run --executor dask --scheduler``; the run folders must be on a shared
+    file system."""
+    from dask_jobqueue import SLURMCluster
+
+    return SLURMCluster(cores=1, processes=1, job_cpu=mpi_ranks, memory=memory, walltime=walltime,
+                        queue=queue, account=account, **kw)
+
+
+def pbs_cluster(mpi_ranks: int = 1, memory: str = "8GB", walltime: str = "04:00:00", queue: str | None = None,
+                account: str | None = None, **kw: Any):
+    """The same for PBS (dask-jobqueue PBSCluster): ``ncpus`` = ``mpi_ranks``."""
+    from dask_jobqueue import PBSCluster
+
+    return PBSCluster(cores=1, processes=1, resource_spec=f"select=1:ncpus={mpi_ranks}:mem={memory}",
+                      memory=memory, walltime=walltime, queue=queue, account=account, **kw)

@@ -228,7 +228,6 @@ def diagnose(
     held_out: str = typer.Option(None, "--held-out", help="conditions never used for fitting, comma separated"),
     candidates: str = typer.Option(None, "--candidates", help="catalogue subset, comma separated"),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
-    budget: int = typer.Option(6, "--budget", help="re-calibration runs per fitted condition"),
 ):
     """Locate where the model misses the recordings, name the missing physics, add it,
     re-calibrate and compare the fit before and after (diagnosis.json)."""
@@ -254,8 +253,7 @@ def diagnose(
             if n not in CATALOGUE:
                 raise CalibError(f"unknown candidate '{n}'; the catalogue: {', '.join(CATALOGUE)}")
         held = [c.strip() for c in held_out.split(",")] if held_out else None
-        result = run_diag(doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs,
-                          budget=budget)
+        result = run_diag(doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs)
     except CalibError as exc:
         _fail(exc)
     top = result["missing_physics"][0]

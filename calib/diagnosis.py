@@ -37,8 +37,8 @@ import pandas as pd
 from scipy import stats
 
 from calib.campaign import Campaign
-from calib.config import GROUP_ALIASES, OFF, resolve_name
-from calib.doe import Doe, Parameter, Target
+from calib.config import OFF, resolve_name
+from calib.doe import Doe
 from calib.errors import ConfigError
 from calib.simulation import steady_window
 from calib.store import RunRecord
@@ -81,7 +81,7 @@ def phases(window: tuple[float, float], x_max: float) -> dict[str, tuple[float, 
     """Trace phases in travel (m): entry up to the steady window, steady, exit after it."""
     lo, hi = window
     out = {"entry": (0.02 * hi, lo), "steady": (lo, hi)}
-    if x_max > hi * 1.02:
+    if x_max - hi >= 0.3 * (hi - lo):  # a few samples past the window are no phase of their own
         out["exit"] = (hi, x_max)
     return out
 
@@ -311,7 +311,6 @@ class Diagnoser:
     held_out: list[str] | None = None
     candidates: list[str] | None = None
     jobs: int = 1
-    budget: int = 8
     log: list[str] = field(default_factory=list)
 
     def _say(self, text: str) -> None:
@@ -364,7 +363,8 @@ class Diagnoser:
             if c in base_traces and rec_traces.get(c):
                 shift = time_shift_s(_mean_trace(rec_traces[c]), _mean_trace(base_traces[c]),
                                      cases[c]["tool"]["speed_m_s"])
-                if math.isfinite(shift) and abs(shift) > 0.05:
+                dt = float(np.median(np.diff(base_traces[c][0].t_s))) if len(base_traces[c][0]) > 1 else 0.01
+                if math.isfinite(shift) and abs(shift) > max(0.1, 5 * dt):
                     where.append({"observable": "draught", "condition": c, "phase": "whole trace",
                                   "x_range_m": [0.0, xmax[c]], "size_N": 0.0, "time_shift_s": shift,
                                   "z": math.nan, "p": math.nan})
@@ -444,47 +444,36 @@ class Diagnoser:
 
     def _recalibrate(self, c: Candidate, start: dict[str, float], conds: list[str], fit_conds: list[str],
                      held: list[str], windows, xmax, rec_ft: FeatureTable, base_traces, floor, has_fz):
-        """Re-calibrate the candidate's parameter on the fitted conditions, then compare."""
+        """Re-calibrate the candidate's parameter on the fitted conditions, then compare.
+
+        Deck candidates: the amplitude estimate and two points around it are run at every
+        condition with the baseline's seeds (one small campaign, its own store); the one
+        with the lowest chi-square over the *fitted* conditions' features is kept, and its
+        runs at the held-out conditions are the prediction. Chain candidates were fitted
+        by least squares on the fitted conditions already."""
         if c.kind == "chain":
             traces = {k: [_apply_chain(c, t, start) for t in v] for k, v in base_traces.items()}
-            value = start
+            value: dict[str, Any] = start
         else:
-            value = self._search(c, start[c.param], fit_conds, rec_ft, floor)
-            recs = self._campaign("after", [{c.param: value}], conds)
-            traces = self._traces(recs, {c.param: value})
-            value = {c.param: value}
+            est, base = start[c.param], _base_value(self.doe, c)
+            step = 0.3 * abs(probe_value(self.doe, c) - base) or 0.1 * (c.high - c.low)
+            values = sorted({float(np.clip(v, c.low, c.high)) for v in (est - step, est, est + step)})
+            points = [{c.param: v} for v in values]
+            recs = self._campaign("recalibration", points, conds)
+            best = None
+            for pt in points:
+                tr = self._traces(recs, pt)
+                res = residuals(rec_ft, _features_of(tr, windows, xmax), floor)
+                idx = [i for i, k in enumerate(res.keys) if k[0] in fit_conds]
+                chi = float(np.sum(res.z[idx] ** 2))
+                if best is None or chi < best[0]:
+                    best = (chi, pt, tr)
+            _, value, traces = best
+            self._say(f"re-calibrated {c.param} = {value[c.param]:.4g} (chi2 on fitted conditions {best[0]:.1f})")
         self._after_traces = traces
         res = residuals(rec_ft, _features_of(traces, windows, xmax), floor)
         after = _fit_summary(res, [k for k in res.keys if k[0] in fit_conds], [k for k in res.keys if k[0] in held])
         return {"effect": c.effect, "parameters": value, "kind": c.kind, "why": c.why}, after
-
-    def _search(self, c: Candidate, start: float, fit_conds: list[str], rec_ft: FeatureTable,
-                floor: dict[str, float]) -> float:
-        """Surrogate search of the candidate parameter against the recorded steady means
-        of the fitted conditions (the campaign machinery, its own store)."""
-        d = copy.copy(self.doe)
-        d.parameters = [Parameter(c.param, resolve_name(c.param) if c.param not in GROUP_ALIASES else c.param,
-                                  bounds=(c.low, c.high))]
-        d.conditions = {k: self.doe.all_conditions()[k] for k in fit_conds}
-        d.validation_conditions, d.validation_targets = {}, []
-        targets = []
-        for cond in fit_conds:
-            for obs, meas in (("draught", "draught_N"), ("vertical", "vertical_N")):
-                m, s, nrep = rec_ft.stats((cond, obs, "steady"))
-                if math.isfinite(m):
-                    sd = max(s if math.isfinite(s) else 0.0, floor.get(obs, 1.0))
-                    targets.append(Target(f"{meas}@{cond}", meas, cond, m, sd, max(nrep, 1)))
-        d.targets = targets
-        lo = min(max(start, c.low), c.high)
-        d.design = {"kind": "table", "table": [{c.param: lo}], "runs": 0, "levels": 3, "seed": 0}
-        d.optimiser = {"kind": "surrogate", "replicates": 1, "verify_replicates": 0, "seed": 0, "batch": 0}
-        d.budget = self.budget * max(1, len(fit_conds))
-        d.tolerance = 2.0
-        camp = Campaign(d, self.out / "recalibration", jobs=self.jobs, quiet=True)
-        res = camp.run()
-        best = res.best_point or {c.param: lo}
-        self._say(f"re-calibrated {c.param} = {best[c.param]:.4g}")
-        return float(best[c.param])
 
 
 def _condition_numbers(overrides: dict[str, Any]) -> dict[str, float]:

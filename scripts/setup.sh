@@ -11,8 +11,8 @@ if ! command -v liggghts >/dev/null || ! command -v chromium >/dev/null; then
   $SUDO apt-get install -y -qq --no-install-recommends liggghts chromium >/dev/null
 fi
 if [ "${1:-}" = "--editable" ]; then
-  python3 -m pip install -q -e ".[dev]"
+  python3 -m pip install -q -e ".[dev,dask]"
 else
   # a real (non-editable) install: templates and cases must ship inside the package
-  python3 -m pip install -q ".[dev]"
+  python3 -m pip install -q ".[dev,dask]"
 fi

@@ -34,6 +34,7 @@ from calib.config import (
 )
 from calib.errors import CalibError, ConfigError
 from calib.resources import find_case
+from calib.simulation import preflight
 
 # case keys that change the particles of a bed (a restart fixes them)
 BED_LEVEL = ("particles.radius_m", "particles.radius_spread", "particles.count", "bin.")
@@ -443,7 +444,7 @@ def load_doe(
     try:
         for cname in doe.all_conditions():
             mid = {p.name: p.from_unit(0.5) for p in params}
-            doe.case_for(cname, mid, 1)
+            preflight(doe.case_for(cname, mid, 1))
     except CalibError as exc:
         raise ConfigError(f"condition '{cname}': {exc}", path, None, f"conditions.{cname}") from None
     return doe

@@ -162,6 +162,7 @@ def simulate(
     a campaign passes its base case so that every trial shares one bed, re-settled
     for ``bin.resettle_s`` with the trial's own parameters.
     """
+    preflight(case)  # a missing or broken STL fails here, before any LIGGGHTS starts
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     np_ranks = np_ranks or case["run"]["np"]
@@ -173,6 +174,16 @@ def simulate(
         )
     write_result(result, out_dir)
     return result
+
+
+def preflight(case: Case) -> None:
+    """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
+    its travel (with the bed height estimated). Raises GeometryError / TemplateError."""
+    if case.test == "angle_of_repose":
+        aor_deck(case)
+        return
+    fill_deck(case)
+    pass_deck(case, Path("bed.restart"), _guess_surface(case))
 
 
 def write_result(result: SimResult, out_dir: Path) -> None:

@@ -134,6 +134,15 @@ class Campaign:
                           result["loop_s"])
         return self.store.get(key)  # type: ignore[return-value]
 
+    def _note_best(self, rec: RunRecord) -> None:
+        """Best single-replicate objective so far, for the progress display."""
+        if rec.phase == "validate":
+            return
+        same = [r for r in self.store.records() if r.params == rec.params and r.replicate == rec.replicate]
+        v = self._values(same, self.doe.targets)
+        if v is not None:
+            self.best_seen = min(self.best_seen, objective(v, self.doe.targets))
+
     def run_specs(self, specs: list[RunSpec], best: Callable[[], float] | None = None) -> list[RunRecord]:
         """Run specs (at most ``jobs`` at once on the local executor), keeping their order.
         Each result is stored the moment its simulation ends."""

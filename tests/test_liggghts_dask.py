@@ -35,7 +35,7 @@ def test_dask_campaign_and_lost_worker(tmp_path):
             addr = next((a for a, tasks in busy.items() if tasks), None)
             if addr:
                 time.sleep(2)
-                pid = ex.client.scheduler_info()["workers"][addr]["pid"]
+                pid = ex.client.run(os.getpid)[addr]
                 os.kill(pid, signal.SIGKILL)
                 killed.append(pid)
             time.sleep(0.5)

@@ -3,7 +3,7 @@ PY ?= python3
 JOBS ?= 2
 OUT ?= out
 
-.PHONY: setup demo test unit lint bench kure2021 katinas2025 ucgul2020 papers-smoke
+.PHONY: setup demo test unit lint bench bench-calibration bench-diagnosis kure2021 katinas2025 ucgul2020 papers-smoke
 
 # paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes) or paper
 # (the paper's particle counts, for a cluster; see docs/papers.md)
@@ -47,8 +47,18 @@ lint:
 	ruff check calib tests bench
 	ruff format --check calib tests bench
 
+# figures, not timed tests: throughput and overhead, Dask against the local pool,
+# calibration efficiency against ACCES and GrainLearning, the diagnosis proof
 bench: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
+	cd /tmp && $(PY) $(CURDIR)/bench/dask_vs_local.py
+
+bench-calibration: setup
+	$(PY) -m pip install -q coexist grainlearning
+	cd $(CURDIR) && $(PY) bench/calibration_efficiency.py
+
+bench-diagnosis: setup
+	cd /tmp && $(PY) $(CURDIR)/bench/diagnosis_proof.py
 
 kure2021:
 	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(RJ) $(KURE_T3) --quiet

@@ -43,15 +43,26 @@ ROOT = Path("/tmp/calib-bench-calibration")
 
 TARGETS = {
     "aor": {
-        "case": ("smoke/aor.yaml", {"particles.count": 600, "cylinder.settle_s": 0.12,
-                                     "cylinder.lift_height_m": 0.07, "cylinder.rest_s": 0.15}),
+        "case": (
+            "smoke/aor.yaml",
+            {
+                "particles.count": 600,
+                "cylinder.settle_s": 0.12,
+                "cylinder.lift_height_m": 0.07,
+                "cylinder.rest_s": 0.15,
+            },
+        ),
         "params": [("mu_s", 0.3, 0.9), ("mu_r", 0.05, 0.5)],
-        "measure": "angle_deg", "mean": 27.0, "sd": 0.5,
+        "measure": "angle_deg",
+        "mean": 27.0,
+        "sd": 0.5,
     },
     "draught": {
         "case": ("diagnosis/case.yaml", {"tool.depth_m": 0.07}),
         "params": [("mu_tool", 0.1, 0.9), ("E", 1.0e6, 6.0e6)],
-        "measure": "draught_N", "mean": 30.0, "sd": 1.5,
+        "measure": "draught_N",
+        "mean": 30.0,
+        "sd": 1.5,
     },
 }
 
@@ -71,8 +82,12 @@ def _evaluate(name: str, params: dict[str, float], run_id: int) -> float:
     vals = {k: float(v) for k, v in params.items()}
     c = case.with_values({**vals, "particles.seed": _seed_of(run_id)})
     out = ROOT / "peer_runs" / name / str(run_id)
-    res = simulate(c, out, beds_dir=ROOT / "peer_beds" / name, bed_case=case.with_values(
-        {"particles.seed": _seed_of(run_id)}))
+    res = simulate(
+        c,
+        out,
+        beds_dir=ROOT / "peer_beds" / name,
+        bed_case=case.with_values({"particles.seed": _seed_of(run_id)}),
+    )
     v = res.measures.get(t["measure"]) if res.ok else None
     shutil.rmtree(out, ignore_errors=True)  # keep the disk small: the value is all a peer needs
     return float(v) if v is not None else math.nan
@@ -89,14 +104,30 @@ def run_draught(params: dict[str, float], run_id: int) -> float:
 def calib_method(name: str, kind: str, seed: int, out: Path) -> tuple[dict, int, bool]:
     t = TARGETS[name]
     case = base_case(name)
-    params = [Parameter(p, p, bounds=(lo, hi), start=(lo + hi) / 2, step=(hi - lo) / 5) for p, lo, hi in t["params"]]
+    params = [
+        Parameter(p, p, bounds=(lo, hi), start=(lo + hi) / 2, step=(hi - lo) / 5) for p, lo, hi in t["params"]
+    ]
     target = Target(f"{t['measure']}@default", t["measure"], "default", t["mean"], t["sd"], 5)
-    doe = Doe(source=out / "doe.yaml", name=f"{name}-{kind}-{seed}", case=case, parameters=params,
-              conditions={"default": {}}, targets=[target],
-              design={"kind": "lhs" if kind == "surrogate" else "none", "runs": 4, "levels": 3, "table": None,
-                      "seed": seed},
-              optimiser={"kind": kind, "replicates": 1, "verify_replicates": 3, "seed": seed, "batch": 2},
-              budget=60, tolerance=2.0, jobs=2, np=1)
+    doe = Doe(
+        source=out / "doe.yaml",
+        name=f"{name}-{kind}-{seed}",
+        case=case,
+        parameters=params,
+        conditions={"default": {}},
+        targets=[target],
+        design={
+            "kind": "lhs" if kind == "surrogate" else "none",
+            "runs": 4,
+            "levels": 3,
+            "table": None,
+            "seed": seed,
+        },
+        optimiser={"kind": kind, "replicates": 1, "verify_replicates": 3, "seed": seed, "batch": 2},
+        budget=60,
+        tolerance=2.0,
+        jobs=2,
+        np=1,
+    )
     camp = Campaign(doe, out, jobs=2, quiet=True)
     res = camp.run()
     point = res.best_point or {}
@@ -137,32 +168,54 @@ def main() -> None:
                     point, runs, declared = calib_method(name, method, seed, work)
                 else:
                     fn = getattr(peers, method)
-                    r = fn(f"bench.calibration_efficiency:run_{name}", t["params"], t["mean"], t["sd"], seed + 1, work,
-                           max_runs=args.acces_cap if method == "acces" else 400, slots=2)
+                    r = fn(
+                        f"bench.calibration_efficiency:run_{name}",
+                        t["params"],
+                        t["mean"],
+                        t["sd"],
+                        seed + 1,
+                        work,
+                        max_runs=args.acces_cap if method == "acces" else 400,
+                        slots=2,
+                    )
                     point, runs, declared = r.point, r.runs, r.declared
                 mean, se = verify(name, point, args.verify)
                 err = abs(mean - t["mean"])
                 band2 = 2 * math.sqrt(t["sd"] ** 2 + se**2)
                 band1 = band2 / 2
-                row = {"target": name, "method": method, "seed": seed, "runs": runs, "declared": declared,
-                       "point": point, "verified_mean": mean, "verified_se": se, "error": err,
-                       "success_k2": err <= band2, "success_k1": err <= band1,
-                       "wall_min": (time.monotonic() - t0) / 60}
+                row = {
+                    "target": name,
+                    "method": method,
+                    "seed": seed,
+                    "runs": runs,
+                    "declared": declared,
+                    "point": point,
+                    "verified_mean": mean,
+                    "verified_se": se,
+                    "error": err,
+                    "success_k2": err <= band2,
+                    "success_k1": err <= band1,
+                    "wall_min": (time.monotonic() - t0) / 60,
+                }
                 rows.append(row)
                 print(json.dumps(row, default=str), flush=True)
                 (ROOT / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
     print()
-    print(f"{'target':8} {'method':16} {'seeds':>5} {'runs (median)':>13} {'declared':>8} "
-          f"{'success k=2':>11} {'success k=1':>11} {'verified error (median)':>23}")
+    print(
+        f"{'target':8} {'method':16} {'seeds':>5} {'runs (median)':>13} {'declared':>8} "
+        f"{'success k=2':>11} {'success k=1':>11} {'verified error (median)':>23}"
+    )
     for name in args.targets.split(","):
         for method in args.methods.split(","):
             rs = [r for r in rows if r["target"] == name and r["method"] == method]
             if not rs:
                 continue
-            print(f"{name:8} {method:16} {len(rs):5d} {statistics.median(r['runs'] for r in rs):13.1f} "
-                  f"{sum(r['declared'] for r in rs):>5}/{len(rs):<2} "
-                  f"{sum(r['success_k2'] for r in rs):>8}/{len(rs):<2} {sum(r['success_k1'] for r in rs):>8}/{len(rs):<2} "
-                  f"{statistics.median(r['error'] for r in rs):23.2f}")
+            print(
+                f"{name:8} {method:16} {len(rs):5d} {statistics.median(r['runs'] for r in rs):13.1f} "
+                f"{sum(r['declared'] for r in rs):>5}/{len(rs):<2} "
+                f"{sum(r['success_k2'] for r in rs):>8}/{len(rs):<2} {sum(r['success_k1'] for r in rs):>8}/{len(rs):<2} "
+                f"{statistics.median(r['error'] for r in rs):23.2f}"
+            )
     print("papers' manual sequences: kure2021 18 runs, ucgul2020 8 runs (one run each, no verification)")
 
 

@@ -23,13 +23,29 @@ from calib.resources import cases_dir
 
 def doe_for(n: int, out: Path, jobs: int) -> Doe:
     case = load_case(cases_dir() / "smoke" / "aor.yaml").with_values(
-        {"particles.count": 500, "cylinder.settle_s": 0.12, "cylinder.lift_height_m": 0.07, "cylinder.rest_s": 0.15})
+        {
+            "particles.count": 500,
+            "cylinder.settle_s": 0.12,
+            "cylinder.lift_height_m": 0.07,
+            "cylinder.rest_s": 0.15,
+        }
+    )
     p = Parameter("mu_r", "sand_sand.rolling_friction", bounds=(0.05, 0.5))
     rows = [{"mu_r": 0.05 + 0.45 * k / max(n - 1, 1)} for k in range(n)]
-    return Doe(source=out / "doe.yaml", name="dask-bench", case=case, parameters=[p], conditions={"default": {}},
-               targets=[], design={"kind": "table", "table": rows, "runs": 0, "levels": 3, "seed": 0},
-               optimiser={"kind": "none", "replicates": 1, "verify_replicates": 0, "seed": 0, "batch": 0},
-               budget=n, tolerance=2.0, jobs=jobs, np=1)
+    return Doe(
+        source=out / "doe.yaml",
+        name="dask-bench",
+        case=case,
+        parameters=[p],
+        conditions={"default": {}},
+        targets=[],
+        design={"kind": "table", "table": rows, "runs": 0, "levels": 3, "seed": 0},
+        optimiser={"kind": "none", "replicates": 1, "verify_replicates": 0, "seed": 0, "batch": 0},
+        budget=n,
+        tolerance=2.0,
+        jobs=jobs,
+        np=1,
+    )
 
 
 def timed(n: int, out: Path, jobs: int, executor=None) -> float:
@@ -59,8 +75,10 @@ def main() -> None:
     print(f"{n} runs of a 500-sphere pile")
     print(f"local pool --jobs 1: {local1:7.1f} s")
     print(f"local pool --jobs 2: {local2:7.1f} s   (speed-up {local1 / local2:.2f}x)")
-    print(f"Dask, 2 workers    : {dask2:7.1f} s   (ratio to local --jobs 2: {dask2 / local2:.3f}; "
-          f"overhead {(dask2 - local2) / n * 1000:+.0f} ms per run; cluster start-up {startup:.1f} s, not included)")
+    print(
+        f"Dask, 2 workers    : {dask2:7.1f} s   (ratio to local --jobs 2: {dask2 / local2:.3f}; "
+        f"overhead {(dask2 - local2) / n * 1000:+.0f} ms per run; cluster start-up {startup:.1f} s, not included)"
+    )
 
 
 if __name__ == "__main__":

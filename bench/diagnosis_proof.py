@@ -27,7 +27,9 @@ from calib.scenarios import SCENARIOS, make_recordings
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scenarios", default="none,tool_friction,bulk_density,sensor_offset,sensor_lag,cohesion")
+    ap.add_argument(
+        "--scenarios", default="none,tool_friction,bulk_density,sensor_offset,sensor_lag,cohesion"
+    )
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--replicates", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("/tmp/calib-bench-diagnosis"))
@@ -43,19 +45,30 @@ def main() -> None:
         res = diagnose(doe, rec, out / "diagnosis", replicates=args.replicates, jobs=args.jobs)
         wall = time.monotonic() - t0
         f = res["fit"]
-        row = {"scenario": scen, "named": res["missing_physics"][0]["effect"],
-               "detected": res["mismatch"]["detected"], "parameters": res["model"]["parameters"],
-               "held_out_before_N": f["before"]["held_out_rmse"], "held_out_after_N": f["after"]["held_out_rmse"],
-               "fitted_before_N": f["before"]["rmse"], "fitted_after_N": f["after"]["rmse"],
-               "diagnosis_wall_min": wall / 60, "note": res["note"]}
+        row = {
+            "scenario": scen,
+            "named": res["missing_physics"][0]["effect"],
+            "detected": res["mismatch"]["detected"],
+            "parameters": res["model"]["parameters"],
+            "held_out_before_N": f["before"]["held_out_rmse"],
+            "held_out_after_N": f["after"]["held_out_rmse"],
+            "fitted_before_N": f["before"]["rmse"],
+            "fitted_after_N": f["after"]["rmse"],
+            "diagnosis_wall_min": wall / 60,
+            "note": res["note"],
+        }
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
     print()
-    print(f"{'scenario (hidden)':22} {'named':26} {'held-out RMSE before -> after (N)':34} {'diagnosis min':>13}")
+    print(
+        f"{'scenario (hidden)':22} {'named':26} {'held-out RMSE before -> after (N)':34} {'diagnosis min':>13}"
+    )
     for r in rows:
-        print(f"{r['scenario']:22} {r['named']:26} {r['held_out_before_N']:10.2f} -> {r['held_out_after_N']:<20.2f} "
-              f"{r['diagnosis_wall_min']:13.1f}")
+        print(
+            f"{r['scenario']:22} {r['named']:26} {r['held_out_before_N']:10.2f} -> {r['held_out_after_N']:<20.2f} "
+            f"{r['diagnosis_wall_min']:13.1f}"
+        )
 
 
 if __name__ == "__main__":

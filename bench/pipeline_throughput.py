@@ -79,6 +79,17 @@ def main() -> None:
                 "last_stage_calib_wall_s": stages[-1][1].wall_s,
             }
         )
+    # a pass from a reused bed against a cold one (pour + settle + pass)
+    case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    t0 = time.monotonic()
+    simulate(case, args.out / "cold", beds_dir=args.out / "cold_beds")
+    cold = time.monotonic() - t0
+    t0 = time.monotonic()
+    warm = simulate(
+        case.with_values({"depth": 0.07}), args.out / "warm", beds_dir=args.out / "cold_beds", bed_case=case
+    )
+    reused = time.monotonic() - t0
+    assert warm.bed_reused
     print(
         f"{'case':8} {'particles':>9} {'p-steps/s':>11} {'loop s':>7} {'LIGGGHTS s':>10} "
         f"{'startup %':>9} {'calib %':>8} {'direct s':>8} {'via calib s':>11}"
@@ -89,6 +100,10 @@ def main() -> None:
             f"{r['liggghts_wall_s']:10.1f} {r['startup_share_pct']:9.2f} {r['calib_overhead_pct']:8.2f} "
             f"{r['last_stage_direct_wall_s']:8.1f} {r['last_stage_calib_wall_s']:11.1f}"
         )
+    print(
+        f"sand-bin pass from a reused bed: {reused:.1f} s; cold (pour, settle, pass): {cold:.1f} s "
+        f"({cold / reused:.2f}x)"
+    )
     (args.out / "throughput.json").write_text(json.dumps(rows, indent=1))
 
 

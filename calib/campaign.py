@@ -95,8 +95,9 @@ RunRecord.point_items = _point_items  # type: ignore[attr-defined]
 class Campaign:
     """A doe.yaml bound to an output folder (its store, runs, beds and report)."""
 
-    def __init__(self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False,
-                 executor: Any = None):
+    def __init__(
+        self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False, executor: Any = None
+    ):
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -121,8 +122,15 @@ class Campaign:
             self.reused += 1
             return rec, None
         run_dir = self.out / "runs" / key
-        if not self.store.claim(key, trial=spec.trial, phase=spec.phase, condition=spec.condition,
-                                replicate=spec.replicate, params=spec.point, run_dir=str(run_dir)):
+        if not self.store.claim(
+            key,
+            trial=spec.trial,
+            phase=spec.phase,
+            condition=spec.condition,
+            replicate=spec.replicate,
+            params=spec.point,
+            run_dir=str(run_dir),
+        ):
             self.reused += 1
             return self.store.get(key), None
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
@@ -130,8 +138,9 @@ class Campaign:
         return None, (key, (case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np))
 
     def _finish(self, key: str, result: dict[str, Any]) -> RunRecord:
-        self.store.finish(key, result["status"], result["measures"], result["message"], result["wall_s"],
-                          result["loop_s"])
+        self.store.finish(
+            key, result["status"], result["measures"], result["message"], result["wall_s"], result["loop_s"]
+        )
         return self.store.get(key)  # type: ignore[return-value]
 
     def _note_best(self, rec: RunRecord) -> None:
@@ -165,8 +174,13 @@ class Campaign:
                 try:
                     result = f.result()
                 except Exception as exc:  # a lost worker after its retries: data, not a crash
-                    result = {"status": "killed", "measures": {}, "message": f"{LOST}: {exc}",
-                              "wall_s": 0.0, "loop_s": 0.0}
+                    result = {
+                        "status": "killed",
+                        "measures": {},
+                        "message": f"{LOST}: {exc}",
+                        "wall_s": 0.0,
+                        "loop_s": 0.0,
+                    }
                 rec = self._finish(key, result)
                 out[i] = rec
                 self._note_best(rec)
@@ -375,7 +389,8 @@ def _declaration_json(d: Declaration) -> dict[str, Any]:
     }
 
 
-def run_campaign(doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False,
-                 executor: Any = None) -> CampaignResult:
+def run_campaign(
+    doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False, executor: Any = None
+) -> CampaignResult:
     """Library entry point of ``calib run``; ``executor`` e.g. a DaskExecutor."""
     return Campaign(doe, out_dir, jobs=jobs, quiet=quiet, executor=executor).run()

@@ -136,7 +136,9 @@ def run(
         None, "--conditions", help="only these fitting conditions, comma separated"
     ),
     executor: str = typer.Option("local", "--executor", help="local (thread pool) or dask"),
-    scheduler: str = typer.Option(None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)"),
+    scheduler: str = typer.Option(
+        None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)"
+    ),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report."""
@@ -220,12 +222,17 @@ def paper(
 @app.command()
 def diagnose(
     doe_file: Path = typer.Argument(..., help="the model: doe.yaml (its case, conditions, parameters)"),
-    measured: Path = typer.Option(..., "--measured", help="recordings CSV (condition, x_m/t_s, Fx_N[, Fz_N, bed])"),
+    measured: Path = typer.Option(
+        ..., "--measured", help="recordings CSV (condition, x_m/t_s, Fx_N[, Fz_N, bed])"
+    ),
     out: Path = typer.Option(..., "--out", help="diagnosis folder"),
     params_from: Path = typer.Option(None, "--params-from", help="calibrated best.yaml to start from"),
+    case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
     calibrate: bool = typer.Option(False, "--calibrate", help="run the doe's calibration first"),
     replicates: int = typer.Option(2, "--replicates", help="seeds per simulated condition"),
-    held_out: str = typer.Option(None, "--held-out", help="conditions never used for fitting, comma separated"),
+    held_out: str = typer.Option(
+        None, "--held-out", help="conditions never used for fitting, comma separated"
+    ),
     candidates: str = typer.Option(None, "--candidates", help="catalogue subset, comma separated"),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
 ):
@@ -244,16 +251,18 @@ def diagnose(
             if not params_from.is_file():
                 raise CalibError(f"{params_from}: no such best.yaml")
             fixed = (yaml.safe_load(params_from.read_text()) or {}).get("parameters", {})
-        doe = load_doe(doe_file, fixed=fixed)
+        doe = load_doe(doe_file, case=case, fixed=fixed)
         if calibrate and doe.parameters:
             res = run_campaign(doe, out / "calibration", quiet=False)
-            doe = load_doe(doe_file, fixed=res.best_point or {})
+            doe = load_doe(doe_file, case=case, fixed=res.best_point or {})
         names = [c.strip() for c in candidates.split(",")] if candidates else None
         for n in names or []:
             if n not in CATALOGUE:
                 raise CalibError(f"unknown candidate '{n}'; the catalogue: {', '.join(CATALOGUE)}")
         held = [c.strip() for c in held_out.split(",")] if held_out else None
-        result = run_diag(doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs)
+        result = run_diag(
+            doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs
+        )
     except CalibError as exc:
         _fail(exc)
     top = result["missing_physics"][0]
@@ -261,8 +270,10 @@ def diagnose(
     if result["note"]:
         typer.echo(result["note"])
     f = result["fit"]
-    typer.echo(f"fit rmse (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
-               f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f})")
+    typer.echo(
+        f"fit rmse (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
+        f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f})"
+    )
     typer.echo(f"written {out / 'diagnosis.json'}")
 
 

@@ -44,6 +44,8 @@ from calib.simulation import steady_window
 from calib.store import RunRecord
 
 OBS = {"draught": "Fx_N", "vertical": "Fz_N"}
+# a recordings file of scalars: condition, observable (draught/vertical), mean_N, sd_N, n
+SCALAR_COLUMNS = {"condition", "observable", "mean_N", "sd_N", "n"}
 
 
 # ------------------------------------------------------------------ recordings
@@ -57,20 +59,33 @@ def load_recordings(path: str | Path, doe: Doe) -> pd.DataFrame:
     if not path.is_file():
         raise ConfigError("recordings file not found", path)
     df = pd.read_csv(path)
+    if SCALAR_COLUMNS <= set(df.columns):
+        # scalar targets with scatter: steady means per condition and observable
+        df["condition"] = df["condition"].astype(str)
+        bad = sorted(set(df.observable) - set(OBS))
+        unknown = sorted(set(df["condition"]) - set(doe.all_conditions()))
+        if bad or unknown:
+            raise ConfigError(f"unknown observables {bad} or conditions {unknown}", path, None, "condition")
+        df.attrs["scalar"] = True
+        return df
     need = {"condition", "Fx_N"}
     if not need <= set(df.columns) or not ({"x_m", "t_s"} & set(df.columns)):
-        raise ConfigError(f"recordings need columns condition, Fx_N and x_m or t_s; found {list(df.columns)}",
-                          path, 1)
+        raise ConfigError(
+            f"recordings need columns condition, Fx_N and x_m or t_s; found {list(df.columns)}", path, 1
+        )
     conds = doe.all_conditions()
     unknown = sorted(set(df["condition"].astype(str)) - set(conds))
     if unknown:
-        raise ConfigError(f"conditions {unknown} are not in the doe (defined: {', '.join(conds)})", path, None,
-                          "condition")
+        raise ConfigError(
+            f"conditions {unknown} are not in the doe (defined: {', '.join(conds)})", path, None, "condition"
+        )
     df["condition"] = df["condition"].astype(str)
     rep = "bed" if "bed" in df else "rep" if "rep" in df else None
     df["rep"] = df[rep].astype(str) if rep else "1"
     if "x_m" not in df:
-        df["x_m"] = [row.t_s * doe.case_for(row.condition, {}, 1)["tool"]["speed_m_s"] for row in df.itertuples()]
+        df["x_m"] = [
+            row.t_s * doe.case_for(row.condition, {}, 1)["tool"]["speed_m_s"] for row in df.itertuples()
+        ]
     return df
 
 
@@ -86,7 +101,9 @@ def phases(window: tuple[float, float], x_max: float) -> dict[str, tuple[float, 
     return out
 
 
-def trace_features(trace: pd.DataFrame, window: tuple[float, float], x_max: float) -> dict[tuple[str, str], float]:
+def trace_features(
+    trace: pd.DataFrame, window: tuple[float, float], x_max: float
+) -> dict[tuple[str, str], float]:
     """(observable, phase) -> mean force (N) of one trace."""
     feats = {}
     for obs, col in OBS.items():
@@ -104,20 +121,27 @@ class FeatureTable:
     """Per feature key (condition, observable, phase): replicate values (N)."""
 
     values: dict[tuple[str, str, str], list[float]] = field(default_factory=dict)
+    summary: dict[tuple[str, str, str], tuple[float, float, int]] = field(default_factory=dict)
 
     def add(self, condition: str, feats: dict[tuple[str, str], float]) -> None:
         for (obs, ph), v in feats.items():
             self.values.setdefault((condition, obs, ph), []).append(v)
 
+    def keys(self) -> set[tuple[str, str, str]]:
+        return set(self.values) | set(self.summary)
+
     def stats(self, key: tuple[str, str, str]) -> tuple[float, float, int]:
+        if key in self.summary:
+            return self.summary[key]
         v = np.asarray(self.values.get(key, []), float)
         if not len(v):
             return math.nan, math.nan, 0
         return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else math.nan, len(v)
 
 
-def _features_of(traces: dict[str, list[pd.DataFrame]], windows: dict[str, tuple[float, float]],
-                 xmax: dict[str, float]) -> FeatureTable:
+def _features_of(
+    traces: dict[str, list[pd.DataFrame]], windows: dict[str, tuple[float, float]], xmax: dict[str, float]
+) -> FeatureTable:
     ft = FeatureTable()
     for cond, ts in traces.items():
         for t in ts:
@@ -146,7 +170,7 @@ def residuals(rec: FeatureTable, sim: FeatureTable, noise_floor: dict[str, float
     combines both sides' replicate scatter (each at least the observable's pooled scatter,
     since a few replicates underestimate it)."""
     keys, r, se, sv, rv = [], [], [], [], []
-    for key in sorted(set(rec.values) & set(sim.values)):
+    for key in sorted(rec.keys() & sim.keys()):
         mr, sr, nr = rec.stats(key)
         ms, ss, ns = sim.stats(key)
         floor = noise_floor.get(key[1], 1.0)
@@ -174,8 +198,13 @@ def pooled_scatter(*tables: FeatureTable) -> dict[str, float]:
     return out
 
 
-def locate(res: Residuals, windows: dict[str, tuple[float, float]], xmax: dict[str, float],
-           condition_values: dict[str, dict[str, float]], alpha: float = 0.05) -> tuple[list[dict], list[dict]]:
+def locate(
+    res: Residuals,
+    windows: dict[str, tuple[float, float]],
+    xmax: dict[str, float],
+    condition_values: dict[str, dict[str, float]],
+    alpha: float = 0.05,
+) -> tuple[list[dict], list[dict]]:
     """Significant feature residuals (Bonferroni over features) and condition trends."""
     where = []
     m = max(len(res.keys), 1)
@@ -183,8 +212,17 @@ def locate(res: Residuals, windows: dict[str, tuple[float, float]], xmax: dict[s
         p = 2 * stats.norm.sf(abs(z))
         if p < alpha / m:
             a, b = phases(windows[cond], xmax[cond])[ph]
-            where.append({"observable": obs, "condition": cond, "phase": ph, "x_range_m": [a, b],
-                          "size_N": float(r), "z": float(z), "p": float(p)})
+            where.append(
+                {
+                    "observable": obs,
+                    "condition": cond,
+                    "phase": ph,
+                    "x_range_m": [a, b],
+                    "size_N": float(r),
+                    "z": float(z),
+                    "p": float(p),
+                }
+            )
     trends = []
     import statsmodels.api as sm
 
@@ -202,8 +240,15 @@ def locate(res: Residuals, windows: dict[str, tuple[float, float]], xmax: dict[s
             fit = sm.WLS(y, sm.add_constant(x), weights=w).fit(cov_type="fixed scale")
             p = float(fit.pvalues[1])
             if p < alpha:
-                trends.append({"observable": obs, "variable": var, "slope_N_per_unit": float(fit.params[1]),
-                               "p": p, "phase": "steady"})
+                trends.append(
+                    {
+                        "observable": obs,
+                        "variable": var,
+                        "slope_N_per_unit": float(fit.params[1]),
+                        "p": p,
+                        "phase": "steady",
+                    }
+                )
     return where, trends
 
 
@@ -215,7 +260,7 @@ def time_shift_s(rec: pd.DataFrame, sim: pd.DataFrame, speed: float, col: str = 
     def half_rise(tr: pd.DataFrame) -> float:
         tr = tr.sort_values("x_m")
         x, f = tr.x_m.to_numpy(), tr[col].to_numpy()
-        level = np.mean(f[len(f) // 2:])
+        level = np.mean(f[len(f) // 2 :])
         if not np.isfinite(level) or level == 0:
             return math.nan
         above = np.nonzero(f >= 0.5 * level)[0] if level > 0 else np.nonzero(f <= 0.5 * level)[0]
@@ -241,18 +286,49 @@ class Candidate:
     why: str
 
 
-CATALOGUE: dict[str, Candidate] = {c.effect: c for c in [
-    Candidate("cohesion", "deck", "cohesion", 0.0, 3.0e4, "J/m3", "SJKR cohesion energy density, sand-sand"),
-    Candidate("rolling_resistance", "deck", "rolling_resistance", 0.0, 0.5, "-", "epsd2 rolling friction, all pairs"),
-    Candidate("tool_friction", "deck", "sand_tool.friction", 0.1, 0.9, "-", "sand-tool Coulomb friction"),
-    Candidate("wall_friction", "deck", "sand_wall.friction", 0.1, 0.9, "-", "sand-wall Coulomb friction"),
-    Candidate("bulk_density", "deck", "particles.density_kg_m3", 1800.0, 3400.0, "kg/m3",
-              "particle density, so bulk density of the bed (compaction)"),
-    Candidate("particle_size_distribution", "deck", "particles.radius_spread", 0.0, 0.35, "-",
-              "PSD width: radii r(1-s), r, r(1+s)"),
-    Candidate("sensor_lag", "chain", "tau_s", 0.002, 1.0, "s", "first-order response of load cell and frame"),
-    Candidate("sensor_offset", "chain", "offset_N", -200.0, 200.0, "N", "zero offset of the force channels"),
-]}
+CATALOGUE: dict[str, Candidate] = {
+    c.effect: c
+    for c in [
+        Candidate(
+            "cohesion", "deck", "cohesion", 0.0, 3.0e4, "J/m3", "SJKR cohesion energy density, sand-sand"
+        ),
+        Candidate(
+            "rolling_resistance",
+            "deck",
+            "rolling_resistance",
+            0.0,
+            0.5,
+            "-",
+            "epsd2 rolling friction, all pairs",
+        ),
+        Candidate("tool_friction", "deck", "sand_tool.friction", 0.1, 0.9, "-", "sand-tool Coulomb friction"),
+        Candidate("wall_friction", "deck", "sand_wall.friction", 0.1, 0.9, "-", "sand-wall Coulomb friction"),
+        Candidate(
+            "bulk_density",
+            "deck",
+            "particles.density_kg_m3",
+            1800.0,
+            3400.0,
+            "kg/m3",
+            "particle density, so bulk density of the bed (compaction)",
+        ),
+        Candidate(
+            "particle_size_distribution",
+            "deck",
+            "particles.radius_spread",
+            0.0,
+            0.35,
+            "-",
+            "PSD width: radii r(1-s), r, r(1+s)",
+        ),
+        Candidate(
+            "sensor_lag", "chain", "tau_s", 0.002, 1.0, "s", "first-order response of load cell and frame"
+        ),
+        Candidate(
+            "sensor_offset", "chain", "offset_N", -200.0, 200.0, "N", "zero offset of the force channels"
+        ),
+    ]
+}
 
 
 def _base_value(doe: Doe, c: Candidate) -> float:
@@ -324,8 +400,13 @@ class Diagnoser:
         d.conditions = {c: self.doe.all_conditions()[c] for c in conditions}
         d.validation_conditions, d.validation_targets, d.targets = {}, [], []
         d.design = {"kind": "table", "table": points, "runs": 0, "levels": 3, "seed": 0}
-        d.optimiser = {"kind": "none", "replicates": self.replicates, "verify_replicates": 0, "seed": 0,
-                       "batch": 0}
+        d.optimiser = {
+            "kind": "none",
+            "replicates": self.replicates,
+            "verify_replicates": 0,
+            "seed": 0,
+            "batch": 0,
+        }
         d.budget = len(points) * len(conditions) * self.replicates
         camp = Campaign(d, self.out / name, jobs=self.jobs, quiet=True)
         camp.run()
@@ -334,22 +415,38 @@ class Diagnoser:
     def _traces(self, recs: list[RunRecord], point: dict[str, Any]) -> dict[str, list[pd.DataFrame]]:
         out: dict[str, list[pd.DataFrame]] = {}
         for r in recs:
-            if r.ok and r.params == json.loads(json.dumps(point)) and (Path(r.run_dir) / "force.csv").is_file():
+            if (
+                r.ok
+                and r.params == json.loads(json.dumps(point))
+                and (Path(r.run_dir) / "force.csv").is_file()
+            ):
                 out.setdefault(r.condition, []).append(pd.read_csv(Path(r.run_dir) / "force.csv"))
         return out
 
     def run(self) -> dict[str, Any]:
         self.out.mkdir(parents=True, exist_ok=True)
         rec = self.recordings
+        scalar = bool(rec.attrs.get("scalar"))
         conds = sorted(rec.condition.unique())
         cases = {c: self.doe.case_for(c, {}, 1) for c in conds}
         windows = {c: steady_window(cases[c]) for c in conds}
-        xmax = {c: float(rec[rec.condition == c].x_m.max()) for c in conds}
         held = self.held_out if self.held_out is not None else ([conds[-1]] if len(conds) >= 3 else [])
         fit_conds = [c for c in conds if c not in held]
-        rec_traces = {c: [g for _, g in rec[rec.condition == c].groupby("rep")] for c in conds}
-        rec_ft = _features_of(rec_traces, windows, xmax)
-        has_fz = "Fz_N" in rec
+        if scalar:
+            xmax = {c: cases[c]["tool"]["travel_m"] for c in conds}
+            rec_traces: dict[str, list[pd.DataFrame]] = {}
+            rec_ft = FeatureTable(
+                summary={
+                    (r.condition, r.observable, "steady"): (float(r.mean_N), float(r.sd_N), int(r.n))
+                    for r in rec.itertuples()
+                }
+            )
+            has_fz = "vertical" in set(rec.observable)
+        else:
+            xmax = {c: float(rec[rec.condition == c].x_m.max()) for c in conds}
+            rec_traces = {c: [g for _, g in rec[rec.condition == c].groupby("rep")] for c in conds}
+            rec_ft = _features_of(rec_traces, windows, xmax)
+            has_fz = "Fz_N" in rec
 
         self._say(f"baseline: {len(conds)} conditions x {self.replicates} seeds")
         base_recs = self._campaign("baseline", [{}], conds)
@@ -361,26 +458,45 @@ class Diagnoser:
         where, trends = locate(res, windows, xmax, cvals)
         for c in conds:
             if c in base_traces and rec_traces.get(c):
-                shift = time_shift_s(_mean_trace(rec_traces[c]), _mean_trace(base_traces[c]),
-                                     cases[c]["tool"]["speed_m_s"])
+                shift = time_shift_s(
+                    _mean_trace(rec_traces[c]), _mean_trace(base_traces[c]), cases[c]["tool"]["speed_m_s"]
+                )
                 dt = float(np.median(np.diff(base_traces[c][0].t_s))) if len(base_traces[c][0]) > 1 else 0.01
                 if math.isfinite(shift) and abs(shift) > max(0.1, 5 * dt):
-                    where.append({"observable": "draught", "condition": c, "phase": "whole trace",
-                                  "x_range_m": [0.0, xmax[c]], "size_N": 0.0, "time_shift_s": shift,
-                                  "z": math.nan, "p": math.nan})
+                    where.append(
+                        {
+                            "observable": "draught",
+                            "condition": c,
+                            "phase": "whole trace",
+                            "x_range_m": [0.0, xmax[c]],
+                            "size_N": 0.0,
+                            "time_shift_s": shift,
+                            "z": math.nan,
+                            "p": math.nan,
+                        }
+                    )
         chi0 = float(np.sum(res.z**2))
         n = len(res.keys)
         detected = bool(where or trends) and stats.chi2.sf(chi0, n) < 0.05
         self._say(f"residuals: chi2 {chi0:.1f} on {n} features; mismatch detected: {detected}")
 
-        ranked = [{"effect": "none", "score": 0.0, "bic": chi0, "parameters": {},
-                   "evidence": f"baseline chi2 {chi0:.1f} over {n} features"}]
+        ranked = [
+            {
+                "effect": "none",
+                "score": 0.0,
+                "bic": chi0,
+                "parameters": {},
+                "evidence": f"baseline chi2 {chi0:.1f} over {n} features",
+            }
+        ]
         signatures: dict[str, np.ndarray] = {}
         names = self.candidates or list(CATALOGUE)
         deck = [CATALOGUE[k] for k in names if CATALOGUE[k].kind == "deck"]
         if detected and deck:
             points = [{c.param: probe_value(self.doe, c)} for c in deck]
-            self._say(f"signatures: {len(deck)} deck candidates x {len(conds)} conditions x {self.replicates} seeds")
+            self._say(
+                f"signatures: {len(deck)} deck candidates x {len(conds)} conditions x {self.replicates} seeds"
+            )
             sig_recs = self._campaign("signatures", points, conds)
             for c, pt in zip(deck, points, strict=True):
                 ft = _features_of(self._traces(sig_recs, pt), windows, xmax)
@@ -403,13 +519,26 @@ class Diagnoser:
             chi_all = float(np.sum(((res.r - pred) / res.se) ** 2))
             bic = chi_all + k * math.log(max(n, 2))
             held_idx = [i for i, key in enumerate(res.keys) if key[0] in held]
-            held_gain = (float(np.sum(res.z[held_idx] ** 2) - np.sum(((res.r - pred)[held_idx] / res.se[held_idx]) ** 2))
-                         if held_idx else math.nan)
-            ranked.append({"effect": name, "score": chi0 - bic, "bic": bic, "parameters": params,
-                           "held_out_chi2_gain": held_gain,
-                           "evidence": f"explains {100 * (1 - chi_all / chi0):.0f} % of chi2 with {k} parameter(s); "
-                                       f"held-out chi2 gain {held_gain:.1f}" if math.isfinite(held_gain) else
-                                       f"explains {100 * (1 - chi_all / chi0):.0f} % of chi2 with {k} parameter(s)"})
+            held_gain = (
+                float(
+                    np.sum(res.z[held_idx] ** 2) - np.sum(((res.r - pred)[held_idx] / res.se[held_idx]) ** 2)
+                )
+                if held_idx
+                else math.nan
+            )
+            ranked.append(
+                {
+                    "effect": name,
+                    "score": chi0 - bic,
+                    "bic": bic,
+                    "parameters": params,
+                    "held_out_chi2_gain": held_gain,
+                    "evidence": f"explains {100 * (1 - chi_all / chi0):.0f} % of chi2 with {k} parameter(s); "
+                    f"held-out chi2 gain {held_gain:.1f}"
+                    if math.isfinite(held_gain)
+                    else f"explains {100 * (1 - chi_all / chi0):.0f} % of chi2 with {k} parameter(s)",
+                }
+            )
         ranked.sort(key=lambda d: d["bic"])
         top = ranked[0]
         note = ""
@@ -417,24 +546,50 @@ class Diagnoser:
             second = next(r for r in ranked[1:] if r["effect"] != "none")
             if second["bic"] - top["bic"] < 2.0:
                 note = _separating_measurement(top["effect"], second["effect"], signatures, res, has_fz)
-        if top["effect"] != "none" and isinstance(top.get("held_out_chi2_gain"), float) \
-                and math.isfinite(top["held_out_chi2_gain"]) and top["held_out_chi2_gain"] <= 0:
+        if (
+            top["effect"] != "none"
+            and isinstance(top.get("held_out_chi2_gain"), float)
+            and math.isfinite(top["held_out_chi2_gain"])
+            and top["held_out_chi2_gain"] <= 0
+        ):
             note += " The top candidate does not improve the held-out conditions: treat it with caution."
 
-        before = _fit_summary(res, [k for k in res.keys if k[0] in fit_conds], [k for k in res.keys if k[0] in held])
+        before = _fit_summary(
+            res, [k for k in res.keys if k[0] in fit_conds], [k for k in res.keys if k[0] in held]
+        )
         model: dict[str, Any] = {"effect": "none", "parameters": {}}
         after = before
         if top["effect"] != "none":
-            model, after = self._recalibrate(CATALOGUE[top["effect"]], top["parameters"], conds, fit_conds,
-                                             held, windows, xmax, rec_ft, base_traces, floor, has_fz)
+            model, after = self._recalibrate(
+                CATALOGUE[top["effect"]],
+                top["parameters"],
+                conds,
+                fit_conds,
+                held,
+                windows,
+                xmax,
+                rec_ft,
+                base_traces,
+                floor,
+                has_fz,
+            )
         result = {
             "mismatch": {"detected": detected, "where": where, "trends": trends, "chi2": chi0, "features": n},
-            "missing_physics": [{k: v for k, v in r.items() if k in ("effect", "score", "evidence", "parameters")}
-                                for r in ranked],
-            "note": note.strip() or ("Residuals are within the scatter: nothing is missing." if not detected else ""),
+            "missing_physics": [
+                {k: v for k, v in r.items() if k in ("effect", "score", "evidence", "parameters")}
+                for r in ranked
+            ],
+            "note": note.strip()
+            or ("Residuals are within the scatter: nothing is missing." if not detected else ""),
             "model": model,
-            "fit": {"before": before, "after": after, "criterion": "BIC = chi2 (known scatter) + k ln n",
-                    "units": "N", "fitted_conditions": fit_conds, "held_out_conditions": held},
+            "fit": {
+                "before": before,
+                "after": after,
+                "criterion": "BIC = chi2 (known scatter) + k ln n",
+                "units": "N",
+                "fitted_conditions": fit_conds,
+                "held_out_conditions": held,
+            },
         }
         (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=_plain))
         _plots(self.out, res, conds, rec_traces, base_traces, self._after_traces)
@@ -442,8 +597,20 @@ class Diagnoser:
 
     _after_traces: dict[str, list[pd.DataFrame]] | None = None
 
-    def _recalibrate(self, c: Candidate, start: dict[str, float], conds: list[str], fit_conds: list[str],
-                     held: list[str], windows, xmax, rec_ft: FeatureTable, base_traces, floor, has_fz):
+    def _recalibrate(
+        self,
+        c: Candidate,
+        start: dict[str, float],
+        conds: list[str],
+        fit_conds: list[str],
+        held: list[str],
+        windows,
+        xmax,
+        rec_ft: FeatureTable,
+        base_traces,
+        floor,
+        has_fz,
+    ):
         """Re-calibrate the candidate's parameter on the fitted conditions, then compare.
 
         Deck candidates: the amplitude estimate and two points around it are run at every
@@ -469,10 +636,14 @@ class Diagnoser:
                 if best is None or chi < best[0]:
                     best = (chi, pt, tr)
             _, value, traces = best
-            self._say(f"re-calibrated {c.param} = {value[c.param]:.4g} (chi2 on fitted conditions {best[0]:.1f})")
+            self._say(
+                f"re-calibrated {c.param} = {value[c.param]:.4g} (chi2 on fitted conditions {best[0]:.1f})"
+            )
         self._after_traces = traces
         res = residuals(rec_ft, _features_of(traces, windows, xmax), floor)
-        after = _fit_summary(res, [k for k in res.keys if k[0] in fit_conds], [k for k in res.keys if k[0] in held])
+        after = _fit_summary(
+            res, [k for k in res.keys if k[0] in fit_conds], [k for k in res.keys if k[0] in held]
+        )
         return {"effect": c.effect, "parameters": value, "kind": c.kind, "why": c.why}, after
 
 
@@ -508,6 +679,7 @@ def _apply_chain(c: Candidate, trace: pd.DataFrame, params: dict[str, float]) ->
 
 def _fit_chain(c: Candidate, base_traces, rec_ft, res: Residuals, windows, xmax, fit_conds, has_fz):
     """Fit a measurement-chain effect to the fitted conditions by least squares."""
+
     def pred_for(params: dict[str, float]) -> np.ndarray:
         tr = {k: [_apply_chain(c, t, params) for t in v] for k, v in base_traces.items()}
         ft = _features_of(tr, windows, xmax)
@@ -547,8 +719,11 @@ def _separating_measurement(a: str, b: str, sig: dict[str, np.ndarray], res: Res
         i = int(np.argmax(diff))
         cond, obs, ph = res.keys[i]
         msg += f" Their signatures differ most in the {obs} force, {ph} phase, at condition {cond}"
-        msg += ": more repeats there would separate them." if has_fz or obs == "draught" else \
-            ": record the vertical force Fz_N."
+        msg += (
+            ": more repeats there would separate them."
+            if has_fz or obs == "draught"
+            else ": record the vertical force Fz_N."
+        )
     elif not has_fz:
         msg += " Recording the vertical force (Fz_N) would help separate them."
     return msg
@@ -561,9 +736,13 @@ def _fit_summary(res: Residuals, fit_keys, held_keys) -> dict[str, float]:
 
     steady_fit = [k for k in fit_keys if k[2] == "steady"]
     steady_held = [k for k in held_keys if k[2] == "steady"]
-    return {"rmse": rmse(fit_keys), "held_out_rmse": rmse(held_keys), "steady_rmse": rmse(steady_fit),
-            "steady_held_out_rmse": rmse(steady_held),
-            "chi2": float(np.sum(res.z**2))}
+    return {
+        "rmse": rmse(fit_keys),
+        "held_out_rmse": rmse(held_keys),
+        "steady_rmse": rmse(steady_fit),
+        "steady_held_out_rmse": rmse(steady_held),
+        "chi2": float(np.sum(res.z**2)),
+    }
 
 
 def _plain(o: Any) -> Any:
@@ -601,7 +780,9 @@ def _plots(out: Path, res: Residuals, conds, rec_traces, base_traces, after_trac
     fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(res.keys)), 3.2))
     ax.bar(range(len(res.keys)), res.z)
     ax.axhline(0, color="k", lw=0.5)
-    ax.set_xticks(range(len(res.keys)), [f"{c}\n{o[:4]} {p}" for c, o, p in res.keys], fontsize=6, rotation=90)
+    ax.set_xticks(
+        range(len(res.keys)), [f"{c}\n{o[:4]} {p}" for c, o, p in res.keys], fontsize=6, rotation=90
+    )
     ax.set_ylabel("residual / scatter (z)")
     fig.tight_layout()
     fig.savefig(out / "residuals_by_condition_phase.png", dpi=100)

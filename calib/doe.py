@@ -189,8 +189,9 @@ class Doe:
         replicate share one settled bed; bed-level ones (particle size and count, PSD,
         bin) make their own bed, since a restart fixes the particles."""
         bed_level = {k: v for k, v in expand(params or {}).items() if resolve_name(k).startswith(BED_LEVEL)}
-        return apply_overrides(self.case, {**self.all_conditions()[condition], **bed_level,
-                                           "particles.seed": replicate})
+        return apply_overrides(
+            self.case, {**self.all_conditions()[condition], **bed_level, "particles.seed": replicate}
+        )
 
     def all_conditions(self) -> dict[str, dict[str, Any]]:
         return {**self.conditions, **self.validation_conditions}

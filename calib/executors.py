@@ -23,8 +23,9 @@ from pathlib import Path
 from typing import Any
 
 
-def execute_run(case_data: dict, source: str | None, run_dir: str, beds_dir: str, bed_case_data: dict,
-                np_ranks: int) -> dict[str, Any]:
+def execute_run(
+    case_data: dict, source: str | None, run_dir: str, beds_dir: str, bed_case_data: dict, np_ranks: int
+) -> dict[str, Any]:
     """One simulation, from plain data to plain data (safe to ship to a Dask worker)."""
     from calib.config import Case
     from calib.simulation import simulate
@@ -32,18 +33,37 @@ def execute_run(case_data: dict, source: str | None, run_dir: str, beds_dir: str
     src = Path(source) if source else None
     t0 = time.time()
     try:
-        res = simulate(Case(data=case_data, source=src), Path(run_dir), np_ranks=np_ranks,
-                       beds_dir=Path(beds_dir), bed_case=Case(data=bed_case_data, source=src))
+        res = simulate(
+            Case(data=case_data, source=src),
+            Path(run_dir),
+            np_ranks=np_ranks,
+            beds_dir=Path(beds_dir),
+            bed_case=Case(data=bed_case_data, source=src),
+        )
         status = res.outcome.status.value
         measures = dict(res.measures)
         message = res.outcome.message
         if status == "completed" and "error" in measures:
             status, message = "measure_failed", measures["error"]
-        return {"status": status, "measures": measures, "message": message, "wall_s": res.outcome.wall_s,
-                "loop_s": res.outcome.loop_s, "started": t0, "ended": time.time()}
+        return {
+            "status": status,
+            "measures": measures,
+            "message": message,
+            "wall_s": res.outcome.wall_s,
+            "loop_s": res.outcome.loop_s,
+            "started": t0,
+            "ended": time.time(),
+        }
     except Exception as exc:  # a crash of one run is data, not the end of the campaign
-        return {"status": "incomplete", "measures": {}, "message": f"{type(exc).__name__}: {exc}",
-                "wall_s": time.time() - t0, "loop_s": 0.0, "started": t0, "ended": time.time()}
+        return {
+            "status": "incomplete",
+            "measures": {},
+            "message": f"{type(exc).__name__}: {exc}",
+            "wall_s": time.time() - t0,
+            "loop_s": 0.0,
+            "started": t0,
+            "ended": time.time(),
+        }
 
 
 class LocalExecutor:
@@ -80,8 +100,9 @@ class DaskExecutor:
             self.client = Client(address)
         else:
             # one single-threaded worker process per simulation slot
-            self.cluster = LocalCluster(n_workers=max(1, jobs), threads_per_worker=1, processes=True,
-                                        dashboard_address=None)
+            self.cluster = LocalCluster(
+                n_workers=max(1, jobs), threads_per_worker=1, processes=True, dashboard_address=None
+            )
             self.client = Client(self.cluster)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
@@ -107,8 +128,14 @@ def make_executor(kind: str, jobs: int, address: str | None = None) -> LocalExec
     raise ValueError(f"unknown executor '{kind}' (local or dask)")
 
 
-def slurm_cluster(mpi_ranks: int = 1, memory: str = "8GB", walltime: str = "04:00:00", queue: str | None = None,
-                  account: str | None = None, **kw: Any):
+def slurm_cluster(
+    mpi_ranks: int = 1,
+    memory: str = "8GB",
+    walltime: str = "04:00:00",
+    queue: str | None = None,
+    account: str | None = None,
+    **kw: Any,
+):
     """A dask-jobqueue SLURMCluster for calib: one worker per SLURM job running one
     simulation at a time (one Dask thread), with ``mpi_ranks`` CPUs reserved for the
     ``mpirun -np N`` that each task starts itself (set the doe's ``np`` to match).
@@ -117,14 +144,36 @@ def slurm_cluster(mpi_ranks: int = 1, memory: str = "8GB", walltime: str = "04:0
     file system."""
     from dask_jobqueue import SLURMCluster
 
-    return SLURMCluster(cores=1, processes=1, job_cpu=mpi_ranks, memory=memory, walltime=walltime,
-                        queue=queue, account=account, **kw)
+    return SLURMCluster(
+        cores=1,
+        processes=1,
+        job_cpu=mpi_ranks,
+        memory=memory,
+        walltime=walltime,
+        queue=queue,
+        account=account,
+        **kw,
+    )
 
 
-def pbs_cluster(mpi_ranks: int = 1, memory: str = "8GB", walltime: str = "04:00:00", queue: str | None = None,
-                account: str | None = None, **kw: Any):
+def pbs_cluster(
+    mpi_ranks: int = 1,
+    memory: str = "8GB",
+    walltime: str = "04:00:00",
+    queue: str | None = None,
+    account: str | None = None,
+    **kw: Any,
+):
     """The same for PBS (dask-jobqueue PBSCluster): ``ncpus`` = ``mpi_ranks``."""
     from dask_jobqueue import PBSCluster
 
-    return PBSCluster(cores=1, processes=1, resource_spec=f"select=1:ncpus={mpi_ranks}:mem={memory}",
-                      memory=memory, walltime=walltime, queue=queue, account=account, **kw)
+    return PBSCluster(
+        cores=1,
+        processes=1,
+        resource_spec=f"select=1:ncpus={mpi_ranks}:mem={memory}",
+        memory=memory,
+        walltime=walltime,
+        queue=queue,
+        account=account,
+        **kw,
+    )

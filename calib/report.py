@@ -203,7 +203,7 @@ def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.Data
 
 
 CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
-table{border-collapse:collapse;font-size:12px;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px}
+table{border-collapse:collapse;font-size:12px;margin:0.5em 0;display:block;overflow-x:auto}td,th{border:1px solid #ccc;padding:2px 6px}
 th{background:#eee}img{max-width:100%;margin:0.5em 0}h2{border-bottom:1px solid #ccc}"""
 
 

@@ -33,8 +33,15 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 TRUTH_SEEDS = (7001, 7002)  # beds the diagnosis (seeds 1, 2, ...) never sees
 
 
-def make_recordings(doe: Doe, scenario: str, out: Path, noise_N: float = 1.5, seed: int = 0,
-                    beds: tuple[int, ...] = TRUTH_SEEDS, jobs: int = 1) -> Path:
+def make_recordings(
+    doe: Doe,
+    scenario: str,
+    out: Path,
+    noise_N: float = 1.5,
+    seed: int = 0,
+    beds: tuple[int, ...] = TRUTH_SEEDS,
+    jobs: int = 1,
+) -> Path:
     """Run the truth of ``scenario`` at every condition of ``doe``; write
     ``out/recordings.csv`` (condition, bed, t_s, x_m, Fx_N, Fz_N) and return its path."""
     from concurrent.futures import ThreadPoolExecutor

@@ -28,8 +28,19 @@ def test_bad_override_names_the_parameter(tmp_path):
 
 def test_missing_stl_fails_before_liggghts(tmp_path):
     stl = tmp_path / "tool.stl"
-    res = runner.invoke(app, ["simulate", "smoke/sandbin", "--out", str(tmp_path / "run"), "--set", "tool.kind=stl",
-                              "--set", f"tool.file={stl}"])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "smoke/sandbin",
+            "--out",
+            str(tmp_path / "run"),
+            "--set",
+            "tool.kind=stl",
+            "--set",
+            f"tool.file={stl}",
+        ],
+    )
     assert res.exit_code == 2 and "tool.stl" in res.output
     assert not (tmp_path / "run" / "beds").exists()  # nothing ran
 

@@ -26,10 +26,20 @@ def tables(shift: dict[str, float], seed: int = 0) -> tuple[FeatureTable, Featur
     rec, sim = FeatureTable(), FeatureTable()
     for c, base in (("d05", 15.0), ("d07", 25.0), ("d09", 38.0)):
         for _ in range(3):
-            rec.add(c, {("draught", "steady"): base + shift.get(c, 0.0) + rng.normal(0, 1.0),
-                        ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0)})
-            sim.add(c, {("draught", "steady"): base + rng.normal(0, 1.0),
-                        ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0)})
+            rec.add(
+                c,
+                {
+                    ("draught", "steady"): base + shift.get(c, 0.0) + rng.normal(0, 1.0),
+                    ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0),
+                },
+            )
+            sim.add(
+                c,
+                {
+                    ("draught", "steady"): base + rng.normal(0, 1.0),
+                    ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0),
+                },
+            )
     return rec, sim
 
 
@@ -52,8 +62,9 @@ def test_locates_the_condition_phase_and_trend():
 def test_amplitude_fit_prefers_the_matching_signature():
     rec, sim = tables({"d05": 2.0, "d07": 6.0, "d09": 12.0})
     res = residuals(rec, sim, pooled_scatter(rec, sim))
-    grows_with_depth = np.array([0.2 if k[2] == "steady" else 0.0 for k in res.keys]) * \
-        np.array([{"d05": 1, "d07": 3, "d09": 6}[k[0]] for k in res.keys])
+    grows_with_depth = np.array([0.2 if k[2] == "steady" else 0.0 for k in res.keys]) * np.array(
+        [{"d05": 1, "d07": 3, "d09": 6}[k[0]] for k in res.keys]
+    )
     flat = np.array([1.0 for _ in res.keys])
     a1, chi1 = _fit_amplitude(res, grows_with_depth, ["d05", "d07"])
     a2, chi2 = _fit_amplitude(res, flat, ["d05", "d07"])

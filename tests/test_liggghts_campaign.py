@@ -26,6 +26,7 @@ CASES = cases_dir()
 
 pytestmark = pytest.mark.liggghts
 
+
 def doe_file(folder: Path, budget: int = 4, jobs: int = 1) -> Path:
     return tiny_doe(folder, budget=budget, jobs=jobs)
 

@@ -27,7 +27,9 @@ def test_concealed_tool_friction_is_found_and_fixed(tmp_path):
     rec = make_recordings(doe, "tool_friction", tmp_path / "truth")
     res = diagnose(doe, rec, tmp_path / "diag", replicates=2, candidates=CANDIDATES)
     assert res["mismatch"]["detected"]
-    assert res["missing_physics"][0]["effect"] == "tool_friction", json.dumps(res["missing_physics"], indent=1)
+    assert res["missing_physics"][0]["effect"] == "tool_friction", json.dumps(
+        res["missing_physics"], indent=1
+    )
     assert res["model"]["effect"] == "tool_friction"
     f = res["fit"]
     assert f["after"]["held_out_rmse"] < f["before"]["held_out_rmse"]

@@ -84,3 +84,14 @@ def test_all_particles_lost_exit_zero(tmp_path):
     d.text = d.text.replace("run             0\n", "run             4000\nrun             0\n", 1)
     out = run_deck(d, tmp_path, timeout_s=120)
     assert out.returncode == 0 and out.status == Status.PARTICLES_LOST
+
+
+def test_mpi_two_ranks_keeps_the_error_line(tmp_path):
+    d = edited("file meshes/cylinder.stl", "file meshes/nosuch.stl")
+    out = run_deck(d, tmp_path, np=2, timeout_s=120)
+    assert out.status == Status.LIGGGHTS_ERROR and "Cannot open mesh file" in out.message
+
+
+def test_mpi_two_ranks_completes(tmp_path):
+    out = run_deck(tiny(), tmp_path, np=2, timeout_s=120)
+    assert out.status == Status.COMPLETED, out.message

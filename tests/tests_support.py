@@ -29,5 +29,7 @@ def tiny_doe(folder: Path, budget: int = 4, jobs: int = 1) -> Path:
     """A doe.yaml of tiny angle-of-repose piles (about 5 s a run)."""
     folder.mkdir(parents=True, exist_ok=True)
     p = folder / "doe.yaml"
-    p.write_text(TINY_DOE.format(case=(cases_dir() / "smoke" / "aor.yaml").resolve(), budget=budget, jobs=jobs))
+    p.write_text(
+        TINY_DOE.format(case=(cases_dir() / "smoke" / "aor.yaml").resolve(), budget=budget, jobs=jobs)
+    )
     return p

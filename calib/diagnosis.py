@@ -38,7 +38,7 @@ from scipy import stats
 
 from calib.campaign import Campaign
 from calib.config import OFF, resolve_name
-from calib.doe import Doe
+from calib.doe import BED_LEVEL, Doe
 from calib.errors import ConfigError
 from calib.simulation import steady_window
 from calib.store import RunRecord
@@ -173,7 +173,9 @@ def residuals(rec: FeatureTable, sim: FeatureTable, noise_floor: dict[str, float
     for key in sorted(rec.keys() & sim.keys()):
         mr, sr, nr = rec.stats(key)
         ms, ss, ns = sim.stats(key)
-        floor = noise_floor.get(key[1], 1.0)
+        # own replicate SD, or the pooled one scaled to this feature's size if larger
+        floor = max(noise_floor.get(f"{key[1]}:cv", 0.0) * max(abs(mr), abs(ms)),
+                    0.5 * noise_floor.get(key[1], 1.0))
         sr = max(sr if math.isfinite(sr) else 0.0, floor)
         ss = max(ss if math.isfinite(ss) else 0.0, floor)
         keys.append(key)
@@ -185,16 +187,22 @@ def residuals(rec: FeatureTable, sim: FeatureTable, noise_floor: dict[str, float
 
 
 def pooled_scatter(*tables: FeatureTable) -> dict[str, float]:
-    """Pooled replicate SD per observable over all features (N): the noise floor."""
+    """Pooled replicate scatter per observable over all features: ``obs`` -> SD (N) and
+    ``obs:cv`` -> coefficient of variation. DEM force scatter grows with the force (a
+    deeper tool scatters more), so a feature's noise floor is the larger of the pooled
+    SD of the small features and the pooled CV times its own mean."""
     out = {}
     for obs in OBS:
-        num, den = 0.0, 0
+        num, den, cnum = 0.0, 0, 0.0
         for t in tables:
             for (_c, o, _p), v in t.values.items():
                 if o == obs and len(v) > 1:
+                    m = abs(float(np.mean(v))) or 1.0
                     num += np.var(v, ddof=1) * (len(v) - 1)
+                    cnum += np.var(v, ddof=1) / m**2 * (len(v) - 1)
                     den += len(v) - 1
         out[obs] = math.sqrt(num / den) if den else 1.0
+        out[f"{obs}:cv"] = math.sqrt(cnum / den) if den else 0.0
     return out
 
 
@@ -477,6 +485,7 @@ class Diagnoser:
                     )
         chi0 = float(np.sum(res.z**2))
         n = len(res.keys)
+        # a located residual (Bonferroni) and the global chi-square test at 5 %
         detected = bool(where or trends) and stats.chi2.sf(chi0, n) < 0.05
         self._say(f"residuals: chi2 {chi0:.1f} on {n} features; mismatch detected: {detected}")
 
@@ -490,6 +499,7 @@ class Diagnoser:
             }
         ]
         signatures: dict[str, np.ndarray] = {}
+        sig_se: dict[str, np.ndarray] = {}
         names = self.candidates or list(CATALOGUE)
         deck = [CATALOGUE[k] for k in names if CATALOGUE[k].kind == "deck"]
         if detected and deck:
@@ -498,30 +508,36 @@ class Diagnoser:
                 f"signatures: {len(deck)} deck candidates x {len(conds)} conditions x {self.replicates} seeds"
             )
             sig_recs = self._campaign("signatures", points, conds)
+            base_by_rep = _features_by_rep(base_recs, {}, windows, xmax)
             for c, pt in zip(deck, points, strict=True):
-                ft = _features_of(self._traces(sig_recs, pt), windows, xmax)
-                s = np.array([ft.stats(k)[0] - base_ft.stats(k)[0] for k in res.keys])
-                signatures[c.effect] = np.nan_to_num(s)
+                own = resolve_name(c.param).startswith(BED_LEVEL)
+                s, s_se = _signature(_features_by_rep(sig_recs, pt, windows, xmax), base_by_rep, res.keys, floor,
+                                     own_beds=own)
+                signatures[c.effect] = s
+                sig_se[c.effect] = s_se
         for name in names:
             c = CATALOGUE[name]
             if not detected:
                 break
+            var = res.se**2
             if c.kind == "deck":
-                a, _ = _fit_amplitude(res, signatures[name], fit_conds)
                 base, probe = _base_value(self.doe, c), probe_value(self.doe, c)
+                bounds = sorted(((c.low - base) / (probe - base), (c.high - base) / (probe - base)))
+                a = _fit_amplitude(res, signatures[name], sig_se[name], fit_conds, bounds)
                 value = float(np.clip(base + a * (probe - base), c.low, c.high))
-                a = (value - base) / (probe - base) if probe != base else 0.0  # inside the range
                 k = 1
                 params = {c.param: value}
                 pred = a * signatures[name]
+                var = res.se**2 + (a * sig_se[name]) ** 2  # a noisy signature explains less
             else:
                 params, pred, k = _fit_chain(c, base_traces, rec_ft, res, windows, xmax, fit_conds, has_fz)
-            chi_all = float(np.sum(((res.r - pred) / res.se) ** 2))
-            bic = chi_all + k * math.log(max(n, 2))
+            chi_all = float(np.sum((res.r - pred) ** 2 / var))
+            # BIC from the Gaussian -2 log likelihood, relative to the baseline's variance
+            bic = chi_all + float(np.sum(np.log(var / res.se**2))) + k * math.log(max(n, 2))
             held_idx = [i for i, key in enumerate(res.keys) if key[0] in held]
             held_gain = (
                 float(
-                    np.sum(res.z[held_idx] ** 2) - np.sum(((res.r - pred)[held_idx] / res.se[held_idx]) ** 2)
+                    np.sum(res.z[held_idx] ** 2) - np.sum((res.r - pred)[held_idx] ** 2 / var[held_idx])
                 )
                 if held_idx
                 else math.nan
@@ -660,15 +676,60 @@ def _mean_trace(traces: list[pd.DataFrame]) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def _fit_amplitude(res: Residuals, s: np.ndarray, fit_conds: list[str]) -> tuple[float, float]:
-    """Least-squares amplitude a >= 0 of the signature on the fitted conditions' features."""
+def _fit_amplitude(res: Residuals, s: np.ndarray, s_se: np.ndarray, fit_conds: list[str],
+                   bounds: tuple[float, float] = (-4.0, 4.0)) -> float:
+    """Amplitude a of the signature that best fits the fitted conditions' residuals: the
+    Gaussian -2 log likelihood with variance se^2 + a^2 s_se^2, within ``bounds`` (the
+    parameter's range)."""
+    from scipy.optimize import minimize_scalar
+
     idx = [i for i, k in enumerate(res.keys) if k[0] in fit_conds] or list(range(len(res.keys)))
-    w = 1 / res.se[idx] ** 2
-    denom = float(np.sum(w * s[idx] ** 2))
-    a = float(np.sum(w * s[idx] * res.r[idx]) / denom) if denom > 0 else 0.0
-    a = float(np.clip(a, -4.0, 4.0)) if np.any(s) else 0.0
-    chi = float(np.sum(((res.r - a * s) / res.se) ** 2))
-    return a, chi
+    if not np.any(s[idx]):
+        return 0.0
+
+    def chi(a: float) -> float:
+        # -2 log likelihood: the ln V term stops a noisy signature from buying a good fit
+        # by inflating its own variance
+        v = res.se[idx] ** 2 + (a * s_se[idx]) ** 2
+        return float(np.sum((res.r[idx] - a * s[idx]) ** 2 / v + np.log(v)))
+
+    lo, hi = bounds
+    return float(minimize_scalar(chi, bounds=(lo, hi), method="bounded").x)
+
+
+def _features_by_rep(recs: list[RunRecord], point: dict[str, Any], windows, xmax) -> dict[tuple, dict[int, float]]:
+    """(condition, observable, phase) -> {replicate: feature value} for the runs at ``point``."""
+    out: dict[tuple, dict[int, float]] = {}
+    want = json.loads(json.dumps(point))
+    for r in recs:
+        f = Path(r.run_dir) / "force.csv"
+        if r.ok and r.params == want and f.is_file():
+            for (obs, ph), v in trace_features(pd.read_csv(f), windows[r.condition], xmax[r.condition]).items():
+                out.setdefault((r.condition, obs, ph), {})[r.replicate] = v
+    return out
+
+
+def _signature(cand: dict, base: dict, keys: list, floor: dict[str, float],
+               own_beds: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error of the paired (same seed) differences candidate - baseline
+    per feature. The scatter of the differences is pooled per observable over all
+    conditions and phases (a few seeds give no usable SD per feature). Pairing removes
+    the bed-to-bed noise where the bed is shared; a candidate with its own beds (PSD,
+    ``own_beds``) keeps at least the full bed-to-bed scatter of a difference."""
+    diffs = {}
+    for key in keys:
+        reps = sorted(set(cand.get(key, {})) & set(base.get(key, {})))
+        diffs[key] = np.array([cand[key][r] - base[key][r] for r in reps], float)
+    pooled = {}
+    for obs in OBS:
+        num = sum(float(np.sum((d - d.mean()) ** 2)) for k, d in diffs.items() if k[1] == obs and len(d) > 1)
+        dof = sum(len(d) - 1 for k, d in diffs.items() if k[1] == obs and len(d) > 1)
+        pooled[obs] = math.sqrt(num / dof) if dof else floor.get(obs, 1.0) * math.sqrt(2)
+        if own_beds:
+            pooled[obs] = max(pooled[obs], floor.get(obs, 1.0) * math.sqrt(2))
+    s = np.array([float(diffs[k].mean()) if len(diffs[k]) else 0.0 for k in keys])
+    se = np.array([pooled[k[1]] / math.sqrt(max(len(diffs[k]), 1)) if len(diffs[k]) else 0.0 for k in keys])
+    return s, se
 
 
 def _apply_chain(c: Candidate, trace: pd.DataFrame, params: dict[str, float]) -> pd.DataFrame:

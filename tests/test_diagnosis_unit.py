@@ -66,10 +66,16 @@ def test_amplitude_fit_prefers_the_matching_signature():
         [{"d05": 1, "d07": 3, "d09": 6}[k[0]] for k in res.keys]
     )
     flat = np.array([1.0 for _ in res.keys])
-    a1, chi1 = _fit_amplitude(res, grows_with_depth, ["d05", "d07"])
-    a2, chi2 = _fit_amplitude(res, flat, ["d05", "d07"])
+    zero = np.zeros(len(res.keys))
+    a1 = _fit_amplitude(res, grows_with_depth, zero, ["d05", "d07"])
+    a2 = _fit_amplitude(res, flat, zero, ["d05", "d07"])
+    chi1 = np.sum(((res.r - a1 * grows_with_depth) / res.se) ** 2)
+    chi2 = np.sum(((res.r - a2 * flat) / res.se) ** 2)
     assert a1 > 0 and chi1 < chi2
     assert chi1 < np.sum(res.z**2)
+    # a signature known only with large scatter explains less for the same shape
+    noisy = _fit_amplitude(res, grows_with_depth, 5 * np.abs(grows_with_depth), ["d05", "d07"])
+    assert abs(noisy) <= abs(a1) + 1e-9
 
 
 def test_lag_delays_a_step_and_is_measured():

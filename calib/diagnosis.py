@@ -174,8 +174,9 @@ def residuals(rec: FeatureTable, sim: FeatureTable, noise_floor: dict[str, float
         mr, sr, nr = rec.stats(key)
         ms, ss, ns = sim.stats(key)
         # own replicate SD, or the pooled one scaled to this feature's size if larger
-        floor = max(noise_floor.get(f"{key[1]}:cv", 0.0) * max(abs(mr), abs(ms)),
-                    0.5 * noise_floor.get(key[1], 1.0))
+        floor = max(
+            noise_floor.get(f"{key[1]}:cv", 0.0) * max(abs(mr), abs(ms)), 0.5 * noise_floor.get(key[1], 1.0)
+        )
         sr = max(sr if math.isfinite(sr) else 0.0, floor)
         ss = max(ss if math.isfinite(ss) else 0.0, floor)
         keys.append(key)
@@ -511,8 +512,9 @@ class Diagnoser:
             base_by_rep = _features_by_rep(base_recs, {}, windows, xmax)
             for c, pt in zip(deck, points, strict=True):
                 own = resolve_name(c.param).startswith(BED_LEVEL)
-                s, s_se = _signature(_features_by_rep(sig_recs, pt, windows, xmax), base_by_rep, res.keys, floor,
-                                     own_beds=own)
+                s, s_se = _signature(
+                    _features_by_rep(sig_recs, pt, windows, xmax), base_by_rep, res.keys, floor, own_beds=own
+                )
                 signatures[c.effect] = s
                 sig_se[c.effect] = s_se
         for name in names:
@@ -536,9 +538,7 @@ class Diagnoser:
             bic = chi_all + float(np.sum(np.log(var / res.se**2))) + k * math.log(max(n, 2))
             held_idx = [i for i, key in enumerate(res.keys) if key[0] in held]
             held_gain = (
-                float(
-                    np.sum(res.z[held_idx] ** 2) - np.sum((res.r - pred)[held_idx] ** 2 / var[held_idx])
-                )
+                float(np.sum(res.z[held_idx] ** 2) - np.sum((res.r - pred)[held_idx] ** 2 / var[held_idx]))
                 if held_idx
                 else math.nan
             )
@@ -676,8 +676,13 @@ def _mean_trace(traces: list[pd.DataFrame]) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def _fit_amplitude(res: Residuals, s: np.ndarray, s_se: np.ndarray, fit_conds: list[str],
-                   bounds: tuple[float, float] = (-4.0, 4.0)) -> float:
+def _fit_amplitude(
+    res: Residuals,
+    s: np.ndarray,
+    s_se: np.ndarray,
+    fit_conds: list[str],
+    bounds: tuple[float, float] = (-4.0, 4.0),
+) -> float:
     """Amplitude a of the signature that best fits the fitted conditions' residuals: the
     Gaussian -2 log likelihood with variance se^2 + a^2 s_se^2, within ``bounds`` (the
     parameter's range)."""
@@ -697,20 +702,25 @@ def _fit_amplitude(res: Residuals, s: np.ndarray, s_se: np.ndarray, fit_conds: l
     return float(minimize_scalar(chi, bounds=(lo, hi), method="bounded").x)
 
 
-def _features_by_rep(recs: list[RunRecord], point: dict[str, Any], windows, xmax) -> dict[tuple, dict[int, float]]:
+def _features_by_rep(
+    recs: list[RunRecord], point: dict[str, Any], windows, xmax
+) -> dict[tuple, dict[int, float]]:
     """(condition, observable, phase) -> {replicate: feature value} for the runs at ``point``."""
     out: dict[tuple, dict[int, float]] = {}
     want = json.loads(json.dumps(point))
     for r in recs:
         f = Path(r.run_dir) / "force.csv"
         if r.ok and r.params == want and f.is_file():
-            for (obs, ph), v in trace_features(pd.read_csv(f), windows[r.condition], xmax[r.condition]).items():
+            for (obs, ph), v in trace_features(
+                pd.read_csv(f), windows[r.condition], xmax[r.condition]
+            ).items():
                 out.setdefault((r.condition, obs, ph), {})[r.replicate] = v
     return out
 
 
-def _signature(cand: dict, base: dict, keys: list, floor: dict[str, float],
-               own_beds: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def _signature(
+    cand: dict, base: dict, keys: list, floor: dict[str, float], own_beds: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Mean and standard error of the paired (same seed) differences candidate - baseline
     per feature. The scatter of the differences is pooled per observable over all
     conditions and phases (a few seeds give no usable SD per feature). Pairing removes

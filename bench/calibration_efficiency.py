@@ -141,6 +141,7 @@ def verify(name: str, point: dict, n: int) -> tuple[float, float]:
 
 
 def main() -> None:
+    global ROOT
     ap = argparse.ArgumentParser()
     ap.add_argument("--targets", default="aor,draught")
     ap.add_argument("--seeds", type=int, default=3, help="optimiser seeds for calib's methods")
@@ -148,9 +149,8 @@ def main() -> None:
     ap.add_argument("--acces-cap", type=int, default=200)
     ap.add_argument("--verify", type=int, default=5)
     ap.add_argument("--methods", default="surrogate,trial_and_error,acces,grainlearning")
-    ap.add_argument("--out", type=Path, default=ROOT)
+    ap.add_argument("--out", type=Path, default=Path("/tmp/calib-bench-calibration"))
     args = ap.parse_args()
-    global ROOT
     ROOT = args.out
     import peers  # bench/peers.py
 

@@ -87,6 +87,12 @@ class LocalExecutor:
         self.pool.shutdown(wait=True)
 
 
+def _warm_up() -> bool:
+    import calib.simulation  # noqa: F401
+
+    return True
+
+
 class DaskExecutor:
     """Simulations as Dask tasks (``distributed``): a scheduler address, or a LocalCluster."""
 
@@ -104,6 +110,8 @@ class DaskExecutor:
                 n_workers=max(1, jobs), threads_per_worker=1, processes=True, dashboard_address=None
             )
             self.client = Client(self.cluster)
+        # import calib on every worker now, not inside the first simulation's time
+        self.client.run(_warm_up)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
         # pure=False: the store, not Dask's cache, decides what is already done

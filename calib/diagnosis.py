@@ -609,6 +609,7 @@ class Diagnoser:
         }
         (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=_plain))
         _plots(self.out, res, conds, rec_traces, base_traces, self._after_traces)
+        _html(self.out, result)
         return result
 
     _after_traces: dict[str, list[pd.DataFrame]] | None = None
@@ -864,3 +865,42 @@ def diagnose(doe: Doe, recordings: str | Path, out: str | Path, **kw: Any) -> di
     """Library entry point of ``calib diagnose``."""
     rec = load_recordings(recordings, doe)
     return Diagnoser(doe, rec, Path(out), **kw).run()
+
+
+def _html(out: Path, result: dict[str, Any]) -> Path:
+    """diagnosis.html: the verdict, the located mismatches, the ranking and the plots,
+    self-contained (PNGs inlined)."""
+    import base64
+    import html
+
+    def img(name: str) -> str:
+        p = out / name
+        if not p.is_file():
+            return ""
+        return f'<img alt="{name}" style="max-width:100%" src="data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}">'
+
+    def rows(items: list[dict], keys: list[str]) -> str:
+        head = "".join(f"<th>{k}</th>" for k in keys)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(it.get(k, '')))}</td>" for k in keys) + "</tr>"
+                       for it in items)
+        return f"<table border=1 cellspacing=0 cellpadding=3><tr>{head}</tr>{body}</table>"
+
+    f = result["fit"]
+    page = ["<!doctype html><html><head><meta charset='utf-8'><title>calib diagnosis</title></head>",
+            "<body style='font-family:sans-serif;max-width:1100px;margin:2em auto'>",
+            "<h1>Diagnosis</h1>",
+            f"<p>Mismatch detected: <b>{result['mismatch']['detected']}</b>; missing physics: "
+            f"<b>{html.escape(result['missing_physics'][0]['effect'])}</b>. {html.escape(result['note'])}</p>",
+            f"<p>Fit RMSE (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
+            f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f}); model: "
+            f"{html.escape(str(result['model']))}</p>",
+            "<h2>Where the model misses</h2>",
+            rows(result["mismatch"]["where"], ["observable", "condition", "phase", "x_range_m", "size_N", "z", "p"]),
+            rows(result["mismatch"]["trends"], ["observable", "variable", "slope_N_per_unit", "p"]),
+            "<h2>Candidates (BIC gain over none)</h2>",
+            rows(result["missing_physics"], ["effect", "score", "parameters", "evidence"]),
+            "<h2>Residuals by condition and phase</h2>", img("residuals_by_condition_phase.png"),
+            "<h2>Traces before and after</h2>", img("traces_before_after.png"), "</body></html>"]
+    path = out / "diagnosis.html"
+    path.write_text("".join(page))
+    return path

@@ -86,3 +86,24 @@ def test_lag_delays_a_step_and_is_measured():
     assert time_shift_s(slow, step, 0.1) > 0.05
     f = trace_features(step, (0.06, 0.15), 0.2)
     assert f[("draught", "steady")] > f[("draught", "entry")]
+
+
+def test_recordings_are_checked(tmp_path):
+    import pytest
+
+    from calib.diagnosis import load_recordings
+    from calib.doe import load_doe
+    from calib.errors import ConfigError
+    from calib.resources import cases_dir
+
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    bad = tmp_path / "r.csv"
+    bad.write_text("cond,force\nd05,1\n")
+    with pytest.raises(ConfigError, match="need columns"):
+        load_recordings(bad, doe)
+    bad.write_text("condition,x_m,Fx_N\nd11,0.1,5\n")
+    with pytest.raises(ConfigError, match="d11"):
+        load_recordings(bad, doe)
+    ok = tmp_path / "s.csv"
+    ok.write_text("condition,observable,mean_N,sd_N,n\nd05,draught,20,1,3\n")
+    assert load_recordings(ok, doe).attrs["scalar"]

@@ -290,14 +290,6 @@ def _bin_walls(case: Case, model: str) -> str:
     )
 
 
-def bed_case_values(case: Case) -> dict[str, Any]:
-    """The inputs that define a settled bed; runs with equal values share one bed."""
-    keep = {k: case[k] for k in ("particles", "bin", "material", "sand_sand", "sand_wall", "contact")}
-    keep["bin"] = {k: v for k, v in case["bin"].items() if k != "resettle_s"}
-    keep["run"] = {"timestep_s": case["run"]["timestep_s"]}
-    return keep
-
-
 def fill_deck(case: Case) -> Deck:
     """Pour and settle the bin; write bed.restart and post/final.dump."""
     b, p = case["bin"], case["particles"]

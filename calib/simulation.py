@@ -13,7 +13,6 @@ draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
 from __future__ import annotations
 
 import fcntl
-import hashlib
 import json
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -26,7 +25,7 @@ import pandas as pd
 
 from calib import measures
 from calib.config import Case
-from calib.decks import Deck, aor_deck, bed_case_values, fill_deck, pass_deck
+from calib.decks import Deck, aor_deck, fill_deck, pass_deck
 from calib.materials import contact_setup, rayleigh_time_s
 from calib.parsers import read_dump, read_fix_print
 from calib.runner import Outcome, Status, run_deck
@@ -360,8 +359,4 @@ def _furrow(run_dir: Path, case: Case, z_ref: float, tool_rear_x_m: float) -> di
     }
 
 
-def result_digest(case: Case) -> str:
-    return hashlib.sha256(json.dumps(case.data, sort_keys=True, default=str).encode()).hexdigest()
-
-
-__all__ = ["simulate", "render_case", "prepare_bed", "SimResult", "bed_case_values"]
+__all__ = ["simulate", "render_case", "prepare_bed", "preflight", "SimResult"]

@@ -315,11 +315,12 @@ CATALOGUE: dict[str, Candidate] = {
         Candidate(
             "bulk_density",
             "deck",
-            "particles.density_kg_m3",
+            "bin.bed_density_kg_m3",
             1800.0,
-            3400.0,
+            4500.0,
             "kg/m3",
-            "particle density, so bulk density of the bed (compaction)",
+            "bed compaction: the bed settled under this particle density (a denser, more compacted bed), "
+            "the pass at the nominal density",
         ),
         Candidate(
             "particle_size_distribution",
@@ -342,6 +343,8 @@ CATALOGUE: dict[str, Candidate] = {
 
 def _base_value(doe: Doe, c: Candidate) -> float:
     v = doe.case.get(resolve_name(c.param))
+    if (v == OFF or v is None) and c.param == "bin.bed_density_kg_m3":
+        return float(doe.case["particles"]["density_kg_m3"])  # the bed settled at the nominal density
     return 0.0 if v == OFF or v is None else float(v)
 
 
@@ -881,26 +884,35 @@ def _html(out: Path, result: dict[str, Any]) -> Path:
 
     def rows(items: list[dict], keys: list[str]) -> str:
         head = "".join(f"<th>{k}</th>" for k in keys)
-        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(it.get(k, '')))}</td>" for k in keys) + "</tr>"
-                       for it in items)
+        body = "".join(
+            "<tr>" + "".join(f"<td>{html.escape(str(it.get(k, '')))}</td>" for k in keys) + "</tr>"
+            for it in items
+        )
         return f"<table border=1 cellspacing=0 cellpadding=3><tr>{head}</tr>{body}</table>"
 
     f = result["fit"]
-    page = ["<!doctype html><html><head><meta charset='utf-8'><title>calib diagnosis</title></head>",
-            "<body style='font-family:sans-serif;max-width:1100px;margin:2em auto'>",
-            "<h1>Diagnosis</h1>",
-            f"<p>Mismatch detected: <b>{result['mismatch']['detected']}</b>; missing physics: "
-            f"<b>{html.escape(result['missing_physics'][0]['effect'])}</b>. {html.escape(result['note'])}</p>",
-            f"<p>Fit RMSE (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
-            f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f}); model: "
-            f"{html.escape(str(result['model']))}</p>",
-            "<h2>Where the model misses</h2>",
-            rows(result["mismatch"]["where"], ["observable", "condition", "phase", "x_range_m", "size_N", "z", "p"]),
-            rows(result["mismatch"]["trends"], ["observable", "variable", "slope_N_per_unit", "p"]),
-            "<h2>Candidates (BIC gain over none)</h2>",
-            rows(result["missing_physics"], ["effect", "score", "parameters", "evidence"]),
-            "<h2>Residuals by condition and phase</h2>", img("residuals_by_condition_phase.png"),
-            "<h2>Traces before and after</h2>", img("traces_before_after.png"), "</body></html>"]
+    page = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>calib diagnosis</title></head>",
+        "<body style='font-family:sans-serif;max-width:1100px;margin:2em auto'>",
+        "<h1>Diagnosis</h1>",
+        f"<p>Mismatch detected: <b>{result['mismatch']['detected']}</b>; missing physics: "
+        f"<b>{html.escape(result['missing_physics'][0]['effect'])}</b>. {html.escape(result['note'])}</p>",
+        f"<p>Fit RMSE (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
+        f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f}); model: "
+        f"{html.escape(str(result['model']))}</p>",
+        "<h2>Where the model misses</h2>",
+        rows(
+            result["mismatch"]["where"], ["observable", "condition", "phase", "x_range_m", "size_N", "z", "p"]
+        ),
+        rows(result["mismatch"]["trends"], ["observable", "variable", "slope_N_per_unit", "p"]),
+        "<h2>Candidates (BIC gain over none)</h2>",
+        rows(result["missing_physics"], ["effect", "score", "parameters", "evidence"]),
+        "<h2>Residuals by condition and phase</h2>",
+        img("residuals_by_condition_phase.png"),
+        "<h2>Traces before and after</h2>",
+        img("traces_before_after.png"),
+        "</body></html>",
+    ]
     path = out / "diagnosis.html"
     path.write_text("".join(page))
     return path

@@ -25,7 +25,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "tool_friction": {"set": {"sand_tool.friction": 0.8}},
     "cohesion": {"set": {"cohesion": 2.0e4}},
     "rolling_resistance": {"set": {"rolling_resistance": 0.45}},
-    "bulk_density": {"set": {"particles.density_kg_m3": 3300.0}},
+    "bulk_density": {"set": {"bin.bed_density_kg_m3": 3500.0}},  # a more compacted bed
     "sensor_lag": {"chain": {"tau_s": 0.25}},
     "sensor_offset": {"chain": {"offset_Fx_N": 8.0}},
 }

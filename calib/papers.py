@@ -57,6 +57,15 @@ def _pct(a: float, b: float) -> str:
     return "n/a" if not (math.isfinite(a) and math.isfinite(b)) or b == 0 else f"{100 * (a - b) / b:+.1f} %"
 
 
+def _p(point: dict | None, name: str) -> str:
+    v = (point or {}).get(name)
+    return f"{v:.3g}" if isinstance(v, float) else "n/a" if v is None else str(v)
+
+
+def _pt(point: dict | None) -> str:
+    return ", ".join(f"{k} {_p(point, k)}" for k in (point or {})) or "n/a"
+
+
 def _mean(v: list[float]) -> float:
     return float(np.mean(v)) if v else math.nan
 
@@ -122,7 +131,7 @@ def kure2021(calibration: Path, table3: Path | None = None) -> str:
         "## Calibration on wing 0",
         "",
         f"The paper: 18 manual runs, chosen run 17 (E 1.7 MPa, rolling 0.14, sand-tool 0.4). "
-        f"calib: {_runs_note(st)}; calibrated {best}.",
+        f"calib: {_runs_note(st)}; calibrated {_pt(best)}.",
         "",
         "## Table 4: validation on all wings",
         "",
@@ -166,9 +175,8 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         "|---|---|---|---|",
         f"| angle (deg) | {a['measured_deg']} ± {a['measured_sd_deg']} | {a['simulated_deg']} ± "
         f"{a['simulated_sd_deg']} | {_ms(v)} |",
-        f"| static friction | | {a['calibrated']['static_friction']} | {best.get('mu_s', 'n/a') if best else 'n/a'} |",
-        f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | "
-        f"{best.get('mu_r', 'n/a') if best else 'n/a'} |",
+        f"| static friction | | {a['calibrated']['static_friction']} | {_p(best, 'mu_s')} |",
+        f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | {_p(best, 'mu_r')} |",
         "",
         f"calib: {_runs_note(st)}. The paper lifts at {a['lift_speed_m_s']} m/s; the reduced case lifts "
         "faster, which lowers the angle for the same parameters (22-24 deg at 0.05 m/s against 28-31 deg "
@@ -240,7 +248,7 @@ def ucgul2020(campaign: Path) -> str:
         "## Calibration on test 11",
         "",
         f"The paper (Table 3): 8 trial-and-error runs; restitution 0.3, yield strength 2 MPa; total force "
-        f"5.721 kN against the measured 5.609 kN. calib: {_runs_note(st)}; calibrated {best}.",
+        f"5.721 kN against the measured 5.609 kN. calib: {_runs_note(st)}; calibrated {_pt(best)}.",
         "",
         "## Tests 1-11 (Table 1), furrow areas (Table 5)",
         "",

@@ -22,18 +22,22 @@ def baseline():
     return load_doe(cases_dir() / "diagnosis" / "doe.yaml")
 
 
-def test_concealed_tool_friction_is_found_and_fixed(tmp_path):
+def test_concealed_sensor_offset_is_found_and_fixed(tmp_path):
+    # the truth's load cell reads 8 N high: a shift in every phase and at every depth,
+    # which no deck candidate (all growing with depth) can mimic
     doe = baseline()
-    rec = make_recordings(doe, "tool_friction", tmp_path / "truth")
+    rec = make_recordings(doe, "sensor_offset", tmp_path / "truth")
     res = diagnose(doe, rec, tmp_path / "diag", replicates=2, candidates=CANDIDATES)
     assert res["mismatch"]["detected"]
-    assert res["missing_physics"][0]["effect"] == "tool_friction", json.dumps(
+    assert res["missing_physics"][0]["effect"] == "sensor_offset", json.dumps(
         res["missing_physics"], indent=1
     )
-    assert res["model"]["effect"] == "tool_friction"
+    assert res["model"]["effect"] == "sensor_offset"
+    assert 4.0 < res["model"]["parameters"]["offset_Fx_N"] < 12.0
     f = res["fit"]
     assert f["after"]["held_out_rmse"] < f["before"]["held_out_rmse"]
     assert (tmp_path / "diag" / "diagnosis.json").is_file()
+    assert (tmp_path / "diag" / "diagnosis.html").is_file()
     assert (tmp_path / "diag" / "traces_before_after.png").is_file()
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -68,7 +67,7 @@ class CampaignProgress:
         eta = per * left if self.started else float("nan")
         what = ""
         if rec is not None:
-            shown = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in rec.point_items()}
+            shown = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in rec.params.items()}
             what = f" | last: {rec.condition} rep {rec.replicate} {shown} -> {rec.status}"
         text = (
             f"runs {done}/{self.budget} (reused {reused}) | best objective {best:.3g} | "
@@ -83,13 +82,6 @@ class CampaignProgress:
     def close(self) -> None:
         if self.tty:
             self.stream.write("\n")
-
-
-def _point_items(self: RunRecord):
-    return self.params.items()
-
-
-RunRecord.point_items = _point_items  # type: ignore[attr-defined]
 
 
 class Campaign:
@@ -152,7 +144,7 @@ class Campaign:
         if v is not None:
             self.best_seen = min(self.best_seen, objective(v, self.doe.targets))
 
-    def run_specs(self, specs: list[RunSpec], best: Callable[[], float] | None = None) -> list[RunRecord]:
+    def run_specs(self, specs: list[RunSpec]) -> list[RunRecord]:
         """Run specs (at most ``jobs`` at once on the local executor), keeping their order.
         Each result is stored the moment its simulation ends."""
         out: list[RunRecord | None] = [None] * len(specs)
@@ -257,7 +249,7 @@ class Campaign:
             plan.append((pt, rs))
             seed_next[_pkey(pt)] = reps + 1
             trial += 1
-        recs = self.run_specs(specs, lambda: best_obj[0])
+        recs = self.run_specs(specs)
         for pt, rs in plan:
             mine = [r for r in recs if r.params == _jsonable_point(pt)]
             if feed_design:
@@ -293,7 +285,7 @@ class Campaign:
                 trial += 1
             if not specs:
                 break
-            recs = self.run_specs(specs, lambda: best_obj[0])
+            recs = self.run_specs(specs)
             for pt, rs in plan:
                 tell_point(pt, [r for r in recs if r.params == _jsonable_point(pt)], rs)
         if opt.declared is None and opt_cfg["kind"] == "surrogate":
@@ -342,7 +334,7 @@ class Campaign:
         reps = list(range(1001, 1001 + self.doe.validation_replicates))  # seeds no search used
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
         self.progress.budget = self.store.count() + len(specs)
-        return self.run_specs(specs, lambda: math.nan)
+        return self.run_specs(specs)
 
     def write_best(self, point: Point | None, declared: Declaration | None) -> Path:
         payload: dict[str, Any] = {"campaign": self.doe.name, "declared": declared is not None}

@@ -9,13 +9,13 @@ settings reaches the diagnosis: it sees the CSV and the baseline doe.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from calib.diagnosis import lagged, offset
 from calib.doe import Doe
 from calib.simulation import simulate
 
@@ -74,15 +74,9 @@ def make_recordings(
 
 
 def _chain(tr: pd.DataFrame, chain: dict[str, float]) -> pd.DataFrame:
+    """The measurement-chain effects of the catalogue, applied to a truth trace."""
     if "tau_s" in chain:
-        t, tau = tr.t_s.to_numpy(), chain["tau_s"]
-        for col in ("Fx_N", "Fz_N"):
-            f = tr[col].to_numpy()
-            y = np.zeros_like(f)
-            for i in range(1, len(f)):
-                a = math.exp(-(t[i] - t[i - 1]) / tau)
-                y[i] = a * y[i - 1] + (1 - a) * f[i]
-            tr[col] = y
+        tr = lagged(tr, chain["tau_s"])
     if "offset_Fx_N" in chain:
-        tr["Fx_N"] = tr["Fx_N"] + chain["offset_Fx_N"]
+        tr = offset(tr, chain["offset_Fx_N"], 0.0)
     return tr

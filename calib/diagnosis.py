@@ -41,7 +41,7 @@ from calib.config import OFF, resolve_name
 from calib.doe import BED_LEVEL, Doe
 from calib.errors import ConfigError
 from calib.simulation import steady_window
-from calib.store import RunRecord
+from calib.store import RunRecord, json_default
 
 OBS = {"draught": "Fx_N", "vertical": "Fz_N"}
 # a recordings file of scalars: condition, observable (draught/vertical), mean_N, sd_N, n
@@ -610,7 +610,7 @@ class Diagnoser:
                 "held_out_conditions": held,
             },
         }
-        (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=_plain))
+        (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=json_default))
         _plots(self.out, res, conds, rec_traces, base_traces, self._after_traces)
         _html(self.out, result)
         return result
@@ -818,14 +818,6 @@ def _fit_summary(res: Residuals, fit_keys, held_keys) -> dict[str, float]:
         "steady_held_out_rmse": rmse(steady_held),
         "chi2": float(np.sum(res.z**2)),
     }
-
-
-def _plain(o: Any) -> Any:
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, tuple):
-        return list(o)
-    return str(o)
 
 
 def _plots(out: Path, res: Residuals, conds, rec_traces, base_traces, after_traces) -> None:

@@ -29,6 +29,7 @@ from calib.decks import Deck, aor_deck, fill_deck, pass_deck
 from calib.materials import contact_setup, rayleigh_time_s
 from calib.parsers import read_dump, read_fix_print
 from calib.runner import Outcome, Status, run_deck
+from calib.store import json_default
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 
@@ -193,17 +194,9 @@ def write_result(result: SimResult, out_dir: Path) -> None:
         "outcome": result.outcome.to_json(),
         "bed_reused": result.bed_reused,
     }
-    (out_dir / "result.json").write_text(json.dumps(payload, indent=1, default=_jsonable))
+    (out_dir / "result.json").write_text(json.dumps(payload, indent=1, default=json_default))
     if result.trace is not None:
         result.trace.to_csv(out_dir / "force.csv", index=False, float_format="%.6g")
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
 
 
 def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | None) -> SimResult:

@@ -168,7 +168,15 @@ class Store:
         with self._conn() as c:
             c.execute(
                 "UPDATE runs SET status=?, measures=?, message=?, finished=?, wall_s=?, loop_s=? WHERE key=?",
-                (status, json.dumps(measures, default=_plain), message, time.time(), wall_s, loop_s, key),
+                (
+                    status,
+                    json.dumps(measures, default=json_default),
+                    message,
+                    time.time(),
+                    wall_s,
+                    loop_s,
+                    key,
+                ),
             )
 
     def set_meta(self, name: str, value: Any) -> None:
@@ -239,8 +247,9 @@ def _record(row: tuple) -> RunRecord:
     )
 
 
-def _plain(o: Any) -> Any:
-    try:
-        return o.item()
-    except AttributeError:
-        return str(o)
+def json_default(o: Any) -> Any:
+    """``json.dumps(default=...)`` for results: numpy arrays and scalars as plain values,
+    anything else as its string."""
+    if hasattr(o, "tolist"):
+        return o.tolist()  # numpy arrays and numpy scalars alike
+    return str(o)

@@ -60,6 +60,15 @@ class CampaignProgress:
         self.t0 = time.monotonic()
         self.started = 0
 
+    def start(self, name: str, jobs: int, stored: int, out: Path) -> None:
+        """One line before the first run: a first run also fills its settled bed, so
+        minutes can pass before the first update."""
+        self.stream.write(
+            f"campaign {name}: at most {self.budget} runs, {jobs} at a time, {stored} already "
+            f"in the store ({out}); first runs also fill the shared settled bed\n"
+        )
+        self.stream.flush()
+
     def update(self, done: int, rec: RunRecord | None, best: float, reused: int) -> None:
         el = time.monotonic() - self.t0
         per = el / self.started if self.started else float("nan")
@@ -215,6 +224,8 @@ class Campaign:
             opt_cfg["seed"],
         )
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+        if not self.quiet:
+            self.progress.start(doe.name, self.jobs, self.store.count(), self.out)
         trial = 0
         seed_next: dict[str, int] = {}  # fresh replicate seeds per point, in ask order
         best_obj = [math.inf]

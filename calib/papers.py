@@ -66,6 +66,10 @@ def _pt(point: dict | None) -> str:
     return ", ".join(f"{k} {_p(point, k)}" for k in (point or {})) or "n/a"
 
 
+def _n(x: float, unit: str = "", fmt: str = ".1f") -> str:
+    return format(x, fmt) + unit if math.isfinite(x) else "n/a"
+
+
 def _mean(v: list[float]) -> float:
     return float(np.mean(v)) if v else math.nan
 
@@ -120,7 +124,7 @@ def kure2021(calibration: Path, table3: Path | None = None) -> str:
             f"calib {_pct(ours[4], ours[3])}.",
             f"- Rolling 0.15 → 0.20 (runs 5→7): paper {_pct(paper_f[6], paper_f[4])}, "
             f"calib {_pct(ours[6], ours[4])}.",
-            f"- Run 17 (the paper's choice): paper {paper_f[16]} N, calib {ours[16]:.1f} N "
+            f"- Run 17 (the paper's choice): paper {paper_f[16]} N, calib {_n(ours[16], ' N')} "
             f"against the measured 57.3 N.",
             "",
         ]
@@ -159,6 +163,24 @@ def _same(a: dict, b: dict) -> bool:
     return True
 
 
+def _lift_note(a: dict, best: dict | None) -> str:
+    """What the lift speed does, and whether this calibration shows it."""
+    text = (
+        f"The paper lifts at {a['lift_speed_m_s']} m/s; a faster lift gives a lower angle for the same "
+        "parameters (22-24 deg at 0.05 m/s against 28-31 deg at 0.01 m/s were seen on this LIGGGHTS), so "
+        "a calibration at a faster lift needs more friction or rolling resistance for the same angle."
+    )
+    mu_s, mu_r = (best or {}).get("mu_s"), (best or {}).get("mu_r")
+    if isinstance(mu_s, (int, float)) and isinstance(mu_r, (int, float)):
+        ps, pr = a["calibrated"]["static_friction"], a["calibrated"]["rolling_resistance"]
+        word = "higher than" if mu_s + mu_r > ps + pr else "not higher than"
+        text += (
+            f" Here static friction + rolling resistance = {mu_s + mu_r:.2f}, {word} the paper's "
+            f"{ps + pr:.2f}; coarser spheres in a 100 mm cylinder also change the pile."
+        )
+    return text
+
+
 def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     """katinas2025: the angle-of-repose calibration and Table 3 (14 elements)."""
     p = paper("katinas2025")
@@ -178,10 +200,7 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         f"| static friction | | {a['calibrated']['static_friction']} | {_p(best, 'mu_s')} |",
         f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | {_p(best, 'mu_r')} |",
         "",
-        f"calib: {_runs_note(st)}. The paper lifts at {a['lift_speed_m_s']} m/s; the reduced case lifts "
-        "faster, which lowers the angle for the same parameters (22-24 deg at 0.05 m/s against 28-31 deg "
-        "at 0.01 m/s were seen on this LIGGGHTS), so the calibrated friction and rolling resistance come out "
-        "higher than the paper's.",
+        f"calib: {_runs_note(st)}. {_lift_note(a, best)}",
         "",
     ]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():

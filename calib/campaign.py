@@ -59,6 +59,7 @@ class CampaignProgress:
         self.tty = stream.isatty()
         self.t0 = time.monotonic()
         self.started = 0
+        self.finished = 0  # finished by this process: the time per run is measured on these
 
     def start(self, name: str, jobs: int, stored: int, out: Path) -> None:
         """One line before the first run: a first run also fills its settled bed, so
@@ -71,15 +72,16 @@ class CampaignProgress:
 
     def update(self, done: int, rec: RunRecord | None, best: float, reused: int) -> None:
         el = time.monotonic() - self.t0
-        per = el / self.started if self.started else float("nan")
+        self.finished += rec is not None
+        per = el / self.finished if self.finished else float("nan")
         left = max(self.budget - done, 0)
-        eta = per * left if self.started else float("nan")
+        eta = per * left if self.finished else float("nan")
         what = ""
         if rec is not None:
             shown = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in rec.params.items()}
             what = f" | last: {rec.condition} rep {rec.replicate} {shown} -> {rec.status}"
         text = (
-            f"runs {done}/{self.budget} (reused {reused}) | best objective {best:.3g} | "
+            f"runs finished {done}/{self.budget} (reused {reused}) | best objective {best:.3g} | "
             f"{per:.0f} s/run (wall, all jobs) | ETA {eta / 60:.1f} min{what}"
         )
         if self.tty:
@@ -186,7 +188,7 @@ class Campaign:
                 out[i] = rec
                 self._note_best(rec)
                 if not self.quiet:
-                    self.progress.update(self.store.count(), rec, self.best_seen, self.reused)
+                    self.progress.update(self.store.finished_count(), rec, self.best_seen, self.reused)
         finally:
             if own:
                 ex.shutdown()
@@ -225,7 +227,7 @@ class Campaign:
         )
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         if not self.quiet:
-            self.progress.start(doe.name, self.jobs, self.store.count(), self.out)
+            self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out)
         trial = 0
         seed_next: dict[str, int] = {}  # fresh replicate seeds per point, in ask order
         best_obj = [math.inf]

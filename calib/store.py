@@ -224,6 +224,12 @@ class Store:
         with self._conn() as c:
             return c.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
 
+    def finished_count(self) -> int:
+        """Runs with an outcome (claimed or running ones left out)."""
+        with self._conn() as c:
+            q = "SELECT COUNT(*) FROM runs WHERE status NOT IN ('running', 'pending')"
+            return c.execute(q).fetchone()[0]
+
 
 _SELECT = (
     "SELECT key, trial, phase, condition, replicate, params, status, measures, message,"

@@ -22,6 +22,7 @@ def test_claim_finish_skip(tmp_path):
     assert s.claim("k1", **kw)
     s.finish("k1", "completed", {"angle_deg": 25.0}, "", 10.0, 9.5)
     assert not s.claim("k1", **kw)  # finished work is skipped
+    assert s.claim("k0", **kw) and (s.count(), s.finished_count()) == (2, 1)  # k0 only claimed
     rec = s.get("k1")
     assert rec.ok and rec.measures["angle_deg"] == 25.0 and rec.params == {"mu_r": 0.1}
     # a run left 'running' by a killed campaign is claimed again

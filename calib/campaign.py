@@ -22,7 +22,7 @@ from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.executors import LocalExecutor, execute_run
 from calib.objectives import mean_and_se, objective
-from calib.optimisers import Ask, Declaration, make_optimiser
+from calib.optimisers import Ask, Declaration, make_optimiser, out_of_reach_text
 from calib.store import LOST, RunRecord, Store, run_key
 
 Point = dict[str, Any]
@@ -309,6 +309,8 @@ class Campaign:
         declared = opt.declared
         best_point = declared.point if declared else self._best_observed()
         self.store.set_meta("declared", _declaration_json(declared) if declared else None)
+        reach = getattr(opt, "out_of_reach", None)
+        self.store.set_meta("out_of_reach", reach)
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
@@ -353,6 +355,9 @@ class Campaign:
         payload: dict[str, Any] = {"campaign": self.doe.name, "declared": declared is not None}
         if point is not None:
             payload["parameters"] = {k: v for k, v in point.items()}
+        reach = self.store.get_meta("out_of_reach")
+        if reach:
+            payload["out_of_reach"] = out_of_reach_text(reach)
         if declared is not None:
             payload["runs_to_declaration"] = declared.runs_used
             payload["note"] = declared.note

@@ -11,6 +11,9 @@ on a small pile; 7 % on a draught from the MPI split alone). So:
   declares only when the model's *mean* response (not a lucky run) sits inside the
   tolerance band with its own uncertainty included, then spends ``verify`` fresh
   seeds at that point before it trusts it;
+  It stops early, with ``out_of_reach`` set, when even the model's optimistic edge
+  over the whole box misses a target: the bounds or the model's physics are wrong,
+  and more runs would only spend the budget;
 * :class:`TrialAndError` is the papers' manual practice: move one parameter at a
   time, keep a move if the single run got closer, stop at the first run inside the
   band. It is here to be compared with, and it chases noise as the papers did.
@@ -172,6 +175,7 @@ class SurrogateOptimiser(_Base):
         self._bad: list[np.ndarray] = []  # points whose verification runs all failed
         self._cooldown = False
         self.history: list[dict[str, Any]] = []
+        self.out_of_reach: dict[str, Any] | None = None
 
     def _fit(self) -> bool:
         good = [(self.u(p), v) for p, v in self.obs if v is not None]
@@ -205,6 +209,27 @@ class SurrogateOptimiser(_Base):
             else np.zeros((0, d))
         )
         return np.clip(np.vstack([sob, local, done]), 0, 1)
+
+    def _reach(self, U: np.ndarray) -> dict[str, Any] | None:
+        """A target no candidate reaches even at the model's optimistic edge (the mean
+        response +- 2 sd over the whole box), once there are enough runs to say so:
+        the bounds (or the model's physics) cannot meet it, so more runs are wasted."""
+        if self.runs < max(8, 4 * len(self.params)):
+            return None
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(U)
+            lo, hi = float((mu - 2 * sd).min()), float((mu + 2 * sd).max())
+            band = self._band(t, max(self.verify, 1))
+            if t.mean + band < lo or t.mean - band > hi:
+                return {
+                    "target": t.name,
+                    "mean": t.mean,
+                    "band": band,
+                    "model_range": [float(mu.min()), float(mu.max())],
+                    "optimistic_range": [lo, hi],
+                    "runs": self.runs,
+                }
+        return None
 
     def _band(self, t: Target, n: int) -> float:
         return tolerance_band(t, self.k, self.gps[t.name].noise_sd, n)
@@ -293,6 +318,9 @@ class SurrogateOptimiser(_Base):
             return [Ask(self.point(rng.random(len(self.params))), self.replicates) for _ in range(n)]
         U = self._candidates()
         loss = self._expected_loss(U)
+        self.out_of_reach = self._reach(U)
+        if self.out_of_reach is not None:
+            return []
         self._check_declare(U, loss)
         if self._verifying is not None:
             return [Ask(self._verifying, self.verify, "verify")]
@@ -379,6 +407,17 @@ class TrialAndError(_Base):
                 self.runs,
                 "first single run inside the band",
             )
+
+
+def out_of_reach_text(reach: dict[str, Any]) -> str:
+    """Why the search stopped before its budget, and what to do about it."""
+    lo, hi = reach["model_range"]
+    return (
+        f"target {reach['target']} = {reach['mean']:.4g} +- {reach['band']:.3g} is out of reach: after "
+        f"{reach['runs']} runs the model's response spans {lo:.4g} to {hi:.4g} over the whole parameter box "
+        "(its optimistic edge misses too). Widen the bounds, search another parameter, or run "
+        "`calib diagnose` to find the physics the model lacks."
+    )
 
 
 class NoOptimiser(_Base):

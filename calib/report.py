@@ -24,6 +24,7 @@ import pandas as pd  # noqa: E402
 
 from calib.doe import Doe, Target  # noqa: E402
 from calib.objectives import objective  # noqa: E402
+from calib.optimisers import out_of_reach_text  # noqa: E402
 from calib.stats import compare  # noqa: E402
 from calib.store import RunRecord, Store  # noqa: E402
 
@@ -230,7 +231,11 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
         state = (
             ("declared after " + str(declared["runs_used"]) + " simulations: " + declared["note"])
             if declared
-            else "not declared (budget spent); best observed point shown"
+            else (
+                "not declared: " + out_of_reach_text(store.get_meta("out_of_reach"))
+                if store.get_meta("out_of_reach")
+                else "not declared (budget spent); best observed point shown"
+            )
         )
         parts.append(f"<p>{html.escape(state)}</p>")
         parts.append(

@@ -8,7 +8,7 @@ import pytest
 
 from calib.designs import full_factorial, latin_hypercube, make_design, one_factor_at_a_time, sobol
 from calib.doe import Parameter, Target
-from calib.optimisers import GaussianProcess, SurrogateOptimiser, TrialAndError
+from calib.optimisers import GaussianProcess, SurrogateOptimiser, TrialAndError, out_of_reach_text
 from calib.stats import anova_from_stats, compare, f_test
 
 MU = Parameter("mu_r", "sand_sand.rolling_friction", bounds=(0.0, 1.0))
@@ -60,6 +60,27 @@ def test_surrogate_declares_a_point_that_verifies(seed):
     band = 2.0 * np.sqrt(0.5**2 + 1.5**2 / 5)
     assert abs(true - 26.0) < band
     assert opt.declared.runs_used <= 40
+
+
+def test_surrogate_stops_early_when_the_target_is_out_of_reach():
+    # a draught that barely responds to the searched parameters sits far below its target
+    # (as ucgul2020 at reduced scale: ~3.2 kN against 5.5 kN): stop, say so, spend no budget
+    rng = np.random.default_rng(3)
+    target = Target("draught", "draught_N", "default", 5500.0, 330.0, 3)
+    opt = SurrogateOptimiser([MU, E], [target], tolerance=2.0, verify=2, seed=0)
+    f = lambda p: 3100 + 200 * p["mu_r"] + rng.normal(0, 300)  # noqa: E731
+    for p in latin_hypercube([MU, E], 5, seed=0):
+        opt.tell(p, {"draught": f(p)})
+    while opt.out_of_reach is None and opt.runs < 30:
+        asks = opt.ask(2)
+        assert asks or opt.out_of_reach is not None, "asked nothing without saying why"
+        for a in asks:
+            for _ in range(a.replicates):
+                opt.tell(a.point, {"draught": f(a.point)})
+    assert opt.out_of_reach is not None and opt.runs <= 10 and opt.declared is None
+    assert opt.out_of_reach["target"] == "draught" and opt.out_of_reach["model_range"][1] < 4000
+    assert "out of reach" in out_of_reach_text(opt.out_of_reach)
+    assert opt.ask(2) == []
 
 
 def test_trial_and_error_moves_one_factor_and_stops_inside():

@@ -269,6 +269,27 @@ def ucgul2020(campaign: Path) -> str:
         f"The paper (Table 3): 8 trial-and-error runs; restitution 0.3, yield strength 2 MPa; total force "
         f"5.721 kN against the measured 5.609 kN. calib: {_runs_note(st)}; calibrated {_pt(best)}.",
         "",
+        "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
+        "",
+        "| source | restitution | yield strength (MPa) | draught (kN) | vertical (kN, + up) |",
+        "|---|---|---|---|---|",
+    ]
+    for e, y, dr_kn, vt_kn, _tot, _err in p["calibration_table3"]["rows"]:
+        out.append(f"| paper | {e} | {float(y) / 1e6:g} | {dr_kn} | -{vt_kn} |")
+    search = sorted(
+        (r for r in recs if r.ok and r.phase != "validate" and r.condition == "test11"),
+        key=lambda r: (r.params.get("e", 0), r.params.get("Y", 0)),
+    )
+    for r in search:
+        e, y = r.params.get("e"), r.params.get("Y")
+        out.append(
+            f"| calib ({r.phase}) | {_p(r.params, 'e')} | "
+            f"{y / 1e6:.3g} | {r.measures['draught_N'] / 1e3:.2f} | {r.measures['vertical_N'] / 1e3:+.2f} |"
+            if isinstance(e, float) and isinstance(y, float)
+            else f"| calib ({r.phase}) | {_pt(r.params)} | | {r.measures['draught_N'] / 1e3:.2f} | |"
+        )
+    out += [
+        "",
         "## Tests 1-11 (Table 1), furrow areas (Table 5)",
         "",
         "| test | width (mm) | depth (m) | speed (m/s) | calib draught (N) | calib vertical (N) | "
@@ -285,7 +306,7 @@ def ucgul2020(campaign: Path) -> str:
         meas, _dem, err = furrow[t]
         ferr = abs(_mean(fa) - meas) / meas * 100 if fa else math.nan
         out.append(
-            f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {ferr:.1f} % |"
+            f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {_n(ferr, ' %')} |"
         )
     sp = [(3, 9), (4, 10), (5, 11)]
     dp = [(3, 5), (6, 8), (9, 11)]

@@ -1,0 +1,42 @@
+"""The paper comparisons' Markdown from stores filled by hand (the formatting and the
+arithmetic; real campaigns feed them in test_liggghts_papers)."""
+
+from __future__ import annotations
+
+from calib.papers import katinas2025, ucgul2020
+from calib.store import Store
+
+
+def _store(folder, rows, meta):
+    s = Store(folder / "campaign.sqlite")
+    for i, (phase, cond, rep, params, measures) in enumerate(rows):
+        key = f"k{i}"
+        s.claim(key, trial=i, phase=phase, condition=cond, replicate=rep, params=params, run_dir=key)
+        s.finish(key, "completed", measures, "", 60.0, 59.0)
+    for k, v in meta.items():
+        s.set_meta(k, v)
+    return folder
+
+
+def test_ucgul2020_sets_search_runs_beside_table3_and_states_trends(tmp_path):
+    best = {"e": 0.1, "Y": 5.0e5}
+    rows = [("search", "test11", 1, {"e": 0.3, "Y": 2.0e6}, {"draught_N": 3000.0, "vertical_N": -100.0})]
+    # depth trend at 2.78 m/s: test 9 -> 11 is +50 %; speed at 0.225 m: test 5 -> 11 is +20 %
+    for cond, f in (("test9", 2000.0), ("test11", 3000.0), ("test5", 2500.0)):
+        rows.append(
+            ("validate", cond, 1001, best, {"draught_N": f, "vertical_N": -50.0, "furrow_area_mm2": 70000.0})
+        )
+    md = ucgul2020(_store(tmp_path, rows, {"best_point": best, "declared": None}))
+    assert "| paper | 0.3 | 2 | 5.664 | -0.802 |" in md
+    assert "| calib (search) | 0.3 | 2 | 3.00 | -0.10 |" in md
+    assert "+50.0 %" in md and "+20.0 %" in md
+    assert "nan" not in md  # tests without runs say n/a
+    assert "| 1 | 355 | 0.175 | 1.25 | n/a |" in md
+
+
+def test_katinas2025_lift_note_follows_the_calibration(tmp_path):
+    best = {"mu_s": 0.5, "mu_r": 0.1}
+    rows = [("verify", "lift", 501, best, {"angle_deg": 29.8})]
+    md = katinas2025(_store(tmp_path, rows, {"best_point": best, "declared": None}))
+    assert "29.8 (n=1)" in md
+    assert "= 0.60, not higher than the paper's 0.84" in md

@@ -128,6 +128,10 @@ def kure2021(calibration: Path, table3: Path | None = None) -> str:
             f"against the measured 57.3 N.",
             "",
         ]
+    if not (Path(calibration) / "campaign.sqlite").is_file():
+        if len(out) == 2:
+            _store(calibration)  # neither campaign exists: say which to run
+        return "\n".join(out + [f"The calibration on wing 0 has not been run ({calibration}).", ""])
     st = _store(calibration)
     recs = st.records()
     best = _best(st)

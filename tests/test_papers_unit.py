@@ -40,3 +40,30 @@ def test_katinas2025_lift_note_follows_the_calibration(tmp_path):
     md = katinas2025(_store(tmp_path, rows, {"best_point": best, "declared": None}))
     assert "29.8 (n=1)" in md
     assert "= 0.60, not higher than the paper's 0.84" in md
+
+
+def test_kure2021_with_only_the_table3_replay(tmp_path):
+    from calib.papers import kure2021
+
+    t3 = tmp_path / "t3"
+    t3.mkdir()
+    rows = [
+        (
+            "design",
+            "wing0",
+            1,
+            {"E": 8.0e6, "rolling_resistance": "off", "mu_tool": 0.5},
+            {"draught_N": 80.0},
+        ),
+        (
+            "design",
+            "wing0",
+            1,
+            {"E": 2.0e6, "rolling_resistance": "off", "mu_tool": 0.5},
+            {"draught_N": 60.0},
+        ),
+    ]
+    md = kure2021(tmp_path / "missing", _store(t3, rows, {}))
+    assert "| 1 | 8.0 | off | 0.5 | 375.4 | 80.0 (n=1) |" in md
+    assert "paper -31.8 %, calib -25.0 %" in md
+    assert "has not been run" in md

@@ -61,12 +61,13 @@ class CampaignProgress:
         self.started = 0
         self.finished = 0  # finished by this process: the time per run is measured on these
 
-    def start(self, name: str, jobs: int, stored: int, out: Path) -> None:
-        """One line before the first run: a first run also fills its settled bed, so
-        minutes can pass before the first update."""
+    def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
+        """One line before the first run: in a bin, a first run also fills its settled
+        bed, so minutes can pass before the first update."""
+        extra = "; first runs also fill the shared settled bed" if bed else ""
         self.stream.write(
             f"campaign {name}: at most {self.budget} runs, {jobs} at a time, {stored} already "
-            f"in the store ({out}); first runs also fill the shared settled bed\n"
+            f"in the store ({out}){extra}\n"
         )
         self.stream.flush()
 
@@ -227,7 +228,9 @@ class Campaign:
         )
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         if not self.quiet:
-            self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out)
+            self.progress.start(
+                doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"
+            )
         trial = 0
         seed_next: dict[str, int] = {}  # fresh replicate seeds per point, in ask order
         best_obj = [math.inf]

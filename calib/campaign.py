@@ -48,6 +48,7 @@ class CampaignResult:
     best_point: Point | None
     best_objective: float
     records: list[RunRecord] = field(default_factory=list)
+    out_of_reach: dict[str, Any] | None = None  # why the search stopped early, if it did
 
 
 class CampaignProgress:
@@ -318,7 +319,7 @@ class Campaign:
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             self.validate(best_point)
-        self.write_best(best_point, declared)
+        self.write_best(best_point, declared, reach)
         return CampaignResult(
             self.out,
             self.started,
@@ -327,13 +328,17 @@ class Campaign:
             best_point,
             best_obj[0],
             self.store.records(),
+            reach,
         )
 
     def _best_observed(self) -> Point | None:
-        """The point whose replicate-mean objective is lowest (no model)."""
+        """The point whose replicate-mean objective is lowest (no model), over the search's
+        runs only: validation runs come after the choice, and counting them would move the
+        choice on a rerun and start new simulations for a finished campaign."""
         by_point: dict[str, list[RunRecord]] = {}
         for r in self.store.records():
-            by_point.setdefault(_pkey(r.params), []).append(r)
+            if r.phase != "validate":
+                by_point.setdefault(_pkey(r.params), []).append(r)
         best, best_obj = None, math.inf
         for recs in by_point.values():
             means = {}
@@ -351,14 +356,15 @@ class Campaign:
         conds = list(self.doe.conditions) + list(self.doe.validation_conditions)
         reps = list(range(1001, 1001 + self.doe.validation_replicates))  # seeds no search used
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
-        self.progress.budget = self.store.count() + len(specs)
+        self.progress.budget = self.store.finished_count() + len(specs)
         return self.run_specs(specs)
 
-    def write_best(self, point: Point | None, declared: Declaration | None) -> Path:
+    def write_best(
+        self, point: Point | None, declared: Declaration | None, reach: dict[str, Any] | None = None
+    ) -> Path:
         payload: dict[str, Any] = {"campaign": self.doe.name, "declared": declared is not None}
         if point is not None:
             payload["parameters"] = {k: v for k, v in point.items()}
-        reach = self.store.get_meta("out_of_reach")
         if reach:
             payload["out_of_reach"] = out_of_reach_text(reach)
         if declared is not None:

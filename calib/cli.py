@@ -148,7 +148,6 @@ def run(
     from calib.doe import load_doe
     from calib.optimisers import out_of_reach_text
     from calib.report import write_report
-    from calib.store import Store
 
     try:
         fixed = _overrides(set_)
@@ -175,9 +174,8 @@ def run(
     if res.declared:
         typer.echo(f"calibrated after {res.declared.runs_used} simulations: {res.declared.point}")
     else:
-        reach = Store(folder / "campaign.sqlite").get_meta("out_of_reach")
-        if reach:
-            typer.echo("search stopped early: " + out_of_reach_text(reach))
+        if res.out_of_reach:
+            typer.echo("search stopped early: " + out_of_reach_text(res.out_of_reach))
         typer.echo(f"not declared within the budget; best observed: {res.best_point}")
     typer.echo(f"best parameters: {folder / 'best.yaml'}")
     typer.echo(f"report: {page}")

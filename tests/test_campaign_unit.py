@@ -15,3 +15,26 @@ def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
     first, second = buf.getvalue().splitlines()
     assert "at most 12 runs, 2 at a time, 5 already in the store" in first and "settled bed" in first
     assert second.startswith("runs finished 6/12 (reused 5)") and "ETA" in second
+
+
+def test_best_observed_ignores_validation_runs(tmp_path):
+    # a finished, undeclared campaign rerun must choose the same point: the validation
+    # runs made at that point (fresh seeds) must not move the choice
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    t = doe.targets[0]
+    camp = Campaign(doe, tmp_path, quiet=True)
+    runs = [
+        ("design", {"mu_r": 0.1}, t.mean + 1.0 * t.sd),
+        ("design", {"mu_r": 0.2}, t.mean + 1.5 * t.sd),
+        ("validate", {"mu_r": 0.1}, t.mean + 9.0 * t.sd),  # an unlucky fresh seed
+    ]
+    for i, (phase, params, v) in enumerate(runs):
+        camp.store.claim(
+            f"k{i}", trial=i, phase=phase, condition=t.condition, replicate=1, params=params, run_dir="r"
+        )
+        camp.store.finish(f"k{i}", "completed", {t.measure: v}, "", 1.0, 1.0)
+    assert camp._best_observed() == {"mu_r": 0.1}

@@ -23,7 +23,7 @@ from calib.doe import Doe, Target
 from calib.executors import LocalExecutor, execute_run
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Ask, Declaration, make_optimiser, out_of_reach_text
-from calib.store import LOST, RunRecord, Store, run_key
+from calib.store import LOST, UNFINISHED, RunRecord, Store, run_key
 
 Point = dict[str, Any]
 
@@ -123,7 +123,7 @@ class Campaign:
         case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
         key = run_key(case)
         rec = self.store.get(key)
-        if rec is not None and rec.status not in ("running", "pending") and not rec.message.startswith(LOST):
+        if rec is not None and rec.status not in UNFINISHED and not rec.message.startswith(LOST):
             self.reused += 1
             return rec, None
         run_dir = self.out / "runs" / key

@@ -66,6 +66,7 @@ FINISHED = (
 
 
 LOST = "worker lost"  # a run whose worker died: infrastructure, not a result; rerun on resume
+UNFINISHED = ("running", "pending")  # claimed, no outcome yet
 
 
 def run_key(case: Case) -> str:
@@ -227,8 +228,8 @@ class Store:
     def finished_count(self) -> int:
         """Runs with an outcome (claimed or running ones left out)."""
         with self._conn() as c:
-            q = "SELECT COUNT(*) FROM runs WHERE status NOT IN ('running', 'pending')"
-            return c.execute(q).fetchone()[0]
+            q = f"SELECT COUNT(*) FROM runs WHERE status NOT IN ({', '.join('?' * len(UNFINISHED))})"
+            return c.execute(q, UNFINISHED).fetchone()[0]
 
 
 _SELECT = (

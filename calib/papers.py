@@ -285,12 +285,11 @@ def ucgul2020(campaign: Path) -> str:
         key=lambda r: (r.params.get("e", 0), r.params.get("Y", 0)),
     )
     for r in search:
-        e, y = r.params.get("e"), r.params.get("Y")
+        y_mpa = {"Y": r.params["Y"] / 1e6} if isinstance(r.params.get("Y"), float) else {}
         out.append(
-            f"| calib ({r.phase}) | {_p(r.params, 'e')} | "
-            f"{y / 1e6:.3g} | {r.measures['draught_N'] / 1e3:.2f} | {r.measures['vertical_N'] / 1e3:+.2f} |"
-            if isinstance(e, float) and isinstance(y, float)
-            else f"| calib ({r.phase}) | {_pt(r.params)} | | {r.measures['draught_N'] / 1e3:.2f} | |"
+            f"| calib ({r.phase}) | {_p(r.params, 'e')} | {_p(y_mpa, 'Y')} | "
+            f"{_n(r.measures.get('draught_N', math.nan) / 1e3, fmt='.2f')} | "
+            f"{_n(r.measures.get('vertical_N', math.nan) / 1e3, fmt='+.2f')} |"
         )
     out += [
         "",

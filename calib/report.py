@@ -232,8 +232,8 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
             ("declared after " + str(declared["runs_used"]) + " simulations: " + declared["note"])
             if declared
             else (
-                "not declared: " + out_of_reach_text(store.get_meta("out_of_reach"))
-                if store.get_meta("out_of_reach")
+                "not declared: " + out_of_reach_text(reach)
+                if (reach := store.get_meta("out_of_reach"))
                 else "not declared (budget spent); best observed point shown"
             )
         )

@@ -22,7 +22,7 @@ ifeq ($(SCALE),smoke)
 else ifeq ($(SCALE),paper)
   KURE_CASE = --case $(P)/kure2021/case_paper.yaml
   KURE_T3 = --case $(P)/kure2021/case_paper.yaml
-  KAT_AOR = --case $(P)/katinas2025/aor_paper_speed.yaml
+  KAT_AOR = --case $(P)/katinas2025/aor_paper.yaml
   KAT_SB = --case $(P)/katinas2025/sandbin_paper.yaml
   UCG = --case $(P)/ucgul2020/case_paper.yaml
 endif

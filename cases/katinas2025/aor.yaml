@@ -1,6 +1,7 @@
 # katinas2025 angle of repose (lifting cylinder, ID 100 mm) at reduced scale: 8 mm spheres
-# (the paper: 5 mm), lifted at 0.01 m/s (the paper: 0.00325 m/s). The lift speed matters:
-# faster lifts give lower angles (22-24 deg at 0.05 m/s, 28-31 at 0.01 m/s seen here).
+# (the paper: 5 mm), lifted at the paper's 0.00325 m/s. The lift speed matters (a faster
+# lift leaves a lower pile), so the reduced case keeps the paper's speed and coarsens only
+# the spheres: about 6 min a run on one core (0.92 M steps of 1200 spheres).
 test: angle_of_repose
 name: katinas2025-aor
 particles: {radius_m: 0.004, count: 1200, density_kg_m3: 2650}
@@ -13,7 +14,7 @@ cylinder:
   inner_diameter_m: 0.100
   height_m: 0.20
   fill_height_m: 0.19
-  lift_speed_m_s: 0.01
+  lift_speed_m_s: 0.00325
   lift_height_m: 0.07
   settle_s: 0.25
   rest_s: 0.3

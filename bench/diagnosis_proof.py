@@ -1,15 +1,20 @@
 #!/usr/bin/env python3
 """Proof of `calib diagnose` on recordings with a concealed effect (real LIGGGHTS).
 
-For each scenario: truth runs of the small diagnosis bin (cases/diagnosis) at three depths
-on two beds the diagnosis never uses, with the effect switched on (or a measurement-chain
-effect applied), sensor noise added; then the diagnosis from the baseline model, which
-lacks the effect. Only the recordings CSV passes from one to the other.
+For each scenario of calib.scenarios: truth runs of the small diagnosis bin
+(cases/diagnosis) at three depths, on beds the diagnosis never uses and with the lab's own
+bed preparation (``--prep``, by default a fill friction of 0.4 against the model's 0.3),
+an approach stretch and sensor noise; then the diagnosis from the baseline model, which
+lacks the effect. Only the recordings CSV passes from one to the other. The pile
+scenarios do the same with the smoke angle-of-repose case and per-pour tables.
 
-Prints per scenario: hidden effect, named effect, held-out RMSE before -> after (N), and
-the wall time of the diagnosis.
+Every diagnosis of one model shares a cache, so the first pays for the baseline and the
+signatures and the later ones only for their refits; the wall time of each is printed.
 
-Usage: python bench/diagnosis_proof.py [--scenarios none,tool_friction,...] [--jobs 2]
+Prints the confusion table (hidden effect -> named verdict) and the held-out RMSE before,
+after and its floor; writes rows.json and confusion.md into --out.
+
+Usage: python bench/diagnosis_proof.py [--scenarios none,sensor_offset,...] [--pile] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -22,53 +27,81 @@ from pathlib import Path
 from calib.diagnosis import diagnose
 from calib.doe import load_doe
 from calib.resources import cases_dir
-from calib.scenarios import SCENARIOS, make_recordings
+from calib.scenarios import PILE_SCENARIOS, SCENARIOS, make_recordings
+
+LAB_PREP = {"bin.fill_friction": 0.4}
+
+
+def run(doe, scen: str, out: Path, args, prep) -> dict:
+    rec = out / "truth" / "recordings.csv"
+    if not rec.is_file():
+        rec = make_recordings(doe, scen, out / "truth", prep=prep, jobs=args.jobs)
+    t0 = time.monotonic()
+    res = diagnose(
+        doe, rec, out / "diagnosis", replicates=args.replicates, jobs=args.jobs, cache=args.out / "cache"
+    )
+    f = res["fit"]
+    return {
+        "scenario": scen,
+        "named": res["missing_physics"][0]["effect"],
+        "detected": res["mismatch"]["detected"],
+        "parameters": res["model"]["parameters"],
+        "held_out_before": f["before"]["held_out_rmse"],
+        "held_out_after": f["after"]["held_out_rmse"],
+        "held_out_floor": f["before"]["held_out_rmse_floor"],
+        "units": f["before"]["units"],
+        "simulations_started": res["cost"]["simulations_started"],
+        "diagnosis_wall_min": (time.monotonic() - t0) / 60,
+        "note": res["note"],
+    }
+
+
+def expected(scen: str) -> str:
+    return "unexplained" if scen == "sensor_drift" else scen
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument(
-        "--scenarios", default="none,tool_friction,bulk_density,sensor_offset,sensor_lag,cohesion"
-    )
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--pile", action="store_true", help="also the pile scenarios (per-pour tables)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--replicates", type=int, default=2)
+    ap.add_argument("--no-prep", action="store_true", help="the truth prepares its bed as the model does")
     ap.add_argument("--out", type=Path, default=Path("/tmp/calib-bench-diagnosis"))
     args = ap.parse_args()
-    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    prep = {} if args.no_prep else LAB_PREP
+    plan = [("bin", s) for s in args.scenarios.split(",")]
+    if args.pile:
+        plan += [("pile", s) for s in PILE_SCENARIOS]
+    does = {
+        "bin": load_doe(cases_dir() / "diagnosis" / "doe.yaml"),
+        "pile": load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml"),
+    }
     rows = []
-    for scen in args.scenarios.split(","):
-        if scen not in SCENARIOS:
+    for model, scen in plan:
+        if scen not in (SCENARIOS if model == "bin" else PILE_SCENARIOS):
             raise SystemExit(f"unknown scenario {scen}; known: {', '.join(SCENARIOS)}")
-        out = args.out / scen
-        rec = make_recordings(doe, scen, out / "scenario", jobs=args.jobs)
-        t0 = time.monotonic()
-        res = diagnose(doe, rec, out / "diagnosis", replicates=args.replicates, jobs=args.jobs)
-        wall = time.monotonic() - t0
-        f = res["fit"]
         row = {
-            "scenario": scen,
-            "named": res["missing_physics"][0]["effect"],
-            "detected": res["mismatch"]["detected"],
-            "parameters": res["model"]["parameters"],
-            "held_out_before_N": f["before"]["held_out_rmse"],
-            "held_out_after_N": f["after"]["held_out_rmse"],
-            "fitted_before_N": f["before"]["rmse"],
-            "fitted_after_N": f["after"]["rmse"],
-            "diagnosis_wall_min": wall / 60,
-            "note": res["note"],
+            "model": model,
+            **run(does[model], scen, args.out / model / scen, args, prep if model == "bin" else {}),
         }
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
-    print()
-    print(
-        f"{'scenario (hidden)':22} {'named':26} {'held-out RMSE before -> after (N)':34} {'diagnosis min':>13}"
-    )
+    lines = [
+        "| model | hidden | named | right | held-out RMSE before -> after (floor) | sims | min |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        print(
-            f"{r['scenario']:22} {r['named']:26} {r['held_out_before_N']:10.2f} -> {r['held_out_after_N']:<20.2f} "
-            f"{r['diagnosis_wall_min']:13.1f}"
+        lines.append(
+            f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if r['named'] == expected(r['scenario']) else 'no'} "
+            f"| {r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']} "
+            f"| {r['simulations_started']} | {r['diagnosis_wall_min']:.1f} |"
         )
+    right = sum(r["named"] == expected(r["scenario"]) for r in rows)
+    lines.append(f"\n{right} of {len(rows)} named right.")
+    (args.out / "confusion.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

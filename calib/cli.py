@@ -94,6 +94,24 @@ def _overrides(pairs: list[str]) -> dict:
     return out
 
 
+def _params_from(path: Path | None) -> dict:
+    """The calibrated parameters of an earlier campaign's best.yaml ({} for None)."""
+    import yaml
+
+    if path is None:
+        return {}
+    if not path.is_file():
+        raise CalibError(f"{path}: no such best.yaml (run the earlier campaign first)")
+    try:
+        best = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise CalibError(f"{path}: not a readable best.yaml ({str(exc).splitlines()[0]})") from None
+    params = best.get("parameters", {}) if isinstance(best, dict) else None
+    if not isinstance(params, dict):
+        raise CalibError(f"{path}: no 'parameters:' mapping; is it a best.yaml written by calib run?")
+    return params
+
+
 @app.command()
 def render(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
@@ -222,7 +240,6 @@ def run(
 
     Example: calib run smoke/doe_aor --out out/aor --jobs 2
     """
-    import yaml
 
     from calib.campaign import run_campaign
     from calib.doe import load_doe
@@ -235,12 +252,7 @@ def run(
             raise CalibError(f"--executor {executor!r}: choose one of {', '.join(EXECUTORS)}")
         if jobs < 0:
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
-        fixed = _overrides(set_)
-        if params_from is not None:
-            if not params_from.is_file():
-                raise CalibError(f"{params_from}: no such best.yaml (run the earlier campaign first)")
-            best = yaml.safe_load(params_from.read_text()) or {}
-            fixed = {**best.get("parameters", {}), **fixed}
+        fixed = {**_params_from(params_from), **_overrides(set_)}
         only = [c.strip() for c in conditions.split(",")] if conditions else None
         doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget, only=only)
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
@@ -325,63 +337,81 @@ def paper(
 def diagnose(
     doe_file: Path = typer.Argument(..., help="the model: doe.yaml (its case, conditions, parameters)"),
     measured: Path = typer.Option(
-        ..., "--measured", help="recordings CSV (condition, x_m/t_s, Fx_N[, Fz_N, bed])"
+        ...,
+        "--measured",
+        help="recordings CSV: force traces (condition, x_m or t_s, Fx_N[, Fz_N, bed]), a scalar table "
+        "(condition, observable, mean, sd, n) or a per-run table (run, seed, angle_deg, ...)",
     ),
-    out: Path = typer.Option(..., "--out", help="diagnosis folder"),
+    out: Path = typer.Option(..., "--out", help="diagnosis folder (diagnosis.json, diagnosis.html)"),
     params_from: Path = typer.Option(None, "--params-from", help="calibrated best.yaml to start from"),
+    set_: list[str] = typer.Option([], "--set", help="fixed NAME=VALUE of the model, repeatable"),
     case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
     calibrate: bool = typer.Option(False, "--calibrate", help="run the doe's calibration first"),
-    replicates: int = typer.Option(2, "--replicates", help="seeds per simulated condition"),
+    replicates: int = typer.Option(2, "--replicates", help="seeds per simulated condition (>= 2)"),
     held_out: str = typer.Option(
-        None, "--held-out", help="conditions never used for fitting, comma separated"
+        None,
+        "--held-out",
+        help="conditions only scored, never fitted, comma separated (default: the last of 3+)",
     ),
     candidates: str = typer.Option(None, "--candidates", help="catalogue subset, comma separated"),
+    cache: Path = typer.Option(
+        None,
+        "--cache",
+        help="where the model's simulations are kept and shared (default: ~/.cache/calib/diagnosis)",
+    ),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the verdict"),
 ):
     """Locate where the model misses the recordings, name the missing physics, add it,
-    re-calibrate and compare the fit before and after (diagnosis.json).
+    re-calibrate and compare the fit before and after (diagnosis.json, diagnosis.html).
 
-    Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag
+    Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag --held-out d09
     """
-    import yaml
-
     from calib.campaign import run_campaign
-    from calib.diagnosis import CATALOGUE
     from calib.diagnosis import diagnose as run_diag
     from calib.doe import load_doe
 
     try:
-        fixed = {}
-        if params_from is not None:
-            if not params_from.is_file():
-                raise CalibError(f"{params_from}: no such best.yaml")
-            fixed = (yaml.safe_load(params_from.read_text()) or {}).get("parameters", {})
+        fixed = {**_params_from(params_from), **_overrides(set_)}
         doe = load_doe(doe_file, case=case, fixed=fixed)
         if calibrate and doe.parameters:
-            res = run_campaign(doe, out / "calibration", quiet=False)
-            doe = load_doe(doe_file, case=case, fixed=res.best_point or {})
+            res = run_campaign(doe, out / "calibration", quiet=quiet)
+            doe = load_doe(doe_file, case=case, fixed={**fixed, **(res.best_point or {})})
         names = [c.strip() for c in candidates.split(",")] if candidates else None
-        for n in names or []:
-            if n not in CATALOGUE:
-                raise CalibError(f"unknown candidate '{n}'; the catalogue: {', '.join(CATALOGUE)}")
         held = [c.strip() for c in held_out.split(",")] if held_out else None
         result = run_diag(
-            doe, measured, out, replicates=replicates, held_out=held, candidates=names, jobs=jobs
+            doe,
+            measured,
+            out,
+            replicates=replicates,
+            held_out=held,
+            candidates=names,
+            jobs=jobs,
+            cache=cache,
+            quiet=quiet,
         )
     except CalibError as exc:
         _fail(exc)
     top = result["missing_physics"][0]
     typer.echo(f"mismatch detected: {result['mismatch']['detected']}; missing physics: {top['effect']}")
-    if result["note"]:
-        typer.echo(result["note"])
+    if top["effect"] == "unexplained" or result["note"]:
+        typer.echo(
+            " ".join(
+                x for x in (top["evidence"] if top["effect"] == "unexplained" else "", result["note"]) if x
+            )
+        )
     f = result["fit"]
+    u = f["before"]["units"]
     typer.echo(
-        f"fit rmse (N): before {f['before']['rmse']:.2f} (held out {f['before']['held_out_rmse']:.2f}), "
-        f"after {f['after']['rmse']:.2f} (held out {f['after']['held_out_rmse']:.2f})"
+        f"fit rmse ({u}): before {f['before']['rmse']:.3g} (held out {f['before']['held_out_rmse']:.3g}), "
+        f"after {f['after']['rmse']:.3g} (held out {f['after']['held_out_rmse']:.3g}; "
+        f"floor {f['before']['held_out_rmse_floor']:.3g})"
+    )
+    typer.echo(
+        f"simulations started: {result['cost']['simulations_started']} (cache {result['cost']['cache']})"
     )
     typer.echo(f"written {out / 'diagnosis.json'}")
-    if (out / "diagnosis.html").is_file():
-        typer.echo(f"report: {out / 'diagnosis.html'}")
+    typer.echo(f"report: {out / 'diagnosis.html'}")
 
 
 def main(argv: list[str] | None = None) -> None:

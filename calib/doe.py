@@ -9,7 +9,7 @@ file, line and key path, before a single simulation starts. ``docs/doe.md`` and
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -140,6 +140,63 @@ class Doe:
 
     def all_conditions(self) -> dict[str, dict[str, Any]]:
         return {**self.conditions, **self.validation_conditions}
+
+    def subset(
+        self,
+        name: str,
+        conditions: list[str],
+        *,
+        parameters: list[Parameter] | None = None,
+        targets: list[Target] | None = None,
+        design: dict[str, Any] | None = None,
+        optimiser: dict[str, Any] | None = None,
+        budget: int | None = None,
+    ) -> Doe:
+        """A derived campaign on this doe's case, such as a diagnosis's signature runs or
+        its re-calibration.
+
+        ``conditions`` are chosen among this doe's (fitting or validation) conditions;
+        ``parameters`` must name case keys; ``targets`` must sit on those conditions and
+        be measures of the case's test. ``design`` and ``optimiser`` are validated and
+        completed with defaults exactly as a doe.yaml's sections are. The budget
+        defaults to one run per table point, condition and replicate. Raises
+        ConfigError naming the first thing that is wrong."""
+        known = self.all_conditions()
+        unknown = [c for c in conditions if c not in known]
+        if unknown or not conditions:
+            raise ConfigError(f"{name}: unknown or no conditions {unknown}; defined: {', '.join(known)}")
+        parameters = list(parameters or [])
+        for p in parameters:
+            _check_case_path(p.name, self.source, {}, f"{name}.parameters.{p.name}", None)
+        targets = list(targets or [])
+        for t in targets:
+            if t.condition not in conditions or t.measure not in MEASURES_BY_TEST[self.case.test]:
+                raise ConfigError(
+                    f"{name}: target {t.name} ({t.measure} at {t.condition}) is not a measure of a "
+                    f"{self.case.test} test on one of the conditions {', '.join(conditions)}"
+                )
+        sections = validate(
+            {"design": design or {"kind": "none"}, "optimiser": optimiser or {"kind": "none"}},
+            {"design": DOE_SCHEMA["design"], "optimiser": DOE_SCHEMA["optimiser"]},
+            self.source,
+            f"{name}.",
+        )
+        opt = sections["optimiser"]
+        if opt["kind"] != "none" and not targets:
+            raise ConfigError(f"{name}: an optimiser needs at least one target")
+        rows = len(sections["design"]["table"] or []) or 1
+        return replace(
+            self,
+            name=name,
+            parameters=parameters,
+            conditions={c: known[c] for c in conditions},
+            targets=targets,
+            design=sections["design"],
+            optimiser=opt,
+            budget=budget or rows * len(conditions) * opt["replicates"],
+            validation_conditions={},
+            validation_targets=[],
+        )
 
 
 def _err(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) -> ConfigError:

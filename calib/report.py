@@ -8,9 +8,7 @@ parameter sensitivity and the full runs table (like kure2021's Table 3).
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 import math
 from pathlib import Path
 from typing import Any
@@ -25,17 +23,11 @@ import pandas as pd  # noqa: E402
 from calib.doe import Doe, Target  # noqa: E402
 from calib.objectives import objective  # noqa: E402
 from calib.optimisers import out_of_reach_text  # noqa: E402
+from calib.pages import png as _png  # noqa: E402
+from calib.pages import table as _table  # noqa: E402
+from calib.pages import with_unit as _with_unit  # noqa: E402
 from calib.stats import compare, ols  # noqa: E402
 from calib.store import RunRecord, Store  # noqa: E402
-
-
-def _png(fig, path: Path) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    data = buf.getvalue()
-    path.write_bytes(data)
-    return f'<img alt="{path.stem}" src="data:image/png;base64,{base64.b64encode(data).decode()}">'
 
 
 def _key(params: dict) -> str:
@@ -55,20 +47,6 @@ def _range(r: Any) -> str:
     if not r:
         return ""
     return " - ".join(f"{x:.4g}" if isinstance(x, float) else str(x) for x in r)
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return "" if math.isnan(v) else f"{v:.4g}"
-    return html.escape(str(v))
-
-
-def _table(df: pd.DataFrame) -> str:
-    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
-    body = "".join(
-        "<tr>" + "".join(f"<td>{_fmt(v)}</td>" for v in row) + "</tr>" for row in df.itertuples(index=False)
-    )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def _convergence(recs: list[RunRecord], doe: Doe, out: Path) -> str:
@@ -161,15 +139,6 @@ def _traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> s
         ax.legend(fontsize=7)
         parts.append(_png(fig, out / f"trace_{i}.png"))
     return "".join(parts)
-
-
-def _with_unit(measure: str) -> str:
-    """'draught_N' -> 'draught (N)': the unit from the name's suffix."""
-    units = {"_N": "N", "_deg": "deg", "_J": "J", "_mm2": "mm²", "_m": "m", "_kg_m3": "kg/m³"}
-    for suffix, unit in units.items():
-        if measure.endswith(suffix):
-            return f"{measure[: -len(suffix)].replace('_', ' ')} ({unit})"
-    return measure
 
 
 def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.DataFrame]:

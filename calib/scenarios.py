@@ -1,38 +1,65 @@
 """Recordings with a concealed effect, made by real LIGGGHTS, to prove a diagnosis.
 
-A scenario takes a baseline doe (the model the diagnosis will start from), switches an
-effect on in a *truth* copy of its case (or applies a measurement-chain effect to the
-truth traces), runs the truth at every condition on its own beds (seeds the diagnosis
-never uses), adds sensor noise and writes only a recordings CSV. Nothing of the truth
-settings reaches the diagnosis: it sees the CSV and the baseline doe.
+A scenario takes a baseline doe (the model the diagnosis starts from), switches effects
+on in a *truth* copy of its case (or applies measurement-chain effects to the truth's
+traces), runs the truth at every condition on its own beds (seeds the diagnosis never
+uses) and writes only a recordings CSV. Nothing of the truth reaches the diagnosis: it
+sees the CSV and the baseline doe.
+
+Like a real lab, the truth may prepare its bed its own way (``prep``: e.g. another
+fill friction) and records an approach stretch before the tool touches the bed, with
+sensor noise throughout. Tool tests give force traces; a pile gives a per-run table
+(``run, seed, angle_deg``), one row per pour.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from calib.diagnosis import lagged, offset
+from calib.diagnosis.chain import apply as apply_chain
+from calib.diagnosis.chain import with_approach
 from calib.doe import Doe
 from calib.simulation import simulate
 
-# effect -> what the truth changes (case overrides, or a chain transform)
+# effect -> what the truth changes: case overrides ("set") and/or chain parameters
 SCENARIOS: dict[str, dict[str, Any]] = {
     "none": {},
     "tool_friction": {"set": {"sand_tool.friction": 0.8}},
     "cohesion": {"set": {"cohesion": 2.0e4}},
     "rolling_resistance": {"set": {"rolling_resistance": 0.45}},
+    "sliding_friction": {"set": {"sand_sand.friction": 0.95}},
+    "wall_friction": {"set": {"sand_wall.friction": 0.85}},
     "bulk_density": {"set": {"bin.bed_density_kg_m3": 3500.0}},  # a more compacted bed
+    "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
+    "stiffness": {"set": {"material.youngs_modulus_Pa": 6.0e6}},
+    "restitution": {"set": {"restitution": 0.8}},
     "sensor_lag": {"chain": {"tau_s": 0.25}},
-    # 12 N: the size of 8 N on the softer beds before the contact-law change, whose
-    # draughts (and bed-to-bed scatter) were about a third smaller
     "sensor_offset": {"chain": {"offset_Fx_N": 12.0}},
+    "sensor_gain": {"chain": {"gain": 1.3}},
+    # two effects at once: the diagnosis should name both
+    "tool_friction+sensor_offset": {"set": {"sand_tool.friction": 0.8}, "chain": {"offset_Fx_N": 12.0}},
+    # outside the catalogue: a load cell whose zero drifts along the pass (N per m of
+    # travel). No entry models a drift, so the right answer is "unexplained".
+    "sensor_drift": {"drift_N_per_m": 150.0},
+}
+
+# the pile's scenarios: the same entries where they have meaning
+PILE_SCENARIOS: dict[str, dict[str, Any]] = {
+    "none": {},
+    "rolling_resistance": {"set": {"rolling_resistance": 0.45}},
+    "sliding_friction": {"set": {"sand_sand.friction": 0.95}},
+    "cohesion": {"set": {"cohesion": 2.0e4}},
+    "wall_friction": {"set": {"sand_wall.friction": 0.85}},
+    "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
 }
 
 TRUTH_SEEDS = (7001, 7002)  # beds the diagnosis (seeds 1, 2, ...) never sees
+APPROACH_M = 0.05  # travel recorded before the tool touches the bed
 
 
 def make_recordings(
@@ -42,43 +69,49 @@ def make_recordings(
     noise_N: float = 1.5,
     seed: int = 0,
     beds: tuple[int, ...] = TRUTH_SEEDS,
+    prep: dict[str, Any] | None = None,
     jobs: int = 1,
 ) -> Path:
-    """Run the truth of ``scenario`` at every condition of ``doe``; write
-    ``out/recordings.csv`` (condition, bed, t_s, x_m, Fx_N, Fz_N) and return its path."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    spec = SCENARIOS[scenario]
+    """Run the truth of ``scenario`` at every condition of ``doe`` on ``beds``; write
+    ``out/recordings.csv`` and return its path. ``prep`` are the lab's own case
+    differences (bed preparation), applied to the truth only."""
+    pile = doe.case.test == "angle_of_repose"
+    spec = (PILE_SCENARIOS if pile else SCENARIOS)[scenario]
     out = Path(out)
     rng = np.random.default_rng(seed)
     jobs_list = [(c, b) for c in doe.conditions for b in beds]
+    truth_set = {**(prep or {}), **spec.get("set", {})}
 
-    def one(item: tuple[str, int]) -> pd.DataFrame:
+    def one(item: tuple[str, int]) -> tuple[str, int, Any]:
         cond, bed = item
-        truth = doe.case_for(cond, spec.get("set", {}), bed)
+        truth = doe.case_for(cond, truth_set, bed)
         res = simulate(truth, out / "truth" / f"{cond}_{bed}", beds_dir=out / "truth" / "beds")
-        if not res.ok or res.trace is None:
+        if not res.ok:
             raise RuntimeError(f"truth run {cond} bed {bed} failed: {res.outcome.message}")
-        tr = res.trace.copy()
-        return tr.assign(condition=cond, bed=bed)
+        return cond, bed, res
 
     with ThreadPoolExecutor(max_workers=jobs) as ex:
-        frames = list(ex.map(one, jobs_list))
-    rows = []
-    for tr in frames:
-        tr = _chain(tr, spec.get("chain", {}))
+        results = list(ex.map(one, jobs_list))
+    path = out / "recordings.csv"
+    if pile:
+        # a lab's per-pour sheet: the angle, and the pile's height and base radius
+        cols = ("angle_deg", "pile_height_m", "base_radius_m")
+        rows = [
+            {"condition": c, "run": i + 1, "seed": b, **{m: r.measures[m] for m in cols if m in r.measures}}
+            for i, (c, b, r) in enumerate(results)
+        ]
+        pd.DataFrame(rows).to_csv(path, index=False, float_format="%.6g")
+        return path
+    frames = []
+    for cond, bed, res in results:
+        speed = doe.case_for(cond, {}, bed)["tool"]["speed_m_s"]
+        dx = float(np.median(np.diff(res.trace.x_m)))
+        tr = with_approach(res.trace.copy(), -APPROACH_M, speed, int(APPROACH_M / dx))
+        tr = apply_chain(tr, spec.get("chain", {}))
+        if "drift_N_per_m" in spec:
+            tr["Fx_N"] = tr["Fx_N"] + spec["drift_N_per_m"] * (tr.x_m - tr.x_m.min())
         for col in ("Fx_N", "Fz_N"):
             tr[col] = tr[col] + rng.normal(0.0, noise_N, len(tr))
-        rows.append(tr[["condition", "bed", "t_s", "x_m", "Fx_N", "Fz_N"]])
-    path = out / "recordings.csv"
-    pd.concat(rows).to_csv(path, index=False, float_format="%.6g")
+        frames.append(tr.assign(condition=cond, bed=bed)[["condition", "bed", "t_s", "x_m", "Fx_N", "Fz_N"]])
+    pd.concat(frames).to_csv(path, index=False, float_format="%.6g")
     return path
-
-
-def _chain(tr: pd.DataFrame, chain: dict[str, float]) -> pd.DataFrame:
-    """The measurement-chain effects of the catalogue, applied to a truth trace."""
-    if "tau_s" in chain:
-        tr = lagged(tr, chain["tau_s"])
-    if "offset_Fx_N" in chain:
-        tr = offset(tr, chain["offset_Fx_N"], 0.0)
-    return tr

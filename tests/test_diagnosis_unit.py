@@ -1,109 +1,211 @@
-"""Locating and ranking on synthetic residuals (no LIGGGHTS)."""
+"""Diagnosis without LIGGGHTS: recordings, features, residuals, naming on synthetic data."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
+import pytest
 
-from calib.diagnosis import (
-    FeatureTable,
-    _fit_amplitude,
-    lagged,
-    locate,
-    pooled_scatter,
-    residuals,
-    time_shift_s,
-    trace_features,
-)
+from calib.diagnosis import load_recordings
+from calib.diagnosis.catalogue import CATALOGUE, Candidate, amplitude_bounds, for_test, value_at
+from calib.diagnosis.chain import apply, gain, lagged, offset, with_approach
+from calib.diagnosis.features import FeatureTable, trace_features
+from calib.diagnosis.locate import Floors, feature_correlation, locate, residuals, time_shift_s
+from calib.diagnosis.rank import Evidence, name
+from calib.diagnosis.settings import DiagnosisSettings
+from calib.doe import load_doe
+from calib.errors import ConfigError
+from calib.resources import cases_dir
 
+ST = DiagnosisSettings()
 WIN = {c: (0.1, 0.3) for c in ("d05", "d07", "d09")}
 XMAX = {c: 0.35 for c in WIN}
 DEPTH = {"d05": {"tool.depth_m": 0.05}, "d07": {"tool.depth_m": 0.07}, "d09": {"tool.depth_m": 0.09}}
+BASE = {"d05": 15.0, "d07": 25.0, "d09": 38.0}
 
 
-def tables(shift: dict[str, float], seed: int = 0) -> tuple[FeatureTable, FeatureTable]:
+def tables(shift: dict[str, float], seed: int = 0, reps: int = 3) -> tuple[FeatureTable, FeatureTable]:
     rng = np.random.default_rng(seed)
     rec, sim = FeatureTable(), FeatureTable()
-    for c, base in (("d05", 15.0), ("d07", 25.0), ("d09", 38.0)):
-        for _ in range(3):
-            rec.add(
-                c,
-                {
-                    ("draught", "steady"): base + shift.get(c, 0.0) + rng.normal(0, 1.0),
-                    ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0),
-                },
-            )
-            sim.add(
-                c,
-                {
-                    ("draught", "steady"): base + rng.normal(0, 1.0),
-                    ("draught", "entry"): 0.5 * base + rng.normal(0, 1.0),
-                },
-            )
+    for c, base in BASE.items():
+        for i in range(reps):
+            for t, extra in ((rec, shift.get(c, 0.0)), (sim, 0.0)):
+                t.add(
+                    c,
+                    str(i),
+                    {
+                        ("draught_N", "steady"): base + extra + rng.normal(0, 1.0),
+                        ("draught_N", "entry"): 0.5 * base + rng.normal(0, 1.0),
+                    },
+                )
     return rec, sim
+
+
+def res_of(rec, sim):
+    return residuals(rec, sim, Floors.of(rec, sim), ST)
 
 
 def test_no_mismatch_within_scatter():
     rec, sim = tables({})
-    res = residuals(rec, sim, pooled_scatter(rec, sim))
-    where, trends = locate(res, WIN, XMAX, DEPTH)
+    where, trends = locate(res_of(rec, sim), WIN, XMAX, DEPTH, ST)
     assert where == [] and trends == []
 
 
 def test_locates_the_condition_phase_and_trend():
     rec, sim = tables({"d05": 2.0, "d07": 6.0, "d09": 12.0})
-    res = residuals(rec, sim, pooled_scatter(rec, sim))
-    where, trends = locate(res, WIN, XMAX, DEPTH)
+    where, trends = locate(res_of(rec, sim), WIN, XMAX, DEPTH, ST)
     assert {(w["condition"], w["phase"]) for w in where} >= {("d09", "steady")}
     assert all(w["phase"] == "steady" for w in where)  # the entry phase is not blamed
-    assert trends and trends[0]["variable"] == "tool.depth_m" and trends[0]["slope_N_per_unit"] > 0
+    assert trends and trends[0]["variable"] == "tool.depth_m" and trends[0]["slope_per_unit"] > 0
 
 
-def test_amplitude_fit_prefers_the_matching_signature():
+def test_few_repeats_widen_the_scatter():
+    # a lab's sd from two repeats is itself uncertain: its t-factor widens the error
+    sim = FeatureTable()
+    for i in range(3):
+        sim.add("d05", str(i), {("draught_N", "steady"): 20.0})
+    se = {}
+    for n in (2, 9):
+        rec = FeatureTable(summary={("d05", "draught_N", "steady"): (21.0, 1.0, n)})
+        se[n] = residuals(rec, sim, Floors.of(rec, sim), ST).se[0] * math.sqrt(n)
+    assert se[2] > 3.0 and se[9] < 1.2
+
+
+def test_correlated_features_count_less():
+    rng = np.random.default_rng(3)
+    sim = FeatureTable()
+    for c in BASE:
+        for i in range(6):
+            bed = rng.normal(0, 2.0)  # one bed raises every phase alike
+            sim.add(c, str(i), {("draught_N", "steady"): 20 + bed, ("draught_N", "entry"): 10 + bed})
+    corr = feature_correlation(sim, 0.5)
+    assert corr[(("draught_N", "entry"), ("draught_N", "steady"))] > 0.3
+    res = residuals(sim, sim, Floors.of(sim, sim), ST)
+    res.corr = corr
+    assert res.n_eff() < len(res.keys)
+
+
+def _evidence(rec, sim, sigs):
+    res = res_of(rec, sim)
+    sig = {k: (np.array([f(key) for key in res.keys]), np.zeros(len(res.keys))) for k, f in sigs.items()}
+    case = load_doe(cases_dir() / "diagnosis" / "doe.yaml").case
+    return Evidence(res, sig, lambda p: np.full(len(res.keys), p.get("offset_Fx_N", 0.0)), case, False, ST)
+
+
+def test_naming_follows_the_evidence_and_stays_open():
     rec, sim = tables({"d05": 2.0, "d07": 6.0, "d09": 12.0})
-    res = residuals(rec, sim, pooled_scatter(rec, sim))
-    grows_with_depth = np.array([0.2 if k[2] == "steady" else 0.0 for k in res.keys]) * np.array(
-        [{"d05": 1, "d07": 3, "d09": 6}[k[0]] for k in res.keys]
+    depth = {"d05": 1, "d07": 3, "d09": 6}
+    ev = _evidence(
+        rec,
+        sim,
+        {
+            # a signature that grows with depth in the steady phase, and one that is flat
+            "tool_friction": lambda k: (1.0 if k[2] == "steady" else 0.0) * depth[k[0]],
+            "wall_friction": lambda k: 1.0,
+        },
     )
-    flat = np.array([1.0 for _ in res.keys])
-    zero = np.zeros(len(res.keys))
-    a1 = _fit_amplitude(res, grows_with_depth, zero, ["d05", "d07"])
-    a2 = _fit_amplitude(res, flat, zero, ["d05", "d07"])
-    chi1 = np.sum(((res.r - a1 * grows_with_depth) / res.se) ** 2)
-    chi2 = np.sum(((res.r - a2 * flat) / res.se) ** 2)
-    assert a1 > 0 and chi1 < chi2
-    assert chi1 < np.sum(res.z**2)
-    # a signature known only with large scatter explains less for the same shape
-    noisy = _fit_amplitude(res, grows_with_depth, 5 * np.abs(grows_with_depth), ["d05", "d07"])
-    assert abs(noisy) <= abs(a1) + 1e-9
+    naming = name([CATALOGUE["tool_friction"], CATALOGUE["wall_friction"], CATALOGUE["sensor_offset"]], ev)
+    assert naming.chosen is not None and naming.chosen.effects[0] == "tool_friction"
+    shares = {f.effects[0]: f.share for f in naming.singles}
+    bics = {f.effects[0]: f.bic for f in naming.singles}
+    # more explained with as many parameters never ranks lower
+    order = sorted(shares, key=lambda e: bics[e])
+    assert [shares[e] for e in order if e != "sensor_offset"] == sorted(
+        [shares[e] for e in order if e != "sensor_offset"], reverse=True
+    )
+    # a residual no entry can shape is left unexplained, not forced onto one
+    rec2, sim2 = tables({"d05": 12.0, "d07": -10.0, "d09": 12.0})
+    ev2 = _evidence(rec2, sim2, {"tool_friction": lambda k: (1.0 if k[2] == "steady" else 0.0) * depth[k[0]]})
+    n2 = name([CATALOGUE["tool_friction"]], ev2)
+    assert n2.unexplained
 
 
-def test_lag_delays_a_step_and_is_measured():
+def test_catalogue_ranges_and_tests():
+    e = CATALOGUE["stiffness"]
+    lo, hi = amplitude_bounds(2e6, 2e6 * 5**0.5, e)
+    assert value_at(2e6, 2e6 * 5**0.5, hi, "log") == pytest.approx(1e7)
+    assert value_at(2e6, 2e6 * 5**0.5, lo, "log") == pytest.approx(4e5)
+    pile = {c.effect for c in for_test("angle_of_repose")}
+    assert {
+        "rolling_resistance",
+        "sliding_friction",
+        "cohesion",
+        "particle_size_distribution",
+        "wall_friction",
+    } <= pile
+    assert not pile & {"sensor_lag", "sensor_offset", "tool_friction", "sensor_gain"}
+    assert isinstance(CATALOGUE["restitution"], Candidate)
+
+
+def test_chain_transforms():
     t = np.linspace(0, 2, 201)
     step = pd.DataFrame({"t_s": t, "x_m": 0.1 * t, "Fx_N": np.where(t > 0.5, 10.0, 0.0)})
     slow = lagged(step, 0.2)
     assert slow.Fx_N.iloc[60] < 5.0 < slow.Fx_N.iloc[-1]  # 0.1 s after the step it has not caught up
     assert time_shift_s(slow, step, 0.1) > 0.05
-    f = trace_features(step, (0.06, 0.15), 0.2)
-    assert f[("draught", "steady")] > f[("draught", "entry")]
+    assert gain(step, 1.5).Fx_N.max() == pytest.approx(15.0)
+    assert offset(step, 2.0).Fx_N.min() == pytest.approx(2.0)
+    pre = with_approach(step, -0.05, 0.1, 20)
+    assert (pre.x_m < 0).sum() == 20 and pre[pre.x_m < 0].Fx_N.abs().max() == 0
+    f = trace_features(apply(pre, {"offset_Fx_N": 3.0}), (0.06, 0.15), 0.2, ST)
+    assert f[("draught_N", "approach")] == pytest.approx(3.0)  # the offset shows before contact
+    assert f[("draught_N", "steady")] > f[("draught_N", "entry")]
+    assert trace_features(apply(pre, {"gain": 2.0}), (0.06, 0.15), 0.2, ST)[("draught_N", "approach")] == 0
 
 
-def test_recordings_are_checked(tmp_path):
-    import pytest
-
-    from calib.diagnosis import load_recordings
-    from calib.doe import load_doe
-    from calib.errors import ConfigError
-    from calib.resources import cases_dir
-
+def test_recordings_in_three_shapes(tmp_path):
     doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
-    bad = tmp_path / "r.csv"
-    bad.write_text("cond,force\nd05,1\n")
-    with pytest.raises(ConfigError, match="need columns"):
-        load_recordings(bad, doe)
-    bad.write_text("condition,x_m,Fx_N\nd11,0.1,5\n")
-    with pytest.raises(ConfigError, match="d11"):
-        load_recordings(bad, doe)
-    ok = tmp_path / "s.csv"
-    ok.write_text("condition,observable,mean_N,sd_N,n\nd05,draught,20,1,3\n")
-    assert load_recordings(ok, doe).attrs["scalar"]
+    p = tmp_path / "r.csv"
+    p.write_text("condition,observable,mean,sd,n,unit\nd05,draught,20,1,3,N\nd07,energy_J,4,0.5,3,\n")
+    r = load_recordings(p, doe)
+    assert r.shape == "scalar" and r.table.stats(("d05", "draught_N", "steady")) == (20.0, 1.0, 3)
+    p.write_text("condition,observable,mean_N,sd_N,n\nd05,draught,20,1,3\n")
+    assert load_recordings(p, doe).shape == "scalar"
+    p.write_text("condition,seed,draught_N\nd05,1,20\nd05,2,22\nd07,1,30\nd07,2,31\n")
+    r = load_recordings(p, doe)
+    assert r.shape == "runs" and r.table.stats(("d05", "draught_N", "steady"))[0] == pytest.approx(21.0)
+    p.write_text("condition,x_m,Fx_N\nd05,-0.01,0.1\nd05,0.1,5\n")
+    assert load_recordings(p, doe).shape == "traces"
+
+
+def test_pile_per_run_table(tmp_path):
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    p = tmp_path / "aor.csv"
+    p.write_text("run,seed,angle_deg\n1,11,30.1\n2,12,29.5\n3,13,31.0\n")
+    r = load_recordings(p, doe)
+    (key,) = r.table.keys()
+    assert key[1:] == ("angle_deg", "value") and r.table.stats(key)[2] == 3
+    p.write_text(f"condition,observable,mean,sd,n,unit\n{next(iter(doe.conditions))},angle,29.7,0.2,5,deg\n")
+    assert load_recordings(p, doe).table.stats((next(iter(doe.conditions)), "angle_deg", "value"))[0] == 29.7
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("cond,force\nd05,1\n", "recordings need columns"),
+        ("condition,x_m,Fx_N\nd11,0.1,5\n", "d11"),
+        ("condition,observable,mean,sd,n\nd05,angle,20,1,3\n", "no measure of a sandbin"),
+        ("condition,observable,mean,sd,n\nd05,draught_N,20,-1,3\n", "negative"),
+        ("condition,observable,mean,sd,n\nd05,draught_N,20,1,0\n", "at least one measurement"),
+        ("condition,observable,mean,sd,n\nd05,draught_N,20,0,4\n", "sd 0 over several"),
+        ("condition,seed,draught_N\nd05,1,20\n", "at least\ntwo|at least two"),
+        ("condition,seed,draught_N\nd05,1,\nd05,2,\n", "no values"),
+        ("seed,draught_N\n1,20\n2,21\n", "no condition column"),
+        ("condition,seed,draught_N,colour\nd05,1,20,red\n", "colour"),
+    ],
+)
+def test_bad_recordings_name_row_and_column(tmp_path, text, match):
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    p = tmp_path / "r.csv"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=match):
+        load_recordings(p, doe)
+
+
+def test_settings_override_and_reject_unknown():
+    s = DiagnosisSettings.from_mapping({"bic_margin": 6.0})
+    assert s.bic_margin == 6.0 and s.alpha == ST.alpha
+    with pytest.raises(KeyError, match="bic_marjin"):
+        DiagnosisSettings.from_mapping({"bic_marjin": 6.0})

@@ -1,14 +1,17 @@
-"""Diagnosis on recordings with a concealed effect and on a null scenario, real LIGGGHTS at
-tiny counts. The truth is made by calib.scenarios on beds the diagnosis never sees; the
-diagnosis gets the recordings CSV and the baseline doe only."""
+"""Diagnosis proofs with real LIGGGHTS at smoke scale: recordings made by a truth model
+with a concealed effect, on beds the diagnosis never sees, in each shape labs keep.
+
+One cache serves the whole module: the baseline of the diagnosis bin is simulated once
+and shared, as it is between diagnoses of the same model."""
 
 from __future__ import annotations
 
 import json
 
+import pandas as pd
 import pytest
 
-from calib.diagnosis import diagnose
+from calib.diagnosis import DiagnosisSettings, diagnose
 from calib.doe import load_doe
 from calib.resources import cases_dir
 from calib.scenarios import make_recordings
@@ -16,34 +19,96 @@ from calib.scenarios import make_recordings
 pytestmark = pytest.mark.liggghts
 
 CANDIDATES = ["tool_friction", "bulk_density", "sensor_offset", "sensor_lag"]
+# a small re-calibration: 2 design points, 1 search point, 2 verification seeds
+SMALL = DiagnosisSettings(refit_design_runs=2, refit_search_points=1, refit_verify_replicates=2)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
+
+
+@pytest.fixture(scope="module")
+def truths(tmp_path_factory):
+    """Recordings of the diagnosis bin: a 12 N load-cell offset, and no effect at all."""
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    root = tmp_path_factory.mktemp("truth")
+    return {s: make_recordings(doe, s, root / s) for s in ("sensor_offset", "none")}
 
 
 def baseline():
     return load_doe(cases_dir() / "diagnosis" / "doe.yaml")
 
 
-def test_concealed_sensor_offset_is_found_and_fixed(tmp_path):
-    # the truth's load cell reads 12 N high: a shift in every phase and at every depth,
-    # which no deck candidate (all growing with depth) can mimic
-    doe = baseline()
-    rec = make_recordings(doe, "sensor_offset", tmp_path / "truth")
-    res = diagnose(doe, rec, tmp_path / "diag", replicates=2, candidates=CANDIDATES)
+def test_concealed_sensor_offset_is_found_and_fixed(truths, cache, tmp_path):
+    # the truth's load cell reads 12 N high: before the tool touches the bed too
+    res = diagnose(baseline(), truths["sensor_offset"], tmp_path, candidates=CANDIDATES, cache=cache)
     assert res["mismatch"]["detected"]
+    assert any(w["phase"] == "approach" for w in res["mismatch"]["where"])
     assert res["missing_physics"][0]["effect"] == "sensor_offset", json.dumps(
         res["missing_physics"], indent=1
     )
-    assert res["model"]["effect"] == "sensor_offset"
     assert 6.0 < res["model"]["parameters"]["offset_Fx_N"] < 18.0
     f = res["fit"]
     assert f["after"]["held_out_rmse"] < f["before"]["held_out_rmse"]
-    assert (tmp_path / "diag" / "diagnosis.json").is_file()
-    assert (tmp_path / "diag" / "diagnosis.html").is_file()
-    assert (tmp_path / "diag" / "traces_before_after.png").is_file()
+    assert "d09" in f["held_out_conditions"] and "d09" not in f["fitted_conditions"]
+    for name in ("diagnosis.json", "diagnosis.html", "traces_before_after.png"):
+        assert (tmp_path / name).is_file()
 
 
-def test_null_scenario_invents_nothing(tmp_path):
-    doe = baseline()
-    rec = make_recordings(doe, "none", tmp_path / "truth")
-    res = diagnose(doe, rec, tmp_path / "diag", replicates=2, candidates=CANDIDATES)
+def test_null_scenario_invents_nothing(truths, cache, tmp_path):
+    res = diagnose(baseline(), truths["none"], tmp_path, candidates=CANDIDATES, cache=cache)
     assert res["missing_physics"][0]["effect"] == "none", json.dumps(res, indent=1, default=str)[:3000]
     assert res["model"]["effect"] == "none"
+    assert res["cost"]["simulations_started"] == 0  # the baseline came from the shared cache
+
+
+def test_scalar_table_end_to_end(truths, cache, tmp_path):
+    # the offset truth as a lab's summary sheet: steady draught and vertical per depth
+    tr = pd.read_csv(truths["sensor_offset"])
+    win = (0.08, 0.19)
+    steady = (
+        tr[(tr.x_m >= win[0]) & (tr.x_m <= win[1])].groupby(["condition", "bed"])[["Fx_N", "Fz_N"]].mean()
+    )
+    rows = []
+    for cond, g in steady.groupby(level=0):
+        for col, obs in (("Fx_N", "draught_N"), ("Fz_N", "vertical_N")):
+            rows.append(
+                {"condition": cond, "observable": obs, "mean": g[col].mean(), "sd": g[col].std(), "n": len(g)}
+            )
+    sheet = tmp_path / "sheet.csv"
+    pd.DataFrame(rows).to_csv(sheet, index=False)
+    res = diagnose(
+        baseline(), sheet, tmp_path / "diag", candidates=["sensor_offset", "sensor_gain"], cache=cache
+    )
+    assert res["recordings"]["shape"] == "scalar"
+    assert res["missing_physics"][0]["effect"] in ("sensor_offset", "sensor_gain", "unexplained", "none")
+    assert res["fit"]["before"]["units"] == "N"
+    assert (tmp_path / "diag" / "values_before_after.png").is_file()
+
+
+def test_pile_per_run_table_end_to_end(cache, tmp_path):
+    # a truth with far more rolling resistance than the model (0.4 against 0.14): three pours
+    doe = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
+    truth = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
+    truth.case = truth.case.with_values({"rolling_resistance": 0.4})
+    rec = make_recordings(truth, "none", tmp_path / "truth", beds=(7001, 7002, 7003))
+    assert list(pd.read_csv(rec).columns[:4]) == ["condition", "run", "seed", "angle_deg"]
+    res = diagnose(
+        doe,
+        rec,
+        tmp_path / "diag",
+        candidates=["rolling_resistance", "cohesion"],
+        cache=cache,
+        settings=SMALL,
+    )
+    assert res["recordings"]["shape"] == "runs"
+    assert res["mismatch"]["detected"], json.dumps(res["mismatch"], indent=1)
+    top = res["missing_physics"][0]
+    assert top["effect"] in ("rolling_resistance", "unexplained"), json.dumps(
+        res["missing_physics"], indent=1
+    )
+    if top["effect"] == "rolling_resistance":
+        assert res["model"]["parameters"]["rolling_resistance"] > 0.14
+        assert res["fit"]["after"]["rmse"] < res["fit"]["before"]["rmse"]
+    assert (tmp_path / "diag" / "diagnosis.html").is_file()

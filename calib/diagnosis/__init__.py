@@ -1,0 +1,477 @@
+"""Diagnosis: where a calibrated model misses the recordings, and which physics it lacks.
+
+:func:`diagnose` reads as its four steps:
+
+1. **Locate** (:mod:`.locate`): the baseline model is simulated at every recorded
+   condition; recordings and simulations are reduced to the same features
+   (:mod:`.features`), and each residual is tested against the combined, t-widened
+   scatter of both sides; trends with the condition variables and the time shift of
+   the rise are measured too.
+2. **Name** (:mod:`.rank`): every catalogue entry (:mod:`.catalogue`) that has meaning
+   for the test is fitted to the residuals of the *fitted* conditions through its
+   simulated signature (:mod:`.signatures`) or its measurement-chain transform
+   (:mod:`.chain`); forward selection builds the best set; a significant remainder is
+   reported as ``unexplained``.
+3. **Model** (:mod:`.refit`): the named set is re-calibrated with the campaign
+   machinery and simulated at every condition.
+4. **Write** (:mod:`.render`): diagnosis.json, diagnosis.html and the plots.
+
+Held-out conditions never enter steps 1-3: they are simulated for the baseline and the
+re-calibrated model and scored at the end. Simulations of the model (baseline and
+signatures) are cached by the model's hash (:mod:`.sims`) and shared by every
+diagnosis of it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from calib.config import resolve_name
+from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, for_test, probe_value
+from calib.diagnosis.chain import apply as apply_chain
+from calib.diagnosis.chain import gain, lagged, offset
+from calib.diagnosis.features import FORCE, FeatureTable
+from calib.diagnosis.locate import (
+    Floors,
+    Residuals,
+    feature_correlation,
+    locate,
+    mean_trace,
+    residuals,
+    time_shift_s,
+)
+from calib.diagnosis.rank import (
+    Evidence,
+    Fit,
+    Naming,
+    name,
+    residual_sits,
+    separating_measurement,
+    what_would_help,
+)
+from calib.diagnosis.recordings import Recordings, load_recordings
+from calib.diagnosis.refit import Refit, refit, summary
+from calib.diagnosis.render import residual_plot, trace_plot, value_plot, write_html
+from calib.diagnosis.settings import DiagnosisSettings
+from calib.diagnosis.signatures import signature
+from calib.diagnosis.sims import Approach, SimContext, SimSet, Simulator, default_cache, sim_set
+from calib.doe import BED_LEVEL, Doe
+from calib.errors import CalibError, ConfigError
+from calib.jsonable import json_default
+from calib.simulation import steady_window
+
+__all__ = [
+    "CATALOGUE",
+    "Candidate",
+    "DiagnosisSettings",
+    "Diagnoser",
+    "Recordings",
+    "diagnose",
+    "gain",
+    "lagged",
+    "load_recordings",
+    "offset",
+]
+
+
+@dataclass
+class Diagnoser:
+    """A diagnosis of ``doe`` (the calibrated baseline model) against ``recordings``,
+    written into ``out``. ``held_out`` conditions are only scored, never fitted;
+    ``candidates`` restricts the catalogue; ``cache`` is where the model's simulations
+    are kept (default: :func:`sims.default_cache`)."""
+
+    doe: Doe
+    recordings: Recordings
+    out: Path
+    replicates: int = 2
+    held_out: list[str] | None = None
+    candidates: list[str] | None = None
+    jobs: int = 1
+    cache: Path | None = None
+    settings: DiagnosisSettings = field(default_factory=DiagnosisSettings)
+    quiet: bool = False
+    log: list[str] = field(default_factory=list)
+
+    def _say(self, text: str) -> None:
+        self.log.append(text)
+        if not self.quiet:
+            print(text, flush=True)
+
+    # ------------------------------------------------------------------ the steps
+
+    def run(self) -> dict[str, Any]:
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.sim = Simulator(self.doe, self.cache or default_cache(), self.replicates, self.jobs, self._say)
+        conds, fitted, held = self._conditions()
+        self.ctx = self._context(conds)
+        rec = self._recorded_features()
+        base = self._baseline(conds)
+        res_all, res_fit, floor = self._residuals(rec, base.table, fitted)
+        mismatch = self._locate(res_fit, base, fitted)
+        naming, ev = self._name(res_fit, base, fitted, floor, mismatch["detected"])
+        ranked, note = self._verdict(res_fit, naming, ev, mismatch["detected"])
+        model, fix = self._model(ranked, naming, rec, floor, fitted, conds, base)
+        after = fix.after if fix else base.table
+        res_after = residuals(rec, after, floor, self.settings)
+        res_after.corr = res_all.corr
+        result = {
+            "mismatch": mismatch,
+            "missing_physics": ranked,
+            "note": " ".join(x for x in [note, fix.note if fix else ""] if x),
+            "model": model,
+            "fit": {
+                "before": summary(res_all, fitted, held),
+                "after": summary(res_after, fitted, held),
+                "criterion": "BIC = -2 ln L (known, t-widened scatter; correlated features) + k ln n_eff",
+                "fitted_conditions": fitted,
+                "held_out_conditions": held,
+            },
+            "cost": {"simulations_started": self.sim.started, "cache": str(self.sim.dir)},
+            "recordings": {"shape": self.recordings.shape, "file": str(self.recordings.source)},
+        }
+        self._write(result, res_all, held, rec, base, fix)
+        return result
+
+    # ------------------------------------------------------------------ helpers
+
+    def _conditions(self) -> tuple[list[str], list[str], list[str]]:
+        conds = self.recordings.conditions
+        if self.held_out is None:
+            held = [conds[-1]] if len(conds) >= 3 else []
+        else:
+            held = list(self.held_out)
+            unknown = [c for c in held if c not in conds]
+            if unknown:
+                raise CalibError(
+                    f"--held-out {', '.join(unknown)}: not among the recorded conditions ({', '.join(conds)})"
+                )
+        fitted = [c for c in conds if c not in held]
+        if not fitted:
+            raise CalibError("every recorded condition is held out: keep at least one to fit")
+        return conds, fitted, held
+
+    def _context(self, conds: list[str]) -> SimContext:
+        tool = self.doe.case.test in TOOL_TESTS
+        if self.recordings.shape == "traces" and not tool:
+            raise ConfigError(
+                f"force traces, but the doe's case is a {self.doe.case.test} test: give a per-run or a "
+                "scalar table of its measures",
+                self.recordings.source,
+                1,
+            )
+        cases = {c: self.doe.case_for(c, {}, 1) for c in conds}
+        windows, xmax, speed, approach = {}, {}, {}, {}
+        if tool:
+            for c in conds:
+                windows[c] = steady_window(cases[c])
+                speed[c] = float(cases[c]["tool"]["speed_m_s"])
+                traces = self.recordings.traces.get(c, [])
+                xmax[c] = (
+                    float(min(t.x_m.max() for t in traces)) if traces else float(cases[c]["tool"]["travel_m"])
+                )
+                pre = [t[t.x_m < 0] for t in traces]
+                if pre and all(len(p) >= self.settings.approach_min_samples for p in pre):
+                    approach[c] = Approach(
+                        float(max(p.x_m.min() for p in pre)), int(np.median([len(p) for p in pre]))
+                    )
+        values = self.recordings.observables - set(FORCE)
+        return SimContext(windows, xmax, speed, approach, values, self.settings)
+
+    def _recorded_features(self) -> FeatureTable:
+        r = self.recordings
+        if r.shape != "traces":
+            table = r.table
+        else:
+            from calib.diagnosis.features import approach_scatter, trace_features
+
+            table = FeatureTable()
+            for c, traces in r.traces.items():
+                ses: dict[str, list[float]] = {}
+                for i, t in enumerate(traces):
+                    table.add(
+                        c, f"rec{i}", trace_features(t, self.ctx.windows[c], self.ctx.xmax[c], self.settings)
+                    )
+                    for obs, se in approach_scatter(t, self.settings).items():
+                        ses.setdefault(obs, []).append(se)
+                for obs, v in ses.items():
+                    table.own_se[(c, obs, "approach")] = float(np.mean(v)) / math.sqrt(len(v))
+        if not table.finite():
+            raise CalibError(
+                f"{r.source}: the recordings give no usable feature (every value is NaN, or no sample lies in a "
+                "phase): check the x_m/t_s range against the case's steady window"
+            )
+        return table
+
+    def _baseline(self, conds: list[str]) -> SimSet:
+        self._say(f"baseline: {len(conds)} condition(s) x {self.replicates} seeds (cache {self.sim.dir})")
+        recs = self.sim.table("baseline", [{}], conds)
+        base = sim_set(recs, {}, self.ctx)
+        if not base.table.values:
+            msgs = sorted({f"{r.status} {r.failure}: {r.message}"[:200] for r in base.failed})
+            raise CalibError(
+                f"every baseline simulation failed ({len(recs)} runs), so there is nothing to compare the "
+                "recordings with: " + "; ".join(msgs[:3])
+            )
+        return base
+
+    def _residuals(
+        self, rec: FeatureTable, sim: FeatureTable, fitted: list[str]
+    ) -> tuple[Residuals, Residuals, Any]:
+        floor = Floors.of(rec, sim)
+        res = residuals(rec, sim, floor, self.settings)
+        res.corr = feature_correlation(sim, self.settings.correlation_shrinkage)
+        fit = res.subset([i for i, k in enumerate(res.keys) if k[0] in fitted])
+        if not fit.keys:
+            raise CalibError(
+                "no feature of the fitted conditions is both recorded and simulated (with a scatter): "
+                f"recorded {sorted({k[1] for k in rec.keys()})}, simulated {sorted({k[1] for k in sim.keys()})}"
+            )
+        return res, fit, floor
+
+    def _locate(self, res: Residuals, base: SimSet, fitted: list[str]) -> dict[str, Any]:
+        cvals = {
+            c: {
+                resolve_name(k): float(v)
+                for k, v in self.doe.all_conditions()[c].items()
+                if isinstance(v, (int, float))
+            }
+            for c in fitted
+        }
+        where, trends = locate(res, self.ctx.windows, self.ctx.xmax, cvals, self.settings)
+        st = self.settings
+        for c in fitted:
+            rec_tr, sim_tr = self.recordings.traces.get(c), list(base.traces.get(c, {}).values())
+            if not rec_tr or not sim_tr:
+                continue
+            shift = time_shift_s(mean_trace(rec_tr), mean_trace(sim_tr), self.ctx.speed[c])
+            dt = float(np.median(np.diff(sim_tr[0].t_s))) if len(sim_tr[0]) > 1 else 0.0
+            if math.isfinite(shift) and abs(shift) > max(st.time_shift_min_s, st.time_shift_min_samples * dt):
+                where.append(
+                    {
+                        "observable": "draught_N",
+                        "condition": c,
+                        "phase": "rise",
+                        "time_shift_s": shift,
+                        "z": math.nan,
+                    }
+                )
+        d0, n_eff = res.deviance(), res.n_eff()
+        p = float(stats.chi2.sf(d0, max(n_eff, 1.0)))
+        detected = bool(where or trends) and p < st.alpha
+        self._say(
+            f"residuals: -2 ln L {d0:.1f} on {len(res.keys)} features (n_eff {n_eff:.1f}); mismatch: {detected}"
+        )
+        return {
+            "detected": detected,
+            "where": where,
+            "trends": trends,
+            "chi2": d0,
+            "features": len(res.keys),
+            "effective_features": n_eff,
+            "p": p,
+        }
+
+    def _name(
+        self, res: Residuals, base: SimSet, fitted: list[str], floor: Any, detected: bool
+    ) -> tuple[Naming | None, Evidence]:
+        cands = for_test(self.doe.case.test, self.candidates)
+        deck = [c for c in cands if c.kind == "deck"]
+        sigs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        if detected and deck:
+            points = [{c.param: probe_value(self.doe.case, c, self.settings.probe_fraction)} for c in deck]
+            self._say(
+                f"signatures: {len(deck)} deck candidates x {len(fitted)} condition(s) x {self.replicates} seeds"
+            )
+            recs = self.sim.table("signatures", points, fitted)
+            for c, pt in zip(deck, points, strict=True):
+                own = resolve_name(c.param).startswith(BED_LEVEL)
+                sigs[c.effect] = signature(
+                    sim_set(recs, pt, self.ctx).table, base.table, res.keys, floor.sim, own
+                )
+
+        def chain_pred(params: dict[str, float]) -> np.ndarray:
+            ft = base.chained(params, self.ctx)
+            return np.array([ft.stats(k)[0] for k in res.keys]) - res.sim
+
+        ev = Evidence(res, sigs, chain_pred, self.doe.case, self.recordings.has_vertical, self.settings)
+        return (name(cands, ev) if detected and cands else None), ev
+
+    def _verdict(
+        self, res: Residuals, naming: Naming | None, ev: Evidence, detected: bool
+    ) -> tuple[list[dict[str, Any]], str]:
+        d0 = res.deviance()
+        none = {
+            "effect": "none",
+            "score": 0.0,
+            "bic": d0,
+            "k": 0,
+            "share": 0.0,
+            "parameters": {},
+            "evidence": f"the baseline: -2 ln L {d0:.1f} over {len(res.keys)} features",
+        }
+        if naming is None:
+            return [none], (
+                "Residuals are within the scatter: nothing is missing."
+                if not detected
+                else "A mismatch is located, but no catalogue entry applies to this test."
+            )
+        rows = [_row(f, d0) for f in naming.singles] + [none]
+        chosen = naming.chosen
+        if chosen is not None and len(chosen.effects) > 1:
+            rows.append(_set_row(chosen, d0, naming))
+        rows.sort(key=lambda r: r["bic"])
+        notes = []
+        best = naming.singles[0] if naming.singles else None
+        if best is not None and best.at_bound:
+            notes.append(
+                f"{best.effects[0]} fits best alone but at the end of its range "
+                f"({', '.join(f'{k} = {v:.4g}' for k, v in best.parameters.items())}): that is evidence against it, "
+                "or for a second effect, so it is not reported as the model."
+            )
+        if chosen is not None and len(chosen.effects) == 1 and len(naming.singles) > 1:
+            second = next(f for f in naming.singles if f.effects != chosen.effects)
+            if second.bic - chosen.bic < self.settings.bic_margin:
+                notes.append(separating_measurement(chosen.effects[0], second.effects[0], ev))
+        if naming.unexplained:
+            sits = residual_sits(ev, chosen)
+            tried = ", ".join(f"{'+'.join(f.effects)} {100 * f.share:.0f} %" for f in naming.tried[:6])
+            where = "; ".join(
+                f"{s['observable']} {s['phase']} at {s['condition']} (z {s['z']:+.1f})" for s in sits
+            )
+            rows.insert(
+                0,
+                {
+                    "effect": "unexplained",
+                    "score": math.nan,
+                    "bic": math.nan,
+                    "k": 0,
+                    "share": 0.0,
+                    "parameters": {},
+                    "where": sits,
+                    "evidence": (
+                        f"after {'+'.join(chosen.effects) if chosen else 'no candidate'} the residual is still "
+                        f"significant (p = {naming.remainder_p:.2g}); it sits in {where}. Tried (share of -2 ln L "
+                        f"explained): {tried}. What would help: "
+                        f"{what_would_help(ev, sits, self.doe.case.test in TOOL_TESTS)}."
+                    ),
+                },
+            )
+        elif chosen is not None:
+            top = next(r for r in rows if r["effect"] == "+".join(chosen.effects))
+            rows.remove(top)
+            rows.insert(0, top)
+        return rows, " ".join(notes)
+
+    def _model(
+        self,
+        ranked: list[dict[str, Any]],
+        naming: Naming | None,
+        rec: FeatureTable,
+        floor: Any,
+        fitted: list[str],
+        conds: list[str],
+        base: SimSet,
+    ) -> tuple[dict[str, Any], Refit | None]:
+        top = ranked[0]["effect"]
+        if naming is None or naming.chosen is None or top in ("none", "unexplained"):
+            return {"effect": "none", "parameters": {}}, None
+        chosen = naming.chosen
+        fix = refit(
+            self.sim, self.ctx, rec, floor, chosen.parameters, fitted, conds, base, self.out, self.settings
+        )
+        self._say(f"model: {'+'.join(chosen.effects)} {fix.point or ''} {fix.chain or ''}".rstrip())
+        return {
+            "effect": "+".join(chosen.effects),
+            "members": chosen.effects,
+            "parameters": {**fix.point, **fix.chain},
+            "fitted_parameters": chosen.parameters,
+            "declared": fix.declared,
+            "refit_runs": fix.runs,
+            "why": {e: CATALOGUE[e].why for e in chosen.effects},
+        }, fix
+
+    def _write(self, result, res_all, held, rec, base, fix) -> None:
+        (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=json_default))
+        images = [residual_plot(self.out, res_all, held)]
+        if self.recordings.shape == "traces":
+            after = None
+            if fix is not None:
+                after = {
+                    c: {k: apply_chain(t, fix.chain) for k, t in v.items()}
+                    for c, v in fix.sims.traces.items()
+                }
+            images.append(trace_plot(self.out, self.recordings.traces, base.traces, after))
+        else:
+            images.append(value_plot(self.out, rec, base.table, fix.after if fix else None))
+        write_html(self.out, result, images)
+
+
+def _row(f: Fit, d0: float) -> dict[str, Any]:
+    bound = f" Fitted at the end of its range ({', '.join(f.at_bound)})." if f.at_bound else ""
+    return {
+        "effect": "+".join(f.effects),
+        "score": d0 - f.bic,
+        "bic": f.bic,
+        "k": f.k,
+        "share": f.share,
+        "parameters": f.parameters,
+        "at_bound": f.at_bound,
+        "evidence": f"explains {100 * f.share:.0f} % of -2 ln L with {f.k} parameter(s).{bound}",
+    }
+
+
+def _set_row(f: Fit, d0: float, naming: Naming) -> dict[str, Any]:
+    """A named set: each member's share is what the set loses without it."""
+    row = _row(f, d0)
+    shares = {}
+    for e in f.effects:
+        rest = [x for x in f.effects if x != e]
+        alone = next((t for t in naming.tried if t.effects == rest), None)
+        shares[e] = f.share - (alone.share if alone else 0.0)
+    row["members"] = {e: {"share": s} for e, s in shares.items()}
+    row["evidence"] += (
+        " Members' shares: " + ", ".join(f"{e} {100 * s:.0f} %" for e, s in shares.items()) + "."
+    )
+    return row
+
+
+def diagnose(
+    doe: Doe,
+    recordings: str | Path,
+    out: str | Path,
+    *,
+    replicates: int = 2,
+    held_out: list[str] | None = None,
+    candidates: list[str] | None = None,
+    jobs: int = 1,
+    cache: str | Path | None = None,
+    settings: DiagnosisSettings | None = None,
+    quiet: bool = False,
+) -> dict[str, Any]:
+    """Library entry point of ``calib diagnose``: returns what diagnosis.json holds."""
+    if replicates < 2:
+        raise CalibError(f"--replicates {replicates}: a scatter needs at least 2 seeds per condition")
+    unknown = [c for c in candidates or [] if c not in CATALOGUE]
+    if unknown:
+        raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")
+    rec = load_recordings(recordings, doe)
+    return Diagnoser(
+        doe,
+        rec,
+        Path(out),
+        replicates=replicates,
+        held_out=held_out,
+        candidates=candidates,
+        jobs=jobs,
+        cache=Path(cache) if cache else None,
+        settings=settings or DiagnosisSettings(),
+        quiet=quiet,
+    ).run()

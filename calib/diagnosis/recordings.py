@@ -1,0 +1,235 @@
+"""Recordings in the three shapes labs keep them, checked and reduced to features.
+
+- **traces**: ``condition, x_m`` (or ``t_s``)``, Fx_N[, Fz_N][, bed|rep]``, one row per
+  sample. x_m counts from where the tool touches the bed; samples at x_m < 0 are the
+  approach (zero true force), if the lab recorded one.
+- **scalar table**: ``condition, observable, mean, sd, n`` (one row per condition and
+  observable). The observable is a measure of the case's test with its unit in the
+  name (``draught_N``, ``angle_deg``...), or a plain name with a ``unit`` column
+  (``angle`` + ``deg``). The older ``mean_N, sd_N`` with ``draught``/``vertical`` is
+  read too.
+- **per-run table**: one row per pour or pass, a column per measure
+  (``run, seed, angle_deg``); ``condition`` may be left out when the doe has one
+  condition. calib computes each mean and scatter itself.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from calib.config import MEASURES_BY_TEST
+from calib.diagnosis.features import FORCE, VALUE, FeatureTable
+from calib.doe import Doe
+from calib.errors import ConfigError
+
+LEGACY_OBSERVABLES = {"draught": "draught_N", "vertical": "vertical_N"}
+# per-run columns that identify a row rather than measure something
+ID_COLUMNS = {"run", "seed", "rep", "bed", "condition", "date", "operator", "note"}
+
+
+def observables_of(test: str) -> tuple[str, ...]:
+    """The measures a recording may hold for ``test``: values, not their scatter or
+    bookkeeping."""
+    return tuple(
+        m
+        for m in MEASURES_BY_TEST[test]
+        if not any(s in m for s in ("_sd_", "_se_")) and m not in ("window_m", "samples")
+    )
+
+
+@dataclass
+class Recordings:
+    """What the lab measured. ``shape`` is 'traces', 'scalar' or 'runs'; ``traces``
+    maps condition -> one frame per pass (traces only); ``table`` holds the scalar
+    features (scalar and per-run tables)."""
+
+    shape: str
+    source: Path
+    observables: set[str]
+    traces: dict[str, list[pd.DataFrame]] = field(default_factory=dict)
+    table: FeatureTable = field(default_factory=FeatureTable)
+
+    @property
+    def conditions(self) -> list[str]:
+        return sorted(self.traces) if self.shape == "traces" else self.table.conditions()
+
+    @property
+    def has_vertical(self) -> bool:
+        return "vertical_N" in self.observables
+
+
+def load_recordings(path: str | Path, doe: Doe) -> Recordings:
+    """Read and check a recordings CSV against ``doe`` (its conditions and its test's
+    measures). Every problem is a ConfigError naming the file, row and column."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("recordings file not found", path)
+    try:
+        df = pd.read_csv(path)
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"not a readable CSV table ({str(exc).splitlines()[0]})", path, 1) from None
+    if df.empty:
+        raise ConfigError("no rows: the file holds a header at most", path, 1)
+    df.columns = [str(c).strip() for c in df.columns]
+    test = doe.case.test
+    cols = set(df.columns)
+    if "observable" in cols and ({"mean", "mean_N"} & cols):
+        return _scalar(df, path, doe, test)
+    if "Fx_N" in cols and ({"x_m", "t_s"} & cols):
+        return _traces(df, path, doe)
+    if set(observables_of(test)) & cols:
+        return _runs(df, path, doe, test)
+    raise ConfigError(
+        f"recordings need columns of one of three shapes; found {list(df.columns)}. calib reads: "
+        "traces (condition, x_m or t_s, Fx_N[, Fz_N, bed]), a scalar table (condition, observable, "
+        f"mean, sd, n) or a per-run table with a column per measure ({', '.join(observables_of(test))})",
+        path,
+        1,
+    )
+
+
+def _numbers(df: pd.DataFrame, path: Path, cols: list[str], allow_nan: bool = False) -> None:
+    """Convert ``cols`` to numbers in place; a non-number names its row and column."""
+    for col in cols:
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = df.index[values.isna() & df[col].notna()]
+        if len(bad):
+            raw = df.loc[bad[0], col]
+            hint = " (a decimal comma? write 57.3, not 57,3)" if "," in str(raw) else ""
+            raise ConfigError(f"{raw!r} is not a number{hint}", path, int(bad[0]) + 2, col)
+        if values.isna().all():
+            raise ConfigError("the column holds no values (every one is empty or NaN)", path, 1, col)
+        if not allow_nan and values.isna().any():
+            i = int(df.index[values.isna()][0])
+            raise ConfigError("empty value", path, i + 2, col)
+        df[col] = values
+
+
+def _conditions(df: pd.DataFrame, path: Path, doe: Doe) -> None:
+    """The condition column as text, every name defined in the doe (or filled in when
+    the doe has a single condition and the column is missing)."""
+    known = doe.all_conditions()
+    if "condition" not in df:
+        if len(known) != 1:
+            raise ConfigError(
+                f"no condition column, and the doe defines {len(known)} conditions ({', '.join(known)}): "
+                "say which row belongs to which",
+                path,
+                1,
+            )
+        df["condition"] = next(iter(known))
+    df["condition"] = df["condition"].astype(str).str.strip()
+    for i, c in df["condition"].items():
+        if c not in known:
+            hint = difflib.get_close_matches(c, list(known), n=1)
+            more = f" (did you mean '{hint[0]}'?)" if hint else f" (the doe defines {', '.join(known)})"
+            raise ConfigError(f"condition '{c}' is not in the doe{more}", path, int(i) + 2, "condition")
+
+
+def _observable(name: str, unit: str | None, test: str, path: Path, row: int) -> str:
+    known = observables_of(test)
+    name = LEGACY_OBSERVABLES.get(name, name)
+    if unit and not name.endswith(f"_{unit}"):
+        name = f"{name}_{unit}"
+    if name not in known:
+        hint = difflib.get_close_matches(name, known, n=1) or [m for m in known if m.startswith(name)][:1]
+        more = f" (did you mean '{hint[0]}'?)" if hint else ""
+        raise ConfigError(
+            f"'{name}' is no measure of a {test} test{more}; name the unit in the observable "
+            f"({', '.join(known)}) or give a unit column",
+            path,
+            row,
+            "observable",
+        )
+    return name
+
+
+def _scalar(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
+    mean, sd = ("mean", "sd") if "mean" in df else ("mean_N", "sd_N")
+    missing = [c for c in ("condition", mean, sd, "n") if c not in df]
+    if missing:
+        raise ConfigError(
+            f"a scalar table needs columns condition, observable, mean, sd, n; missing {missing}", path, 1
+        )
+    _numbers(df, path, [mean, sd, "n"])
+    _conditions(df, path, doe)
+    table = FeatureTable()
+    seen = set()
+    for i, row in df.iterrows():
+        line = int(i) + 2
+        unit = str(row["unit"]).strip() if "unit" in df and pd.notna(row["unit"]) else None
+        obs = _observable(str(row["observable"]).strip(), unit, test, path, line)
+        if row[sd] < 0:
+            raise ConfigError(f"sd {row[sd]} is negative: a scatter is >= 0", path, line, sd)
+        if row["n"] < 1 or row["n"] != int(row["n"]):
+            raise ConfigError(
+                f"n {row['n']}: a mean needs at least one measurement (a whole number >= 1)", path, line, "n"
+            )
+        if row["n"] > 1 and row[sd] == 0:
+            raise ConfigError("sd 0 over several measurements: give the measured scatter", path, line, sd)
+        key = (row["condition"], obs, "steady" if obs in FORCE else VALUE)
+        if key in seen:
+            raise ConfigError(f"{key[0]} / {obs} is given twice", path, line, "observable")
+        seen.add(key)
+        table.summary[key] = (float(row[mean]), float(row[sd]) if row["n"] > 1 else math.nan, int(row["n"]))
+    return Recordings("scalar", path, {k[1] for k in table.summary}, table=table)
+
+
+def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
+    measures = [c for c in df.columns if c in observables_of(test)]
+    unknown = [c for c in df.columns if c not in measures and c not in ID_COLUMNS]
+    if unknown:
+        known = observables_of(test)
+        hint = difflib.get_close_matches(unknown[0], known, n=1)
+        more = f" (did you mean '{hint[0]}'?)" if hint else ""
+        raise ConfigError(
+            f"column '{unknown[0]}' is neither a measure of a {test} test{more} nor one of {sorted(ID_COLUMNS)}",
+            path,
+            1,
+            unknown[0],
+        )
+    _numbers(df, path, measures, allow_nan=True)
+    _conditions(df, path, doe)
+    table = FeatureTable()
+    rep = "seed" if "seed" in df else "run" if "run" in df else None
+    for i, row in df.iterrows():
+        feats = {
+            (m, "steady" if m in FORCE else VALUE): float(row[m]) for m in measures if math.isfinite(row[m])
+        }
+        table.add(row["condition"], str(row[rep]) if rep else str(i), feats)
+    for key, vals in table.values.items():
+        if len(vals) < 2:
+            raise ConfigError(
+                f"{key[1]} at condition {key[0]} has {len(vals)} usable row(s): a per-run table needs at least "
+                "two per condition to give a scatter (or write a scalar table with the sd you know)",
+                path,
+                None,
+                key[1],
+            )
+    return Recordings("runs", path, set(measures), table=table)
+
+
+def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
+    if "condition" not in df:
+        _conditions(df, path, doe)
+    _numbers(df, path, [c for c in ("x_m", "t_s", "Fx_N", "Fz_N") if c in df])
+    _conditions(df, path, doe)
+    rep = "bed" if "bed" in df else "rep" if "rep" in df else None
+    df["rep"] = df[rep].astype(str) if rep else "1"
+    if "x_m" not in df:
+        speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
+        df["x_m"] = df.t_s * df.condition.map(speed)
+    if "t_s" not in df:
+        speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
+        df["t_s"] = df.x_m / df.condition.map(speed)
+    traces = {
+        c: [g.sort_values("x_m").reset_index(drop=True) for _, g in d.groupby("rep")]
+        for c, d in df.groupby("condition")
+    }
+    obs = {"draught_N"} | ({"vertical_N"} if "Fz_N" in df else set())
+    return Recordings("traces", path, obs, traces=traces)

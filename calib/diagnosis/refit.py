@@ -1,0 +1,159 @@
+"""Model: add the named physics and re-calibrate it with the campaign machinery.
+
+Deck members of the named set become the parameters of a small calibration (Latin
+hypercube, then the surrogate, declared and verified on fresh seeds like any
+calibration) against the recorded means of the *fitted* conditions. Chain members
+(lag, gain, offset) need no simulation: their fitted values correct the targets and
+the simulated traces. Held-out conditions are simulated only at the end, at the
+re-calibrated point, and scored there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from calib.config import resolve_name
+from calib.diagnosis.catalogue import CATALOGUE, base_value
+from calib.diagnosis.features import FORCE, LEVEL_PHASES, VALUE, FeatureTable, Key
+from calib.diagnosis.locate import Floors, Residuals
+from calib.diagnosis.settings import DiagnosisSettings
+from calib.diagnosis.sims import SimContext, SimSet, Simulator, sim_set
+from calib.space import Parameter, Target
+
+CHAIN_PARAMS = ("tau_s", "gain", "offset_Fx_N", "offset_Fz_N")
+
+
+@dataclass
+class Refit:
+    point: dict[str, Any]  # deck parameters (case keys) of the re-calibrated model
+    chain: dict[str, float]  # measurement-chain parameters
+    sims: SimSet  # the re-calibrated model's runs at every condition (before the chain)
+    after: FeatureTable  # their features as the recorded chain would read them
+    declared: bool
+    runs: int
+    note: str
+
+
+def primary(key: Key) -> bool:
+    """The features an RMSE is quoted over: force levels (N) or a scalar measure."""
+    return (key[1] in FORCE and key[2] in LEVEL_PHASES) or key[2] == VALUE
+
+
+def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any]:
+    """RMSE of the primary features on fitted and held-out conditions, the floor a
+    model with no missing physics would show there (sqrt of the mean squared standard
+    error), and chi-square per feature over all features."""
+
+    def sel(conds: list[str], only_primary: bool = True) -> list[int]:
+        return [i for i, k in enumerate(res.keys) if k[0] in conds and (primary(k) or not only_primary)]
+
+    def rmse(idx: list[int]) -> float:
+        return float(np.sqrt(np.mean(res.r[idx] ** 2))) if idx else math.nan
+
+    def chi(idx: list[int]) -> float:
+        return float(np.mean(res.z[idx] ** 2)) if idx else math.nan
+
+    f, h = sel(fitted), sel(held)
+    units = sorted({k[1].rsplit("_", 1)[-1] for k in res.keys if primary(k)})
+    return {
+        "rmse": rmse(f),
+        "held_out_rmse": rmse(h),
+        "held_out_rmse_floor": float(np.sqrt(np.mean(res.se[h] ** 2))) if h else math.nan,
+        "chi2_per_feature": chi(sel(fitted, False)),
+        "held_out_chi2_per_feature": chi(sel(held, False)),
+        "units": "/".join(units),
+    }
+
+
+def _targets(
+    rec: FeatureTable, floor: Floors, conds: list[str], chain_params: dict[str, float]
+) -> list[Target]:
+    """The recorded means of the fitted conditions as campaign targets, corrected for
+    the fitted measurement chain (true = (read - offset) / gain)."""
+    out = []
+    for key in sorted(rec.keys()):
+        cond, obs, phase = key
+        if cond not in conds or phase not in ("steady", VALUE):
+            continue
+        mean, sd, n = rec.stats(key)
+        if not math.isfinite(mean):
+            continue
+        if obs in FORCE:
+            off = chain_params.get("offset_Fx_N" if obs == "draught_N" else "offset_Fz_N", 0.0)
+            mean = (mean - off) / chain_params.get("gain", 1.0)
+        sd = max(sd if math.isfinite(sd) else 0.0, floor.recorded(key, mean), 1e-9)
+        out.append(Target(f"{obs}@{cond}", obs, cond, float(mean), float(sd), int(n)))
+    return out
+
+
+def refit(
+    sim: Simulator,
+    ctx: SimContext,
+    rec: FeatureTable,
+    floor: Floors,
+    params: dict[str, float],
+    fitted: list[str],
+    all_conds: list[str],
+    base: SimSet,
+    out: Path,
+    settings: DiagnosisSettings,
+) -> Refit:
+    """Re-calibrate the named set's deck parameters (``params`` holds every member's
+    fitted values) and simulate the result at every condition."""
+    chain_params = {k: v for k, v in params.items() if k in CHAIN_PARAMS}
+    deck = {k: v for k, v in params.items() if k not in CHAIN_PARAMS}
+    if not deck:
+        return Refit({}, chain_params, base, base.chained(chain_params, ctx), True, 0, "")
+    cands = {c.param: c for c in CATALOGUE.values() if c.kind == "deck"}
+    space = []
+    for name, value in deck.items():
+        c = cands[name]
+        lo, hi = c.range_for(base_value(sim.doe.case, c))
+        space.append(
+            Parameter(name, resolve_name(name), (lo, hi), c.scale, None, float(np.clip(value, lo, hi)))
+        )
+    targets = _targets(rec, floor, fitted, chain_params)
+    n_design = settings.refit_design_runs * len(space)
+    budget = (n_design + settings.refit_search_points) * len(fitted) + settings.refit_verify_replicates * len(
+        fitted
+    )
+    doe = sim.doe.subset(
+        "diagnosis-refit",
+        fitted,
+        parameters=space,
+        targets=targets,
+        design={"kind": "lhs", "runs": n_design, "seed": 0},
+        optimiser={
+            "kind": "surrogate",
+            "replicates": 1,
+            "verify_replicates": settings.refit_verify_replicates,
+            "seed": 0,
+        },
+        budget=budget,
+    )
+    doe.tolerance = settings.refit_tolerance
+    sim.say(f"re-calibration: {', '.join(deck)} on {len(fitted)} condition(s), at most {budget} runs")
+    res = sim.campaign(doe, out / "refit")
+    point = res.best_point or {k: v for k, v in deck.items()}
+    point = {k: (float(v) if isinstance(v, (int, float)) else v) for k, v in point.items()}
+    recs = sim.table("refit-check", [point], all_conds)
+    sims = sim_set(recs, point, ctx)
+    note = (
+        ""
+        if res.declared
+        else "The re-calibration did not declare within its budget; the best point it saw is used."
+    )
+    return Refit(
+        point,
+        chain_params,
+        sims,
+        sims.chained(chain_params, ctx),
+        res.declared is not None,
+        res.started,
+        note,
+    )

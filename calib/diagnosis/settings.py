@@ -1,0 +1,80 @@
+"""The diagnosis's tuning constants, named and documented in one place.
+
+A doe.yaml may override any of them under ``diagnosis:`` (see docs/diagnosis.md); the
+defaults are what the proof bench (bench/diagnosis_proof.py) was measured with.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class DiagnosisSettings:
+    """Every threshold of locate, name and model.
+
+    Phases and features
+    - ``entry_start_fraction``: the entry phase starts at this fraction of the steady
+      window's end (the first millimetres are the tool's front meeting the bed).
+    - ``exit_min_fraction``: an exit phase needs at least this fraction of the window's
+      length after the window, else its few samples are no phase of their own.
+    - ``approach_min_samples``: recorded samples before the tool touches the bed
+      (x_m < 0) needed for an approach feature.
+    - ``approach_scatter_inflation``: with a single recorded pass, the approach mean's
+      scatter is the sample SD / sqrt(samples) times this (load-cell noise is correlated
+      in time).
+
+    Statistics
+    - ``alpha``: the significance level of every test (located residuals are
+      Bonferroni-corrected over the features).
+    - ``correlation_shrinkage``: weight of the identity in the features' correlation
+      matrix (a few seeds estimate it poorly; 1 = independent features).
+    - ``time_shift_min_s`` / ``time_shift_min_samples``: a delay between recorded and
+      simulated rise is reported when larger than both.
+
+    Naming
+    - ``probe_fraction``: a deck candidate's signature run moves its parameter this
+      fraction of the way from the baseline to the far end of its range.
+    - ``bic_margin``: a candidate or a second effect must lower the BIC by more than
+      this to be named (2: "positive" evidence on Kass and Raftery's scale).
+    - ``max_effects``: the largest set forward selection builds.
+    - ``at_bound_fraction``: a fitted value within this fraction of the range from an
+      end is "at its bound".
+    - ``lag_grid``: tau values tried for the sensor lag before the local fit.
+
+    Model (re-calibration with the campaign machinery)
+    - ``refit_design_runs``: Latin-hypercube points per refitted parameter.
+    - ``refit_search_points``: surrogate proposals after the design.
+    - ``refit_verify_replicates``: fresh seeds that verify the refitted point.
+    - ``refit_tolerance``: the declaration tolerance (in target sd units).
+    """
+
+    entry_start_fraction: float = 0.02
+    exit_min_fraction: float = 0.3
+    approach_min_samples: int = 5
+    approach_scatter_inflation: float = 3.0
+    alpha: float = 0.05
+    correlation_shrinkage: float = 0.5
+    time_shift_min_s: float = 0.1
+    time_shift_min_samples: int = 5
+    probe_fraction: float = 0.5
+    bic_margin: float = 2.0
+    max_effects: int = 2
+    at_bound_fraction: float = 0.02
+    lag_grid: int = 14
+    refit_design_runs: int = 3
+    refit_search_points: int = 3
+    refit_verify_replicates: int = 2
+    refit_tolerance: float = 2.0
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any] | None) -> DiagnosisSettings:
+        """Defaults with ``values`` (e.g. a doe.yaml's ``diagnosis:`` section) on top;
+        an unknown key raises KeyError naming it."""
+        known = {f.name: f.type for f in fields(cls)}
+        values = dict(values or {})
+        bad = sorted(set(values) - set(known))
+        if bad:
+            raise KeyError(", ".join(bad))
+        return cls(**values)

@@ -1,0 +1,160 @@
+"""Simulations of a diagnosis, through the campaign machinery, and their features.
+
+Baselines and signatures depend on the model alone, not on the recordings, so they go
+to a cache shared by every diagnosis of the same model: ``<cache>/<model hash>/``, one
+campaign store and one folder of settled beds. Runs are found by their run key (the
+hash of everything that decides them), so a second recording of the same model only
+pays for what it adds (new conditions, its refit).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from calib.campaign import Campaign, CampaignResult
+from calib.diagnosis import chain
+from calib.diagnosis.features import FeatureTable, measure_features, trace_features
+from calib.diagnosis.settings import DiagnosisSettings
+from calib.doe import Doe
+from calib.jsonable import json_default
+from calib.store import RunRecord
+
+
+def default_cache() -> Path:
+    """``$CALIB_CACHE``, else ``$XDG_CACHE_HOME/calib/diagnosis``, else ~/.cache/calib/diagnosis."""
+    if os.environ.get("CALIB_CACHE"):
+        return Path(os.environ["CALIB_CACHE"])
+    root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return root / "calib" / "diagnosis"
+
+
+def model_hash(doe: Doe) -> str:
+    """The model's identity: its resolved case and its conditions' overrides."""
+    blob = json.dumps(
+        {"case": doe.case.data, "conditions": doe.all_conditions()}, sort_keys=True, default=json_default
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass
+class Approach:
+    """The recorded approach stretch a simulated trace is given (chain.with_approach)."""
+
+    x_from_m: float
+    samples: int
+
+
+@dataclass
+class SimContext:
+    """What turns a run into features: per condition its steady window, trace end and
+    speed, the approach to prepend, and the scalar observables wanted."""
+
+    windows: dict[str, tuple[float, float]]
+    xmax: dict[str, float]
+    speed: dict[str, float]
+    approach: dict[str, Approach]
+    observables: set[str]
+    settings: DiagnosisSettings
+
+    def trace_of(self, rec: RunRecord) -> pd.DataFrame | None:
+        f = Path(rec.run_dir) / "force.csv"
+        if not f.is_file():
+            return None
+        tr = pd.read_csv(f)
+        a = self.approach.get(rec.condition)
+        if a is not None:
+            tr = chain.with_approach(tr, a.x_from_m, self.speed[rec.condition], a.samples)
+        return tr
+
+    def features(self, cond: str, trace: pd.DataFrame | None, measures: dict[str, Any]) -> dict:
+        feats = measure_features(measures, self.observables)
+        if trace is not None:
+            feats.update(trace_features(trace, self.windows[cond], self.xmax[cond], self.settings))
+        return feats
+
+
+@dataclass
+class SimSet:
+    """The runs at one point: features per condition and replicate, and the traces
+    (for chain candidates) keyed the same way."""
+
+    table: FeatureTable
+    traces: dict[str, dict[str, pd.DataFrame]]
+    measures: dict[str, dict[str, dict[str, Any]]]
+    failed: list[RunRecord]
+
+    def chained(self, params: dict[str, float], ctx: SimContext) -> FeatureTable:
+        """Features after the measurement chain ``params`` acts on every trace (runs
+        without a trace, such as a pile's, keep their measures as they are)."""
+        if not params:
+            return self.table
+        out = FeatureTable()
+        for cond, reps in self.measures.items():
+            for rep, measures in reps.items():
+                tr = self.traces.get(cond, {}).get(rep)
+                out.add(
+                    cond, rep, ctx.features(cond, None if tr is None else chain.apply(tr, params), measures)
+                )
+        return out
+
+
+def sim_set(recs: list[RunRecord], point: dict[str, Any], ctx: SimContext) -> SimSet:
+    want = json.loads(json.dumps(point, default=json_default))
+    table, traces, measures, failed = FeatureTable(), {}, {}, []
+    for r in recs:
+        if r.params != want:
+            continue
+        if not r.ok:
+            failed.append(r)
+            continue
+        tr = ctx.trace_of(r)
+        rep = str(r.replicate)
+        table.add(r.condition, rep, ctx.features(r.condition, tr, r.measures))
+        measures.setdefault(r.condition, {})[rep] = r.measures
+        if tr is not None:
+            traces.setdefault(r.condition, {})[rep] = tr
+    return SimSet(table, traces, measures, failed)
+
+
+class Simulator:
+    """Runs a diagnosis's tables of points in the model's cache folder."""
+
+    def __init__(self, doe: Doe, cache: Path, replicates: int, jobs: int, say=print):
+        self.doe = doe
+        self.dir = Path(cache) / model_hash(doe)
+        self.replicates = replicates
+        self.jobs = jobs
+        self.say = say
+        self.started = 0
+
+    def table(self, name: str, points: list[dict[str, Any]], conditions: list[str]) -> list[RunRecord]:
+        """Every point at every condition with seeds 1..replicates (found or run)."""
+        d = self.doe.subset(
+            f"diagnosis-{name}",
+            conditions,
+            design={"kind": "table", "table": points},
+            optimiser={"kind": "none", "replicates": self.replicates, "verify_replicates": 0},
+        )
+        camp = Campaign(d, self.dir, jobs=self.jobs, quiet=True)
+        camp.run()
+        self.started += camp.started
+        want = [json.loads(json.dumps(p, default=json_default)) for p in points]
+        return [
+            r
+            for r in camp.store.records()
+            if r.params in want and r.condition in conditions and r.replicate <= self.replicates
+        ]
+
+    def campaign(self, doe: Doe, out: Path, quiet: bool = True) -> CampaignResult:
+        """A calibration campaign (the refit) in its own folder."""
+        camp = Campaign(doe, out, jobs=self.jobs, quiet=quiet)
+        res = camp.run()
+        self.started += camp.started
+        return res

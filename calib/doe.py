@@ -95,6 +95,7 @@ DOE_SCHEMA: dict[str, F] = {
     ),
     "jobs": F(int, 1, check=positive, doc="simulations at once"),
     "np": F(int, 1, check=positive, doc="MPI ranks per simulation"),
+    "diagnosis": F("any", None, doc="overrides of calib.diagnosis.DiagnosisSettings, NAME: value"),
     "validation": F(
         {
             "conditions": F("any", None),
@@ -122,6 +123,8 @@ class Doe:
     validation_conditions: dict[str, dict[str, Any]] = field(default_factory=dict)
     validation_targets: list[Target] = field(default_factory=list)
     validation_replicates: int = 3
+    diagnosis: dict[str, Any] = field(default_factory=dict)  # DiagnosisSettings overrides
+    diagnosis_line: int | None = None
 
     def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
         """The case of one run: base case + condition + parameters + replicate seed."""
@@ -479,6 +482,8 @@ def load_doe(
         vconds,
         vtargets,
         v["validation"]["replicates"],
+        dict(raw.get("diagnosis") or {}),
+        getattr(raw.get("diagnosis"), "line", None),
     )
     # render one case per condition now, so a bad override or a missing STL fails before any run
     from calib.simulation import preflight  # the solver side: loaded only to check a doe

@@ -209,3 +209,22 @@ def test_settings_override_and_reject_unknown():
     assert s.bic_margin == 6.0 and s.alpha == ST.alpha
     with pytest.raises(KeyError, match="bic_marjin"):
         DiagnosisSettings.from_mapping({"bic_marjin": 6.0})
+
+
+def test_doe_diagnosis_section(tmp_path):
+    from calib.diagnosis import diagnose
+
+    src = (
+        (cases_dir() / "diagnosis" / "doe.yaml")
+        .read_text()
+        .replace("case: case.yaml", f"case: {cases_dir() / 'diagnosis' / 'case.yaml'}")
+    )
+    p = tmp_path / "doe.yaml"
+    p.write_text(src + "diagnosis: {bic_margn: 4}\n")
+    rec = tmp_path / "r.csv"
+    rec.write_text("condition,observable,mean,sd,n\nd05,draught_N,20,1,3\n")
+    with pytest.raises(ConfigError, match="bic_margn") as e:
+        diagnose(load_doe(p), rec, tmp_path / "out")
+    assert e.value.line == src.count("\n") + 1
+    p.write_text(src + "diagnosis: {bic_margin: 4}\n")
+    assert load_doe(p).diagnosis == {"bic_margin": 4}

@@ -462,6 +462,17 @@ def diagnose(
     unknown = [c for c in candidates or [] if c not in CATALOGUE]
     if unknown:
         raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")
+    if settings is None:
+        try:
+            settings = DiagnosisSettings.from_mapping(doe.diagnosis)
+        except (KeyError, TypeError) as exc:
+            known = ", ".join(DiagnosisSettings.__dataclass_fields__)
+            raise ConfigError(
+                f"unknown diagnosis setting(s) {exc}; known: {known}",
+                doe.source,
+                doe.diagnosis_line,
+                "diagnosis",
+            ) from None
     rec = load_recordings(recordings, doe)
     return Diagnoser(
         doe,
@@ -472,6 +483,6 @@ def diagnose(
         candidates=candidates,
         jobs=jobs,
         cache=Path(cache) if cache else None,
-        settings=settings or DiagnosisSettings(),
+        settings=settings,
         quiet=quiet,
     ).run()

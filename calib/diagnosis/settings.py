@@ -70,11 +70,17 @@ class DiagnosisSettings:
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any] | None) -> DiagnosisSettings:
-        """Defaults with ``values`` (e.g. a doe.yaml's ``diagnosis:`` section) on top;
-        an unknown key raises KeyError naming it."""
-        known = {f.name: f.type for f in fields(cls)}
+        """Defaults with ``values`` (e.g. a doe.yaml's ``diagnosis:`` section) on top.
+        An unknown key raises KeyError naming it, a value of the wrong kind TypeError."""
+        defaults = cls()
         values = dict(values or {})
-        bad = sorted(set(values) - set(known))
+        known = {f.name for f in fields(cls)}
+        bad = sorted(set(values) - known)
         if bad:
             raise KeyError(", ".join(bad))
+        for k, v in values.items():
+            want = type(getattr(defaults, k))
+            ok = isinstance(v, int) if want is int else isinstance(v, (int, float))
+            if isinstance(v, bool) or not ok:
+                raise TypeError(f"{k}: {v!r} is not a{'n integer' if want is int else ' number'}")
         return cls(**values)

@@ -267,6 +267,8 @@ class Campaign:
             opt_cfg["seed"],
         )
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+        # the resolved case, so that a report rebuilt from the store alone can say what ran
+        self.store.set_meta("case", doe.case.data)
         if not self.quiet:
             self.progress.start(
                 doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"

@@ -270,20 +270,27 @@ def _same(a: dict, b: dict) -> bool:
     return True
 
 
-def _lift_note(a: dict, best: dict | None) -> str:
-    """What the lift speed does, and whether this calibration shows it."""
-    text = (
-        f"The paper lifts at {a['lift_speed_m_s']} m/s; a faster lift gives a lower angle for the same "
-        "parameters (22-24 deg at 0.05 m/s against 28-31 deg at 0.01 m/s were seen on this LIGGGHTS), so "
-        "a calibration at a faster lift needs more friction or rolling resistance for the same angle."
-    )
+def _lift_note(a: dict, best: dict | None, case: dict | None) -> str:
+    """The paper's lift speed against the one this calibration ran at (from the store),
+    and its friction plus rolling resistance against the paper's."""
+    speed = ((case or {}).get("cylinder") or {}).get("lift_speed_m_s")
+    text = f"The paper lifts at {a['lift_speed_m_s']} m/s"
+    if isinstance(speed, (int, float)):
+        same = abs(speed - a["lift_speed_m_s"]) <= 1e-9
+        text += f"; this calibration lifted at {speed:g} m/s" + (
+            " (the same)." if same else " (a different speed)."
+        )
+        r = (case or {}).get("particles", {}).get("radius_m")
+        if isinstance(r, (int, float)):
+            text += f" Its spheres are {2000 * r:g} mm across."
+    else:
+        text += "; the store does not say at which speed this calibration lifted."
     mu_s, mu_r = (best or {}).get("mu_s"), (best or {}).get("mu_r")
     if isinstance(mu_s, (int, float)) and isinstance(mu_r, (int, float)):
         ps, pr = a["calibrated"]["static_friction"], a["calibrated"]["rolling_resistance"]
         word = "higher than" if mu_s + mu_r > ps + pr else "not higher than"
         text += (
-            f" Here static friction + rolling resistance = {mu_s + mu_r:.2f}, {word} the paper's "
-            f"{ps + pr:.2f}; coarser spheres in a 100 mm cylinder also change the pile."
+            f" Static friction + rolling resistance = {mu_s + mu_r:.2f}, {word} the paper's {ps + pr:.2f}."
         )
     return text
 
@@ -307,7 +314,7 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         f"| static friction | | {a['calibrated']['static_friction']} | {_p(best, 'mu_s')} |",
         f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | {_p(best, 'mu_r')} |",
         "",
-        f"calib: {_runs_note(st)}. {_lift_note(a, best)}",
+        f"calib: {_runs_note(st)}. {_lift_note(a, best, st.get_meta('case'))}",
         "",
     ]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():

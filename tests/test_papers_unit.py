@@ -37,9 +37,12 @@ def test_ucgul2020_sets_search_runs_beside_table3_and_states_trends(tmp_path):
 def test_katinas2025_lift_note_follows_the_calibration(tmp_path):
     best = {"mu_s": 0.5, "mu_r": 0.1}
     rows = [("verify", "lift", 501, best, {"angle_deg": 29.8})]
-    md = katinas2025(_store(tmp_path, rows, {"best_point": best, "declared": None}))
+    case = {"cylinder": {"lift_speed_m_s": 0.00325}, "particles": {"radius_m": 0.004}}
+    md = katinas2025(_store(tmp_path, rows, {"best_point": best, "declared": None, "case": case}))
     assert "29.8 (n=1)" in md
     assert "= 0.60, not higher than the paper's 0.84" in md
+    assert "this calibration lifted at 0.00325 m/s (the same). Its spheres are 8 mm across." in md
+    assert "22-24" not in md  # no sentence about results that the data did not give
 
 
 def test_kure2021_with_only_the_table3_replay(tmp_path):

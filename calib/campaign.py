@@ -24,6 +24,7 @@ from calib.doe import Doe, Target
 from calib.executors import LocalExecutor, execute_claimed
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Ask, Declaration, make_optimiser, out_of_reach_text
+from calib.space import point_key, same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
 
 Point = dict[str, Any]
@@ -182,7 +183,11 @@ class Campaign:
         """Best single-replicate objective so far, for the progress display."""
         if rec.phase == "validate":
             return
-        same = [r for r in self.store.records() if r.params == rec.params and r.replicate == rec.replicate]
+        same = [
+            r
+            for r in self.store.records()
+            if same_point(r.params, rec.params) and r.replicate == rec.replicate
+        ]
         v = self._values(same, self.doe.targets)
         if v is not None:
             obj = objective(v, self.doe.targets)
@@ -305,11 +310,11 @@ class Campaign:
             budget_left -= n
             specs += self._specs(pt, rs, "design", trial)
             plan.append((pt, rs))
-            seed_next[_pkey(pt)] = reps + 1
+            seed_next[point_key(pt)] = reps + 1
             trial += 1
         recs = self.run_specs(specs)
         for pt, rs in plan:
-            mine = [r for r in recs if r.params == _jsonable_point(pt)]
+            mine = [r for r in recs if same_point(r.params, pt)]
             if feed_design:
                 tell_point(pt, mine, rs)
             else:
@@ -327,7 +332,7 @@ class Campaign:
             specs, plan = [], []
             for a in asks:
                 # verification seeds come from a range no search run used
-                k = _pkey(a.point) + ("|verify" if a.phase == "verify" else "")
+                k = point_key(a.point) + ("|verify" if a.phase == "verify" else "")
                 first = seed_next.get(k, 501 if a.phase == "verify" else 1)
                 rs = list(range(first, first + a.replicates))
                 n = len(rs) * len(doe.conditions)
@@ -345,7 +350,7 @@ class Campaign:
                 break
             recs = self.run_specs(specs)
             for pt, rs in plan:
-                tell_point(pt, [r for r in recs if r.params == _jsonable_point(pt)], rs)
+                tell_point(pt, [r for r in recs if same_point(r.params, pt)], rs)
         if opt.declared is None and opt_cfg["kind"] == "surrogate":
             opt.ask(0)  # let the model state its best guess for the record
         if not self.quiet:
@@ -379,7 +384,7 @@ class Campaign:
         by_point: dict[str, list[RunRecord]] = {}
         for r in self.store.records():
             if r.phase != "validate":
-                by_point.setdefault(_pkey(r.params), []).append(r)
+                by_point.setdefault(point_key(r.params), []).append(r)
         best, best_obj = None, math.inf
         for recs in by_point.values():
             means = {}
@@ -453,16 +458,6 @@ def _sig(o: Any, digits: int) -> Any:
     if isinstance(o, float) and math.isfinite(o) and o != 0:
         return float(f"{o:.{digits}g}")
     return o
-
-
-def _pkey(point: Point) -> str:
-    return repr(sorted(_jsonable_point(point).items()))
-
-
-def _jsonable_point(point: Point) -> dict[str, Any]:
-    import json
-
-    return json.loads(json.dumps(point, default=str))
 
 
 def _plain(o: Any) -> Any:

@@ -38,7 +38,6 @@ from dataclasses import dataclass
 
 from calib.config import OFF, Case
 
-LAWS = ("rocky", "edem", "liggghts")
 PAIRS = ("sand_sand", "sand_tool", "sand_wall")
 PAIR_LABELS = {"sand_sand": "sand-sand", "sand_tool": "sand-tool", "sand_wall": "sand-wall"}
 

@@ -2,7 +2,7 @@
 
 The campaign objective scales each target's miss by its measured scatter, so an angle
 in degrees and a draught in newtons can be summed; the papers' own measures (relative
-error; ucgul2020's E_d and E_v against the measured total force) are reported too.
+error; ucgul2020's E_d and E_v) are in :mod:`calib.measures`.
 """
 
 from __future__ import annotations
@@ -37,19 +37,6 @@ def tolerance_band(target: Target, k: float, sim_sd: float, n_sim: int) -> float
     sd_sim^2 / n_sim), the measured scatter combined with the simulated mean's
     standard error (the verification rule of the calibration benchmark)."""
     return k * math.sqrt(target.sd**2 + (sim_sd**2 / max(n_sim, 1)))
-
-
-def relative_error(sim: float, measured: float) -> float:
-    """|sim - measured| / |measured|, a fraction."""
-    return abs(sim - measured) / abs(measured)
-
-
-def ucgul_errors(
-    sim_draught: float, sim_vertical: float, meas_draught: float, meas_vertical: float
-) -> tuple[float, float]:
-    """ucgul2020's E_d, E_v: |measured - simulated| / measured total force (fractions)."""
-    total = math.hypot(meas_draught, meas_vertical)
-    return abs(meas_draught - sim_draught) / total, abs(meas_vertical - sim_vertical) / total
 
 
 def mean_and_se(values: Sequence[float]) -> tuple[float, float, int]:

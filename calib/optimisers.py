@@ -2,7 +2,7 @@
 points, ``tell(point, values)`` reports one simulation's measures at a point, and
 ``declared`` holds the calibrated point once the optimiser's stop rule is met.
 
-One DEM run is a noisy sample, not a function value (NOTES.md: 1.5 deg seed-to-seed
+One DEM run is a noisy sample, not a function value (docs/architecture.md: 1.5 deg seed-to-seed
 on a small pile; 7 % on a draught from the MPI split alone). So:
 
 * :class:`SurrogateOptimiser` fits a Gaussian process *with a fitted noise term* to

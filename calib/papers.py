@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 
 from calib.resources import cases_dir
+from calib.space import same_point
 from calib.stats import compare
 from calib.store import RunRecord, Store
 
@@ -42,7 +43,7 @@ def _at(recs: list[RunRecord], point: dict | None, condition: str, measure: str)
         if r.ok
         and r.condition == condition
         and measure in r.measures
-        and (point is None or r.params == point)
+        and (point is None or same_point(r.params, point))
     ]
 
 
@@ -368,6 +369,16 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     return "\n".join(out)
 
 
+def _bin_note(case: dict | None) -> str:
+    """The simulated bin and steady window, from the store's case (nothing if unknown)."""
+    if not case or "bin" not in case:
+        return ""
+    b, m = case["bin"], case.get("measure") or {}
+    text = f" The simulated bin is {b['length_m']:g} m long and {b['width_m']:g} m wide"
+    w = m.get("window_m")
+    return text + (f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else ".")
+
+
 def ucgul2020(campaign: Path) -> str:
     """ucgul2020: calibration on test 11, predictions of tests 1-11, furrow areas, trends."""
     p = paper("ucgul2020")
@@ -437,7 +448,7 @@ def ucgul2020(campaign: Path) -> str:
         "Test 11's measured draught (~5.50 kN) and vertical force (~1.12 kN down) are derived from "
         "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
         + SCALE_NOTE
-        + " The reduced bin is 1.5 m long, so the steady window is short.",
+        + _bin_note(st.get_meta("case")),
         "",
     ]
     return "\n".join(out)

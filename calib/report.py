@@ -26,12 +26,9 @@ from calib.optimisers import out_of_reach_text  # noqa: E402
 from calib.pages import png as _png  # noqa: E402
 from calib.pages import table as _table  # noqa: E402
 from calib.pages import with_unit as _with_unit  # noqa: E402
+from calib.space import point_key, same_point  # noqa: E402
 from calib.stats import compare, ols  # noqa: E402
 from calib.store import RunRecord, Store  # noqa: E402
-
-
-def _key(params: dict) -> str:
-    return repr(sorted(params.items()))
 
 
 def _values(recs: list[RunRecord], t: Target) -> list[float]:
@@ -55,7 +52,7 @@ def _convergence(recs: list[RunRecord], doe: Doe, out: Path) -> str:
     for r in recs:
         if r.phase == "validate":
             continue
-        by_rep.setdefault((_key(r.params), r.replicate), []).append(r)
+        by_rep.setdefault((point_key(r.params), r.replicate), []).append(r)
     for group in by_rep.values():
         vals = {}
         for t in doe.targets:
@@ -88,7 +85,7 @@ def _sim_vs_meas(
 ) -> tuple[str, pd.DataFrame]:
     if not targets or point is None:
         return "", pd.DataFrame()
-    mine = [r for r in recs if _key(r.params) == _key(point) and (phase is None or r.phase == phase)]
+    mine = [r for r in recs if same_point(r.params, point) and (phase is None or r.phase == phase)]
     rows = []
     for t in targets:
         c = compare(_values(mine, t), t.mean, t.sd, t.n)
@@ -125,7 +122,7 @@ def _traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> s
     for i, t in enumerate(doe.targets):
         if t.trace is None or point is None:
             continue
-        runs = [r for r in recs if _key(r.params) == _key(point) and r.condition == t.condition and r.ok]
+        runs = [r for r in recs if same_point(r.params, point) and r.condition == t.condition and r.ok]
         fig, ax = plt.subplots(figsize=(6, 3.2))
         col = "Fx_N" if t.measure.startswith("draught") else "Fz_N"
         ax.plot(t.trace["x_m"], t.trace[col], color="k", lw=1, label="recorded")

@@ -2,7 +2,7 @@
 
 write input -> execute -> read results, as ASE's calculators do. Every run ends in an
 :class:`Outcome` with a :class:`Status`; a failed run is data, never an exception
-that stops a campaign. Facts this module is built on (../shared/liggghts/NOTES.md):
+that stops a campaign. Facts this module is built on (docs/architecture.md, "Facts the code relies on"):
 
 * ``ERROR on proc 0`` lines are lost when serial LIGGGHTS writes to a file: serial
   runs go through ``stdbuf -o0`` so the line reaches stdout.txt;

@@ -144,7 +144,7 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
                 True,
                 info.get("bulk_density_kg_m3", float("nan")),
             )
-        # serial fill: insert/pack under MPI may insert fewer particles (NOTES.md)
+        # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
         out = run_deck(deck, bdir, np=1, timeout_s=case["run"]["timeout_s"], progress=cb)
         surface, packing = float("nan"), float("nan")

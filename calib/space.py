@@ -7,6 +7,7 @@ from a doe.yaml.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -73,3 +74,19 @@ class Target:
     weight: float = 1.0
     trace: pd.DataFrame | None = None
     window_m: tuple[float, float] | None = None
+
+
+def stored_point(point: dict[str, Any]) -> dict[str, Any]:
+    """A point as the store keeps it (JSON, anything else as text): the one form in which
+    two points are compared, so a numpy float and a float are the same point."""
+    return json.loads(json.dumps(point, default=str))
+
+
+def point_key(point: dict[str, Any]) -> str:
+    """A hashable, order-independent key of a point (see :func:`stored_point`)."""
+    return json.dumps(stored_point(point), sort_keys=True)
+
+
+def same_point(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Whether two points are the same point (see :func:`stored_point`)."""
+    return stored_point(a) == stored_point(b)

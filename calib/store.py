@@ -73,7 +73,6 @@ class RunState(str, Enum):
 
 
 FINISHED = (RunState.COMPLETED.value, RunState.FAILED.value)  # results: never run again
-UNFINISHED = tuple(s.value for s in RunState if s.value not in FINISHED)  # run on resume
 
 
 def run_key(case: Case) -> str:

@@ -1,4 +1,4 @@
-"""Bad input through real LIGGGHTS: each applicable row of NOTES.md's table comes back
+"""Bad input through real LIGGGHTS: each applicable row of the lab notes' bad-input table (docs/architecture.md) comes back
 classified, with LIGGGHTS's own message."""
 
 from __future__ import annotations

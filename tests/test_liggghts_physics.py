@@ -1,6 +1,6 @@
 """Real LIGGGHTS at reduced particle counts: every smoke case runs and measures, and the
 responses a DEM engineer insists on come out with contrasts far above DEM noise
-(NOTES.md: ~1.5-3 deg seed-to-seed on a small pile, 1-2 N on a small tine's draught)."""
+(docs/architecture.md: ~1.5-3 deg seed-to-seed on a small pile, 1-2 N on a small tine's draught)."""
 
 from __future__ import annotations
 

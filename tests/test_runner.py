@@ -1,5 +1,5 @@
 """Runner on a fake LIGGGHTS (crash, hang, garbage, kill) and classification of the
-real LIGGGHTS texts of ../shared/liggghts/NOTES.md's bad-input table."""
+real LIGGGHTS texts of the lab notes' bad-input table (docs/architecture.md)."""
 
 from __future__ import annotations
 
@@ -128,7 +128,7 @@ def test_command_serial_and_mpi():
     assert argv[0] == "mpirun" and "-np" in argv and "--allow-run-as-root" in argv
 
 
-# LIGGGHTS's own texts for each row of the NOTES.md bad-input table
+# LIGGGHTS's own texts for each row of the lab notes' bad-input table
 BAD_TABLE = [
     (
         "unknown fix style",

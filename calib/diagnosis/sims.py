@@ -24,6 +24,7 @@ from calib.diagnosis.features import FeatureTable, measure_features, trace_featu
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.jsonable import json_default
+from calib.space import point_key, same_point
 from calib.store import RunRecord
 
 
@@ -106,10 +107,9 @@ class SimSet:
 
 
 def sim_set(recs: list[RunRecord], point: dict[str, Any], ctx: SimContext) -> SimSet:
-    want = json.loads(json.dumps(point, default=json_default))
     table, traces, measures, failed = FeatureTable(), {}, {}, []
     for r in recs:
-        if r.params != want:
+        if not same_point(r.params, point):
             continue
         if not r.ok:
             failed.append(r)
@@ -145,11 +145,11 @@ class Simulator:
         camp = Campaign(d, self.dir, jobs=self.jobs, quiet=True)
         camp.run()
         self.started += camp.started
-        want = [json.loads(json.dumps(p, default=json_default)) for p in points]
+        want = {point_key(p) for p in points}
         return [
             r
             for r in camp.store.records()
-            if r.params in want and r.condition in conditions and r.replicate <= self.replicates
+            if point_key(r.params) in want and r.condition in conditions and r.replicate <= self.replicates
         ]
 
     def campaign(self, doe: Doe, out: Path, quiet: bool = True) -> CampaignResult:

@@ -21,10 +21,11 @@ import yaml
 
 from calib.designs import make_design
 from calib.doe import Doe, Target
+from calib.errors import ConfigError
 from calib.executors import LocalExecutor, execute_claimed
 from calib.objectives import mean_and_se, objective
-from calib.optimisers import Ask, Declaration, make_optimiser, out_of_reach_text
-from calib.space import point_key, same_point
+from calib.optimisers import Ask, Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
+from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
 
 Point = dict[str, Any]
@@ -262,15 +263,22 @@ class Campaign:
             liggghts_executable()
         opt_cfg = doe.optimiser
         reps = opt_cfg["replicates"]
-        opt = make_optimiser(
-            opt_cfg["kind"],
-            doe.parameters,
-            doe.targets,
-            doe.tolerance,
-            reps,
-            opt_cfg["verify_replicates"],
-            opt_cfg["seed"],
-        )
+        try:
+            opt = make_optimiser(
+                opt_cfg["kind"],
+                doe.parameters,
+                doe.targets,
+                doe.tolerance,
+                reps,
+                opt_cfg["verify_replicates"],
+                opt_cfg["seed"],
+                opt_cfg.get("settings"),
+            )
+        except (KeyError, TypeError) as exc:
+            known = ", ".join(SurrogateSettings.__dataclass_fields__)
+            raise ConfigError(
+                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
+            ) from None
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         self.store.set_meta("case", doe.case.data)
@@ -303,14 +311,14 @@ class Campaign:
         plan: list[tuple[Point, list[int]]] = []
         budget_left = doe.budget
         for pt in design:
-            rs = list(range(1, reps + 1))
+            rs = list(range(SEARCH_SEED0, SEARCH_SEED0 + reps))
             n = len(rs) * len(doe.conditions)
             if n > budget_left:
                 break
             budget_left -= n
             specs += self._specs(pt, rs, "design", trial)
             plan.append((pt, rs))
-            seed_next[point_key(pt)] = reps + 1
+            seed_next[point_key(pt)] = SEARCH_SEED0 + reps
             trial += 1
         recs = self.run_specs(specs)
         for pt, rs in plan:
@@ -333,7 +341,7 @@ class Campaign:
             for a in asks:
                 # verification seeds come from a range no search run used
                 k = point_key(a.point) + ("|verify" if a.phase == "verify" else "")
-                first = seed_next.get(k, 501 if a.phase == "verify" else 1)
+                first = seed_next.get(k, VERIFY_SEED0 if a.phase == "verify" else SEARCH_SEED0)
                 rs = list(range(first, first + a.replicates))
                 n = len(rs) * len(doe.conditions)
                 if n > budget_left:
@@ -400,7 +408,7 @@ class Campaign:
         """Run the calibrated point on the validation conditions (not used for fitting)."""
         # the fitted conditions too, at the same fresh seeds: a Table 4 of every condition
         conds = list(self.doe.conditions) + list(self.doe.validation_conditions)
-        reps = list(range(1001, 1001 + self.doe.validation_replicates))  # seeds no search used
+        reps = list(range(VALIDATION_SEED0, VALIDATION_SEED0 + self.doe.validation_replicates))
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
         self.progress.budget = self.store.finished_count() + len(specs)
         return self.run_specs(specs)

@@ -33,7 +33,7 @@ from calib.config import (
 )
 from calib.errors import CalibError, ConfigError
 from calib.resources import find_case
-from calib.space import Parameter, Target, level_number
+from calib.space import MAX_REPLICATES, Parameter, Target, level_number
 
 __all__ = ["Doe", "Parameter", "Target", "level_number", "load_doe", "BED_LEVEL"]
 
@@ -61,6 +61,15 @@ TARGET_SCHEMA = {
     "weight": F(float, 1.0, check=positive),
 }
 
+
+def _replicates(v: Any) -> str | None:
+    """Seeds per point: at least one (none for verification), fewer than the gap
+    between the phases' seed ranges."""
+    if isinstance(v, int) and not 0 <= v < MAX_REPLICATES:
+        return f"must be 0-{MAX_REPLICATES - 1} (seed ranges of search and verification must not overlap)"
+    return None
+
+
 DOE_SCHEMA: dict[str, F] = {
     "name": F(str, ""),
     "description": F(str, ""),
@@ -81,12 +90,15 @@ DOE_SCHEMA: dict[str, F] = {
     "optimiser": F(
         {
             "kind": F(str, "surrogate", choices=("none", "trial_and_error", "surrogate")),
-            "replicates": F(int, 1, check=positive, doc="seeds per evaluated point"),
+            "replicates": F(
+                int, 1, check=lambda v: positive(v) or _replicates(v), doc="seeds per evaluated point"
+            ),
             "verify_replicates": F(
-                int, 3, check=nonneg, doc="fresh seeds at the declared point before it is trusted"
+                int, 3, check=_replicates, doc="fresh seeds at the declared point before it is trusted"
             ),
             "seed": F(int, 0),
             "batch": F(int, 0, check=nonneg, doc="points asked at once (0: = jobs)"),
+            "settings": F("any", None, doc="overrides of optimisers.SurrogateSettings, NAME: value"),
         }
     ),
     "budget": F(int, 30, check=positive, doc="most simulations to start (replicates included)"),

@@ -36,6 +36,66 @@ from calib.space import Parameter, Target
 Point = dict[str, Any]
 
 
+@dataclass(frozen=True)
+class SurrogateSettings:
+    """The surrogate's tuning constants; a doe.yaml overrides them under
+    ``optimiser: {settings: {...}}``. Distances are in the unit cube of the parameters.
+
+    Gaussian process: ``length_scale_bounds``, ``signal_variance_bounds`` and
+    ``noise_variance_bounds`` (variances in units of the residual's SD squared) bound
+    the hyperparameters; ``start_length_scale`` / ``start_noise_variance`` start the
+    first of ``1 + restarts`` likelihood maximisations.
+
+    Search: ``candidates`` Sobol points plus ``local_candidates`` jittered copies of
+    done points (``local_jitter``); ``min_observations`` successful runs before a model
+    is fitted; ``batch_min_spacing`` between the points of one batch.
+
+    Stop rules: the model declares when its mean plus two of its sd lies within
+    ``declare_band_fraction`` of the tolerance band; a target is out of reach after at
+    least max(``reach_min_runs``, ``reach_runs_per_parameter`` x parameters) runs; a point
+    whose verification failed keeps ``failed_exclusion_radius`` of space closed."""
+
+    length_scale_bounds: tuple[float, float] = (0.08, 4.0)
+    signal_variance_bounds: tuple[float, float] = (1e-3, 10.0)
+    noise_variance_bounds: tuple[float, float] = (1e-4, 4.0)
+    start_length_scale: float = 0.5
+    start_noise_variance: float = 0.3
+    restarts: int = 4
+    candidates: int = 2048
+    local_candidates: int = 256
+    local_jitter: float = 0.05
+    min_observations: int = 3
+    batch_min_spacing: float = 0.08
+    declare_band_fraction: float = 0.6
+    reach_min_runs: int = 8
+    reach_runs_per_parameter: int = 4
+    failed_exclusion_radius: float = 0.05
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any] | None) -> SurrogateSettings:
+        """Defaults with ``values`` on top; an unknown name raises KeyError, a value of the
+        wrong kind TypeError (both name the key)."""
+        defaults, values = cls(), dict(values or {})
+        bad = sorted(set(values) - set(cls.__dataclass_fields__))
+        if bad:
+            raise KeyError(", ".join(bad))
+        out = {}
+        for k, v in values.items():
+            d = getattr(defaults, k)
+            if isinstance(d, tuple):
+                if not (
+                    isinstance(v, (list, tuple))
+                    and len(v) == 2
+                    and all(isinstance(x, (int, float)) for x in v)
+                ):
+                    raise TypeError(f"{k}: {v!r} is not a pair [low, high]")
+                v = (float(v[0]), float(v[1]))
+            elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
+                raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
+            out[k] = v
+        return cls(**out)
+
+
 @dataclass
 class Ask:
     """A point to simulate and how many replicate seeds (``replicates``) it needs;
@@ -63,7 +123,10 @@ class GaussianProcess:
     per-dimension length scales + white noise, hyperparameters by maximum marginal
     likelihood. X: (n, d) in [0, 1]; y: (n,)."""
 
-    def __init__(self, X: np.ndarray, y: np.ndarray, seed: int = 0):
+    def __init__(
+        self, X: np.ndarray, y: np.ndarray, seed: int = 0, settings: SurrogateSettings | None = None
+    ):
+        self.settings = settings or SurrogateSettings()
         self.X = np.asarray(X, float)
         self.y = np.asarray(y, float)
         n, d = self.X.shape
@@ -95,13 +158,14 @@ class GaussianProcess:
     def _fit(self, seed: int) -> None:
         d = self.X.shape[1]
         rng = np.random.default_rng(seed)
-        bounds = [(math.log(0.08), math.log(4.0))] * d + [
-            (math.log(1e-3), math.log(10.0)),
-            (math.log(1e-4), math.log(4.0)),
+        s = self.settings
+        bounds = [tuple(map(math.log, s.length_scale_bounds))] * d + [
+            tuple(map(math.log, s.signal_variance_bounds)),
+            tuple(map(math.log, s.noise_variance_bounds)),
         ]
         best = None
-        starts = [np.r_[np.full(d, math.log(0.5)), 0.0, math.log(0.3)]]
-        starts += [np.array([rng.uniform(lo, hi) for lo, hi in bounds]) for _ in range(4)]
+        starts = [np.r_[np.full(d, math.log(s.start_length_scale)), 0.0, math.log(s.start_noise_variance)]]
+        starts += [np.array([rng.uniform(lo, hi) for lo, hi in bounds]) for _ in range(s.restarts)]
         for s in starts:
             res = minimize(self._nll, s, method="L-BFGS-B", bounds=bounds)
             if best is None or res.fun < best.fun:
@@ -166,9 +230,9 @@ class _Base:
 class SurrogateOptimiser(_Base):
     """GP surrogate per target; next point by expected squared miss; noise-aware stop."""
 
-    def __init__(self, *a, n_candidates: int = 2048, **kw):
+    def __init__(self, *a, settings: SurrogateSettings | None = None, **kw):
         super().__init__(*a, **kw)
-        self.n_candidates = n_candidates
+        self.settings = settings or SurrogateSettings()
         self._verifying: Point | None = None
         self._verify_start = 0
         self.gps: dict[str, GaussianProcess] = {}
@@ -179,16 +243,16 @@ class SurrogateOptimiser(_Base):
 
     def _fit(self) -> bool:
         good = [(self.u(p), v) for p, v in self.obs if v is not None]
-        if len(good) < 3:
+        if len(good) < self.settings.min_observations:
             return False
         X = np.array([g[0] for g in good])
         self.gps = {}
         for t in self.targets:
             ys = np.array([g[1].get(t.name, np.nan) for g in good], float)
             m = np.isfinite(ys)
-            if m.sum() < 3:
+            if m.sum() < self.settings.min_observations:
                 return False
-            self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed)
+            self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed, settings=self.settings)
         return True
 
     def _expected_loss(self, U: np.ndarray) -> np.ndarray:
@@ -200,11 +264,13 @@ class SurrogateOptimiser(_Base):
 
     def _candidates(self) -> np.ndarray:
         d = len(self.params)
-        sob = qmc.Sobol(d=d, scramble=True, seed=self.seed + self.runs).random(self.n_candidates)
+        s = self.settings
+        sob = qmc.Sobol(d=d, scramble=True, seed=self.seed + self.runs).random(s.candidates)
         done = np.array([self.u(p) for p, _ in self.obs]) if self.obs else np.zeros((0, d))
         rng = np.random.default_rng(self.seed + 7 * self.runs)
+        n = s.local_candidates
         local = (
-            (done[rng.integers(0, len(done), 256)] + rng.normal(0, 0.05, (256, d)))
+            (done[rng.integers(0, len(done), n)] + rng.normal(0, s.local_jitter, (n, d)))
             if len(done)
             else np.zeros((0, d))
         )
@@ -214,7 +280,8 @@ class SurrogateOptimiser(_Base):
         """A target no candidate reaches even at the model's optimistic edge (the mean
         response +- 2 sd over the whole box), once there are enough runs to say so:
         the bounds (or the model's physics) cannot meet it, so more runs are wasted."""
-        if self.runs < max(8, 4 * len(self.params)):
+        s = self.settings
+        if self.runs < max(s.reach_min_runs, s.reach_runs_per_parameter * len(self.params)):
             return None
         for t in self.targets:
             mu, sd = self.gps[t.name].predict(U)
@@ -242,12 +309,14 @@ class SurrogateOptimiser(_Base):
             mu, sd = self.gps[t.name].predict(best[None])
             pred[t.name] = (float(mu[0]), float(sd[0]))
             # the model's mean, plus two of its own sd, must sit well inside the band
-            if abs(mu[0] - t.mean) + 2 * sd[0] > 0.6 * self._band(t, max(self.verify, 1)):
+            if abs(mu[0] - t.mean) + 2 * sd[0] > self.settings.declare_band_fraction * self._band(
+                t, max(self.verify, 1)
+            ):
                 inside = False
         self.history.append(
             {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
         )
-        near_bad = any(np.linalg.norm(best - b) < 0.05 for b in self._bad)
+        near_bad = any(np.linalg.norm(best - b) < self.settings.failed_exclusion_radius for b in self._bad)
         if inside and self._verifying is None and not self._cooldown and not near_bad:
             if self.verify > 0:
                 self._verifying, self._verify_start = self.point(best), self.runs
@@ -330,8 +399,8 @@ class SurrogateOptimiser(_Base):
         asks, chosen = [], list(self._bad)
         order = np.argsort(loss)
         for i in order:
-            # a batch spreads out: no two asks closer than 0.08 in the unit cube
-            if all(np.linalg.norm(U[i] - c) > 0.08 for c in chosen):
+            # a batch spreads out: no two asks closer than batch_min_spacing in the unit cube
+            if all(np.linalg.norm(U[i] - c) > self.settings.batch_min_spacing for c in chosen):
                 chosen.append(U[i])
                 asks.append(Ask(self.point(U[i]), self.replicates))
             if len(asks) == n:
@@ -435,6 +504,12 @@ def make_optimiser(
     replicates: int,
     verify: int,
     seed: int,
+    settings: dict[str, Any] | None = None,
 ) -> _Base:
+    """The optimiser of a doe's ``optimiser.kind``; ``settings`` (the surrogate's only)
+    override :class:`SurrogateSettings`."""
     cls = {"surrogate": SurrogateOptimiser, "trial_and_error": TrialAndError, "none": NoOptimiser}[kind]
-    return cls(params, targets, tolerance=tolerance, replicates=replicates, verify=verify, seed=seed)
+    kw: dict[str, Any] = {}
+    if kind == "surrogate":
+        kw["settings"] = SurrogateSettings.from_mapping(settings)
+    return cls(params, targets, tolerance=tolerance, replicates=replicates, verify=verify, seed=seed, **kw)

@@ -110,3 +110,19 @@ def test_stats_from_summaries():
     assert 0.05 < c.welch_p <= 1.0
     F2, p2 = anova_from_stats([(10, 1, 5), (20, 1, 5)])
     assert p2 < 1e-6 and F2 > 100
+
+
+def test_surrogate_settings_override_and_are_checked():
+    import pytest
+
+    from calib.optimisers import SurrogateSettings, make_optimiser
+
+    s = SurrogateSettings.from_mapping({"declare_band_fraction": 0.5, "length_scale_bounds": [0.1, 2]})
+    assert s.declare_band_fraction == 0.5 and s.length_scale_bounds == (0.1, 2.0)
+    assert s.candidates == SurrogateSettings().candidates
+    with pytest.raises(KeyError, match="declare_fraction"):
+        SurrogateSettings.from_mapping({"declare_fraction": 0.5})
+    with pytest.raises(TypeError, match="candidates"):
+        SurrogateSettings.from_mapping({"candidates": "many"})
+    opt = make_optimiser("surrogate", [], [], 2.0, 1, 3, 0, {"restarts": 1})
+    assert opt.settings.restarts == 1

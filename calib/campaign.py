@@ -25,6 +25,7 @@ from calib.errors import ConfigError
 from calib.executors import LocalExecutor, execute_claimed
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Ask, Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
+from calib.simulation import preflight_doe
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
 
@@ -261,6 +262,7 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
+        preflight_doe(doe)  # a mesh that does not fit fails here, before any budget is spent
         opt_cfg = doe.optimiser
         reps = opt_cfg["replicates"]
         try:

@@ -31,7 +31,7 @@ from calib.config import (
     resolve_name,
     validate,
 )
-from calib.errors import CalibError, ConfigError
+from calib.errors import ConfigError
 from calib.resources import find_case
 from calib.space import MAX_REPLICATES, Parameter, Target, level_number
 
@@ -137,6 +137,7 @@ class Doe:
     validation_replicates: int = 3
     diagnosis: dict[str, Any] = field(default_factory=dict)  # DiagnosisSettings overrides
     diagnosis_line: int | None = None
+    parameter_lines: dict[str, int | None] = field(default_factory=dict)  # doe.yaml line of each
 
     def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
         """The case of one run: base case + condition + parameters + replicate seed."""
@@ -322,12 +323,14 @@ def load_doe(
     budget: int | None = None,
     only: list[str] | None = None,
 ) -> Doe:
-    """Load and fully validate a doe.yaml; nothing runs if this raises.
+    """Load and validate a doe.yaml, section by section.
 
     ``case`` replaces the doe's case file (e.g. a smoke or paper-scale variant),
     ``fixed`` adds fixed overrides (e.g. parameters calibrated by an earlier campaign),
     ``budget`` replaces the budget, ``only`` keeps just these fitting conditions (and
-    the targets on them).
+    the targets on them). What needs the decks (a mesh that does not fit, a parameter
+    end that breaks a case) is checked by :func:`calib.simulation.preflight_doe`, which
+    a campaign runs before its first simulation.
     """
     path = Path(find_case(path)).resolve()  # a file, or a shipped doe such as smoke/doe_aor
     raw = load_yaml(path)
@@ -336,156 +339,29 @@ def load_doe(
         if budget < 1:
             raise ConfigError(f"--budget {budget}: at least 1 simulation", path, None, "budget")
         v["budget"] = budget
-    if case is not None:
-        v["case"] = str(Path(find_case(case)).resolve())
-    case_ref = Path(v["case"])
-    case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
-    if not case_path.is_file():
-        shipped = find_case(v["case"])
-        if not shipped.is_file():
-            raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
-        case_path = shipped
-    case = load_case(case_path)
-    fixed = {**_overrides(raw.get("set"), path, "set"), **(fixed or {})}
-    if fixed:
-        try:
-            case = apply_overrides(case, fixed)
-        except ConfigError as exc:
-            raise _err(exc.message, raw.get("set"), "set", path) from None
-
-    params = []
-    praw = _mapping(raw.get("parameters"), path, "parameters")
-    for name, spec in praw.items():
-        key = f"parameters.{name}"
-        _check_case_path(name, path, praw, key, praw.lines.get(name))
-        p = validate(spec, PARAM_SCHEMA, path, key + ".")
-        if (p["bounds"] is None) == (p["levels"] is None):
-            raise _err("give either bounds: [low, high] or levels: [...]", spec, key, path)
-        if p["bounds"] is not None:
-            b = p["bounds"]
-            if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
-                raise _err("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
-            if b[0] >= b[1]:
-                raise _err(
-                    f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",
-                    spec,
-                    key + ".bounds",
-                    path,
-                    "bounds",
-                )
-            if p["scale"] == "log" and b[0] <= 0:
-                raise _err("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
-            bounds = (float(b[0]), float(b[1]))
-        else:
-            bounds = None
-            if len(p["levels"]) < 1:
-                raise _err("levels must not be empty", spec, key + ".levels", path, "levels")
-        start = p["start"]
-        if start is not None:
-            if bounds is not None and not (
-                isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]
-            ):
-                raise _err(
-                    f"start {start!r} is outside the bounds [{bounds[0]:g}, {bounds[1]:g}]",
-                    spec,
-                    key + ".start",
-                    path,
-                    "start",
-                )
-            if bounds is None and start not in p["levels"]:
-                raise _err(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
-        params.append(Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, p["step"]))
-
-    conditions = {}
-    craw = _mapping(raw.get("conditions"), path, "conditions")
-    for cname, cspec in craw.items():
-        conditions[cname] = _overrides(cspec, path, f"conditions.{cname}")
-    if not conditions:
-        conditions = {"default": {}}
-    vraw = raw.get("validation") or {}
-    vconds = {}
-    vc = _mapping(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
-    for cname, cspec in vc.items():
-        if cname in conditions:
-            raise _err(
-                f"validation condition '{cname}' is also a fitting condition",
-                vc,
-                f"validation.conditions.{cname}",
-                path,
-                cname,
-            )
-        vconds[cname] = _overrides(cspec, path, f"validation.conditions.{cname}")
-
+    base = _case_section(raw, v, path, case, fixed)
+    params, lines = _parameter_section(raw, path)
+    conditions, vconds = _condition_sections(raw, path)
     raw_t = raw.get("targets")
     if only:
-        unknown = [c for c in only if c not in conditions]
-        if unknown:
-            raise ConfigError(
-                f"unknown condition(s) {', '.join(unknown)}; defined: {', '.join(conditions)}",
-                path,
-                getattr(raw.get("conditions"), "line", None),
-                "conditions",
-            )
-        first = next(iter(conditions))
-        conditions = {k: v for k, v in conditions.items() if k in only}
-        raw_t = [
-            t for t in (raw_t or []) if isinstance(t, dict) and (t.get("condition") or first) in conditions
-        ]
+        conditions, raw_t = _only(only, conditions, raw_t, raw, path)
     targets = _targets(raw_t, path, "targets", conditions)
-    known = MEASURES_BY_TEST[case.test]
-    for i, t in enumerate(targets):
-        if t.measure not in known:
-            import difflib
-
-            hint = difflib.get_close_matches(t.measure, known, n=1)
-            raise _err(
-                f"'{t.measure}' is not a measure of a {case.test} test"
-                + (f" (did you mean '{hint[0]}'?)" if hint else "")
-                + f"; measures: {', '.join(known)}",
-                raw_t[i],
-                f"targets[{i}].measure",
-                path,
-                "measure",
-            )
+    _check_measures(targets, raw_t, base.test, path)
     if v["optimiser"]["kind"] != "none" and not targets:
         raise _err("an optimiser needs at least one target", raw, "targets", path)
+    vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
     vtargets = _targets(
-        vraw.get("targets") if isinstance(vraw, dict) else None,
-        path,
-        "validation.targets",
-        {**conditions, **vconds} if vconds else conditions,
+        vraw.get("targets"), path, "validation.targets", {**conditions, **vconds} if vconds else conditions
     )
-    design = v["design"]
-    if design["kind"] == "table":
-        if not design["table"]:
-            raise _err(
-                "design kind 'table' needs a table: list of points", raw.get("design"), "design.table", path
-            )
-        names = {p.name for p in params} | {p.path for p in params}
-        for i, row in enumerate(design["table"]):
-            if not isinstance(row, dict):
-                raise _err(
-                    "each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path
-                )
-            for k in row:
-                if k not in names:
-                    _check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
-            missing = [p.name for p in params if p.name not in row and p.path not in row]
-            if missing:
-                raise _err(
-                    f"this row gives no value for {', '.join(missing)} (every row sets every parameter)",
-                    design["table"],
-                    f"design.table[{i}]",
-                    path,
-                )
-    doe = Doe(
+    _check_table(v["design"], params, raw, path)
+    return Doe(
         path,
         v["name"] or path.stem,
-        case,
+        base,
         params,
         conditions,
         targets,
-        design,
+        v["design"],
         v["optimiser"],
         v["budget"],
         v["tolerance"],
@@ -496,29 +372,151 @@ def load_doe(
         v["validation"]["replicates"],
         dict(raw.get("diagnosis") or {}),
         getattr(raw.get("diagnosis"), "line", None),
+        lines,
     )
-    # render one case per condition now, so a bad override or a missing STL fails before any run
-    from calib.simulation import preflight  # the solver side: loaded only to check a doe
 
-    mid = {p.name: p.from_unit(0.5) for p in params}
-    try:
-        for cname in doe.all_conditions():
-            preflight(doe.case_for(cname, mid, 1))
-    except CalibError as exc:
-        raise ConfigError(f"condition '{cname}': {exc}", path, None, f"conditions.{cname}") from None
-    # and every end of every parameter's range (the others at their midpoint)
-    for p in params:
-        ends = p.levels if p.discrete else list(p.bounds)
-        for value in ends:
-            try:
-                for cname in doe.all_conditions():
-                    preflight(doe.case_for(cname, {**mid, p.name: value}, 1))
-            except CalibError as exc:
-                what = exc.message if isinstance(exc, ConfigError) else str(exc)
-                raise ConfigError(
-                    f"at {p.name} = {value!r} (an end of its range): {what}",
-                    path,
-                    getattr(praw, "lines", {}).get(p.name),
-                    f"parameters.{p.name}",
-                ) from None
-    return doe
+
+def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed: dict | None) -> Case:
+    """The doe's case (or ``case`` instead), with ``set:`` and ``fixed`` applied."""
+    if case is not None:
+        v["case"] = str(Path(find_case(case)).resolve())
+    case_ref = Path(v["case"])
+    case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
+    if not case_path.is_file():
+        shipped = find_case(v["case"])
+        if not shipped.is_file():
+            raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
+        case_path = shipped
+    base = load_case(case_path)
+    fixed = {**_overrides(raw.get("set"), path, "set"), **(fixed or {})}
+    if fixed:
+        try:
+            base = apply_overrides(base, fixed)
+        except ConfigError as exc:
+            raise _err(exc.message, raw.get("set"), "set", path) from None
+    return base
+
+
+def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, int | None]]:
+    """The searched parameters and the line each is defined on."""
+    praw = _mapping(raw.get("parameters"), path, "parameters")
+    params = [_parameter(name, spec, praw, path) for name, spec in praw.items()]
+    return params, {name: praw.lines.get(name) for name in praw}
+
+
+def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
+    key = f"parameters.{name}"
+    _check_case_path(name, path, praw, key, praw.lines.get(name))
+    p = validate(spec, PARAM_SCHEMA, path, key + ".")
+    if (p["bounds"] is None) == (p["levels"] is None):
+        raise _err("give either bounds: [low, high] or levels: [...]", spec, key, path)
+    bounds = None
+    if p["bounds"] is not None:
+        b = p["bounds"]
+        if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
+            raise _err("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
+        if b[0] >= b[1]:
+            raise _err(
+                f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",
+                spec,
+                key + ".bounds",
+                path,
+                "bounds",
+            )
+        if p["scale"] == "log" and b[0] <= 0:
+            raise _err("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
+        bounds = (float(b[0]), float(b[1]))
+    elif len(p["levels"]) < 1:
+        raise _err("levels must not be empty", spec, key + ".levels", path, "levels")
+    start = p["start"]
+    if start is not None:
+        if bounds is not None and not (isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]):
+            raise _err(
+                f"start {start!r} is outside the bounds [{bounds[0]:g}, {bounds[1]:g}]",
+                spec,
+                key + ".start",
+                path,
+                "start",
+            )
+        if bounds is None and start not in p["levels"]:
+            raise _err(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
+    return Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, p["step"])
+
+
+def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
+    """Fitting conditions (default: one named 'default') and validation conditions."""
+    craw = _mapping(raw.get("conditions"), path, "conditions")
+    conditions = {c: _overrides(spec, path, f"conditions.{c}") for c, spec in craw.items()} or {"default": {}}
+    vraw = raw.get("validation") or {}
+    vc = _mapping(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
+    vconds = {}
+    for cname, cspec in vc.items():
+        if cname in conditions:
+            raise _err(
+                f"validation condition '{cname}' is also a fitting condition",
+                vc,
+                f"validation.conditions.{cname}",
+                path,
+                cname,
+            )
+        vconds[cname] = _overrides(cspec, path, f"validation.conditions.{cname}")
+    return conditions, vconds
+
+
+def _only(only: list[str], conditions: dict, raw_t: Any, raw: Any, path: Path) -> tuple[dict, Any]:
+    """Keep just the fitting conditions ``only`` and the targets on them."""
+    unknown = [c for c in only if c not in conditions]
+    if unknown:
+        raise ConfigError(
+            f"unknown condition(s) {', '.join(unknown)}; defined: {', '.join(conditions)}",
+            path,
+            getattr(raw.get("conditions"), "line", None),
+            "conditions",
+        )
+    first = next(iter(conditions))
+    kept = {k: v for k, v in conditions.items() if k in only}
+    raw_t = [t for t in (raw_t or []) if isinstance(t, dict) and (t.get("condition") or first) in kept]
+    return kept, raw_t
+
+
+def _check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) -> None:
+    known = MEASURES_BY_TEST[test]
+    for i, t in enumerate(targets):
+        if t.measure not in known:
+            import difflib
+
+            hint = difflib.get_close_matches(t.measure, known, n=1)
+            raise _err(
+                f"'{t.measure}' is not a measure of a {test} test"
+                + (f" (did you mean '{hint[0]}'?)" if hint else "")
+                + f"; measures: {', '.join(known)}",
+                raw_t[i],
+                f"targets[{i}].measure",
+                path,
+                "measure",
+            )
+
+
+def _check_table(design: dict, params: list[Parameter], raw: Any, path: Path) -> None:
+    """A table design: every row a mapping that sets every parameter (and case keys)."""
+    if design["kind"] != "table":
+        return
+    if not design["table"]:
+        raise _err(
+            "design kind 'table' needs a table: list of points", raw.get("design"), "design.table", path
+        )
+    names = {p.name for p in params} | {p.path for p in params}
+    for i, row in enumerate(design["table"]):
+        if not isinstance(row, dict):
+            raise _err("each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path)
+        for k in row:
+            if k not in names:
+                _check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
+        missing = [p.name for p in params if p.name not in row and p.path not in row]
+        if missing:
+            raise _err(
+                f"this row gives no value for {', '.join(missing)} (every row sets every parameter)",
+                design["table"],
+                f"design.table[{i}]",
+                path,
+            )

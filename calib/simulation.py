@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -28,9 +28,13 @@ from calib import measures, paraview
 from calib.config import Case, estimated_bed_height_m, largest_radius_m
 from calib.contact_law import contact_setup, rayleigh_time_s
 from calib.decks import Deck, aor_deck, fill_deck, pass_deck
+from calib.errors import CalibError, ConfigError
 from calib.jsonable import json_default
 from calib.parsers import read_dump, read_fix_print, read_log
 from calib.runner import Outcome, Status, run_deck
+
+if TYPE_CHECKING:
+    from calib.doe import Doe
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 
@@ -236,6 +240,33 @@ def preflight(case: Case) -> None:
     """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
     its travel (with the bed height estimated). Raises ConfigError / TemplateError."""
     case_decks(case)
+
+
+def preflight_doe(doe: Doe) -> None:
+    """A doe's checks that need the decks, before any simulation: one case per
+    condition renders (its meshes load and fit the box), at every end of every
+    parameter's range (the others at their midpoint). Raises ConfigError naming the
+    doe.yaml, the condition or the parameter and its line."""
+    mid = {p.name: p.from_unit(0.5) for p in doe.parameters}
+    cname = ""
+    try:
+        for cname in doe.all_conditions():
+            preflight(doe.case_for(cname, mid, 1))
+    except CalibError as exc:
+        raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
+    for p in doe.parameters:
+        for value in p.levels if p.discrete else list(p.bounds):
+            try:
+                for cname in doe.all_conditions():
+                    preflight(doe.case_for(cname, {**mid, p.name: value}, 1))
+            except CalibError as exc:
+                what = exc.message if isinstance(exc, ConfigError) else str(exc)
+                raise ConfigError(
+                    f"at {p.name} = {value!r} (an end of its range): {what}",
+                    doe.source,
+                    doe.parameter_lines.get(p.name),
+                    f"parameters.{p.name}",
+                ) from None
 
 
 def input_digest(case: Case) -> str:
@@ -474,4 +505,4 @@ def _furrow(
     return out
 
 
-__all__ = ["simulate", "render_case", "prepare_bed", "preflight", "SimResult"]
+__all__ = ["simulate", "render_case", "prepare_bed", "preflight", "preflight_doe", "SimResult"]

@@ -24,7 +24,7 @@ from calib.doe import Doe, Target
 from calib.errors import ConfigError
 from calib.executors import LocalExecutor, execute_claimed
 from calib.objectives import mean_and_se, objective
-from calib.optimisers import Ask, Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
+from calib.optimisers import Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
 from calib.simulation import preflight_doe
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
@@ -121,6 +121,37 @@ class CampaignProgress:
     def close(self) -> None:
         if self.tty:
             self.stream.write("\n")
+
+
+@dataclass
+class _Plan:
+    """The budget and the replicate seeds, shared by the design and the search phase.
+
+    Each point gets fresh seeds in ask order; a verification's come from a range no
+    search run used (:data:`calib.space.VERIFY_SEED0`)."""
+
+    budget_left: int
+    n_conditions: int
+    seed_next: dict[str, int] = field(default_factory=dict)
+    trial: int = 0
+
+    def seeds(self, point: Point, replicates: int, phase: str, partial: bool) -> list[int]:
+        """The next ``replicates`` seeds of ``point`` that the budget holds (all or
+        none unless ``partial``); spends their runs."""
+        key = point_key(point) + ("|verify" if phase == "verify" else "")
+        first = self.seed_next.get(key, VERIFY_SEED0 if phase == "verify" else SEARCH_SEED0)
+        n = replicates
+        if n * self.n_conditions > self.budget_left:
+            n = self.budget_left // self.n_conditions if partial else 0
+        if n <= 0:
+            return []
+        self.seed_next[key] = first + n
+        self.budget_left -= n * self.n_conditions
+        return list(range(first, first + n))
+
+    def next_trial(self) -> int:
+        self.trial += 1
+        return self.trial - 1
 
 
 class Campaign:
@@ -256,6 +287,8 @@ class Campaign:
         return vals
 
     def run(self) -> CampaignResult:
+        """Design, then ask/run/tell until declared or out of budget, then record the
+        result (best.yaml, best_case.yaml, the store's meta)."""
         doe = self.doe
         if self.executor is None:
             # every run would error: say so once, before any budget is spent
@@ -263,24 +296,7 @@ class Campaign:
 
             liggghts_executable()
         preflight_doe(doe)  # a mesh that does not fit fails here, before any budget is spent
-        opt_cfg = doe.optimiser
-        reps = opt_cfg["replicates"]
-        try:
-            opt = make_optimiser(
-                opt_cfg["kind"],
-                doe.parameters,
-                doe.targets,
-                doe.tolerance,
-                reps,
-                opt_cfg["verify_replicates"],
-                opt_cfg["seed"],
-                opt_cfg.get("settings"),
-            )
-        except (KeyError, TypeError) as exc:
-            known = ", ".join(SurrogateSettings.__dataclass_fields__)
-            raise ConfigError(
-                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
-            ) from None
+        opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         self.store.set_meta("case", doe.case.data)
@@ -288,84 +304,85 @@ class Campaign:
             self.progress.start(
                 doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"
             )
-        trial = 0
-        seed_next: dict[str, int] = {}  # fresh replicate seeds per point, in ask order
-        best_obj = [math.inf]
-
-        def tell_point(point: Point, recs: list[RunRecord], reps_used: list[int]) -> None:
-            for r in reps_used:
-                v = self._values([x for x in recs if x.replicate == r], doe.targets)
-                opt.tell(point, v)
-                if v is not None:
-                    best_obj[0] = min(best_obj[0], objective(v, doe.targets))
-
-        # design phase: the points run as a batch
-        design = make_design(
-            doe.design["kind"],
-            doe.parameters,
-            doe.design["runs"],
-            doe.design["levels"],
-            doe.design["table"],
-            doe.design["seed"],
-        )
-        feed_design = opt_cfg["kind"] == "surrogate"
-        specs = []
-        plan: list[tuple[Point, list[int]]] = []
-        budget_left = doe.budget
-        for pt in design:
-            rs = list(range(SEARCH_SEED0, SEARCH_SEED0 + reps))
-            n = len(rs) * len(doe.conditions)
-            if n > budget_left:
-                break
-            budget_left -= n
-            specs += self._specs(pt, rs, "design", trial)
-            plan.append((pt, rs))
-            seed_next[point_key(pt)] = SEARCH_SEED0 + reps
-            trial += 1
-        recs = self.run_specs(specs)
-        for pt, rs in plan:
-            mine = [r for r in recs if same_point(r.params, pt)]
-            if feed_design:
-                tell_point(pt, mine, rs)
-            else:
-                for r in rs:
-                    v = self._values([x for x in mine if x.replicate == r], doe.targets)
-                    if v is not None:
-                        best_obj[0] = min(best_obj[0], objective(v, doe.targets))
-
-        # search phase: ask / run / tell until declared or out of budget
-        batch = opt_cfg["batch"] or self.jobs
-        while budget_left > 0 and opt.declared is None:
-            asks: list[Ask] = opt.ask(batch)
-            if not asks:
-                break
-            specs, plan = [], []
-            for a in asks:
-                # verification seeds come from a range no search run used
-                k = point_key(a.point) + ("|verify" if a.phase == "verify" else "")
-                first = seed_next.get(k, VERIFY_SEED0 if a.phase == "verify" else SEARCH_SEED0)
-                rs = list(range(first, first + a.replicates))
-                n = len(rs) * len(doe.conditions)
-                if n > budget_left:
-                    rs = rs[: max(0, budget_left // len(doe.conditions))]
-                    n = len(rs) * len(doe.conditions)
-                if not rs:
-                    continue
-                seed_next[k] = first + len(rs)
-                budget_left -= n
-                specs += self._specs(a.point, rs, a.phase, trial)
-                plan.append((a.point, rs))
-                trial += 1
-            if not specs:
-                break
-            recs = self.run_specs(specs)
-            for pt, rs in plan:
-                tell_point(pt, [r for r in recs if same_point(r.params, pt)], rs)
-        if opt.declared is None and opt_cfg["kind"] == "surrogate":
+        plan = _Plan(doe.budget, len(doe.conditions))
+        best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))
+        if opt.declared is None and doe.optimiser["kind"] == "surrogate":
             opt.ask(0)  # let the model state its best guess for the record
         if not self.quiet:
             self.progress.close()
+        return self._conclude(opt, best_obj)
 
+    def _optimiser(self) -> Any:
+        doe, cfg = self.doe, self.doe.optimiser
+        try:
+            return make_optimiser(
+                cfg["kind"],
+                doe.parameters,
+                doe.targets,
+                doe.tolerance,
+                cfg["replicates"],
+                cfg["verify_replicates"],
+                cfg["seed"],
+                cfg.get("settings"),
+            )
+        except (KeyError, TypeError) as exc:
+            known = ", ".join(SurrogateSettings.__dataclass_fields__)
+            raise ConfigError(
+                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
+            ) from None
+
+    def _tell(
+        self, opt: Any, point: Point, recs: list[RunRecord], reps: list[int], feed: bool = True
+    ) -> float:
+        """Tell the optimiser each replicate's target values at ``point`` (if ``feed``);
+        return the best single-replicate objective among them."""
+        best = math.inf
+        for r in reps:
+            v = self._values(
+                [x for x in recs if x.replicate == r and same_point(x.params, point)], self.doe.targets
+            )
+            if feed:
+                opt.tell(point, v)
+            if v is not None:
+                best = min(best, objective(v, self.doe.targets))
+        return best
+
+    def _design_phase(self, opt: Any, plan: _Plan) -> float:
+        """The design's points as one batch, as many as the budget holds; the surrogate
+        learns from them, the other optimisers start from their own points."""
+        doe = self.doe
+        d = doe.design
+        points = make_design(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"], d["seed"])
+        specs, batch = [], []
+        for pt in points:
+            rs = plan.seeds(pt, doe.optimiser["replicates"], "design", partial=False)
+            if not rs:
+                break
+            specs += self._specs(pt, rs, "design", plan.next_trial())
+            batch.append((pt, rs))
+        recs = self.run_specs(specs)
+        feed = doe.optimiser["kind"] == "surrogate"
+        return min([self._tell(opt, pt, recs, rs, feed) for pt, rs in batch], default=math.inf)
+
+    def _search_phase(self, opt: Any, plan: _Plan) -> float:
+        """Ask / run / tell until the optimiser declares, stops asking or the budget ends."""
+        best = math.inf
+        size = self.doe.optimiser["batch"] or self.jobs
+        while plan.budget_left > 0 and opt.declared is None:
+            specs, batch = [], []
+            for a in opt.ask(size):
+                rs = plan.seeds(a.point, a.replicates, a.phase, partial=True)
+                if rs:
+                    specs += self._specs(a.point, rs, a.phase, plan.next_trial())
+                    batch.append((a.point, rs))
+            if not specs:
+                break
+            recs = self.run_specs(specs)
+            best = min([best, *(self._tell(opt, pt, recs, rs) for pt, rs in batch)])
+        return best
+
+    def _conclude(self, opt: Any, best_obj: float) -> CampaignResult:
+        doe = self.doe
         declared = opt.declared
         best_point = declared.point if declared else self._best_observed()
         self.store.set_meta("declared", _declaration_json(declared) if declared else None)
@@ -382,7 +399,7 @@ class Campaign:
             self.store.count(),
             declared,
             best_point,
-            best_obj[0],
+            best_obj,
             self.store.records(),
             reach,
         )

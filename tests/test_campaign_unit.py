@@ -53,3 +53,59 @@ def test_best_observed_ignores_validation_runs(tmp_path):
         )
         camp.store.finish(f"k{i}", "completed", {t.measure: v}, "", 1.0, 1.0)
     assert camp._best_observed() == {"mu_r": 0.1}
+
+
+class _PileModel:
+    """An executor that answers every run at once with a noisy linear pile: the angle
+    (deg) grows with sand-sand rolling resistance. Stands in for LIGGGHTS in a test of the
+    campaign's loop (design, search, verification seeds, budget), nothing else."""
+
+    def __init__(self):
+        self.seeds: list[tuple[float, int]] = []
+
+    def submit(self, fn, store_path, key, case_data, src, run_dir, beds, bed_data, np):
+        from concurrent.futures import Future
+
+        import numpy as np_
+
+        mu_r, seed = case_data["sand_sand"]["rolling_friction"], case_data["particles"]["seed"]
+        self.seeds.append((mu_r, seed))
+        f = Future()
+        angle = 18.0 + 25.0 * mu_r + np_.random.default_rng(seed).normal(0, 0.3)
+        f.set_result(
+            {
+                "status": "completed",
+                "measures": {"angle_deg": angle},
+                "message": "",
+                "wall_s": 0.0,
+                "loop_s": 0.0,
+            }
+        )
+        return f
+
+    def as_completed(self, futures):
+        return iter(list(futures))
+
+    def shutdown(self):
+        pass
+
+
+def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(tmp_path, monkeypatch):
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    ex = _PileModel()
+    res = Campaign(doe, tmp_path, quiet=True, executor=ex).run()
+    assert res.started <= doe.budget == 16
+    assert res.declared is not None, res.out_of_reach
+    # 18 + 25 mu_r = 26 deg at mu_r = 0.32
+    assert abs(res.declared.point["mu_r"] - 0.32) < 0.05
+    verify = [s for m, s in ex.seeds if s >= 501]
+    assert verify and all(s < 1001 for s in verify)
+    # a rerun finds every run in the store and starts none
+    again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    assert again.started == 0 and again.declared is not None

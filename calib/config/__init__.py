@@ -1,0 +1,82 @@
+"""Case files: YAML with line numbers, a schema language, and the case schema.
+
+A *case* describes one lab test to simulate: the test, particles, material and
+interaction parameters, geometry, run control and the measure to take. It is a plain
+YAML file (see ``docs/cases.md``); :func:`load_case` validates it and fills defaults,
+and :func:`apply_overrides` applies ``--set NAME=VALUE`` changes.
+
+Every error names the file, the line and the dotted key path, so a user can go straight
+to the typo. The same machinery validates doe.yaml (:mod:`calib.doe`).
+
+- :mod:`.located`: YAML loading that remembers lines;
+- :mod:`.schema`: fields, checks and :func:`validate`;
+- :mod:`.case`: the tests and their measures, the case schema, aliases, :class:`Case`,
+  the geometry checks and overrides.
+"""
+
+from calib.config.case import (
+    ALIASES,
+    BED_PACKING,
+    CASE_SCHEMA,
+    GROUP_ALIASES,
+    MEASURES_BY_TEST,
+    POUR_PACKING,
+    TESTS,
+    Case,
+    apply_overrides,
+    case_from_dict,
+    estimated_bed_height_m,
+    expand,
+    largest_radius_m,
+    load_case,
+    mean_particle_volume_m3,
+    parse_value,
+    resolve_name,
+)
+from calib.config.located import OFF, Located, LocatedList, load_yaml
+from calib.config.schema import (
+    MAX_PARTICLES,
+    MAX_REPLICATE,
+    F,
+    at_least,
+    between,
+    fraction,
+    nonneg,
+    plain_name,
+    positive,
+    validate,
+)
+
+__all__ = [
+    "ALIASES",
+    "BED_PACKING",
+    "CASE_SCHEMA",
+    "GROUP_ALIASES",
+    "MAX_PARTICLES",
+    "MAX_REPLICATE",
+    "MEASURES_BY_TEST",
+    "OFF",
+    "POUR_PACKING",
+    "TESTS",
+    "Case",
+    "F",
+    "Located",
+    "LocatedList",
+    "apply_overrides",
+    "at_least",
+    "between",
+    "case_from_dict",
+    "estimated_bed_height_m",
+    "expand",
+    "fraction",
+    "largest_radius_m",
+    "load_case",
+    "load_yaml",
+    "mean_particle_volume_m3",
+    "nonneg",
+    "parse_value",
+    "plain_name",
+    "positive",
+    "resolve_name",
+    "validate",
+]

@@ -1,0 +1,92 @@
+"""YAML with line numbers: every mapping and list remembers where its keys sit, so an
+error can name the file, the line and the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from calib.errors import ConfigError
+
+OFF = "off"  # the spelling of a switched-off model (rolling resistance, cohesion)
+
+# --------------------------------------------------------------------------- YAML
+
+
+class Located(dict):
+    """A dict that remembers the source line of each key (``lines[key]``)."""
+
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.lines: dict[str, int] = {}
+        self.line: int | None = None
+
+
+class LocatedList(list):
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self.lines: list[int] = []
+        self.line: int | None = None
+
+
+def _convert(node: yaml.Node, file: str) -> Any:
+    if isinstance(node, yaml.MappingNode):
+        out = Located()
+        out.line = node.start_mark.line + 1
+        for knode, vnode in node.value:
+            key = _convert(knode, file)
+            if not isinstance(key, (str, int, float)):
+                raise ConfigError("mapping keys must be plain names", file, knode.start_mark.line + 1)
+            key = str(key)
+            if key in out:
+                raise ConfigError("duplicate key", file, knode.start_mark.line + 1, key)
+            out[key] = _convert(vnode, file)
+            out.lines[key] = knode.start_mark.line + 1
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        out = LocatedList()
+        out.line = node.start_mark.line + 1
+        for v in node.value:
+            out.append(_convert(v, file))
+            out.lines.append(v.start_mark.line + 1)
+        return out
+    # scalars: let PyYAML's resolver type them, but keep 'off'/'no' as the string 'off'
+    # (YAML 1.1 reads them as False, which would be a confusing number for a model switch)
+    if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:bool":
+        if node.value.lower() in ("off", "no"):
+            return OFF
+    return _scalar(node)
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    loader = yaml.SafeLoader("")
+    try:
+        value = loader.construct_object(node, deep=True)
+    finally:
+        loader.dispose()
+    # PyYAML reads 1e6 (no dot) as a string; engineers write it all the time
+    if isinstance(value, str) and node.style is None:
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
+def load_yaml(path: str | Path) -> Located:
+    """Read a YAML mapping, keeping line numbers. Raises ConfigError naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("file not found (check the path)", path)
+    text = path.read_text()
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark else None
+        raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", path, line) from None
+    if node is None or not isinstance(node, yaml.MappingNode):
+        raise ConfigError("expected a mapping of keys at the top level", path, 1)
+    return _convert(node, str(path))

@@ -1,0 +1,165 @@
+"""A small schema language: fields with a kind, a default, a check and a doc line;
+:func:`validate` fills defaults and names the file, line and dotted key of any error."""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from calib.config.located import OFF, Located
+from calib.errors import ConfigError
+
+
+@dataclass
+class F:
+    """One field of a schema: ``kind`` is float, int, str, bool, 'float_or_off',
+    'float_or_auto', 'list' or a nested schema (dict). ``choices`` restrict values."""
+
+    kind: Any
+    default: Any = None
+    required: bool = False
+    choices: tuple | None = None
+    check: Callable[[Any], str | None] | None = None
+    doc: str = ""
+
+
+def positive(v: Any) -> str | None:
+    ok = v is None or v in (OFF, "auto") or (isinstance(v, (int, float)) and v > 0)
+    return None if ok else "must be > 0"
+
+
+def nonneg(v: Any) -> str | None:
+    return None if v is None or v == OFF or (isinstance(v, (int, float)) and v >= 0) else "must be >= 0"
+
+
+_PLAIN = re.compile(r"[A-Za-z0-9_.\-]*")
+
+
+def plain_name(v: Any) -> str | None:
+    """Names that reach a deck (its header comment) or a file name: letters, digits, _ - .
+    A newline in a name would otherwise end the comment and start a LIGGGHTS command."""
+    if isinstance(v, str) and _PLAIN.fullmatch(v):
+        return None
+    return "may hold only letters, digits, '_', '-' and '.' (no spaces or line breaks)"
+
+
+def between(lo: float, hi: float, hi_open: bool = True) -> Callable[[Any], str | None]:
+    """A check for lo <= v < hi (or <= hi)."""
+
+    def check(v: Any) -> str | None:
+        if v is None or v == OFF or v == "auto":
+            return None
+        ok = lo <= v < hi if hi_open else lo <= v <= hi
+        return None if ok else f"must be in [{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+    return check
+
+
+def at_least(lo: float) -> Callable[[Any], str | None]:
+    def check(v: Any) -> str | None:
+        return None if v in (None, OFF, "auto") or v >= lo else f"must be >= {lo:g}"
+
+    return check
+
+
+# the most particles calib will render: beyond this a typo (1e9) would run for months
+MAX_PARTICLES = 20_000_000
+MAX_REPLICATE = 50_000  # seeds map to disjoint windows of LIGGGHTS primes (decks.prime_seeds)
+
+
+def fraction(v: Any) -> str | None:
+    return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
+
+
+def _type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
+    # .inf and .nan are YAML floats, but no physical input: reject them as numbers
+    is_num = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if kind is float:
+        return is_num, float(v) if is_num else v
+    if kind is int:
+        return isinstance(v, int) and not isinstance(v, bool), v
+    if kind is str:
+        return isinstance(v, str), v
+    if kind is bool:
+        if v == OFF:  # 'no'/'off' read as a switched-off model: here it means false
+            return True, False
+        return isinstance(v, bool), v
+    if kind == "float_or_off":
+        if v in (OFF, None, False):
+            return True, OFF
+        return is_num, float(v) if is_num else v
+    if kind == "float_or_auto":
+        if v == "auto":
+            return True, v
+        return is_num, float(v) if is_num else v
+    if kind == "list":
+        return isinstance(v, list), v
+    if kind == "any":
+        return True, v
+    raise TypeError(kind)
+
+
+_KIND_NAMES = {
+    float: "a finite number",
+    int: "an integer",
+    str: "a string",
+    bool: "true or false",
+    "float_or_off": "a number or 'off'",
+    "float_or_auto": "a number or 'auto'",
+    "list": "a list",
+    "any": "a value",
+}
+
+
+def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: str = "") -> dict:
+    """Check ``data`` against ``schema``; return a plain dict with defaults filled.
+
+    Unknown keys, wrong types, missing required keys and failed checks raise
+    ConfigError with file, line and dotted key path (and a did-you-mean hint).
+    """
+    if not isinstance(data, dict):
+        raise ConfigError("expected a mapping", file, getattr(data, "line", None), prefix or None)
+    lines = getattr(data, "lines", {})
+    for key in data:
+        if key not in schema:
+            hint = difflib.get_close_matches(key, list(schema), n=1)
+            msg = "unknown key" + (f" (did you mean '{hint[0]}'?)" if hint else "")
+            msg += f"; allowed here: {', '.join(sorted(schema))}"
+            raise ConfigError(msg, file, lines.get(key), prefix + key)
+    out: dict[str, Any] = {}
+    for key, f in schema.items():
+        path = prefix + key
+        line = lines.get(key, getattr(data, "line", None))
+        if key not in data or data[key] is None and f.kind != "float_or_off":
+            if isinstance(f.kind, dict):
+                sub = data.get(key) or Located()
+                out[key] = validate(sub, f.kind, file, path + ".")
+                continue
+            if f.required:
+                raise ConfigError("required key is missing", file, getattr(data, "line", None), path)
+            out[key] = copy.deepcopy(f.default)
+            continue
+        v = data[key]
+        if isinstance(f.kind, dict):
+            out[key] = validate(v, f.kind, file, path + ".")
+            continue
+        ok, v = _type_ok(f.kind, v)
+        if not ok:
+            raise ConfigError(f"expected {_KIND_NAMES[f.kind]}, got {data[key]!r}", file, line, path)
+        if f.choices is not None and v not in f.choices:
+            raise ConfigError(f"{v!r} is not one of {', '.join(map(str, f.choices))}", file, line, path)
+        if f.check is not None:
+            problem = f.check(v)
+            if problem:
+                raise ConfigError(f"{v!r} {problem}", file, line, path)
+        out[key] = v
+    return out
+
+
+# --------------------------------------------------------------------- case schema

@@ -11,11 +11,11 @@ import pytest
 
 from calib.errors import GeometryError
 from calib.geometry import (
-    KATINAS_ELEMENTS,
-    KATINAS_PROJECTED_AREA_M2,
     Mesh,
     box,
     check_fits,
+    katinas_elements,
+    katinas_projected_area_m2,
     lifting_cylinder,
     load_stl,
     mouldboard,
@@ -239,20 +239,20 @@ def test_tine_custom_area_and_bad_wing():
 def test_katinas_table_complete():
     names = ["Org"] + [f"D{i}" for i in (1, 2, 3)] + [f"O{i}" for i in range(1, 5)]
     names += [f"N{i}" for i in range(1, 7)]
-    assert sorted(KATINAS_ELEMENTS) == sorted(names)
-    assert KATINAS_ELEMENTS["O3"] == ("oval", 0.026, 0.046, 0.013)
-    assert KATINAS_PROJECTED_AREA_M2["N5"] == pytest.approx(1402e-6)
+    assert sorted(katinas_elements()) == sorted(names)
+    assert katinas_elements()["O3"] == ("oval", 0.026, 0.046, 0.013)
+    assert katinas_projected_area_m2()["N5"] == pytest.approx(1402e-6)
 
 
-@pytest.mark.parametrize("name", sorted(KATINAS_ELEMENTS))
+@pytest.mark.parametrize("name", sorted(katinas_elements()))
 def test_ripper_element_bounds_and_area(name):
-    family, w, h, d = KATINAS_ELEMENTS[name]
+    family, w, h, d = katinas_elements()[name]
     e = ripper_element(name, holder=False)
     assert np.allclose(extent(e), [d, w, h], rtol=0.03)
     lo, hi = e.bounds()
     assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[0] == pytest.approx(0.0, abs=1e-12)
     assert e.is_closed() and e.volume() > 0
-    assert e.projected_area(0) == pytest.approx(KATINAS_PROJECTED_AREA_M2[name], rel=0.03)
+    assert e.projected_area(0) == pytest.approx(katinas_projected_area_m2()[name], rel=0.03)
     full = ripper_element(name)
     assert extent(full)[1] == pytest.approx(w) and full.bounds()[1][2] == pytest.approx(0.30)
     assert full.bounds()[0][2] == pytest.approx(0.0, abs=1e-12)
@@ -274,7 +274,7 @@ def test_ripper_families_shape():
 def test_ripper_unknown_names():
     with pytest.raises(GeometryError) as err:
         ripper_element("D9")
-    assert "D9" in str(err.value) and all(n in str(err.value) for n in KATINAS_ELEMENTS)
+    assert "D9" in str(err.value) and all(n in str(err.value) for n in katinas_elements())
     with pytest.raises(GeometryError, match="family"):
         ripper(0.03, 0.05, 0.01, "trapezoid")
 

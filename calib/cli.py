@@ -117,6 +117,8 @@ def render(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
     out: Path = typer.Option(..., "--out", help="folder for the decks and meshes"),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the written files"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also print the resolved case (YAML)"),
 ):
     """Write the LIGGGHTS decks and STL meshes of a case without running them.
 
@@ -134,8 +136,13 @@ def render(
         _fail(exc)
     for p in paths:
         typer.echo(str(p))
-    for line in summary:
-        typer.echo(line)
+    if not quiet:
+        for line in summary:
+            typer.echo(line)
+    if verbose:
+        import yaml
+
+        typer.echo(yaml.safe_dump(json.loads(json.dumps(c.data, default=str)), sort_keys=False).rstrip())
 
 
 @app.command()
@@ -195,6 +202,10 @@ def contact(
         0.0, "--load-N", help="static load for torque and cohesion (N); 0 = 10 weights"
     ),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
+    quiet: bool = typer.Option(
+        False, "--quiet", "-q", help="print nothing but errors; exit 1 if a probe failed"
+    ),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also print the JSON after the tables"),
 ):
     """Measure the case's contact law with two-body LIGGGHTS runs, beside the target law.
 
@@ -209,7 +220,10 @@ def contact(
         report = probe(c, out, load_N=load_n or None)
     except (CalibError, RuntimeError) as exc:
         _fail(exc, 2 if isinstance(exc, CalibError) else 1)
-    typer.echo(json.dumps(report, indent=1) if as_json else render_report(report))
+    if not quiet:
+        typer.echo(json.dumps(report, indent=1) if as_json else render_report(report))
+        if verbose and not as_json:
+            typer.echo(json.dumps(report, indent=1))
 
 
 @app.command()
@@ -235,6 +249,7 @@ def run(
         None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)"
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also list every run that did not complete"),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
 
@@ -277,6 +292,10 @@ def run(
     for name in ("best_case.yaml", "runs.csv"):
         if (folder / name).is_file():
             typer.echo(f"{'calibrated case' if name.endswith('yaml') else 'every run'}: {folder / name}")
+    if verbose:
+        for r in res.records:
+            if not r.ok:
+                typer.echo(f"  {r.status} {r.condition} seed {r.replicate} {r.params}: {r.message[:200]}")
     if res.total and not res.completed:
         typer.echo(
             f"error: none of the {res.total} simulations completed; their messages are in the report "
@@ -290,6 +309,8 @@ def run(
 def report(
     campaign: Path = typer.Argument(..., help="campaign folder (holds campaign.sqlite)"),
     doe_file: Path = typer.Option(None, "--doe", help="doe.yaml (default: the one the campaign ran)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print nothing but errors"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also say how many runs the store holds"),
 ):
     """Write report.html for a campaign folder from its store.
 
@@ -307,7 +328,12 @@ def report(
         doe = load_doe(source)
     except CalibError as exc:
         _fail(exc)
-    typer.echo(str(write_report(doe, campaign)))
+    page = write_report(doe, campaign)
+    if verbose:
+        st = Store(db)
+        typer.echo(f"{st.count()} runs in {db} ({st.finished_count()} finished); doe {doe.source}")
+    if not quiet:
+        typer.echo(str(page))
 
 
 @app.command()
@@ -317,6 +343,8 @@ def paper(
         ..., help="campaign folders, in the order the paper's flow runs them"
     ),
     out: Path = typer.Option(None, "--out", help="Markdown file (default: ./<name>_comparison.md)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print only where the comparison went"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also list the files written beside it"),
 ):
     """Set a paper's tables beside this project's campaign results (Markdown, and JSON for kure2021).
 
@@ -329,8 +357,13 @@ def paper(
         path = write(name, campaigns, target)
     except (FileNotFoundError, ValueError) as exc:
         _fail(exc)
-    typer.echo(path.read_text())
+    if not quiet:
+        typer.echo(path.read_text())
     typer.echo(f"written to {path}")
+    if verbose:
+        for f in sorted(path.parent.glob(f"{path.stem}*")):
+            if f != path:
+                typer.echo(f"  {f}")
 
 
 @app.command()
@@ -361,6 +394,7 @@ def diagnose(
     ),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the verdict"),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="also print every candidate's fit"),
 ):
     """Locate where the model misses the recordings, name the missing physics, add it,
     re-calibrate and compare the fit before and after (diagnosis.json, diagnosis.html).

@@ -83,3 +83,14 @@ def test_read_campaign_flat_table(tmp_path):
     s.finish("k", "completed", {"angle_deg": 25.0}, "", 1.0, 1.0)
     t = calib.read_campaign(tmp_path)
     assert list(t["param:mu_r"]) == [0.1] and list(t["angle_deg"]) == [25.0]
+
+
+def test_every_command_has_quiet_and_verbose():
+    from typer.testing import CliRunner
+
+    from calib.cli import app
+
+    runner = CliRunner()
+    for cmd in ("render", "simulate", "contact", "run", "report", "paper", "diagnose"):
+        out = runner.invoke(app, [cmd, "--help"], env={"COLUMNS": "200"}).output
+        assert "--quiet" in out and "--verbose" in out, cmd

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import shutil
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +23,7 @@ import yaml
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import ConfigError
-from calib.executors import LocalExecutor, execute_claimed
+from calib.executors import LocalExecutor, execute_claimed, read_progress
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
 from calib.simulation import preflight_doe
@@ -70,6 +71,8 @@ class CampaignProgress:
         self.t0 = time.monotonic()
         self.started = 0
         self.finished = 0  # finished by this process: the time per run is measured on these
+        self.line = ""  # the last summary, which the running jobs' progress is appended to
+        self.tick_s = 2.0
 
     def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
@@ -110,13 +113,35 @@ class CampaignProgress:
             parts.append("timing after the first run")
         if rec is not None:
             parts.append(f"last: {rec.condition} seed {rec.replicate} {rec.status}")
-        text = " | ".join(parts)
+        self.line = " | ".join(parts)
         if self.tty:
-            width = shutil.get_terminal_size((100, 20)).columns - 1
-            self.stream.write("\r" + text[:width].ljust(width))
+            self._write(self.line)
         else:
-            self.stream.write(text + "\n")
+            self.stream.write(self.line + "\n")
         self.stream.flush()
+
+    def tick(self, running: dict[str, tuple[str, Path]]) -> None:
+        """On a terminal: the summary line plus each running job's LIGGGHTS progress
+        (``running``: key -> (label, run folder)), from the progress.json it writes."""
+        if not self.tty or not running:
+            return
+        jobs = []
+        for label, run_dir in running.values():
+            p = read_progress(run_dir)
+            if p and p.get("total"):
+                jobs.append(f"{label} {p['stage']} {100 * p['step'] / p['total']:.0f} %")
+            else:
+                jobs.append(f"{label} starting")
+        self._write(
+            " | ".join(
+                x for x in (self.line or "runs 0/" + str(self.budget), "running: " + ", ".join(jobs)) if x
+            )
+        )
+        self.stream.flush()
+
+    def _write(self, text: str) -> None:
+        width = shutil.get_terminal_size((100, 20)).columns - 1
+        self.stream.write("\r" + text[:width].ljust(width))
 
     def close(self) -> None:
         if self.tty:
@@ -232,8 +257,12 @@ class Campaign:
         Each result is stored the moment its simulation ends."""
         out: list[RunRecord | None] = [None] * len(specs)
         futures: dict[Any, tuple[int, str]] = {}
+        running: dict[str, tuple[str, Path]] = {}
         own = self.executor is None
         ex = self.executor or LocalExecutor(self.jobs)
+        stop = threading.Event()
+        if not self.quiet and self.progress.tty:
+            threading.Thread(target=self._ticker, args=(running, stop), daemon=True).start()
         try:
             for i, spec in enumerate(specs):
                 rec, job = self._claim(spec)
@@ -243,9 +272,11 @@ class Campaign:
                 key, args = job
                 self.started += 1
                 self.progress.started += 1
+                running[key] = (f"{spec.condition} s{spec.replicate}", Path(args[2]))
                 futures[ex.submit(execute_claimed, str(self.store.path), key, *args)] = (i, key)
             for f in ex.as_completed(list(futures)):
                 i, key = futures[f]
+                running.pop(key, None)
                 try:
                     result = f.result()
                 except Exception as exc:  # a lost worker after its retries: data, not a crash
@@ -264,9 +295,18 @@ class Campaign:
                         self.store.finished_count(), rec, self.best_values, self.reused, self.doe.targets
                     )
         finally:
+            stop.set()
             if own:
                 ex.shutdown()
         return [r for r in out if r is not None]
+
+    def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
+        while not stop.wait(self.progress.tick_s):
+            try:
+                snapshot = dict(running)
+            except RuntimeError:  # changed while copied: the next tick shows it
+                continue
+            self.progress.tick(snapshot)
 
     # ------------------------------------------------------------- the loop
 

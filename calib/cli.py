@@ -62,8 +62,9 @@ class StepProgress:
             return
         frac = min(step / total, 1.0)
         el = time.monotonic() - self.t0
-        eta = el / frac - el if frac > 0.01 else float("nan")
-        text = f"{self.label}{stage}: step {step}/{total} ({100 * frac:4.1f} %), {el:5.0f} s elapsed, ETA {eta:4.0f} s"
+        # no estimate from the first per cent: start-up dominates it
+        eta = f"ETA {el / frac - el:4.0f} s" if frac > 0.01 else "ETA after 1 %"
+        text = f"{self.label}{stage}: step {step}/{total} ({100 * frac:4.1f} %), {el:5.0f} s elapsed, {eta}"
         if self.tty:
             self.stream.write("\r" + text + " " * 4)
             self.stream.flush()

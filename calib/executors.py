@@ -16,6 +16,7 @@ started inside the task (``mpirun -np N``), since dask-jobqueue does not manage 
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
@@ -44,6 +45,7 @@ def execute_run(
             np_ranks=np_ranks,
             beds_dir=Path(beds_dir),
             bed_case=Case(data=bed_case_data, source=src),
+            progress=ProgressFile(Path(run_dir)),
         )
         measures = dict(res.measures)
         message = res.outcome.message
@@ -73,6 +75,39 @@ def execute_run(
             "started": t0,
             "ended": time.time(),
         }
+
+
+class ProgressFile:
+    """A run's progress as ``<run_dir>/progress.json`` ({stage, step, total, t}), written at
+    most every ``every_s`` seconds: a campaign reads it to show each running job, from
+    a thread or from another machine's worker, and it is still there after a crash."""
+
+    every_s = 2.0
+
+    def __init__(self, run_dir: Path):
+        self.path = Path(run_dir) / "progress.json"
+        self.last = 0.0
+
+    def __call__(self, stage: str, step: int, total: int) -> None:
+        now = time.time()
+        if now - self.last < self.every_s and step < total:
+            return
+        self.last = now
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = self.path.with_suffix(".tmp")
+            tmp.write_text(json.dumps({"stage": stage, "step": step, "total": total, "t": now}))
+            tmp.replace(self.path)
+        except OSError:
+            pass  # a display, not a result
+
+
+def read_progress(run_dir: Path) -> dict[str, Any] | None:
+    """The last progress a run wrote (None if none yet)."""
+    try:
+        return json.loads((Path(run_dir) / "progress.json").read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def execute_claimed(store_path: str, key: str, *args: Any) -> dict[str, Any]:

@@ -109,3 +109,19 @@ def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(
     # a rerun finds every run in the store and starts none
     again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
     assert again.started == 0 and again.declared is not None
+
+
+def test_running_jobs_show_their_own_progress(tmp_path):
+    from calib.campaign import CampaignProgress
+    from calib.executors import ProgressFile
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    s = Tty()
+    prog = CampaignProgress(8, stream=s)
+    ProgressFile(tmp_path / "a")("tool pass", 450, 1000)
+    prog.tick({"k1": ("wing0 s1", tmp_path / "a"), "k2": ("wing1 s1", tmp_path / "b")})
+    out = s.getvalue()
+    assert "wing0 s1 tool pass 45 %" in out and "wing1 s1 starting" in out

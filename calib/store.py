@@ -113,9 +113,15 @@ def _stated(data: dict, schema: dict) -> dict:
             sub = _stated(v, f.kind)
             if sub:
                 out[k] = sub
-        elif f is None or f.required or v != f.default:
+        elif f is None or v != _key_reference(f) or (f.required and f.key_default is None):
             out[k] = v
     return out
+
+
+def _key_reference(f) -> object:
+    """The value of a field that a run key leaves out: its default, or for a field that
+    became required its former default (``F.key_default``)."""
+    return f.key_default if f.key_default is not None else f.default
 
 
 @dataclass

@@ -13,7 +13,10 @@ test: sandbin
 particles:
   radius_m: 0.008
   count: 4900
+material: {youngs_modulus_Pa: 1.7e6}
 sand_sand: {friction: 0.7, rolling_friction: off}
+sand_tool: {friction: 0.4, rolling_friction: 0.1}
+sand_wall: {friction: 0.5, rolling_friction: 0.1}
 tool:
   depth_m: 0.08
 """
@@ -28,22 +31,22 @@ def test_shipped_smoke_cases_load():
 def test_defaults_and_off(write):
     case = load_case(write("c.yaml", BASE))
     assert case["sand_sand"]["rolling_friction"] == OFF
-    assert case["sand_tool"]["friction"] == 0.4  # default filled
+    assert case["sand_tool"]["restitution"] == 0.3  # default filled
     assert case["particles"]["density_kg_m3"] == 2650.0
 
 
 def test_exponent_without_dot_is_a_number(write):
-    case = load_case(write("c.yaml", BASE + "material:\n  youngs_modulus_Pa: 2e6\n"))
+    case = load_case(write("c.yaml", BASE.replace("youngs_modulus_Pa: 1.7e6", "youngs_modulus_Pa: 2e6")))
     assert case["material"]["youngs_modulus_Pa"] == 2e6
 
 
 @pytest.mark.parametrize(
     "extra, line, key, words",
     [
-        ("  depht_m: 0.1\n", 8, "tool.depht_m", "did you mean 'depth_m'"),
-        ("  speed_m_s: fast\n", 8, "tool.speed_m_s", "expected a finite number"),
-        ("  kind: plow\n", 8, "tool.kind", "not one of"),
-        ("  travel_m: -0.2\n", 8, "tool.travel_m", "must be > 0"),
+        ("  depht_m: 0.1\n", 11, "tool.depht_m", "did you mean 'depth_m'"),
+        ("  speed_m_s: fast\n", 11, "tool.speed_m_s", "expected a finite number"),
+        ("  kind: plow\n", 11, "tool.kind", "not one of"),
+        ("  travel_m: -0.2\n", 11, "tool.travel_m", "must be > 0"),
     ],
 )
 def test_bad_case_names_file_line_key(write, extra, line, key, words):
@@ -58,7 +61,7 @@ def test_bad_case_names_file_line_key(write, extra, line, key, words):
 def test_unknown_top_level_key(write):
     with pytest.raises(ConfigError) as err:
         load_case(write("bad.yaml", BASE + "partikles: {}\n"))
-    assert err.value.line == 8 and err.value.key == "partikles"
+    assert err.value.line == 11 and err.value.key == "partikles"
 
 
 def test_missing_required(write):

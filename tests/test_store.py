@@ -137,3 +137,17 @@ def test_a_moved_campaign_folder_keeps_its_run_folders(tmp_path):
     shutil.move(a, tmp_path / "b")
     rec = Store(tmp_path / "b" / "campaign.sqlite").get("k")
     assert rec.run_dir == str(tmp_path / "b" / "runs" / "k")
+
+
+def test_fields_that_became_required_keep_old_run_keys():
+    # E, friction and rolling resistance have no default any more, but a run key still
+    # leaves out the values they had as defaults, so stores made before stay valid
+    from calib.config import CASE_SCHEMA
+    from calib.store import _stated
+
+    c = load_case(CASES / "smoke" / "aor.yaml")
+    stated = _stated(c.with_values({"E": 1.7e6, "sand_sand.friction": 0.7}).data, CASE_SCHEMA)
+    assert "youngs_modulus_Pa" not in stated.get("material", {})
+    assert "friction" not in stated.get("sand_sand", {})
+    stated = _stated(c.with_values({"E": 2.0e6}).data, CASE_SCHEMA)
+    assert stated["material"]["youngs_modulus_Pa"] == 2.0e6

@@ -54,12 +54,30 @@ MEASURES_BY_TEST: dict[str, tuple[str, ...]] = {
 }
 
 
-def _interaction(friction: float, rolling: Any, cohesion: Any) -> dict[str, F]:
+def _interaction(friction: float, rolling: Any) -> dict[str, F]:
+    """One interaction pair. Friction and rolling resistance are what a calibration is
+    about, so a case states them (``off`` for no rolling resistance): a default would
+    silently be one paper's answer. ``friction``/``rolling`` are only the values that
+    run keys made before they were required leave out."""
     return {
-        "friction": F(float, friction, check=nonneg, doc="Coulomb (static) friction coefficient"),
+        "friction": F(
+            float,
+            None,
+            required=True,
+            check=nonneg,
+            doc="Coulomb (static) friction coefficient",
+            key_default=friction,
+        ),
         "restitution": F(float, 0.3, check=fraction, doc="coefficient of restitution"),
-        "rolling_friction": F("float_or_off", rolling, check=nonneg, doc="epsd2 coefficient, or off"),
-        "cohesion_J_m3": F("float_or_off", cohesion, check=nonneg, doc="SJKR cohesion energy density"),
+        "rolling_friction": F(
+            "float_or_off",
+            None,
+            required=True,
+            check=nonneg,
+            doc="epsd2 coefficient, or off",
+            key_default=rolling,
+        ),
+        "cohesion_J_m3": F("float_or_off", OFF, check=nonneg, doc="SJKR cohesion energy density"),
     }
 
 
@@ -88,7 +106,7 @@ CASE_SCHEMA: dict[str, F] = {
     ),
     "material": F(
         {
-            "youngs_modulus_Pa": F(float, 1.7e6, check=positive),
+            "youngs_modulus_Pa": F(float, None, required=True, check=positive, key_default=1.7e6),
             "poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
             "tool_youngs_modulus_Pa": F(float, 2.2e9, check=positive),
             "tool_poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
@@ -96,9 +114,9 @@ CASE_SCHEMA: dict[str, F] = {
             "wall_poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
         }
     ),
-    "sand_sand": F(_interaction(0.7, 0.14, OFF)),
-    "sand_tool": F(_interaction(0.4, 0.14, OFF)),
-    "sand_wall": F(_interaction(0.5, 0.14, OFF)),
+    "sand_sand": F(_interaction(0.7, 0.14)),
+    "sand_tool": F(_interaction(0.4, 0.14)),
+    "sand_wall": F(_interaction(0.5, 0.14)),
     "contact": F(
         {
             "law": F(

@@ -27,6 +27,9 @@ class F:
     choices: tuple | None = None
     check: Callable[[Any], str | None] | None = None
     doc: str = ""
+    # the value a run key leaves out for a field that has no default (any more), so that
+    # runs stored before it became required keep their keys (calib.store.run_key)
+    key_default: Any = None
 
 
 def positive(v: Any) -> str | None:
@@ -142,7 +145,13 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
                 out[key] = validate(sub, f.kind, file, path + ".")
                 continue
             if f.required:
-                raise ConfigError("required key is missing", file, getattr(data, "line", None), path)
+                what = f" ({f.doc})" if f.doc else ""
+                raise ConfigError(
+                    f"required key is missing{what}: state it in the file",
+                    file,
+                    getattr(data, "line", None),
+                    path,
+                )
             out[key] = copy.deepcopy(f.default)
             continue
         v = data[key]

@@ -2,6 +2,7 @@
 test: sandbin
 name: katinas2025-sandbin-smoke
 particles: {radius_m: 0.008, count: 2500, density_kg_m3: 2650}
+material: {youngs_modulus_Pa: 1.7e6}   # the paper's Table 2
 contact: {law: rocky}   # Rocky: hysteretic linear spring, type C rolling (docs/contact.md)
 sand_sand: {friction: 0.7, restitution: 0.3, rolling_friction: 0.14}
 sand_tool: {friction: 0.4, restitution: 0.3, rolling_friction: 0.14}

@@ -13,7 +13,7 @@ as returned by :func:`calib.parsers.read_fix_print`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -56,6 +56,33 @@ class PileAngle:
     base_radius_m: float
     cone_deg: float
     n_bins: int
+    profile_r_m: list[float] = field(default_factory=list)  # all-azimuth surface h(r)
+    profile_h_m: list[float] = field(default_factory=list)
+    flank_intercept_m: float = math.nan  # the fitted flank h = intercept + slope r
+    flank_slope: float = math.nan
+
+
+def _profile(r: np.ndarray, top: np.ndarray, dr: float) -> tuple[np.ndarray, np.ndarray]:
+    """Surface profile h(r): per ring of width ``dr`` (m) the highest particle top.
+    Returns ring centres (m) and heights (m) of the occupied rings."""
+    idx = (r // dr).astype(np.int64)
+    h = np.full(int(idx.max()) + 1, -np.inf)
+    np.maximum.at(h, idx, top)  # surface = highest particle top in each ring
+    occupied = np.isfinite(h)
+    return (np.flatnonzero(occupied) + 0.5) * dr, h[occupied]
+
+
+def _flank_line(rc: np.ndarray, hc: np.ndarray, lo: float, hi: float) -> tuple[float, float, int]:
+    """Straight line h = a + b r through the flank of a profile: beyond the peak and
+    between ``lo`` and ``hi`` of its height (the cap and the toe excluded). Returns
+    (intercept a in m, slope b, bins used); NaNs with fewer than 3 bins."""
+    hmax = hc.max()
+    sel = (rc > rc[np.argmax(hc)]) & (hc > lo * hmax) & (hc < hi * hmax)
+    n = int(sel.sum())
+    if n < 3:
+        return math.nan, math.nan, n
+    slope, intercept = np.polyfit(rc[sel], hc[sel], 1)
+    return float(intercept), float(slope), n
 
 
 def _flank_fit(r: np.ndarray, top: np.ndarray, dr: float, lo: float, hi: float) -> tuple[float, int]:
@@ -65,20 +92,8 @@ def _flank_fit(r: np.ndarray, top: np.ndarray, dr: float, lo: float, hi: float) 
     """
     if len(r) == 0:
         return math.nan, 0
-    idx = (r // dr).astype(np.int64)
-    h = np.full(int(idx.max()) + 1, -np.inf)
-    np.maximum.at(h, idx, top)  # surface = highest particle top in each ring
-    occupied = np.isfinite(h)
-    rc = (np.flatnonzero(occupied) + 0.5) * dr
-    hc = h[occupied]
-    hmax = hc.max()
-    # Beyond the peak only, and inside the band: excludes the cap and the toe.
-    sel = (rc > rc[np.argmax(hc)]) & (hc > lo * hmax) & (hc < hi * hmax)
-    n = int(sel.sum())
-    if n < 3:
-        return math.nan, n
-    slope = np.polyfit(rc[sel], hc[sel], 1)[0]
-    return math.degrees(math.atan(-slope)), n
+    _, slope, n = _flank_line(*_profile(r, top, dr), lo, hi)
+    return (math.degrees(math.atan(-slope)) if n >= 3 else math.nan), n
 
 
 def pile_angle(
@@ -139,7 +154,13 @@ def pile_angle(
     bottom = (z - z0) < 2.5 * rmean  # first layer or so, where the base ends
     base = float(np.percentile(r[bottom], 99)) if bottom.any() else float(r.max())
     cone = math.degrees(math.atan2(height, base)) if base > 0 else math.nan
+    rc, hc = _profile(r, top, dr)
+    intercept, slope, _ = _flank_line(rc, hc, lo, hi)
     return PileAngle(
+        profile_r_m=[float(v) for v in rc],
+        profile_h_m=[float(v) for v in hc],
+        flank_intercept_m=intercept,
+        flank_slope=slope,
         angle_deg=angle,
         angle_all_deg=angle_all,
         sector_deg=sector_deg,

@@ -117,25 +117,119 @@ def _sim_vs_meas(
     return _png(fig, out / f"{name}.png"), df
 
 
-def _traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
-    parts = []
-    for i, t in enumerate(doe.targets):
-        if t.trace is None or point is None:
-            continue
-        runs = [r for r in recs if same_point(r.params, point) and r.condition == t.condition and r.ok]
-        fig, ax = plt.subplots(figsize=(6, 3.2))
-        col = "Fx_N" if t.measure.startswith("draught") else "Fz_N"
-        ax.plot(t.trace["x_m"], t.trace[col], color="k", lw=1, label="recorded")
+def _best_runs(recs: list[RunRecord], point: dict | None, condition: str) -> list[RunRecord]:
+    return [
+        r
+        for r in recs
+        if point is not None and same_point(r.params, point) and r.condition == condition and r.ok
+    ]
+
+
+def _conditions(doe: Doe) -> list[str]:
+    return list(doe.all_conditions())
+
+
+def _force_traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
+    """Draught against travel at the calibrated point, every condition, with the steady
+    window shaded and a recorded trace or a target's band where the doe has one."""
+    conds = [c for c in _conditions(doe) if _best_runs(recs, point, c)]
+    if not conds:
+        return ""
+    fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 3.2), squeeze=False)
+    for ax, c in zip(axes[0], conds, strict=True):
+        runs = _best_runs(recs, point, c)
         for r in runs[:5]:
             f = Path(r.run_dir) / "force.csv"
             if f.is_file():
                 d = pd.read_csv(f)
-                ax.plot(d["x_m"], d[col], lw=0.8, alpha=0.7, label=f"simulated, seed {r.replicate}")
+                ax.plot(d["x_m"], d["Fx_N"], lw=0.8, alpha=0.7, label=f"seed {r.replicate}")
+        w = runs[0].measures.get("window_m")
+        if isinstance(w, list) and len(w) == 2:
+            ax.axvspan(w[0], w[1], color="grey", alpha=0.12, label="steady window")
+        for t in doe.targets + doe.validation_targets:
+            if t.condition != c:
+                continue
+            if t.trace is not None and "Fx_N" in t.trace:
+                ax.plot(t.trace["x_m"], t.trace["Fx_N"], color="k", lw=1, label="recorded")
+            elif t.measure == "draught_N":
+                ax.axhspan(t.mean - t.sd, t.mean + t.sd, color="tab:green", alpha=0.2, label="measured ± sd")
+        ax.set_title(c, fontsize=9)
         ax.set_xlabel("travel x (m)")
-        ax.set_ylabel(f"{col.replace('_N', '')} (N)")
-        ax.legend(fontsize=7)
-        parts.append(_png(fig, out / f"trace_{i}.png"))
-    return "".join(parts)
+        ax.set_ylabel("draught (N)")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return _png(fig, out / "force_traces.png")
+
+
+def _pile_profiles(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
+    """The pile's surface h(r) at the calibrated point with its fitted flank, and the
+    measured angle's band drawn through the flank's midpoint."""
+    conds = [
+        c
+        for c in _conditions(doe)
+        if any("pile_profile_r_m" in r.measures for r in _best_runs(recs, point, c))
+    ]
+    if not conds:
+        return ""
+    fig, axes = plt.subplots(1, len(conds), figsize=(4.6 * len(conds), 3.4), squeeze=False)
+    for ax, c in zip(axes[0], conds, strict=True):
+        for r in _best_runs(recs, point, c)[:5]:
+            m = r.measures
+            if "pile_profile_r_m" not in m:
+                continue
+            rr, hh = np.array(m["pile_profile_r_m"]), np.array(m["pile_profile_h_m"])
+            (line,) = ax.plot(
+                rr * 1e3, hh * 1e3, ".", ms=3, label=f"seed {r.replicate}: {m['angle_deg']:.1f} deg"
+            )
+            a, b = m.get("pile_flank_m", [math.nan, math.nan])
+            if np.isfinite(a) and np.isfinite(b):
+                ax.plot(rr * 1e3, (a + b * rr) * 1e3, "-", color=line.get_color(), lw=0.8)
+        for t in doe.targets:
+            if t.condition == c and t.measure == "angle_deg":
+                ax.set_title(f"{c}: measured {t.mean:.2f} ± {t.sd:.2f} deg", fontsize=9)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("radius r (mm)")
+        ax.set_ylabel("surface height h (mm)")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return _png(fig, out / "pile_profiles.png")
+
+
+def _furrows(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
+    """The furrow across y at the calibrated point against the same bed before the pass."""
+    conds = [
+        c for c in _conditions(doe) if any("furrow_y_m" in r.measures for r in _best_runs(recs, point, c))
+    ]
+    if not conds:
+        return ""
+    fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 3.2), squeeze=False)
+    for ax, c in zip(axes[0], conds, strict=True):
+        for r in _best_runs(recs, point, c)[:3]:
+            m = r.measures
+            if "furrow_y_m" not in m:
+                continue
+            y = np.array(m["furrow_y_m"]) * 1e3
+            (line,) = ax.plot(
+                y,
+                np.array(m["furrow_z_m"]) * 1e3,
+                lw=1,
+                label=f"after, seed {r.replicate}: {m['furrow_area_mm2']:.0f} mm²",
+            )
+            if "furrow_z_before_m" in m:
+                ax.plot(
+                    y,
+                    np.array(m["furrow_z_before_m"]) * 1e3,
+                    "--",
+                    lw=0.8,
+                    color=line.get_color(),
+                    label="before",
+                )
+        ax.set_title(c, fontsize=9)
+        ax.set_xlabel("across the bin y (mm)")
+        ax.set_ylabel("surface z (mm)")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    return _png(fig, out / "furrows.png")
 
 
 def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.DataFrame]:
@@ -243,9 +337,13 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
         img, df = _sim_vs_meas(recs, doe.validation_targets, point, figs, "validation")
         parts += ["<h2>Validation (conditions not used for fitting)</h2>", img, _table(df)]
     parts += ["<h2>Convergence</h2>", _convergence(recs, doe, figs)]
-    tr = _traces(recs, doe, point, figs)
-    if tr:
-        parts += ["<h2>Force traces</h2>", tr]
+    for title, img in (
+        ("Force against travel at the calibrated point", _force_traces(recs, doe, point, figs)),
+        ("The pile's surface and its fitted flank", _pile_profiles(recs, doe, point, figs)),
+        ("The furrow against the bed before the pass", _furrows(recs, doe, point, figs)),
+    ):
+        if img:
+            parts += [f"<h2>{title}</h2>", img]
     img, sens = _sensitivity(table, doe, figs)
     if img:
         parts += ["<h2>Parameter sensitivity</h2>", img]

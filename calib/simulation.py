@@ -314,6 +314,9 @@ def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress |
         "base_radius_m": pa.base_radius_m,
         "particles": pa.n_particles,
         "sector_angles_deg": list(pa.sector_deg),
+        "pile_profile_r_m": pa.profile_r_m,
+        "pile_profile_h_m": pa.profile_h_m,
+        "pile_flank_m": [pa.flank_intercept_m, pa.flank_slope],  # h = a + b r
         "wall_s": out.wall_s,
         "loop_s": out.loop_s,
     }

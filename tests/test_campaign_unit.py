@@ -125,3 +125,47 @@ def test_running_jobs_show_their_own_progress(tmp_path):
     prog.tick({"k1": ("wing0 s1", tmp_path / "a"), "k2": ("wing1 s1", tmp_path / "b")})
     out = s.getvalue()
     assert "wing0 s1 tool pass 45 %" in out and "wing1 s1 starting" in out
+
+
+def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from calib.doe import load_doe
+    from calib.report import write_report
+    from calib.resources import cases_dir
+    from calib.store import Store
+
+    r = np.linspace(0.0, 0.1, 30)
+    pile = {
+        "angle_deg": 26.0,
+        "pile_profile_r_m": list(r),
+        "pile_profile_h_m": list(np.clip(0.05 - 0.5 * r, 0, None)),
+        "pile_flank_m": [0.05, -0.5],
+    }
+    run = tmp_path / "run1"
+    run.mkdir()
+    pd.DataFrame({"x_m": np.linspace(0, 0.2, 20), "Fx_N": np.linspace(0, 20, 20)}).to_csv(
+        run / "force.csv", index=False
+    )
+    tool = {
+        "draught_N": 20.0,
+        "window_m": [0.08, 0.19],
+        "furrow_y_m": [-0.05, 0.0, 0.05],
+        "furrow_z_m": [0.2, 0.15, 0.2],
+        "furrow_z_before_m": [0.2, 0.2, 0.2],
+        "furrow_area_mm2": 2500.0,
+    }
+    for name, doe_file, cond, measures in (
+        ("pile", cases_dir() / "smoke" / "doe_aor.yaml", "fast_lift", pile),
+        ("tool", cases_dir() / "diagnosis" / "doe.yaml", "d05", tool),
+    ):
+        out = tmp_path / name
+        s = Store(out / "campaign.sqlite")
+        s.claim("k", trial=0, phase="design", condition=cond, replicate=1, params={}, run_dir=str(run))
+        s.finish("k", "completed", measures, "", 1.0, 1.0)
+        s.set_meta("best_point", {})
+        write_report(load_doe(doe_file), out)
+    assert (tmp_path / "pile" / "plots" / "pile_profiles.png").is_file()
+    assert (tmp_path / "tool" / "plots" / "force_traces.png").is_file()
+    assert (tmp_path / "tool" / "plots" / "furrows.png").is_file()

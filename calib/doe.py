@@ -16,7 +16,6 @@ from typing import Any
 import pandas as pd
 
 from calib.config import (
-    ALIASES,
     CASE_SCHEMA,
     GROUP_ALIASES,
     MEASURES_BY_TEST,
@@ -27,11 +26,12 @@ from calib.config import (
     load_case,
     load_yaml,
     nonneg,
+    parameter_names,
     positive,
     resolve_name,
     validate,
 )
-from calib.errors import ConfigError
+from calib.errors import ConfigError, did_you_mean
 from calib.resources import find_case
 from calib.space import MAX_REPLICATES, Parameter, Target, level_number
 
@@ -233,15 +233,9 @@ def _check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) ->
         and parts[1] in CASE_SCHEMA[parts[0]].kind
     )
     if not ok:
-        import difflib
-
-        known = sorted(ALIASES) + [
-            f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind
-        ]
-        hint = difflib.get_close_matches(name, known, n=1)
         raise ConfigError(
             "not a case parameter"
-            + (f" (did you mean '{hint[0]}'?)" if hint else "")
+            + did_you_mean(name, parameter_names())
             + "; use an alias (E, mu_r, mu_s, mu_tool, ...) or section.key",
             path,
             line_of,
@@ -483,12 +477,9 @@ def _check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) ->
     known = MEASURES_BY_TEST[test]
     for i, t in enumerate(targets):
         if t.measure not in known:
-            import difflib
-
-            hint = difflib.get_close_matches(t.measure, known, n=1)
             raise _err(
                 f"'{t.measure}' is not a measure of a {test} test"
-                + (f" (did you mean '{hint[0]}'?)" if hint else "")
+                + did_you_mean(t.measure, known)
                 + f"; measures: {', '.join(known)}",
                 raw_t[i],
                 f"targets[{i}].measure",

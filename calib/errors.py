@@ -55,3 +55,11 @@ class ParseError(CalibError):
 
 class LiggghtsNotFound(CalibError):
     """The ``liggghts`` executable is not on PATH."""
+
+
+def did_you_mean(name: str, known) -> str:
+    """' (did you mean 'x'?)' for the closest of ``known`` to a misspelt ``name``, or ''."""
+    import difflib
+
+    hint = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    return f" (did you mean '{hint[0]}'?)" if hint else ""

@@ -30,6 +30,7 @@ from calib.config.case import (
     largest_radius_m,
     load_case,
     mean_particle_volume_m3,
+    parameter_names,
     parse_value,
     resolve_name,
 )
@@ -74,6 +75,7 @@ __all__ = [
     "load_yaml",
     "mean_particle_volume_m3",
     "nonneg",
+    "parameter_names",
     "parse_value",
     "plain_name",
     "positive",

@@ -4,7 +4,6 @@ geometry checks and ``--set`` overrides (docs/cases.md)."""
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +23,7 @@ from calib.config.schema import (
     positive,
     validate,
 )
-from calib.errors import ConfigError
+from calib.errors import ConfigError, did_you_mean
 
 TESTS = ("angle_of_repose", "sandbin", "plough")
 
@@ -306,6 +305,15 @@ class Case:
         return self.source.parent if self.source else Path.cwd()
 
 
+def parameter_names() -> list[str]:
+    """Every name a parameter or override may use: aliases, group aliases, section.key."""
+    return (
+        sorted(ALIASES)
+        + sorted(GROUP_ALIASES)
+        + [f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind]
+    )
+
+
 def resolve_name(name: str) -> str:
     """The case key a parameter name stands for (the first one, for a group alias)."""
     if name in GROUP_ALIASES:
@@ -483,14 +491,8 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
         schema: Any = CASE_SCHEMA
         for i, part in enumerate(parts):
             if not isinstance(schema, dict) or part not in schema:
-                known = (
-                    sorted(ALIASES)
-                    + sorted(GROUP_ALIASES)
-                    + [f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind]
-                )
-                hint = difflib.get_close_matches(path, known, n=1)
                 raise ConfigError(
-                    "unknown parameter" + (f" (did you mean '{hint[0]}'?)" if hint else ""), None, None, name
+                    "unknown parameter" + did_you_mean(path, parameter_names()), None, None, name
                 )
             f = schema[part]
             if i < len(parts) - 1:

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import re
 from collections.abc import Callable
@@ -13,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.config.located import OFF, Located
-from calib.errors import ConfigError
+from calib.errors import ConfigError, did_you_mean
 
 
 @dataclass
@@ -131,8 +130,7 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
     lines = getattr(data, "lines", {})
     for key in data:
         if key not in schema:
-            hint = difflib.get_close_matches(key, list(schema), n=1)
-            msg = "unknown key" + (f" (did you mean '{hint[0]}'?)" if hint else "")
+            msg = "unknown key" + did_you_mean(key, schema)
             msg += f"; allowed here: {', '.join(sorted(schema))}"
             raise ConfigError(msg, file, lines.get(key), prefix + key)
     out: dict[str, Any] = {}

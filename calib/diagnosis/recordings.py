@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,7 +24,7 @@ import pandas as pd
 from calib.config import MEASURES_BY_TEST
 from calib.diagnosis.features import FORCE, VALUE, FeatureTable
 from calib.doe import Doe
-from calib.errors import ConfigError
+from calib.errors import ConfigError, did_you_mean
 
 LEGACY_OBSERVABLES = {"draught": "draught_N", "vertical": "vertical_N"}
 # per-run columns that identify a row rather than measure something
@@ -126,8 +125,7 @@ def _conditions(df: pd.DataFrame, path: Path, doe: Doe) -> None:
     df["condition"] = df["condition"].astype(str).str.strip()
     for i, c in df["condition"].items():
         if c not in known:
-            hint = difflib.get_close_matches(c, list(known), n=1)
-            more = f" (did you mean '{hint[0]}'?)" if hint else f" (the doe defines {', '.join(known)})"
+            more = did_you_mean(c, known) or f" (the doe defines {', '.join(known)})"
             raise ConfigError(f"condition '{c}' is not in the doe{more}", path, int(i) + 2, "condition")
 
 
@@ -137,8 +135,8 @@ def _observable(name: str, unit: str | None, test: str, path: Path, row: int) ->
     if unit and not name.endswith(f"_{unit}"):
         name = f"{name}_{unit}"
     if name not in known:
-        hint = difflib.get_close_matches(name, known, n=1) or [m for m in known if m.startswith(name)][:1]
-        more = f" (did you mean '{hint[0]}'?)" if hint else ""
+        prefix = [m for m in known if m.startswith(name)][:1]  # 'angle' -> 'angle_deg'
+        more = did_you_mean(name, known) or (f" (did you mean '{prefix[0]}'?)" if prefix else "")
         raise ConfigError(
             f"'{name}' is no measure of a {test} test{more}; name the unit in the observable "
             f"({', '.join(known)}) or give a unit column",
@@ -185,10 +183,8 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
     unknown = [c for c in df.columns if c not in measures and c not in ID_COLUMNS]
     if unknown:
         known = observables_of(test)
-        hint = difflib.get_close_matches(unknown[0], known, n=1)
-        more = f" (did you mean '{hint[0]}'?)" if hint else ""
         raise ConfigError(
-            f"column '{unknown[0]}' is neither a measure of a {test} test{more} nor one of {sorted(ID_COLUMNS)}",
+            f"column '{unknown[0]}' is neither a measure of a {test} test{did_you_mean(unknown[0], known)} nor one of {sorted(ID_COLUMNS)}",
             path,
             1,
             unknown[0],

@@ -44,8 +44,8 @@ unit:
 	$(PY) -m pytest tests -q -m "not liggghts"
 
 lint:
-	ruff check calib tests bench
-	ruff format --check calib tests bench
+	ruff check calib tests bench scripts
+	ruff format --check calib tests bench scripts
 
 # figures, not timed tests: throughput and overhead, Dask against the local pool,
 # calibration efficiency against ACCES and GrainLearning, the diagnosis proof

@@ -90,7 +90,7 @@ def main() -> None:
         if not rs:
             continue
 
-        def med(k: str) -> str:
+        def med(k: str, rs: list[dict] = rs) -> str:
             v = [float(r[k]) for r in rs if r[k] not in ("", None)]
             return f"{statistics.median(v):.3g}" if v else ""
 

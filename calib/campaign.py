@@ -364,6 +364,7 @@ class Campaign:
                 cfg["verify_replicates"],
                 cfg["seed"],
                 cfg.get("settings"),
+                cfg.get("max_verify_replicates", 0),
             )
         except (KeyError, TypeError) as exc:
             known = ", ".join(SurrogateSettings.__dataclass_fields__)
@@ -430,6 +431,7 @@ class Campaign:
         self.store.set_meta("out_of_reach", reach)
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
+        self.store.set_meta("verifications", getattr(opt, "verifications", []))
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             self.validate(best_point)
         self.write_best(best_point, declared, reach)
@@ -486,6 +488,9 @@ class Campaign:
             payload["predicted"] = {k: {"mean": v[0], "sd": v[1]} for k, v in declared.predicted.items()}
             if declared.uncertainty:
                 payload["plausible_range"] = {k: list(v) for k, v in declared.uncertainty.items()}
+        last = (self.store.get_meta("verifications") or [None])[-1]
+        if last:
+            payload["verification"] = verification_text(last)
         path = self.out / "best.yaml"
         path.write_text(yaml.safe_dump(_plain(payload), sort_keys=False))
         if point is not None:
@@ -545,6 +550,27 @@ def _declaration_json(d: Declaration) -> dict[str, Any]:
         "note": d.note,
         "uncertainty": d.uncertainty,
     }
+
+
+def verification_text(v: dict[str, Any]) -> str:
+    """One equivalence test in words: its verdict, the seeds, each target's interval
+    against its margin, and how many seeds would settle an undecided one."""
+    parts = []
+    for name, d in v.get("targets", {}).items():
+        if "ci90" not in d:
+            parts.append(f"{name}: {d.get('n', 0)} usable seed(s), margin +-{d['margin']:.3g}")
+            continue
+        lo, hi = d["ci90"]
+        need = (
+            f"; about {d['seeds_needed']} seeds would settle it"
+            if d.get("seeds_needed") and v["verdict"] == "undecided"
+            else ""
+        )
+        parts.append(
+            f"{name}: sim - target {d['mean_minus_target']:+.3g}, 90 % CI [{lo:+.3g}, {hi:+.3g}] against "
+            f"+-{d['margin']:.3g} (seed sd {d['sd']:.3g}){need}"
+        )
+    return f"{v['verdict']} after {v['seeds']} verification seeds; " + "; ".join(parts)
 
 
 def run_campaign(

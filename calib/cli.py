@@ -257,11 +257,12 @@ def run(
     Example: calib run smoke/doe_aor --out out/aor --jobs 2
     """
 
-    from calib.campaign import run_campaign
+    from calib.campaign import run_campaign, verification_text
     from calib.doe import load_doe
     from calib.executors import make_executor
     from calib.optimisers import out_of_reach_text
     from calib.report import write_report
+    from calib.store import Store
 
     try:
         if executor not in EXECUTORS:
@@ -288,6 +289,9 @@ def run(
         if res.out_of_reach:
             typer.echo("search stopped early: " + out_of_reach_text(res.out_of_reach))
         typer.echo(f"not declared within the budget; best observed: {res.best_point}")
+    last = (Store(folder / "campaign.sqlite").get_meta("verifications") or [None])[-1]
+    if last:
+        typer.echo(f"verification: {verification_text(last)}")
     typer.echo(f"best parameters: {folder / 'best.yaml'}")
     typer.echo(f"report: {page}")
     for name in ("best_case.yaml", "runs.csv"):

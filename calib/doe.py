@@ -59,6 +59,12 @@ TARGET_SCHEMA = {
     "trace": F(str, "", doc="CSV of a recorded trace (x_m, Fx_N, ...)"),
     "window_m": F("list", None),
     "weight": F(float, 1.0, check=positive),
+    "tolerance": F(
+        float,
+        None,
+        check=positive,
+        doc="equivalence margin in the measure's units (default: doe tolerance x sd)",
+    ),
 }
 
 
@@ -95,6 +101,12 @@ DOE_SCHEMA: dict[str, F] = {
             ),
             "verify_replicates": F(
                 int, 3, check=_replicates, doc="fresh seeds at the declared point before it is trusted"
+            ),
+            "max_verify_replicates": F(
+                int,
+                0,
+                check=_replicates,
+                doc="most verification seeds an undecided test may grow to (0: 4 x verify)",
             ),
             "seed": F(int, 0),
             "batch": F(int, 0, check=nonneg, doc="points asked at once (0: = jobs)"),
@@ -305,6 +317,7 @@ def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
                 v["weight"],
                 trace,
                 win,
+                v["tolerance"],
             )
         )
     return out

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import stats
 from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import minimize
 from scipy.stats import qmc
@@ -204,10 +205,12 @@ class _Base:
         replicates: int = 1,
         verify: int = 3,
         seed: int = 0,
+        max_verify: int = 0,
     ):
         self.params, self.targets = params, targets
         self.k = tolerance
         self.replicates, self.verify = replicates, verify
+        self.max_verify = max(max_verify or 4 * verify, verify)
         self.seed = seed
         self.obs: list[tuple[Point, dict[str, float] | None]] = []
         self.declared: Declaration | None = None
@@ -235,6 +238,8 @@ class SurrogateOptimiser(_Base):
         self.settings = settings or SurrogateSettings()
         self._verifying: Point | None = None
         self._verify_start = 0
+        self._verify_target = 0  # seeds the current verification has asked for
+        self.verifications: list[dict[str, Any]] = []  # every equivalence test, for the record
         self.gps: dict[str, GaussianProcess] = {}
         self._bad: list[np.ndarray] = []  # points whose verification runs all failed
         self._cooldown = False
@@ -320,6 +325,7 @@ class SurrogateOptimiser(_Base):
         if inside and self._verifying is None and not self._cooldown and not near_bad:
             if self.verify > 0:
                 self._verifying, self._verify_start = self.point(best), self.runs
+                self._verify_target = self.verify
             else:
                 self.declared = Declaration(
                     self.point(best), pred, self.runs, "model inside band", self._intervals(U, best)
@@ -339,43 +345,70 @@ class SurrogateOptimiser(_Base):
             out[p.name] = (lo, hi) if not p.discrete else (str(lo), str(hi))
         return out
 
-    def _verified(self) -> bool:
-        """After the verify runs: is their mean inside the band (measured scatter
-        combined with their own standard error)?"""
+    def _equivalence(self) -> str:
+        """The verification as an equivalence test (two one-sided tests at 5 %): the
+        90 % confidence interval of (simulated mean - target), from the verification
+        seeds' own scatter with Student's t, must lie inside +-margin for every target
+        (:meth:`Target.margin`). Returns 'equivalent', 'different' (the mean itself is
+        outside the margin) or 'undecided' (more seeds could settle it). A noisier model
+        thus needs more seeds, never fewer; each test is kept in ``verifications``."""
         vals = [v for p, v in self.obs[self._verify_start :] if v is not None]
-        if len(vals) < self.verify:
-            return False
+        record: dict[str, Any] = {"point": dict(self._verifying or {}), "seeds": len(vals), "targets": {}}
+        verdict = "equivalent" if vals else "different"
         for t in self.targets:
             ys = np.array([v[t.name] for v in vals if t.name in v], float)
-            sd = ys.std(ddof=1) if len(ys) > 1 else self.gps[t.name].noise_sd
-            if abs(ys.mean() - t.mean) > tolerance_band(t, self.k, sd, len(ys)):
-                return False
-        return True
+            delta = t.margin(self.k)
+            if len(ys) < 2:
+                record["targets"][t.name] = {"n": len(ys), "margin": delta}
+                verdict = "different" if not len(ys) else ("undecided" if verdict != "different" else verdict)
+                continue
+            diff, sd, n = float(ys.mean() - t.mean), float(ys.std(ddof=1)), len(ys)
+            half = float(stats.t.ppf(0.95, n - 1)) * sd / math.sqrt(n)
+            need = math.ceil((half * math.sqrt(n) / (delta - abs(diff))) ** 2) if abs(diff) < delta else None
+            record["targets"][t.name] = {
+                "n": n,
+                "mean_minus_target": diff,
+                "ci90": [diff - half, diff + half],
+                "margin": delta,
+                "sd": sd,
+                "seeds_needed": need,
+            }
+            if abs(diff) >= delta:
+                verdict = "different"
+            elif abs(diff) + half >= delta and verdict == "equivalent":
+                verdict = "undecided"
+        record["verdict"] = verdict
+        self.verifications.append(record)
+        return verdict
 
     def ask(self, n: int = 1) -> list[Ask]:
         if self.declared:
             return []
         if self._verifying is not None:
             done = self.runs - self._verify_start
-            if done < self.verify:
-                return [Ask(self._verifying, self.verify - done, "verify")]
-            if self._fit():
+            if done < self._verify_target:
+                return [Ask(self._verifying, self._verify_target - done, "verify")]
+            verdict = self._equivalence()
+            if verdict == "undecided" and self._verify_target < self.max_verify:
+                # the interval straddles the margin: more seeds, up to max_verify
+                self._verify_target = min(self.max_verify, 2 * self._verify_target)
+                return [Ask(self._verifying, self._verify_target - done, "verify")]
+            if verdict == "equivalent" and self._fit():
                 U = self._candidates()
-                loss = self._expected_loss(U)
-                if self._verified():
-                    best = self.u(self._verifying)
-                    pred = {
-                        t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None]))
-                        for t in self.targets
-                    }
-                    self.declared = Declaration(
-                        self._verifying,
-                        pred,
-                        self.runs,
-                        "verified with fresh seeds",
-                        self._intervals(U, best),
-                    )
-                    return []
+                best = self.u(self._verifying)
+                pred = {
+                    t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None]))
+                    for t in self.targets
+                }
+                n = self.verifications[-1]["seeds"]
+                self.declared = Declaration(
+                    self._verifying,
+                    pred,
+                    self.runs,
+                    f"equivalent to the targets on {n} fresh seeds (90 % CI within the margin)",
+                    self._intervals(U, best),
+                )
+                return []
             # failed verification: its runs stay as data; search at least one batch before
             # verifying again, and never re-verify a point whose verification runs all failed
             if not any(v is not None for _, v in self.obs[self._verify_start :]):
@@ -505,6 +538,7 @@ def make_optimiser(
     verify: int,
     seed: int,
     settings: dict[str, Any] | None = None,
+    max_verify: int = 0,
 ) -> _Base:
     """The optimiser of a doe's ``optimiser.kind``; ``settings`` (the surrogate's only)
     override :class:`SurrogateSettings`."""
@@ -512,4 +546,13 @@ def make_optimiser(
     kw: dict[str, Any] = {}
     if kind == "surrogate":
         kw["settings"] = SurrogateSettings.from_mapping(settings)
-    return cls(params, targets, tolerance=tolerance, replicates=replicates, verify=verify, seed=seed, **kw)
+    return cls(
+        params,
+        targets,
+        tolerance=tolerance,
+        replicates=replicates,
+        verify=verify,
+        seed=seed,
+        max_verify=max_verify,
+        **kw,
+    )

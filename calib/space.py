@@ -83,6 +83,12 @@ class Target:
     weight: float = 1.0
     trace: pd.DataFrame | None = None
     window_m: tuple[float, float] | None = None
+    tolerance: float | None = None  # equivalence margin, in the measure's units
+
+    def margin(self, k: float) -> float:
+        """The equivalence margin a calibration must show the simulated mean within:
+        the stated ``tolerance``, else k times the measured sd."""
+        return self.tolerance if self.tolerance is not None else k * self.sd
 
 
 def stored_point(point: dict[str, Any]) -> dict[str, Any]:

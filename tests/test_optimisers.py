@@ -51,15 +51,19 @@ def test_surrogate_declares_a_point_that_verifies(seed):
     opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, seed=seed)
     for p in latin_hypercube([MU], 4, seed=seed):
         opt.tell(p, {"angle": f(p)})
-    while opt.declared is None and opt.runs < 40:
+    # the declaration is an equivalence test (the 90 % CI of the verified mean within the
+    # margin, 2 x 0.5 deg): with 1.5 deg of seed scatter it takes more seeds than the
+    # old band did, and the declared point is that much closer to the target
+    while opt.declared is None and opt.runs < 80:
         for a in opt.ask(2):
             for _ in range(a.replicates):
                 opt.tell(a.point, {"angle": f(a.point)})
-    assert opt.declared is not None, "no declaration within 40 runs"
+    assert opt.declared is not None, "no declaration within 80 runs"
     true = 15 + 25 * opt.declared.point["mu_r"]
-    band = 2.0 * np.sqrt(0.5**2 + 1.5**2 / 5)
-    assert abs(true - 26.0) < band
-    assert opt.declared.runs_used <= 40
+    assert abs(true - 26.0) < target.margin(2.0) == 1.0
+    assert opt.declared.runs_used <= 80
+    last = opt.verifications[-1]
+    assert last["verdict"] == "equivalent" and last["seeds"] >= 3
 
 
 def test_surrogate_stops_early_when_the_target_is_out_of_reach():
@@ -126,3 +130,25 @@ def test_surrogate_settings_override_and_are_checked():
         SurrogateSettings.from_mapping({"candidates": "many"})
     opt = make_optimiser("surrogate", [], [], 2.0, 1, 3, 0, {"restarts": 1})
     assert opt.settings.restarts == 1
+
+
+def test_a_noisier_model_needs_more_verification_seeds_never_fewer():
+    # the same true response, seed scatter 0.3 against 1.5 deg: the noisy model must
+    # grow its verification (or fail it), where the quiet one is settled with 3 seeds
+    def seeds_used(noise: float) -> tuple[str, int]:
+        rng = np.random.default_rng(0)
+        target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
+        opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, max_verify=12, seed=0)
+        opt._verifying, opt._verify_start, opt._verify_target = {"mu_r": 0.44}, 0, 3
+        point = {"mu_r": 0.44}  # 15 + 25 x 0.44 = 26 deg: on target
+        while True:
+            asks = opt.ask(1)
+            if not asks or asks[0].phase != "verify":
+                return opt.verifications[-1]["verdict"], opt.verifications[-1]["seeds"]
+            for _ in range(asks[0].replicates):
+                opt.tell(point, {"angle": 15 + 25 * point["mu_r"] + rng.normal(0, noise)})
+
+    quiet, noisy = seeds_used(0.3), seeds_used(1.5)
+    assert quiet == ("equivalent", 3)
+    assert noisy[1] > 3
+

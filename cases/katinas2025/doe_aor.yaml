@@ -8,9 +8,10 @@ parameters:
 conditions:
   lift: {}
 targets:
-  - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5}
+  # declared only when the verified mean is within +-0.5 deg (an equivalence test)
+  - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5, tolerance: 0.5}
 design: {kind: lhs, runs: 6, seed: 0}
-optimiser: {kind: surrogate, replicates: 1, verify_replicates: 4, seed: 0}
-budget: 24
+optimiser: {kind: surrogate, replicates: 1, verify_replicates: 4, max_verify_replicates: 16, seed: 0}
+budget: 40
 tolerance: 2.0
 jobs: 2

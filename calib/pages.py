@@ -34,10 +34,14 @@ def fmt(v: Any) -> str:
     return html.escape(str(v))
 
 
-def table(df: pd.DataFrame) -> str:
+def table(df: pd.DataFrame, raw: tuple[str, ...] = ()) -> str:
+    """An HTML table; the columns in ``raw`` hold HTML made by calib (links), the rest
+    is escaped."""
     head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
+    is_raw = [c in raw for c in df.columns]
     body = "".join(
-        "<tr>" + "".join(f"<td>{fmt(v)}</td>" for v in row) + "</tr>" for row in df.itertuples(index=False)
+        "<tr>" + "".join(f"<td>{v if r else fmt(v)}</td>" for v, r in zip(row, is_raw, strict=True)) + "</tr>"
+        for row in df.itertuples(index=False)
     )
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 

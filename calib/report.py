@@ -117,6 +117,16 @@ def _sim_vs_meas(
     return _png(fig, out / f"{name}.png"), df
 
 
+def _folder_link(run_dir: str, out: Path) -> str:
+    if not run_dir:
+        return ""
+    try:
+        rel = Path(run_dir).resolve().relative_to(out.resolve())
+    except ValueError:
+        rel = Path(run_dir)
+    return f'<a href="{html.escape(str(rel))}/">{html.escape(rel.name)}</a>'
+
+
 def _best_runs(recs: list[RunRecord], point: dict | None, condition: str) -> list[RunRecord]:
     return [
         r
@@ -358,7 +368,14 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
             or c in ("trial", "phase", "condition", "replicate", "status", "wall_s", "message")
             or c in {t.measure for t in doe.targets + doe.validation_targets}
         ]
-        parts += ["<h2>All runs</h2>", _table(table[keep])]
+        runs = table[keep].copy()
+        dirs = {r.key: r.run_dir for r in recs}
+        # a link from each row to its run folder (relative, so a moved campaign keeps them)
+        runs["run folder"] = [
+            _folder_link(dirs.get(k, ""), out)
+            for k in (table["key"] if "key" in table else [""] * len(table))
+        ]
+        parts += ["<h2>All runs</h2>", _table(runs, raw=("run folder",))]
     page = (
         f"<!doctype html><html><head><meta charset='utf-8'><title>calib report: "
         f"{html.escape(doe.name)}</title><style>{CSS}</style></head><body>{''.join(parts)}</body></html>"

@@ -65,7 +65,9 @@ class CampaignProgress:
     """Runs done, best so far, time per run and ETA: one updating line on a terminal,
     a plain log line per finished run otherwise."""
 
-    def __init__(self, budget: int, stream=sys.stderr):
+    def __init__(self, budget: int, stream=None):
+        # the stream of the moment, not of import time (a test or a caller may swap it)
+        stream = stream if stream is not None else sys.stderr
         self.budget, self.stream = budget, stream
         self.tty = stream.isatty()
         self.t0 = time.monotonic()

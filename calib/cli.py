@@ -51,8 +51,8 @@ class StepProgress:
     """Live progress of one LIGGGHTS run: an updating line on a terminal, plain
     log lines (every 10 %) otherwise."""
 
-    def __init__(self, label: str = "", stream=sys.stderr):
-        self.stream, self.label = stream, label
+    def __init__(self, label: str = "", stream=None):
+        self.stream, self.label = (stream if stream is not None else sys.stderr), label
         self.tty = stream.isatty()
         self.t0 = time.monotonic()
         self.last_decile: dict[str, int] = {}

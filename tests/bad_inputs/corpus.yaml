@@ -1264,3 +1264,80 @@
     '
   exit: 2
   message: no usable feature
+- id: recordings-per-run-one-row
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,seed,draught_N
+    d05,1,20
+  exit: 2
+  message: at least two per condition
+- id: recordings-per-run-unknown-column
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,seed,draught_N,colour
+    d05,1,20,red
+    d05,2,21,red
+  exit: 2
+  message: ["column 'colour'", "neither a measure"]
+- id: recordings-per-run-all-nan
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,seed,draught_N
+    d05,1,
+    d05,2,
+  exit: 2
+  message: holds no values
+- id: recordings-scalar-zero-sd-over-repeats
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,observable,mean,sd,n
+    d05,draught_N,20,0,4
+  exit: 2
+  message: sd 0 over several measurements
+- id: recordings-angle-for-a-tool
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,observable,mean,sd,n
+    d05,angle_deg,30,1,3
+  exit: 2
+  message: no measure of a sandbin test
+- id: recordings-pile-angle-without-unit
+  command: diagnose
+  case: smoke/aor
+  doe: diagnosis/doe_aor
+  recordings: |
+    condition,observable,mean,sd,n
+    fast_lift,angle,30,1,3
+  exit: 2
+  message: did you mean 'angle_deg'
+- id: recordings-traces-for-a-pile
+  command: diagnose
+  case: smoke/aor
+  doe: diagnosis/doe_aor
+  recordings: |
+    condition,x_m,Fx_N
+    fast_lift,0.0,1.0
+    fast_lift,0.1,1.0
+  exit: 2
+  message: force traces, but the doe's case is a angle_of_repose test
+- id: diagnosis-unknown-setting
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  doe_set:
+    diagnosis: {bic_margn: 4}
+  recordings: |
+    condition,observable,mean,sd,n
+    d05,draught_N,20,1,3
+  exit: 2
+  message: ["unknown diagnosis setting", "bic_margn"]

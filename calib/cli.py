@@ -53,7 +53,7 @@ class StepProgress:
 
     def __init__(self, label: str = "", stream=None):
         self.stream, self.label = (stream if stream is not None else sys.stderr), label
-        self.tty = stream.isatty()
+        self.tty = self.stream.isatty()
         self.t0 = time.monotonic()
         self.last_decile: dict[str, int] = {}
 

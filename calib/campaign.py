@@ -75,6 +75,7 @@ class CampaignProgress:
         self.finished = 0  # finished by this process: the time per run is measured on these
         self.line = ""  # the last summary, which the running jobs' progress is appended to
         self.tick_s = 2.0
+        self._lock = threading.Lock()
 
     def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
@@ -170,6 +171,8 @@ class _Plan:
         n = replicates
         if n * self.n_conditions > self.budget_left:
             n = self.budget_left // self.n_conditions if partial else 0
+        if phase == "verify":
+            n = min(n, VALIDATION_SEED0 - first)  # never into the validation seeds' range
         if n <= 0:
             return []
         self.seed_next[key] = first + n
@@ -263,8 +266,10 @@ class Campaign:
         own = self.executor is None
         ex = self.executor or LocalExecutor(self.jobs)
         stop = threading.Event()
+        ticker = None
         if not self.quiet and self.progress.tty:
-            threading.Thread(target=self._ticker, args=(running, stop), daemon=True).start()
+            ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
+            ticker.start()
         try:
             for i, spec in enumerate(specs):
                 rec, job = self._claim(spec)
@@ -298,17 +303,15 @@ class Campaign:
                     )
         finally:
             stop.set()
+            if ticker is not None:
+                ticker.join()
             if own:
                 ex.shutdown()
         return [r for r in out if r is not None]
 
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
         while not stop.wait(self.progress.tick_s):
-            try:
-                snapshot = dict(running)
-            except RuntimeError:  # changed while copied: the next tick shows it
-                continue
-            self.progress.tick(snapshot)
+            self.progress.tick(dict(running))
 
     # ------------------------------------------------------------- the loop
 
@@ -337,7 +340,8 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
-        preflight_doe(doe)  # a mesh that does not fit fails here, before any budget is spent
+        if not doe.preflighted:
+            preflight_doe(doe)  # a mesh that does not fit fails here, before any budget is spent
         opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
@@ -356,23 +360,25 @@ class Campaign:
 
     def _optimiser(self) -> Any:
         doe, cfg = self.doe, self.doe.optimiser
-        try:
-            return make_optimiser(
-                cfg["kind"],
-                doe.parameters,
-                doe.targets,
-                doe.tolerance,
-                cfg["replicates"],
-                cfg["verify_replicates"],
-                cfg["seed"],
-                cfg.get("settings"),
-                cfg.get("max_verify_replicates", 0),
-            )
-        except (KeyError, TypeError) as exc:
-            known = ", ".join(SurrogateSettings.__dataclass_fields__)
-            raise ConfigError(
-                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
-            ) from None
+        if cfg["kind"] == "surrogate":
+            try:
+                SurrogateSettings.from_mapping(cfg.get("settings"))
+            except (KeyError, TypeError) as exc:
+                known = ", ".join(SurrogateSettings.__dataclass_fields__)
+                raise ConfigError(
+                    f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
+                ) from None
+        return make_optimiser(
+            cfg["kind"],
+            doe.parameters,
+            doe.targets,
+            doe.tolerance,
+            cfg["replicates"],
+            cfg["verify_replicates"],
+            cfg["seed"],
+            cfg.get("settings"),
+            cfg.get("max_verify_replicates", 0),
+        )
 
     def _tell(
         self, opt: Any, point: Point, recs: list[RunRecord], reps: list[int], feed: bool = True

@@ -150,6 +150,7 @@ class Doe:
     diagnosis: dict[str, Any] = field(default_factory=dict)  # DiagnosisSettings overrides
     diagnosis_line: int | None = None
     parameter_lines: dict[str, int | None] = field(default_factory=dict)  # doe.yaml line of each
+    preflighted: bool = False  # its decks were checked (simulation.preflight_doe); subsets inherit it
 
     def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
         """The case of one run: base case + condition + parameters + replicate seed."""
@@ -342,6 +343,8 @@ def load_doe(
     path = Path(find_case(path)).resolve()  # a file, or a shipped doe such as smoke/doe_aor
     raw = load_yaml(path)
     v = validate(raw, DOE_SCHEMA, path)
+    opt_raw = raw.get("optimiser") if isinstance(raw.get("optimiser"), dict) else {}
+    v["optimiser"]["settings"] = dict(_mapping(opt_raw.get("settings"), path, "optimiser.settings"))
     if budget is not None:
         if budget < 1:
             raise ConfigError(f"--budget {budget}: at least 1 simulation", path, None, "budget")
@@ -377,7 +380,7 @@ def load_doe(
         vconds,
         vtargets,
         v["validation"]["replicates"],
-        dict(raw.get("diagnosis") or {}),
+        dict(_mapping(raw.get("diagnosis"), path, "diagnosis")),
         getattr(raw.get("diagnosis"), "line", None),
         lines,
     )

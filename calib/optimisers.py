@@ -76,6 +76,8 @@ class SurrogateSettings:
     def from_mapping(cls, values: dict[str, Any] | None) -> SurrogateSettings:
         """Defaults with ``values`` on top; an unknown name raises KeyError, a value of the
         wrong kind TypeError (both name the key)."""
+        if values is not None and not isinstance(values, dict):
+            raise TypeError(f"expected a mapping NAME: value, got {values!r}")
         defaults, values = cls(), dict(values or {})
         bad = sorted(set(values) - set(cls.__dataclass_fields__))
         if bad:
@@ -88,8 +90,9 @@ class SurrogateSettings:
                     isinstance(v, (list, tuple))
                     and len(v) == 2
                     and all(isinstance(x, (int, float)) for x in v)
+                    and 0 < v[0] < v[1]
                 ):
-                    raise TypeError(f"{k}: {v!r} is not a pair [low, high]")
+                    raise TypeError(f"{k}: {v!r} is not a pair [low, high] with 0 < low < high")
                 v = (float(v[0]), float(v[1]))
             elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
                 raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
@@ -210,7 +213,8 @@ class _Base:
         self.params, self.targets = params, targets
         self.k = tolerance
         self.replicates, self.verify = replicates, verify
-        self.max_verify = max(max_verify or 4 * verify, verify)
+        # an equivalence test needs a scatter, so at least two seeds when it verifies at all
+        self.max_verify = max(max_verify or 4 * verify, verify, 2 if verify else 0)
         self.seed = seed
         self.obs: list[tuple[Point, dict[str, float] | None]] = []
         self.declared: Declaration | None = None
@@ -242,6 +246,7 @@ class SurrogateOptimiser(_Base):
         self.verifications: list[dict[str, Any]] = []  # every equivalence test, for the record
         self.gps: dict[str, GaussianProcess] = {}
         self._bad: list[np.ndarray] = []  # points whose verification runs all failed
+        self._tested: list[np.ndarray] = []  # points whose equivalence test failed
         self._cooldown = False
         self.history: list[dict[str, Any]] = []
         self.out_of_reach: dict[str, Any] | None = None
@@ -321,7 +326,9 @@ class SurrogateOptimiser(_Base):
         self.history.append(
             {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
         )
-        near_bad = any(np.linalg.norm(best - b) < self.settings.failed_exclusion_radius for b in self._bad)
+        near_bad = any(
+            np.linalg.norm(best - b) < self.settings.failed_exclusion_radius for b in self._bad
+        ) or any(np.linalg.norm(best - b) < 1e-3 for b in self._tested)
         if inside and self._verifying is None and not self._cooldown and not near_bad:
             if self.verify > 0:
                 self._verifying, self._verify_start = self.point(best), self.runs
@@ -357,6 +364,7 @@ class SurrogateOptimiser(_Base):
         verdict = "equivalent" if vals else "different"
         for t in self.targets:
             ys = np.array([v[t.name] for v in vals if t.name in v], float)
+            ys = ys[np.isfinite(ys)]  # a run without a value is no evidence either way
             delta = t.margin(self.k)
             if len(ys) < 2:
                 record["targets"][t.name] = {"n": len(ys), "margin": delta}
@@ -410,7 +418,10 @@ class SurrogateOptimiser(_Base):
                 )
                 return []
             # failed verification: its runs stay as data; search at least one batch before
-            # verifying again, and never re-verify a point whose verification runs all failed
+            # verifying again. This very point is never tested again (a fresh test of it
+            # would be another 5 % chance to pass by luck), and a point whose verification
+            # runs all failed keeps its neighbourhood closed too
+            self._tested.append(self.u(self._verifying))
             if not any(v is not None for _, v in self.obs[self._verify_start :]):
                 self._bad.append(self.u(self._verifying))
             self._verifying = None

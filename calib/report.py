@@ -135,14 +135,14 @@ def _best_runs(recs: list[RunRecord], point: dict | None, condition: str) -> lis
     ]
 
 
-def _conditions(doe: Doe) -> list[str]:
-    return list(doe.all_conditions())
-
-
 def _force_traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
     """Draught against travel at the calibrated point, every condition, with the steady
     window shaded and a recorded trace or a target's band where the doe has one."""
-    conds = [c for c in _conditions(doe) if _best_runs(recs, point, c)]
+    conds = [
+        c
+        for c in doe.all_conditions()
+        if any((Path(r.run_dir) / "force.csv").is_file() for r in _best_runs(recs, point, c))
+    ]
     if not conds:
         return ""
     fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 3.2), squeeze=False)
@@ -176,7 +176,7 @@ def _pile_profiles(recs: list[RunRecord], doe: Doe, point: dict | None, out: Pat
     measured angle's band drawn through the flank's midpoint."""
     conds = [
         c
-        for c in _conditions(doe)
+        for c in doe.all_conditions()
         if any("pile_profile_r_m" in r.measures for r in _best_runs(recs, point, c))
     ]
     if not conds:
@@ -208,7 +208,7 @@ def _pile_profiles(recs: list[RunRecord], doe: Doe, point: dict | None, out: Pat
 def _furrows(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
     """The furrow across y at the calibrated point against the same bed before the pass."""
     conds = [
-        c for c in _conditions(doe) if any("furrow_y_m" in r.measures for r in _best_runs(recs, point, c))
+        c for c in doe.all_conditions() if any("furrow_y_m" in r.measures for r in _best_runs(recs, point, c))
     ]
     if not conds:
         return ""

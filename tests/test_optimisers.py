@@ -48,20 +48,21 @@ def test_surrogate_declares_a_point_that_verifies(seed):
     rng = np.random.default_rng(100 + seed)
     f = noisy_pile(rng)
     target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
-    opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, seed=seed)
+    # up to 24 verification seeds: 1.5 deg of scatter against a 1 deg margin needs 12-24
+    opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, max_verify=24, seed=seed)
     for p in latin_hypercube([MU], 4, seed=seed):
         opt.tell(p, {"angle": f(p)})
     # the declaration is an equivalence test (the 90 % CI of the verified mean within the
     # margin, 2 x 0.5 deg): with 1.5 deg of seed scatter it takes more seeds than the
     # old band did, and the declared point is that much closer to the target
-    while opt.declared is None and opt.runs < 80:
+    while opt.declared is None and opt.runs < 100:
         for a in opt.ask(2):
             for _ in range(a.replicates):
                 opt.tell(a.point, {"angle": f(a.point)})
-    assert opt.declared is not None, "no declaration within 80 runs"
+    assert opt.declared is not None, "no declaration within 100 runs"
     true = 15 + 25 * opt.declared.point["mu_r"]
     assert abs(true - 26.0) < target.margin(2.0) == 1.0
-    assert opt.declared.runs_used <= 80
+    assert opt.declared.runs_used <= 100
     last = opt.verifications[-1]
     assert last["verdict"] == "equivalent" and last["seeds"] >= 3
 

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -65,7 +65,7 @@ from calib.diagnosis.sims import Approach, SimContext, SimSet, Simulator, defaul
 from calib.doe import BED_LEVEL, Doe
 from calib.errors import CalibError, ConfigError
 from calib.jsonable import json_default
-from calib.simulation import steady_window
+from calib.simulation import preflight_doe, steady_window
 
 __all__ = [
     "CATALOGUE",
@@ -109,6 +109,8 @@ class Diagnoser:
 
     def run(self) -> dict[str, Any]:
         self.out.mkdir(parents=True, exist_ok=True)
+        preflight_doe(self.doe)  # once: every sub-campaign below runs on these decks
+        self.doe = replace(self.doe, preflighted=True)
         self.sim = Simulator(self.doe, self.cache or default_cache(), self.replicates, self.jobs, self._say)
         conds, fitted, held = self._conditions()
         self.ctx = self._context(conds)
@@ -143,7 +145,8 @@ class Diagnoser:
     # ------------------------------------------------------------------ helpers
 
     def _conditions(self) -> tuple[list[str], list[str], list[str]]:
-        conds = self.recordings.conditions
+        order = list(self.doe.all_conditions())
+        conds = sorted(self.recordings.conditions, key=order.index)  # the doe's order
         if self.held_out is None:
             held = [conds[-1]] if len(conds) >= 3 else []
         else:
@@ -225,9 +228,12 @@ class Diagnoser:
     def _residuals(
         self, rec: FeatureTable, sim: FeatureTable, fitted: list[str]
     ) -> tuple[Residuals, Residuals, Any]:
-        floor = Floors.of(rec, sim)
+        """Residuals of every condition, and those of the fitted ones. The scatter floors
+        and the features' correlation come from the fitted conditions alone, so nothing
+        of a held-out condition shapes the naming."""
+        floor = Floors.of(rec.only(fitted), sim.only(fitted))
         res = residuals(rec, sim, floor, self.settings)
-        res.corr = feature_correlation(sim, self.settings.correlation_shrinkage)
+        res.corr = feature_correlation(sim.only(fitted), self.settings.correlation_shrinkage)
         fit = res.subset([i for i, k in enumerate(res.keys) if k[0] in fitted])
         if not fit.keys:
             raise CalibError(

@@ -131,5 +131,14 @@ class FeatureTable:
             return math.nan, math.nan, 0
         return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else math.nan, len(v)
 
+    def only(self, conditions: list[str]) -> FeatureTable:
+        """The features of ``conditions`` alone."""
+        keep = set(conditions)
+        return FeatureTable(
+            {k: v for k, v in self.values.items() if k[0] in keep},
+            {k: v for k, v in self.summary.items() if k[0] in keep},
+            {k: v for k, v in self.own_se.items() if k[0] in keep},
+        )
+
     def finite(self) -> bool:
         return any(math.isfinite(self.stats(k)[0]) for k in self.keys())

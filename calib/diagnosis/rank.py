@@ -188,7 +188,6 @@ def fit_set(members: list[Member], ev: Evidence, starts: list[list[float]] | Non
 class Naming:
     singles: list[Fit]
     chosen: Fit | None  # the named set, or None
-    none_bic: float
     unexplained: bool
     remainder_p: float
     tried: list[Fit]
@@ -227,7 +226,7 @@ def name(candidates: list[Candidate], ev: Evidence) -> Naming:
     k = current.k if current else 0
     dof = max(ev.res.n_eff() - k, 1.0)
     p = float(stats.chi2.sf(left, dof))
-    return Naming(singles, current, d0, p < st.alpha, p, tried)
+    return Naming(singles, current, p < st.alpha, p, tried)
 
 
 def residual_sits(ev: Evidence, fit: Fit | None, top: int = 3) -> list[dict[str, Any]]:

@@ -192,7 +192,17 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
     _numbers(df, path, measures, allow_nan=True)
     _conditions(df, path, doe)
     table = FeatureTable()
-    rep = "seed" if "seed" in df else "run" if "run" in df else None
+    rep = "run" if "run" in df else "seed" if "seed" in df else None
+    if rep is not None:
+        dup = df.duplicated(["condition", rep])
+        if dup.any():
+            i = int(df.index[dup][0])
+            raise ConfigError(
+                f"{rep} {df.loc[i, rep]} appears twice at condition {df.loc[i, 'condition']}: one row per pour or pass",
+                path,
+                i + 2,
+                rep,
+            )
     for i, row in df.iterrows():
         feats = {
             (m, "steady" if m in FORCE else VALUE): float(row[m]) for m in measures if math.isfinite(row[m])
@@ -211,8 +221,6 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
 
 
 def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
-    if "condition" not in df:
-        _conditions(df, path, doe)
     _numbers(df, path, [c for c in ("x_m", "t_s", "Fx_N", "Fz_N") if c in df])
     _conditions(df, path, doe)
     rep = "bed" if "bed" in df else "rep" if "rep" in df else None

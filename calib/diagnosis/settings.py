@@ -72,6 +72,8 @@ class DiagnosisSettings:
     def from_mapping(cls, values: dict[str, Any] | None) -> DiagnosisSettings:
         """Defaults with ``values`` (e.g. a doe.yaml's ``diagnosis:`` section) on top.
         An unknown key raises KeyError naming it, a value of the wrong kind TypeError."""
+        if values is not None and not isinstance(values, dict):
+            raise TypeError(f"expected a mapping NAME: value, got {values!r}")
         defaults = cls()
         values = dict(values or {})
         known = {f.name for f in fields(cls)}

@@ -8,8 +8,9 @@ traces. BIC = deviance + k ln(n_eff). ``none`` has deviance D0 and k = 0, so a s
 explained, ``1 - D / D0``, orders candidates with equal k exactly as the BIC does, and a
 candidate that explains more with fewer parameters always ranks higher.
 
-Forward selection adds the best remaining candidate while the BIC falls by more than
-``bic_margin`` and no member is fitted at the end of its range. What is left is tested
+Forward selection adds the best remaining candidate while what is left is still
+significant, the BIC falls by more than ``bic_margin`` and no member is fitted at the end
+of its range. What is left is tested
 against chi-square: a significant remainder is reported as ``unexplained``, with where
 it sits and what was tried, instead of a name forced onto it.
 """
@@ -202,8 +203,11 @@ def name(candidates: list[Candidate], ev: Evidence) -> Naming:
     tried = list(singles)
     current: Fit | None = None
     current_bic = d0
+    dof = ev.res.n_eff()
     while len(current.effects if current else []) < st.max_effects:
         have = current.effects if current else []
+        if current is not None and stats.chi2.sf(current.deviance, max(dof - current.k, 1.0)) >= st.alpha:
+            break  # what is left is within the scatter: a further effect would fit noise
         options = []
         for eff, m in members.items():
             if eff in have:

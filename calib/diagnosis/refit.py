@@ -78,7 +78,8 @@ def _targets(
     out = []
     for key in sorted(rec.keys()):
         cond, obs, phase = key
-        if cond not in conds or phase not in ("steady", VALUE):
+        # the campaign fits measures: force levels and scalar measures, not derived features
+        if cond not in conds or not ((obs in FORCE and phase == "steady") or phase == VALUE):
             continue
         mean, sd, n = rec.stats(key)
         if not math.isfinite(mean):

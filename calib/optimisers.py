@@ -32,6 +32,7 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from calib.objectives import objective, tolerance_band
+from calib.settings import from_mapping
 from calib.space import Parameter, Target
 
 Point = dict[str, Any]
@@ -74,30 +75,8 @@ class SurrogateSettings:
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any] | None) -> SurrogateSettings:
-        """Defaults with ``values`` on top; an unknown name raises KeyError, a value of the
-        wrong kind TypeError (both name the key)."""
-        if values is not None and not isinstance(values, dict):
-            raise TypeError(f"expected a mapping NAME: value, got {values!r}")
-        defaults, values = cls(), dict(values or {})
-        bad = sorted(set(values) - set(cls.__dataclass_fields__))
-        if bad:
-            raise KeyError(", ".join(bad))
-        out = {}
-        for k, v in values.items():
-            d = getattr(defaults, k)
-            if isinstance(d, tuple):
-                if not (
-                    isinstance(v, (list, tuple))
-                    and len(v) == 2
-                    and all(isinstance(x, (int, float)) for x in v)
-                    and 0 < v[0] < v[1]
-                ):
-                    raise TypeError(f"{k}: {v!r} is not a pair [low, high] with 0 < low < high")
-                v = (float(v[0]), float(v[1]))
-            elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
-                raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
-            out[k] = v
-        return cls(**out)
+        """Defaults with ``values`` on top (:func:`calib.settings.from_mapping`)."""
+        return from_mapping(cls, values)
 
 
 @dataclass

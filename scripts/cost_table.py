@@ -20,57 +20,30 @@ from pathlib import Path
 
 
 def rows(folder: Path) -> list[dict]:
-    return _runs(folder) + _beds(folder)
-
-
-def _beds(folder: Path) -> list[dict]:
-    """Bed fills (a tool test's settled bed, shared by the runs on it)."""
+    """One row per completed run (runs/*/result.json) and bed fill (beds/*/bed.json)."""
     out = []
-    for f in sorted(folder.glob("**/beds/*/bed.json")):
-        d = json.loads(f.read_text())
-        o = d.get("outcome", {})
-        if o.get("status") != "completed" or not o.get("steps") or not o.get("loop_s"):
-            continue
-        out.append(
-            {
-                "folder": str(folder),
-                "kind": "bed fill",
-                "run": f.parent.name,
-                "particles": o.get("natoms_start"),
-                "bed_surface_m": d.get("surface_m", ""),
-                "pile_height_m": "",
-                "steps": o["steps"],
-                "wall_s": o.get("wall_s"),
-                "loop_s": o["loop_s"],
-                "mpsps": o["natoms_start"] * o["steps"] / o["loop_s"] / 1e6,
-                "bed_reused": "",
-            }
-        )
-    return out
-
-
-def _runs(folder: Path) -> list[dict]:
-    out = []
-    for f in sorted(folder.glob("**/runs/*/result.json")):
-        d = json.loads(f.read_text())
-        o, m = d.get("outcome", {}), d.get("measures", {})
-        if d.get("status") != "completed" or not o.get("steps") or not o.get("loop_s"):
-            continue
-        out.append(
-            {
-                "folder": str(folder),
-                "kind": "run",
-                "run": f.parent.name,
-                "particles": o.get("natoms_start"),
-                "bed_surface_m": m.get("bed_surface_m", ""),
-                "pile_height_m": m.get("pile_height_m", ""),
-                "steps": o["steps"],
-                "wall_s": o.get("wall_s"),
-                "loop_s": o["loop_s"],
-                "mpsps": o["natoms_start"] * o["steps"] / o["loop_s"] / 1e6,
-                "bed_reused": d.get("bed_reused", ""),
-            }
-        )
+    for kind, pattern in (("bed fill", "**/beds/*/bed.json"), ("run", "**/runs/*/result.json")):
+        for f in sorted(folder.glob(pattern)):
+            d = json.loads(f.read_text())
+            o = d.get("outcome", {})
+            if o.get("status") != "completed" or not o.get("steps") or not o.get("loop_s"):
+                continue
+            m = d.get("measures", {})
+            out.append(
+                {
+                    "folder": str(folder),
+                    "kind": kind,
+                    "run": f.parent.name,
+                    "particles": o.get("natoms_start"),
+                    "bed_surface_m": d.get("surface_m", m.get("bed_surface_m", "")),
+                    "pile_height_m": m.get("pile_height_m", ""),
+                    "steps": o["steps"],
+                    "wall_s": o.get("wall_s"),
+                    "loop_s": o["loop_s"],
+                    "mpsps": o["natoms_start"] * o["steps"] / o["loop_s"] / 1e6,
+                    "bed_reused": d.get("bed_reused", ""),
+                }
+            )
     return out
 
 

@@ -6,8 +6,10 @@ defaults are what the proof bench (bench/diagnosis_proof.py) was measured with.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
+
+from calib.settings import from_mapping
 
 
 @dataclass(frozen=True)
@@ -70,19 +72,6 @@ class DiagnosisSettings:
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any] | None) -> DiagnosisSettings:
-        """Defaults with ``values`` (e.g. a doe.yaml's ``diagnosis:`` section) on top.
-        An unknown key raises KeyError naming it, a value of the wrong kind TypeError."""
-        if values is not None and not isinstance(values, dict):
-            raise TypeError(f"expected a mapping NAME: value, got {values!r}")
-        defaults = cls()
-        values = dict(values or {})
-        known = {f.name for f in fields(cls)}
-        bad = sorted(set(values) - known)
-        if bad:
-            raise KeyError(", ".join(bad))
-        for k, v in values.items():
-            want = type(getattr(defaults, k))
-            ok = isinstance(v, int) if want is int else isinstance(v, (int, float))
-            if isinstance(v, bool) or not ok:
-                raise TypeError(f"{k}: {v!r} is not a{'n integer' if want is int else ' number'}")
-        return cls(**values)
+        """Defaults with ``values`` (a doe.yaml's ``diagnosis:`` section) on top
+        (:func:`calib.settings.from_mapping`)."""
+        return from_mapping(cls, values)

@@ -153,10 +153,12 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
         wing0_verified_seeds=len(w0),
         wings={},
     )
+    n_meas = p["validation_table4"]["assumed_n"]
     for wing, meas, msd, model, mosd, pp in p["validation_table4"]["rows"]:
         v = _at(recs, best, f"wing{wing}", "draught_N")
-        c = compare(v, meas, msd, 3)
+        c = compare(v, meas, msd, n_meas)
         out["wings"][str(wing)] = {
+            "measured_n": n_meas,
             "sim_mean_N": _finite(c.sim_mean),
             "sim_sd_N": _finite(c.sim_sd),
             "sim_n": c.sim_n,
@@ -181,6 +183,10 @@ def kure2021(calibration: Path, table3: Path | None = None) -> str:
 
 
 def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
+    p = paper("kure2021")
+    rows3 = p["doe_table3"]["rows"]
+    row_c = next(r for r in rows3 if r[0] == p["doe_table3"]["chosen_run"])
+    w0_mean = p["validation_table4"]["rows"][0][1]
     out = ["# kure2021 beside calib", ""]
     if d["table3"] is not None:
         out += [
@@ -199,10 +205,11 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             out.append(
                 f"- {name}: paper {_v(t['paper_pct'], '+.1f', ' %')}, calib {_v(t['sim_pct'], '+.1f', ' %')}."
             )
-        r17 = d["table3"]["17"]
+        chosen = str(p["doe_table3"]["chosen_run"])
+        rc = d["table3"][chosen]
         out += [
-            f"- Run 17 (the paper's choice): paper {r17['paper_N']} N, calib {_v(r17['sim_N'], '.1f', ' N')} "
-            "against the measured 57.3 N.",
+            f"- Run {chosen} (the paper's choice): paper {rc['paper_N']} N, calib {_v(rc['sim_N'], '.1f', ' N')} "
+            f"against the measured {w0_mean} N.",
             "",
         ]
     if d["wings"] is None:
@@ -210,7 +217,8 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
     out += [
         "## Calibration on wing 0",
         "",
-        f"The paper: 18 manual runs, chosen run 17 (E 1.7 MPa, rolling 0.14, sand-tool 0.4). "
+        f"The paper: {len(rows3)} manual runs, chosen run {row_c[0]} (E {row_c[1]} MPa, rolling "
+        f"{row_c[2] if row_c[2] is not None else 'off'}, sand-tool {row_c[3]}). "
         f"calib: {d['runs_note']}; calibrated {_pt(d['calibrated'])}; wing 0 "
         f"{_v(d['wing0_sim_N'], '.1f', ' N')} over {d['wing0_verified_seeds']} seeds.",
         "",
@@ -228,7 +236,12 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             f"| {wing} | {w['measured_mean_N']} ± {w['measured_sd_N']} | {w['paper_model_N']} ± "
             f"{w['paper_model_sd_N']} | {w['paper_p']} | {sim} | {_v(w['welch_p'], '.3g')} | {_v(w['f_p'], '.3g')} |"
         )
-    out += ["", "Measured scatter n = 3 is assumed (the paper does not print it). " + SCALE_NOTE, ""]
+    n_assumed = p["validation_table4"]["assumed_n"]
+    out += [
+        "",
+        f"Measured scatter n = {n_assumed} is assumed (the paper does not print it). " + SCALE_NOTE,
+        "",
+    ]
     return "\n".join(out)
 
 
@@ -248,7 +261,8 @@ def kure2021_plot(d: dict[str, Any], path: Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(8, 3.6))
     ax.plot(x, paper_f, "o", label="paper (Rocky)")
     ax.plot(x, sim, "s", label="calib (LIGGGHTS, reduced)")
-    ax.axhspan(57.3 - 2.9, 57.3 + 2.9, color="0.8", label="measured 57.3 ± 2.9 N")
+    m, sd = paper("kure2021")["validation_table4"]["rows"][0][1:3]
+    ax.axhspan(m - sd, m + sd, color="0.8", label=f"measured {m} ± {sd} N (wing 0)")
     ax.set_xticks(x, runs)
     ax.set_xlabel("Table 3 run")
     ax.set_ylabel("draught force (N)")
@@ -324,7 +338,9 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     recs = sb.records()
     rows = p["results_table3"]["rows"]
     out += [
-        "## Table 3: draught and energy over 0.3-0.5 m of travel",
+        "## Table 3: draught and energy over {:g}-{:g} m of travel".format(
+            *p["sand_bin_virtual"]["steady_window_m"]
+        ),
         "",
         "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
         "|---|---|---|---|---|---|---|---|",

@@ -419,10 +419,8 @@ def _tool_mesh(case: Case) -> geometry.Mesh:
     path = Path(t["file"])
     if not path.is_absolute():
         path = case.base_dir / path
-    mesh = geometry.load_stl(path, scale=t["scale"]).rotated(*t["rotate_deg"])
-    # bring a user's mesh into the tool convention: front (max x) at 0, bottom at 0, centred y
-    lo, hi = mesh.bounds()
-    return mesh.translated(-hi[0], -(lo[1] + hi[1]) / 2, -lo[2])
+    # a user's mesh, rotated as asked, then brought into the tool convention
+    return geometry.placed_as_tool(geometry.load_stl(path, scale=t["scale"]).rotated(*t["rotate_deg"]))
 
 
 def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:

@@ -1,7 +1,7 @@
 """Geometry: triangle meshes with STL input/output (:mod:`.mesh`) and the parametric
 tools built from the papers' dimensions (:mod:`.tools`)."""
 
-from calib.geometry.mesh import MAX_EXTENT_M, Mesh, box, check_fits, load_stl, write_stl
+from calib.geometry.mesh import MAX_EXTENT_M, Mesh, box, check_fits, load_stl, placed_as_tool, write_stl
 from calib.geometry.tools import (
     RIPPER_FAMILIES,
     TINE_REF_WING_LENGTH_M,
@@ -32,6 +32,7 @@ __all__ = [
     "lifting_cylinder",
     "load_stl",
     "mouldboard",
+    "placed_as_tool",
     "ripper",
     "ripper_element",
     "tine",

@@ -307,3 +307,10 @@ def _grid(p: np.ndarray) -> np.ndarray:
     i, j = np.meshgrid(np.arange(r - 1), np.arange(c - 1), indexing="ij")
     a = (i * c + j).reshape(-1)
     return np.vstack([np.stack([a, a + 1, a + c + 1], -1), np.stack([a, a + c + 1, a + c], -1)])
+
+
+def placed_as_tool(mesh: Mesh) -> Mesh:
+    """Apply the tool convention: front-most point (max x) at x = 0, lowest point at
+    z = 0, centred on y = 0. Every built tool and every user STL goes through this."""
+    lo, hi = mesh.bounds()
+    return mesh.translated(-hi[0], -0.5 * (lo[1] + hi[1]), -lo[2])

@@ -15,7 +15,7 @@ from functools import cache
 import numpy as np
 
 from calib.errors import GeometryError
-from calib.geometry.mesh import Mesh, _grid, _loft, box
+from calib.geometry.mesh import Mesh, _grid, _loft, box, placed_as_tool
 from calib.resources import cases_dir
 
 
@@ -35,12 +35,6 @@ def katinas_projected_area_m2() -> dict[str, float]:
 
     rows = yaml.safe_load((cases_dir() / "katinas2025" / "paper.yaml").read_text())["results_table3"]["rows"]
     return {r[0]: r[7] * 1e-6 for r in rows}
-
-
-def _placed(mesh: Mesh) -> Mesh:
-    """Apply the tool convention: min z = 0, max x = 0, y centred on 0."""
-    lo, hi = mesh.bounds()
-    return mesh.translated(-hi[0], -0.5 * (lo[1] + hi[1]), -lo[2])
 
 
 def lifting_cylinder(
@@ -64,7 +58,7 @@ def lifting_cylinder(
 def box_tool(width_m: float = 0.03, thickness_m: float = 0.01, height_m: float = 0.25) -> Mesh:
     """A vertical rectangular tine (closed box): ``width_m`` across the travel (y),
     ``thickness_m`` along it (x), ``height_m`` tall; tool-placed."""
-    return _placed(box((-thickness_m, -width_m / 2, 0.0), (0.0, width_m / 2, height_m), "box_tool"))
+    return placed_as_tool(box((-thickness_m, -width_m / 2, 0.0), (0.0, width_m / 2, height_m), "box_tool"))
 
 
 def inclined_blade(width_m: float = 0.10, length_m: float = 0.35, rake_deg: float = 45.0) -> Mesh:
@@ -76,7 +70,7 @@ def inclined_blade(width_m: float = 0.10, length_m: float = 0.35, rake_deg: floa
     w = width_m / 2
     pts = np.array([[0, -w, 0], [0, w, 0], [xt, w, zt], [xt, -w, zt]], float)
     tri = np.array([[0, 1, 2], [0, 2, 3]])
-    return _placed(Mesh(pts, tri, "blade"))
+    return placed_as_tool(Mesh(pts, tri, "blade"))
 
 
 # kure2021 tine: the 45 deg reference wing is 80 mm long along its slope, 4 mm thick
@@ -152,7 +146,7 @@ def tine(
         (xc - shank_thickness_m / 2, -shank_width_m / 2, z0),
         (xc + shank_thickness_m / 2, shank_width_m / 2, height_m),
     )
-    return replace(_placed(plate.merged(shank)), name=f"tine_wing{wing}")
+    return replace(placed_as_tool(plate.merged(shank)), name=f"tine_wing{wing}")
 
 
 # family -> (superellipse exponent, height fraction of the widest point, nose length

@@ -29,6 +29,7 @@ from calib.config import (
     parameter_names,
     positive,
     resolve_name,
+    travel_window,
     validate,
 )
 from calib.errors import ConfigError, did_you_mean
@@ -57,7 +58,7 @@ TARGET_SCHEMA = {
     "sd": F(float, None, check=positive),
     "n": F(int, 3, check=positive),
     "trace": F(str, "", doc="CSV of a recorded trace (x_m, Fx_N, ...)"),
-    "window_m": F("list", None),
+    "window_m": F("list", None, check=travel_window),
     "weight": F(float, 1.0, check=positive),
     "tolerance": F(
         float,
@@ -287,11 +288,8 @@ def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
             )
         trace = None
         win = None
-        if v["window_m"] is not None:
-            w = v["window_m"]
-            if len(w) != 2 or not all(isinstance(x, (int, float)) for x in w) or w[0] >= w[1]:
-                raise _err("expected [x0, x1] with x0 < x1", t, tkey + ".window_m", path, "window_m")
-            win = (float(w[0]), float(w[1]))
+        if v["window_m"] is not None:  # checked by travel_window
+            win = (float(v["window_m"][0]), float(v["window_m"][1]))
         if v["trace"]:
             tp = (path.parent / v["trace"]).resolve()
             if not tp.is_file():

@@ -45,6 +45,7 @@ from calib.config.schema import (
     nonneg,
     plain_name,
     positive,
+    travel_window,
     validate,
 )
 
@@ -80,5 +81,6 @@ __all__ = [
     "plain_name",
     "positive",
     "resolve_name",
+    "travel_window",
     "validate",
 ]

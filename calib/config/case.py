@@ -21,6 +21,7 @@ from calib.config.schema import (
     nonneg,
     plain_name,
     positive,
+    travel_window,
     validate,
 )
 from calib.errors import ConfigError, did_you_mean
@@ -228,7 +229,7 @@ CASE_SCHEMA: dict[str, F] = {
     ),
     "measure": F(
         {
-            "window_m": F("list", None, doc="[x0, x1] travel window for steady means"),
+            "window_m": F("list", None, check=travel_window, doc="[x0, x1] travel window for steady means"),
             "active_length_m": F(float, None, doc="alternatively: the last L metres of travel"),
             "furrow": F(bool, False, doc="measure the furrow profile behind the tool"),
         }
@@ -434,12 +435,6 @@ def _check_consistency(data: dict, file: Any) -> None:
             "contact.yield_strength_Pa",
         )
     if data["test"] in ("sandbin", "plough"):
-        win = data["measure"]["window_m"]
-        if win is not None:
-            if len(win) != 2 or not all(isinstance(w, (int, float)) for w in win) or win[0] >= win[1]:
-                raise ConfigError(
-                    "expected [x0, x1] with x0 < x1 (metres of travel)", file, None, "measure.window_m"
-                )
         rot = data["tool"]["rotate_deg"]
         if len(rot) != 3 or not all(isinstance(a, (int, float)) and math.isfinite(a) for a in rot):
             raise ConfigError("expected [rx, ry, rz] in degrees", file, None, "tool.rotate_deg")

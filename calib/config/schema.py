@@ -75,6 +75,18 @@ MAX_PARTICLES = 20_000_000
 MAX_REPLICATE = 50_000  # seeds map to disjoint windows of LIGGGHTS primes (decks.prime_seeds)
 
 
+def travel_window(v: Any) -> str | None:
+    """A window of tool travel [x0, x1] (m), x0 < x1; None means the default window."""
+    if v is None:
+        return None
+    ok = (
+        isinstance(v, list)
+        and len(v) == 2
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    )
+    return None if ok and v[0] < v[1] else "expected [x0, x1] with x0 < x1 (metres of travel)"
+
+
 def fraction(v: Any) -> str | None:
     return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
 

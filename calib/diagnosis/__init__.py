@@ -271,7 +271,9 @@ class Diagnoser:
                 )
         d0, n_eff = res.deviance(), res.n_eff()
         p = float(stats.chi2.sf(d0, max(n_eff, 1.0)))
-        detected = bool(where or trends) and p < st.alpha
+        # the global test decides; the located features only describe where: a mismatch
+        # spread over many features is one even when no single feature passes Bonferroni
+        detected = p < st.alpha
         self._say(
             f"residuals: -2 ln L {d0:.1f} on {len(res.keys)} features (n_eff {n_eff:.1f}); mismatch: {detected}"
         )

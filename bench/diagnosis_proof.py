@@ -57,7 +57,14 @@ def run(doe, scen: str, out: Path, args, prep) -> dict:
 
 
 def expected(scen: str) -> str:
+    """The right verdict: the hidden effect (a set in forward-selection order may list its
+    members either way), or 'unexplained' for the drift, which no entry models."""
     return "unexplained" if scen == "sensor_drift" else scen
+
+
+def right(named: str, scen: str) -> bool:
+    want = expected(scen)
+    return named == want or sorted(named.split("+")) == sorted(want.split("+"))
 
 
 def main() -> None:
@@ -94,12 +101,12 @@ def main() -> None:
     ]
     for r in rows:
         lines.append(
-            f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if r['named'] == expected(r['scenario']) else 'no'} "
+            f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if right(r['named'], r['scenario']) else 'no'} "
             f"| {r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']} "
             f"| {r['simulations_started']} | {r['diagnosis_wall_min']:.1f} |"
         )
-    right = sum(r["named"] == expected(r["scenario"]) for r in rows)
-    lines.append(f"\n{right} of {len(rows)} named right.")
+    n_right = sum(right(r["named"], r["scenario"]) for r in rows)
+    lines.append(f"\n{n_right} of {len(rows)} named right.")
     (args.out / "confusion.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

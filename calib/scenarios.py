@@ -41,8 +41,11 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "sensor_lag": {"chain": {"tau_s": 0.25}},
     "sensor_offset": {"chain": {"offset_Fx_N": 12.0}},
     "sensor_gain": {"chain": {"gain": 1.3}},
-    # two effects at once: the diagnosis should name both
+    # two effects at once: the diagnosis should name both. (Tool friction on the box
+    # tine's vertical faces moves the draught less than the seeds do, so tool_friction
+    # alone is "none" here, and so is its share in tool_friction+sensor_offset.)
     "tool_friction+sensor_offset": {"set": {"sand_tool.friction": 0.8}, "chain": {"offset_Fx_N": 12.0}},
+    "bulk_density+sensor_offset": {"set": {"bin.bed_density_kg_m3": 3500.0}, "chain": {"offset_Fx_N": 12.0}},
     # outside the catalogue: a load cell whose zero drifts along the pass (N per m of
     # travel). No entry models a drift, so the right answer is "unexplained".
     "sensor_drift": {"drift_N_per_m": 150.0},

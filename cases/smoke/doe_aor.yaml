@@ -18,6 +18,7 @@ targets:                       # measured values: mean, sd and number of repeats
     mean: 26.0
     sd: 0.5
     n: 5
+    tolerance: 2.0             # declare when the verified mean is within +-2 deg (an equivalence test)
 design:                        # runs before the optimiser: none, table, factorial, lhs, sobol, oat
   kind: lhs
   runs: 4

@@ -29,6 +29,6 @@ optimiser:
   verify_replicates: 3         # fresh seeds at the declared point before it is trusted
   seed: 0
 budget: 16                     # at most this many simulations (replicates included)
-tolerance: 2.0                 # band: 2 x sqrt(sd_target^2 + sd_sim^2 / n)
+tolerance: 2.0                 # k: search band k x sqrt(sd^2 + sd_sim^2/n); margin k x sd unless a target states one
 jobs: 2                        # simulations at once (this machine has 2 cores)
 np: 1                          # MPI ranks per simulation

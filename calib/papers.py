@@ -402,13 +402,17 @@ def ucgul2020(campaign: Path) -> str:
     recs = st.records()
     best = _best(st)
     furrow = {r[0]: (r[1], r[2], r[3]) for r in p["furrow_table5"]["rows"]}
+    cal_rows = p["calibration_table3"]["rows"]
+    chosen = min(cal_rows, key=lambda r: r[5])  # the paper's choice: the smallest error
+    m11 = p["calibration_table3"]["derived_measured_test11_kN"]
     out = [
         "# ucgul2020 beside calib",
         "",
         "## Calibration on test 11",
         "",
-        f"The paper (Table 3): 8 trial-and-error runs; restitution 0.3, yield strength 2 MPa; total force "
-        f"5.721 kN against the measured 5.609 kN. calib: {_runs_note(st)}; calibrated {_pt(best)}.",
+        f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
+        f"{float(chosen[1]) / 1e6:g} MPa; total force {chosen[4]} kN against the measured "
+        f"{p['calibration_table3']['measured_total_kN']} kN. calib: {_runs_note(st)}; calibrated {_pt(best)}.",
         "",
         "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
         "",
@@ -448,20 +452,28 @@ def ucgul2020(campaign: Path) -> str:
         out.append(
             f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {_n(ferr, ' %')} |"
         )
-    sp = [(3, 9), (4, 10), (5, 11)]
-    dp = [(3, 5), (6, 8), (9, 11)]
+    tests = p["tests_table1"]["rows"]
+    full = [r for r in tests if r[1] == max(x[1] for x in tests)]  # the full-width body
+    speeds, depths = sorted({r[3] for r in full}), sorted({r[2] for r in full})
+    by = {(r[2], r[3]): r[0] for r in full}
+    sp = [(by[(d, speeds[0])], by[(d, speeds[-1])]) for d in depths]
+    dp = [(by[(depths[0], v)], by[(depths[-1], v)]) for v in speeds]
+    mt = p["errors_table4"]["measured_trends_pct"]
     out += [
         "",
         "Trends of the draught:",
         "",
-        "- speed 1.25 → 2.78 m/s (depth 0.125, 0.175, 0.225 m): measured +3 to +21 %; calib "
+        f"- speed {speeds[0]:g} → {speeds[-1]:g} m/s (depth {', '.join(f'{d:g}' for d in depths)} m): measured "
+        f"+{mt['speed'][0]} to +{mt['speed'][1]} %; calib "
         + ", ".join(_pct(draught[b], draught[a]) for a, b in sp)
         + ".",
-        "- depth 0.125 → 0.225 m (speed 1.25, 2.08, 2.78 m/s): measured +56 to +77 %; calib "
+        f"- depth {depths[0]:g} → {depths[-1]:g} m (speed {', '.join(f'{v:g}' for v in speeds)} m/s): measured "
+        f"+{mt['depth'][0]} to +{mt['depth'][1]} %; calib "
         + ", ".join(_pct(draught[b], draught[a]) for a, b in dp)
         + ".",
         "",
-        "Test 11's measured draught (~5.50 kN) and vertical force (~1.12 kN down) are derived from "
+        f"Test 11's measured draught (~{m11['draught']:.2f} kN) and vertical force (~{m11['vertical_down']:.2f} kN "
+        "down) are derived from "
         "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
         + SCALE_NOTE
         + _bin_note(st.get_meta("case")),

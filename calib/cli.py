@@ -431,16 +431,21 @@ def diagnose(
         )
     except CalibError as exc:
         _fail(exc)
+    _print_diagnosis(result, out, verbose)
+
+
+def _print_diagnosis(result: dict, out: Path, verbose: bool) -> None:
+    """The verdict, the fit before and after against its floor, the cost, the files."""
     top = result["missing_physics"][0]
     typer.echo(f"mismatch detected: {result['mismatch']['detected']}; missing physics: {top['effect']}")
-    if top["effect"] == "unexplained" or result["note"]:
-        typer.echo(
-            " ".join(
-                x for x in (top["evidence"] if top["effect"] == "unexplained" else "", result["note"]) if x
-            )
-        )
-    f = result["fit"]
-    u = f["before"]["units"]
+    said = [top["evidence"] if top["effect"] == "unexplained" else "", result["note"]]
+    if any(said):
+        typer.echo(" ".join(x for x in said if x))
+    if verbose:
+        for r in result["missing_physics"]:
+            params = ", ".join(f"{k} = {v:.4g}" for k, v in r.get("parameters", {}).items())
+            typer.echo(f"  {r['effect']:28} {r.get('evidence', '')} {params}")
+    f, u = result["fit"], result["fit"]["before"]["units"]
     typer.echo(
         f"fit rmse ({u}): before {f['before']['rmse']:.3g} (held out {f['before']['held_out_rmse']:.3g}), "
         f"after {f['after']['rmse']:.3g} (held out {f['after']['held_out_rmse']:.3g}; "

@@ -290,25 +290,10 @@ table{border-collapse:collapse;font-size:12px;margin:0.5em 0;display:block;overf
 th{background:#eee}img{max-width:100%;margin:0.5em 0}h2{border-bottom:1px solid #ccc}"""
 
 
-def write_report(doe: Doe, out_dir: Path) -> Path:
-    """Write ``report.html`` and its PNGs into ``out_dir`` from the campaign store."""
-    out = Path(out_dir)
-    store = Store(out / "campaign.sqlite")
-    recs = store.records()
-    table = store.table()
-    declared = store.get_meta("declared")
-    point = declared["point"] if declared else store.get_meta("best_point")
-    figs = out / "plots"
-    figs.mkdir(exist_ok=True)
-    started = len(recs)
-    failed = sum(1 for r in recs if not r.ok)
-    parts = [
-        f"<h1>Calibration report: {html.escape(doe.name)}</h1>",
-        f"<p>Case <code>{html.escape(str(doe.case.source))}</code>, test "
-        f"{html.escape(doe.case.test)}; {started} simulations in the store ({failed} failed), "
-        f"optimiser {doe.optimiser['kind']}, design {doe.design['kind']}.</p>",
-    ]
-    parts.append("<h2>Calibrated parameters</h2>")
+def _calibrated(store: Store, point: dict | None, declared: dict | None) -> list[str]:
+    """The calibrated (or best observed) point, how it was reached, and the last
+    equivalence test of its verification."""
+    parts = ["<h2>Calibrated parameters</h2>"]
     if point:
         state = (
             ("declared after " + str(declared["runs_used"]) + " simulations: " + declared["note"])
@@ -334,6 +319,53 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
                 )
             )
         )
+    last = (store.get_meta("verifications") or [None])[-1]
+    if last:
+        from calib.campaign import verification_text
+
+        parts.append(f"<p>Verification: {html.escape(verification_text(last))}</p>")
+    return parts
+
+
+def _runs_table(table: pd.DataFrame, recs: list[RunRecord], doe: Doe, out: Path) -> str:
+    """Every run: parameters, condition, seed, status, time, the targets' measures and a
+    link to its run folder."""
+    cols = [c for c in table.columns if c not in ("key",)]
+    keep = [
+        c
+        for c in cols
+        if c.startswith("param:")
+        or c in ("trial", "phase", "condition", "replicate", "status", "wall_s", "message")
+        or c in {t.measure for t in doe.targets + doe.validation_targets}
+    ]
+    runs = table[keep].copy()
+    dirs = {r.key: r.run_dir for r in recs}
+    # a link from each row to its run folder (relative, so a moved campaign keeps them)
+    runs["run folder"] = [
+        _folder_link(dirs.get(k, ""), out) for k in (table["key"] if "key" in table else [""] * len(table))
+    ]
+    return _table(runs, raw=("run folder",))
+
+
+def write_report(doe: Doe, out_dir: Path) -> Path:
+    """Write ``report.html`` and its PNGs into ``out_dir`` from the campaign store."""
+    out = Path(out_dir)
+    store = Store(out / "campaign.sqlite")
+    recs = store.records()
+    table = store.table()
+    declared = store.get_meta("declared")
+    point = declared["point"] if declared else store.get_meta("best_point")
+    figs = out / "plots"
+    figs.mkdir(exist_ok=True)
+    started = len(recs)
+    failed = sum(1 for r in recs if not r.ok)
+    parts = [
+        f"<h1>Calibration report: {html.escape(doe.name)}</h1>",
+        f"<p>Case <code>{html.escape(str(doe.case.source))}</code>, test "
+        f"{html.escape(doe.case.test)}; {started} simulations in the store ({failed} failed), "
+        f"optimiser {doe.optimiser['kind']}, design {doe.design['kind']}.</p>",
+    ]
+    parts += _calibrated(store, point, declared)
     img, df = _sim_vs_meas(recs, doe.targets, point, figs, "sim_vs_measured")
     if img:
         parts += [
@@ -360,22 +392,7 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
         if not sens.empty:
             parts.append(_table(sens))
     if not table.empty:
-        cols = [c for c in table.columns if c not in ("key",)]
-        keep = [
-            c
-            for c in cols
-            if c.startswith("param:")
-            or c in ("trial", "phase", "condition", "replicate", "status", "wall_s", "message")
-            or c in {t.measure for t in doe.targets + doe.validation_targets}
-        ]
-        runs = table[keep].copy()
-        dirs = {r.key: r.run_dir for r in recs}
-        # a link from each row to its run folder (relative, so a moved campaign keeps them)
-        runs["run folder"] = [
-            _folder_link(dirs.get(k, ""), out)
-            for k in (table["key"] if "key" in table else [""] * len(table))
-        ]
-        parts += ["<h2>All runs</h2>", _table(runs, raw=("run folder",))]
+        parts += ["<h2>All runs</h2>", _runs_table(table, recs, doe, out)]
     page = (
         f"<!doctype html><html><head><meta charset='utf-8'><title>calib report: "
         f"{html.escape(doe.name)}</title><style>{CSS}</style></head><body>{''.join(parts)}</body></html>"

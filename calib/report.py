@@ -135,18 +135,25 @@ def _best_runs(recs: list[RunRecord], point: dict | None, condition: str) -> lis
     ]
 
 
+def _panels(
+    recs: list[RunRecord], doe: Doe, point: dict | None, has, width: float = 4.2, height: float = 3.2
+):
+    """One panel per condition whose runs at ``point`` satisfy ``has(run)``: (conditions,
+    figure, axes), or ([], None, None) when there is nothing to draw."""
+    conds = [c for c in doe.all_conditions() if any(has(r) for r in _best_runs(recs, point, c))]
+    if not conds:
+        return [], None, None
+    fig, axes = plt.subplots(1, len(conds), figsize=(width * len(conds), height), squeeze=False)
+    return conds, fig, axes[0]
+
+
 def _force_traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
     """Draught against travel at the calibrated point, every condition, with the steady
     window shaded and a recorded trace or a target's band where the doe has one."""
-    conds = [
-        c
-        for c in doe.all_conditions()
-        if any((Path(r.run_dir) / "force.csv").is_file() for r in _best_runs(recs, point, c))
-    ]
+    conds, fig, axes = _panels(recs, doe, point, lambda r: (Path(r.run_dir) / "force.csv").is_file())
     if not conds:
         return ""
-    fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 3.2), squeeze=False)
-    for ax, c in zip(axes[0], conds, strict=True):
+    for ax, c in zip(axes, conds, strict=True):
         runs = _best_runs(recs, point, c)
         for r in runs[:5]:
             f = Path(r.run_dir) / "force.csv"
@@ -174,15 +181,10 @@ def _force_traces(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path
 def _pile_profiles(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
     """The pile's surface h(r) at the calibrated point with its fitted flank, and the
     measured angle's band drawn through the flank's midpoint."""
-    conds = [
-        c
-        for c in doe.all_conditions()
-        if any("pile_profile_r_m" in r.measures for r in _best_runs(recs, point, c))
-    ]
+    conds, fig, axes = _panels(recs, doe, point, lambda r: "pile_profile_r_m" in r.measures, 4.6, 3.4)
     if not conds:
         return ""
-    fig, axes = plt.subplots(1, len(conds), figsize=(4.6 * len(conds), 3.4), squeeze=False)
-    for ax, c in zip(axes[0], conds, strict=True):
+    for ax, c in zip(axes, conds, strict=True):
         for r in _best_runs(recs, point, c)[:5]:
             m = r.measures
             if "pile_profile_r_m" not in m:
@@ -207,13 +209,10 @@ def _pile_profiles(recs: list[RunRecord], doe: Doe, point: dict | None, out: Pat
 
 def _furrows(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> str:
     """The furrow across y at the calibrated point against the same bed before the pass."""
-    conds = [
-        c for c in doe.all_conditions() if any("furrow_y_m" in r.measures for r in _best_runs(recs, point, c))
-    ]
+    conds, fig, axes = _panels(recs, doe, point, lambda r: "furrow_y_m" in r.measures)
     if not conds:
         return ""
-    fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 3.2), squeeze=False)
-    for ax, c in zip(axes[0], conds, strict=True):
+    for ax, c in zip(axes, conds, strict=True):
         for r in _best_runs(recs, point, c)[:3]:
             m = r.measures
             if "furrow_y_m" not in m:

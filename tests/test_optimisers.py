@@ -152,4 +152,3 @@ def test_a_noisier_model_needs_more_verification_seeds_never_fewer():
     quiet, noisy = seeds_used(0.3), seeds_used(1.5)
     assert quiet == ("equivalent", 3)
     assert noisy[1] > 3
-

@@ -346,6 +346,11 @@ class Campaign:
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         self.store.set_meta("case", doe.case.data)
+        # an earlier run's verdict no longer stands while this one runs (its doe may have
+        # changed, e.g. a tighter margin); a stopped campaign then reads as unfinished
+        self.store.set_meta("declared", None)
+        self.store.set_meta("best_point", None)
+        self.store.set_meta("state", "running")
         if not self.quiet:
             self.progress.start(
                 doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"
@@ -440,6 +445,7 @@ class Campaign:
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
+        self.store.set_meta("state", "finished")
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             self.validate(best_point)
         self.write_best(best_point, declared, reach)

@@ -79,7 +79,12 @@ def _runs_note(store: Store) -> str:
     recs = store.records()
     d = store.get_meta("declared")
     wall = sum(r.wall_s or 0 for r in recs)
-    used = f"declared after {d['runs_used']} simulations" if d else "not declared within the budget"
+    if d:
+        used = f"declared after {d['runs_used']} simulations"
+    elif store.get_meta("state") == "running":
+        used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
+    else:
+        used = "not declared within the budget"
     return f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
 
 

@@ -40,17 +40,29 @@ class Refit:
 
 
 def primary(key: Key) -> bool:
-    """The features an RMSE is quoted over: force levels (N) or a scalar measure."""
+    """The features an RMSE may be quoted over: force levels (N) or a scalar measure."""
     return (key[1] in FORCE and key[2] in LEVEL_PHASES) or key[2] == VALUE
 
 
+def _unit(obs: str) -> str:
+    return obs.rsplit("_", 1)[-1]
+
+
 def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any]:
-    """RMSE of the primary features on fitted and held-out conditions, the floor a
-    model with no missing physics would show there (sqrt of the mean squared standard
-    error), and chi-square per feature over all features."""
+    """RMSE of the primary features in one unit (the forces' N for a tool, else the
+    first scalar measure's, e.g. deg for a pile: numbers in different units are not
+    averaged) on fitted and held-out conditions; the floor a model with no missing
+    physics would show there (the root mean squared standard error); and chi-square per
+    feature over all features."""
+    units = [_unit(k[1]) for k in res.keys if primary(k)]
+    unit = "N" if "N" in units else (units[0] if units else "")
 
     def sel(conds: list[str], only_primary: bool = True) -> list[int]:
-        return [i for i, k in enumerate(res.keys) if k[0] in conds and (primary(k) or not only_primary)]
+        return [
+            i
+            for i, k in enumerate(res.keys)
+            if k[0] in conds and (not only_primary or (primary(k) and _unit(k[1]) == unit))
+        ]
 
     def rmse(idx: list[int]) -> float:
         return float(np.sqrt(np.mean(res.r[idx] ** 2))) if idx else math.nan
@@ -59,14 +71,13 @@ def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any
         return float(np.mean(res.z[idx] ** 2)) if idx else math.nan
 
     f, h = sel(fitted), sel(held)
-    units = sorted({k[1].rsplit("_", 1)[-1] for k in res.keys if primary(k)})
     return {
         "rmse": rmse(f),
         "held_out_rmse": rmse(h),
         "held_out_rmse_floor": float(np.sqrt(np.mean(res.se[h] ** 2))) if h else math.nan,
         "chi2_per_feature": chi(sel(fitted, False)),
         "held_out_chi2_per_feature": chi(sel(held, False)),
-        "units": "/".join(units),
+        "units": unit,
     }
 
 

@@ -321,7 +321,9 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     a = p["angle_of_repose"]
     st = _store(aor)
     best = _best(st)
-    v = _at(st.records(), best, next(iter({r.condition for r in st.records()}), "lift"), "angle_deg")
+    # the calibrated point's runs only: with no point yet there is no calib angle to show
+    cond = next(iter({r.condition for r in st.records()}), "lift")
+    v = _at(st.records(), best, cond, "angle_deg") if best else []
     out = [
         "# katinas2025 beside calib",
         "",

@@ -7,7 +7,7 @@ diagnosis cache) and writes one CSV row per run, then a Markdown table with the 
 per case: particles, bed surface height (m) or pile height (m), steps, wall time (min)
 and throughput (million particle-steps per second of one core).
 
-Usage: python scripts/cost_table.py OUT.csv OUT.md FOLDER [FOLDER ...]
+Usage: python scripts/cost_table.py OUT.csv OUT.md [LABEL=]FOLDER [...]
 """
 
 from __future__ import annotations
@@ -48,7 +48,13 @@ def rows(folder: Path) -> list[dict]:
 
 
 def main() -> None:
-    csv_path, md_path, *folders = sys.argv[1:]
+    csv_path, md_path, *specs = sys.argv[1:]
+    labels = {}
+    folders = []
+    for s in specs:
+        label, _, folder = s.rpartition("=")
+        folders.append(folder)
+        labels[folder] = label or Path(folder).name
     all_rows = [r for f in folders for r in rows(Path(f))]
     with open(csv_path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(all_rows[0]))
@@ -68,7 +74,7 @@ def main() -> None:
             return f"{statistics.median(v):.3g}" if v else ""
 
         lines.append(
-            f"| {Path(f).name} ({kind}) | {len(rs)} | {med('particles')} | {med('bed_surface_m')} | {med('pile_height_m')} "
+            f"| {labels[f]} ({kind}) | {len(rs)} | {med('particles')} | {med('bed_surface_m')} | {med('pile_height_m')} "
             f"| {med('steps')} | {statistics.median(float(r['wall_s']) for r in rs) / 60:.1f} | {med('mpsps')} |"
         )
     Path(md_path).write_text("\n".join(lines) + "\n")

@@ -137,7 +137,10 @@ def pile_angle(
     top = z + rad - z0
     rmean = float(rad.mean())
     dr = 2.0 * rmean
-    angle_all, nbins = _flank_fit(r, top, dr, lo, hi)
+    # the all-azimuth profile and its flank: one fit gives the angle and the drawn line
+    rc, hc = _profile(r, top, dr)
+    intercept, slope, nbins = _flank_line(rc, hc, lo, hi)
+    angle_all = math.degrees(math.atan(-slope)) if nbins >= 3 else math.nan
     height = float(top.max())
     if nbins < 3:
         raise ValueError(
@@ -154,8 +157,6 @@ def pile_angle(
     bottom = (z - z0) < 2.5 * rmean  # first layer or so, where the base ends
     base = float(np.percentile(r[bottom], 99)) if bottom.any() else float(r.max())
     cone = math.degrees(math.atan2(height, base)) if base > 0 else math.nan
-    rc, hc = _profile(r, top, dr)
-    intercept, slope, _ = _flank_line(rc, hc, lo, hi)
     return PileAngle(
         profile_r_m=[float(v) for v in rc],
         profile_h_m=[float(v) for v in hc],

@@ -1,222 +1,608 @@
 #!/usr/bin/env python3
-"""How many real LIGGGHTS runs each method needs to declare a calibrated parameter set,
-and whether that set holds up on seeds it never saw.
+"""Calibration efficiency at equal budgets: calib against its peers on the same LIGGGHTS deck.
 
-Targets (real reduced-scale LIGGGHTS):
-- ``aor``: a small lifting-cylinder pile (600 spheres, fast lift); (mu_s, mu_r) against
-  an angle of 27 +- 0.5 deg. One run's seed-to-seed noise is ~1.5-2 deg.
-- ``draught``: the small diagnosis bin, 0.07 m deep; (mu_tool, E) against 30 +- 1.5 N.
+Problems (one small lifting-cylinder pile deck, 600 spheres of 8 mm, ~8 s a run here):
+- ``pile_mu_r``: one parameter, one target. mu_r in [0.02, 0.5] (mu_s fixed at 0.6)
+  against the angle of repose.
+- ``pile_two``: two parameters, two targets, so the answer is a point. (mu_s, mu_r)
+  against the angle and the settled fill's bulk density (what a lab weighs before the lift).
+The targets are a "lab": the deck at mu_s 0.6, mu_r 0.2 on 8 seeds no method sees; its
+per-pour sd is the target sd. Tolerances: 1.0 deg, 15 kg/m3.
 
-Methods: calib's surrogate (noise-aware GP) and trial-and-error (the papers' practice),
-ACCES (coexist) and GrainLearning at their defaults (bench/peers.py). Every simulation a
-method starts counts (replicates and its own verification included). The declared set is
-then verified with ``--verify`` fresh seeds the method never saw: a success if the
-verified mean lies within k x sqrt(sd_target^2 + se_verify^2), k = 2 (also k = 1).
-Medians over optimiser seeds. The papers' manual sequences: 18 (kure2021), 8 (ucgul2020).
+Methods: calib's surrogate and trial-and-error (campaigns, nested budgets by resuming the
+same store), ACCES and GrainLearning at their documented defaults (bench/peers.py; ACCES's
+CMA-ES needs two parameters or more), and a plain Latin hypercube of the budget's size,
+best-of (the naive floor). Every started run counts, a method's own verification included.
 
-Usage: python bench/calibration_efficiency.py [--targets aor,draught] [--seeds 3]
-       [--peer-seeds 1] [--acces-cap 200] [--verify 5] [--out DIR]
+Protocol: for each problem, method and optimiser seed, the method's incumbent (the point it
+would report) after 8, 16, 32 ... runs is verified on the same 5 fresh seeds. Reported per
+budget: the median and quartiles of the verified error (per target, and the worst target in
+units of its tolerance) and the success rate (every target within its tolerance); for the
+methods that declare, the runs to their declaration.
+
+Output (``--out``, default results/bench/calibration): runs.csv (every simulation),
+incumbents.csv, summary.md, error_vs_budget.png, command.json. Evaluations are cached
+(cache.jsonl) so an interrupted bench resumes.
+
+Usage: python bench/calibration_efficiency.py [--problems pile_mu_r,pile_two]
+       [--methods surrogate,trial_and_error,acces,grainlearning,lhs] [--seeds 5]
+       [--budgets 8,16,32] [--jobs 2] [--out DIR]
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
+import os
 import shutil
 import statistics
 import sys
+import threading
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT_DIR = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT_DIR))
 
 from calib.campaign import Campaign  # noqa: E402
 from calib.config import load_case  # noqa: E402
-from calib.doe import Doe, Parameter, Target  # noqa: E402
+from calib.doe import Doe  # noqa: E402
 from calib.resources import cases_dir  # noqa: E402
 from calib.simulation import simulate  # noqa: E402
+from calib.space import Parameter, Target  # noqa: E402
 
-ROOT = Path("/tmp/calib-bench-calibration")
+#: the pile deck every method runs (smoke/aor.yaml, shrunk)
+PILE = {
+    "particles.count": 600,
+    "cylinder.fill_height_m": 0.10,
+    "cylinder.settle_s": 0.25,
+    "cylinder.lift_height_m": 0.05,
+    "cylinder.lift_speed_m_s": 0.1,
+    "cylinder.rest_s": 0.15,
+}
+TRUTH = {"mu_s": 0.6, "mu_r": 0.2}
+TRUTH_SEEDS = tuple(range(49101, 49109))  # the "lab": 8 pours no method sees
+VERIFY_SEEDS = tuple(range(49001, 49006))  # 5 fresh seeds, the same for every incumbent
+PEER_STRIDE = 100_000  # bench/peers.py: run_id = seed * stride + k
 
-TARGETS = {
-    "aor": {
-        "case": (
-            "smoke/aor.yaml",
-            {
-                "particles.count": 600,
-                "cylinder.settle_s": 0.12,
-                "cylinder.lift_height_m": 0.07,
-                "cylinder.rest_s": 0.15,
-            },
-        ),
-        "params": [("mu_s", 0.3, 0.9), ("mu_r", 0.05, 0.5)],
-        "measure": "angle_deg",
-        "mean": 27.0,
-        "sd": 0.5,
-    },
-    "draught": {
-        "case": ("diagnosis/case.yaml", {"tool.depth_m": 0.07}),
-        "params": [("mu_tool", 0.1, 0.9), ("E", 1.0e6, 6.0e6)],
-        "measure": "draught_N",
-        "mean": 30.0,
-        "sd": 1.5,
-    },
+
+@dataclass(frozen=True)
+class Goal:
+    """One target: a measure, its tolerance (the equivalence margin) and unit."""
+
+    measure: str
+    tolerance: float
+    unit: str
+
+
+@dataclass(frozen=True)
+class Problem:
+    name: str
+    params: tuple[tuple[str, float, float], ...]  # (name, low, high)
+    fixed: dict[str, float]
+    goals: tuple[Goal, ...]
+    design_runs: int  # calib surrogate's Latin-hypercube start
+
+
+ANGLE = Goal("angle_deg", 1.0, "deg")
+DENSITY = Goal("fill_bulk_density_kg_m3", 15.0, "kg/m3")
+PROBLEMS = {
+    "pile_mu_r": Problem("pile_mu_r", (("mu_r", 0.02, 0.5),), {"mu_s": 0.6}, (ANGLE,), 3),
+    "pile_two": Problem("pile_two", (("mu_s", 0.2, 1.0), ("mu_r", 0.02, 0.5)), {}, (ANGLE, DENSITY), 5),
 }
 
 
-def base_case(name: str):
-    rel, over = TARGETS[name]["case"]
-    return load_case(cases_dir() / rel).with_values(over)
+# --------------------------------------------------------------------------- evaluations
 
 
-def _seed_of(run_id: int) -> int:
+class Evaluations:
+    """Every pile run of the bench, cached by (point, seed) in ``cache.jsonl``."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.path = root / "cache.jsonl"
+        self.lock = threading.Lock()
+        self.values: dict[str, dict[str, float]] = {}
+        if self.path.is_file():
+            for line in self.path.read_text().splitlines():
+                r = json.loads(line)
+                self.values[r["key"]] = r["measures"]
+
+    @staticmethod
+    def key(point: dict[str, float], seed: int) -> str:
+        return json.dumps({"p": {k: float(f"{v:.10g}") for k, v in sorted(point.items())}, "s": seed})
+
+    def measure(self, point: dict[str, float], seed: int) -> dict[str, float]:
+        """The pile's scalar measures at ``point`` (all parameters) and ``seed``."""
+        k = self.key(point, seed)
+        with self.lock:
+            if k in self.values:
+                return self.values[k]
+        case = load_case(cases_dir() / "smoke/aor.yaml").with_values(
+            {**PILE, **point, "particles.seed": seed}
+        )
+        out = self.root / "tmp_runs" / f"{abs(hash(k))}"
+        res = simulate(case, out)
+        m = (
+            {g.measure: float(res.measures.get(g.measure, math.nan)) for g in (ANGLE, DENSITY)}
+            if res.ok
+            else {}
+        )
+        shutil.rmtree(out, ignore_errors=True)
+        with self.lock:
+            self.values[k] = m
+            with self.path.open("a") as f:
+                f.write(json.dumps({"key": k, "measures": m}) + "\n")
+        return m
+
+
+EVALS: Evaluations | None = None
+LAB: dict[str, tuple[float, float]] = {}  # measure -> (mean, sd)
+#: where the cache lives; set for the peers' own processes (ACCES runs each evaluation in
+#: a script of its own, and imports this module afresh)
+OUT_ENV = "CALIB_BENCH_CALIBRATION_OUT"
+
+
+def _evals() -> Evaluations:
+    global EVALS
+    if EVALS is None:
+        EVALS = Evaluations(Path(os.environ[OUT_ENV]))
+    return EVALS
+
+
+def lab_targets(evals: Evaluations) -> dict[str, tuple[float, float]]:
+    """Mean and per-pour sd of each measure at the truth point over TRUTH_SEEDS."""
+    runs = [evals.measure(TRUTH, s) for s in TRUTH_SEEDS]
+    out = {}
+    for g in (ANGLE, DENSITY):
+        v = np.array([r.get(g.measure, math.nan) for r in runs], dtype=float)
+        v = v[np.isfinite(v)]
+        out[g.measure] = (float(v.mean()), float(v.std(ddof=1)))
+    return out
+
+
+def _peer_seed(run_id: int) -> int:
     return 1 + run_id % 49000
 
 
-def _evaluate(name: str, params: dict[str, float], run_id: int) -> float:
-    t = TARGETS[name]
-    case = base_case(name)
-    vals = {k: float(v) for k, v in params.items()}
-    c = case.with_values({**vals, "particles.seed": _seed_of(run_id)})
-    out = ROOT / "peer_runs" / name / str(run_id)
-    res = simulate(
-        c,
-        out,
-        beds_dir=ROOT / "peer_beds" / name,
-        bed_case=case.with_values({"particles.seed": _seed_of(run_id)}),
-    )
-    v = res.measures.get(t["measure"]) if res.ok else None
-    shutil.rmtree(out, ignore_errors=True)  # keep the disk small: the value is all a peer needs
-    return float(v) if v is not None else math.nan
+def _peer_run(problem: Problem, params: dict[str, float], run_id: int) -> list[float]:
+    m = _evals().measure({**problem.fixed, **params}, _peer_seed(run_id))
+    return [m.get(g.measure, math.nan) for g in problem.goals]
 
 
-def run_aor(params: dict[str, float], run_id: int) -> float:
-    return _evaluate("aor", params, run_id)
+def peer_pile_mu_r(params: dict[str, float], run_id: int) -> list[float]:
+    """bench/peers.py's ``evaluate`` for pile_mu_r: one pile run, one value per goal."""
+    return _peer_run(PROBLEMS["pile_mu_r"], params, run_id)
 
 
-def run_draught(params: dict[str, float], run_id: int) -> float:
-    return _evaluate("draught", params, run_id)
+def peer_pile_two(params: dict[str, float], run_id: int) -> list[float]:
+    """bench/peers.py's ``evaluate`` for pile_two."""
+    return _peer_run(PROBLEMS["pile_two"], params, run_id)
 
 
-def calib_method(name: str, kind: str, seed: int, out: Path) -> tuple[dict, int, bool]:
-    t = TARGETS[name]
-    case = base_case(name)
+# --------------------------------------------------------------------------- methods
+
+
+@dataclass
+class Trace:
+    """What one method did for one optimiser seed: its runs and its incumbent per budget."""
+
+    runs: list[dict] = field(default_factory=list)  # {index, phase, params, measures}
+    incumbents: dict[int, dict[str, float]] = field(default_factory=dict)  # budget -> point
+    started: dict[int, int] = field(default_factory=dict)  # budget -> runs started by then
+    declared_at: int | None = None
+    note: str = ""
+
+
+def objective(problem: Problem, m: dict[str, float]) -> float:
+    """Mean squared z over the goals (the target sd as the scale); inf if any is missing."""
+    z = [(m.get(g.measure, math.nan) - LAB[g.measure][0]) / LAB[g.measure][1] for g in problem.goals]
+    return float(np.mean(np.square(z))) if all(math.isfinite(x) for x in z) else math.inf
+
+
+def calib_doe(problem: Problem, kind: str, seed: int, budget: int, out: Path, jobs: int) -> Doe:
+    case = load_case(cases_dir() / "smoke/aor.yaml").with_values({**PILE, **problem.fixed})
     params = [
-        Parameter(p, p, bounds=(lo, hi), start=(lo + hi) / 2, step=(hi - lo) / 5) for p, lo, hi in t["params"]
+        Parameter(n, n, bounds=(lo, hi), start=(lo + hi) / 2, step=(hi - lo) / 5)
+        for n, lo, hi in problem.params
     ]
-    target = Target(f"{t['measure']}@default", t["measure"], "default", t["mean"], t["sd"], 5)
-    doe = Doe(
+    targets = [
+        Target(
+            f"{g.measure}@pile",
+            g.measure,
+            "pile",
+            LAB[g.measure][0],
+            LAB[g.measure][1],
+            len(TRUTH_SEEDS),
+            tolerance=g.tolerance,
+        )
+        for g in problem.goals
+    ]
+    return Doe(
         source=out / "doe.yaml",
-        name=f"{name}-{kind}-{seed}",
+        name=f"{problem.name}-{kind}-{seed}",
         case=case,
         parameters=params,
-        conditions={"default": {}},
-        targets=[target],
+        conditions={"pile": {}},
+        targets=targets,
         design={
             "kind": "lhs" if kind == "surrogate" else "none",
-            "runs": 4,
+            "runs": problem.design_runs,
             "levels": 3,
             "table": None,
             "seed": seed,
         },
-        optimiser={"kind": kind, "replicates": 1, "verify_replicates": 3, "seed": seed, "batch": 2},
-        budget=60,
+        optimiser={
+            "kind": kind,
+            "replicates": 1,
+            "verify_replicates": 3,
+            "max_verify_replicates": 12,
+            "seed": seed,
+            "batch": jobs,
+        },
+        budget=budget,
         tolerance=2.0,
-        jobs=2,
+        jobs=jobs,
         np=1,
     )
-    camp = Campaign(doe, out, jobs=2, quiet=True)
-    res = camp.run()
-    point = res.best_point or {}
-    return point, res.total, res.declared is not None
 
 
-def verify(name: str, point: dict, n: int) -> tuple[float, float]:
-    vals = [_evaluate(name, point, 4_000_000 + k) for k in range(n)]  # seeds no method used
-    v = np.array([x for x in vals if math.isfinite(x)])
-    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
+def run_calib(problem: Problem, kind: str, seed: int, budgets: list[int], work: Path, jobs: int) -> Trace:
+    """A calib campaign per budget on one store: a larger budget resumes the smaller one,
+    so its first runs are the same runs (the optimiser is deterministic given its data)."""
+    tr = Trace()
+    for b in budgets:
+        doe = calib_doe(problem, kind, seed, b, work, jobs)
+        res = Campaign(doe, work, jobs=jobs, quiet=True).run()
+        tr.incumbents[b] = {k: float(v) for k, v in (res.best_point or {}).items()}
+        tr.started[b] = res.total
+        if res.declared is not None and tr.declared_at is None:
+            tr.declared_at = res.declared.runs_used
+    for i, r in enumerate(res.records):
+        tr.runs.append(
+            {
+                "index": i,
+                "phase": r.phase,
+                "params": {k: float(v) for k, v in r.params.items()},
+                "seed": r.replicate,
+                "measures": {g.measure: r.measures.get(g.measure) for g in problem.goals} if r.ok else {},
+            }
+        )
+    return tr
+
+
+def run_peer(problem: Problem, method: str, seed: int, budgets: list[int], work: Path, jobs: int) -> Trace:
+    """One peer run capped at the largest budget; the incumbent at a smaller budget is what
+    the same run reported after that many runs (both peers are deterministic given seed)."""
+    import peers  # bench/peers.py
+
+    res = getattr(peers, method)(
+        f"bench.calibration_efficiency:peer_{problem.name}",
+        [tuple(p) for p in problem.params],
+        [LAB[g.measure][0] for g in problem.goals],
+        [LAB[g.measure][1] for g in problem.goals],
+        seed + 1,
+        work,
+        max_runs=max(budgets),
+        slots=jobs,
+    )
+    tr = Trace(note=res.note)
+    for b in budgets:
+        before = [pt for n, pt in res.history if n <= b]
+        tr.incumbents[b] = before[-1] if before else {}
+        tr.started[b] = min(b, res.runs)
+    if res.declared:
+        tr.declared_at = res.runs
+    for f in sorted((work / f"{method}_evals").glob("eval_*.json")):
+        r = json.loads(f.read_text())
+        vals = r.get("value") or []
+        tr.runs.append(
+            {
+                "index": r["index"],
+                "phase": "search",
+                "params": r["params"],
+                "seed": _peer_seed(r["run_id"]),
+                "measures": {g.measure: v for g, v in zip(problem.goals, vals, strict=False)},
+            }
+        )
+    return tr
+
+
+def run_lhs(problem: Problem, seed: int, budgets: list[int], jobs: int) -> Trace:
+    """A Latin hypercube of each budget's size (its own design), best-of by objective."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from scipy.stats import qmc
+
+    evals = _evals()
+    tr = Trace()
+    for b in budgets:
+        u = qmc.LatinHypercube(d=len(problem.params), seed=seed * 1000 + b).random(b)
+        pts = [
+            {n: float(lo + x * (hi - lo)) for (n, lo, hi), x in zip(problem.params, row, strict=True)}
+            for row in u
+        ]
+        seeds = [_peer_seed((seed + 1) * PEER_STRIDE + 50_000 + b * 100 + k) for k in range(b)]
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
+            ms = list(
+                pool.map(
+                    lambda ps: evals.measure({**problem.fixed, **ps[0]}, ps[1]), zip(pts, seeds, strict=True)
+                )
+            )
+        objs = [objective(problem, m) for m in ms]
+        tr.incumbents[b] = pts[int(np.argmin(objs))]
+        tr.started[b] = b
+        for k, (p, s, m) in enumerate(zip(pts, seeds, ms, strict=True)):
+            tr.runs.append({"index": k, "phase": f"lhs{b}", "params": p, "seed": s, "measures": m})
+    return tr
+
+
+# --------------------------------------------------------------------------- verification
+
+
+def verify(problem: Problem, point: dict[str, float], jobs: int) -> dict[str, float]:
+    """Mean of each goal's measure at ``point`` over VERIFY_SEEDS."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    evals = _evals()
+    if not point:
+        return {}
+    full = {**problem.fixed, **point}
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        ms = list(pool.map(lambda s: evals.measure(full, s), VERIFY_SEEDS))
+    out = {}
+    for g in problem.goals:
+        v = np.array([m.get(g.measure, math.nan) for m in ms], dtype=float)
+        out[g.measure] = float(np.nanmean(v)) if np.isfinite(v).any() else math.nan
+    return out
+
+
+# --------------------------------------------------------------------------- output
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    if not rows:
+        return
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def _q(v: list[float]) -> str:
+    v = [x for x in v if math.isfinite(x)]
+    if not v:
+        return "n/a"
+    a = np.percentile(v, [25, 50, 75])
+    return f"{a[1]:.2f} [{a[0]:.2f}, {a[2]:.2f}]"
+
+
+def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: list[int], meta: dict) -> str:
+    lines = [
+        "# Calibration efficiency at equal budgets",
+        "",
+        f"Command: `{meta['command']}`  ",
+        f"Wall time: {meta['wall_min']:.0f} min on {meta['jobs']} LIGGGHTS process(es) at a time; "
+        f"{meta['simulations']} pile runs of the peers, the LHS, the lab and the verifications (cache.jsonl), "
+        "plus calib's campaigns (their rows are in runs.csv).  ",
+        f"Optimiser seeds per method: {meta['seeds']}. Verification: every incumbent on the same "
+        f"{len(VERIFY_SEEDS)} fresh seeds {VERIFY_SEEDS[0]}-{VERIFY_SEEDS[-1]}.",
+        "",
+        "The lab: the deck at "
+        + ", ".join(f"{k} {v}" for k, v in TRUTH.items())
+        + f" over {len(TRUTH_SEEDS)} seeds: "
+        + "; ".join(f"{m} {mu:.4g} +- {sd:.3g} (sd)" for m, (mu, sd) in LAB.items()),
+        "",
+        "Error: |verified mean - target| per target; *worst/tol* is the largest over the targets in "
+        "units of each target's tolerance (angle 1.0 deg, bulk density 15 kg/m3). Success: every "
+        "target within its tolerance. Median [quartiles] over optimiser seeds.",
+    ]
+    for p in problems:
+        pr = PROBLEMS[p]
+        lines += [
+            "",
+            f"## {p}: "
+            + ", ".join(n for n, _, _ in pr.params)
+            + " against "
+            + ", ".join(g.measure for g in pr.goals),
+            "",
+        ]
+        head = "| budget | method | n | worst/tol | " + " | ".join(
+            f"{g.measure} error ({g.unit})" for g in pr.goals
+        )
+        lines += [head + " | success |", "|" + "---|" * (5 + len(pr.goals))]
+        for b in budgets:
+            for m in methods:
+                rs = [r for r in inc if r["problem"] == p and r["method"] == m and r["budget"] == b]
+                if not rs:
+                    continue
+                errs = " | ".join(_q([r[f"error_{g.measure}"] for r in rs]) for g in pr.goals)
+                ok = sum(bool(r["success"]) for r in rs)
+                lines.append(
+                    f"| {b} | {m} | {len(rs)} | {_q([r['worst_over_tol'] for r in rs])} | {errs} | {ok}/{len(rs)} |"
+                )
+        lines += [
+            "",
+            "Runs to the method's own declaration (median over the seeds that declared within the largest budget):",
+            "",
+        ]
+        for m in methods:
+            rs = [r for r in inc if r["problem"] == p and r["method"] == m and r["budget"] == max(budgets)]
+            d = [r["declared_at"] for r in rs if r["declared_at"] not in (None, "")]
+            if rs:
+                med = f"{statistics.median(d):.0f}" if d else "n/a"
+                lines.append(f"- {m}: {len(d)}/{len(rs)} declared; median {med} runs")
+        notes = meta.get("skipped", {}).get(p)
+        if notes:
+            lines += ["", "Not run: " + "; ".join(notes)]
+    return "\n".join(lines) + "\n"
+
+
+def plot(inc: list[dict], problems: list[str], methods: list[str], budgets: list[int], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(problems), figsize=(5.5 * len(problems), 4), squeeze=False)
+    for ax, p in zip(axes[0], problems, strict=True):
+        for j, m in enumerate(methods):
+            med, lo, hi, bs = [], [], [], []
+            for b in budgets:
+                v = [
+                    r["worst_over_tol"]
+                    for r in inc
+                    if r["problem"] == p and r["method"] == m and r["budget"] == b
+                ]
+                v = [x for x in v if math.isfinite(x)]
+                if v:
+                    q = np.percentile(v, [25, 50, 75])
+                    bs.append(b * (1 + 0.03 * (j - len(methods) / 2)))
+                    lo.append(q[1] - q[0])
+                    med.append(q[1])
+                    hi.append(q[2] - q[1])
+            if bs:
+                ax.errorbar(bs, med, yerr=[lo, hi], marker="o", capsize=3, label=m)
+        ax.axhline(1.0, color="k", lw=0.8, ls="--")
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(budgets, [str(b) for b in budgets])
+        ax.set_xlabel("budget (runs started)")
+        ax.set_ylabel("verified error / tolerance (worst target)")
+        ax.set_title(p)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+# --------------------------------------------------------------------------- main
 
 
 def main() -> None:
-    global ROOT
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--targets", default="aor,draught")
-    ap.add_argument("--seeds", type=int, default=3, help="optimiser seeds for calib's methods")
-    ap.add_argument("--peer-seeds", type=int, default=1)
-    ap.add_argument("--acces-cap", type=int, default=200)
-    ap.add_argument("--verify", type=int, default=5)
-    ap.add_argument("--methods", default="surrogate,trial_and_error,acces,grainlearning")
-    ap.add_argument("--out", type=Path, default=Path("/tmp/calib-bench-calibration"))
+    global LAB
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problems", default="pile_mu_r,pile_two")
+    ap.add_argument("--methods", default="surrogate,trial_and_error,acces,grainlearning,lhs")
+    ap.add_argument("--seeds", type=int, default=5, help="optimiser seeds per method")
+    ap.add_argument("--budgets", default="8,16,32")
+    ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS processes at once")
+    ap.add_argument("--out", type=Path, default=ROOT_DIR / "results" / "bench" / "calibration")
+    ap.add_argument("--work", type=Path, default=Path("/tmp/calib-bench-calibration"))
     args = ap.parse_args()
-    ROOT = args.out
-    import peers  # bench/peers.py
-
-    rows = []
-    for name in args.targets.split(","):
-        t = TARGETS[name]
-        for method in args.methods.split(","):
-            nseeds = args.seeds if method in ("surrogate", "trial_and_error") else args.peer_seeds
-            for seed in range(nseeds):
-                t0 = time.monotonic()
-                work = ROOT / name / f"{method}_{seed}"
-                if work.exists():
-                    shutil.rmtree(work)
-                if method in ("surrogate", "trial_and_error"):
-                    point, runs, declared = calib_method(name, method, seed, work)
-                else:
-                    fn = getattr(peers, method)
-                    r = fn(
-                        f"bench.calibration_efficiency:run_{name}",
-                        t["params"],
-                        t["mean"],
-                        t["sd"],
-                        seed + 1,
-                        work,
-                        max_runs=args.acces_cap if method == "acces" else 400,
-                        slots=2,
-                    )
-                    point, runs, declared = r.point, r.runs, r.declared
-                mean, se = verify(name, point, args.verify)
-                err = abs(mean - t["mean"])
-                band2 = 2 * math.sqrt(t["sd"] ** 2 + se**2)
-                band1 = band2 / 2
-                row = {
-                    "target": name,
-                    "method": method,
-                    "seed": seed,
-                    "runs": runs,
-                    "declared": declared,
-                    "point": point,
-                    "verified_mean": mean,
-                    "verified_se": se,
-                    "error": err,
-                    "success_k2": err <= band2,
-                    "success_k1": err <= band1,
-                    "wall_min": (time.monotonic() - t0) / 60,
-                }
-                rows.append(row)
-                print(json.dumps(row, default=str), flush=True)
-                (ROOT / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
-    print()
-    print(
-        f"{'target':8} {'method':16} {'seeds':>5} {'runs (median)':>13} {'declared':>8} "
-        f"{'success k=2':>11} {'success k=1':>11} {'verified error (median)':>23}"
+    problems, methods = args.problems.split(","), args.methods.split(",")
+    budgets = sorted(int(b) for b in args.budgets.split(","))
+    args.out.mkdir(parents=True, exist_ok=True)
+    os.environ[OUT_ENV] = str(args.out.resolve())
+    t0 = time.monotonic()
+    LAB = lab_targets(_evals())
+    print("lab:", LAB, flush=True)
+    runs_rows, inc_rows, skipped = [], [], {}
+    old = args.out / "incumbents.json"
+    done = (
+        {(r["problem"], r["method"], r["seed"]): r for r in json.loads(old.read_text())}
+        if old.is_file()
+        else {}
     )
-    for name in args.targets.split(","):
-        for method in args.methods.split(","):
-            rs = [r for r in rows if r["target"] == name and r["method"] == method]
-            if not rs:
+    for p in problems:
+        pr = PROBLEMS[p]
+        for m in methods:
+            if m == "acces" and len(pr.params) < 2:
+                skipped.setdefault(p, []).append("acces (its CMA-ES needs two parameters or more)")
                 continue
-            print(
-                f"{name:8} {method:16} {len(rs):5d} {statistics.median(r['runs'] for r in rs):13.1f} "
-                f"{sum(r['declared'] for r in rs):>5}/{len(rs):<2} "
-                f"{sum(r['success_k2'] for r in rs):>8}/{len(rs):<2} {sum(r['success_k1'] for r in rs):>8}/{len(rs):<2} "
-                f"{statistics.median(r['error'] for r in rs):23.2f}"
-            )
-    print("papers' manual sequences: kure2021 18 runs, ucgul2020 8 runs (one run each, no verification)")
+            for seed in range(args.seeds):
+                work = args.work / p / f"{m}_{seed}"
+                t1 = time.monotonic()
+                if (p, m, seed) in done:  # a finished method-seed of an interrupted bench
+                    rec = done[(p, m, seed)]
+                    runs_rows += rec["runs"]
+                    inc_rows += rec["incumbents"]
+                    continue
+                shutil.rmtree(work, ignore_errors=True)
+                work.mkdir(parents=True)
+                if m in ("surrogate", "trial_and_error"):
+                    tr = run_calib(pr, m, seed, budgets, work, args.jobs)
+                elif m == "lhs":
+                    tr = run_lhs(pr, seed, budgets, args.jobs)
+                else:
+                    tr = run_peer(pr, m, seed, budgets, work, args.jobs)
+                rows = [
+                    {
+                        "problem": p,
+                        "method": m,
+                        "opt_seed": seed,
+                        "run_index": r["index"],
+                        "phase": r["phase"],
+                        "seed": r["seed"],
+                        **{f"param_{k}": v for k, v in r["params"].items()},
+                        **{k: v for k, v in r["measures"].items()},
+                    }
+                    for r in tr.runs
+                ]
+                incs = []
+                for b in budgets:
+                    pt = tr.incumbents.get(b, {})
+                    ver = verify(pr, pt, args.jobs)
+                    errs = {
+                        g.measure: abs(ver.get(g.measure, math.nan) - LAB[g.measure][0]) for g in pr.goals
+                    }
+                    worst = max(errs[g.measure] / g.tolerance for g in pr.goals)
+                    incs.append(
+                        {
+                            "problem": p,
+                            "method": m,
+                            "seed": seed,
+                            "budget": b,
+                            "runs_started": tr.started.get(b),
+                            "declared_at": tr.declared_at
+                            if tr.declared_at is not None and tr.declared_at <= b
+                            else None,
+                            **{f"param_{k}": v for k, v in pt.items()},
+                            **{f"verified_{k}": v for k, v in ver.items()},
+                            **{f"error_{k}": v for k, v in errs.items()},
+                            "worst_over_tol": worst if math.isfinite(worst) else math.inf,
+                            "success": bool(math.isfinite(worst) and worst <= 1.0),
+                            "note": tr.note,
+                        }
+                    )
+                done[(p, m, seed)] = {
+                    "problem": p,
+                    "method": m,
+                    "seed": seed,
+                    "runs": rows,
+                    "incumbents": incs,
+                }
+                old.write_text(json.dumps(list(done.values()), default=str))
+                runs_rows += rows
+                inc_rows += incs
+                last = incs[-1]
+                print(
+                    f"{p} {m} seed {seed}: {time.monotonic() - t1:.0f} s, worst/tol by budget "
+                    + ", ".join(f"{r['budget']}: {r['worst_over_tol']:.2f}" for r in incs)
+                    + f", declared at {tr.declared_at}; point {last}",
+                    flush=True,
+                )
+    meta = {
+        "command": "python bench/calibration_efficiency.py " + " ".join(sys.argv[1:]),
+        "wall_min": (time.monotonic() - t0) / 60,
+        "jobs": args.jobs,
+        "seeds": args.seeds,
+        "simulations": len(_evals().values),
+        "skipped": skipped,
+        "lab": LAB,
+    }
+    write_rows(args.out / "runs.csv", runs_rows)
+    write_rows(args.out / "incumbents.csv", inc_rows)
+    (args.out / "command.json").write_text(json.dumps(meta, indent=1))
+    (args.out / "summary.md").write_text(summary(inc_rows, problems, methods, budgets, meta))
+    plot(inc_rows, problems, methods, budgets, args.out / "error_vs_budget.png")
+    print((args.out / "summary.md").read_text())
 
 
 if __name__ == "__main__":

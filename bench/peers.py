@@ -36,7 +36,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +61,8 @@ class PeerResult:
     runs: int  # every simulation it started (evaluations of `evaluate`)
     declared: bool  # True if its own stop criterion was met; False if it hit max_runs
     note: str = ""
+    # (runs started so far, the point the method would report then), in run order
+    history: list[tuple[int, dict[str, float]]] = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------- shared helpers
@@ -89,6 +91,11 @@ def _write_json(path: Path, obj: dict[str, Any]) -> None:
 def _finite_or_none(x: float) -> float | None:
     """JSON-friendly float: NaN/inf become null."""
     return float(x) if math.isfinite(x) else None
+
+
+def _as_list(x: float | list[float]) -> list[float]:
+    """One target or several, as a list of floats."""
+    return [float(v) for v in (x if isinstance(x, (list, tuple)) else [x])]
 
 
 def _check_params(params: list[tuple[str, float, float]]) -> None:
@@ -175,7 +182,7 @@ if access_id >= _MAX_RUNS:
 else:
     _values = {{str(n): float(parameters.at[n, "value"]) for n in parameters.index}}
     _record = {{"index": access_id, "run_id": _RUN_ID, "params": _values, "value": None}}
-    _value = float("nan")
+    _value = [float("nan")] * len(_TARGET)
     try:
         _module, _name = _EVALUATE.split(":")
         _fn = getattr(importlib.import_module(_module), _name)
@@ -188,14 +195,15 @@ else:
         _write(_record)  # the record exists as soon as the simulation starts
         if _fn is not None:
             try:
-                _value = float(_fn(_values, _RUN_ID))
+                _out = _fn(_values, _RUN_ID)
+                _value = [float(v) for v in (_out if isinstance(_out, (list, tuple)) else [_out])]
             except Exception as exc:  # a crashed simulation is a failed run
                 _record["exception"] = repr(exc)
     finally:
         fcntl.flock(_slot, fcntl.LOCK_UN)
         _slot.close()
-    if math.isfinite(_value):
-        error = ((_value - _TARGET) / _TARGET_SD) ** 2
+    if all(math.isfinite(v) for v in _value):
+        error = sum(((v - t) / s) ** 2 for v, t, s in zip(_value, _TARGET, _TARGET_SD))
         _record["value"] = _value
     else:
         error = _FAILED_ERROR
@@ -288,8 +296,8 @@ def _acces_best(access_dir: Path, names: list[str]) -> tuple[dict[str, float], f
 def acces(
     evaluate: str,
     params: list[tuple[str, float, float]],
-    target: float,
-    target_sd: float,
+    target: float | list[float],
+    target_sd: float | list[float],
     seed: int,
     workdir: Path,
     max_runs: int = 400,
@@ -302,7 +310,8 @@ def acces(
     defaults (start at mid-range, initial ``sigma`` = 40 % of the range); the rest imports
     ``evaluate``, takes one of ``slots`` lock files in ``workdir`` (``fcntl.flock``, tried
     non-blockingly in turn with a 50 ms sleep), runs one simulation, releases the slot and
-    sets ``error = ((value - target) / target_sd) ** 2`` (NaN or exception -> ``FAILED_ERROR``).
+    sets ``error = sum(((value - target) / target_sd) ** 2)`` over the targets (``evaluate``
+    returns one value per target; NaN or exception -> ``FAILED_ERROR``).
 
     ``Access(script).learn(random_seed=seed)`` runs in a subprocess with ``workdir`` as its
     cwd, so ACCES's ``access_seed<seed>/`` folder and its logs stay there. ``num_solutions``
@@ -357,8 +366,8 @@ def acces(
             evaluate=evaluate,
             max_runs=int(max_runs),
             slots=int(slots),
-            target=float(target),
-            target_sd=float(target_sd),
+            target=_as_list(target),
+            target_sd=_as_list(target_sd),
             seed=int(seed),
             stride=RUN_ID_STRIDE,
             failed_error=FAILED_ERROR,
@@ -409,7 +418,7 @@ def acces(
         f"{why}; {epochs} epochs x {population}; best error {best_error:.3g}; "
         f"num_solutions={population}, target_sigma={defaults['target_sigma']} (defaults)"
     )
-    return PeerResult("acces", point, runs, declared, note)
+    return PeerResult("acces", point, runs, declared, note, acces_history(eval_dir, names))
 
 
 # --------------------------------------------------------------------------- GrainLearning
@@ -428,8 +437,8 @@ def _gl_num_samples(num_params: int) -> int:
 def grainlearning(
     evaluate: str,
     params: list[tuple[str, float, float]],
-    target: float,
-    target_sd: float,
+    target: float | list[float],
+    target_sd: float | list[float],
     seed: int,
     workdir: Path,
     max_runs: int = 400,
@@ -480,8 +489,9 @@ def grainlearning(
     from grainlearning.dynamic_systems import DynamicSystem
 
     _check_params(params)
-    if not math.isfinite(target) or target == 0:
-        raise ValueError("GrainLearning's relative likelihood needs a finite, non-zero target")
+    targets, sds = _as_list(target), _as_list(target_sd)
+    if not all(math.isfinite(t) and t != 0 for t in targets):
+        raise ValueError("GrainLearning's relative likelihood needs finite, non-zero targets")
     fn = _load_evaluate(evaluate)
     names = [p[0] for p in params]
     num_samples = _gl_num_samples(len(params))
@@ -496,9 +506,9 @@ def grainlearning(
 
     counter = {"k": 0}
     lock = threading.Lock()
-    failed_value = target + 1.0e9 * (abs(target) + target_sd)  # zero likelihood
+    failed = [t + 1.0e9 * (abs(t) + sd) for t, sd in zip(targets, sds, strict=True)]  # zero likelihood
 
-    def run_one(values: dict[str, float]) -> float:
+    def run_one(values: dict[str, float]) -> list[float]:
         """One evaluation: claim an index, record it, run it, record the value."""
         with lock:
             k = counter["k"]
@@ -514,11 +524,11 @@ def grainlearning(
         path = eval_dir / f"eval_{k:06d}.json"
         _write_json(path, record)
         try:
-            value = float(fn(values, run_id))
+            value = _as_list(fn(values, run_id))
         except Exception as exc:  # a crashed simulation is a failed run
-            value = float("nan")
+            value = [float("nan")] * len(targets)
             record["exception"] = repr(exc)
-        record.update(value=_finite_or_none(value), t_end=time.time())
+        record.update(value=[_finite_or_none(v) for v in value], t_end=time.time())
         _write_json(path, record)
         return value
 
@@ -527,9 +537,10 @@ def grainlearning(
         samples = [dict(zip(names, map(float, row), strict=True)) for row in calib.system.param_data]
         with ThreadPoolExecutor(max_workers=slots) as pool:
             values = list(pool.map(run_one, samples))
-        if not any(math.isfinite(v) for v in values):
+        ok = [all(math.isfinite(x) for x in v) for v in values]
+        if not any(ok):
             raise _AllRunsFailed  # no information in this iteration: the posterior would be 0/0
-        sim = [np.array([[v if math.isfinite(v) else failed_value]]) for v in values]
+        sim = [np.array([[x] for x in (v if good else failed)]) for v, good in zip(values, ok, strict=True)]
         calib.system.set_sim_data(sim)
 
     class Calibration(BayesianCalibration):
@@ -542,7 +553,8 @@ def grainlearning(
             self.error_array = np.mean(np.abs(sim - obs[None]) / scale[None], axis=(1, 2))
             self.gl_errors.append(float(np.dot(self.error_array, self.inference.posterior)))
 
-    sigma_tol = (target_sd / target) ** 2
+    # the loosest target's normalised variance: stop once every target is within its scatter
+    sigma_tol = max((sd / t) ** 2 for t, sd in zip(targets, sds, strict=True))
     max_iter = max_runs // num_samples
     calibration = Calibration.from_dict(
         {
@@ -554,8 +566,8 @@ def grainlearning(
                 "param_min": [float(p[1]) for p in params],
                 "param_max": [float(p[2]) for p in params],
                 "num_samples": num_samples,
-                "obs_data": [float(target)],
-                "obs_names": ["measure"],
+                "obs_data": targets,
+                "obs_names": [f"measure{i}" for i in range(len(targets))],
                 "sigma_tol": sigma_tol,
             },
             "inference": {"Bayes_filter": {}, "sampling": {"random_state": int(seed)}},
@@ -565,6 +577,7 @@ def grainlearning(
 
     declared = False
     iterations = 0
+    history: list[tuple[int, dict[str, float]]] = []
     stopped = ""  # why GrainLearning stopped early on its own, if it did
     with open(workdir / "grainlearning.log", "w") as log, contextlib.redirect_stdout(log):
         # run() without its num_iter loop: the same run_one_iteration per iteration, with the
@@ -590,8 +603,10 @@ def grainlearning(
                     sigma = float(np.ravel(calibration.system.sigma_max)[0])
                     declared = sigma < calibration.system.sigma_tol
                     stopped += " while resampling"
+                    _note_estimate(calibration.system, names, counter["k"], history)
                 break
             iterations += 1
+            _note_estimate(calibration.system, names, counter["k"], history)
             if declared:
                 break
 
@@ -618,7 +633,28 @@ def grainlearning(
         f"{why}; {iterations} iterations x {num_samples} samples; point = posterior mean; "
         f"most probable sample {most_prob}; ess_target 0.3, GMM 1 component (defaults)"
     )
-    return PeerResult("grainlearning", point, runs, declared, note)
+    return PeerResult("grainlearning", point, runs, declared, note, history)
+
+
+def _note_estimate(system: Any, names: list[str], runs: int, history: list) -> None:
+    """Append (runs so far, the posterior mean GrainLearning would report now)."""
+    if system.estimated_params is not None:
+        mean = system.estimated_params[-1]
+        history.append((runs, {n: float(v) for n, v in zip(names, mean, strict=True)}))
+
+
+def acces_history(eval_dir: Path, names: list[str]) -> list[tuple[int, dict[str, float]]]:
+    """(runs so far, ACCES's reported best then) after each evaluation, in ACCES's order:
+    its best is the evaluated set with the lowest error (see :func:`_acces_best`)."""
+    recs = sorted((json.loads(f.read_text()) for f in eval_dir.glob("eval_*.json")), key=lambda r: r["index"])
+    out, best, best_err = [], None, math.inf
+    for i, r in enumerate(recs):
+        err = r.get("error")
+        if err is not None and err < best_err:
+            best, best_err = {n: float(r["params"][n]) for n in names}, err
+        if best is not None:
+            out.append((i + 1, best))
+    return out
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -444,6 +444,19 @@ def ucgul_errors(
 # ------------------------------------------------------------------------ bed density
 
 
+def fill_bulk_density(mass_kg: float, zcm_m: float, inner_radius_m: float) -> float:
+    """Bulk density (kg/m³) of a settled fill in a cylinder of ``inner_radius_m`` on a
+    plate at z = 0, from its mass (kg) and the height of its centre of mass (m).
+
+    A level column of height H has its centre of mass at H/2, so H = 2 zcm: the mean over
+    every particle, steadier than the top surface, which one grain can raise."""
+    if not (mass_kg > 0 and zcm_m > 0 and inner_radius_m > 0):
+        raise ValueError(
+            f"fill: mass {mass_kg} kg, centre height {zcm_m} m and radius {inner_radius_m} m must be > 0"
+        )
+    return mass_kg / (math.pi * inner_radius_m**2 * 2.0 * zcm_m)
+
+
 def packing_fraction(
     atoms: pd.DataFrame,
     x_range_m: tuple[float, float],

@@ -317,10 +317,24 @@ def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress |
         "pile_profile_r_m": pa.profile_r_m,
         "pile_profile_h_m": pa.profile_h_m,
         "pile_flank_m": [pa.flank_intercept_m, pa.flank_slope],  # h = a + b r
+        **_fill_measures(out_dir, case),
         "wall_s": out.wall_s,
         "loop_s": out.loop_s,
     }
     return res
+
+
+def _fill_measures(out_dir: Path, case: Case) -> dict[str, float]:
+    """The settled fill's bulk density before the lift, from the deck's CALIB_FILL_*
+    markers (empty for a run folder written before they existed)."""
+    mk = read_log(out_dir / "log.liggghts").markers
+    try:
+        mass, zcm = float(mk["FILL_MASS_KG"]), float(mk["FILL_ZCM_M"])
+    except (KeyError, ValueError):
+        return {}
+    r_in = case["cylinder"]["inner_diameter_m"] / 2
+    rho = measures.fill_bulk_density(mass, zcm, r_in)
+    return {"fill_bulk_density_kg_m3": rho, "fill_height_m": 2.0 * zcm}
 
 
 def steady_window(case: Case) -> tuple[float, float]:

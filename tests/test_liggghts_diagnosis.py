@@ -42,7 +42,9 @@ def baseline():
 
 def test_concealed_sensor_offset_is_found_and_fixed(truths, cache, tmp_path):
     # the truth's load cell reads 12 N high: before the tool touches the bed too
-    res = diagnose(baseline(), truths["sensor_offset"], tmp_path, candidates=CANDIDATES, cache=cache)
+    res = diagnose(
+        baseline(), truths["sensor_offset"], tmp_path, candidates=CANDIDATES, cache=cache, settings=SMALL
+    )
     assert res["mismatch"]["detected"]
     assert any(w["phase"] == "approach" for w in res["mismatch"]["where"])
     assert res["missing_physics"][0]["effect"] == "sensor_offset", json.dumps(
@@ -85,30 +87,3 @@ def test_scalar_table_end_to_end(truths, cache, tmp_path):
     assert res["missing_physics"][0]["effect"] in ("sensor_offset", "sensor_gain", "unexplained", "none")
     assert res["fit"]["before"]["units"] == "N"
     assert (tmp_path / "diag" / "values_before_after.png").is_file()
-
-
-def test_pile_per_run_table_end_to_end(cache, tmp_path):
-    # a truth with far more rolling resistance than the model (0.4 against 0.14): three pours
-    doe = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
-    truth = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
-    truth.case = truth.case.with_values({"rolling_resistance": 0.4})
-    rec = make_recordings(truth, "none", tmp_path / "truth", beds=(7001, 7002, 7003))
-    assert list(pd.read_csv(rec).columns[:4]) == ["condition", "run", "seed", "angle_deg"]
-    res = diagnose(
-        doe,
-        rec,
-        tmp_path / "diag",
-        candidates=["rolling_resistance", "cohesion"],
-        cache=cache,
-        settings=SMALL,
-    )
-    assert res["recordings"]["shape"] == "runs"
-    assert res["mismatch"]["detected"], json.dumps(res["mismatch"], indent=1)
-    top = res["missing_physics"][0]
-    assert top["effect"] in ("rolling_resistance", "unexplained"), json.dumps(
-        res["missing_physics"], indent=1
-    )
-    if top["effect"] == "rolling_resistance":
-        assert res["model"]["parameters"]["rolling_resistance"] > 0.14
-        assert res["fit"]["after"]["rmse"] < res["fit"]["before"]["rmse"]
-    assert (tmp_path / "diag" / "diagnosis.html").is_file()

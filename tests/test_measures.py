@@ -10,6 +10,7 @@ import pytest
 
 from calib.measures import (
     energy_J,
+    fill_bulk_density,
     furrow_area_m2,
     furrow_profile,
     pile_angle,
@@ -210,3 +211,11 @@ def test_ols_and_known_scatter_wls_match_textbook_values() -> None:
     se = 1 / np.sqrt(np.sum(w * (x - x.mean()) ** 2))
     assert wf.params[1] == pytest.approx(ref.slope)
     assert wf.pvalues[1] == pytest.approx(2 * st.norm.sf(abs(ref.slope) / se))
+
+
+def test_fill_bulk_density_from_mass_and_centre_height():
+    # a 0.1 m column of 1 kg in a 0.05 m radius cylinder: centre at 0.05 m
+    rho = fill_bulk_density(1.0, 0.05, 0.05)
+    assert rho == pytest.approx(1.0 / (math.pi * 0.05**2 * 0.1))
+    with pytest.raises(ValueError, match="must be > 0"):
+        fill_bulk_density(1.0, 0.0, 0.05)

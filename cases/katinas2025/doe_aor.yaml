@@ -8,8 +8,12 @@ parameters:
 conditions:
   lift: {}
 targets:
-  # declared only when the verified mean is within +-0.5 deg (an equivalence test)
-  - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5, tolerance: 0.5}
+  # Declared only when the 90 % interval of (verified mean - 29.73) lies within +-1.0 deg
+  # (an equivalence test). Not +-0.5: at this scale (8 mm spheres, 12 diameters across
+  # the cylinder) one pour scatters by ~1.7 deg, so +-0.5 would need ~50 verification
+  # pours (about 5 h); +-1.0 needs about 8-16. The paper-scale case (aor_paper.yaml,
+  # 5 mm) is the one to hold to the lab's 0.18 deg.
+  - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5, tolerance: 1.0}
 design: {kind: lhs, runs: 6, seed: 0}
 optimiser: {kind: surrogate, replicates: 1, verify_replicates: 4, max_verify_replicates: 16, seed: 0}
 budget: 40

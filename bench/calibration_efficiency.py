@@ -384,16 +384,18 @@ def _q(v: list[float]) -> str:
     return f"{a[1]:.2f} [{a[0]:.2f}, {a[2]:.2f}]"
 
 
-def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: list[int], meta: dict) -> str:
-    lines = [
-        "# Calibration efficiency at equal budgets",
+def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: list[int], metas: dict) -> str:
+    lines = ["# Calibration efficiency at equal budgets", ""]
+    for p, meta in metas.items():
+        lines.append(
+            f"- {p}: `{meta['command']}`, {meta['wall_min']:.0f} min of wall time with {meta['jobs']} "
+            f"LIGGGHTS process(es) at a time, {meta['seeds']} optimiser seeds per method"
+        )
+    lines += [
         "",
-        f"Command: `{meta['command']}`  ",
-        f"Wall time: {meta['wall_min']:.0f} min on {meta['jobs']} LIGGGHTS process(es) at a time; "
-        f"{meta['simulations']} pile runs of the peers, the LHS, the lab and the verifications (cache.jsonl), "
-        "plus calib's campaigns (their rows are in runs.csv).  ",
-        f"Optimiser seeds per method: {meta['seeds']}. Verification: every incumbent on the same "
-        f"{len(VERIFY_SEEDS)} fresh seeds {VERIFY_SEEDS[0]}-{VERIFY_SEEDS[-1]}.",
+        f"Every incumbent is verified on the same {len(VERIFY_SEEDS)} fresh seeds "
+        f"({VERIFY_SEEDS[0]}-{VERIFY_SEEDS[-1]}); no method saw them. Every run a method started "
+        "counts against its budget, its own verification included.",
         "",
         "The lab: the deck at "
         + ", ".join(f"{k} {v}" for k, v in TRUTH.items())
@@ -439,7 +441,7 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
             if rs:
                 med = f"{statistics.median(d):.0f}" if d else "n/a"
                 lines.append(f"- {m}: {len(d)}/{len(rs)} declared; median {med} runs")
-        notes = meta.get("skipped", {}).get(p)
+        notes = metas.get(p, {}).get("skipped")
         if notes:
             lines += ["", "Not run: " + "; ".join(notes)]
     return "\n".join(lines) + "\n"
@@ -485,6 +487,120 @@ def plot(inc: list[dict], problems: list[str], methods: list[str], budgets: list
 # --------------------------------------------------------------------------- main
 
 
+def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse.Namespace) -> None:
+    """Every method on one problem; state_<p>.json keeps each finished method-seed, so an
+    interrupted bench goes on where it stopped."""
+    pr = PROBLEMS[p]
+    t0 = time.monotonic()
+    state = args.out / f"state_{p}.json"
+    done = {(r["method"], r["seed"]): r for r in json.loads(state.read_text())} if state.is_file() else {}
+    skipped = []
+    for m in methods:
+        if m == "acces" and len(pr.params) < 2:
+            skipped.append("acces (its CMA-ES needs two parameters or more)")
+            continue
+        for seed in range(args.seeds):
+            if (m, seed) in done:
+                continue
+            work = args.work / p / f"{m}_{seed}"
+            t1 = time.monotonic()
+            shutil.rmtree(work, ignore_errors=True)
+            work.mkdir(parents=True)
+            if m in ("surrogate", "trial_and_error"):
+                tr = run_calib(pr, m, seed, budgets, work, args.jobs)
+            elif m == "lhs":
+                tr = run_lhs(pr, seed, budgets, args.jobs)
+            else:
+                tr = run_peer(pr, m, seed, budgets, work, args.jobs)
+            rows = [
+                {
+                    "problem": p,
+                    "method": m,
+                    "opt_seed": seed,
+                    "run_index": r["index"],
+                    "phase": r["phase"],
+                    "seed": r["seed"],
+                    **{f"param_{k}": v for k, v in r["params"].items()},
+                    **dict(r["measures"].items()),
+                }
+                for r in tr.runs
+            ]
+            incs = [incumbent_row(pr, m, seed, b, tr, args.jobs) for b in budgets]
+            done[(m, seed)] = {
+                "method": m,
+                "seed": seed,
+                "wall_s": time.monotonic() - t1,
+                "runs": rows,
+                "incumbents": incs,
+            }
+            state.write_text(json.dumps(list(done.values()), default=str))
+            print(
+                f"{p} {m} seed {seed}: {time.monotonic() - t1:.0f} s, worst/tol by budget "
+                + ", ".join(f"{r['budget']}: {r['worst_over_tol']:.2f}" for r in incs)
+                + f", declared at {tr.declared_at}",
+                flush=True,
+            )
+    recs = list(done.values())
+    write_rows(args.out / f"runs_{p}.csv", [r for rec in recs for r in rec["runs"]])
+    write_rows(args.out / f"incumbents_{p}.csv", [r for rec in recs for r in rec["incumbents"]])
+    cmd = args.out / f"command_{p}.json"
+    before = json.loads(cmd.read_text()) if cmd.is_file() else {}
+    meta = {
+        "command": "python bench/calibration_efficiency.py " + " ".join(sys.argv[1:]),
+        # summed over invocations, so an interrupted and resumed bench reports its whole cost
+        "wall_min": before.get("wall_min", 0.0) + (time.monotonic() - t0) / 60,
+        "done": [f"{r['method']}:{r['seed']}" for r in recs],
+        "method_seed_wall_min": {f"{r['method']}:{r['seed']}": round(r["wall_s"] / 60, 2) for r in recs},
+        "jobs": args.jobs,
+        "seeds": args.seeds,
+        "budgets": budgets,
+        "skipped": skipped,
+        "lab": LAB,
+    }
+    cmd.write_text(json.dumps(meta, indent=1))
+
+
+def incumbent_row(pr: Problem, m: str, seed: int, b: int, tr: Trace, jobs: int) -> dict:
+    """The incumbent at budget ``b``, verified on VERIFY_SEEDS."""
+    pt = tr.incumbents.get(b, {})
+    ver = verify(pr, pt, jobs)
+    errs = {g.measure: abs(ver.get(g.measure, math.nan) - LAB[g.measure][0]) for g in pr.goals}
+    worst = max(errs[g.measure] / g.tolerance for g in pr.goals)
+    return {
+        "problem": pr.name,
+        "method": m,
+        "seed": seed,
+        "budget": b,
+        "runs_started": tr.started.get(b),
+        "declared_at": tr.declared_at if tr.declared_at is not None and tr.declared_at <= b else None,
+        **{f"param_{k}": v for k, v in pt.items()},
+        **{f"verified_{k}": v for k, v in ver.items()},
+        **{f"error_{k}": v for k, v in errs.items()},
+        "worst_over_tol": worst if math.isfinite(worst) else math.inf,
+        "success": bool(math.isfinite(worst) and worst <= 1.0),
+        "note": tr.note,
+    }
+
+
+def write_summary(out: Path, methods: list[str]) -> None:
+    """summary.md and error_vs_budget.png over every problem benched in ``out``."""
+    problems = [p for p in PROBLEMS if (out / f"state_{p}.json").is_file()]
+    inc = [
+        r
+        for p in problems
+        for rec in json.loads((out / f"state_{p}.json").read_text())
+        for r in rec["incumbents"]
+    ]
+    metas = {
+        p: json.loads((out / f"command_{p}.json").read_text())
+        for p in problems
+        if (out / f"command_{p}.json").is_file()
+    }
+    budgets = sorted({r["budget"] for r in inc})
+    (out / "summary.md").write_text(summary(inc, problems, methods, budgets, metas))
+    plot(inc, problems, methods, budgets, out / "error_vs_budget.png")
+
+
 def main() -> None:
     global LAB
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -495,113 +611,18 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS processes at once")
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results" / "bench" / "calibration")
     ap.add_argument("--work", type=Path, default=Path("/tmp/calib-bench-calibration"))
+    ap.add_argument("--summary-only", action="store_true", help="rewrite summary.md from the states")
     args = ap.parse_args()
-    problems, methods = args.problems.split(","), args.methods.split(",")
+    methods = args.methods.split(",")
     budgets = sorted(int(b) for b in args.budgets.split(","))
     args.out.mkdir(parents=True, exist_ok=True)
     os.environ[OUT_ENV] = str(args.out.resolve())
-    t0 = time.monotonic()
     LAB = lab_targets(_evals())
     print("lab:", LAB, flush=True)
-    runs_rows, inc_rows, skipped = [], [], {}
-    old = args.out / "incumbents.json"
-    done = (
-        {(r["problem"], r["method"], r["seed"]): r for r in json.loads(old.read_text())}
-        if old.is_file()
-        else {}
-    )
-    for p in problems:
-        pr = PROBLEMS[p]
-        for m in methods:
-            if m == "acces" and len(pr.params) < 2:
-                skipped.setdefault(p, []).append("acces (its CMA-ES needs two parameters or more)")
-                continue
-            for seed in range(args.seeds):
-                work = args.work / p / f"{m}_{seed}"
-                t1 = time.monotonic()
-                if (p, m, seed) in done:  # a finished method-seed of an interrupted bench
-                    rec = done[(p, m, seed)]
-                    runs_rows += rec["runs"]
-                    inc_rows += rec["incumbents"]
-                    continue
-                shutil.rmtree(work, ignore_errors=True)
-                work.mkdir(parents=True)
-                if m in ("surrogate", "trial_and_error"):
-                    tr = run_calib(pr, m, seed, budgets, work, args.jobs)
-                elif m == "lhs":
-                    tr = run_lhs(pr, seed, budgets, args.jobs)
-                else:
-                    tr = run_peer(pr, m, seed, budgets, work, args.jobs)
-                rows = [
-                    {
-                        "problem": p,
-                        "method": m,
-                        "opt_seed": seed,
-                        "run_index": r["index"],
-                        "phase": r["phase"],
-                        "seed": r["seed"],
-                        **{f"param_{k}": v for k, v in r["params"].items()},
-                        **{k: v for k, v in r["measures"].items()},
-                    }
-                    for r in tr.runs
-                ]
-                incs = []
-                for b in budgets:
-                    pt = tr.incumbents.get(b, {})
-                    ver = verify(pr, pt, args.jobs)
-                    errs = {
-                        g.measure: abs(ver.get(g.measure, math.nan) - LAB[g.measure][0]) for g in pr.goals
-                    }
-                    worst = max(errs[g.measure] / g.tolerance for g in pr.goals)
-                    incs.append(
-                        {
-                            "problem": p,
-                            "method": m,
-                            "seed": seed,
-                            "budget": b,
-                            "runs_started": tr.started.get(b),
-                            "declared_at": tr.declared_at
-                            if tr.declared_at is not None and tr.declared_at <= b
-                            else None,
-                            **{f"param_{k}": v for k, v in pt.items()},
-                            **{f"verified_{k}": v for k, v in ver.items()},
-                            **{f"error_{k}": v for k, v in errs.items()},
-                            "worst_over_tol": worst if math.isfinite(worst) else math.inf,
-                            "success": bool(math.isfinite(worst) and worst <= 1.0),
-                            "note": tr.note,
-                        }
-                    )
-                done[(p, m, seed)] = {
-                    "problem": p,
-                    "method": m,
-                    "seed": seed,
-                    "runs": rows,
-                    "incumbents": incs,
-                }
-                old.write_text(json.dumps(list(done.values()), default=str))
-                runs_rows += rows
-                inc_rows += incs
-                last = incs[-1]
-                print(
-                    f"{p} {m} seed {seed}: {time.monotonic() - t1:.0f} s, worst/tol by budget "
-                    + ", ".join(f"{r['budget']}: {r['worst_over_tol']:.2f}" for r in incs)
-                    + f", declared at {tr.declared_at}; point {last}",
-                    flush=True,
-                )
-    meta = {
-        "command": "python bench/calibration_efficiency.py " + " ".join(sys.argv[1:]),
-        "wall_min": (time.monotonic() - t0) / 60,
-        "jobs": args.jobs,
-        "seeds": args.seeds,
-        "simulations": len(_evals().values),
-        "skipped": skipped,
-        "lab": LAB,
-    }
-    write_rows(args.out / "runs.csv", runs_rows)
-    write_rows(args.out / "incumbents.csv", inc_rows)
-    (args.out / "command.json").write_text(json.dumps(meta, indent=1))
-    (args.out / "summary.md").write_text(summary(inc_rows, problems, methods, budgets, meta))
-    plot(inc_rows, problems, methods, budgets, args.out / "error_vs_budget.png")
+    if not args.summary_only:
+        for p in args.problems.split(","):
+            bench_problem(p, methods, budgets, args)
+    write_summary(args.out, methods)
     print((args.out / "summary.md").read_text())
 
 

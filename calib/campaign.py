@@ -10,10 +10,7 @@ told to the optimiser as a failure; the campaign goes on.
 from __future__ import annotations
 
 import math
-import shutil
-import sys
 import threading
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,9 +20,10 @@ import yaml
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import ConfigError
-from calib.executors import LocalExecutor, execute_claimed, read_progress
+from calib.executors import LocalExecutor, execute_claimed
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
+from calib.progress import CampaignProgress
 from calib.simulation import preflight_doe
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
@@ -59,96 +57,6 @@ class CampaignResult:
     def completed(self) -> int:
         """Runs in the store with a usable result."""
         return sum(r.ok for r in self.records)
-
-
-class CampaignProgress:
-    """Runs done, best so far, time per run and ETA: one updating line on a terminal,
-    a plain log line per finished run otherwise."""
-
-    def __init__(self, budget: int, stream=None):
-        # the stream of the moment, not of import time (a test or a caller may swap it)
-        stream = stream if stream is not None else sys.stderr
-        self.budget, self.stream = budget, stream
-        self.tty = stream.isatty()
-        self.t0 = time.monotonic()
-        self.started = 0
-        self.finished = 0  # finished by this process: the time per run is measured on these
-        self.line = ""  # the last summary, which the running jobs' progress is appended to
-        self.tick_s = 2.0
-        self._lock = threading.Lock()
-
-    def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
-        """One line before the first run: in a bin, a first run also fills its settled
-        bed, so minutes can pass before the first update."""
-        extra = "; first runs also fill the shared settled bed" if bed else ""
-        self.stream.write(
-            f"campaign {name}: at most {self.budget} runs, {jobs} at a time, {stored} already "
-            f"in the store ({out}){extra}\n"
-        )
-        self.stream.flush()
-
-    def update(
-        self,
-        done: int,
-        rec: RunRecord | None,
-        best: dict[str, float] | None,
-        reused: int,
-        targets: list[Target] | None = None,
-    ) -> None:
-        """``best``: the target values (in the targets' units) of the best run so far."""
-        el = time.monotonic() - self.t0
-        self.finished += rec is not None
-        left = max(self.budget - done, 0)
-        parts = [f"runs {done}/{self.budget}" + (f" ({reused} reused)" if reused else "")]
-        if best and targets:
-            parts.append(
-                "best "
-                + ", ".join(
-                    f"{t.measure} {best[t.name]:.4g} (target {t.mean:.4g} ± {t.sd:.2g})"
-                    for t in targets
-                    if t.name in best
-                )
-            )
-        if self.finished:
-            per = el / self.finished
-            parts.append(f"{per:.0f} s/run, about {per * left / 60:.0f} min left")
-        else:
-            parts.append("timing after the first run")
-        if rec is not None:
-            parts.append(f"last: {rec.condition} seed {rec.replicate} {rec.status}")
-        self.line = " | ".join(parts)
-        if self.tty:
-            self._write(self.line)
-        else:
-            self.stream.write(self.line + "\n")
-        self.stream.flush()
-
-    def tick(self, running: dict[str, tuple[str, Path]]) -> None:
-        """On a terminal: the summary line plus each running job's LIGGGHTS progress
-        (``running``: key -> (label, run folder)), from the progress.json it writes."""
-        if not self.tty or not running:
-            return
-        jobs = []
-        for label, run_dir in running.values():
-            p = read_progress(run_dir)
-            if p and p.get("total"):
-                jobs.append(f"{label} {p['stage']} {100 * p['step'] / p['total']:.0f} %")
-            else:
-                jobs.append(f"{label} starting")
-        self._write(
-            " | ".join(
-                x for x in (self.line or "runs 0/" + str(self.budget), "running: " + ", ".join(jobs)) if x
-            )
-        )
-        self.stream.flush()
-
-    def _write(self, text: str) -> None:
-        width = shutil.get_terminal_size((100, 20)).columns - 1
-        self.stream.write("\r" + text[:width].ljust(width))
-
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
 
 
 @dataclass

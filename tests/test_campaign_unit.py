@@ -6,7 +6,7 @@ import io
 
 
 def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
-    from calib.campaign import CampaignProgress
+    from calib.progress import CampaignProgress
 
     buf = io.StringIO()
     p = CampaignProgress(budget=12, stream=buf)
@@ -19,7 +19,7 @@ def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
 
 
 def test_campaign_progress_shows_the_best_in_the_targets_units():
-    from calib.campaign import CampaignProgress
+    from calib.progress import CampaignProgress
     from calib.doe import Target
     from calib.store import RunRecord
 
@@ -112,7 +112,7 @@ def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(
 
 
 def test_running_jobs_show_their_own_progress(tmp_path):
-    from calib.campaign import CampaignProgress
+    from calib.progress import CampaignProgress
     from calib.executors import ProgressFile
 
     class Tty(io.StringIO):
@@ -121,10 +121,17 @@ def test_running_jobs_show_their_own_progress(tmp_path):
 
     s = Tty()
     prog = CampaignProgress(8, stream=s)
+    prog.start("kure2021", 2, 0, tmp_path)
     ProgressFile(tmp_path / "a")("tool pass", 450, 1000)
     prog.tick({"k1": ("wing0 s1", tmp_path / "a"), "k2": ("wing1 s1", tmp_path / "b")})
     out = s.getvalue()
-    assert "wing0 s1 tool pass 45 %" in out and "wing1 s1 starting" in out
+    # rich bars: the campaign's, then one per running job with its stage and share
+    assert "runs" in out and "0/8" in out
+    assert "wing0 s1" in out and "tool pass 45 %" in out and "450/1000" in out
+    assert "wing1 s1" in out and "starting" in out
+    prog.tick({"k2": ("wing1 s1", tmp_path / "b")})  # wing0's job finished: its bar goes
+    assert list(prog._job_tasks) == ["k2"]
+    prog.close()
 
 
 def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):

@@ -1,0 +1,127 @@
+"""A campaign's progress as its user sees it.
+
+On a terminal: rich bars, one for the campaign (runs done of the budget, time left, the
+best run's target values against their bands) and one per running LIGGGHTS job (its
+stage and step, from the progress.json the job writes). Anywhere else (a log file, CI):
+one plain line per finished run, nothing in between.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from calib.executors import read_progress
+from calib.space import Target
+from calib.store import RunRecord
+
+
+class CampaignProgress:
+    """Runs done, best so far, time per run and time left."""
+
+    def __init__(self, budget: int, stream: Any = None):
+        # the stream of the moment, not of import time (a test or a caller may swap it)
+        stream = stream if stream is not None else sys.stderr
+        self.budget, self.stream = budget, stream
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.t0 = time.monotonic()
+        self.started = 0
+        self.finished = 0  # finished by this process: the time per run is measured on these
+        self.line = ""  # the last summary line
+        self.tick_s = 2.0
+        self._lock = threading.Lock()
+        self._bars: Any = None  # rich.progress.Progress, once started on a terminal
+        self._campaign_task: Any = None
+        self._job_tasks: dict[str, Any] = {}
+
+    def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
+        """One line before the first run: in a bin, a first run also fills its settled
+        bed, so minutes can pass before the first update."""
+        extra = "; first runs also fill the shared settled bed" if bed else ""
+        self.stream.write(
+            f"campaign {name}: at most {self.budget} runs, {jobs} at a time, {stored} already "
+            f"in the store ({out}){extra}\n"
+        )
+        self.stream.flush()
+        if self.tty:
+            self._start_bars(stored)
+
+    def _start_bars(self, done: int) -> None:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        self._bars = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(bar_width=24),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[extra]}"),
+            console=Console(file=self.stream),
+            auto_refresh=False,  # refreshed on each update and tick: no thread of its own
+        )
+        self._bars.start()
+        self._campaign_task = self._bars.add_task("runs", total=self.budget, completed=done, extra="")
+
+    def update(
+        self,
+        done: int,
+        rec: RunRecord | None,
+        best: dict[str, float] | None,
+        reused: int,
+        targets: list[Target] | None = None,
+    ) -> None:
+        """``best``: the target values (in the targets' units) of the best run so far."""
+        el = time.monotonic() - self.t0
+        self.finished += rec is not None
+        left = max(self.budget - done, 0)
+        best_text = ""
+        if best and targets:
+            best_text = "best " + ", ".join(
+                f"{t.measure} {best[t.name]:.4g} (target {t.mean:.4g} ± {t.sd:.2g})"
+                for t in targets
+                if t.name in best
+            )
+        if self.finished:
+            per = el / self.finished
+            timing = f"{per:.0f} s/run, about {per * left / 60:.0f} min left"
+        else:
+            timing = "timing after the first run"
+        last = f"last: {rec.condition} seed {rec.replicate} {rec.status}" if rec is not None else ""
+        runs = f"runs {done}/{self.budget}" + (f" ({reused} reused)" if reused else "")
+        self.line = " | ".join(x for x in (runs, best_text, timing, last) if x)
+        with self._lock:
+            if self._bars is not None:
+                extra = " | ".join(x for x in (timing, best_text) if x)
+                self._bars.update(self._campaign_task, completed=done, total=self.budget, extra=extra)
+                self._bars.refresh()
+                return
+        self.stream.write(self.line + "\n")
+        self.stream.flush()
+
+    def tick(self, running: dict[str, tuple[str, Path]]) -> None:
+        """On a terminal: a bar per running job (``running``: key -> (label, run
+        folder)), from the progress.json it writes; finished jobs' bars go."""
+        if self._bars is None:
+            return
+        with self._lock:
+            for key in [k for k in self._job_tasks if k not in running]:
+                self._bars.remove_task(self._job_tasks.pop(key))
+            for key, (label, run_dir) in running.items():
+                p = read_progress(run_dir) or {}
+                total = p.get("total") or None
+                if key not in self._job_tasks:
+                    self._job_tasks[key] = self._bars.add_task(f"  {label}", total=total, extra="starting")
+                stage = f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
+                self._bars.update(self._job_tasks[key], completed=p.get("step", 0), total=total, extra=stage)
+            self._bars.refresh()
+
+    def close(self) -> None:
+        with self._lock:
+            if self._bars is not None:
+                self._bars.stop()
+                self._bars = None
+                if self.line:  # the final state, as a plain line that stays in the scrollback
+                    self.stream.write(self.line + "\n")
+                    self.stream.flush()

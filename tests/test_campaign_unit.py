@@ -19,8 +19,8 @@ def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
 
 
 def test_campaign_progress_shows_the_best_in_the_targets_units():
-    from calib.progress import CampaignProgress
     from calib.doe import Target
+    from calib.progress import CampaignProgress
     from calib.store import RunRecord
 
     buf = io.StringIO()
@@ -112,8 +112,8 @@ def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(
 
 
 def test_running_jobs_show_their_own_progress(tmp_path):
-    from calib.progress import CampaignProgress
     from calib.executors import ProgressFile
+    from calib.progress import CampaignProgress
 
     class Tty(io.StringIO):
         def isatty(self):

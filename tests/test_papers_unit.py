@@ -8,6 +8,7 @@ from calib.store import Store
 
 
 def _store(folder, rows, meta):
+    folder.mkdir(parents=True, exist_ok=True)
     s = Store(folder / "campaign.sqlite")
     for i, (phase, cond, rep, params, measures) in enumerate(rows):
         key = f"k{i}"
@@ -95,3 +96,20 @@ def test_kure2021_writes_json_and_png_beside_the_markdown(tmp_path):
     assert data["table3"]["2"]["sim_N"] is None and data["wings"] is None
     assert (tmp_path / "cmp" / "comparison_table3.png").is_file()
     assert "comparison_table3.png" in out.read_text()
+
+
+def test_katinas2025_writes_its_numbers_as_json(tmp_path):
+    import json
+
+    import pytest
+
+    from calib.papers import write
+
+    pt = {"mu_s": 0.7, "mu_r": 0.14}
+    rows = [("verify", "lift", 501 + i, pt, {"angle_deg": a}) for i, a in enumerate((29.1, 30.3))]
+    meta = {"declared": {"point": pt, "runs_used": 2}, "case": {"cylinder": {"lift_speed_m_s": 0.00325}}}
+    aor = _store(tmp_path / "aor", rows, meta)
+    out = write("katinas2025", [aor], tmp_path / "cmp" / "comparison.md")
+    d = json.loads(out.with_suffix(".json").read_text())
+    assert d["aor_deg"] == pytest.approx(29.7) and d["aor_n"] == 2 and d["aor_declared"]
+    assert d["aor_lift_speed_m_s"] == 0.00325 and d["elements"] == {}

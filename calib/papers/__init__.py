@@ -1,0 +1,54 @@
+"""Side-by-side comparisons of this project's campaigns with the three papers' tables.
+
+Each paper's module reads finished campaign folders (their stores) and the paper's
+transcribed tables (``cases/<paper>/paper.yaml``) and returns Markdown: the paper's numbers
+beside ours, table by table, with the differences stated in plain words; kure2021 and
+katinas2025 also give the numbers as a dict (comparison.json).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from calib.papers.common import paper
+from calib.papers.katinas2025 import katinas2025, katinas2025_data
+from calib.papers.kure2021 import kure2021, kure2021_data, kure2021_markdown, kure2021_plot
+from calib.papers.ucgul2020 import ucgul2020
+
+__all__ = [
+    "paper",
+    "katinas2025",
+    "katinas2025_data",
+    "kure2021",
+    "kure2021_data",
+    "kure2021_markdown",
+    "kure2021_plot",
+    "ucgul2020",
+    "write",
+]
+
+
+def write(name: str, folders: list[Path], out: Path) -> Path:
+    """The comparison as Markdown at ``out``; for papers with structured data also
+    ``out`` with .json (the same numbers) and the PNGs the Markdown links."""
+    fn = {"kure2021": kure2021, "katinas2025": katinas2025, "ucgul2020": ucgul2020}.get(name)
+    if fn is None:
+        raise ValueError(f"unknown paper '{name}'; known: kure2021, katinas2025, ucgul2020")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if name == "kure2021":
+        import json
+
+        data = kure2021_data(*folders)
+        text = kure2021_markdown(data, folders[0])
+        png = kure2021_plot(data, out.with_name(out.stem + "_table3.png"))
+        if png is not None:
+            text += f"\n![Table 3: paper against calib]({png.name})\n"
+        out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
+    else:
+        text = fn(*folders)
+        if name == "katinas2025":
+            import json
+
+            out.with_suffix(".json").write_text(json.dumps(katinas2025_data(*folders), indent=1, default=str))
+    out.write_text(text)
+    return out

@@ -1,0 +1,118 @@
+"""What every paper comparison shares: the paper's transcribed tables, a campaign's store,
+its calibrated point, and the formatting of numbers with their units."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from calib.resources import cases_dir
+from calib.space import same_point
+from calib.store import RunRecord, Store
+
+
+def paper(name: str) -> dict[str, Any]:
+    return yaml.safe_load((cases_dir() / name / "paper.yaml").read_text())
+
+
+def _store(folder: Path) -> Store:
+    db = Path(folder) / "campaign.sqlite"
+    if not db.is_file():
+        raise FileNotFoundError(f"{db}: no campaign here (run its make target first)")
+    return Store(db)
+
+
+def _best(store: Store) -> dict[str, Any] | None:
+    d = store.get_meta("declared")
+    return d["point"] if d else store.get_meta("best_point")
+
+
+def _at(recs: list[RunRecord], point: dict | None, condition: str, measure: str) -> list[float]:
+    return [
+        float(r.measures[measure])
+        for r in recs
+        if r.ok
+        and r.condition == condition
+        and measure in r.measures
+        and (point is None or same_point(r.params, point))
+    ]
+
+
+def _ms(v: list[float]) -> str:
+    if not v:
+        return "n/a"
+    m = np.mean(v)
+    return f"{m:.1f} ± {np.std(v, ddof=1):.1f} (n={len(v)})" if len(v) > 1 else f"{m:.1f} (n=1)"
+
+
+def _pct(a: float, b: float) -> str:
+    return "n/a" if not (math.isfinite(a) and math.isfinite(b)) or b == 0 else f"{100 * (a - b) / b:+.1f} %"
+
+
+def _p(point: dict | None, name: str) -> str:
+    v = (point or {}).get(name)
+    return f"{v:.3g}" if isinstance(v, float) else "n/a" if v is None else str(v)
+
+
+def _pt(point: dict | None) -> str:
+    return ", ".join(f"{k} {_p(point, k)}" for k in (point or {})) or "n/a"
+
+
+def _n(x: float, unit: str = "", fmt: str = ".1f") -> str:
+    return format(x, fmt) + unit if math.isfinite(x) else "n/a"
+
+
+def _mean(v: list[float]) -> float:
+    return float(np.mean(v)) if v else math.nan
+
+
+def _runs_note(store: Store) -> str:
+    recs = store.records()
+    d = store.get_meta("declared")
+    wall = sum(r.wall_s or 0 for r in recs)
+    if d:
+        used = f"declared after {d['runs_used']} simulations"
+    elif store.get_meta("state") == "running":
+        used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
+    else:
+        used = "not declared within the budget"
+    return f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
+
+
+SCALE_NOTE = (
+    "Reduced scale (coarser spheres, a smaller bin, fewer particles across the tool) is the "
+    "likely cause of differences in absolute force; trends and rankings are the fairer test."
+)
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def _v(x: float | None, fmt: str = ".1f", unit: str = "") -> str:
+    return "n/a" if x is None else format(x, fmt) + unit
+
+
+def _same(a: dict, b: dict) -> bool:
+    for k, v in b.items():
+        x = a.get(k)
+        if isinstance(v, float) and isinstance(x, (int, float)):
+            if not math.isclose(v, x, rel_tol=1e-6):
+                return False
+        elif str(x) != str(v):
+            return False
+    return True
+
+
+def _bin_note(case: dict | None) -> str:
+    """The simulated bin and steady window, from the store's case (nothing if unknown)."""
+    if not case or "bin" not in case:
+        return ""
+    b, m = case["bin"], case.get("measure") or {}
+    text = f" The simulated bin is {b['length_m']:g} m long and {b['width_m']:g} m wide"
+    w = m.get("window_m")
+    return text + (f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else ".")

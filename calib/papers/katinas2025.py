@@ -1,0 +1,171 @@
+"""katinas2025 beside calib: the angle-of-repose calibration and Table 3's 14 ripper
+elements (draught, energy, ranking and change from Org)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from calib.papers.common import (
+    SCALE_NOTE,
+    _at,
+    _best,
+    _finite,
+    _mean,
+    _ms,
+    _p,
+    _pct,
+    _runs_note,
+    _store,
+    paper,
+)
+
+
+def _lift_note(a: dict, best: dict | None, case: dict | None) -> str:
+    """The paper's lift speed against the one this calibration ran at (from the store),
+    and its friction plus rolling resistance against the paper's."""
+    speed = ((case or {}).get("cylinder") or {}).get("lift_speed_m_s")
+    text = f"The paper lifts at {a['lift_speed_m_s']} m/s"
+    if isinstance(speed, (int, float)):
+        same = abs(speed - a["lift_speed_m_s"]) <= 1e-9
+        text += f"; this calibration lifted at {speed:g} m/s" + (
+            " (the same)." if same else " (a different speed)."
+        )
+        r = (case or {}).get("particles", {}).get("radius_m")
+        if isinstance(r, (int, float)):
+            text += f" Its spheres are {2000 * r:g} mm across."
+    else:
+        text += "; the store does not say at which speed this calibration lifted."
+    mu_s, mu_r = (best or {}).get("mu_s"), (best or {}).get("mu_r")
+    if isinstance(mu_s, (int, float)) and isinstance(mu_r, (int, float)):
+        ps, pr = a["calibrated"]["static_friction"], a["calibrated"]["rolling_resistance"]
+        word = "higher than" if mu_s + mu_r > ps + pr else "not higher than"
+        text += (
+            f" Static friction + rolling resistance = {mu_s + mu_r:.2f}, {word} the paper's {ps + pr:.2f}."
+        )
+    return text
+
+
+def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
+    """katinas2025: the angle-of-repose calibration and Table 3 (14 elements)."""
+    p = paper("katinas2025")
+    a = p["angle_of_repose"]
+    st = _store(aor)
+    best = _best(st)
+    # the calibrated point's runs only: with no point yet there is no calib angle to show
+    cond = next(iter({r.condition for r in st.records()}), "lift")
+    v = _at(st.records(), best, cond, "angle_deg") if best else []
+    out = [
+        "# katinas2025 beside calib",
+        "",
+        "## Angle of repose",
+        "",
+        "| | measured | paper simulation | calib |",
+        "|---|---|---|---|",
+        f"| angle (deg) | {a['measured_deg']} ± {a['measured_sd_deg']} | {a['simulated_deg']} ± "
+        f"{a['simulated_sd_deg']} | {_ms(v)} |",
+        f"| static friction | | {a['calibrated']['static_friction']} | {_p(best, 'mu_s')} |",
+        f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | {_p(best, 'mu_r')} |",
+        "",
+        f"calib: {_runs_note(st)}. {_lift_note(a, best, st.get_meta('case'))}",
+        "",
+    ]
+    if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
+        return "\n".join(out)
+    sb = _store(sandbin)
+    recs = sb.records()
+    rows = p["results_table3"]["rows"]
+    out += [
+        "## Table 3: draught and energy over {:g}-{:g} m of travel".format(
+            *p["sand_bin_virtual"]["steady_window_m"]
+        ),
+        "",
+        "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    ours: dict[str, float] = {}
+    for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in rows:
+        f = _at(recs, None, el, "draught_N")
+        e = _at(recs, None, el, "energy_J")
+        ours[el] = _mean(f)
+        out.append(
+            f"| {el} | {ef} | {sf} | {_ms(f)} | {_pct(_mean(f), ef)} | {_pct(sf, ef)} | {eenergy} | {_ms(e)} |"
+        )
+    exp = {r[0]: r[3] for r in rows}
+    sim = {r[0]: r[1] for r in rows}
+
+    def rank(d: dict[str, float]) -> str:
+        finite = {k: v for k, v in d.items() if math.isfinite(v)}
+        return " < ".join(k for k, _ in sorted(finite.items(), key=lambda kv: kv[1]))
+
+    def change(d: dict[str, float]) -> str:
+        return ", ".join(f"{k} {_pct(d[k], d['Org'])}" for k in ("N2", "N5", "N1", "N3", "D3"))
+
+    out += [
+        "",
+        "Ranking, least draught first:",
+        "",
+        f"- experiment: {rank(exp)}",
+        f"- paper simulation: {rank(sim)}",
+        f"- calib: {rank(ours)}",
+        "",
+        "Change from the original element:",
+        "",
+        f"- experiment: {change(exp)}",
+        f"- paper simulation: {change(sim)}",
+        f"- calib: {change(ours)}",
+        "",
+        "The paper's simulation sits 0.9-12.2 % above experiment; its authors blame the printed tool "
+        "surface. " + SCALE_NOTE + " With 12 mm spheres the 26-35 mm elements are two to three particles "
+        "wide, so shape differences between elements are at the edge of what this scale resolves.",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
+    """The comparison's numbers (comparison.json): the calibrated angle (deg) at the lift
+    speed it ran at (m/s), and per element the draught (N) and energy (J) beside the
+    experiment's, with Spearman's rank correlation of the draughts over the elements."""
+    p = paper("katinas2025")
+    a = p["angle_of_repose"]
+    st = _store(aor)
+    best = _best(st)
+    cond = next(iter({r.condition for r in st.records()}), "lift")
+    v = _at(st.records(), best, cond, "angle_deg") if best else []
+    case = st.get_meta("case") or {}
+    d: dict[str, Any] = {
+        "aor_deg": _finite(_mean(v)) if v else None,
+        "aor_sd_deg": _finite(float(np.std(v, ddof=1))) if len(v) > 1 else None,
+        "aor_n": len(v),
+        "aor_declared": st.get_meta("declared") is not None,
+        "aor_point": best,
+        "aor_lift_speed_m_s": (case.get("cylinder") or {}).get("lift_speed_m_s"),
+        "aor_measured_deg": a["measured_deg"],
+        "aor_paper_sim_deg": a["simulated_deg"],
+        "elements": {},
+        "spearman_draught": None,
+    }
+    if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
+        return d
+    recs = _store(sandbin).records()
+    for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
+        f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")
+        d["elements"][el] = {
+            "sim_draught_N": _finite(_mean(f)),
+            "sim_n": len(f),
+            "exp_draught_N": ef,
+            "paper_sim_draught_N": sf,
+            "sim_energy_J": _finite(_mean(e)),
+            "exp_energy_J": eenergy,
+        }
+    pairs = [(x["sim_draught_N"], x["exp_draught_N"]) for x in d["elements"].values() if x["sim_draught_N"]]
+    if len(pairs) >= 3:
+        from scipy.stats import spearmanr
+
+        d["spearman_draught"] = float(spearmanr(*zip(*pairs, strict=True)).statistic)
+        d["spearman_n"] = len(pairs)
+    return d

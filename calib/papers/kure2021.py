@@ -1,0 +1,201 @@
+"""kure2021 beside calib: Table 3's replay, the wing-0 calibration and Table 4's four wings
+(with Welch's and the F-test), as numbers (comparison.json), Markdown and a picture."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from calib.papers.common import (
+    SCALE_NOTE,
+    _at,
+    _best,
+    _finite,
+    _mean,
+    _pt,
+    _runs_note,
+    _same,
+    _store,
+    _v,
+    paper,
+)
+from calib.stats import compare
+
+
+def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
+    """kure2021's numbers beside calib's, from the stores alone (JSON-ready; None = not run).
+
+    Keys: ``table3`` {run: {paper_N, sim_N, sim_n, E_MPa, rolling, mu_tool}}, ``trends``
+    (paper and calib % changes), ``wing0_sim_N``, ``wing0_verified_seeds``, ``calibrated``
+    (the point), ``runs_note``, and ``wings`` {wing: {sim_mean_N, sim_sd_N, sim_n,
+    measured_mean_N, measured_sd_N, paper_model_N, paper_p, welch_p, f_p}}."""
+    p = paper("kure2021")
+    out: dict[str, Any] = {"table3": None, "trends": None, "calibrated": None, "wings": None}
+    if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
+        recs = _store(table3).records()
+        rows: dict[str, Any] = {}
+        for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
+            pt = {
+                "E": float(f"{E * 1e6:.3g}"),
+                "rolling_resistance": "off" if rr is None else rr,
+                "mu_tool": mus,
+            }
+            v = [
+                float(r.measures["draught_N"])
+                for r in recs
+                if r.ok and "draught_N" in r.measures and _same(r.params, pt)
+            ]
+            rows[str(run)] = {
+                "E_MPa": E,
+                "rolling": "off" if rr is None else rr,
+                "mu_tool": mus,
+                "paper_N": f,
+                "sim_N": _finite(_mean(v)),
+                "sim_n": len(v),
+            }
+        out["table3"] = rows
+
+        def trend(a: str, b: str, key: str) -> float | None:
+            x, y = rows[a][key], rows[b][key]
+            return None if x is None or y is None or x == 0 else 100.0 * (y - x) / x
+
+        out["trends"] = {
+            name: {"paper_pct": trend(a, b, "paper_N"), "sim_pct": trend(a, b, "sim_N")}
+            for name, a, b in (
+                ("E 8 -> 2 MPa, rolling off (runs 1 -> 4)", "1", "4"),
+                ("rolling off -> 0.15 at E 2 MPa (runs 4 -> 5)", "4", "5"),
+                ("rolling 0.15 -> 0.20 (runs 5 -> 7)", "5", "7"),
+            )
+        }
+    if not (Path(calibration) / "campaign.sqlite").is_file():
+        if out["table3"] is None:
+            _store(calibration)  # neither campaign exists: say which to run
+        return out
+    st = _store(calibration)
+    recs = st.records()
+    best = _best(st)
+    w0 = _at(recs, best, "wing0", "draught_N")
+    out.update(
+        calibrated=best,
+        runs_note=_runs_note(st),
+        wing0_sim_N=_finite(_mean(w0)),
+        wing0_verified_seeds=len(w0),
+        wings={},
+    )
+    n_meas = p["validation_table4"]["assumed_n"]
+    for wing, meas, msd, model, mosd, pp in p["validation_table4"]["rows"]:
+        v = _at(recs, best, f"wing{wing}", "draught_N")
+        c = compare(v, meas, msd, n_meas)
+        out["wings"][str(wing)] = {
+            "measured_n": n_meas,
+            "sim_mean_N": _finite(c.sim_mean),
+            "sim_sd_N": _finite(c.sim_sd),
+            "sim_n": c.sim_n,
+            "measured_mean_N": meas,
+            "measured_sd_N": msd,
+            "paper_model_N": model,
+            "paper_model_sd_N": mosd,
+            "paper_p": pp,
+            "welch_p": _finite(c.welch_p),
+            "f_p": _finite(c.f_p),
+        }
+    return out
+
+
+def kure2021(calibration: Path, table3: Path | None = None) -> str:
+    """kure2021: Table 3 replay trends, the calibration, Table 4 validation (Markdown)."""
+    return kure2021_markdown(kure2021_data(calibration, table3), calibration)
+
+
+def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
+    p = paper("kure2021")
+    rows3 = p["doe_table3"]["rows"]
+    row_c = next(r for r in rows3 if r[0] == p["doe_table3"]["chosen_run"])
+    w0_mean = p["validation_table4"]["rows"][0][1]
+    out = ["# kure2021 beside calib", ""]
+    if d["table3"] is not None:
+        out += [
+            "## Table 3 replayed (wing 0, 0.1 m deep, 0.1 m/s)",
+            "",
+            "| run | E (MPa) | rolling | mu_tool | paper force (N) | calib draught (N) | seeds |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for run, r in d["table3"].items():
+            out.append(
+                f"| {run} | {r['E_MPa']} | {r['rolling']} | {r['mu_tool']} | {r['paper_N']} | "
+                f"{_v(r['sim_N'])} | {r['sim_n']} |"
+            )
+        out.append("")
+        for name, t in d["trends"].items():
+            out.append(
+                f"- {name}: paper {_v(t['paper_pct'], '+.1f', ' %')}, calib {_v(t['sim_pct'], '+.1f', ' %')}."
+            )
+        chosen = str(p["doe_table3"]["chosen_run"])
+        rc = d["table3"][chosen]
+        out += [
+            f"- Run {chosen} (the paper's choice): paper {rc['paper_N']} N, calib {_v(rc['sim_N'], '.1f', ' N')} "
+            f"against the measured {w0_mean} N.",
+            "",
+        ]
+    if d["wings"] is None:
+        return "\n".join(out + [f"The calibration on wing 0 has not been run ({calibration}).", ""])
+    out += [
+        "## Calibration on wing 0",
+        "",
+        f"The paper: {len(rows3)} manual runs, chosen run {row_c[0]} (E {row_c[1]} MPa, rolling "
+        f"{row_c[2] if row_c[2] is not None else 'off'}, sand-tool {row_c[3]}). "
+        f"calib: {d['runs_note']}; calibrated {_pt(d['calibrated'])}; wing 0 "
+        f"{_v(d['wing0_sim_N'], '.1f', ' N')} over {d['wing0_verified_seeds']} seeds.",
+        "",
+        "## Table 4: validation on all wings",
+        "",
+        "| wing | measured (N) | paper model (N) | paper p | calib (N) | calib Welch p | calib F-test p |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for wing, w in d["wings"].items():
+        sim = "n/a" if w["sim_mean_N"] is None else f"{w['sim_mean_N']:.1f}"
+        if w["sim_sd_N"] is not None:
+            sim += f" ± {w['sim_sd_N']:.1f}"
+        sim += f" (n={w['sim_n']})"
+        out.append(
+            f"| {wing} | {w['measured_mean_N']} ± {w['measured_sd_N']} | {w['paper_model_N']} ± "
+            f"{w['paper_model_sd_N']} | {w['paper_p']} | {sim} | {_v(w['welch_p'], '.3g')} | {_v(w['f_p'], '.3g')} |"
+        )
+    n_assumed = p["validation_table4"]["assumed_n"]
+    out += [
+        "",
+        f"Measured scatter n = {n_assumed} is assumed (the paper does not print it). " + SCALE_NOTE,
+        "",
+    ]
+    return "\n".join(out)
+
+
+def kure2021_plot(d: dict[str, Any], path: Path) -> Path | None:
+    """Table 3: the paper's force and calib's draught per run (PNG), or None if not run."""
+    if d["table3"] is None:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = list(d["table3"])
+    x = np.arange(len(runs))
+    paper_f = [d["table3"][r]["paper_N"] for r in runs]
+    sim = [d["table3"][r]["sim_N"] if d["table3"][r]["sim_N"] is not None else np.nan for r in runs]
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(x, paper_f, "o", label="paper (Rocky)")
+    ax.plot(x, sim, "s", label="calib (LIGGGHTS, reduced)")
+    m, sd = paper("kure2021")["validation_table4"]["rows"][0][1:3]
+    ax.axhspan(m - sd, m + sd, color="0.8", label=f"measured {m} ± {sd} N (wing 0)")
+    ax.set_xticks(x, runs)
+    ax.set_xlabel("Table 3 run")
+    ax.set_ylabel("draught force (N)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

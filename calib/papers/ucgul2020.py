@@ -1,0 +1,110 @@
+"""ucgul2020 beside calib: the test-11 calibration, tests 1-11, the furrow areas and the
+speed and depth trends of the draught."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from calib.papers.common import (
+    SCALE_NOTE,
+    _at,
+    _best,
+    _bin_note,
+    _mean,
+    _ms,
+    _n,
+    _p,
+    _pct,
+    _pt,
+    _runs_note,
+    _store,
+    paper,
+)
+
+
+def ucgul2020(campaign: Path) -> str:
+    """ucgul2020: calibration on test 11, predictions of tests 1-11, furrow areas, trends."""
+    p = paper("ucgul2020")
+    st = _store(campaign)
+    recs = st.records()
+    best = _best(st)
+    furrow = {r[0]: (r[1], r[2], r[3]) for r in p["furrow_table5"]["rows"]}
+    cal_rows = p["calibration_table3"]["rows"]
+    chosen = min(cal_rows, key=lambda r: r[5])  # the paper's choice: the smallest error
+    m11 = p["calibration_table3"]["derived_measured_test11_kN"]
+    out = [
+        "# ucgul2020 beside calib",
+        "",
+        "## Calibration on test 11",
+        "",
+        f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
+        f"{float(chosen[1]) / 1e6:g} MPa; total force {chosen[4]} kN against the measured "
+        f"{p['calibration_table3']['measured_total_kN']} kN. calib: {_runs_note(st)}; calibrated {_pt(best)}.",
+        "",
+        "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
+        "",
+        "| source | restitution | yield strength (MPa) | draught (kN) | vertical (kN, + up) |",
+        "|---|---|---|---|---|",
+    ]
+    for e, y, dr_kn, vt_kn, _tot, _err in p["calibration_table3"]["rows"]:
+        out.append(f"| paper | {e} | {float(y) / 1e6:g} | {dr_kn} | -{vt_kn} |")
+    search = sorted(
+        (r for r in recs if r.ok and r.phase != "validate" and r.condition == "test11"),
+        key=lambda r: (r.params.get("e", 0), r.params.get("Y", 0)),
+    )
+    for r in search:
+        y_mpa = {"Y": r.params["Y"] / 1e6} if isinstance(r.params.get("Y"), float) else {}
+        out.append(
+            f"| calib ({r.phase}) | {_p(r.params, 'e')} | {_p(y_mpa, 'Y')} | "
+            f"{_n(r.measures.get('draught_N', math.nan) / 1e3, fmt='.2f')} | "
+            f"{_n(r.measures.get('vertical_N', math.nan) / 1e3, fmt='+.2f')} |"
+        )
+    out += [
+        "",
+        "## Tests 1-11 (Table 1), furrow areas (Table 5)",
+        "",
+        "| test | width (mm) | depth (m) | speed (m/s) | calib draught (N) | calib vertical (N) | "
+        "furrow measured (mm²) | paper DEM error | calib furrow (mm²) | calib error |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    draught: dict[int, float] = {}
+    for t, w, d, v in p["tests_table1"]["rows"]:
+        cond = f"test{t}"
+        dr = _at(recs, best, cond, "draught_N")
+        vt = _at(recs, best, cond, "vertical_N")
+        fa = _at(recs, best, cond, "furrow_area_mm2")
+        draught[t] = _mean(dr)
+        meas, _dem, err = furrow[t]
+        ferr = abs(_mean(fa) - meas) / meas * 100 if fa else math.nan
+        out.append(
+            f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {_n(ferr, ' %')} |"
+        )
+    tests = p["tests_table1"]["rows"]
+    full = [r for r in tests if r[1] == max(x[1] for x in tests)]  # the full-width body
+    speeds, depths = sorted({r[3] for r in full}), sorted({r[2] for r in full})
+    by = {(r[2], r[3]): r[0] for r in full}
+    sp = [(by[(d, speeds[0])], by[(d, speeds[-1])]) for d in depths]
+    dp = [(by[(depths[0], v)], by[(depths[-1], v)]) for v in speeds]
+    mt = p["errors_table4"]["measured_trends_pct"]
+    out += [
+        "",
+        "Trends of the draught:",
+        "",
+        f"- speed {speeds[0]:g} → {speeds[-1]:g} m/s (depth {', '.join(f'{d:g}' for d in depths)} m): measured "
+        f"+{mt['speed'][0]} to +{mt['speed'][1]} %; calib "
+        + ", ".join(_pct(draught[b], draught[a]) for a, b in sp)
+        + ".",
+        f"- depth {depths[0]:g} → {depths[-1]:g} m (speed {', '.join(f'{v:g}' for v in speeds)} m/s): measured "
+        f"+{mt['depth'][0]} to +{mt['depth'][1]} %; calib "
+        + ", ".join(_pct(draught[b], draught[a]) for a, b in dp)
+        + ".",
+        "",
+        f"Test 11's measured draught (~{m11['draught']:.2f} kN) and vertical force (~{m11['vertical_down']:.2f} kN "
+        "down) are derived from "
+        "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
+        + SCALE_NOTE
+        + _bin_note(st.get_meta("case")),
+        "",
+    ]
+    return "\n".join(out)

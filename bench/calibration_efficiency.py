@@ -494,13 +494,15 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
     t0 = time.monotonic()
     state = args.out / f"state_{p}.json"
     done = {(r["method"], r["seed"]): r for r in json.loads(state.read_text())} if state.is_file() else {}
-    skipped = []
-    for m in methods:
-        if m == "acces" and len(pr.params) < 2:
-            skipped.append("acces (its CMA-ES needs two parameters or more)")
-            continue
-        for seed in range(args.seeds):
-            if (m, seed) in done:
+    skipped = (
+        ["acces (its CMA-ES needs two parameters or more)"]
+        if len(pr.params) < 2 and "acces" in methods
+        else []
+    )
+    # seeds outside, methods inside: an interrupted bench has the same seeds of every method
+    for seed in range(args.seeds):
+        for m in methods:
+            if (m, seed) in done or (m == "acces" and len(pr.params) < 2):
                 continue
             work = args.work / p / f"{m}_{seed}"
             t1 = time.monotonic()

@@ -524,85 +524,23 @@ def probe_deck(
     sand_tool (a mesh plate, type 2). Output: post/probe.txt (impact) or markers (rest)."""
     if pair not in PROBE_PAIRS:
         raise ValueError(f"pair must be one of {PROBE_PAIRS}, got {pair!r}")
-    p = case["particles"]
-    r, rho = p["radius_m"], p["density_kg_m3"]
     c = _common(case, f"contact probe {pair}, {case['name'] or 'case'}", "", PROBE_CHECK_EVERY)
     dt = c["dt_s"]
     static = load_N is not None
-
-    gap = 1e-4 * r
+    # at rest: the overlap the load holds; in an impact: a hair's gap before contact
+    overlap = load_N / target(case, pair).k_load_N_m if static else None
     travel = 0.0 if static else speed_m_s * duration_s
-    half = max(0.05, 4 * r + travel)
     files: dict[str, bytes] = {}
+    bodies, box = _probe_bodies(case, c, pair, overlap, speed_m_s or 0.0, travel, files)
     if static:
-        overlap = load_N / target(case, pair).k_load_N_m
-    if pair == "sand_sand":
-        centre = r - overlap / 2 if static else r + gap
-        bodies = render_template(
-            "probe/pair.in",
-            {
-                "radius_m": r,
-                "diameter_m": 2 * r,
-                "centre_x_m": centre,
-                "density_kg_m3": rho,
-                "half_speed_m_s": 0.0 if static else speed_m_s / 2,
-            },
-        )
-        box = [-half, half, -4 * r, 4 * r, -4 * r, 4 * r]
-    else:
-        if pair == "sand_wall":
-            surface = _walls(c, [("wz0", "zplane", 0.0)])
-        else:
-            files["meshes/plate.stl"] = _stl_bytes(
-                geometry.box([-4 * r, -4 * r, -r], [4 * r, 4 * r, 0.0]), "plate.stl"
-            )
-            surface = render_template("probe/plate.in", c)
-        bodies = render_template(
-            "probe/wall.in",
-            {
-                "kind": "wall" if pair == "sand_wall" else "tool",
-                "surface": surface.strip(),
-                "radius_m": r,
-                "diameter_m": 2 * r,
-                "centre_z_m": r - overlap if static else r + gap,
-                "density_kg_m3": rho,
-                "speed_m_s": 0.0 if static else speed_m_s,
-            },
-        )
-        box = [-4 * r, 4 * r, -4 * r, 4 * r, -2 * r, half]
-    if static:
-        cs_cohesive = contact_setup(case).cohesion is not None
-        stages = render_template(
-            "probe/static.in",
-            {
-                "load_N": load_N,
-                "cohesion_off": (
-                    f"fix m10 all property/global cohesionEnergyDensity peratomtypepair 3 {_fmt([0.0] * 9)}"
-                    if cs_cohesive
-                    else "# no cohesion"
-                ),
-                "hold_x_N": load_N if pair == "sand_sand" else 0.0,
-                "hold_z_N": 0.0 if pair == "sand_sand" else -load_N,
-                "hold_other": f"fix hold2 other addforce {_fmt(-load_N)} 0.0 0.0"
-                if pair == "sand_sand"
-                else "",
-                "fn_held": "-f_hold[1]" if pair == "sand_sand" else "f_hold[3]",
-                "spin_rad_s": spin_rad_s,
-                "n_spin": _steps(spin_s, dt),
-            },
-        )
+        stages = _probe_static_stages(case, pair, load_N, spin_rad_s, _steps(spin_s, dt))
         steps = 2 + _steps(spin_s, dt)
     else:
+        steps = _steps(duration_s, dt)
         stages = render_template(
             "probe/collide.in",
-            {
-                "speed_m_s": speed_m_s,
-                "print_every": 1,
-                "file": "post/probe.txt",
-                "n_steps": _steps(duration_s, dt),
-            },
+            {"speed_m_s": speed_m_s, "print_every": 1, "file": "post/probe.txt", "n_steps": steps},
         )
-        steps = _steps(duration_s, dt)
     values = {
         **c,
         "header": render_template("common/header.in", {**c, "processors": "1 1 1", "box": box}),
@@ -611,10 +549,86 @@ def probe_deck(
         # thermo prints f_ts, so it must fall on the check's steps
         "thermo_every": PROBE_CHECK_EVERY * max(1, steps // (10 * PROBE_CHECK_EVERY)),
     }
+    n = 2 if pair == "sand_sand" else 1
     return Deck(
         f"probe_{pair}",
         render_template("contact_probe.in", values),
         files=files,
-        expected_atoms=2 if pair == "sand_sand" else 1,
-        meta={"dt_s": dt, "steps": steps, "particles": 2 if pair == "sand_sand" else 1},
+        expected_atoms=n,
+        meta={"dt_s": dt, "steps": steps, "particles": n},
+    )
+
+
+def _probe_bodies(
+    case: Case,
+    c: dict[str, Any],
+    pair: str,
+    overlap: float | None,
+    speed_m_s: float,
+    travel_m: float,
+    files: dict[str, bytes],
+) -> tuple[str, list[float]]:
+    """The probe's bodies and its box (m): two spheres along x, or one sphere over a
+    plane or a mesh plate along z (whose STL goes into ``files``). ``overlap`` (m) places
+    them at rest, else a gap of 1e-4 r before an impact at ``speed_m_s``."""
+    p = case["particles"]
+    r, rho = p["radius_m"], p["density_kg_m3"]
+    static = overlap is not None
+    gap = 1e-4 * r
+    half = max(0.05, 4 * r + travel_m)
+    if pair == "sand_sand":
+        bodies = render_template(
+            "probe/pair.in",
+            {
+                "radius_m": r,
+                "diameter_m": 2 * r,
+                "centre_x_m": r - overlap / 2 if static else r + gap,
+                "density_kg_m3": rho,
+                "half_speed_m_s": 0.0 if static else speed_m_s / 2,
+            },
+        )
+        return bodies, [-half, half, -4 * r, 4 * r, -4 * r, 4 * r]
+    if pair == "sand_wall":
+        surface = _walls(c, [("wz0", "zplane", 0.0)])
+    else:
+        files["meshes/plate.stl"] = _stl_bytes(
+            geometry.box([-4 * r, -4 * r, -r], [4 * r, 4 * r, 0.0]), "plate.stl"
+        )
+        surface = render_template("probe/plate.in", c)
+    bodies = render_template(
+        "probe/wall.in",
+        {
+            "kind": "wall" if pair == "sand_wall" else "tool",
+            "surface": surface.strip(),
+            "radius_m": r,
+            "diameter_m": 2 * r,
+            "centre_z_m": r - overlap if static else r + gap,
+            "density_kg_m3": rho,
+            "speed_m_s": 0.0 if static else speed_m_s,
+        },
+    )
+    return bodies, [-4 * r, 4 * r, -4 * r, 4 * r, -2 * r, half]
+
+
+def _probe_static_stages(case: Case, pair: str, load_N: float, spin_rad_s: float, n_spin: int) -> str:
+    """Hold the pair at ``load_N`` (N), read the cohesive force with cohesion on and off,
+    then spin the body at ``spin_rad_s`` (rad/s) for ``n_spin`` steps for the rolling torque."""
+    cohesive = contact_setup(case).cohesion is not None
+    sand_sand = pair == "sand_sand"
+    return render_template(
+        "probe/static.in",
+        {
+            "load_N": load_N,
+            "cohesion_off": (
+                f"fix m10 all property/global cohesionEnergyDensity peratomtypepair 3 {_fmt([0.0] * 9)}"
+                if cohesive
+                else "# no cohesion"
+            ),
+            "hold_x_N": load_N if sand_sand else 0.0,
+            "hold_z_N": 0.0 if sand_sand else -load_N,
+            "hold_other": f"fix hold2 other addforce {_fmt(-load_N)} 0.0 0.0" if sand_sand else "",
+            "fn_held": "-f_hold[1]" if sand_sand else "f_hold[3]",
+            "spin_rad_s": spin_rad_s,
+            "n_spin": n_spin,
+        },
     )

@@ -27,10 +27,11 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 from calib.decks import Deck
 from calib.errors import LiggghtsNotFound
-from calib.parsers import read_log
+from calib.parsers import Log, read_log
 
 
 class Status(str, Enum):
@@ -226,64 +227,85 @@ def classify(
     timed_out: bool = False,
     timeout_s: float | None = None,
 ) -> Outcome:
-    """Pure classification of a finished run from its exit code and screen output."""
+    """Pure classification of a finished run from its exit code and screen output.
+
+    In order: a timeout, LIGGGHTS's own ERROR line, an abnormal exit, particles lost,
+    a deck that stopped before its end, too few particles inserted; else completed."""
     log = read_log(text=stdout_text)
-    expected = deck.expected_atoms if deck else None
+    start, end = _atom_counts(log)
+    base = dict(
+        returncode=returncode,
+        loop_s=log.total_loop_time_s,
+        steps=sum(r.nsteps or 0 for r in log.runs),
+        natoms_start=start,
+        natoms_end=end,
+        warnings=[w for w in log.warnings if w.strip() != "WARNING:"][:20],
+    )
+    if timed_out:
+        return Outcome(
+            Status.TIMEOUT,
+            f"no result within the timeout of {timeout_s:.0f} s; raise run.timeout_s or reduce particles.count",
+            **base,
+        )
+    return (
+        _from_error_line(log, base)
+        or _from_exit(returncode, stdout_text, base)
+        or _from_atoms(log, deck, start, end, base)
+        or Outcome(Status.COMPLETED, "", **base)
+    )
+
+
+def _atom_counts(log: Log) -> tuple[int | None, int | None]:
+    """Particles after the insertion and at the end (the markers, else the last thermo row)."""
     start = _int_or_none(log.markers.get("NATOMS"))
     end = _int_or_none(log.markers.get("NATOMS_END"))
     if end is None and log.runs:
         atoms = log.runs[-1].data.get("Atoms")
         if atoms is not None and len(atoms):
             end = int(atoms.iloc[-1])
-    steps = sum(r.nsteps or 0 for r in log.runs)
-    base = dict(
-        returncode=returncode,
-        loop_s=log.total_loop_time_s,
-        steps=steps,
-        natoms_start=start,
-        natoms_end=end,
-        warnings=[w for w in log.warnings if w.strip() != "WARNING:"][:20],
+    return start, end
+
+
+def _from_error_line(log: Log, base: dict[str, Any]) -> Outcome | None:
+    if not log.errors:
+        return None
+    msg = log.errors[0]
+    if "time-step" in msg:
+        return Outcome(Status.TIMESTEP_TOO_LARGE, msg, **base)
+    if "Lost atoms" in msg:
+        return Outcome(Status.PARTICLES_LOST, msg + " (the counts LIGGGHTS prints here are wrong)", **base)
+    return Outcome(Status.LIGGGHTS_ERROR, msg, **base)
+
+
+def _from_exit(returncode: int | None, stdout_text: str, base: dict[str, Any]) -> Outcome | None:
+    if returncode is None or returncode == 0:
+        return None
+    if returncode < 0 or returncode in (128 + 9, 128 + 15, 137, 143):
+        sig = -returncode if returncode < 0 else returncode - 128
+        return Outcome(Status.KILLED, f"LIGGGHTS was killed by signal {sig}", **base)
+    tail = [ln for ln in stdout_text.splitlines()[-20:] if ln.strip()]
+    hint = "MPI_ABORT without an ERROR line" if "MPI_ABORT" in stdout_text else "no ERROR line"
+    if returncode == 136 or "Floating point exception" in stdout_text:
+        hint = "floating point exception (SIGFPE) inside LIGGGHTS"
+    return Outcome(
+        Status.LIGGGHTS_ERROR, f"exit code {returncode}, {hint}: " + (tail[-1] if tail else ""), **base
     )
-    dt_warn = [w for w in log.warnings if "rayleigh" in w.lower() or "hertz" in w.lower()]
-    if timed_out:
-        return Outcome(
-            Status.TIMEOUT,
-            f"no result within the timeout of {timeout_s:.0f} s; "
-            "raise run.timeout_s or reduce particles.count",
-            **base,
-        )
-    if log.errors:
-        msg = log.errors[0]
-        if "time-step" in msg:
-            return Outcome(Status.TIMESTEP_TOO_LARGE, msg, **base)
-        if "Lost atoms" in msg:
-            return Outcome(
-                Status.PARTICLES_LOST, msg + " (the counts LIGGGHTS prints here are wrong)", **base
-            )
-        return Outcome(Status.LIGGGHTS_ERROR, msg, **base)
-    if returncode is not None and returncode != 0:
-        if returncode < 0 or returncode in (128 + 9, 128 + 15, 137, 143):
-            sig = -returncode if returncode < 0 else returncode - 128
-            return Outcome(Status.KILLED, f"LIGGGHTS was killed by signal {sig}", **base)
-        tail = [ln for ln in stdout_text.splitlines()[-20:] if ln.strip()]
-        hint = "MPI_ABORT without an ERROR line" if "MPI_ABORT" in stdout_text else "no ERROR line"
-        if returncode == 136 or "Floating point exception" in stdout_text:
-            hint = "floating point exception (SIGFPE) inside LIGGGHTS"
-        return Outcome(
-            Status.LIGGGHTS_ERROR, f"exit code {returncode}, {hint}: " + (tail[-1] if tail else ""), **base
-        )
+
+
+def _from_atoms(
+    log: Log, deck: Deck | None, start: int | None, end: int | None, base: dict[str, Any]
+) -> Outcome | None:
+    """Lost particles (a time step too large, or nothing to hold them), a deck that
+    stopped early, an under-filled insertion."""
+    expected = deck.expected_atoms if deck else None
     reference = start if start is not None else expected
     if reference and end is not None and end < reference * (1 - LOST_TOLERANCE):
         msg = f"{reference - end} of {reference} particles left the box"
+        dt_warn = [w for w in log.warnings if "rayleigh" in w.lower() or "hertz" in w.lower()]
         dt_frac = deck.meta.get("dt_fraction_rayleigh") if deck else None
         if dt_warn or (dt_frac is not None and dt_frac > 0.3):
-            return Outcome(
-                Status.TIMESTEP_TOO_LARGE,
-                msg
-                + "; time step too large: "
-                + (dt_warn[0] if dt_warn else f"dt is {100 * dt_frac:.0f} % of the Rayleigh time"),
-                **base,
-            )
+            why = dt_warn[0] if dt_warn else f"dt is {100 * dt_frac:.0f} % of the Rayleigh time"
+            return Outcome(Status.TIMESTEP_TOO_LARGE, f"{msg}; time step too large: {why}", **base)
         return Outcome(Status.PARTICLES_LOST, msg + " (no pile or bed? rolling resistance off?)", **base)
     if "END" not in log.markers:
         if reference == 0 or end == 0:
@@ -298,7 +320,7 @@ def classify(
             "crowded; raise bin.fill_height_m (or cylinder.fill_height_m) or lower particles.count",
             **base,
         )
-    return Outcome(Status.COMPLETED, "", **base)
+    return None
 
 
 def _int_or_none(v: str | None) -> int | None:

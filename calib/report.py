@@ -241,7 +241,36 @@ def _furrows(recs: list[RunRecord], doe: Doe, point: dict | None, out: Path) -> 
     return _png(fig, out / "furrows.png")
 
 
-def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.DataFrame]:
+def _response_curves(
+    axes_row: Any, X: pd.DataFrame, y: pd.Series, doe: Doe, point: dict | None, target: float
+) -> None:
+    """The surrogate's response (GP mean ± 2 sd, noise-free) along each parameter, the
+    others held at the calibrated point (while there is none, at the run nearest the
+    target): what the search believed, beside the runs."""
+    from calib.optimisers import GaussianProcess
+
+    params = {p.name: p for p in doe.parameters}
+    if any(c not in params or params[c].discrete for c in X.columns) or len(y) < 3:
+        return
+    if point is None:
+        point = X.iloc[int(np.argmin(np.abs(y.to_numpy(float) - target)))].to_dict()
+    U = np.column_stack([[params[c].to_unit(v) for v in X[c]] for c in X.columns])
+    gp = GaussianProcess(U, y.to_numpy(float))
+    u0 = np.array([params[c].to_unit(point.get(c, params[c].start or 0.0)) for c in X.columns])
+    grid = np.linspace(0.0, 1.0, 60)
+    for j, c in enumerate(X.columns):
+        Us = np.repeat(u0[None, :], len(grid), axis=0)
+        Us[:, j] = grid
+        mu, sd = gp.predict(Us)
+        xs = [params[c].from_unit(g) for g in grid]
+        ax = axes_row[j]
+        ax.plot(xs, mu, "-", color="C1", lw=1.2, label="surrogate ± 2 sd (others at the calibrated point)")
+        ax.fill_between(xs, mu - 2 * sd, mu + 2 * sd, color="C1", alpha=0.2, lw=0)
+
+
+def _sensitivity(
+    table: pd.DataFrame, doe: Doe, out: Path, point: dict | None = None
+) -> tuple[str, pd.DataFrame]:
     pcols = [c for c in table.columns if c.startswith("param:")]
     if table.empty or not pcols or not doe.targets:
         return "", pd.DataFrame()
@@ -264,8 +293,11 @@ def _sensitivity(table: pd.DataFrame, doe: Doe, out: Path) -> tuple[str, pd.Data
             ax.plot(X[c][ok], y[ok], "o", ms=4, label="simulated runs")
             ax.set_xlabel(c, fontsize=8)
             ax.set_ylabel(_with_unit(t.measure), fontsize=8)
-            if i == 0 and j == 0:
-                ax.legend(fontsize=6)
+        try:
+            _response_curves(axes[i], X[ok], y[ok], doe, point, t.mean)
+        except (ValueError, np.linalg.LinAlgError):  # too few distinct points for a GP
+            pass
+        axes[i][0].legend(fontsize=6)
         if ok.sum() > len(X.columns) + 1:
             Z = (X[ok] - X[ok].mean()) / X[ok].std(ddof=0).replace(0, 1)
             fit = ols(y[ok].to_numpy(), Z.to_numpy())
@@ -385,7 +417,7 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
     ):
         if img:
             parts += [f"<h2>{title}</h2>", img]
-    img, sens = _sensitivity(table, doe, figs)
+    img, sens = _sensitivity(table, doe, figs, point)
     if img:
         parts += ["<h2>Parameter sensitivity</h2>", img]
         if not sens.empty:

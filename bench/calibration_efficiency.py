@@ -441,7 +441,11 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
             if rs:
                 med = f"{statistics.median(d):.0f}" if d else "n/a"
                 lines.append(f"- {m}: {len(d)}/{len(rs)} declared; median {med} runs")
-        notes = metas.get(p, {}).get("skipped")
+        notes = (
+            ["ACCES: its CMA-ES needs two parameters or more"]
+            if len(pr.params) < 2 and "acces" in methods
+            else []
+        )
         if notes:
             lines += ["", "Not run: " + "; ".join(notes)]
     return "\n".join(lines) + "\n"

@@ -113,3 +113,26 @@ def test_katinas2025_writes_its_numbers_as_json(tmp_path):
     d = json.loads(out.with_suffix(".json").read_text())
     assert d["aor_deg"] == pytest.approx(29.7) and d["aor_n"] == 2 and d["aor_declared"]
     assert d["aor_lift_speed_m_s"] == 0.00325 and d["elements"] == {}
+
+
+def test_ucgul2020_writes_tests_and_trends_as_json(tmp_path):
+    import json
+
+    import pytest
+
+    from calib.papers import write
+
+    best = {"e": 0.1, "Y": 5.0e5}
+    rows = [
+        ("validate", c, 1001, best, {"draught_N": f, "vertical_N": -50.0, "furrow_area_mm2": 70000.0})
+        for c, f in (("test9", 2000.0), ("test11", 3000.0), ("test5", 2500.0))
+    ]
+    cmp = write(
+        "ucgul2020", [_store(tmp_path / "c", rows, {"best_point": best})], tmp_path / "o" / "comparison.md"
+    )
+    d = json.loads(cmp.with_suffix(".json").read_text())
+    assert d["tests"]["11"]["sim_draught_N"] == 3000.0 and d["tests"]["11"]["measured_draught_N"] == 5500.0
+    assert d["tests"]["11"]["measured_furrow_mm2"] == 76487 and d["tests"]["1"]["sim_draught_N"] is None
+    assert d["depth_trend_pct"]["measured_range"] == [56, 77]
+    i = d["depth_trend_pct"]["pairs"].index([9, 11])
+    assert d["depth_trend_pct"]["sim"][i] == pytest.approx(50.0)

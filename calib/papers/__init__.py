@@ -11,19 +11,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.papers.common import paper
-from calib.papers.katinas2025 import katinas2025, katinas2025_data
+from calib.papers.katinas2025 import katinas2025, katinas2025_data, katinas2025_plot
 from calib.papers.kure2021 import kure2021, kure2021_data, kure2021_markdown, kure2021_plot
-from calib.papers.ucgul2020 import ucgul2020
+from calib.papers.ucgul2020 import ucgul2020, ucgul2020_data
 
 __all__ = [
     "paper",
     "katinas2025",
     "katinas2025_data",
+    "katinas2025_plot",
     "kure2021",
     "kure2021_data",
     "kure2021_markdown",
     "kure2021_plot",
     "ucgul2020",
+    "ucgul2020_data",
     "write",
 ]
 
@@ -47,8 +49,12 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
     else:
         text = fn(*folders)
         if name == "katinas2025":
-            import json
+            png = katinas2025_plot(folders[0], out.with_name(out.stem + "_pile.png"))
+            if png is not None:
+                text += f"\n![The piles at the calibrated point]({png.name})\n"
+        data_fn = {"katinas2025": katinas2025_data, "ucgul2020": ucgul2020_data}[name]
+        import json
 
-            out.with_suffix(".json").write_text(json.dumps(katinas2025_data(*folders), indent=1, default=str))
+        out.with_suffix(".json").write_text(json.dumps(data_fn(*folders), indent=1, default=str))
     out.write_text(text)
     return out

@@ -22,6 +22,7 @@ from calib.papers.common import (
     _store,
     paper,
 )
+from calib.space import same_point
 
 
 def _lift_note(a: dict, best: dict | None, case: dict | None) -> str:
@@ -169,3 +170,47 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
         d["spearman_draught"] = float(spearmanr(*zip(*pairs, strict=True)).statistic)
         d["spearman_n"] = len(pairs)
     return d
+
+
+def katinas2025_plot(aor: Path, path: Path) -> Path | None:
+    """The piles at the calibrated point (PNG): each pour's surface h(r) and fitted flank,
+    with the measured angle's slope drawn through the flanks' mean midpoint; None if the
+    store has no calibrated point with profiles."""
+    st = _store(aor)
+    best = _best(st)
+    recs = [
+        r
+        for r in st.records()
+        if best and r.ok and same_point(r.params, best) and r.measures.get("pile_profile_r_m")
+    ]
+    if not recs:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    a = paper("katinas2025")["angle_of_repose"]
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    mids = []
+    for k, r in enumerate(recs):
+        rr, hh = np.asarray(r.measures["pile_profile_r_m"]), np.asarray(r.measures["pile_profile_h_m"])
+        ax.plot(1e3 * rr, 1e3 * hh, "-", color=f"C{k % 10}", lw=0.8, alpha=0.7)
+        a0, b = r.measures["pile_flank_m"]
+        mid = 0.5 * (rr.min() + rr.max())
+        mids.append((mid, a0 + b * mid))
+    rm, hm = np.mean(mids, axis=0)
+    slope = -math.tan(math.radians(a["measured_deg"]))
+    xs = np.array([0.5 * rm, 1.5 * rm])
+    ax.plot(1e3 * xs, 1e3 * (hm + slope * (xs - rm)), "k--", label=f"measured {a['measured_deg']}°")
+    ang = [r.measures["angle_deg"] for r in recs]
+    ax.set_title(
+        f"{len(recs)} pours at the calibrated point: {np.mean(ang):.2f} ± {np.std(ang, ddof=1) if len(ang) > 1 else 0:.2f}°"
+    )
+    ax.set_xlabel("radius (mm)")
+    ax.set_ylabel("pile height (mm)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 from calib.papers.common import (
     SCALE_NOTE,
     _at,
     _best,
     _bin_note,
+    _finite,
     _mean,
     _ms,
     _n,
@@ -80,12 +82,7 @@ def ucgul2020(campaign: Path) -> str:
         out.append(
             f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {_n(ferr, ' %')} |"
         )
-    tests = p["tests_table1"]["rows"]
-    full = [r for r in tests if r[1] == max(x[1] for x in tests)]  # the full-width body
-    speeds, depths = sorted({r[3] for r in full}), sorted({r[2] for r in full})
-    by = {(r[2], r[3]): r[0] for r in full}
-    sp = [(by[(d, speeds[0])], by[(d, speeds[-1])]) for d in depths]
-    dp = [(by[(depths[0], v)], by[(depths[-1], v)]) for v in speeds]
+    speeds, depths, sp, dp = _trend_pairs(p)
     mt = p["errors_table4"]["measured_trends_pct"]
     out += [
         "",
@@ -108,3 +105,54 @@ def ucgul2020(campaign: Path) -> str:
         "",
     ]
     return "\n".join(out)
+
+
+def _trend_pairs(
+    p: dict[str, Any],
+) -> tuple[list[float], list[float], list[tuple[int, int]], list[tuple[int, int]]]:
+    """The full-width body's speeds and depths, and the test pairs of each trend:
+    (slowest, fastest) at every depth and (shallowest, deepest) at every speed."""
+    tests = p["tests_table1"]["rows"]
+    full = [r for r in tests if r[1] == max(x[1] for x in tests)]
+    speeds, depths = sorted({r[3] for r in full}), sorted({r[2] for r in full})
+    by = {(r[2], r[3]): r[0] for r in full}
+    sp = [(by[(d, speeds[0])], by[(d, speeds[-1])]) for d in depths]
+    dp = [(by[(depths[0], v)], by[(depths[-1], v)]) for v in speeds]
+    return speeds, depths, sp, dp
+
+
+def ucgul2020_data(campaign: Path) -> dict[str, Any]:
+    """The comparison's numbers (comparison.json): per test the draught (N) and furrow
+    area (mm²) at the calibrated point beside the measured ones (the measured draught is
+    known for test 11 only), and the speed and depth trends of the draught (%)."""
+    p = paper("ucgul2020")
+    st = _store(campaign)
+    recs, best = st.records(), _best(st)
+    m11 = p["calibration_table3"]["derived_measured_test11_kN"]
+    furrow = {r[0]: r[1] for r in p["furrow_table5"]["rows"]}
+    tests: dict[str, Any] = {}
+    draught: dict[int, float] = {}
+    for t, _w, _d, _v in p["tests_table1"]["rows"]:
+        dr = _at(recs, best, f"test{t}", "draught_N")
+        fa = _at(recs, best, f"test{t}", "furrow_area_mm2")
+        draught[t] = _mean(dr)
+        tests[str(t)] = {
+            "sim_draught_N": _finite(_mean(dr)),
+            "sim_n": len(dr),
+            "measured_draught_N": 1e3 * m11["draught"] if t == 11 else None,
+            "sim_furrow_mm2": _finite(_mean(fa)),
+            "measured_furrow_mm2": furrow.get(t),
+        }
+    _speeds, _depths, sp, dp = _trend_pairs(p)
+    mt = p["errors_table4"]["measured_trends_pct"]
+
+    def pct(pairs: list[tuple[int, int]]) -> list[float | None]:
+        return [_finite(100 * (draught[b] - draught[a]) / draught[a]) for a, b in pairs]
+
+    return {
+        "point": best,
+        "declared": st.get_meta("declared") is not None,
+        "tests": tests,
+        "speed_trend_pct": {"sim": pct(sp), "measured_range": mt["speed"], "pairs": sp},
+        "depth_trend_pct": {"sim": pct(dp), "measured_range": mt["depth"], "pairs": dp},
+    }

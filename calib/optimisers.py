@@ -33,7 +33,7 @@ from scipy.stats import qmc
 
 from calib.objectives import objective, tolerance_band
 from calib.settings import from_mapping
-from calib.space import Parameter, Target
+from calib.space import Parameter, Target, point_key
 
 Point = dict[str, Any]
 
@@ -289,6 +289,20 @@ class SurrogateOptimiser(_Base):
 
     def _band(self, t: Target, n: int) -> float:
         return tolerance_band(t, self.k, self.gps[t.name].noise_sd, n)
+
+    def best_guess(self) -> Point | None:
+        """The run point the model believes best when nothing is declared: the lowest
+        expected squared miss under the GP (its noise-free prediction), so that one lucky
+        run of a noisy model does not win. None while too few runs fit a model."""
+        if not self._fit():
+            return None
+        pts: dict[str, Point] = {}
+        for p, v in self.obs:
+            if v is not None:
+                pts.setdefault(point_key(p), dict(p))
+        cand = list(pts.values())
+        loss = self._expected_loss(np.array([self.u(p) for p in cand]))
+        return cand[int(np.argmin(loss))]
 
     def _check_declare(self, U: np.ndarray, loss: np.ndarray) -> None:
         i = int(np.argmin(loss))

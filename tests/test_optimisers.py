@@ -152,3 +152,17 @@ def test_a_noisier_model_needs_more_verification_seeds_never_fewer():
     quiet, noisy = seeds_used(0.3), seeds_used(1.5)
     assert quiet == ("equivalent", 3)
     assert noisy[1] > 3
+
+
+def test_best_guess_is_the_models_choice_not_the_luckiest_run():
+    # angle = 20 + 20 mu_r + noise (sd 1.5); target 24 -> mu_r 0.2. One run far from 0.2
+    # (mu_r 0.45, true 29) came out at 24.0 by luck: the best single run, not the best point
+    rng = np.random.default_rng(3)
+    p = Parameter("mu_r", "mu_r", bounds=(0.0, 0.5))
+    t = Target("a", "angle_deg", "c", 24.0, 0.5, 5)
+    opt = SurrogateOptimiser([p], [t], replicates=1, verify=3, seed=0)
+    for x in np.linspace(0.0, 0.5, 11):
+        opt.tell({"mu_r": float(x)}, {"a": 20 + 20 * x + rng.normal(0, 1.5)})
+    opt.tell({"mu_r": 0.45}, {"a": 24.0})
+    guess = opt.best_guess()
+    assert guess is not None and abs(guess["mu_r"] - 0.2) <= 0.05

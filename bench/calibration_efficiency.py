@@ -498,6 +498,9 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
     t0 = time.monotonic()
     state = args.out / f"state_{p}.json"
     done = {(r["method"], r["seed"]): r for r in json.loads(state.read_text())} if state.is_file() else {}
+    # --redo: measure these methods again; their campaign stores are replayed (no new
+    # simulations), only the incumbents and their verification are new
+    done = {k: v for k, v in done.items() if k[0] not in args.redo}
     skipped = (
         ["acces (its CMA-ES needs two parameters or more)"]
         if len(pr.params) < 2 and "acces" in methods
@@ -510,8 +513,9 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
                 continue
             work = args.work / p / f"{m}_{seed}"
             t1 = time.monotonic()
-            shutil.rmtree(work, ignore_errors=True)
-            work.mkdir(parents=True)
+            if m not in args.redo or m not in ("surrogate", "trial_and_error"):
+                shutil.rmtree(work, ignore_errors=True)
+            work.mkdir(parents=True, exist_ok=True)
             if m in ("surrogate", "trial_and_error"):
                 tr = run_calib(pr, m, seed, budgets, work, args.jobs)
             elif m == "lhs":
@@ -618,7 +622,9 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results" / "bench" / "calibration")
     ap.add_argument("--work", type=Path, default=Path("/tmp/calib-bench-calibration"))
     ap.add_argument("--summary-only", action="store_true", help="rewrite summary.md from the states")
+    ap.add_argument("--redo", default="", help="methods to measure again (calib's replay their stores)")
     args = ap.parse_args()
+    args.redo = [m for m in args.redo.split(",") if m]
     methods = args.methods.split(",")
     budgets = sorted(int(b) for b in args.budgets.split(","))
     args.out.mkdir(parents=True, exist_ok=True)

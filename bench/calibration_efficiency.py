@@ -260,7 +260,7 @@ def run_calib(problem: Problem, kind: str, seed: int, budgets: list[int], work: 
         doe = calib_doe(problem, kind, seed, b, work, jobs)
         res = Campaign(doe, work, jobs=jobs, quiet=True).run()
         tr.incumbents[b] = {k: float(v) for k, v in (res.best_point or {}).items()}
-        tr.started[b] = res.total
+        tr.started[b] = min(res.total, b)  # a replayed store may hold runs past b
         if res.declared is not None and tr.declared_at is None:
             tr.declared_at = res.declared.runs_used
     for i, r in enumerate(res.records):

@@ -39,6 +39,7 @@ import os
 import shutil
 import statistics
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -64,6 +65,7 @@ PILE = {
     "cylinder.lift_height_m": 0.05,
     "cylinder.lift_speed_m_s": 0.1,
     "cylinder.rest_s": 0.15,
+    "cylinder.weigh_fill": True,  # fill_bulk_density_kg_m3, pile_two's second target
 }
 TRUTH = {"mu_s": 0.6, "mu_r": 0.2}
 TRUTH_SEEDS = tuple(range(49101, 49109))  # the "lab": 8 pours no method sees
@@ -126,7 +128,9 @@ class Evaluations:
         case = load_case(cases_dir() / "smoke/aor.yaml").with_values(
             {**PILE, **point, "particles.seed": seed}
         )
-        out = self.root / "tmp_runs" / f"{abs(hash(k))}"
+        out = (
+            Path(tempfile.gettempdir()) / "calib-bench-calibration-runs" / f"{abs(hash(k))}"
+        )  # deleted after
         res = simulate(case, out)
         m = (
             {g.measure: float(res.measures.get(g.measure, math.nan)) for g in (ANGLE, DENSITY)}
@@ -498,9 +502,6 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
     t0 = time.monotonic()
     state = args.out / f"state_{p}.json"
     done = {(r["method"], r["seed"]): r for r in json.loads(state.read_text())} if state.is_file() else {}
-    # --redo: measure these methods again; their campaign stores are replayed (no new
-    # simulations), only the incumbents and their verification are new
-    done = {k: v for k, v in done.items() if k[0] not in args.redo}
     skipped = (
         ["acces (its CMA-ES needs two parameters or more)"]
         if len(pr.params) < 2 and "acces" in methods
@@ -513,9 +514,8 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
                 continue
             work = args.work / p / f"{m}_{seed}"
             t1 = time.monotonic()
-            if m not in args.redo or m not in ("surrogate", "trial_and_error"):
-                shutil.rmtree(work, ignore_errors=True)
-            work.mkdir(parents=True, exist_ok=True)
+            shutil.rmtree(work, ignore_errors=True)
+            work.mkdir(parents=True)
             if m in ("surrogate", "trial_and_error"):
                 tr = run_calib(pr, m, seed, budgets, work, args.jobs)
             elif m == "lhs":
@@ -592,6 +592,66 @@ def incumbent_row(pr: Problem, m: str, seed: int, b: int, tr: Trace, jobs: int) 
     }
 
 
+def reguess(p: str, budgets: list[int], args: argparse.Namespace) -> None:
+    """The surrogate's incumbents as calib now reports them, from the stores of a bench
+    that ran before: undeclared at a budget, the model's choice among the runs so far
+    (``SurrogateOptimiser.best_guess`` told the store's first b runs, as the campaign
+    with budget b was), verified on the same seeds. Declared incumbents stay."""
+    from calib.optimisers import make_optimiser
+    from calib.store import Store
+
+    pr = PROBLEMS[p]
+    state = args.out / f"state_{p}.json"
+    recs = json.loads(state.read_text())
+    for rec in recs:
+        if rec["method"] != "surrogate":
+            continue
+        seed = rec["seed"]
+        store = args.work / p / f"surrogate_{seed}" / "campaign.sqlite"
+        if not store.is_file():
+            print(f"{p} surrogate seed {seed}: no store at {store}; kept as it was", flush=True)
+            continue
+        runs = Store(store).records()
+        doe = calib_doe(pr, "surrogate", seed, max(budgets), args.work, args.jobs)
+        incs = []
+        for row in rec["incumbents"]:
+            b = row["budget"]
+            if row["declared_at"] is not None:
+                incs.append(row)
+                continue
+            o = doe.optimiser
+            opt = make_optimiser(
+                "surrogate",
+                doe.parameters,
+                doe.targets,
+                doe.tolerance,
+                o["replicates"],
+                o["verify_replicates"],
+                seed,
+                None,
+                o["max_verify_replicates"],
+            )
+            for r in runs[:b]:
+                vals = {
+                    t.name: float(r.measures[t.measure])
+                    for t in doe.targets
+                    if r.ok and t.measure in r.measures
+                }
+                opt.tell(r.params, vals if len(vals) == len(doe.targets) else None)
+            tr = Trace(incumbents={b: opt.best_guess() or {}}, started={b: min(b, len(runs))})
+            new = incumbent_row(pr, "surrogate", seed, b, tr, args.jobs)
+            new["note"] = "incumbent: best_guess (model's choice among the runs)"
+            incs.append(new)
+            print(
+                f"{p} surrogate seed {seed} budget {b}: worst/tol {row['worst_over_tol']:.2f} -> "
+                f"{new['worst_over_tol']:.2f}",
+                flush=True,
+            )
+        rec["incumbents"] = incs
+    state.write_text(json.dumps(recs, default=str))
+    write_rows(args.out / f"incumbents_{p}.csv", [r for rec in recs for r in rec["incumbents"]])
+
+
 def write_summary(out: Path, methods: list[str]) -> None:
     """summary.md and error_vs_budget.png over every problem benched in ``out``."""
     problems = [p for p in PROBLEMS if (out / f"state_{p}.json").is_file()]
@@ -622,16 +682,22 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results" / "bench" / "calibration")
     ap.add_argument("--work", type=Path, default=Path("/tmp/calib-bench-calibration"))
     ap.add_argument("--summary-only", action="store_true", help="rewrite summary.md from the states")
-    ap.add_argument("--redo", default="", help="methods to measure again (calib's replay their stores)")
+    ap.add_argument(
+        "--reguess",
+        action="store_true",
+        help="recompute the surrogate's undeclared incumbents from its stores (SurrogateOptimiser.best_guess)",
+    )
     args = ap.parse_args()
-    args.redo = [m for m in args.redo.split(",") if m]
     methods = args.methods.split(",")
     budgets = sorted(int(b) for b in args.budgets.split(","))
     args.out.mkdir(parents=True, exist_ok=True)
     os.environ[OUT_ENV] = str(args.out.resolve())
     LAB = lab_targets(_evals())
     print("lab:", LAB, flush=True)
-    if not args.summary_only:
+    if args.reguess:
+        for p in args.problems.split(","):
+            reguess(p, budgets, args)
+    elif not args.summary_only:
         for p in args.problems.split(","):
             bench_problem(p, methods, budgets, args)
     write_summary(args.out, methods)

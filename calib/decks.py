@@ -281,6 +281,15 @@ def _steps(duration_s: float, dt: float) -> int:
     return max(1, round(duration_s / dt))
 
 
+WEIGH_FILL = (
+    "\n# the settled fill, as a lab weighs it: mass and centre height give its bulk density"
+    "\nvariable        fill_zcm_m equal xcm(all,z)"
+    "\nvariable        fill_mass_kg equal mass(all)"
+    '\nprint           "CALIB_FILL_ZCM_M ${fill_zcm_m}"'
+    '\nprint           "CALIB_FILL_MASS_KG ${fill_mass_kg}"'
+)
+
+
 def aor_deck(case: Case) -> Deck:
     """Lifting-cylinder angle of repose: fill, settle, lift, rest, final dump."""
     cyl, p = case["cylinder"], case["particles"]
@@ -307,6 +316,8 @@ def aor_deck(case: Case) -> Deck:
         "lift_speed_m_s": cyl["lift_speed_m_s"],
         "n_lift": _steps(cyl["lift_height_m"] / cyl["lift_speed_m_s"], dt),
         "n_rest": _steps(cyl["rest_s"], dt),
+        # on the marker's own line when off: the deck (and its run key) is then unchanged
+        "weigh_fill": WEIGH_FILL if cyl["weigh_fill"] else "",
     }
     steps = values["n_settle"] + values["n_lift"] + values["n_rest"]
     return Deck(

@@ -48,6 +48,8 @@ MEASURES_BY_TEST: dict[str, tuple[str, ...]] = {
         "cone_angle_deg",
         "pile_height_m",
         "base_radius_m",
+        "fill_bulk_density_kg_m3",  # with cylinder.weigh_fill
+        "fill_height_m",
     ),
     "sandbin": _TOOL_MEASURES,
     "plough": (*_TOOL_MEASURES, "furrow_area_mm2"),
@@ -174,6 +176,12 @@ CASE_SCHEMA: dict[str, F] = {
             "settle_s": F(float, 0.3, check=positive),
             "rest_s": F(float, 0.4, check=positive),
             "plate_radius_m": F(float, 0.16, check=positive),
+            "weigh_fill": F(
+                bool,
+                False,
+                doc="weigh the settled fill before the lift: fill_bulk_density_kg_m3, fill_height_m "
+                "(off by default so that older AoR decks, and the runs stored for them, stay the same)",
+            ),
         }
     ),
     "bin": F(

@@ -355,6 +355,7 @@ def load_doe(
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
     targets = _targets(raw_t, path, "targets", conditions)
     _check_measures(targets, raw_t, base.test, path)
+    _check_fill_weighed(targets, raw_t, base, path)
     if v["optimiser"]["kind"] != "none" and not targets:
         raise _err("an optimiser needs at least one target", raw, "targets", path)
     vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
@@ -495,6 +496,22 @@ def _check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) ->
                 f"'{t.measure}' is not a measure of a {test} test"
                 + did_you_mean(t.measure, known)
                 + f"; measures: {', '.join(known)}",
+                raw_t[i],
+                f"targets[{i}].measure",
+                path,
+                "measure",
+            )
+
+
+def _check_fill_weighed(targets: list[Target], raw_t: Any, case: Case, path: Path) -> None:
+    """A target on the fill's bulk density needs the deck that weighs it."""
+    if case.test != "angle_of_repose" or case["cylinder"]["weigh_fill"]:
+        return
+    for i, t in enumerate(targets):
+        if t.measure.startswith("fill_"):
+            raise _err(
+                f"'{t.measure}' is only measured with cylinder.weigh_fill: true in the case "
+                "(or --set cylinder.weigh_fill=true)",
                 raw_t[i],
                 f"targets[{i}].measure",
                 path,

@@ -963,6 +963,20 @@
       n: 5
   exit: 2
   message: not a measure of a angle_of_repose
+- id: fill-density-target-without-weighing
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    targets:
+    - measure: fill_bulk_density_kg_m3
+      mean: 1300
+      sd: 15
+      n: 5
+  exit: 2
+  message:
+  - cylinder.weigh_fill
+  - targets[0].measure
 - id: target-unknown-condition
   command: run
   case: smoke/aor

@@ -97,8 +97,9 @@ def make_recordings(
         results = list(ex.map(one, jobs_list))
     path = out / "recordings.csv"
     if pile:
-        # a lab's per-pour sheet: the angle, and the pile's height and base radius
-        cols = ("angle_deg", "pile_height_m", "base_radius_m")
+        # a lab's per-pour sheet: the angle, the pile's height and base radius, and the
+        # weighed fill's bulk density where the deck weighs it
+        cols = ("angle_deg", "pile_height_m", "base_radius_m", "fill_bulk_density_kg_m3")
         rows = [
             {"condition": c, "run": i + 1, "seed": b, **{m: r.measures[m] for m in cols if m in r.measures}}
             for i, (c, b, r) in enumerate(results)

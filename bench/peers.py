@@ -566,7 +566,7 @@ def grainlearning(
                 "param_min": [float(p[1]) for p in params],
                 "param_max": [float(p[2]) for p in params],
                 "num_samples": num_samples,
-                "obs_data": targets,
+                "obs_data": [[t] for t in targets],  # (num_obs, num_steps = 1)
                 "obs_names": [f"measure{i}" for i in range(len(targets))],
                 "sigma_tol": sigma_tol,
             },

@@ -10,12 +10,16 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from calib.config import apply_overrides, load_case, parse_value
 from calib.errors import CalibError
 from calib.resources import find_case
+
+if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
+    from calib.campaign import CampaignResult
 
 app = typer.Typer(
     add_completion=True,
@@ -257,12 +261,10 @@ def run(
     Example: calib run smoke/doe_aor --out out/aor --jobs 2
     """
 
-    from calib.campaign import run_campaign, verification_text
+    from calib.campaign import run_campaign
     from calib.doe import load_doe
     from calib.executors import make_executor
-    from calib.optimisers import out_of_reach_text
     from calib.report import write_report
-    from calib.store import Store
 
     try:
         if executor not in EXECUTORS:
@@ -282,13 +284,29 @@ def run(
         page = write_report(doe, folder)
     except CalibError as exc:
         _fail(exc)
+    _say_campaign(res, folder, page, verbose)
+    if res.total and not res.completed:
+        typer.echo(
+            f"error: none of the {res.total} simulations completed; their messages are in the report "
+            f"and in {folder / 'campaign.sqlite'}",
+            err=True,
+        )
+        raise typer.Exit(1)
+
+
+def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) -> None:
+    """What a finished ``calib run`` prints: counts, the verdict, where everything went."""
+    from calib.campaign import verification_text
+    from calib.optimisers import out_of_reach_text
+    from calib.store import Store
+
     typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / 'campaign.sqlite'})")
     if res.declared:
         typer.echo(f"calibrated after {res.declared.runs_used} simulations: {res.declared.point}")
     else:
         if res.out_of_reach:
             typer.echo("search stopped early: " + out_of_reach_text(res.out_of_reach))
-        typer.echo(f"not declared within the budget; best observed: {res.best_point}")
+        typer.echo(f"not declared within the budget; best estimate so far: {res.best_point}")
     last = (Store(folder / "campaign.sqlite").get_meta("verifications") or [None])[-1]
     if last:
         typer.echo(f"verification: {verification_text(last)}")
@@ -301,13 +319,6 @@ def run(
         for r in res.records:
             if not r.ok:
                 typer.echo(f"  {r.status} {r.condition} seed {r.replicate} {r.params}: {r.message[:200]}")
-    if res.total and not res.completed:
-        typer.echo(
-            f"error: none of the {res.total} simulations completed; their messages are in the report "
-            f"and in {folder / 'campaign.sqlite'}",
-            err=True,
-        )
-        raise typer.Exit(1)
 
 
 @app.command()

@@ -515,7 +515,7 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
             work = args.work / p / f"{m}_{seed}"
             t1 = time.monotonic()
             shutil.rmtree(work, ignore_errors=True)
-            work.mkdir(parents=True)
+            work.mkdir(parents=True, exist_ok=True)
             if m in ("surrogate", "trial_and_error"):
                 tr = run_calib(pr, m, seed, budgets, work, args.jobs)
             elif m == "lhs":

@@ -46,6 +46,9 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     # alone is "none" here, and so is its share in tool_friction+sensor_offset.)
     "tool_friction+sensor_offset": {"set": {"sand_tool.friction": 0.8}, "chain": {"offset_Fx_N": 12.0}},
     "bulk_density+sensor_offset": {"set": {"bin.bed_density_kg_m3": 3500.0}, "chain": {"offset_Fx_N": 12.0}},
+    # two effects each named right alone: the pair should be the named set
+    "rolling_resistance+sensor_offset": {"set": {"rolling_resistance": 0.45}, "chain": {"offset_Fx_N": 12.0}},
+    "sensor_lag+sensor_offset": {"chain": {"tau_s": 0.25, "offset_Fx_N": 12.0}},
     # outside the catalogue: a load cell whose zero drifts along the pass (N per m of
     # travel). No entry models a drift, so the right answer is "unexplained".
     "sensor_drift": {"drift_N_per_m": 150.0},

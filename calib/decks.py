@@ -434,17 +434,13 @@ def _tool_mesh(case: Case) -> geometry.Mesh:
     return geometry.placed_as_tool(geometry.load_stl(path, scale=t["scale"]).rotated(*t["rotate_deg"]))
 
 
-def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:
-    """Move the tool through the bed from ``bed_restart``. ``bed_surface_m`` (m) is the
-    settled surface height; the tool bottom goes to bed_surface_m - depth."""
-    t, b, p = case["tool"], case["bin"], case["particles"]
-    c = _common(case, f"tool pass, {case['name'] or 'case'}", "f_tool[1] f_tool[3] f_tool[7]", 1000)
-    dt = c["dt_s"]
-    mesh = tool_mesh(case)
-    z_tool = bed_surface_m - t["depth_m"]
-    x0 = -t["start_gap_m"]
+def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) -> None:
+    """The tool mesh, placed at ``x0`` (m) with its bottom at ``z_tool`` (m), must fit the
+    bin's width (a particle diameter either side) and its box at both ends of the travel;
+    else a ConfigError naming the key to change."""
+    t, b = case["tool"], case["bin"]
     lo, hi = mesh.bounds()
-    d_max = 2 * largest_radius_m(p)
+    d_max = 2 * largest_radius_m(case["particles"])
     half = max(abs(lo[1]), abs(hi[1]))
     if half > b["width_m"] / 2 - d_max:
         raise ConfigError(
@@ -471,6 +467,19 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
             geometry.check_fits(mesh.translated(x0 + dx, 0.0, z_tool), box[0::2], box[1::2], label)
         except GeometryError as exc:
             raise ConfigError(str(exc), case.source, None, key) from None
+
+
+def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:
+    """Move the tool through the bed from ``bed_restart``. ``bed_surface_m`` (m) is the
+    settled surface height; the tool bottom goes to bed_surface_m - depth."""
+    t, b, p = case["tool"], case["bin"], case["particles"]
+    c = _common(case, f"tool pass, {case['name'] or 'case'}", "f_tool[1] f_tool[3] f_tool[7]", 1000)
+    dt = c["dt_s"]
+    mesh = tool_mesh(case)
+    z_tool = bed_surface_m - t["depth_m"]
+    x0 = -t["start_gap_m"]
+    lo, hi = mesh.bounds()
+    _check_tool_fits(case, mesh, x0, z_tool)
     print_every = max(1, round(t["sample_every_s"] / dt))
     values = {
         **c,

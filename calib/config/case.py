@@ -363,39 +363,51 @@ def _check_geometry(data: dict, file: Any) -> None:
     """Particles, containers and pour regions that cannot work, before LIGGGHTS starts."""
     p = data["particles"]
     d_max = 2 * largest_radius_m(p)
-    need = p["count"] * mean_particle_volume_m3(p) / POUR_PACKING
+    need = p["count"] * mean_particle_volume_m3(p) / POUR_PACKING  # m3 of loose pour
     if data["test"] == "angle_of_repose":
-        cyl = data["cylinder"]
-        if cyl["inner_diameter_m"] < 3 * d_max:
-            raise ConfigError(
-                f"the largest particle ({d_max * 1000:.3g} mm) is too large for a cylinder of "
-                f"{cyl['inner_diameter_m'] * 1000:.3g} mm: it needs at least 3 diameters; "
-                "use smaller particles or a wider cylinder",
-                file,
-                None,
-                "particles.radius_m",
-            )
-        top = min(cyl["fill_height_m"], cyl["height_m"] - d_max / 2)
-        if top < 2 * d_max:
-            raise ConfigError(
-                f"{cyl['fill_height_m']} m leaves no room to pour particles of {d_max * 1000:.3g} mm "
-                "(at least 2 diameters)",
-                file,
-                None,
-                "cylinder.fill_height_m",
-            )
-        r_in = cyl["inner_diameter_m"] / 2 - d_max / 2 - 0.001
-        room = math.pi * r_in**2 * (top - d_max / 2)
-        if need > room:
-            raise ConfigError(
-                f"{p['count']} particles need about {need * 1e6:.4g} cm3 of pour region, the cylinder "
-                f"holds {room * 1e6:.4g} cm3 up to its fill height: raise cylinder.fill_height_m "
-                "(and height_m) or lower particles.count",
-                file,
-                None,
-                "particles.count",
-            )
-        return
+        _check_cylinder(data, file, d_max, need)
+    else:
+        _check_bin(data, file, d_max, need)
+
+
+def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
+    """The lifting cylinder: wide enough for the particles, room to pour them."""
+    p = data["particles"]
+    cyl = data["cylinder"]
+    if cyl["inner_diameter_m"] < 3 * d_max:
+        raise ConfigError(
+            f"the largest particle ({d_max * 1000:.3g} mm) is too large for a cylinder of "
+            f"{cyl['inner_diameter_m'] * 1000:.3g} mm: it needs at least 3 diameters; "
+            "use smaller particles or a wider cylinder",
+            file,
+            None,
+            "particles.radius_m",
+        )
+    top = min(cyl["fill_height_m"], cyl["height_m"] - d_max / 2)
+    if top < 2 * d_max:
+        raise ConfigError(
+            f"{cyl['fill_height_m']} m leaves no room to pour particles of {d_max * 1000:.3g} mm "
+            "(at least 2 diameters)",
+            file,
+            None,
+            "cylinder.fill_height_m",
+        )
+    r_in = cyl["inner_diameter_m"] / 2 - d_max / 2 - 0.001
+    room = math.pi * r_in**2 * (top - d_max / 2)
+    if need > room:
+        raise ConfigError(
+            f"{p['count']} particles need about {need * 1e6:.4g} cm3 of pour region, the cylinder "
+            f"holds {room * 1e6:.4g} cm3 up to its fill height: raise cylinder.fill_height_m "
+            "(and height_m) or lower particles.count",
+            file,
+            None,
+            "particles.count",
+        )
+
+
+def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
+    """The bin: room to pour, a bed deeper than the tool, a tool narrower than the bin."""
+    p = data["particles"]
     b, t = data["bin"], data["tool"]
     if b["fill_height_m"] < 2 * d_max:
         raise ConfigError(

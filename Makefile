@@ -53,9 +53,12 @@ bench: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
 	cd /tmp && $(PY) $(CURDIR)/bench/dask_vs_local.py
 
+# calib against ACCES, GrainLearning and LHS at equal budgets (hours on 2 cores; resumes
+# from results/bench/calibration/state_*.json)
 bench-calibration: setup
-	$(PY) -m pip install -q coexist grainlearning
-	cd $(CURDIR) && $(PY) bench/calibration_efficiency.py
+	$(PY) -m pip install -q coexist==0.3.2 grainlearning==2.0.5
+	cd $(CURDIR) && $(PY) bench/calibration_efficiency.py --problems pile_mu_r,pile_two --seeds 5 \
+	    --budgets 8,16,32 --jobs $(JOBS)
 
 bench-diagnosis: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/diagnosis_proof.py

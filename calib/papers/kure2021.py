@@ -32,7 +32,14 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
     (the point), ``runs_note``, and ``wings`` {wing: {sim_mean_N, sim_sd_N, sim_n,
     measured_mean_N, measured_sd_N, paper_model_N, paper_p, welch_p, f_p}}."""
     p = paper("kure2021")
-    out: dict[str, Any] = {"table3": None, "trends": None, "calibrated": None, "wings": None}
+    out: dict[str, Any] = {
+        "table3": None,
+        "trends": None,
+        "calibrated": None,
+        "wing0_sim_N": None,
+        "wing0_verified_seeds": 0,
+        "wings": None,
+    }
     if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
         recs = _store(table3).records()
         rows: dict[str, Any] = {}

@@ -74,6 +74,9 @@ class Outcome:
         return cls(**{**d, "status": Status(d["status"])})
 
 
+# a LIGGGHTS whose deck printed CALIB_END but which has not exited this long after (an
+# MPI finalize that hangs) is stopped; its results stand, with a warning
+END_GRACE_S = 30.0
 LOST_TOLERANCE = 0.02  # share of atoms that may leave the box before a run counts as failed
 INSERT_TOLERANCE = 0.05  # share of the asked particles a pour may miss before the run fails
 
@@ -120,6 +123,17 @@ def _die_with_parent() -> None:
 
 
 _STEP_ROW = re.compile(rb"^\s*(\d+)\s+[-+0-9.eE]+\s")
+
+
+def _ended(path: Path, nbytes: int = 512) -> bool:
+    """Whether the deck's last line (CALIB_END) is in the screen output."""
+    try:
+        with path.open("rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - nbytes))
+            return b"CALIB_END" in fh.read()
+    except OSError:
+        return False
 
 
 def _last_step(path: Path, nbytes: int = 4096) -> int | None:
@@ -179,6 +193,8 @@ def run_deck(
     stdout = run_dir / "stdout.txt"
     t0 = time.monotonic()
     timed_out = False
+    ended_at: float | None = None  # when CALIB_END appeared
+    hung_after_end = False
     step0: int | None = None
     with stdout.open("wb") as out:
         proc = subprocess.Popen(
@@ -201,6 +217,12 @@ def run_deck(
                     timed_out = True
                     _kill_group(proc)
                     break
+                if ended_at is None and _ended(stdout):
+                    ended_at = time.monotonic()
+                if ended_at is not None and time.monotonic() - ended_at > END_GRACE_S:
+                    hung_after_end = True
+                    _kill_group(proc)
+                    break
                 if progress is not None:
                     step = _last_step(stdout)
                     if step is not None:
@@ -212,8 +234,17 @@ def run_deck(
             raise
     wall = time.monotonic() - t0
     outcome = classify(
-        proc.returncode, stdout.read_text(errors="replace"), deck, timed_out=timed_out, timeout_s=timeout_s
+        0 if hung_after_end else proc.returncode,
+        stdout.read_text(errors="replace"),
+        deck,
+        timed_out=timed_out,
+        timeout_s=timeout_s,
     )
+    if hung_after_end:
+        outcome.warnings.append(
+            f"LIGGGHTS did not exit within {END_GRACE_S:.0f} s of the deck's end (a hung MPI "
+            "finalize?); it was stopped and its results kept"
+        )
     outcome.wall_s = wall
     outcome.run_dir = str(run_dir)
     (run_dir / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=1))

@@ -83,6 +83,19 @@ def test_hang_times_out_and_kills_the_group(tmp_path):
     assert not _alive(child)  # no orphan survives
 
 
+def test_a_hang_after_the_decks_end_keeps_the_results(tmp_path, monkeypatch):
+    # an MPI finalize that never returns: the deck printed CALIB_END, the process sleeps on
+    import calib.runner
+
+    monkeypatch.setattr(calib.runner, "END_GRACE_S", 1.0)
+    body = f"print({GOOD.format(end=100, marker='CALIB_END ok')!r}, flush=True)\ntime.sleep(300)"
+    t0 = time.monotonic()
+    out = run_deck(deck(), tmp_path / "run", executable=fake(tmp_path, body), timeout_s=120)
+    assert out.status == Status.COMPLETED, out.message
+    assert time.monotonic() - t0 < 30
+    assert any("did not exit" in w for w in out.warnings)
+
+
 def _alive(pid: int) -> bool:
     try:
         state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]

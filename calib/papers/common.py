@@ -116,3 +116,13 @@ def _bin_note(case: dict | None) -> str:
     text = f" The simulated bin is {b['length_m']:g} m long and {b['width_m']:g} m wide"
     w = m.get("window_m")
     return text + (f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else ".")
+
+
+def save_figure(fig: Any, path: Path) -> Path:
+    """Lay out, write (PNG, 120 dpi) and close a matplotlib figure; returns ``path``."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

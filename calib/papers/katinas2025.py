@@ -21,8 +21,10 @@ from calib.papers.common import (
     _runs_note,
     _store,
     paper,
+    save_figure,
 )
 from calib.space import same_point
+from calib.store import Store
 
 
 def _lift_note(a: dict, best: dict | None, case: dict | None) -> str:
@@ -50,15 +52,20 @@ def _lift_note(a: dict, best: dict | None, case: dict | None) -> str:
     return text
 
 
+def _calibrated_angles(st: Store) -> tuple[dict | None, list[float]]:
+    """The calibrated (or best) point and its angles (deg): that point's runs only, so
+    with no point yet there is no calib angle to show."""
+    best = _best(st)
+    cond = next(iter({r.condition for r in st.records()}), "lift")
+    return best, _at(st.records(), best, cond, "angle_deg") if best else []
+
+
 def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     """katinas2025: the angle-of-repose calibration and Table 3 (14 elements)."""
     p = paper("katinas2025")
     a = p["angle_of_repose"]
     st = _store(aor)
-    best = _best(st)
-    # the calibrated point's runs only: with no point yet there is no calib angle to show
-    cond = next(iter({r.condition for r in st.records()}), "lift")
-    v = _at(st.records(), best, cond, "angle_deg") if best else []
+    best, v = _calibrated_angles(st)
     out = [
         "# katinas2025 beside calib",
         "",
@@ -134,9 +141,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
     p = paper("katinas2025")
     a = p["angle_of_repose"]
     st = _store(aor)
-    best = _best(st)
-    cond = next(iter({r.condition for r in st.records()}), "lift")
-    v = _at(st.records(), best, cond, "angle_deg") if best else []
+    best, v = _calibrated_angles(st)
     case = st.get_meta("case") or {}
     d: dict[str, Any] = {
         "aor_deg": _finite(_mean(v)) if v else None,
@@ -210,7 +215,4 @@ def katinas2025_plot(aor: Path, path: Path) -> Path | None:
     ax.set_xlabel("radius (mm)")
     ax.set_ylabel("pile height (mm)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

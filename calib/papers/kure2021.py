@@ -20,6 +20,7 @@ from calib.papers.common import (
     _store,
     _v,
     paper,
+    save_figure,
 )
 from calib.stats import compare
 
@@ -202,7 +203,4 @@ def kure2021_plot(d: dict[str, Any], path: Path) -> Path | None:
     ax.set_ylabel("draught force (N)")
     ax.set_yscale("log")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

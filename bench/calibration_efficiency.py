@@ -436,15 +436,21 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
                 )
         lines += [
             "",
-            "Runs to the method's own declaration (median over the seeds that declared within the largest budget):",
+            "Runs to the method's own declaration within the largest budget, and how many of those "
+            "declarations held on the fresh seeds (declared and verified):",
             "",
         ]
         for m in methods:
             rs = [r for r in inc if r["problem"] == p and r["method"] == m and r["budget"] == max(budgets)]
-            d = [r["declared_at"] for r in rs if r["declared_at"] not in (None, "")]
+            d = [r for r in rs if r["declared_at"] not in (None, "")]
+            ok = [r for r in d if r["success"]]
             if rs:
-                med = f"{statistics.median(d):.0f}" if d else "n/a"
-                lines.append(f"- {m}: {len(d)}/{len(rs)} declared; median {med} runs")
+                med = f"{statistics.median(r['declared_at'] for r in d):.0f}" if d else "n/a"
+                med_ok = f"{statistics.median(r['declared_at'] for r in ok):.0f}" if ok else "n/a"
+                lines.append(
+                    f"- {m}: {len(d)}/{len(rs)} declared (median {med} runs); {len(ok)}/{len(rs)} declared "
+                    f"and verified (median {med_ok} runs)"
+                )
         notes = (
             ["ACCES: its CMA-ES needs two parameters or more"]
             if len(pr.params) < 2 and "acces" in methods

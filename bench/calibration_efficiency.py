@@ -420,6 +420,14 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
             + ", ".join(g.measure for g in pr.goals),
             "",
         ]
+        floor = truth_floor(pr)
+        lines += [
+            "The floor: the lab's own point, verified the same way, misses by "
+            + ", ".join(f"{floor[g.measure]:.2f} {g.unit}" for g in pr.goals)
+            + " (the lab's mean is itself a sample of 8 pours, the verification of 5). No method "
+            "can be expected to verify closer than that on these seeds.",
+            "",
+        ]
         head = "| budget | method | n | worst/tol | " + " | ".join(
             f"{g.measure} error ({g.unit})" for g in pr.goals
         )
@@ -656,6 +664,13 @@ def reguess(p: str, budgets: list[int], args: argparse.Namespace) -> None:
         rec["incumbents"] = incs
     state.write_text(json.dumps(recs, default=str))
     write_rows(args.out / f"incumbents_{p}.csv", [r for rec in recs for r in rec["incumbents"]])
+
+
+def truth_floor(pr: Problem) -> dict[str, float]:
+    """|verified mean - target| of the lab's own point on VERIFY_SEEDS, per goal."""
+    point = {k: v for k, v in TRUTH.items() if k not in pr.fixed}
+    ver = verify(pr, point, 1)
+    return {g.measure: abs(ver.get(g.measure, math.nan) - LAB[g.measure][0]) for g in pr.goals}
 
 
 def write_summary(out: Path, methods: list[str]) -> None:

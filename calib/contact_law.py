@@ -35,11 +35,37 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from calib.config import OFF, Case
 
 PAIRS = ("sand_sand", "sand_tool", "sand_wall")
-PAIR_LABELS = {"sand_sand": "sand-sand", "sand_tool": "sand-tool", "sand_wall": "sand-wall"}
+PAIR_LABELS = {
+    "sand_sand": "sand-sand",
+    "sand_tool": "sand-tool",
+    "sand_wall": "sand-wall",
+    "sand_floor": "sand-floor",
+}
+WALL_TYPE, FLOOR_TYPE = 3, 4  # atom types of the side walls and of a floor of its own
+
+
+def floor_set(case: Case) -> bool:
+    """Whether the case gives the floor values of its own (sand_floor), hence type 4."""
+    return any(v is not None for v in case["sand_floor"].values())
+
+
+def pairs(case: Case) -> tuple[str, ...]:
+    """The interactions the decks set: sand with sand, tool and walls, and the floor
+    when it has values of its own."""
+    return (*PAIRS, "sand_floor") if floor_set(case) else PAIRS
+
+
+def interaction(case: Case, pair: str) -> dict[str, Any]:
+    """One interaction's values; the floor's unset values are the side walls'."""
+    if pair != "sand_floor":
+        return case[pair]
+    wall, floor = case["sand_wall"], case["sand_floor"]
+    return {k: (floor.get(k) if floor.get(k) is not None else v) for k, v in wall.items()}
 
 
 # ----------------------------------------------------------------- small physics
@@ -122,7 +148,7 @@ def _modulus(case: Case, pair: str) -> tuple[float, float]:
     m = case["material"]
     if pair == "sand_tool":
         return m["tool_youngs_modulus_Pa"], m["tool_poisson_ratio"]
-    if pair == "sand_wall":
+    if pair in ("sand_wall", "sand_floor"):
         return m["wall_youngs_modulus_Pa"], m["wall_poisson_ratio"]
     return m["youngs_modulus_Pa"], m["poisson_ratio"]
 
@@ -137,7 +163,7 @@ def target(case: Case, pair: str, radius_m: float | None = None) -> PairTarget:
     p = case["particles"]
     r = radius_m or p["radius_m"]
     g = PairGeometry.of(pair, r, p["density_kg_m3"])
-    inter = case[pair]
+    inter = interaction(case, pair)
     e = inter["restitution"]
     mu_r = _num(inter["rolling_friction"])
     coh = _num(inter["cohesion_J_m3"])
@@ -170,14 +196,14 @@ def liggghts_stiffness_ratio(case: Case, pair: str) -> float:
 
 @dataclass(frozen=True)
 class ContactSetup:
-    """What the decks need: the model line and property/global values (3x3 matrices,
-    row-major, atom types sand, tool, wall)."""
+    """What the decks need: the model line and property/global values (ntypes x ntypes
+    matrices, row-major, atom types sand, tool, wall and, when set, floor)."""
 
     law: str
     rolling: bool
     cohesion: str | None  # 'sjkr' / 'sjkr2' or None
-    youngs: tuple[float, float, float]
-    poisson: tuple[float, float, float]
+    youngs: tuple[float, ...]  # per atom type
+    poisson: tuple[float, ...]
     restitution: tuple[float, ...]
     friction: tuple[float, ...]
     rolling_friction: tuple[float, ...]
@@ -190,6 +216,7 @@ class ContactSetup:
     adhesion_stiffness: float = 0.0
     plasticity_depth: float = 0.05
     characteristic_velocity_m_s: float = 0.5
+    ntypes: int = 3  # atom types: sand, tool, walls (and a floor of its own: 4)
 
     @property
     def model(self) -> str:
@@ -209,10 +236,13 @@ class ContactSetup:
         return "" if self.law == "liggghts" else "fixKc on"
 
 
-def _matrix(pp: float, pt: float, pw: float) -> tuple[float, ...]:
-    """Symmetric 3x3 (sand, tool, wall) from the three sand interactions; tool-wall
-    contacts never happen, so they take the tool value."""
-    return (pp, pt, pw, pt, pt, pt, pw, pt, pt)
+def _matrix(pp: float, pt: float, pw: float, pf: float | None = None) -> tuple[float, ...]:
+    """Symmetric, row-major: 3x3 (sand, tool, wall) from the three sand interactions, or
+    4x4 with the floor's (``pf``). Contacts between bodies that never touch (tool-wall,
+    wall-floor...) take the tool value."""
+    if pf is None:
+        return (pp, pt, pw, pt, pt, pt, pw, pt, pt)
+    return (pp, pt, pw, pf, pt, pt, pt, pt, pw, pt, pt, pt, pf, pt, pt, pt)
 
 
 def rolling_coefficient(case: Case, pair: str) -> float:
@@ -228,31 +258,39 @@ def contact_setup(case: Case) -> ContactSetup:
     """Turn a case's material and interaction sections into LIGGGHTS property values."""
     m, c = case["material"], case["contact"]
     law = c["law"]
-    rolling = any(case[p]["rolling_friction"] != OFF for p in PAIRS)
-    cohesive = any(_num(case[p]["cohesion_J_m3"]) > 0 for p in PAIRS)
+    ps = pairs(case)
+    inter = {p: interaction(case, p) for p in ps}
+    rolling = any(inter[p]["rolling_friction"] != OFF for p in ps)
+    cohesive = any(_num(inter[p]["cohesion_J_m3"]) > 0 for p in ps)
+    n = len(ps)  # atom types: the floor, when set, is type 4 with the walls' material
     common = dict(
         law=law,
         rolling=rolling,
         cohesion=c["cohesion_model"] if cohesive else None,
-        youngs=(m["youngs_modulus_Pa"], m["tool_youngs_modulus_Pa"], m["wall_youngs_modulus_Pa"]),
-        poisson=(m["poisson_ratio"], m["tool_poisson_ratio"], m["wall_poisson_ratio"]),
-        friction=_matrix(*(case[p]["friction"] for p in PAIRS)),
-        rolling_friction=_matrix(*(rolling_coefficient(case, p) for p in PAIRS)),
-        cohesion_J_m3=_matrix(*(_num(case[p]["cohesion_J_m3"]) for p in PAIRS)),
+        youngs=(
+            m["youngs_modulus_Pa"],
+            m["tool_youngs_modulus_Pa"],
+            *[m["wall_youngs_modulus_Pa"]] * (n - 2),
+        ),
+        poisson=(m["poisson_ratio"], m["tool_poisson_ratio"], *[m["wall_poisson_ratio"]] * (n - 2)),
+        friction=_matrix(*(inter[p]["friction"] for p in ps)),
+        rolling_friction=_matrix(*(rolling_coefficient(case, p) for p in ps)),
+        cohesion_J_m3=_matrix(*(_num(inter[p]["cohesion_J_m3"]) for p in ps)),
+        ntypes=n,
     )
     if law == "liggghts":
         return ContactSetup(
             **common,
-            restitution=_matrix(*(case[p]["restitution"] for p in PAIRS)),
-            stiffness_ratio=_matrix(*(liggghts_stiffness_ratio(case, p) for p in PAIRS)),
+            restitution=_matrix(*(inter[p]["restitution"] for p in ps)),
+            stiffness_ratio=_matrix(*(liggghts_stiffness_ratio(case, p) for p in ps)),
             adhesion_stiffness=c["adhesion_stiffness"],
             plasticity_depth=c["plasticity_depth"],
             characteristic_velocity_m_s=c["characteristic_velocity_m_s"],
         )
-    targets = [target(case, p) for p in PAIRS]
+    targets = [target(case, p) for p in ps]
     return ContactSetup(
         **common,
-        restitution=(1.0,) * 9,  # no viscous term: the restitution is k1/k2's alone
+        restitution=(1.0,) * n * n,  # no viscous term: the restitution is k1/k2's alone
         loading_stiffness_N_m=_matrix(*(t.k_load_N_m for t in targets)),
         unloading_ratio=_matrix(*(t.k_unload_N_m / t.k_load_N_m for t in targets)),
     )
@@ -294,7 +332,7 @@ def oscillation_time_s(case: Case) -> float:
     p = case["particles"]
     r_min = smallest_radius_m(case)
     out = math.inf
-    for pair in PAIRS:
+    for pair in pairs(case):
         t = target(case, pair, r_min if case["contact"]["law"] == "liggghts" else None)
         meff = PairGeometry.of(pair, r_min, p["density_kg_m3"]).meff_kg
         out = min(out, math.sqrt(meff / t.k_unload_N_m))
@@ -330,7 +368,7 @@ def differences(case: Case) -> list[str]:
     p = case["particles"]
     out: list[str] = []
     if law == "liggghts":
-        if any(liggghts_stiffness_ratio(case, q) > 1 for q in PAIRS):
+        if any(liggghts_stiffness_ratio(case, q) > 1 for q in pairs(case)):
             out.append(
                 "hooke/hysteresis with a stiffness ratio > 1 dissipates through the viscous term and the "
                 "hysteresis at once, and ramps k2 with the largest overlap: its restitution depends on the "
@@ -347,7 +385,7 @@ def differences(case: Case) -> list[str]:
             f"where the target law gives {lo:.4g} and {hi:.4g} N/m ({(nom / lo - 1) * 100:+.0f} % and "
             f"{(nom / hi - 1) * 100:+.0f} %)"
         )
-    if any(case[q]["rolling_friction"] != OFF for q in PAIRS):
+    if any(interaction(case, q)["rolling_friction"] != OFF for q in pairs(case)):
         if law == "edem":
             out.append(
                 "EDEM's constant directional torque is written as epsd2 with the same limit mu_r r F_n: "

@@ -30,12 +30,13 @@ from calib.contact_law import (
     PairGeometry,
     contact_time_s,
     differences,
+    interaction,
     rolling_coefficient,
     sphere_mass_kg,
     target,
     timestep_s,
 )
-from calib.decks import PROBE_PAIRS, probe_deck
+from calib.decks import probe_deck, probe_pairs
 from calib.parsers import read_log
 from calib.runner import run_deck
 
@@ -145,7 +146,7 @@ def _static(case: Case, pair: str, work: Path, settings: ProbeSettings, load_N: 
     p = case["particles"]
     r = p["radius_m"]
     load = load_N or settings.load_weights * sphere_mass_kg(r, p["density_kg_m3"]) * G
-    rolling = case[pair]["rolling_friction"] != OFF
+    rolling = interaction(case, pair)["rolling_friction"] != OFF
     # spin past the rolling limit early in the run: the epsd2 spring k_r = k1 R*^2 is there
     # at theta = mu R* F / k_r; friction 0 so that the torque is the rolling torque alone
     reff = PairGeometry.of(pair, r, 1.0).reff_m
@@ -195,7 +196,7 @@ def probe(
     """Every interaction of ``case``; the JSON-ready report (see the module docstring)."""
     with tempfile.TemporaryDirectory(prefix="calib_contact_") as tmp:
         work = Path(out_dir) if out_dir else Path(tmp)
-        pairs = {PAIR_LABELS[p]: probe_pair(case, p, work, settings, load_N) for p in PROBE_PAIRS}
+        pairs = {PAIR_LABELS[p]: probe_pair(case, p, work, settings, load_N) for p in probe_pairs(case)}
     return {
         "case": str(case.source) if case.source else case["name"],
         "law": case["contact"]["law"],

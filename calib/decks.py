@@ -24,7 +24,7 @@ from typing import Any
 
 from calib import __version__, geometry
 from calib.config import Case, largest_radius_m
-from calib.contact_law import contact_setup, target, timestep_s
+from calib.contact_law import FLOOR_TYPE, WALL_TYPE, contact_setup, floor_set, target, timestep_s
 from calib.errors import ConfigError, GeometryError, TemplateError
 from calib.resources import template_dir
 
@@ -144,12 +144,12 @@ def _stl_bytes(mesh: geometry.Mesh, tmp_name: str) -> bytes:
 def _contact_values(case: Case, check_every: int) -> tuple[dict[str, Any], str]:
     cs = contact_setup(case)
     rolling = (
-        f"fix m9 all property/global coefficientRollingFriction peratomtypepair 3 {_fmt(cs.rolling_friction)}"
+        f"fix m9 all property/global coefficientRollingFriction peratomtypepair {cs.ntypes} {_fmt(cs.rolling_friction)}"
         if cs.rolling
         else "# rolling resistance: off"
     )
     cohesion = (
-        f"fix m10 all property/global cohesionEnergyDensity peratomtypepair 3 {_fmt(cs.cohesion_J_m3)}"
+        f"fix m10 all property/global cohesionEnergyDensity peratomtypepair {cs.ntypes} {_fmt(cs.cohesion_J_m3)}"
         if cs.cohesion
         else "# cohesion: off"
     )
@@ -165,39 +165,42 @@ def _contact_values(case: Case, check_every: int) -> tuple[dict[str, Any], str]:
         "cohesion_fix": cohesion,
         "dt_s": timestep_s(case),
         "check_every": check_every,
+        "ntypes": cs.ntypes,
     }
     if cs.law == "liggghts":
         values.update(
             template="common/contact_hysteresis.in",
             vchar=cs.characteristic_velocity_m_s,
             stiffness_ratio=cs.stiffness_ratio,
-            adhesion=[cs.adhesion_stiffness] * 9,
-            plasticity=[cs.plasticity_depth] * 9,
+            adhesion=[cs.adhesion_stiffness] * cs.ntypes**2,
+            plasticity=[cs.plasticity_depth] * cs.ntypes**2,
         )
     else:
         values.update(
             template="common/contact_edinburgh.in",
             loading_stiffness=cs.loading_stiffness_N_m,
             unloading_ratio=cs.unloading_ratio,
-            zeros=[0.0] * 9,
+            zeros=[0.0] * cs.ntypes**2,
         )
     return values, cs.model
 
 
-def _walls(c: dict[str, Any], planes: list[tuple[str, str, float]]) -> str:
-    """Primitive walls; ``c`` holds the model line and its settings."""
+def _walls(c: dict[str, Any], planes: list[tuple]) -> str:
+    """Primitive walls ``(id, plane, position[, atom type])`` (type 3, the walls', unless
+    given); ``c`` holds the model line and its settings."""
     return "".join(
         render_template(
             "common/wall.in",
             {
-                "id": i,
+                "id": pl[0],
                 "model": c["model"],
                 "model_settings": c["model_settings"],
-                "plane": p,
-                "position": pos,
+                "plane": pl[1],
+                "position": pl[2],
+                "type": pl[3] if len(pl) > 3 else WALL_TYPE,
             },
         )
-        for i, p, pos in planes
+        for pl in planes
     )
 
 
@@ -264,6 +267,8 @@ def _common(case: Case, title: str, extra_thermo: str, check_every: int) -> dict
         "finish": render_template("common/finish.in", {"final_dump": "post/final.dump"}),
         "skin_m": r_max,
         "dt_s": contact["dt_s"],
+        "ntypes": contact["ntypes"],
+        "floor_type": FLOOR_TYPE if contact["ntypes"] > WALL_TYPE else WALL_TYPE,
         # LIGGGHTS refuses E > 1 GPa in SI units unless told (steel, PET-G tools)
         "hard_particles": "hard_particles  yes" if max(contact["youngs"]) > 1e9 else "",
     }
@@ -306,7 +311,7 @@ def aor_deck(case: Case) -> Deck:
             "common/header.in",
             {**c, "processors": _processors(case, "* * 1"), "box": [-R, R, -R, R, -0.005, top]},
         ),
-        "walls": _walls(c, [("plate", "zplane", 0.0)]),
+        "walls": _walls(c, [("plate", "zplane", 0.0, c["floor_type"])]),
         "cylinder_stl": "meshes/cylinder.stl",
         "fill_radius_m": r_in - r_max - 0.001,
         "fill_z0_m": r_max + 0.001,
@@ -361,7 +366,7 @@ def _bin_walls(case: Case, c: dict[str, Any]) -> str:
             ("wx1", "xplane", b["length_m"]),
             ("wy0", "yplane", -b["width_m"] / 2),
             ("wy1", "yplane", b["width_m"] / 2),
-            ("wz0", "zplane", 0.0),
+            ("wz0", "zplane", 0.0, c["floor_type"]),
         ],
     )
 
@@ -369,12 +374,15 @@ def _bin_walls(case: Case, c: dict[str, Any]) -> str:
 def fill_deck(case: Case) -> Deck:
     """Pour and settle the bin; write bed.restart and post/final.dump.
 
-    ``bin.fill_friction`` pours with that sand-sand and sand-wall friction (a low-friction
+    ``bin.fill_friction`` pours with that sand-sand, sand-wall (and floor) friction (a low-friction
     pour packs denser); every pass deck sets the case's own friction again."""
     b, p = case["bin"], case["particles"]
     if b["fill_friction"] != "off":
         f = b["fill_friction"]
-        case = case.with_values({"sand_sand.friction": f, "sand_wall.friction": f})
+        pour = {"sand_sand.friction": f, "sand_wall.friction": f}
+        if floor_set(case):
+            pour["sand_floor.friction"] = f
+        case = case.with_values(pour)
     c = _common(case, f"bin fill, {case['name'] or 'case'}", "", 1000)
     dt = c["dt_s"]
     rho = p["density_kg_m3"] if b["bed_density_kg_m3"] == "off" else b["bed_density_kg_m3"]
@@ -523,7 +531,14 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
 
 # ------------------------------------------------------------------ contact probes
 
-PROBE_PAIRS = ("sand_sand", "sand_wall", "sand_tool")
+PROBE_PAIRS = ("sand_sand", "sand_wall", "sand_tool", "sand_floor")
+
+
+def probe_pairs(case: Case) -> tuple[str, ...]:
+    """The pairs a contact check probes: the floor only when it has values of its own."""
+    return PROBE_PAIRS if floor_set(case) else PROBE_PAIRS[:3]
+
+
 PROBE_CHECK_EVERY = 100  # steps between LIGGGHTS's time-step checks in a probe
 
 
@@ -542,8 +557,8 @@ def probe_deck(
     of that load, probed for its cohesive force and, spun at ``spin_rad_s`` for ``spin_s``,
     its rolling torque. ``pair`` is sand_sand, sand_wall (a primitive plane, type 3) or
     sand_tool (a mesh plate, type 2). Output: post/probe.txt (impact) or markers (rest)."""
-    if pair not in PROBE_PAIRS:
-        raise ValueError(f"pair must be one of {PROBE_PAIRS}, got {pair!r}")
+    if pair not in probe_pairs(case):
+        raise ValueError(f"pair must be one of {probe_pairs(case)}, got {pair!r}")
     c = _common(case, f"contact probe {pair}, {case['name'] or 'case'}", "", PROBE_CHECK_EVERY)
     dt = c["dt_s"]
     static = load_N is not None
@@ -608,8 +623,8 @@ def _probe_bodies(
             },
         )
         return bodies, [-half, half, -4 * r, 4 * r, -4 * r, 4 * r]
-    if pair == "sand_wall":
-        surface = _walls(c, [("wz0", "zplane", 0.0)])
+    if pair in ("sand_wall", "sand_floor"):
+        surface = _walls(c, [("wz0", "zplane", 0.0, FLOOR_TYPE if pair == "sand_floor" else WALL_TYPE)])
     else:
         files["meshes/plate.stl"] = _stl_bytes(
             geometry.box([-4 * r, -4 * r, -r], [4 * r, 4 * r, 0.0]), "plate.stl"
@@ -618,7 +633,7 @@ def _probe_bodies(
     bodies = render_template(
         "probe/wall.in",
         {
-            "kind": "wall" if pair == "sand_wall" else "tool",
+            "kind": "tool" if pair == "sand_tool" else "wall",
             "surface": surface.strip(),
             "radius_m": r,
             "diameter_m": 2 * r,
@@ -633,14 +648,15 @@ def _probe_bodies(
 def _probe_static_stages(case: Case, pair: str, load_N: float, spin_rad_s: float, n_spin: int) -> str:
     """Hold the pair at ``load_N`` (N), read the cohesive force with cohesion on and off,
     then spin the body at ``spin_rad_s`` (rad/s) for ``n_spin`` steps for the rolling torque."""
-    cohesive = contact_setup(case).cohesion is not None
+    cs = contact_setup(case)
+    cohesive, n = cs.cohesion is not None, cs.ntypes
     sand_sand = pair == "sand_sand"
     return render_template(
         "probe/static.in",
         {
             "load_N": load_N,
             "cohesion_off": (
-                f"fix m10 all property/global cohesionEnergyDensity peratomtypepair 3 {_fmt([0.0] * 9)}"
+                f"fix m10 all property/global cohesionEnergyDensity peratomtypepair {n} {_fmt([0.0] * n**2)}"
                 if cohesive
                 else "# no cohesion"
             ),

@@ -39,7 +39,9 @@ from calib.space import MAX_REPLICATES, Parameter, Target, level_number
 __all__ = ["Doe", "Parameter", "Target", "level_number", "load_doe", "BED_LEVEL"]
 
 # case keys that change the particles of a bed (a restart fixes them)
-BED_LEVEL = ("particles.radius_m", "particles.radius_spread", "particles.count", "bin.")
+# a settled bed fixes these: its particles, its bin, and its atom types (a floor of its
+# own is a fourth type, and its friction shapes the pour)
+BED_LEVEL = ("particles.radius_m", "particles.radius_spread", "particles.count", "bin.", "sand_floor.")
 
 PARAM_SCHEMA = {
     "bounds": F("list", None, doc="[low, high] for a continuous parameter"),

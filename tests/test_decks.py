@@ -34,7 +34,7 @@ def test_decks_have_no_unrendered_placeholders():
 
 def test_missing_variable_names_it():
     with pytest.raises(TemplateError, match=r"@\{position\}"):
-        render_template("common/wall.in", {"id": "w", "model": "m", "plane": "zplane"})
+        render_template("common/wall.in", {"id": "w", "model": "m", "plane": "zplane", "type": 3})
 
 
 def test_unknown_template():
@@ -58,6 +58,34 @@ def test_interactions_are_separate():
     line = next(ln for ln in fill_deck(c).text.splitlines() if "coefficientFriction" in ln)
     vals = [float(v) for v in line.split()[-9:]]
     assert vals[0] == 0.7 and vals[1] == 0.25 and vals[2] == 0.55 and vals[3] == 0.25 and vals[6] == 0.55
+
+
+def test_a_floor_of_its_own_is_a_fourth_atom_type():
+    from calib.decks import probe_deck, probe_pairs
+    from calib.doe import load_doe
+
+    base = smoke("sandbin")
+    c = base.with_values({"mu_floor": 0.9})
+    fill = fill_deck(c).text
+    assert "create_box      4 domain" in fill
+    floor = next(ln for ln in fill.splitlines() if "wz0" in ln)
+    side = next(ln for ln in fill.splitlines() if "wy0" in ln)
+    assert "primitive type 4 zplane" in floor and "primitive type 3 yplane" in side
+    line = next(ln for ln in fill.splitlines() if "coefficientFriction" in ln)
+    m = [float(v) for v in line.split()[-16:]]
+    assert line.split()[6] == "4" and m[2] == base["sand_wall"]["friction"] and m[3] == 0.9 and m[12] == 0.9
+    ym = next(ln for ln in fill.splitlines() if "youngsModulus" in ln).split()
+    assert len(ym) == 6 + 4  # fix m1 all property/global youngsModulus peratomtype E1..E4
+    # the floor's unset values are the walls', and the contact check probes the floor too
+    assert contact_law.interaction(c, "sand_floor")["restitution"] == base["sand_wall"]["restitution"]
+    assert probe_pairs(c)[-1] == "sand_floor" and probe_pairs(base)[-1] != "sand_floor"
+    assert "primitive type 4" in probe_deck(c, "sand_floor", speed_m_s=0.5, duration_s=0.001).text
+    # a floor of its own is bed-level: each value settles its own bed
+    doe = load_doe(CASES / "diagnosis" / "doe.yaml")
+    cond = next(iter(doe.conditions))
+    assert doe.bed_case_for(cond, 1, {"mu_floor": 0.9})["sand_floor"]["friction"] == 0.9
+    # unset, the decks are those of three types
+    assert "create_box      3 domain" in fill_deck(base).text
 
 
 def test_missing_user_stl_is_clear(tmp_path):

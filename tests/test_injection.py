@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from calib.config import CASE_SCHEMA, F, case_from_dict, load_case
-from calib.decks import PROBE_PAIRS, aor_deck, comment_text, fill_deck, pass_deck, probe_deck
+from calib.decks import aor_deck, comment_text, fill_deck, pass_deck, probe_deck, probe_pairs
 from calib.errors import CalibError, ConfigError
 from calib.resources import cases_dir
 
@@ -41,7 +41,7 @@ def _decks(case) -> list[str]:
         texts = [aor_deck(case).text]
     else:
         texts = [fill_deck(case).text, pass_deck(case, Path("bed.restart"), 0.15).text]
-    texts += [probe_deck(case, p, speed_m_s=0.5, duration_s=0.001).text for p in PROBE_PAIRS]
+    texts += [probe_deck(case, p, speed_m_s=0.5, duration_s=0.001).text for p in probe_pairs(case)]
     return texts
 
 

@@ -54,6 +54,15 @@ def test_smoke_sandbin_runs_and_writes_force_csv(tmp_path, beds):
     assert m["window_m"] == [0.08, 0.19]
 
 
+def test_a_floor_of_its_own_settles_and_passes(tmp_path):
+    # the floor as a fourth atom type: its own bed (create_box 4), and the pass reads it
+    res = simulate(smoke("sandbin").with_values({"mu_floor": 0.9}), tmp_path, beds_dir=tmp_path / "beds")
+    assert res.ok, res.outcome.message
+    assert res.measures["draught_N"] > 0
+    fill = next((tmp_path / "beds").rglob("in.fill")).read_text()
+    assert "create_box      4 domain" in fill and "primitive type 4 zplane" in fill
+
+
 def test_deeper_tool_more_draught(tmp_path, beds):
     base = smoke("sandbin")
     shallow = simulate(base.with_values({"depth": 0.05}), tmp_path / "s", beds_dir=beds, bed_case=base)

@@ -83,6 +83,20 @@ def _interaction(friction: float, rolling: Any) -> dict[str, F]:
     }
 
 
+def _floor_interaction() -> dict[str, F]:
+    """The floor (a bin's floor, the AoR plate) where it differs from the side walls.
+    Every value left unset takes sand_wall's; setting any gives the floor an atom type of
+    its own (type 4), which the settled bed carries too."""
+    return {
+        "friction": F(float, None, check=nonneg, doc="Coulomb friction on the floor (unset: sand_wall's)"),
+        "restitution": F(float, None, check=fraction, doc="unset: sand_wall's"),
+        "rolling_friction": F(
+            "float_or_off", None, check=nonneg, doc="epsd2 coefficient, or off (unset: sand_wall's)"
+        ),
+        "cohesion_J_m3": F("float_or_off", None, check=nonneg, doc="unset: sand_wall's"),
+    }
+
+
 CASE_SCHEMA: dict[str, F] = {
     "test": F(str, required=True, choices=TESTS),
     "name": F(str, "", check=plain_name, doc="letters, digits, _ - . (it names the decks)"),
@@ -119,6 +133,7 @@ CASE_SCHEMA: dict[str, F] = {
     "sand_sand": F(_interaction(0.7, 0.14)),
     "sand_tool": F(_interaction(0.4, 0.14)),
     "sand_wall": F(_interaction(0.5, 0.14)),
+    "sand_floor": F(_floor_interaction()),
     "contact": F(
         {
             "law": F(
@@ -251,6 +266,7 @@ ALIASES: dict[str, str] = {
     "mu_tool": "sand_tool.friction",
     "mu_r_tool": "sand_tool.rolling_friction",
     "mu_wall": "sand_wall.friction",
+    "mu_floor": "sand_floor.friction",
     "e": "sand_sand.restitution",
     "ced": "sand_sand.cohesion_J_m3",
     "ced_tool": "sand_tool.cohesion_J_m3",

@@ -149,7 +149,10 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
     for key, f in schema.items():
         path = prefix + key
         line = lines.get(key, getattr(data, "line", None))
-        if key not in data or data[key] is None and f.kind != "float_or_off":
+        # None is "unset" (the default), except that a float_or_off reads it as off, unless
+        # unset is its default (the floor's values: unset means the walls')
+        unset_default = f.kind == "float_or_off" and f.default is None and not f.required
+        if key not in data or data[key] is None and (f.kind != "float_or_off" or unset_default):
             if isinstance(f.kind, dict):
                 sub = data.get(key) or Located()
                 out[key] = validate(sub, f.kind, file, path + ".")

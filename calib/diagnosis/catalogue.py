@@ -82,6 +82,17 @@ def _entries() -> list[Candidate]:
             "sand-wall Coulomb friction: the bin walls and floor, or the pile's base plate",
         ),
         Candidate(
+            "floor_friction",
+            "deck",
+            "sand_floor.friction",
+            0.1,
+            0.9,
+            "-",
+            "the bin floor's Coulomb friction apart from the side walls' (a fourth atom type; "
+            "each value settles its own bed)",
+            tests=TOOL_TESTS,
+        ),
+        Candidate(
             "bulk_density",
             "deck",
             "bin.bed_density_kg_m3",
@@ -170,10 +181,12 @@ def for_test(test: str, names: list[str] | None = None) -> list[Candidate]:
 
 def base_value(case: dict, c: Candidate) -> float:
     """The baseline model's value of a deck candidate's parameter ('off' counts as 0;
-    an unset bed density is the particles' own)."""
+    an unset bed density is the particles' own, an unset floor friction the walls')."""
     v = case.get(resolve_name(c.param))
     if (v == OFF or v is None) and c.param == "bin.bed_density_kg_m3":
         return float(case["particles"]["density_kg_m3"])
+    if v is None and c.param == "sand_floor.friction":
+        return float(case.get("sand_wall.friction"))
     return 0.0 if v == OFF or v is None else float(v)
 
 

@@ -34,6 +34,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "rolling_resistance": {"set": {"rolling_resistance": 0.45}},
     "sliding_friction": {"set": {"sand_sand.friction": 0.95}},
     "wall_friction": {"set": {"sand_wall.friction": 0.85}},
+    "floor_friction": {"set": {"sand_floor.friction": 0.9}},  # the side walls as the model's
     "bulk_density": {"set": {"bin.bed_density_kg_m3": 3500.0}},  # a more compacted bed
     "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
     "stiffness": {"set": {"material.youngs_modulus_Pa": 6.0e6}},

@@ -29,15 +29,32 @@ def ucgul2020(campaign: Path) -> str:
     """ucgul2020: calibration on test 11, predictions of tests 1-11, furrow areas, trends."""
     p = paper("ucgul2020")
     st = _store(campaign)
-    recs = st.records()
-    best = _best(st)
-    furrow = {r[0]: (r[1], r[2], r[3]) for r in p["furrow_table5"]["rows"]}
+    recs, best = st.records(), _best(st)
+    out = ["# ucgul2020 beside calib", "", *_calibration_section(p, st, recs, best)]
+    tests, draught = _tests_section(p, recs, best)
+    m11 = p["calibration_table3"]["derived_measured_test11_kN"]
+    out += [
+        *tests,
+        "",
+        "Trends of the draught:",
+        "",
+        *_trend_lines(p, draught),
+        "",
+        f"Test 11's measured draught (~{m11['draught']:.2f} kN) and vertical force (~{m11['vertical_down']:.2f} kN "
+        "down) are derived from "
+        "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
+        + SCALE_NOTE
+        + _bin_note(st.get_meta("case")),
+        "",
+    ]
+    return "\n".join(out)
+
+
+def _calibration_section(p: dict[str, Any], st: Any, recs: list, best: dict | None) -> list[str]:
+    """Table 3: the paper's trial-and-error runs beside calib's test-11 runs."""
     cal_rows = p["calibration_table3"]["rows"]
     chosen = min(cal_rows, key=lambda r: r[5])  # the paper's choice: the smallest error
-    m11 = p["calibration_table3"]["derived_measured_test11_kN"]
     out = [
-        "# ucgul2020 beside calib",
-        "",
         "## Calibration on test 11",
         "",
         f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
@@ -49,7 +66,7 @@ def ucgul2020(campaign: Path) -> str:
         "| source | restitution | yield strength (MPa) | draught (kN) | vertical (kN, + up) |",
         "|---|---|---|---|---|",
     ]
-    for e, y, dr_kn, vt_kn, _tot, _err in p["calibration_table3"]["rows"]:
+    for e, y, dr_kn, vt_kn, _tot, _err in cal_rows:
         out.append(f"| paper | {e} | {float(y) / 1e6:g} | {dr_kn} | -{vt_kn} |")
     search = sorted(
         (r for r in recs if r.ok and r.phase != "validate" and r.condition == "test11"),
@@ -62,7 +79,13 @@ def ucgul2020(campaign: Path) -> str:
             f"{_n(r.measures.get('draught_N', math.nan) / 1e3, fmt='.2f')} | "
             f"{_n(r.measures.get('vertical_N', math.nan) / 1e3, fmt='+.2f')} |"
         )
-    out += [
+    return out
+
+
+def _tests_section(p: dict[str, Any], recs: list, best: dict | None) -> tuple[list[str], dict[int, float]]:
+    """Tests 1-11 at the calibrated point with the furrow areas; also each test's mean draught (N)."""
+    furrow = {r[0]: (r[1], r[2], r[3]) for r in p["furrow_table5"]["rows"]}
+    out = [
         "",
         "## Tests 1-11 (Table 1), furrow areas (Table 5)",
         "",
@@ -82,12 +105,14 @@ def ucgul2020(campaign: Path) -> str:
         out.append(
             f"| {t} | {w} | {d} | {v} | {_ms(dr)} | {_ms(vt)} | {meas} | {err} % | {_ms(fa)} | {_n(ferr, ' %')} |"
         )
+    return out, draught
+
+
+def _trend_lines(p: dict[str, Any], draught: dict[int, float]) -> list[str]:
+    """The speed and depth trends of the draught, measured against calib's."""
     speeds, depths, sp, dp = _trend_pairs(p)
     mt = p["errors_table4"]["measured_trends_pct"]
-    out += [
-        "",
-        "Trends of the draught:",
-        "",
+    return [
         f"- speed {speeds[0]:g} → {speeds[-1]:g} m/s (depth {', '.join(f'{d:g}' for d in depths)} m): measured "
         f"+{mt['speed'][0]} to +{mt['speed'][1]} %; calib "
         + ", ".join(_pct(draught[b], draught[a]) for a, b in sp)
@@ -96,15 +121,7 @@ def ucgul2020(campaign: Path) -> str:
         f"+{mt['depth'][0]} to +{mt['depth'][1]} %; calib "
         + ", ".join(_pct(draught[b], draught[a]) for a, b in dp)
         + ".",
-        "",
-        f"Test 11's measured draught (~{m11['draught']:.2f} kN) and vertical force (~{m11['vertical_down']:.2f} kN "
-        "down) are derived from "
-        "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
-        + SCALE_NOTE
-        + _bin_note(st.get_meta("case")),
-        "",
     ]
-    return "\n".join(out)
 
 
 def _trend_pairs(

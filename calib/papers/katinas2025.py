@@ -83,10 +83,14 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     ]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
         return "\n".join(out)
-    sb = _store(sandbin)
-    recs = sb.records()
+    return "\n".join(out + _table3_section(p, _store(sandbin).records()))
+
+
+def _table3_section(p: dict[str, Any], recs: list) -> list[str]:
+    """Table 3: per element calib's draught and energy beside the experiment's and the
+    paper's simulation; the ranking and the change from the original element."""
     rows = p["results_table3"]["rows"]
-    out += [
+    out = [
         "## Table 3: draught and energy over {:g}-{:g} m of travel".format(
             *p["sand_bin_virtual"]["steady_window_m"]
         ),
@@ -112,7 +116,7 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     def change(d: dict[str, float]) -> str:
         return ", ".join(f"{k} {_pct(d[k], d['Org'])}" for k in ("N2", "N5", "N1", "N3", "D3"))
 
-    out += [
+    return out + [
         "",
         "Ranking, least draught first:",
         "",
@@ -131,7 +135,6 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         "wide, so shape differences between elements are at the edge of what this scale resolves.",
         "",
     ]
-    return "\n".join(out)
 
 
 def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:

@@ -645,14 +645,15 @@ def reguess(p: str, budgets: list[int], args: argparse.Namespace) -> None:
                 None,
                 o["max_verify_replicates"],
             )
-            for r in runs[:b]:
+            n = int(row.get("runs_started") or b)  # what the budget-b campaign had run
+            for r in runs[:n]:
                 vals = {
                     t.name: float(r.measures[t.measure])
                     for t in doe.targets
                     if r.ok and t.measure in r.measures
                 }
                 opt.tell(r.params, vals if len(vals) == len(doe.targets) else None)
-            tr = Trace(incumbents={b: opt.best_guess() or {}}, started={b: min(b, len(runs))})
+            tr = Trace(incumbents={b: opt.best_guess() or {}}, started={b: n})
             new = incumbent_row(pr, "surrogate", seed, b, tr, args.jobs)
             new["note"] = "incumbent: best_guess (model's choice among the runs)"
             incs.append(new)

@@ -75,22 +75,30 @@ class RunState(str, Enum):
 FINISHED = (RunState.COMPLETED.value, RunState.FAILED.value)  # results: never run again
 
 
+def stated_case(case: Case) -> dict:
+    """The case's values that differ from the schema defaults, without its labels (name,
+    description): what decides a run, stable when the schema gains a defaulted key."""
+    from calib.config import CASE_SCHEMA
+
+    stated = _stated(case.data, CASE_SCHEMA)
+    for label in ("name", "description"):
+        stated.pop(label, None)
+    return stated
+
+
 def run_key(case: Case) -> str:
     """The identity of a run: sha256 of everything that decides its result: the case's
     values that differ from the defaults, the rendered decks and meshes (a template or STL
     change reruns), the LIGGGHTS build and the version of calib's measures (a docs change
     does not rerun). A changed default that decides a measure must raise MEASURES_VERSION;
     one that decides a deck shows in the deck digest."""
-    from calib.config import CASE_SCHEMA
     from calib.measures import MEASURES_VERSION
     from calib.runner import liggghts_version
     from calib.simulation import input_digest
 
     # a case's name and description label it and decide nothing; values at their defaults
     # are left out, so a new case key (with a default) does not change old runs' keys
-    stated = _stated(case.data, CASE_SCHEMA)
-    for label in ("name", "description"):
-        stated.pop(label, None)
+    stated = stated_case(case)
     blob = json.dumps(
         {
             "case": stated,

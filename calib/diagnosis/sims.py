@@ -25,7 +25,7 @@ from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.jsonable import json_default
 from calib.space import point_key, same_point
-from calib.store import RunRecord
+from calib.store import RunRecord, stated_case
 
 
 def default_cache() -> Path:
@@ -37,9 +37,13 @@ def default_cache() -> Path:
 
 
 def model_hash(doe: Doe) -> str:
-    """The model's identity: its resolved case and its conditions' overrides."""
+    """The model's identity: its case as a run key states it (values at their schema
+    defaults left out, so a new field does not orphan every cache) and its conditions'
+    overrides."""
     blob = json.dumps(
-        {"case": doe.case.data, "conditions": doe.all_conditions()}, sort_keys=True, default=json_default
+        {"case": stated_case(doe.case), "conditions": doe.all_conditions()},
+        sort_keys=True,
+        default=json_default,
     )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

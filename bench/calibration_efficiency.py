@@ -91,6 +91,7 @@ class Problem:
     design_runs: int  # calib surrogate's Latin-hypercube start
 
 
+METHODS = ("surrogate", "trial_and_error", "acces", "grainlearning", "lhs")
 ANGLE = Goal("angle_deg", 1.0, "deg")
 DENSITY = Goal("fill_bulk_density_kg_m3", 15.0, "kg/m3")
 PROBLEMS = {
@@ -493,7 +494,9 @@ def plot(inc: list[dict], problems: list[str], methods: list[str], budgets: list
                     med.append(q[1])
                     hi.append(q[2] - q[1])
             if bs:
-                ax.errorbar(bs, med, yerr=[lo, hi], marker="o", capsize=3, label=m)
+                # one colour per method in every panel
+                color = f"C{METHODS.index(m)}" if m in METHODS else None
+                ax.errorbar(bs, med, yerr=[lo, hi], marker="o", capsize=3, label=m, color=color)
         ax.axhline(1.0, color="k", lw=0.8, ls="--")
         ax.set_xscale("log", base=2)
         ax.set_xticks(budgets, [str(b) for b in budgets])

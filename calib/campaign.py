@@ -348,8 +348,7 @@ class Campaign:
         declared = opt.declared
         # undeclared: the surrogate's own choice among the runs (its model averages the
         # noise), else the run point with the best replicate-mean objective
-        guess = getattr(opt, "best_guess", None)
-        best_point = declared.point if declared else (guess() if guess else None) or self._best_observed()
+        best_point = declared.point if declared else opt.best_guess() or self._best_observed()
         self.store.set_meta("declared", _declaration_json(declared) if declared else None)
         reach = getattr(opt, "out_of_reach", None)
         self.store.set_meta("out_of_reach", reach)

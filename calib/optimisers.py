@@ -208,6 +208,11 @@ class _Base:
         """One simulation's target values at ``point`` (None: the run failed)."""
         self.obs.append((dict(point), values))
 
+    def best_guess(self) -> Point | None:
+        """The point this optimiser would report undeclared; None: no model-based choice
+        (the campaign then takes the run point with the best replicate-mean objective)."""
+        return None
+
     @property
     def runs(self) -> int:
         return len(self.obs)

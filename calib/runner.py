@@ -125,27 +125,20 @@ def _die_with_parent() -> None:
 _STEP_ROW = re.compile(rb"^\s*(\d+)\s+[-+0-9.eE]+\s")
 
 
-def _ended(path: Path, nbytes: int = 512) -> bool:
-    """Whether the deck's last line (CALIB_END) is in the screen output."""
+def _tail(path: Path, nbytes: int = 4096) -> bytes:
+    """The last ``nbytes`` of the screen output (empty while it cannot be read)."""
     try:
         with path.open("rb") as fh:
             fh.seek(0, os.SEEK_END)
             fh.seek(max(0, fh.tell() - nbytes))
-            return b"CALIB_END" in fh.read()
+            return fh.read()
     except OSError:
-        return False
+        return b""
 
 
-def _last_step(path: Path, nbytes: int = 4096) -> int | None:
-    try:
-        with path.open("rb") as fh:
-            fh.seek(0, os.SEEK_END)
-            size = fh.tell()
-            fh.seek(max(0, size - nbytes))
-            tail = fh.read().splitlines()
-    except OSError:
-        return None
-    for line in reversed(tail):
+def _last_step(tail: bytes) -> int | None:
+    """The step of the last thermo row in ``tail`` (see :func:`_tail`)."""
+    for line in reversed(tail.splitlines()):
         m = _STEP_ROW.match(line)
         if m:
             return int(m.group(1))
@@ -217,14 +210,15 @@ def run_deck(
                     timed_out = True
                     _kill_group(proc)
                     break
-                if ended_at is None and _ended(stdout):
+                tail = _tail(stdout)  # read once a poll: the end marker and the step
+                if ended_at is None and b"CALIB_END" in tail:
                     ended_at = time.monotonic()
                 if ended_at is not None and time.monotonic() - ended_at > END_GRACE_S:
                     hung_after_end = True
                     _kill_group(proc)
                     break
                 if progress is not None:
-                    step = _last_step(stdout)
+                    step = _last_step(tail)
                     if step is not None:
                         # a restart continues the step count: report steps of this run
                         step0 = step if step0 is None else step0

@@ -325,8 +325,10 @@ def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress |
 
 
 def _fill_measures(out_dir: Path, case: Case) -> dict[str, float]:
-    """The settled fill's bulk density before the lift, from the deck's CALIB_FILL_*
-    markers (empty for a run folder written before they existed)."""
+    """The settled fill's bulk density before the lift, from the CALIB_FILL_* markers of
+    a deck that weighs its fill (``cylinder.weigh_fill``; empty otherwise)."""
+    if not case["cylinder"]["weigh_fill"]:
+        return {}  # no markers to find: the log is not read again
     mk = read_log(out_dir / "log.liggghts").markers
     try:
         mass, zcm = float(mk["FILL_MASS_KG"]), float(mk["FILL_ZCM_M"])

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 from calib.config import OFF, resolve_name
+from calib.contact_law import interaction
 
 PILE = "angle_of_repose"
 TOOL_TESTS = ("sandbin", "plough")
@@ -185,8 +186,8 @@ def base_value(case: dict, c: Candidate) -> float:
     v = case.get(resolve_name(c.param))
     if (v == OFF or v is None) and c.param == "bin.bed_density_kg_m3":
         return float(case["particles"]["density_kg_m3"])
-    if v is None and c.param == "sand_floor.friction":
-        return float(case.get("sand_wall.friction"))
+    if v is None and c.param.startswith("sand_floor."):
+        v = interaction(case, "sand_floor")[c.param.split(".", 1)[1]]  # unset: the walls' value
     return 0.0 if v == OFF or v is None else float(v)
 
 

@@ -91,7 +91,13 @@ class Problem:
     design_runs: int  # calib surrogate's Latin-hypercube start
 
 
-METHODS = ("surrogate", "trial_and_error", "acces", "grainlearning", "lhs")
+METHODS = ("surrogate", "trial_and_error", "acces", "grainlearning", "lhs", "surrogate_model")
+#: calib methods: a campaign's optimiser kind and its settings
+CALIB_METHODS = {
+    "surrogate": ("surrogate", {}),
+    "surrogate_model": ("surrogate", {"equivalence": "model"}),
+    "trial_and_error": ("trial_and_error", {}),
+}
 ANGLE = Goal("angle_deg", 1.0, "deg")
 DENSITY = Goal("fill_bulk_density_kg_m3", 15.0, "kg/m3")
 PROBLEMS = {
@@ -210,7 +216,8 @@ def objective(problem: Problem, m: dict[str, float]) -> float:
     return float(np.mean(np.square(z))) if all(math.isfinite(x) for x in z) else math.inf
 
 
-def calib_doe(problem: Problem, kind: str, seed: int, budget: int, out: Path, jobs: int) -> Doe:
+def calib_doe(problem: Problem, method: str, seed: int, budget: int, out: Path, jobs: int) -> Doe:
+    kind, settings = CALIB_METHODS[method]
     case = load_case(cases_dir() / "smoke/aor.yaml").with_values({**PILE, **problem.fixed})
     params = [
         Parameter(n, n, bounds=(lo, hi), start=(lo + hi) / 2, step=(hi - lo) / 5)
@@ -230,7 +237,7 @@ def calib_doe(problem: Problem, kind: str, seed: int, budget: int, out: Path, jo
     ]
     return Doe(
         source=out / "doe.yaml",
-        name=f"{problem.name}-{kind}-{seed}",
+        name=f"{problem.name}-{method}-{seed}",
         case=case,
         parameters=params,
         conditions={"pile": {}},
@@ -249,6 +256,7 @@ def calib_doe(problem: Problem, kind: str, seed: int, budget: int, out: Path, jo
             "max_verify_replicates": 12,
             "seed": seed,
             "batch": jobs,
+            "settings": settings,
         },
         budget=budget,
         tolerance=2.0,
@@ -393,7 +401,9 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
     lines = ["# Calibration efficiency at equal budgets", ""]
     for p, meta in metas.items():
         lines.append(
-            f"- {p}: `{meta['command']}`, {meta['wall_min']:.0f} min of wall time with {meta['jobs']} "
+            f"- {p}: "
+            + ", then ".join(f"`{c}`" for c in meta.get("commands", [meta["command"]]))
+            + f", {meta['wall_min']:.0f} min of wall time in all with {meta['jobs']} "
             f"LIGGGHTS process(es) at a time, {meta['seeds']} optimiser seeds per method"
         )
     lines += [
@@ -456,9 +466,16 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
             if rs:
                 med = f"{statistics.median(r['declared_at'] for r in d):.0f}" if d else "n/a"
                 med_ok = f"{statistics.median(r['declared_at'] for r in ok):.0f}" if ok else "n/a"
+                # over all seeds: a seed that never reached a declaration that held counts
+                # as beyond the budget (censored), so a method that declares fast and wrong
+                # does not look fast
+                reach = [r["declared_at"] if r in ok else math.inf for r in rs]
+                med_all = statistics.median(reach)
+                med_all = f"{med_all:.0f}" if math.isfinite(med_all) else f"> {max(budgets)}"
                 lines.append(
                     f"- {m}: {len(d)}/{len(rs)} declared (median {med} runs); {len(ok)}/{len(rs)} declared "
-                    f"and verified (median {med_ok} runs)"
+                    f"and verified (median {med_ok} runs over those; over all {len(rs)} seeds, with a seed "
+                    f"that got none counted as beyond the budget: {med_all})"
                 )
         notes = (
             ["ACCES: its CMA-ES needs two parameters or more"]
@@ -533,7 +550,7 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
             t1 = time.monotonic()
             shutil.rmtree(work, ignore_errors=True)
             work.mkdir(parents=True, exist_ok=True)
-            if m in ("surrogate", "trial_and_error"):
+            if m in CALIB_METHODS:
                 tr = run_calib(pr, m, seed, budgets, work, args.jobs)
             elif m == "lhs":
                 tr = run_lhs(pr, seed, budgets, args.jobs)
@@ -572,8 +589,11 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
     write_rows(args.out / f"incumbents_{p}.csv", [r for rec in recs for r in rec["incumbents"]])
     cmd = args.out / f"command_{p}.json"
     before = json.loads(cmd.read_text()) if cmd.is_file() else {}
+    command = "python bench/calibration_efficiency.py " + " ".join(sys.argv[1:])
     meta = {
-        "command": "python bench/calibration_efficiency.py " + " ".join(sys.argv[1:]),
+        "command": command,
+        # every invocation that added to these rows, in order
+        "commands": [*before.get("commands", [before["command"]] if "command" in before else []), command],
         # summed over invocations, so an interrupted and resumed bench reports its whole cost
         "wall_min": before.get("wall_min", 0.0) + (time.monotonic() - t0) / 60,
         "done": [f"{r['method']}:{r['seed']}" for r in recs],
@@ -685,6 +705,10 @@ def write_summary(out: Path, methods: list[str]) -> None:
         for p in problems
         for rec in json.loads((out / f"state_{p}.json").read_text())
         for r in rec["incumbents"]
+    ]
+    # every method benched so far, not only this invocation's
+    methods = [m for m in METHODS if any(r["method"] == m for r in inc)] + [
+        m for m in methods if m not in METHODS
     ]
     metas = {
         p: json.loads((out / f"command_{p}.json").read_text())

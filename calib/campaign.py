@@ -490,11 +490,17 @@ def verification_text(v: dict[str, Any]) -> str:
             if d.get("seeds_needed") and v["verdict"] == "undecided"
             else ""
         )
+        seeds = (
+            f", the seeds alone {d['seeds_mean_minus_target']:+.3g}"
+            if v.get("evidence") == "model" and "seeds_mean_minus_target" in d
+            else ""
+        )
         parts.append(
             f"{name}: sim - target {d['mean_minus_target']:+.3g}, 90 % CI [{lo:+.3g}, {hi:+.3g}] against "
-            f"+-{d['margin']:.3g} (seed sd {d['sd']:.3g}){need}"
+            f"+-{d['margin']:.3g} (seed sd {d['sd']:.3g}{seeds}){need}"
         )
-    return f"{v['verdict']} after {v['seeds']} verification seeds; " + "; ".join(parts)
+    source = " (the model's posterior over every run)" if v.get("evidence") == "model" else ""
+    return f"{v['verdict']} after {v['seeds']} verification seeds{source}; " + "; ".join(parts)
 
 
 def run_campaign(

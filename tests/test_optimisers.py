@@ -133,25 +133,39 @@ def test_surrogate_settings_override_and_are_checked():
     assert opt.settings.restarts == 1
 
 
-def test_a_noisier_model_needs_more_verification_seeds_never_fewer():
+@pytest.mark.parametrize("rule", ["seeds", "model"])
+def test_a_noisier_model_needs_more_verification_seeds_never_fewer(rule):
     # the same true response, seed scatter 0.3 against 1.5 deg: the noisy model must
     # grow its verification (or fail it), where the quiet one is settled with 3 seeds
+    from calib.optimisers import SurrogateSettings
+
     def seeds_used(noise: float) -> tuple[str, int]:
         rng = np.random.default_rng(0)
         target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
-        opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=3, max_verify=12, seed=0)
-        opt._verifying, opt._verify_start, opt._verify_target = {"mu_r": 0.44}, 0, 3
+        opt = SurrogateOptimiser(
+            [MU],
+            [target],
+            tolerance=2.0,
+            verify=3,
+            max_verify=12,
+            seed=0,
+            settings=SurrogateSettings(equivalence=rule),
+        )
+        f = lambda x: 15 + 25 * x + rng.normal(0, noise)  # noqa: E731
+        for x in (0.1, 0.3, 0.6, 0.9):
+            opt.tell({"mu_r": x}, {"angle": f(x)})
         point = {"mu_r": 0.44}  # 15 + 25 x 0.44 = 26 deg: on target
+        opt._verifying, opt._verify_start, opt._verify_target = point, opt.runs, 3
         while True:
             asks = opt.ask(1)
             if not asks or asks[0].phase != "verify":
                 return opt.verifications[-1]["verdict"], opt.verifications[-1]["seeds"]
             for _ in range(asks[0].replicates):
-                opt.tell(point, {"angle": 15 + 25 * point["mu_r"] + rng.normal(0, noise)})
+                opt.tell(point, {"angle": f(point["mu_r"])})
 
     quiet, noisy = seeds_used(0.3), seeds_used(1.5)
     assert quiet == ("equivalent", 3)
-    assert noisy[1] > 3
+    assert noisy[1] > 3 or noisy[0] != "equivalent"
 
 
 def test_best_guess_is_the_models_choice_not_the_luckiest_run():

@@ -1,0 +1,218 @@
+#!/usr/bin/env python3
+"""How calib's declaration rule behaves, on many seeds at no LIGGGHTS cost.
+
+The benchmark's two pile problems (bench/calibration_efficiency.py) replayed on a stand-in:
+each measure's mean response is a polynomial fitted to every pile run that benchmark made
+(results/bench/calibration/cache.jsonl), plus Gaussian noise with the scatter those runs
+show. The real SurrogateOptimiser then runs its ask/tell loop against it exactly as a
+campaign would (Latin-hypercube start, one run at a time, verification seeds counted).
+
+Because the stand-in's mean is known, every declaration can be checked against the truth:
+it *holds* when the true mean at the declared point is inside every target's margin. So
+this measures what the LIGGGHTS benchmark cannot afford to on 5 seeds: the rate of false
+declarations and the runs to a declaration, per rule, over many seeds.
+
+It is a model of the deck, not the deck: the LIGGGHTS benchmark stays the measurement
+that counts. This study only chooses between rules.
+
+Usage: python bench/declaration_study.py [--seeds 40] [--budget 32]
+       [--rules seeds,model] [--out results/bench/declaration]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import qmc
+
+ROOT_DIR = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT_DIR))
+
+from calib.optimisers import SurrogateOptimiser, SurrogateSettings  # noqa: E402
+from calib.space import Parameter, Target  # noqa: E402
+
+CACHE = ROOT_DIR / "results/bench/calibration/cache.jsonl"
+#: the benchmark's lab (results/bench/calibration/summary.md): mean, per-pour sd, margin
+LAB = {"angle_deg": (22.01, 1.56, 1.0), "fill_bulk_density_kg_m3": (1268.0, 13.5, 15.0)}
+PROBLEMS = {
+    "pile_mu_r": {
+        "params": {"mu_r": (0.02, 0.5)},
+        "fixed": {"mu_s": 0.6},
+        "measures": ["angle_deg"],
+        "design": 3,
+    },
+    "pile_two": {
+        "params": {"mu_s": (0.2, 1.0), "mu_r": (0.02, 0.5)},
+        "fixed": {},
+        "measures": ["angle_deg", "fill_bulk_density_kg_m3"],
+        "design": 5,
+    },
+}
+
+
+def _features(X: np.ndarray, degree: int) -> np.ndarray:
+    """Polynomial features of (n, d) points up to ``degree`` (with cross terms)."""
+    cols = [np.ones(len(X))]
+    d = X.shape[1]
+
+    def rec(start: int, deg: int, col: np.ndarray) -> None:
+        for j in range(start, d):
+            c = col * X[:, j]
+            cols.append(c)
+            if deg > 1:
+                rec(j, deg - 1, c)
+
+    rec(0, degree, np.ones(len(X)))
+    return np.column_stack(cols)
+
+
+class StandIn:
+    """Mean response per measure (a least-squares polynomial over the cached runs) and
+    the residual sd as the run-to-run noise."""
+
+    def __init__(self, problem: str, degree: int = 3):
+        pr = PROBLEMS[problem]
+        names = list(pr["params"])
+        X, Y = [], {m: [] for m in pr["measures"]}
+        for line in CACHE.read_text().splitlines():
+            r = json.loads(line)
+            p, m = json.loads(r["key"])["p"], r["measures"]
+            if any(abs(p.get(k, math.nan) - v) > 1e-9 for k, v in pr["fixed"].items()):
+                continue
+            if not all(k in p for k in names) or not all(math.isfinite(m.get(k, math.nan)) for k in Y):
+                continue
+            X.append([p[k] for k in names])
+            for k in Y:
+                Y[k].append(m[k])
+        self.names, self.degree, X = names, degree, np.array(X)
+        self.coef, self.noise = {}, {}
+        F = _features(X, degree)
+        for k, y in Y.items():
+            c, *_ = np.linalg.lstsq(F, np.array(y), rcond=None)
+            self.coef[k] = c
+            self.noise[k] = float(np.std(np.array(y) - F @ c, ddof=F.shape[1]))
+        self.n_runs = len(X)
+
+    def mean(self, point: dict[str, float]) -> dict[str, float]:
+        F = _features(np.array([[point[k] for k in self.names]]), self.degree)
+        return {k: float(F @ c) for k, c in self.coef.items()}
+
+    def sample(self, point: dict[str, float], rng: np.random.Generator) -> dict[str, float]:
+        return {k: v + rng.normal(0, self.noise[k]) for k, v in self.mean(point).items()}
+
+
+def one_seed(
+    problem: str, truth: StandIn, rule: str, seed: int, budget: int, extra: dict | None = None
+) -> dict:
+    """One campaign of the real optimiser against the stand-in."""
+    pr = PROBLEMS[problem]
+    params = [Parameter(n, n, bounds=b) for n, b in pr["params"].items()]
+    targets = [
+        Target(f"{m}@pile", m, "pile", LAB[m][0], LAB[m][1], 8, tolerance=LAB[m][2]) for m in pr["measures"]
+    ]
+    opt = SurrogateOptimiser(
+        params,
+        targets,
+        tolerance=2.0,
+        replicates=1,
+        verify=3,
+        seed=seed,
+        max_verify=12,
+        settings=SurrogateSettings.from_mapping({"equivalence": rule, **(extra or {})}),
+    )
+    rng = np.random.default_rng(10_000 + seed)
+    lo = np.array([b[0] for b in pr["params"].values()])
+    hi = np.array([b[1] for b in pr["params"].values()])
+    design = lo + qmc.LatinHypercube(d=len(params), seed=seed).random(pr["design"]) * (hi - lo)
+    for row in design:
+        p = dict(zip(pr["params"], map(float, row), strict=True))
+        opt.tell(p, {f"{m}@pile": v for m, v in truth.sample(p, rng).items()})
+    guesses = {}
+    while opt.runs < budget and not opt.declared and opt.out_of_reach is None:
+        asks = opt.ask(1)
+        if not asks:
+            break
+        a = asks[0]
+        for _ in range(min(a.replicates, budget - opt.runs)):
+            opt.tell(a.point, {f"{m}@pile": v for m, v in truth.sample(a.point, rng).items()})
+        if opt.runs in (8, 16) or (opt.runs > 8 and 8 not in guesses):
+            guesses.setdefault(8 if opt.runs < 16 else 16, opt.best_guess())
+    point = opt.declared.point if opt.declared else opt.best_guess()
+    true = truth.mean(point) if point else {}
+    miss = max(abs(true[m] - LAB[m][0]) / LAB[m][2] for m in pr["measures"]) if true else math.inf
+    return {
+        "problem": problem,
+        "rule": rule,
+        "seed": seed,
+        "declared": opt.declared is not None,
+        "runs": opt.declared.runs_used if opt.declared else opt.runs,
+        "true_worst_over_margin": miss,
+        "holds": miss < 1.0,
+        "verifications": len(opt.verifications),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seeds", type=int, default=40)
+    ap.add_argument("--budget", type=int, default=32)
+    ap.add_argument("--rules", default="seeds,model")
+    ap.add_argument("--problems", default="pile_mu_r,pile_two")
+    ap.add_argument("--setting", action="append", default=[], help="KEY=NUMBER, a SurrogateSettings override")
+    ap.add_argument("--out", type=Path, default=ROOT_DIR / "results/bench/declaration")
+    a = ap.parse_args(argv)
+    extra = {k: float(v) for k, v in (kv.split("=", 1) for kv in a.setting)}
+    a.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    rows, lines = [], ["# Declaration rules on a stand-in of the pile deck", ""]
+    for problem in a.problems.split(","):
+        truth = StandIn(problem)
+        lines.append(
+            f"- {problem}: stand-in fitted on {truth.n_runs} cached pile runs; noise sd "
+            + ", ".join(f"{k} {v:.3g}" for k, v in truth.noise.items())
+        )
+        for rule in a.rules.split(","):
+            for s in range(a.seeds):
+                rows.append(one_seed(problem, truth, rule, s, a.budget, extra))
+                print(json.dumps(rows[-1]), flush=True)
+    lines += [
+        "",
+        f"Command: `python bench/declaration_study.py --seeds {a.seeds} --budget {a.budget} --rules {a.rules} "
+        f"--problems {a.problems}"
+        + "".join(f" --setting {kv}" for kv in a.setting)
+        + f"`, {time.time() - t0:.0f} s. Holds: the stand-in's true mean at the "
+        "declared point is inside every target's margin.",
+        "",
+        "| problem | rule | seeds | declared | held (of declared) | runs to declaration, median [quartiles] "
+        "| runs to a declaration that holds, median over all seeds |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for problem in a.problems.split(","):
+        for rule in a.rules.split(","):
+            rs = [r for r in rows if r["problem"] == problem and r["rule"] == rule]
+            dec = [r for r in rs if r["declared"]]
+            held = [r for r in dec if r["holds"]]
+            q = np.percentile([r["runs"] for r in dec], [25, 50, 75]) if dec else [math.nan] * 3
+            # a seed whose declaration does not hold, or never declares, has not got there
+            # within the budget: it counts as budget + 1 in the median over all seeds
+            reach = [r["runs"] if r["declared"] and r["holds"] else a.budget + 1 for r in rs]
+            med = statistics.median(reach)
+            lines.append(
+                f"| {problem} | {rule} | {len(rs)} | {len(dec)} | {len(held)} | {q[1]:.0f} [{q[0]:.0f}, {q[2]:.0f}] "
+                f"| {'> budget' if med > a.budget else f'{med:.0f}'} |"
+            )
+    (a.out / "rows.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    (a.out / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

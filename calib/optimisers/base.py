@@ -1,0 +1,132 @@
+"""What every optimiser shares: the surrogate's settings, an :class:`Ask`, a
+:class:`Declaration`, and the ask/tell base class."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from calib.settings import from_mapping
+from calib.space import Parameter, Target
+
+Point = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SurrogateSettings:
+    """The surrogate's tuning constants; a doe.yaml overrides them under
+    ``optimiser: {settings: {...}}``. Distances are in the unit cube of the parameters.
+
+    Gaussian process: ``length_scale_bounds``, ``signal_variance_bounds`` and
+    ``noise_variance_bounds`` (variances in units of the residual's SD squared) bound
+    the hyperparameters; ``start_length_scale`` / ``start_noise_variance`` start the
+    first of ``1 + restarts`` likelihood maximisations.
+
+    Search: ``candidates`` Sobol points plus ``local_candidates`` jittered copies of
+    done points (``local_jitter``); ``min_observations`` successful runs before a model
+    is fitted; ``batch_min_spacing`` between the points of one batch.
+
+    Stop rules: the model declares when its mean plus two of its sd lies within
+    ``declare_band_fraction`` of the tolerance band; a target is out of reach after at
+    least max(``reach_min_runs``, ``reach_runs_per_parameter`` x parameters) runs; a point
+    whose verification failed keeps ``failed_exclusion_radius`` of space closed.
+
+    Declaration: ``equivalence`` is where the equivalence test's interval comes from,
+    'seeds' (the verification seeds alone) or 'model' (the GP's posterior over every
+    run, vetoed by the seeds); see :mod:`calib.optimisers.equivalence`. A verification asks
+    for as many seeds as its test needs to pass with probability ``verify_power`` if the
+    model's predicted miss is right, and is not started (or not grown) when that is more
+    than the doe's ``max_verify_replicates``."""
+
+    length_scale_bounds: tuple[float, float] = (0.08, 4.0)
+    signal_variance_bounds: tuple[float, float] = (1e-3, 10.0)
+    noise_variance_bounds: tuple[float, float] = (1e-4, 4.0)
+    start_length_scale: float = 0.5
+    start_noise_variance: float = 0.3
+    restarts: int = 4
+    candidates: int = 2048
+    local_candidates: int = 256
+    local_jitter: float = 0.05
+    min_observations: int = 3
+    batch_min_spacing: float = 0.08
+    declare_band_fraction: float = 0.6
+    reach_min_runs: int = 8
+    reach_runs_per_parameter: int = 4
+    failed_exclusion_radius: float = 0.05
+    equivalence: str = "model"
+    verify_power: float = 0.5
+
+    CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {"equivalence": ("seeds", "model")}
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any] | None) -> SurrogateSettings:
+        """Defaults with ``values`` on top (:func:`calib.settings.from_mapping`)."""
+        return from_mapping(cls, values)
+
+
+@dataclass
+class Ask:
+    """A point to simulate and how many replicate seeds (``replicates``) it needs;
+    ``phase`` is 'search' or 'verify'."""
+
+    point: Point
+    replicates: int = 1
+    phase: str = "search"
+
+
+@dataclass
+class Declaration:
+    point: Point
+    predicted: dict[str, tuple[float, float]]  # target -> (mean, sd of the mean), model units
+    runs_used: int
+    note: str = ""
+    uncertainty: dict[str, tuple[float, float]] = field(default_factory=dict)  # param -> interval
+
+
+class _Base:
+    def __init__(
+        self,
+        params: list[Parameter],
+        targets: list[Target],
+        tolerance: float = 2.0,
+        replicates: int = 1,
+        verify: int = 3,
+        seed: int = 0,
+        max_verify: int = 0,
+    ):
+        self.params, self.targets = params, targets
+        self.k = tolerance
+        self.replicates, self.verify = replicates, verify
+        # an equivalence test needs a scatter, so at least two seeds when it verifies at all
+        self.max_verify = max(max_verify or 4 * verify, verify, 2 if verify else 0)
+        self.seed = seed
+        self.obs: list[tuple[Point, dict[str, float] | None]] = []
+        self.declared: Declaration | None = None
+
+    def u(self, point: Point) -> np.ndarray:
+        return np.array([p.to_unit(point[p.name]) for p in self.params])
+
+    def point(self, u: np.ndarray) -> Point:
+        return {p.name: p.from_unit(x) for p, x in zip(self.params, u, strict=True)}
+
+    def tell(self, point: Point, values: dict[str, float] | None) -> None:
+        """One simulation's target values at ``point`` (None: the run failed)."""
+        self.obs.append((dict(point), values))
+
+    def best_guess(self) -> Point | None:
+        """The point this optimiser would report undeclared; None: no model-based choice
+        (the campaign then takes the run point with the best replicate-mean objective)."""
+        return None
+
+    @property
+    def runs(self) -> int:
+        return len(self.obs)
+
+
+class NoOptimiser(_Base):
+    """Design only: nothing to ask."""
+
+    def ask(self, n: int = 1) -> list[Ask]:
+        return []

@@ -1,0 +1,125 @@
+"""The declaration's equivalence test (two one-sided tests), as pure functions.
+
+A calibration is declared only if the confidence interval of (simulated mean - target)
+lies inside +-margin. Two sources of that interval:
+
+* ``seeds``: the verification seeds at the point alone, Student's t on their own scatter.
+  Simple and model-free, but it throws away every other run: at 1.5 deg of scatter per
+  pour and a 1.0 deg margin it needs about 10 seeds even when the mean hits the target.
+* ``model``: the surrogate's posterior of the mean response at the point, fitted on every
+  run, the verification seeds included. Runs near the point carry evidence about it, so
+  fewer fresh seeds are needed; the verification seeds must still not contradict it
+  (:func:`combine`), which guards against a model that smooths over a local miss.
+
+Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+#: two one-sided tests at 5 % each: the 90 % interval
+LEVEL = 0.90
+
+
+@dataclass(frozen=True)
+class Interval:
+    """(simulated mean - target) with its two-sided ``LEVEL`` half-width, in the
+    measure's units; ``n`` the runs behind it, ``df`` the t distribution's degrees."""
+
+    diff: float
+    half: float
+    margin: float
+    n: int
+    df: float
+    sd: float  # one run's scatter (seeds) or the mean's posterior sd (model)
+
+    @property
+    def verdict(self) -> str:
+        """'equivalent' (the interval inside +-margin), 'different' (the mean itself
+        outside) or 'undecided' (more evidence could settle it)."""
+        if abs(self.diff) >= self.margin:
+            return "different"
+        return "equivalent" if abs(self.diff) + self.half < self.margin else "undecided"
+
+    @property
+    def lower(self) -> float:
+        return self.diff - self.half
+
+    @property
+    def upper(self) -> float:
+        return self.diff + self.half
+
+    def seeds_needed(self) -> int | None:
+        """Seeds a seed-based test at this scatter would need to pass with this mean
+        (None: the mean is outside the margin, no seed count will do)."""
+        if abs(self.diff) >= self.margin or not math.isfinite(self.sd):
+            return None
+        t = float(stats.t.ppf(0.5 + LEVEL / 2, max(self.df, 1)))
+        return max(2, math.ceil((t * self.sd / (self.margin - abs(self.diff))) ** 2))
+
+
+def seed_interval(values: np.ndarray, target: float, margin: float) -> Interval | None:
+    """The interval from the verification seeds' own values (finite ones; None below 2)."""
+    ys = np.asarray(values, float)
+    ys = ys[np.isfinite(ys)]
+    n = len(ys)
+    if n < 2:
+        return None
+    sd = float(ys.std(ddof=1))
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) * sd / math.sqrt(n)
+    return Interval(float(ys.mean() - target), half, margin, n, n - 1, sd)
+
+
+def model_interval(
+    mean: float, sd: float, target: float, margin: float, n_runs: int, n_hyper: int
+) -> Interval:
+    """The interval from a model's posterior mean and sd of the response at the point,
+    fitted on ``n_runs`` runs with ``n_hyper`` fitted hyperparameters and trend terms
+    (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1)."""
+    df = max(n_runs - n_hyper, 1)
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * sd
+    return Interval(float(mean - target), half, margin, n_runs, df, float(sd))
+
+
+def combine(model: Interval, seeds: Interval | None) -> str:
+    """The model-based verdict, vetoed by the seeds: 'different' when the seeds' own
+    interval lies wholly outside the margin or the model's mean is outside it;
+    'undecided' while the seeds are too few to say anything (fewer than 2)."""
+    if seeds is None:
+        return "undecided" if model.verdict != "different" else "different"
+    if seeds.lower >= seeds.margin or seeds.upper <= -seeds.margin:
+        return "different"
+    return model.verdict
+
+
+def seeds_for_seed_test(diff: float, sd: float, margin: float, power: float = 0.5) -> int | None:
+    """Seeds a seed-based test needs to pass with probability ``power`` if the mean miss is
+    ``diff`` and one run's scatter ``sd`` (None: |diff| >= margin, no count will do)."""
+    room = margin - abs(diff)
+    if room <= 0 or not math.isfinite(sd):
+        return None
+    zb = float(stats.norm.ppf(power))
+    for n in range(2, 10_000):
+        if (float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) + zb) * sd / math.sqrt(n) < room:
+            return n
+    return None
+
+
+def seeds_for_model_test(
+    diff: float, sd_mean: float, noise_sd: float, margin: float, df: float, power: float = 0.5
+) -> int | None:
+    """More seeds at the point a model-based test needs to pass with probability ``power``:
+    each fresh seed there adds 1/noise_sd^2 to the precision of the mean (None: |diff| >=
+    margin). 0 when the model's interval is already narrow enough."""
+    room = margin - abs(diff)
+    if room <= 0 or not (math.isfinite(sd_mean) and math.isfinite(noise_sd)):
+        return None
+    want = room / (float(stats.t.ppf(0.5 + LEVEL / 2, max(df, 1))) + float(stats.norm.ppf(power)))
+    if sd_mean <= want:
+        return 0
+    return math.ceil(noise_sd**2 * (1 / want**2 - 1 / sd_mean**2))

@@ -1,0 +1,316 @@
+"""calib's surrogate: a GP per target, the next point by expected squared miss, and a
+declaration only after an equivalence test on fresh seeds."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.stats import qmc
+
+from calib.objectives import tolerance_band
+from calib.optimisers.base import Ask, Declaration, Point, SurrogateSettings, _Base
+from calib.optimisers.equivalence import (
+    combine,
+    model_interval,
+    seed_interval,
+    seeds_for_model_test,
+    seeds_for_seed_test,
+)
+from calib.optimisers.gp import GaussianProcess
+from calib.space import Target, point_key
+
+
+class SurrogateOptimiser(_Base):
+    """GP surrogate per target; next point by expected squared miss; noise-aware stop."""
+
+    def __init__(self, *a, settings: SurrogateSettings | None = None, **kw):
+        super().__init__(*a, **kw)
+        self.settings = settings or SurrogateSettings()
+        self._verifying: Point | None = None
+        self._verify_start = 0
+        self._verify_target = 0  # seeds the current verification has asked for
+        self.verifications: list[dict[str, Any]] = []  # every equivalence test, for the record
+        self.gps: dict[str, GaussianProcess] = {}
+        self._bad: list[np.ndarray] = []  # points whose verification runs all failed
+        self._tested: list[np.ndarray] = []  # points whose equivalence test failed
+        self._cooldown = False
+        self.history: list[dict[str, Any]] = []
+        self.out_of_reach: dict[str, Any] | None = None
+
+    def _fit(self) -> bool:
+        good = [(self.u(p), v) for p, v in self.obs if v is not None]
+        if len(good) < self.settings.min_observations:
+            return False
+        X = np.array([g[0] for g in good])
+        self.gps = {}
+        for t in self.targets:
+            ys = np.array([g[1].get(t.name, np.nan) for g in good], float)
+            m = np.isfinite(ys)
+            if m.sum() < self.settings.min_observations:
+                return False
+            self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed, settings=self.settings)
+        return True
+
+    def _expected_loss(self, U: np.ndarray) -> np.ndarray:
+        loss = np.zeros(len(U))
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(U)
+            loss += t.weight * ((mu - t.mean) ** 2 + sd**2) / t.sd**2
+        return loss
+
+    def _candidates(self) -> np.ndarray:
+        d = len(self.params)
+        s = self.settings
+        sob = qmc.Sobol(d=d, scramble=True, seed=self.seed + self.runs).random(s.candidates)
+        done = np.array([self.u(p) for p, _ in self.obs]) if self.obs else np.zeros((0, d))
+        rng = np.random.default_rng(self.seed + 7 * self.runs)
+        n = s.local_candidates
+        local = (
+            (done[rng.integers(0, len(done), n)] + rng.normal(0, s.local_jitter, (n, d)))
+            if len(done)
+            else np.zeros((0, d))
+        )
+        return np.clip(np.vstack([sob, local, done]), 0, 1)
+
+    def _reach(self, U: np.ndarray) -> dict[str, Any] | None:
+        """A target no candidate reaches even at the model's optimistic edge (the mean
+        response +- 2 sd over the whole box), once there are enough runs to say so:
+        the bounds (or the model's physics) cannot meet it, so more runs are wasted."""
+        s = self.settings
+        if self.runs < max(s.reach_min_runs, s.reach_runs_per_parameter * len(self.params)):
+            return None
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(U)
+            lo, hi = float((mu - 2 * sd).min()), float((mu + 2 * sd).max())
+            band = self._band(t, max(self.verify, 1))
+            if t.mean + band < lo or t.mean - band > hi:
+                return {
+                    "target": t.name,
+                    "mean": t.mean,
+                    "band": band,
+                    "model_range": [float(mu.min()), float(mu.max())],
+                    "optimistic_range": [lo, hi],
+                    "runs": self.runs,
+                }
+        return None
+
+    def _band(self, t: Target, n: int) -> float:
+        return tolerance_band(t, self.k, self.gps[t.name].noise_sd, n)
+
+    def best_guess(self) -> Point | None:
+        """The run point the model believes best when nothing is declared: the lowest
+        expected squared miss under the GP (its noise-free prediction), so that one lucky
+        run of a noisy model does not win. None while too few runs fit a model."""
+        if not self._fit():
+            return None
+        pts: dict[str, Point] = {}
+        for p, v in self.obs:
+            if v is not None:
+                pts.setdefault(point_key(p), dict(p))
+        cand = list(pts.values())
+        loss = self._expected_loss(np.array([self.u(p) for p in cand]))
+        return cand[int(np.argmin(loss))]
+
+    def _check_declare(self, U: np.ndarray, loss: np.ndarray) -> None:
+        i = int(np.argmin(loss))
+        best = U[i]
+        pred, inside = {}, True
+        for t in self.targets:
+            mu, sd = self.gps[t.name].predict(best[None])
+            pred[t.name] = (float(mu[0]), float(sd[0]))
+            # the model's mean, plus two of its own sd, must sit well inside the band
+            if abs(mu[0] - t.mean) + 2 * sd[0] > self.settings.declare_band_fraction * self._band(
+                t, max(self.verify, 1)
+            ):
+                inside = False
+        self.history.append(
+            {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
+        )
+        near_bad = any(
+            np.linalg.norm(best - b) < self.settings.failed_exclusion_radius for b in self._bad
+        ) or any(np.linalg.norm(best - b) < 1e-3 for b in self._tested)
+        if inside and self._verifying is None and not self._cooldown and not near_bad:
+            plan = self._plan(best, 0) if self.verify > 0 else None
+            if plan is not None:
+                self._verifying, self._verify_start = self.point(best), self.runs
+                self._verify_target = plan
+            elif self.verify == 0:
+                self.declared = Declaration(
+                    self.point(best), pred, self.runs, "model inside band", self._intervals(U, best)
+                )
+
+    def _plan(self, u: np.ndarray, done: int) -> int | None:
+        """How many verification seeds in all the test at unit point ``u`` needs, with
+        ``done`` of them run: at least ``verify``, enough to pass with probability
+        ``settings.verify_power`` if the model's predicted miss is right. None when that
+        is more than ``max_verify`` or a target's predicted miss is outside its margin:
+        verifying there would spend seeds on a test that cannot pass (futility)."""
+        total = max(self.verify, done + 1 if done else 0)
+        seeds = [v for _, v in self.obs[self._verify_start :] if v is not None] if done else []
+        for t in self.targets:
+            gp, delta = self.gps[t.name], t.margin(self.k)
+            if self.settings.equivalence == "model":
+                mu, sd = gp.mean_sd(u[None])
+                extra = seeds_for_model_test(
+                    float(mu[0]) - t.mean,
+                    float(sd[0]),
+                    gp.noise_sd,
+                    delta,
+                    len(gp.y) - gp.fitted_terms,
+                    self.settings.verify_power,
+                )
+                need = None if extra is None else done + extra
+            else:
+                # after a look the test statistic is the seeds' own mean; before, the model's
+                ys = np.array([v.get(t.name, np.nan) for v in seeds], float)
+                ys = ys[np.isfinite(ys)]
+                diff = (
+                    float(ys.mean()) - t.mean if len(ys) >= 2 else float(gp.predict(u[None])[0][0]) - t.mean
+                )
+                need = seeds_for_seed_test(diff, gp.noise_sd, delta, self.settings.verify_power)
+            if need is None:
+                return None
+            total = max(total, need)
+        return total if total <= self.max_verify else None
+
+    def _intervals(self, U: np.ndarray, best: np.ndarray) -> dict[str, tuple[float, float]]:
+        """Per parameter: the range of candidates whose predicted miss is inside the
+        band for every target (a plausible-set width, the calibration's uncertainty)."""
+        ok = np.ones(len(U), bool)
+        for t in self.targets:
+            mu, _ = self.gps[t.name].predict(U)
+            ok &= np.abs(mu - t.mean) <= self._band(t, max(self.verify, 1))
+        out = {}
+        for j, p in enumerate(self.params):
+            vals = U[ok, j] if ok.any() else best[j : j + 1]
+            lo, hi = p.from_unit(vals.min()), p.from_unit(vals.max())
+            out[p.name] = (lo, hi) if not p.discrete else (str(lo), str(hi))
+        return out
+
+    def _equivalence(self) -> str:
+        """The verification as an equivalence test (two one-sided tests at 5 %, see
+        :mod:`calib.optimisers.equivalence`): for every target the 90 % interval of
+        (simulated mean - target) must lie inside +-margin (:meth:`Target.margin`).
+        ``settings.equivalence`` picks the interval's source: the verification seeds
+        alone ('seeds') or the GP's posterior at the point over every run, vetoed by the
+        seeds ('model'). Returns 'equivalent', 'different' or 'undecided' (more seeds
+        could settle it); each test is kept in ``verifications``."""
+        vals = [v for p, v in self.obs[self._verify_start :] if v is not None]
+        evidence = self.settings.equivalence
+        record: dict[str, Any] = {
+            "point": dict(self._verifying or {}),
+            "seeds": len(vals),
+            "evidence": evidence,
+            "targets": {},
+        }
+        fitted = evidence == "model" and self._fit()
+        verdicts = []
+        for t in self.targets:
+            delta = t.margin(self.k)
+            # a run without a value is no evidence either way
+            seeds = seed_interval(np.array([v.get(t.name, np.nan) for v in vals], float), t.mean, delta)
+            if seeds is None:
+                record["targets"][t.name] = {"n": sum(t.name in v for v in vals), "margin": delta}
+                verdicts.append("different" if not vals else "undecided")
+                continue
+            shown, verdict = seeds, seeds.verdict
+            if fitted:
+                gp = self.gps[t.name]
+                mu, sd = gp.mean_sd(self.u(self._verifying)[None])
+                shown = model_interval(float(mu[0]), float(sd[0]), t.mean, delta, len(gp.y), gp.fitted_terms)
+                verdict = combine(shown, seeds)
+            record["targets"][t.name] = {
+                "n": seeds.n,
+                "mean_minus_target": shown.diff,
+                "ci90": [shown.lower, shown.upper],
+                "margin": delta,
+                "sd": seeds.sd,
+                "seeds_mean_minus_target": seeds.diff,
+                "seeds_needed": seeds.seeds_needed(),
+            }
+            verdicts.append(verdict)
+        verdict = (
+            "different"
+            if "different" in verdicts or not verdicts
+            else ("undecided" if "undecided" in verdicts else "equivalent")
+        )
+        record["verdict"] = verdict
+        self.verifications.append(record)
+        return verdict
+
+    def ask(self, n: int = 1) -> list[Ask]:
+        if self.declared:
+            return []
+        if self._verifying is not None:
+            done = self.runs - self._verify_start
+            if done < self._verify_target:
+                return [Ask(self._verifying, self._verify_target - done, "verify")]
+            verdict = self._equivalence()
+            if verdict == "undecided" and self._fit():
+                # the interval straddles the margin: as many more seeds as the evidence so
+                # far says would settle it, unless that is past max_verify
+                plan = self._plan(self.u(self._verifying), done)
+                if plan is not None and plan > done:
+                    self._verify_target = plan
+                    return [Ask(self._verifying, plan - done, "verify")]
+            if verdict == "equivalent" and self._fit():
+                U = self._candidates()
+                best = self.u(self._verifying)
+                pred = {
+                    t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None]))
+                    for t in self.targets
+                }
+                n = self.verifications[-1]["seeds"]
+                self.declared = Declaration(
+                    self._verifying,
+                    pred,
+                    self.runs,
+                    f"equivalent to the targets on {n} fresh seeds (90 % CI within the margin)",
+                    self._intervals(U, best),
+                )
+                return []
+            # failed verification: its runs stay as data; search at least one batch before
+            # verifying again. This very point is never tested again (a fresh test of it
+            # would be another 5 % chance to pass by luck), and a point whose verification
+            # runs all failed keeps its neighbourhood closed too
+            self._tested.append(self.u(self._verifying))
+            if not any(v is not None for _, v in self.obs[self._verify_start :]):
+                self._bad.append(self.u(self._verifying))
+            self._verifying = None
+            self._cooldown = True
+        if not self._fit():
+            rng = np.random.default_rng(self.seed + self.runs)
+            return [Ask(self.point(rng.random(len(self.params))), self.replicates) for _ in range(n)]
+        U = self._candidates()
+        loss = self._expected_loss(U)
+        self.out_of_reach = self._reach(U)
+        if self.out_of_reach is not None:
+            return []
+        self._check_declare(U, loss)
+        if self._verifying is not None:
+            return [Ask(self._verifying, self._verify_target, "verify")]
+        if self.declared:
+            return []
+        self._cooldown = False
+        asks, chosen = [], list(self._bad)
+        order = np.argsort(loss)
+        for i in order:
+            # a batch spreads out: no two asks closer than batch_min_spacing in the unit cube
+            if all(np.linalg.norm(U[i] - c) > self.settings.batch_min_spacing for c in chosen):
+                chosen.append(U[i])
+                asks.append(Ask(self.point(U[i]), self.replicates))
+            if len(asks) == n:
+                break
+        return asks
+
+
+def out_of_reach_text(reach: dict[str, Any]) -> str:
+    """Why the search stopped before its budget, and what to do about it."""
+    lo, hi = reach["model_range"]
+    return (
+        f"target {reach['target']} = {reach['mean']:.4g} +- {reach['band']:.3g} is out of reach: after "
+        f"{reach['runs']} runs the model's response spans {lo:.4g} to {hi:.4g} over the whole parameter box "
+        "(its optimistic edge misses too). Widen the bounds, search another parameter, or run "
+        "`calib diagnose` to find the physics the model lacks."
+    )

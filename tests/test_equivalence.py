@@ -1,0 +1,93 @@
+"""The declaration's equivalence test (calib.optimisers.equivalence) against its formulas,
+and the model-based rule on an analytic noisy response."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from calib.doe import Parameter, Target
+from calib.optimisers import GaussianProcess, SurrogateOptimiser, SurrogateSettings
+from calib.optimisers.equivalence import Interval, combine, model_interval, seed_interval
+
+
+def test_seed_interval_is_students_t_on_the_seeds():
+    ys = np.array([21.0, 22.5, 23.0, 22.0, np.nan])  # a run without a value is no evidence
+    iv = seed_interval(ys, 22.0, 1.0)
+    assert iv is not None and iv.n == 4 and iv.df == 3
+    v = ys[:4]
+    half = stats.t.ppf(0.95, 3) * v.std(ddof=1) / 2
+    assert iv.diff == pytest.approx(v.mean() - 22.0) and iv.half == pytest.approx(half)
+    assert seed_interval(np.array([22.0]), 22.0, 1.0) is None
+
+
+def test_verdicts_and_seeds_needed():
+    assert Interval(0.1, 0.5, 1.0, 5, 4, 1.0).verdict == "equivalent"
+    assert Interval(0.6, 0.5, 1.0, 5, 4, 1.0).verdict == "undecided"
+    assert Interval(1.2, 0.1, 1.0, 5, 4, 1.0).verdict == "different"
+    # seeds needed: (t sd / (margin - |diff|))^2 at the interval's own degrees of freedom
+    need = Interval(0.5, 0.9, 1.0, 3, 2, 1.5).seeds_needed()
+    assert need == math.ceil((stats.t.ppf(0.95, 2) * 1.5 / 0.5) ** 2)
+    assert Interval(1.5, 0.1, 1.0, 3, 2, 1.5).seeds_needed() is None
+
+
+def test_the_model_interval_pays_for_its_fitted_terms():
+    a = model_interval(22.3, 0.3, 22.0, 1.0, n_runs=20, n_hyper=5)
+    b = model_interval(22.3, 0.3, 22.0, 1.0, n_runs=7, n_hyper=5)
+    assert a.half == pytest.approx(stats.t.ppf(0.95, 15) * 0.3)
+    assert b.half > a.half and b.df == 2
+
+
+def test_the_seeds_veto_a_model_that_smooths_over_a_miss():
+    model = model_interval(22.1, 0.2, 22.0, 1.0, 20, 5)  # the model: equivalent
+    assert model.verdict == "equivalent"
+    far = seed_interval(np.array([24.0, 24.3, 23.8, 24.1]), 22.0, 1.0)  # the seeds: 2 deg off
+    near = seed_interval(np.array([21.0, 23.5, 22.4]), 22.0, 1.0)
+    assert combine(model, far) == "different"
+    assert combine(model, near) == "equivalent"
+    assert combine(model, None) == "undecided"
+
+
+def test_mean_sd_is_wider_than_the_fixed_trend_predict():
+    rng = np.random.default_rng(0)
+    X = rng.random((15, 1))
+    gp = GaussianProcess(X, 15 + 25 * X[:, 0] + rng.normal(0, 1.5, 15))
+    _, sd_fixed = gp.predict(np.array([[0.5], [1.2]]))
+    _, sd = gp.mean_sd(np.array([[0.5], [1.2]]))
+    assert np.all(sd > sd_fixed) and sd[1] > sd[0]  # extrapolation is less certain
+    assert gp.fitted_terms == 5
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_model_rule_declares_on_fewer_seeds_and_still_verifies(seed):
+    # angle = 15 + 25 mu_r + noise 1.5; target 26 +- 1.0: the seeds alone need ~10 seeds,
+    # the model reads the nearby runs as evidence too
+    mu = Parameter("mu_r", "x", bounds=(0.0, 1.0))
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5, tolerance=1.0)
+
+    def run(rule: str) -> SurrogateOptimiser:
+        rng = np.random.default_rng(100 + seed)
+        opt = SurrogateOptimiser(
+            [mu], [target], verify=3, max_verify=12, seed=seed, settings=SurrogateSettings(equivalence=rule)
+        )
+        for x in (0.1, 0.5, 0.9):
+            opt.tell({"mu_r": x}, {"angle": 15 + 25 * x + rng.normal(0, 1.5)})
+        while opt.declared is None and opt.runs < 60:
+            for a in opt.ask(1):
+                for _ in range(a.replicates):
+                    opt.tell(a.point, {"angle": 15 + 25 * a.point["mu_r"] + rng.normal(0, 1.5)})
+        return opt
+
+    model = run("model")
+    assert model.declared is not None and model.verifications[-1]["evidence"] == "model"
+    assert abs(15 + 25 * model.declared.point["mu_r"] - 26.0) < 1.0
+    seeds = run("seeds")
+    assert seeds.declared is None or model.declared.runs_used <= seeds.declared.runs_used
+
+
+def test_an_unknown_rule_is_refused():
+    with pytest.raises(TypeError, match="seeds, model"):
+        SurrogateSettings.from_mapping({"equivalence": "vibes"})

@@ -94,7 +94,8 @@ class Problem:
 METHODS = ("surrogate", "trial_and_error", "acces", "grainlearning", "lhs", "surrogate_model")
 #: calib methods: a campaign's optimiser kind and its settings
 CALIB_METHODS = {
-    "surrogate": ("surrogate", {}),
+    # the seeds-alone rule, as measured on 2026-12-15 (then verifying 3 -> 6 -> 12 seeds)
+    "surrogate": ("surrogate", {"equivalence": "seeds"}),
     "surrogate_model": ("surrogate", {"equivalence": "model"}),
     "trial_and_error": ("trial_and_error", {}),
 }

@@ -38,7 +38,8 @@ class SurrogateSettings:
     run, vetoed by the seeds); see :mod:`calib.optimisers.equivalence`. A verification asks
     for as many seeds as its test needs to pass with probability ``verify_power`` if the
     model's predicted miss is right, and is not started (or not grown) when that is more
-    than the doe's ``max_verify_replicates``."""
+    than the doe's ``max_verify_replicates``; nor is it started before the model's mean
+    plus ``verify_trigger_sd`` of its posterior sd lies inside every target's margin."""
 
     length_scale_bounds: tuple[float, float] = (0.08, 4.0)
     signal_variance_bounds: tuple[float, float] = (1e-3, 10.0)
@@ -57,6 +58,7 @@ class SurrogateSettings:
     failed_exclusion_radius: float = 0.05
     equivalence: str = "model"
     verify_power: float = 0.5
+    verify_trigger_sd: float = 1.0
 
     CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {"equivalence": ("seeds", "model")}
 

@@ -124,6 +124,15 @@ class SurrogateOptimiser(_Base):
                 t, max(self.verify, 1)
             ):
                 inside = False
+            # and the model must expect the point inside the equivalence margin itself, or
+            # the verification's seeds are a gamble on a point it barely knows
+            # (and it must have runs to spare over its fitted terms to know anything)
+            gp = self.gps[t.name]
+            _, sd_mean = gp.mean_sd(best[None])
+            if abs(mu[0] - t.mean) + self.settings.verify_trigger_sd * sd_mean[0] >= t.margin(self.k):
+                inside = False
+            if len(gp.y) < gp.fitted_terms + 2:
+                inside = False
         self.history.append(
             {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
         )
@@ -252,6 +261,9 @@ class SurrogateOptimiser(_Base):
                 # far says would settle it, unless that is past max_verify
                 plan = self._plan(self.u(self._verifying), done)
                 if plan is not None and plan > done:
+                    # at least verify more per look: every look is another chance to pass
+                    # by luck, so they should be few
+                    plan = min(max(plan, done + self.verify), self.max_verify)
                     self._verify_target = plan
                     return [Ask(self._verifying, plan - done, "verify")]
             if verdict == "equivalent" and self._fit():

@@ -14,7 +14,9 @@ signatures and the later ones only for their refits; the wall time of each is pr
 Prints the confusion table (hidden effect -> named verdict) and the held-out RMSE before,
 after and its floor; writes rows.json and confusion.md into --out.
 
-Usage: python bench/diagnosis_proof.py [--scenarios none,sensor_offset,...] [--pile] [--jobs 2]
+Usage: python bench/diagnosis_proof.py [--scenarios none,sensor_offset,...] [--pile]
+       [--pile-scenarios none,rolling_resistance,...] [--jobs 2] [--out DIR]
+(``--scenarios ""`` runs no bin scenario, e.g. with ``--pile`` for the pile alone.)
 """
 
 from __future__ import annotations
@@ -71,15 +73,16 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--pile", action="store_true", help="also the pile scenarios (per-pour tables)")
+    ap.add_argument("--pile-scenarios", default=",".join(PILE_SCENARIOS), help="with --pile: which ones")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--replicates", type=int, default=2)
     ap.add_argument("--no-prep", action="store_true", help="the truth prepares its bed as the model does")
     ap.add_argument("--out", type=Path, default=Path("/tmp/calib-bench-diagnosis"))
     args = ap.parse_args()
     prep = {} if args.no_prep else LAB_PREP
-    plan = [("bin", s) for s in args.scenarios.split(",")]
+    plan = [("bin", s) for s in args.scenarios.split(",") if s]  # "": the pile only
     if args.pile:
-        plan += [("pile", s) for s in PILE_SCENARIOS]
+        plan += [("pile", s) for s in args.pile_scenarios.split(",") if s]
     does = {
         "bin": load_doe(cases_dir() / "diagnosis" / "doe.yaml"),
         "pile": load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml"),
@@ -87,7 +90,8 @@ def main() -> None:
     rows = []
     for model, scen in plan:
         if scen not in (SCENARIOS if model == "bin" else PILE_SCENARIOS):
-            raise SystemExit(f"unknown scenario {scen}; known: {', '.join(SCENARIOS)}")
+            known = SCENARIOS if model == "bin" else PILE_SCENARIOS
+            raise SystemExit(f"unknown {model} scenario {scen}; known: {', '.join(known)}")
         row = {
             "model": model,
             **run(does[model], scen, args.out / model / scen, args, prep if model == "bin" else {}),

@@ -35,6 +35,7 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
     p = paper("kure2021")
     out: dict[str, Any] = {
         "table3": None,
+        "table3_wall_min": None,
         "trends": None,
         "calibrated": None,
         "wing0_sim_N": None,
@@ -64,6 +65,7 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
                 "sim_n": len(v),
             }
         out["table3"] = rows
+        out["table3_wall_min"] = sum(r.wall_s or 0 for r in recs) / 60
 
         def trend(a: str, b: str, key: str) -> float | None:
             x, y = rows[a][key], rows[b][key]
@@ -145,6 +147,8 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
         out += [
             f"- Run {chosen} (the paper's choice): paper {rc['paper_N']} N, calib {_v(rc['sim_N'], '.1f', ' N')} "
             f"against the measured {w0_mean} N.",
+            f"- Wall time: {d.get('table3_wall_min', 0.0):.0f} min of LIGGGHTS summed over the "
+            f"{sum(r['sim_n'] for r in d['table3'].values())} replayed runs, one at a time.",
             "",
         ]
     if d["wings"] is None:

@@ -249,48 +249,14 @@ class SurrogateOptimiser(_Base):
         return verdict
 
     def ask(self, n: int = 1) -> list[Ask]:
+        """Up to ``n`` points to run next (a verification asks for one point, several
+        seeds); [] once declared or out of reach."""
         if self.declared:
             return []
         if self._verifying is not None:
-            done = self.runs - self._verify_start
-            if done < self._verify_target:
-                return [Ask(self._verifying, self._verify_target - done, "verify")]
-            verdict = self._equivalence()
-            if verdict == "undecided" and self._fit():
-                # the interval straddles the margin: as many more seeds as the evidence so
-                # far says would settle it, unless that is past max_verify
-                plan = self._plan(self.u(self._verifying), done)
-                if plan is not None and plan > done:
-                    # at least verify more per look: every look is another chance to pass
-                    # by luck, so they should be few
-                    plan = min(max(plan, done + self.verify), self.max_verify)
-                    self._verify_target = plan
-                    return [Ask(self._verifying, plan - done, "verify")]
-            if verdict == "equivalent" and self._fit():
-                U = self._candidates()
-                best = self.u(self._verifying)
-                pred = {
-                    t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None]))
-                    for t in self.targets
-                }
-                n = self.verifications[-1]["seeds"]
-                self.declared = Declaration(
-                    self._verifying,
-                    pred,
-                    self.runs,
-                    f"equivalent to the targets on {n} fresh seeds (90 % CI within the margin)",
-                    self._intervals(U, best),
-                )
-                return []
-            # failed verification: its runs stay as data; search at least one batch before
-            # verifying again. This very point is never tested again (a fresh test of it
-            # would be another 5 % chance to pass by luck), and a point whose verification
-            # runs all failed keeps its neighbourhood closed too
-            self._tested.append(self.u(self._verifying))
-            if not any(v is not None for _, v in self.obs[self._verify_start :]):
-                self._bad.append(self.u(self._verifying))
-            self._verifying = None
-            self._cooldown = True
+            asks = self._continue_verification()
+            if asks is not None:
+                return asks
         if not self._fit():
             rng = np.random.default_rng(self.seed + self.runs)
             return [Ask(self.point(rng.random(len(self.params))), self.replicates) for _ in range(n)]
@@ -305,10 +271,58 @@ class SurrogateOptimiser(_Base):
         if self.declared:
             return []
         self._cooldown = False
+        return self._batch(U, loss, n)
+
+    def _continue_verification(self) -> list[Ask] | None:
+        """The running verification's next step: its outstanding seeds, more seeds after
+        an undecided look, [] after a declaration, or None when it failed (search on)."""
+        done = self.runs - self._verify_start
+        if done < self._verify_target:
+            return [Ask(self._verifying, self._verify_target - done, "verify")]
+        verdict = self._equivalence()
+        if verdict == "undecided" and self._fit():
+            # the interval straddles the margin: as many more seeds as the evidence so far
+            # says would settle it, unless that is past max_verify
+            plan = self._plan(self.u(self._verifying), done)
+            if plan is not None and plan > done:
+                # at least verify more per look: every look is another chance to pass by
+                # luck, so they should be few
+                self._verify_target = min(max(plan, done + self.verify), self.max_verify)
+                return [Ask(self._verifying, self._verify_target - done, "verify")]
+        if verdict == "equivalent" and self._fit():
+            self._declare_verified()
+            return []
+        # failed verification: its runs stay as data; search at least one batch before
+        # verifying again. This very point is never tested again (a fresh test of it would
+        # be another 5 % chance to pass by luck), and a point whose verification runs all
+        # failed keeps its neighbourhood closed too
+        self._tested.append(self.u(self._verifying))
+        if not any(v is not None for _, v in self.obs[self._verify_start :]):
+            self._bad.append(self.u(self._verifying))
+        self._verifying = None
+        self._cooldown = True
+        return None
+
+    def _declare_verified(self) -> None:
+        best = self.u(self._verifying)
+        pred = {
+            t.name: tuple(float(x[0]) for x in self.gps[t.name].predict(best[None])) for t in self.targets
+        }
+        n = self.verifications[-1]["seeds"]
+        self.declared = Declaration(
+            self._verifying,
+            pred,
+            self.runs,
+            f"equivalent to the targets on {n} fresh seeds (90 % CI within the margin, "
+            f"{self.settings.equivalence} evidence)",
+            self._intervals(self._candidates(), best),
+        )
+
+    def _batch(self, U: np.ndarray, loss: np.ndarray, n: int) -> list[Ask]:
+        """The ``n`` lowest-loss candidates, no two closer than batch_min_spacing in the
+        unit cube (a batch spreads out) and none near a point whose runs all failed."""
         asks, chosen = [], list(self._bad)
-        order = np.argsort(loss)
-        for i in order:
-            # a batch spreads out: no two asks closer than batch_min_spacing in the unit cube
+        for i in np.argsort(loss):
             if all(np.linalg.norm(U[i] - c) > self.settings.batch_min_spacing for c in chosen):
                 chosen.append(U[i])
                 asks.append(Ask(self.point(U[i]), self.replicates))

@@ -3,8 +3,9 @@
 
 The benchmark's two pile problems (bench/calibration_efficiency.py) replayed on a stand-in:
 each measure's mean response is a polynomial fitted to every pile run that benchmark made
-(results/bench/calibration/cache.jsonl), plus Gaussian noise with the scatter those runs
-show. The real SurrogateOptimiser then runs its ask/tell loop against it exactly as a
+on 2026-12-15 (the first 1224 lines of results/bench/calibration/cache.jsonl, so the
+stand-in stays the same as the cache grows), plus Gaussian noise with the scatter those
+runs show. The real SurrogateOptimiser then runs its ask/tell loop against it exactly as a
 campaign would (Latin-hypercube start, one run at a time, verification seeds counted).
 
 Because the stand-in's mean is known, every declaration can be checked against the truth:
@@ -77,11 +78,12 @@ class StandIn:
     """Mean response per measure (a least-squares polynomial over the cached runs) and
     the residual sd as the run-to-run noise."""
 
-    def __init__(self, problem: str, degree: int = 3):
+    def __init__(self, problem: str, degree: int = 3, lines: int | None = None):
         pr = PROBLEMS[problem]
         names = list(pr["params"])
         X, Y = [], {m: [] for m in pr["measures"]}
-        for line in CACHE.read_text().splitlines():
+        # the cache only grows: its first ``lines`` lines are the same stand-in forever
+        for line in CACHE.read_text().splitlines()[:lines]:
             r = json.loads(line)
             p, m = json.loads(r["key"])["p"], r["measures"]
             if any(abs(p.get(k, math.nan) - v) > 1e-9 for k, v in pr["fixed"].items()):
@@ -165,6 +167,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=int, default=32)
     ap.add_argument("--rules", default="seeds,model")
     ap.add_argument("--problems", default="pile_mu_r,pile_two")
+    ap.add_argument(
+        "--cache-lines", type=int, default=1224, help="fit the stand-in on the cache's first N lines"
+    )
     ap.add_argument("--setting", action="append", default=[], help="KEY=NUMBER, a SurrogateSettings override")
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results/bench/declaration")
     a = ap.parse_args(argv)
@@ -173,9 +178,9 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.time()
     rows, lines = [], ["# Declaration rules on a stand-in of the pile deck", ""]
     for problem in a.problems.split(","):
-        truth = StandIn(problem)
+        truth = StandIn(problem, lines=a.cache_lines)
         lines.append(
-            f"- {problem}: stand-in fitted on {truth.n_runs} cached pile runs; noise sd "
+            f"- {problem}: stand-in fitted on {truth.n_runs} pile runs of the cache's first {a.cache_lines} lines; noise sd "
             + ", ".join(f"{k} {v:.3g}" for k, v in truth.noise.items())
         )
         for rule in a.rules.split(","):
@@ -185,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "",
         f"Command: `python bench/declaration_study.py --seeds {a.seeds} --budget {a.budget} --rules {a.rules} "
-        f"--problems {a.problems}"
+        f"--problems {a.problems} --cache-lines {a.cache_lines}"
         + "".join(f" --setting {kv}" for kv in a.setting)
         + f"`, {time.time() - t0:.0f} s. Holds: the stand-in's true mean at the "
         "declared point is inside every target's margin.",

@@ -37,8 +37,13 @@ class SurrogateOptimiser(_Base):
         self._cooldown = False
         self.history: list[dict[str, Any]] = []
         self.out_of_reach: dict[str, Any] | None = None
+        self._fitted_runs = -1  # len(obs) at the last successful fit
 
     def _fit(self) -> bool:
+        """Fit a GP per target on every successful run; False while too few. The fit is
+        deterministic given the runs, so it is redone only when a run was told since."""
+        if self._fitted_runs == len(self.obs):
+            return True
         good = [(self.u(p), v) for p, v in self.obs if v is not None]
         if len(good) < self.settings.min_observations:
             return False
@@ -50,6 +55,7 @@ class SurrogateOptimiser(_Base):
             if m.sum() < self.settings.min_observations:
                 return False
             self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed, settings=self.settings)
+        self._fitted_runs = len(self.obs)
         return True
 
     def _expected_loss(self, U: np.ndarray) -> np.ndarray:

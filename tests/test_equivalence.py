@@ -28,9 +28,11 @@ def test_verdicts_and_seeds_needed():
     assert Interval(0.1, 0.5, 1.0, 5, 4, 1.0).verdict == "equivalent"
     assert Interval(0.6, 0.5, 1.0, 5, 4, 1.0).verdict == "undecided"
     assert Interval(1.2, 0.1, 1.0, 5, 4, 1.0).verdict == "different"
-    # seeds needed: (t sd / (margin - |diff|))^2 at the interval's own degrees of freedom
+    # seeds needed: the least n whose t-interval, t(0.95, n - 1) sd / sqrt(n), fits in the
+    # room margin - |diff| = 0.5 left by the mean
     need = Interval(0.5, 0.9, 1.0, 3, 2, 1.5).seeds_needed()
-    assert need == math.ceil((stats.t.ppf(0.95, 2) * 1.5 / 0.5) ** 2)
+    half = lambda n: stats.t.ppf(0.95, n - 1) * 1.5 / math.sqrt(n)  # noqa: E731
+    assert need is not None and half(need) < 0.5 <= half(need - 1)
     assert Interval(1.5, 0.1, 1.0, 3, 2, 1.5).seeds_needed() is None
 
 

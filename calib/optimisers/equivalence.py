@@ -56,11 +56,9 @@ class Interval:
 
     def seeds_needed(self) -> int | None:
         """Seeds a seed-based test at this scatter would need to pass with this mean
-        (None: the mean is outside the margin, no seed count will do)."""
-        if abs(self.diff) >= self.margin or not math.isfinite(self.sd):
-            return None
-        t = float(stats.t.ppf(0.5 + LEVEL / 2, max(self.df, 1)))
-        return max(2, math.ceil((t * self.sd / (self.margin - abs(self.diff))) ** 2))
+        (:func:`seeds_for_seed_test` at even odds; None: the mean is outside the margin,
+        no seed count will do)."""
+        return seeds_for_seed_test(self.diff, self.sd, self.margin)
 
 
 def seed_interval(values: np.ndarray, target: float, margin: float) -> Interval | None:

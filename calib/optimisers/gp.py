@@ -90,6 +90,11 @@ class GaussianProcess:
         d = self.X.shape[1]
         return (d + 1) + d + 2
 
+    @property
+    def spare_runs(self) -> int:
+        """Runs left over the fitted terms: the degrees of freedom of a test on the fit."""
+        return len(self.y) - self.fitted_terms
+
     def mean_sd(self, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Posterior mean and sd of the noise-free response at Xs (m, d), the sd widened
         by the linear trend's own uncertainty (:meth:`predict` holds the trend fixed,

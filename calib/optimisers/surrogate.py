@@ -137,7 +137,7 @@ class SurrogateOptimiser(_Base):
             _, sd_mean = gp.mean_sd(best[None])
             if abs(mu[0] - t.mean) + self.settings.verify_trigger_sd * sd_mean[0] >= t.margin(self.k):
                 inside = False
-            if len(gp.y) < gp.fitted_terms + 2:
+            if gp.spare_runs < 2:
                 inside = False
         self.history.append(
             {"runs": self.runs, "best": self.point(best), "predicted": pred, "expected_loss": float(loss[i])}
@@ -172,17 +172,14 @@ class SurrogateOptimiser(_Base):
                     float(sd[0]),
                     gp.noise_sd,
                     delta,
-                    len(gp.y) - gp.fitted_terms,
+                    gp.spare_runs,
                     self.settings.verify_power,
                 )
                 need = None if extra is None else done + extra
             else:
                 # after a look the test statistic is the seeds' own mean; before, the model's
-                ys = np.array([v.get(t.name, np.nan) for v in seeds], float)
-                ys = ys[np.isfinite(ys)]
-                diff = (
-                    float(ys.mean()) - t.mean if len(ys) >= 2 else float(gp.predict(u[None])[0][0]) - t.mean
-                )
+                iv = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
+                diff = iv.diff if iv is not None else float(gp.predict(u[None])[0][0]) - t.mean
                 need = seeds_for_seed_test(diff, gp.noise_sd, delta, self.settings.verify_power)
             if need is None:
                 return None

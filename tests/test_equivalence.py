@@ -11,7 +11,13 @@ from scipy import stats
 
 from calib.doe import Parameter, Target
 from calib.optimisers import GaussianProcess, SurrogateOptimiser, SurrogateSettings
-from calib.optimisers.equivalence import Interval, combine, model_interval, seed_interval
+from calib.optimisers.equivalence import (
+    Interval,
+    combine,
+    local_noise_inflation,
+    model_interval,
+    seed_interval,
+)
 
 
 def test_seed_interval_is_students_t_on_the_seeds():
@@ -51,6 +57,39 @@ def test_the_seeds_veto_a_model_that_smooths_over_a_miss():
     assert combine(model, far) == "different"
     assert combine(model, near) == "equivalent"
     assert combine(model, None) == "undecided"
+
+
+def test_seeds_noisier_than_the_model_widen_its_interval_and_never_narrow_it():
+    noisy = seed_interval(np.array([20.0, 23.0, 26.0]), 22.0, 4.0)  # sd 3.0
+    quiet = seed_interval(np.array([22.0, 22.1, 21.9]), 22.0, 4.0)
+    assert local_noise_inflation(noisy, 1.5) == pytest.approx(2.0)
+    assert local_noise_inflation(quiet, 1.5) == 1.0
+    assert local_noise_inflation(None, 1.5) == 1.0
+    assert local_noise_inflation(noisy, 0.0) == 1.0  # no model noise to compare with
+
+
+def test_a_locally_noisier_response_gets_a_wider_verdict():
+    # noise 1.0 over most of the box but 3.0 near the target: the recorded test must show
+    # the widening and use the seeds' scatter
+    mu = Parameter("mu_r", "x", bounds=(0.0, 1.0))
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5, tolerance=1.0)
+    rng = np.random.default_rng(3)
+
+    def f(x: float) -> float:
+        return 15 + 25 * x + rng.normal(0, 3.0 if abs(x - 0.44) < 0.1 else 1.0)
+
+    opt = SurrogateOptimiser(
+        [mu], [target], verify=3, max_verify=12, seed=0, settings=SurrogateSettings(equivalence="model")
+    )
+    for x in np.linspace(0.0, 1.0, 9):
+        opt.tell({"mu_r": float(x)}, {"angle": f(float(x))})
+    while not opt.verifications and opt.runs < 60:
+        for a in opt.ask(1):
+            for _ in range(a.replicates):
+                opt.tell(a.point, {"angle": f(a.point["mu_r"])})
+    rec = opt.verifications[0]["targets"]["angle"]
+    assert rec["noise_inflation"] == pytest.approx(max(1.0, rec["sd"] / rec["model_noise_sd"]))
+    assert rec["noise_inflation"] > 1.0
 
 
 def test_mean_sd_is_wider_than_the_fixed_trend_predict():

@@ -9,7 +9,10 @@ lies inside +-margin. Two sources of that interval:
 * ``model``: the surrogate's posterior of the mean response at the point, fitted on every
   run, the verification seeds included. Runs near the point carry evidence about it, so
   fewer fresh seeds are needed; the verification seeds must still not contradict it
-  (:func:`combine`), which guards against a model that smooths over a local miss.
+  (:func:`combine`), which guards against a model that smooths over a local miss, and
+  where they scatter more than the model's single noise level says, the model's interval
+  widens in proportion (:func:`local_noise_inflation`): one noise level for the whole box
+  is too confident where the response is locally noisier.
 
 Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
 """
@@ -82,6 +85,17 @@ def model_interval(
     df = max(n_runs - n_hyper, 1)
     half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * sd
     return Interval(float(mean - target), half, margin, n_runs, df, float(sd))
+
+
+def local_noise_inflation(seeds: Interval | None, noise_sd: float) -> float:
+    """The factor (>= 1) by which the model's posterior sd at the point is widened: the
+    verification seeds' own scatter over the model's noise level, when larger. The mean's
+    posterior variance near the data scales with the noise variance, so a point whose
+    seeds scatter 1.3x the box-wide noise gets a 1.3x wider interval. Only widens: a
+    test that passes must pass on the noisier of the two readings (1.0 below 2 seeds)."""
+    if seeds is None or not (math.isfinite(noise_sd) and noise_sd > 0 and math.isfinite(seeds.sd)):
+        return 1.0
+    return max(1.0, seeds.sd / noise_sd)
 
 
 def combine(model: Interval, seeds: Interval | None) -> str:

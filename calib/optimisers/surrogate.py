@@ -12,6 +12,7 @@ from calib.objectives import tolerance_band
 from calib.optimisers.base import Ask, Declaration, Point, SurrogateSettings, _Base
 from calib.optimisers.equivalence import (
     combine,
+    local_noise_inflation,
     model_interval,
     seed_interval,
     seeds_for_model_test,
@@ -167,10 +168,13 @@ class SurrogateOptimiser(_Base):
             gp, delta = self.gps[t.name], t.margin(self.k)
             if self.settings.equivalence == "model":
                 mu, sd = gp.mean_sd(u[None])
+                # the seeds run so far may say the point is noisier than the model thinks
+                seen = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
+                widen = local_noise_inflation(seen, gp.noise_sd)
                 extra = seeds_for_model_test(
                     float(mu[0]) - t.mean,
-                    float(sd[0]),
-                    gp.noise_sd,
+                    float(sd[0]) * widen,
+                    gp.noise_sd * widen,
                     delta,
                     gp.spare_runs,
                     self.settings.verify_power,
@@ -230,7 +234,10 @@ class SurrogateOptimiser(_Base):
             if fitted:
                 gp = self.gps[t.name]
                 mu, sd = gp.mean_sd(self.u(self._verifying)[None])
-                shown = model_interval(float(mu[0]), float(sd[0]), t.mean, delta, len(gp.y), gp.fitted_terms)
+                widen = local_noise_inflation(seeds, gp.noise_sd)
+                shown = model_interval(
+                    float(mu[0]), float(sd[0]) * widen, t.mean, delta, len(gp.y), gp.fitted_terms
+                )
                 verdict = combine(shown, seeds)
             record["targets"][t.name] = {
                 "n": seeds.n,
@@ -241,6 +248,9 @@ class SurrogateOptimiser(_Base):
                 "seeds_mean_minus_target": seeds.diff,
                 "seeds_needed": seeds.seeds_needed(),
             }
+            if fitted:
+                record["targets"][t.name]["model_noise_sd"] = self.gps[t.name].noise_sd
+                record["targets"][t.name]["noise_inflation"] = widen
             verdicts.append(verdict)
         verdict = (
             "different"

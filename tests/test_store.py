@@ -89,7 +89,8 @@ def test_concurrent_claims_start_a_key_once(tmp_path):
 
 
 def test_run_key_follows_templates_and_liggghts_not_comments(monkeypatch):
-    from calib import decks, runner
+    from calib import runner
+    from calib.decks import base as decks
 
     c = load_case(CASES / "smoke" / "aor.yaml")
     key = run_key(c)

@@ -1,0 +1,207 @@
+"""The sand-bin decks: the bed fill and the tool pass, with the tool's mesh."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from calib import geometry
+from calib.config import Case, largest_radius_m
+from calib.contact_law import floor_set
+from calib.decks.base import (
+    Deck,
+    _common,
+    _fill,
+    _processors,
+    _steps,
+    _stl_bytes,
+    _walls,
+    render_template,
+)
+from calib.errors import ConfigError, GeometryError
+
+
+def bin_box(case: Case) -> list[float]:
+    """Simulation box of a bin test (m): [xlo, xhi, ylo, yhi, zlo, zhi]. The space
+    behind x = 0 holds the tool before it enters."""
+    b = case["bin"]
+    return [
+        -b["clearance_m"],
+        b["length_m"] + 0.01,
+        -b["width_m"] / 2 - 0.01,
+        b["width_m"] / 2 + 0.01,
+        -0.01,
+        b["box_height_m"],
+    ]
+
+
+def _bin_walls(case: Case, c: dict[str, Any]) -> str:
+    b = case["bin"]
+    return _walls(
+        c,
+        [
+            ("wx0", "xplane", 0.0),
+            ("wx1", "xplane", b["length_m"]),
+            ("wy0", "yplane", -b["width_m"] / 2),
+            ("wy1", "yplane", b["width_m"] / 2),
+            ("wz0", "zplane", 0.0, c["floor_type"]),
+        ],
+    )
+
+
+def fill_deck(case: Case) -> Deck:
+    """Pour and settle the bin; write bed.restart and post/final.dump.
+
+    ``bin.fill_friction`` pours with that sand-sand, sand-wall (and floor) friction (a low-friction
+    pour packs denser); every pass deck sets the case's own friction again."""
+    b, p = case["bin"], case["particles"]
+    if b["fill_friction"] != "off":
+        f = b["fill_friction"]
+        pour = {"sand_sand.friction": f, "sand_wall.friction": f}
+        if floor_set(case):
+            pour["sand_floor.friction"] = f
+        case = case.with_values(pour)
+    c = _common(case, f"bin fill, {case['name'] or 'case'}", "", 1000)
+    dt = c["dt_s"]
+    rho = p["density_kg_m3"] if b["bed_density_kg_m3"] == "off" else b["bed_density_kg_m3"]
+    r_max = largest_radius_m(p)
+    values = {
+        **c,
+        "header": render_template(
+            "common/header.in", {**c, "processors": _processors(case, "1 * 1"), "box": bin_box(case)}
+        ),
+        "walls": _bin_walls(case, c),
+        "ins_block": [
+            r_max,
+            b["length_m"] - r_max,
+            -b["width_m"] / 2 + r_max,
+            b["width_m"] / 2 - r_max,
+            r_max,
+            b["fill_height_m"],
+        ],
+        "fill": _fill(case, "insreg", p["count"], -0.5, rho),
+        "n_fill": _steps(b["fill_s"], dt),
+    }
+    return Deck(
+        "fill",
+        render_template("bin_fill.in", values),
+        expected_atoms=p["count"],
+        meta={"dt_s": dt, "steps": values["n_fill"], "particles": p["count"]},
+    )
+
+
+def tool_mesh(case: Case) -> geometry.Mesh:
+    """The tool in the tool convention: front at x = 0, lowest point z = 0, centred y.
+    A tool that cannot be built is a ConfigError naming the case file and the key."""
+    try:
+        return _tool_mesh(case)
+    except GeometryError as exc:
+        key = {"ripper": "tool.element", "stl": "tool.file"}.get(case["tool"]["kind"], "tool.kind")
+        raise ConfigError(str(exc), case.source, None, key) from None
+
+
+def _tool_mesh(case: Case) -> geometry.Mesh:
+    t = case["tool"]
+    kind = t["kind"]
+    if kind == "box":
+        return geometry.box_tool(t["width_m"], t["thickness_m"], t["height_m"])
+    if kind == "blade":
+        return geometry.inclined_blade(t["width_m"], t["height_m"], t["rake_deg"])
+    if kind == "tine":
+        return geometry.tine(t["wing"])
+    if kind == "ripper":
+        return geometry.ripper_element(t["element"])
+    if kind == "mouldboard":
+        return geometry.mouldboard(width_m=t["width_m"])
+    path = Path(t["file"])
+    if not path.is_absolute():
+        path = case.base_dir / path
+    # a user's mesh, rotated as asked, then brought into the tool convention
+    return geometry.placed_as_tool(geometry.load_stl(path, scale=t["scale"]).rotated(*t["rotate_deg"]))
+
+
+def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) -> None:
+    """The tool mesh, placed at ``x0`` (m) with its bottom at ``z_tool`` (m), must fit the
+    bin's width (a particle diameter either side) and its box at both ends of the travel;
+    else a ConfigError naming the key to change."""
+    t, b = case["tool"], case["bin"]
+    lo, hi = mesh.bounds()
+    d_max = 2 * largest_radius_m(case["particles"])
+    half = max(abs(lo[1]), abs(hi[1]))
+    if half > b["width_m"] / 2 - d_max:
+        raise ConfigError(
+            f"the tool mesh '{mesh.name}' is {2 * half:.3g} m wide: with a particle diameter either side "
+            f"it needs a bin wider than {2 * half + 2 * d_max:.3g} m",
+            case.source,
+            None,
+            "bin.width_m",
+        )
+    box = bin_box(case)
+    for dx, key, label in (
+        (
+            0.0,
+            "bin.clearance_m",
+            "the tool at its start: raise bin.clearance_m (room behind x = 0) or bin.box_height_m",
+        ),
+        (
+            t["travel_m"],
+            "tool.travel_m",
+            "the tool at the end of its travel: shorten tool.travel_m or lengthen the bin",
+        ),
+    ):
+        try:
+            geometry.check_fits(mesh.translated(x0 + dx, 0.0, z_tool), box[0::2], box[1::2], label)
+        except GeometryError as exc:
+            raise ConfigError(str(exc), case.source, None, key) from None
+
+
+def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:
+    """Move the tool through the bed from ``bed_restart``. ``bed_surface_m`` (m) is the
+    settled surface height; the tool bottom goes to bed_surface_m - depth."""
+    t, b, p = case["tool"], case["bin"], case["particles"]
+    c = _common(case, f"tool pass, {case['name'] or 'case'}", "f_tool[1] f_tool[3] f_tool[7]", 1000)
+    dt = c["dt_s"]
+    mesh = tool_mesh(case)
+    z_tool = bed_surface_m - t["depth_m"]
+    x0 = -t["start_gap_m"]
+    lo, hi = mesh.bounds()
+    _check_tool_fits(case, mesh, x0, z_tool)
+    print_every = max(1, round(t["sample_every_s"] / dt))
+    values = {
+        **c,
+        "header": render_template(
+            "common/restart_header.in",
+            {**c, "processors": _processors(case, "1 * 1"), "restart": "bed.restart"},
+        ),
+        "density_kg_m3": p["density_kg_m3"],
+        "walls": _bin_walls(case, c),
+        "tool_stl": "meshes/tool.stl",
+        "tool_x0_m": x0,
+        "tool_z_m": z_tool,
+        "depth_m": t["depth_m"],
+        "speed_m_s": t["speed_m_s"],
+        "travel_m": t["travel_m"],
+        "n_resettle": _steps(b["resettle_s"], dt) if b["resettle_s"] > 0 else 0,
+        "n_pass": _steps(t["travel_m"] / t["speed_m_s"], dt),
+        "print_every": print_every,
+        "force_file": "post/force.txt",
+    }
+    steps = values["n_resettle"] + values["n_pass"]
+    return Deck(
+        "pass",
+        render_template("tool_pass.in", values),
+        files={"meshes/tool.stl": _stl_bytes(mesh, "tool.stl")},
+        needs={"bed.restart": bed_restart},
+        expected_atoms=None,
+        meta={
+            "dt_s": dt,
+            "steps": steps,
+            "particles": p["count"],
+            "tool_z_m": z_tool,
+            "tool_x0_m": x0,
+            "pass_start_s": values["n_resettle"] * dt,
+            "bed_surface_m": bed_surface_m,
+            "bed_id": bed_id,
+            "tool_bounds_m": [lo.tolist(), hi.tolist()],
+        },
+    )

@@ -175,20 +175,10 @@ def run_deck(
     The outcome is also written to ``run_dir/outcome.json``.
     """
     run_dir = Path(run_dir)
-    deck_path = deck.write(run_dir)
-    for name, src in deck.needs.items():
-        dst = run_dir / name
-        if dst.exists() or dst.is_symlink():
-            dst.unlink()
-        # a bed restart is shared, not copied; a relative link survives moving the folder
-        os.symlink(os.path.relpath(Path(src).resolve(), dst.parent.resolve()), dst)
+    deck_path = _stage(deck, run_dir)
     argv = command(deck_path.name, np=np, executable=executable)
     stdout = run_dir / "stdout.txt"
     t0 = time.monotonic()
-    timed_out = False
-    ended_at: float | None = None  # when CALIB_END appeared
-    hung_after_end = False
-    step0: int | None = None
     with stdout.open("wb") as out:
         proc = subprocess.Popen(
             argv,
@@ -200,41 +190,19 @@ def run_deck(
             preexec_fn=_die_with_parent,
         )
         try:
-            while True:
-                try:
-                    proc.wait(timeout=1.0)
-                    break
-                except subprocess.TimeoutExpired:
-                    pass
-                if time.monotonic() - t0 > timeout_s:
-                    timed_out = True
-                    _kill_group(proc)
-                    break
-                tail = _tail(stdout)  # read once a poll: the end marker and the step
-                if ended_at is None and b"CALIB_END" in tail:
-                    ended_at = time.monotonic()
-                if ended_at is not None and time.monotonic() - ended_at > END_GRACE_S:
-                    hung_after_end = True
-                    _kill_group(proc)
-                    break
-                if progress is not None:
-                    step = _last_step(tail)
-                    if step is not None:
-                        # a restart continues the step count: report steps of this run
-                        step0 = step if step0 is None else step0
-                        progress(step - step0, int(deck.meta.get("steps", 0)))
+            ending = _watch(proc, stdout, int(deck.meta.get("steps", 0)), timeout_s, progress)
         except BaseException:
             _kill_group(proc, grace_s=5.0)  # Ctrl-C or an error: leave no ranks behind
             raise
     wall = time.monotonic() - t0
     outcome = classify(
-        0 if hung_after_end else proc.returncode,
+        0 if ending == "hung_after_end" else proc.returncode,
         stdout.read_text(errors="replace"),
         deck,
-        timed_out=timed_out,
+        timed_out=ending == "timed_out",
         timeout_s=timeout_s,
     )
-    if hung_after_end:
+    if ending == "hung_after_end":
         outcome.warnings.append(
             f"LIGGGHTS did not exit within {END_GRACE_S:.0f} s of the deck's end (a hung MPI "
             "finalize?); it was stopped and its results kept"
@@ -243,6 +211,55 @@ def run_deck(
     outcome.run_dir = str(run_dir)
     (run_dir / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=1))
     return outcome
+
+
+def _stage(deck: Deck, run_dir: Path) -> Path:
+    """Write the deck and its meshes into ``run_dir`` and link the files it needs (a bed
+    restart); returns the deck's path."""
+    deck_path = deck.write(run_dir)
+    for name, src in deck.needs.items():
+        dst = run_dir / name
+        if dst.exists() or dst.is_symlink():
+            dst.unlink()
+        # a bed restart is shared, not copied; a relative link survives moving the folder
+        os.symlink(os.path.relpath(Path(src).resolve(), dst.parent.resolve()), dst)
+    return deck_path
+
+
+def _watch(
+    proc: subprocess.Popen,
+    stdout: Path,
+    total_steps: int,
+    timeout_s: float,
+    progress: Callable[[int, int], None] | None,
+) -> str:
+    """Poll a running LIGGGHTS once a second until it exits; stop it past ``timeout_s``
+    or when it hangs END_GRACE_S after the deck's end marker. Returns how it ended:
+    'exited', 'timed_out' or 'hung_after_end'."""
+    t0 = time.monotonic()
+    ended_at: float | None = None  # when CALIB_END appeared
+    step0: int | None = None
+    while True:
+        try:
+            proc.wait(timeout=1.0)
+            return "exited"
+        except subprocess.TimeoutExpired:
+            pass
+        if time.monotonic() - t0 > timeout_s:
+            _kill_group(proc)
+            return "timed_out"
+        tail = _tail(stdout)  # read once a poll: the end marker and the step
+        if ended_at is None and b"CALIB_END" in tail:
+            ended_at = time.monotonic()
+        if ended_at is not None and time.monotonic() - ended_at > END_GRACE_S:
+            _kill_group(proc)
+            return "hung_after_end"
+        if progress is not None:
+            step = _last_step(tail)
+            if step is not None:
+                # a restart continues the step count: report steps of this run
+                step0 = step if step0 is None else step0
+                progress(step - step0, total_steps)
 
 
 def classify(

@@ -121,10 +121,7 @@ def pile_angle(
     missing columns, or when fewer than 3 bins qualify in the all-azimuth fit.
     """
     _require(atoms, ("x", "y", "z", "radius"), "pile_angle")
-    if sectors < 1:
-        raise ValueError(f"pile_angle: sectors must be >= 1, got {sectors}")
-    if not 0.0 <= lo < hi <= 1.0:
-        raise ValueError(f"pile_angle: need 0 <= lo < hi <= 1, not {lo}, {hi}")
+    _check_pile_args(sectors, lo, hi)
     df = atoms if max_z is None else atoms[atoms["z"] <= max_z]
     x, y, z, rad = (df[c].to_numpy(dtype=float) for c in ("x", "y", "z", "radius"))
     n = len(x)
@@ -148,9 +145,7 @@ def pile_angle(
             f"{hi:.0%} of the peak height ({n} particles, height {height * 1e3:.1f} mm, "
             f"{height / dr:.1f} diameters) {hint}"
         )
-    theta = np.arctan2(y - yc, x - xc)
-    sec = np.minimum(((theta + np.pi) / (2 * np.pi) * sectors).astype(np.int64), sectors - 1)
-    sector_deg = [_flank_fit(r[sec == k], top[sec == k], dr, lo, hi)[0] for k in range(sectors)]
+    sector_deg = _sector_angles(np.arctan2(y - yc, x - xc), r, top, dr, lo, hi, sectors)
     valid = np.array([a for a in sector_deg if not math.isnan(a)])
     angle = float(valid.mean()) if len(valid) else angle_all
     sector_sd = float(valid.std(ddof=1)) if len(valid) > 1 else math.nan
@@ -172,6 +167,22 @@ def pile_angle(
         cone_deg=cone,
         n_bins=nbins,
     )
+
+
+def _check_pile_args(sectors: int, lo: float, hi: float) -> None:
+    if sectors < 1:
+        raise ValueError(f"pile_angle: sectors must be >= 1, got {sectors}")
+    if not 0.0 <= lo < hi <= 1.0:
+        raise ValueError(f"pile_angle: need 0 <= lo < hi <= 1, not {lo}, {hi}")
+
+
+def _sector_angles(
+    theta: np.ndarray, r: np.ndarray, top: np.ndarray, dr: float, lo: float, hi: float, sectors: int
+) -> list[float]:
+    """The flank angle (deg, NaN where too few bins) of each of ``sectors`` equal azimuthal
+    sectors; theta (rad), r and top (m) per particle, shape (n,)."""
+    sec = np.minimum(((theta + np.pi) / (2 * np.pi) * sectors).astype(np.int64), sectors - 1)
+    return [_flank_fit(r[sec == k], top[sec == k], dr, lo, hi)[0] for k in range(sectors)]
 
 
 # ------------------------------------------------------------------------ tool force

@@ -23,6 +23,7 @@ from calib.papers.common import (
     save_figure,
 )
 from calib.stats import compare
+from calib.store import RunRecord, Store
 
 
 def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
@@ -43,61 +44,73 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
         "wings": None,
     }
     if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
-        recs = _store(table3).records()
-        rows: dict[str, Any] = {}
-        for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
-            pt = {
-                "E": float(f"{E * 1e6:.3g}"),
-                "rolling_resistance": "off" if rr is None else rr,
-                "mu_tool": mus,
-            }
-            v = [
-                float(r.measures["draught_N"])
-                for r in recs
-                if r.ok and "draught_N" in r.measures and _same(r.params, pt)
-            ]
-            rows[str(run)] = {
-                "E_MPa": E,
-                "rolling": "off" if rr is None else rr,
-                "mu_tool": mus,
-                "paper_N": f,
-                "sim_N": _finite(_mean(v)),
-                "sim_n": len(v),
-            }
-        out["table3"] = rows
-        out["table3_wall_min"] = sum(r.wall_s or 0 for r in recs) / 60
+        out.update(_table3_data(p, _store(table3).records()))
+    if not (Path(calibration) / "campaign.sqlite").is_file():
+        if out["table3"] is None:
+            _store(calibration)  # neither campaign exists: say which to run
+        return out
+    out.update(_calibration_data(p, _store(calibration)))
+    return out
 
-        def trend(a: str, b: str, key: str) -> float | None:
-            x, y = rows[a][key], rows[b][key]
-            return None if x is None or y is None or x == 0 else 100.0 * (y - x) / x
 
-        out["trends"] = {
+def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
+    """Table 3's replay from its store's records: per run the paper's and calib's draught
+    (N), the summed wall time (min) and the three trends (% change, paper and calib)."""
+    rows: dict[str, Any] = {}
+    for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
+        pt = {
+            "E": float(f"{E * 1e6:.3g}"),
+            "rolling_resistance": "off" if rr is None else rr,
+            "mu_tool": mus,
+        }
+        v = [
+            float(r.measures["draught_N"])
+            for r in recs
+            if r.ok and "draught_N" in r.measures and _same(r.params, pt)
+        ]
+        rows[str(run)] = {
+            "E_MPa": E,
+            "rolling": "off" if rr is None else rr,
+            "mu_tool": mus,
+            "paper_N": f,
+            "sim_N": _finite(_mean(v)),
+            "sim_n": len(v),
+        }
+
+    def trend(a: str, b: str, key: str) -> float | None:
+        x, y = rows[a][key], rows[b][key]
+        return None if x is None or y is None or x == 0 else 100.0 * (y - x) / x
+
+    return {
+        "table3": rows,
+        "table3_wall_min": sum(r.wall_s or 0 for r in recs) / 60,
+        "trends": {
             name: {"paper_pct": trend(a, b, "paper_N"), "sim_pct": trend(a, b, "sim_N")}
             for name, a, b in (
                 ("E 8 -> 2 MPa, rolling off (runs 1 -> 4)", "1", "4"),
                 ("rolling off -> 0.15 at E 2 MPa (runs 4 -> 5)", "4", "5"),
                 ("rolling 0.15 -> 0.20 (runs 5 -> 7)", "5", "7"),
             )
-        }
-    if not (Path(calibration) / "campaign.sqlite").is_file():
-        if out["table3"] is None:
-            _store(calibration)  # neither campaign exists: say which to run
-        return out
-    st = _store(calibration)
+        },
+    }
+
+
+def _calibration_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
+    """The wing-0 calibration and Table 4's validation from the calibration's store: the
+    calibrated point, wing 0's verified draught (N) and per wing the Welch and F tests."""
     recs = st.records()
     best = _best(st)
     w0 = _at(recs, best, "wing0", "draught_N")
-    out.update(
-        calibrated=best,
-        runs_note=_runs_note(st),
-        wing0_sim_N=_finite(_mean(w0)),
-        wing0_verified_seeds=len(w0),
-        wings={},
-    )
+    out: dict[str, Any] = {
+        "calibrated": best,
+        "runs_note": _runs_note(st),
+        "wing0_sim_N": _finite(_mean(w0)),
+        "wing0_verified_seeds": len(w0),
+        "wings": {},
+    }
     n_meas = p["validation_table4"]["assumed_n"]
     for wing, meas, msd, model, mosd, pp in p["validation_table4"]["rows"]:
-        v = _at(recs, best, f"wing{wing}", "draught_N")
-        c = compare(v, meas, msd, n_meas)
+        c = compare(_at(recs, best, f"wing{wing}", "draught_N"), meas, msd, n_meas)
         out["wings"][str(wing)] = {
             "measured_n": n_meas,
             "sim_mean_N": _finite(c.sim_mean),

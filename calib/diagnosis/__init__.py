@@ -11,7 +11,7 @@
    for the test is fitted to the residuals of the *fitted* conditions through its
    simulated signature (:mod:`.signatures`) or its measurement-chain transform
    (:mod:`.chain`); forward selection builds the best set; a significant remainder is
-   reported as ``unexplained``.
+   reported as ``unexplained``; :mod:`.verdict` turns that into ranked rows and notes.
 3. **Model** (:mod:`.refit`): the named set is re-calibrated with the campaign
    machinery and simulated at every condition.
 4. **Write** (:mod:`.render`): diagnosis.json, diagnosis.html and the plots.
@@ -49,12 +49,8 @@ from calib.diagnosis.locate import (
 )
 from calib.diagnosis.rank import (
     Evidence,
-    Fit,
     Naming,
     name,
-    residual_sits,
-    separating_measurement,
-    what_would_help,
 )
 from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.refit import Refit, refit, summary
@@ -62,6 +58,7 @@ from calib.diagnosis.render import residual_plot, trace_plot, value_plot, write_
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.diagnosis.signatures import signature
 from calib.diagnosis.sims import Approach, SimContext, SimSet, Simulator, default_cache, sim_set
+from calib.diagnosis.verdict import verdict
 from calib.doe import BED_LEVEL, Doe
 from calib.errors import CalibError, ConfigError
 from calib.jsonable import json_default
@@ -119,7 +116,14 @@ class Diagnoser:
         res_all, res_fit, floor = self._residuals(rec, base.table, fitted)
         mismatch = self._locate(res_fit, base, fitted)
         naming, ev = self._name(res_fit, base, fitted, floor, mismatch["detected"])
-        ranked, note = self._verdict(res_fit, naming, ev, mismatch["detected"])
+        ranked, note = verdict(
+            res_fit,
+            naming,
+            ev,
+            mismatch["detected"],
+            self.settings.bic_margin,
+            self.doe.case.test in TOOL_TESTS,
+        )
         model, fix = self._model(ranked, naming, rec, floor, fitted, conds, base)
         after = fix.after if fix else base.table
         res_after = residuals(rec, after, floor, self.settings)
@@ -312,72 +316,6 @@ class Diagnoser:
         ev = Evidence(res, sigs, chain_pred, self.doe.case, self.recordings.has_vertical, self.settings)
         return (name(cands, ev) if detected and cands else None), ev
 
-    def _verdict(
-        self, res: Residuals, naming: Naming | None, ev: Evidence, detected: bool
-    ) -> tuple[list[dict[str, Any]], str]:
-        d0 = res.deviance()
-        none = {
-            "effect": "none",
-            "score": 0.0,
-            "bic": d0,
-            "k": 0,
-            "share": 0.0,
-            "parameters": {},
-            "evidence": f"the baseline: -2 ln L {d0:.1f} over {len(res.keys)} features",
-        }
-        if naming is None:
-            return [none], (
-                "Residuals are within the scatter: nothing is missing."
-                if not detected
-                else "A mismatch is located, but no catalogue entry applies to this test."
-            )
-        rows = [_row(f, d0) for f in naming.singles] + [none]
-        chosen = naming.chosen
-        if chosen is not None and len(chosen.effects) > 1:
-            rows.append(_set_row(chosen, d0, naming))
-        rows.sort(key=lambda r: r["bic"])
-        notes = []
-        best = naming.singles[0] if naming.singles else None
-        if best is not None and best.at_bound:
-            notes.append(
-                f"{best.effects[0]} fits best alone but at the end of its range "
-                f"({', '.join(f'{k} = {v:.4g}' for k, v in best.parameters.items())}): that is evidence against it, "
-                "or for a second effect, so it is not reported as the model."
-            )
-        if chosen is not None and len(chosen.effects) == 1 and len(naming.singles) > 1:
-            second = next(f for f in naming.singles if f.effects != chosen.effects)
-            if second.bic - chosen.bic < self.settings.bic_margin:
-                notes.append(separating_measurement(chosen.effects[0], second.effects[0], ev))
-        if naming.unexplained:
-            sits = residual_sits(ev, chosen)
-            tried = ", ".join(f"{'+'.join(f.effects)} {100 * f.share:.0f} %" for f in naming.tried[:6])
-            where = "; ".join(
-                f"{s['observable']} {s['phase']} at {s['condition']} (z {s['z']:+.1f})" for s in sits
-            )
-            rows.insert(
-                0,
-                {
-                    "effect": "unexplained",
-                    "score": math.nan,
-                    "bic": math.nan,
-                    "k": 0,
-                    "share": 0.0,
-                    "parameters": {},
-                    "where": sits,
-                    "evidence": (
-                        f"after {'+'.join(chosen.effects) if chosen else 'no candidate'} the residual is still "
-                        f"significant (p = {naming.remainder_p:.2g}); it sits in {where}. Tried (share of -2 ln L "
-                        f"explained): {tried}. What would help: "
-                        f"{what_would_help(ev, sits, self.doe.case.test in TOOL_TESTS)}."
-                    ),
-                },
-            )
-        elif chosen is not None:
-            top = next(r for r in rows if r["effect"] == "+".join(chosen.effects))
-            rows.remove(top)
-            rows.insert(0, top)
-        return rows, " ".join(notes)
-
     def _model(
         self,
         ranked: list[dict[str, Any]],
@@ -420,35 +358,6 @@ class Diagnoser:
         else:
             images.append(value_plot(self.out, rec, base.table, fix.after if fix else None))
         write_html(self.out, result, images)
-
-
-def _row(f: Fit, d0: float) -> dict[str, Any]:
-    bound = f" Fitted at the end of its range ({', '.join(f.at_bound)})." if f.at_bound else ""
-    return {
-        "effect": "+".join(f.effects),
-        "score": d0 - f.bic,
-        "bic": f.bic,
-        "k": f.k,
-        "share": f.share,
-        "parameters": f.parameters,
-        "at_bound": f.at_bound,
-        "evidence": f"explains {100 * f.share:.0f} % of -2 ln L with {f.k} parameter(s).{bound}",
-    }
-
-
-def _set_row(f: Fit, d0: float, naming: Naming) -> dict[str, Any]:
-    """A named set: each member's share is what the set loses without it."""
-    row = _row(f, d0)
-    shares = {}
-    for e in f.effects:
-        rest = [x for x in f.effects if x != e]
-        alone = next((t for t in naming.tried if t.effects == rest), None)
-        shares[e] = f.share - (alone.share if alone else 0.0)
-    row["members"] = {e: {"share": s} for e, s in shares.items()}
-    row["evidence"] += (
-        " Members' shares: " + ", ".join(f"{e} {100 * s:.0f} %" for e, s in shares.items()) + "."
-    )
-    return row
 
 
 def diagnose(

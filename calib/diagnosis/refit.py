@@ -23,6 +23,7 @@ from calib.diagnosis.features import FORCE, LEVEL_PHASES, VALUE, FeatureTable, K
 from calib.diagnosis.locate import Floors, Residuals
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.diagnosis.sims import SimContext, SimSet, Simulator, sim_set
+from calib.doe import Doe
 from calib.space import Parameter, Target
 
 CHAIN_PARAMS = ("tau_s", "gain", "offset_Fx_N", "offset_Fz_N")
@@ -121,34 +122,8 @@ def refit(
     deck = {k: v for k, v in params.items() if k not in CHAIN_PARAMS}
     if not deck:
         return Refit({}, chain_params, base, base.chained(chain_params, ctx), True, 0, "")
-    cands = {c.param: c for c in CATALOGUE.values() if c.kind == "deck"}
-    space = []
-    for name, value in deck.items():
-        c = cands[name]
-        lo, hi = c.range_for(base_value(sim.doe.case, c))
-        space.append(
-            Parameter(name, resolve_name(name), (lo, hi), c.scale, None, float(np.clip(value, lo, hi)))
-        )
-    targets = _targets(rec, floor, fitted, chain_params)
-    n_design = settings.refit_design_runs * len(space)
-    budget = (n_design + settings.refit_search_points) * len(fitted) + settings.refit_verify_replicates * len(
-        fitted
-    )
-    doe = sim.doe.subset(
-        "diagnosis-refit",
-        fitted,
-        parameters=space,
-        targets=targets,
-        design={"kind": "lhs", "runs": n_design, "seed": 0},
-        optimiser={
-            "kind": "surrogate",
-            "replicates": 1,
-            "verify_replicates": settings.refit_verify_replicates,
-            "seed": 0,
-        },
-        budget=budget,
-    )
-    doe.tolerance = settings.refit_tolerance
+    doe = _refit_doe(sim.doe, deck, _targets(rec, floor, fitted, chain_params), fitted, settings)
+    budget = doe.budget
     sim.say(f"re-calibration: {', '.join(deck)} on {len(fitted)} condition(s), at most {budget} runs")
     res = sim.campaign(doe, out / "refit")
     point = res.best_point or {k: v for k, v in deck.items()}
@@ -169,3 +144,37 @@ def refit(
         res.started,
         note,
     )
+
+
+def _refit_doe(
+    model: Doe, deck: dict[str, float], targets: list[Target], fitted: list[str], settings: DiagnosisSettings
+) -> Doe:
+    """The re-calibration as a campaign of its own: the named deck parameters over their
+    catalogue ranges (started at their fitted values), the fitted conditions' features as
+    targets, an LHS design, the surrogate and a budget for design, search and verification."""
+    cands = {c.param: c for c in CATALOGUE.values() if c.kind == "deck"}
+    space = []
+    for name, value in deck.items():
+        c = cands[name]
+        lo, hi = c.range_for(base_value(model.case, c))
+        space.append(
+            Parameter(name, resolve_name(name), (lo, hi), c.scale, None, float(np.clip(value, lo, hi)))
+        )
+    n_design = settings.refit_design_runs * len(space)
+    runs_per_condition = n_design + settings.refit_search_points + settings.refit_verify_replicates
+    doe = model.subset(
+        "diagnosis-refit",
+        fitted,
+        parameters=space,
+        targets=targets,
+        design={"kind": "lhs", "runs": n_design, "seed": 0},
+        optimiser={
+            "kind": "surrogate",
+            "replicates": 1,
+            "verify_replicates": settings.refit_verify_replicates,
+            "seed": 0,
+        },
+        budget=runs_per_condition * len(fitted),
+    )
+    doe.tolerance = settings.refit_tolerance
+    return doe

@@ -500,10 +500,10 @@ def _furrow(
             "lengthen tool.travel_m or move measure.window_m earlier"
         }
     ys = (-b["width_m"] / 2 + d, b["width_m"] / 2 - d)
-    y, z = measures.furrow_profile(atoms, (lo, hi), ys)
-    y0, z0 = measures.furrow_profile(before, (lo, hi), ys)
-    if len(y0) != len(y):
-        raise ValueError("furrow: the profiles before and after the pass have different cells")
+    # one grid for both profiles: cells sized from each side's own mean radius differ
+    # when the spheres are polydisperse, and the columns would not line up
+    y, z = measures.furrow_profile(atoms, (lo, hi), ys, cell_m=d)
+    y0, z0 = measures.furrow_profile(before, (lo, hi), ys, cell_m=d)
     area = measures.furrow_area_m2(y, z, z0)
     cut = (tool_bounds_m[1][1] - tool_bounds_m[0][1]) * t["depth_m"]
     out = {

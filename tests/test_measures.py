@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -219,3 +220,40 @@ def test_fill_bulk_density_from_mass_and_centre_height():
     assert rho == pytest.approx(1.0 / (math.pi * 0.05**2 * 0.1))
     with pytest.raises(ValueError, match="must be > 0"):
         fill_bulk_density(1.0, 0.0, 0.05)
+
+
+def _dump(path: Path, x: np.ndarray, y: np.ndarray, z: np.ndarray, r: np.ndarray) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = "".join(
+        f"{i + 1} 1 {a} {b} {c} {d} 0 0 0\n" for i, (a, b, c, d) in enumerate(zip(x, y, z, r, strict=True))
+    )
+    path.write_text(
+        f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{len(x)}\nITEM: BOX BOUNDS ff ff ff\n"
+        "0 1\n-0.2 0.2\n0 0.3\nITEM: ATOMS id type x y z radius vx vy vz\n" + rows
+    )
+
+
+def test_furrow_lines_up_polydisperse_profiles(tmp_path) -> None:
+    # a ucgul2020 smoke pass failed here: each profile sized its cells from its own mean
+    # radius, so a polydisperse bed whose pass sorted the sizes (larger spheres left on
+    # top) gave the two profiles different cell counts
+    from calib.config import load_case
+    from calib.resources import cases_dir
+    from calib.simulation import _furrow
+
+    case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
+    rad = case["particles"]["radius_m"]
+    width = case["bin"]["width_m"]
+    rng = np.random.default_rng(0)
+    n = 4000
+    x = rng.uniform(0.0, 1.0, n)
+    y = rng.uniform(-width / 2, width / 2, n)
+    z = rng.uniform(0.0, 0.2, n)
+    _dump(tmp_path / "bed" / "post" / "final.dump", x, y, z, rng.uniform(0.75, 1.5, n) * rad)
+    cut = np.abs(y) < 0.1  # the tool took the top 5 cm out of a 0.2 m wide strip
+    z_after = np.where(cut & (z > 0.15), z - 0.05, z)
+    _dump(tmp_path / "run" / "post" / "final.dump", x, y, z_after, rng.uniform(1.2, 1.5, n) * rad)
+    out = _furrow(tmp_path / "run", tmp_path / "bed", case, 0.9, (0.2, 0.8), [[0, -0.1, 0], [0.3, 0.1, 0.2]])
+    assert "furrow_error" not in out
+    assert len(out["furrow_y_m"]) == len(out["furrow_z_before_m"])
+    assert out["furrow_area_mm2"] > 0

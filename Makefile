@@ -5,7 +5,9 @@ OUT ?= out
 
 .PHONY: setup demo test unit lint bench bench-calibration bench-diagnosis kure2021 katinas2025 ucgul2020 papers-smoke publish contact
 
-# paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes) or paper
+# paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes: a few runs,
+# 2 validation seeds on kure2021, ucgul2020 validated on the tests 3, 5 and 9 that both of
+# its trends start from or reach) or paper
 # (the paper's particle counts, for a cluster; see docs/papers.md)
 SCALE ?= reduced
 CALIB = cd /tmp && calib
@@ -14,11 +16,11 @@ RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),)
 P = $(CURDIR)/cases
 O = $(abspath $(OUT)/$(SCALE))
 ifeq ($(SCALE),smoke)
-  KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3
+  KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3 --validation-replicates 2
   KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 3
   KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
   KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 4 --conditions Org,N2
-  UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3
+  UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3 --validate test3,test5,test9
 else ifeq ($(SCALE),paper)
   KURE_CASE = --case $(P)/kure2021/case_paper.yaml
   KURE_T3 = --case $(P)/kure2021/case_paper.yaml

@@ -249,6 +249,12 @@ def run(
     conditions: str = typer.Option(
         None, "--conditions", help="only these fitting conditions, comma separated"
     ),
+    validate: str = typer.Option(
+        None, "--validate", help="only these validation conditions, comma separated (a first look)"
+    ),
+    validation_replicates: int = typer.Option(
+        None, "--validation-replicates", help="replace the doe's seeds per validation condition"
+    ),
     executor: str = typer.Option("local", "--executor", help="local (thread pool) or dask"),
     scheduler: str = typer.Option(
         None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)"
@@ -273,7 +279,16 @@ def run(
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
         fixed = {**_params_from(params_from), **_overrides(set_)}
         only = [c.strip() for c in conditions.split(",")] if conditions else None
-        doe = load_doe(doe_file, case=case, fixed=fixed, budget=budget, only=only)
+        vonly = [c.strip() for c in validate.split(",")] if validate else None
+        doe = load_doe(
+            doe_file,
+            case=case,
+            fixed=fixed,
+            budget=budget,
+            only=only,
+            validate_only=vonly,
+            validation_replicates=validation_replicates,
+        )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:

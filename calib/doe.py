@@ -330,13 +330,17 @@ def load_doe(
     fixed: dict[str, Any] | None = None,
     budget: int | None = None,
     only: list[str] | None = None,
+    validate_only: list[str] | None = None,
+    validation_replicates: int | None = None,
 ) -> Doe:
     """Load and validate a doe.yaml, section by section.
 
     ``case`` replaces the doe's case file (e.g. a smoke or paper-scale variant),
     ``fixed`` adds fixed overrides (e.g. parameters calibrated by an earlier campaign),
     ``budget`` replaces the budget, ``only`` keeps just these fitting conditions (and
-    the targets on them). What needs the decks (a mesh that does not fit, a parameter
+    the targets on them), ``validate_only`` just these validation conditions (a first
+    look before the whole validation) and ``validation_replicates`` replaces the seeds
+    per validation condition. What needs the decks (a mesh that does not fit, a parameter
     end that breaks a case) is checked by :func:`calib.simulation.preflight_doe`, which
     a campaign runs before its first simulation.
     """
@@ -361,9 +365,21 @@ def load_doe(
     if v["optimiser"]["kind"] != "none" and not targets:
         raise _err("an optimiser needs at least one target", raw, "targets", path)
     vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
+    raw_vt = vraw.get("targets")
+    if validate_only:
+        vconds, raw_vt = _validate_only(validate_only, vconds, conditions, raw_vt, raw, path)
     vtargets = _targets(
-        vraw.get("targets"), path, "validation.targets", {**conditions, **vconds} if vconds else conditions
+        raw_vt, path, "validation.targets", {**conditions, **vconds} if vconds else conditions
     )
+    if validation_replicates is not None:
+        if validation_replicates < 1:
+            raise ConfigError(
+                f"--validation-replicates {validation_replicates}: at least 1 seed per condition",
+                path,
+                None,
+                "validation.replicates",
+            )
+        v["validation"]["replicates"] = validation_replicates
     _check_table(v["design"], params, raw, path)
     return Doe(
         path,
@@ -488,6 +504,27 @@ def _only(only: list[str], conditions: dict, raw_t: Any, raw: Any, path: Path) -
     kept = {k: v for k, v in conditions.items() if k in only}
     raw_t = [t for t in (raw_t or []) if isinstance(t, dict) and (t.get("condition") or first) in kept]
     return kept, raw_t
+
+
+def _validate_only(
+    names: list[str], vconds: dict, conditions: dict, raw_vt: Any, raw: Any, path: Path
+) -> tuple[dict, Any]:
+    """Keep just the validation conditions ``names`` and the validation targets on them
+    (or on a fitting condition, which the validation scores at the calibrated point)."""
+    unknown = [c for c in names if c not in vconds]
+    if unknown:
+        vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
+        raise ConfigError(
+            f"unknown validation condition(s) {', '.join(unknown)}; defined: {', '.join(vconds) or 'none'}",
+            path,
+            getattr(vraw.get("conditions"), "line", None) if vraw else None,
+            "validation.conditions",
+        )
+    kept = {k: v for k, v in vconds.items() if k in names}
+    first = next(iter(conditions))
+    scored = {**conditions, **kept}
+    raw_vt = [t for t in (raw_vt or []) if isinstance(t, dict) and (t.get("condition") or first) in scored]
+    return kept, raw_vt
 
 
 def _check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) -> None:

@@ -39,6 +39,22 @@ def test_shipped_example_loads():
     assert doe.optimiser["kind"] == "surrogate" and doe.jobs == 2
 
 
+def test_a_first_look_validates_some_conditions_on_fewer_seeds():
+    full = load_doe(CASES / "ucgul2020" / "doe.yaml")
+    doe = load_doe(
+        CASES / "ucgul2020" / "doe.yaml", validate_only=["test3", "test9"], validation_replicates=2
+    )
+    assert list(doe.validation_conditions) == ["test3", "test9"] and doe.validation_replicates == 2
+    # the furrow target on the fitting condition test11 is still scored
+    assert {t.condition for t in doe.validation_targets} == {"test11", "test3", "test9"}
+    assert len(full.validation_conditions) == 10
+    with pytest.raises(ConfigError, match="unknown validation condition.*test12") as err:
+        load_doe(CASES / "ucgul2020" / "doe.yaml", validate_only=["test12"])
+    assert err.value.key == "validation.conditions" and err.value.line is not None
+    with pytest.raises(ConfigError, match="at least 1 seed"):
+        load_doe(CASES / "ucgul2020" / "doe.yaml", validation_replicates=0)
+
+
 # (what is wrong, replace this, with this, line expected, key expected, words in message)
 BAD = [
     ("unknown key", "budget: 10", "budgett: 10", 10, "budgett", "did you mean 'budget'"),

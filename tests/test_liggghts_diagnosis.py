@@ -18,7 +18,9 @@ from calib.scenarios import make_recordings
 
 pytestmark = pytest.mark.liggghts
 
-CANDIDATES = ["tool_friction", "bulk_density", "sensor_offset", "sensor_lag"]
+# one deck entry whose signature reuses the model's beds (tool friction) beside the chain
+# entries; bulk density would settle six beds of its own, most of this file's time in CI
+CANDIDATES = ["tool_friction", "sensor_offset", "sensor_lag"]
 # a small re-calibration: 2 design points, 1 search point, 2 verification seeds
 SMALL = DiagnosisSettings(refit_design_runs=2, refit_search_points=1, refit_verify_replicates=2)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 from pathlib import Path
 
 from calib.resources import cases_dir
@@ -33,3 +35,29 @@ def tiny_doe(folder: Path, budget: int = 4, jobs: int = 1) -> Path:
         TINY_DOE.format(case=(cases_dir() / "smoke" / "aor.yaml").resolve(), budget=budget, jobs=jobs)
     )
     return p
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def paper_smoke(tmp_path: Path, target: str, tables: list[str]) -> None:
+    """Run a paper's make target at smoke scale and check its comparison report. Each
+    paper has a test file of its own so that pytest-xdist (``--dist loadfile``) spreads
+    the three over both workers."""
+    # one simulation at a time: the other test worker may be running LIGGGHTS too
+    proc = subprocess.run(
+        ["make", "-C", str(ROOT), target, "SCALE=smoke", "RUNJOBS=1", f"OUT={tmp_path}"],
+        capture_output=True,
+        text=True,
+        timeout=1500,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    report = (tmp_path / "smoke" / f"{target}_comparison.md").read_text()
+    for t in tables:
+        assert t in report
+    assert "calib" in report and "n/a (n" not in report
+
+
+def can_make() -> bool:
+    """The source tree's Makefile and the installed calib command are both here."""
+    return (ROOT / "Makefile").is_file() and shutil.which("calib") is not None

@@ -1,0 +1,13 @@
+"""The kure2021 make target at smoke scale (tiny counts, a few runs), so it keeps working."""
+
+from __future__ import annotations
+
+import pytest
+from tests_support import can_make, paper_smoke
+
+pytestmark = pytest.mark.liggghts
+
+
+@pytest.mark.skipif(not can_make(), reason="needs the source tree's Makefile and the calib command")
+def test_kure2021_smoke(tmp_path):
+    paper_smoke(tmp_path, "kure2021", ["Table 3 replayed", "Table 4"])

@@ -20,7 +20,7 @@ from calib.config import OFF
 # Replicate seeds by phase: search runs count from SEARCH_SEED0, the verification of a
 # declared point from VERIFY_SEED0 and a validation from VALIDATION_SEED0, so that a
 # verification or validation never reuses a bed the search saw. A doe's replicates must
-# stay below the gap (doe.py checks).
+# stay below the gap (calib.doe.schema checks).
 SEARCH_SEED0 = 1
 VERIFY_SEED0 = 501
 VALIDATION_SEED0 = 1001

@@ -1,262 +1,33 @@
-"""doe.yaml: one file that describes a calibration campaign.
-
-It names the case, the parameters to search, the conditions to simulate, the measured
-targets, the design, the optimiser, the budget and the parallelism. It is validated
-completely on load: any problem raises :class:`calib.errors.ConfigError` with the
-file, line and key path, before a single simulation starts. ``docs/doe.md`` and
-``cases/smoke/doe_aor.yaml`` show every key.
-"""
+"""Loading a doe.yaml, section by section, every problem a ConfigError with file, line
+and key before a simulation starts."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from calib.config import (
-    CASE_SCHEMA,
-    GROUP_ALIASES,
     MEASURES_BY_TEST,
     Case,
-    F,
     apply_overrides,
-    expand,
     load_case,
     load_yaml,
-    nonneg,
-    parameter_names,
-    positive,
     resolve_name,
-    travel_window,
     validate,
 )
+from calib.doe.model import Doe
+from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path
 from calib.errors import ConfigError, did_you_mean
 from calib.resources import find_case
-from calib.space import MAX_REPLICATES, Parameter, Target, level_number
-
-__all__ = ["Doe", "Parameter", "Target", "level_number", "load_doe", "BED_LEVEL"]
-
-# case keys that change the particles of a bed (a restart fixes them)
-# a settled bed fixes these: its particles, its bin, and its atom types (a floor of its
-# own is a fourth type, and its friction shapes the pour)
-BED_LEVEL = ("particles.radius_m", "particles.radius_spread", "particles.count", "bin.", "sand_floor.")
-
-PARAM_SCHEMA = {
-    "bounds": F("list", None, doc="[low, high] for a continuous parameter"),
-    "scale": F(str, "linear", choices=("linear", "log")),
-    "levels": F("list", None, doc="discrete values; 'off' switches a model off"),
-    "start": F("any", None, doc="starting value for trial-and-error"),
-    "step": F(float, None, check=positive, doc="first step for trial-and-error"),
-    "unit": F(str, ""),
-}
-
-TARGET_SCHEMA = {
-    "name": F(str, ""),
-    "measure": F(str, required=True, doc="a result key, e.g. angle_deg or draught_N"),
-    "condition": F(str, ""),
-    "mean": F(float, None),
-    "sd": F(float, None, check=positive),
-    "n": F(int, 3, check=positive),
-    "trace": F(str, "", doc="CSV of a recorded trace (x_m, Fx_N, ...)"),
-    "window_m": F("list", None, check=travel_window),
-    "weight": F(float, 1.0, check=positive),
-    "tolerance": F(
-        float,
-        None,
-        check=positive,
-        doc="equivalence margin in the measure's units (default: doe tolerance x sd)",
-    ),
-}
-
-
-def _replicates(v: Any) -> str | None:
-    """Seeds per point: at least one (none for verification), fewer than the gap
-    between the phases' seed ranges."""
-    if isinstance(v, int) and not 0 <= v < MAX_REPLICATES:
-        return f"must be 0-{MAX_REPLICATES - 1} (seed ranges of search and verification must not overlap)"
-    return None
-
-
-DOE_SCHEMA: dict[str, F] = {
-    "name": F(str, ""),
-    "description": F(str, ""),
-    "case": F(str, required=True, doc="path of the case YAML (relative to this file) or a shipped case"),
-    "set": F("any", None, doc="fixed overrides of the case, NAME: value"),
-    "parameters": F("any", None, doc="NAME: {bounds|levels, scale, start, step}"),
-    "conditions": F("any", None, doc="NAME: {case overrides}; default one condition 'default'"),
-    "targets": F("list", None),
-    "design": F(
-        {
-            "kind": F(str, "lhs", choices=("none", "table", "factorial", "lhs", "sobol", "oat")),
-            "runs": F(int, 0, check=nonneg, doc="points for lhs/sobol (0: 2 x parameters + 2)"),
-            "levels": F(int, 3, check=positive, doc="levels per continuous parameter (factorial)"),
-            "table": F("list", None, doc="explicit points, a list of NAME: value mappings"),
-            "seed": F(int, 0),
-        }
-    ),
-    "optimiser": F(
-        {
-            "kind": F(str, "surrogate", choices=("none", "trial_and_error", "surrogate")),
-            "replicates": F(
-                int, 1, check=lambda v: positive(v) or _replicates(v), doc="seeds per evaluated point"
-            ),
-            "verify_replicates": F(
-                int, 3, check=_replicates, doc="fresh seeds at the declared point before it is trusted"
-            ),
-            "max_verify_replicates": F(
-                int,
-                0,
-                check=_replicates,
-                doc="most verification seeds an undecided test may grow to (0: 4 x verify)",
-            ),
-            "seed": F(int, 0),
-            "batch": F(int, 0, check=nonneg, doc="points asked at once (0: = jobs)"),
-            "settings": F("any", None, doc="overrides of optimisers.SurrogateSettings, NAME: value"),
-        }
-    ),
-    "budget": F(int, 30, check=positive, doc="most simulations to start (replicates included)"),
-    "tolerance": F(
-        float, 2.0, check=positive, doc="declare when |sim - target| <= tolerance x combined scatter"
-    ),
-    "jobs": F(int, 1, check=positive, doc="simulations at once"),
-    "np": F(int, 1, check=positive, doc="MPI ranks per simulation"),
-    "diagnosis": F("any", None, doc="overrides of calib.diagnosis.DiagnosisSettings, NAME: value"),
-    "validation": F(
-        {
-            "conditions": F("any", None),
-            "targets": F("list", None),
-            "replicates": F(int, 3, check=positive),
-        }
-    ),
-}
-
-
-@dataclass
-class Doe:
-    source: Path
-    name: str
-    case: Case
-    parameters: list[Parameter]
-    conditions: dict[str, dict[str, Any]]
-    targets: list[Target]
-    design: dict[str, Any]
-    optimiser: dict[str, Any]
-    budget: int
-    tolerance: float
-    jobs: int
-    np: int
-    validation_conditions: dict[str, dict[str, Any]] = field(default_factory=dict)
-    validation_targets: list[Target] = field(default_factory=list)
-    validation_replicates: int = 3
-    diagnosis: dict[str, Any] = field(default_factory=dict)  # DiagnosisSettings overrides
-    diagnosis_line: int | None = None
-    parameter_lines: dict[str, int | None] = field(default_factory=dict)  # doe.yaml line of each
-    preflighted: bool = False  # its decks were checked (simulation.preflight_doe); subsets inherit it
-
-    def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
-        """The case of one run: base case + condition + parameters + replicate seed."""
-        values = {**self.all_conditions()[condition], **params, "particles.seed": replicate}
-        return apply_overrides(self.case, values)
-
-    def bed_case_for(self, condition: str, replicate: int, params: dict[str, Any] | None = None) -> Case:
-        """The case whose bed a run starts from: pass-level parameters (E, friction,
-        density...) are left at the base values, so all trials of a condition and
-        replicate share one settled bed; bed-level ones (particle size and count, PSD,
-        bin) make their own bed, since a restart fixes the particles."""
-        bed_level = {k: v for k, v in expand(params or {}).items() if resolve_name(k).startswith(BED_LEVEL)}
-        return apply_overrides(
-            self.case, {**self.all_conditions()[condition], **bed_level, "particles.seed": replicate}
-        )
-
-    def all_conditions(self) -> dict[str, dict[str, Any]]:
-        return {**self.conditions, **self.validation_conditions}
-
-    def subset(
-        self,
-        name: str,
-        conditions: list[str],
-        *,
-        parameters: list[Parameter] | None = None,
-        targets: list[Target] | None = None,
-        design: dict[str, Any] | None = None,
-        optimiser: dict[str, Any] | None = None,
-        budget: int | None = None,
-    ) -> Doe:
-        """A derived campaign on this doe's case, such as a diagnosis's signature runs or
-        its re-calibration.
-
-        ``conditions`` are chosen among this doe's (fitting or validation) conditions;
-        ``parameters`` must name case keys; ``targets`` must sit on those conditions and
-        be measures of the case's test. ``design`` and ``optimiser`` are validated and
-        completed with defaults exactly as a doe.yaml's sections are. The budget
-        defaults to one run per table point, condition and replicate. Raises
-        ConfigError naming the first thing that is wrong."""
-        known = self.all_conditions()
-        unknown = [c for c in conditions if c not in known]
-        if unknown or not conditions:
-            raise ConfigError(f"{name}: unknown or no conditions {unknown}; defined: {', '.join(known)}")
-        parameters = list(parameters or [])
-        for p in parameters:
-            _check_case_path(p.name, self.source, {}, f"{name}.parameters.{p.name}", None)
-        targets = list(targets or [])
-        for t in targets:
-            if t.condition not in conditions or t.measure not in MEASURES_BY_TEST[self.case.test]:
-                raise ConfigError(
-                    f"{name}: target {t.name} ({t.measure} at {t.condition}) is not a measure of a "
-                    f"{self.case.test} test on one of the conditions {', '.join(conditions)}"
-                )
-        sections = validate(
-            {"design": design or {"kind": "none"}, "optimiser": optimiser or {"kind": "none"}},
-            {"design": DOE_SCHEMA["design"], "optimiser": DOE_SCHEMA["optimiser"]},
-            self.source,
-            f"{name}.",
-        )
-        opt = sections["optimiser"]
-        if opt["kind"] != "none" and not targets:
-            raise ConfigError(f"{name}: an optimiser needs at least one target")
-        rows = len(sections["design"]["table"] or []) or 1
-        return replace(
-            self,
-            name=name,
-            parameters=parameters,
-            conditions={c: known[c] for c in conditions},
-            targets=targets,
-            design=sections["design"],
-            optimiser=opt,
-            budget=budget or rows * len(conditions) * opt["replicates"],
-            validation_conditions={},
-            validation_targets=[],
-        )
+from calib.space import Parameter, Target
 
 
 def _err(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) -> ConfigError:
     lines = getattr(raw, "lines", {})
     line = lines.get(subkey) if subkey is not None else getattr(raw, "line", None)
     return ConfigError(msg, path, line or getattr(raw, "line", None), key)
-
-
-def _check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) -> None:
-    if name in GROUP_ALIASES:
-        return
-    target = resolve_name(name)
-    parts = target.split(".")
-    ok = (
-        len(parts) == 2
-        and parts[0] in CASE_SCHEMA
-        and isinstance(CASE_SCHEMA[parts[0]].kind, dict)
-        and parts[1] in CASE_SCHEMA[parts[0]].kind
-    )
-    if not ok:
-        raise ConfigError(
-            "not a case parameter"
-            + did_you_mean(name, parameter_names())
-            + "; use an alias (E, mu_r, mu_s, mu_tool, ...) or section.key",
-            path,
-            line_of,
-            key,
-        )
 
 
 def _mapping(raw: Any, path: Path, key: str) -> dict:
@@ -270,7 +41,7 @@ def _mapping(raw: Any, path: Path, key: str) -> dict:
 def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
     m = _mapping(raw, path, key)
     for name in m:
-        _check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
+        check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
     return dict(m)
 
 
@@ -433,7 +204,7 @@ def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str,
 
 def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
     key = f"parameters.{name}"
-    _check_case_path(name, path, praw, key, praw.lines.get(name))
+    check_case_path(name, path, praw, key, praw.lines.get(name))
     p = validate(spec, PARAM_SCHEMA, path, key + ".")
     if (p["bounds"] is None) == (p["levels"] is None):
         raise _err("give either bounds: [low, high] or levels: [...]", spec, key, path)
@@ -572,7 +343,7 @@ def _check_table(design: dict, params: list[Parameter], raw: Any, path: Path) ->
             raise _err("each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path)
         for k in row:
             if k not in names:
-                _check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
+                check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
         missing = [p.name for p in params if p.name not in row and p.path not in row]
         if missing:
             raise _err(

@@ -1,0 +1,131 @@
+"""doe.yaml's schema: the keys of each section, their types, defaults and checks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from calib.config import (
+    CASE_SCHEMA,
+    GROUP_ALIASES,
+    F,
+    nonneg,
+    parameter_names,
+    positive,
+    resolve_name,
+    travel_window,
+)
+from calib.errors import ConfigError, did_you_mean
+from calib.space import MAX_REPLICATES
+
+PARAM_SCHEMA = {
+    "bounds": F("list", None, doc="[low, high] for a continuous parameter"),
+    "scale": F(str, "linear", choices=("linear", "log")),
+    "levels": F("list", None, doc="discrete values; 'off' switches a model off"),
+    "start": F("any", None, doc="starting value for trial-and-error"),
+    "step": F(float, None, check=positive, doc="first step for trial-and-error"),
+    "unit": F(str, ""),
+}
+
+TARGET_SCHEMA = {
+    "name": F(str, ""),
+    "measure": F(str, required=True, doc="a result key, e.g. angle_deg or draught_N"),
+    "condition": F(str, ""),
+    "mean": F(float, None),
+    "sd": F(float, None, check=positive),
+    "n": F(int, 3, check=positive),
+    "trace": F(str, "", doc="CSV of a recorded trace (x_m, Fx_N, ...)"),
+    "window_m": F("list", None, check=travel_window),
+    "weight": F(float, 1.0, check=positive),
+    "tolerance": F(
+        float,
+        None,
+        check=positive,
+        doc="equivalence margin in the measure's units (default: doe tolerance x sd)",
+    ),
+}
+
+
+def _replicates(v: Any) -> str | None:
+    """Seeds per point: at least one (none for verification), fewer than the gap
+    between the phases' seed ranges."""
+    if isinstance(v, int) and not 0 <= v < MAX_REPLICATES:
+        return f"must be 0-{MAX_REPLICATES - 1} (seed ranges of search and verification must not overlap)"
+    return None
+
+
+DOE_SCHEMA: dict[str, F] = {
+    "name": F(str, ""),
+    "description": F(str, ""),
+    "case": F(str, required=True, doc="path of the case YAML (relative to this file) or a shipped case"),
+    "set": F("any", None, doc="fixed overrides of the case, NAME: value"),
+    "parameters": F("any", None, doc="NAME: {bounds|levels, scale, start, step}"),
+    "conditions": F("any", None, doc="NAME: {case overrides}; default one condition 'default'"),
+    "targets": F("list", None),
+    "design": F(
+        {
+            "kind": F(str, "lhs", choices=("none", "table", "factorial", "lhs", "sobol", "oat")),
+            "runs": F(int, 0, check=nonneg, doc="points for lhs/sobol (0: 2 x parameters + 2)"),
+            "levels": F(int, 3, check=positive, doc="levels per continuous parameter (factorial)"),
+            "table": F("list", None, doc="explicit points, a list of NAME: value mappings"),
+            "seed": F(int, 0),
+        }
+    ),
+    "optimiser": F(
+        {
+            "kind": F(str, "surrogate", choices=("none", "trial_and_error", "surrogate")),
+            "replicates": F(
+                int, 1, check=lambda v: positive(v) or _replicates(v), doc="seeds per evaluated point"
+            ),
+            "verify_replicates": F(
+                int, 3, check=_replicates, doc="fresh seeds at the declared point before it is trusted"
+            ),
+            "max_verify_replicates": F(
+                int,
+                0,
+                check=_replicates,
+                doc="most verification seeds an undecided test may grow to (0: 4 x verify)",
+            ),
+            "seed": F(int, 0),
+            "batch": F(int, 0, check=nonneg, doc="points asked at once (0: = jobs)"),
+            "settings": F("any", None, doc="overrides of optimisers.SurrogateSettings, NAME: value"),
+        }
+    ),
+    "budget": F(int, 30, check=positive, doc="most simulations to start (replicates included)"),
+    "tolerance": F(
+        float, 2.0, check=positive, doc="declare when |sim - target| <= tolerance x combined scatter"
+    ),
+    "jobs": F(int, 1, check=positive, doc="simulations at once"),
+    "np": F(int, 1, check=positive, doc="MPI ranks per simulation"),
+    "diagnosis": F("any", None, doc="overrides of calib.diagnosis.DiagnosisSettings, NAME: value"),
+    "validation": F(
+        {
+            "conditions": F("any", None),
+            "targets": F("list", None),
+            "replicates": F(int, 3, check=positive),
+        }
+    ),
+}
+
+
+def check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) -> None:
+    """A parameter or override name must be an alias or a case's section.key."""
+    if name in GROUP_ALIASES:
+        return
+    target = resolve_name(name)
+    parts = target.split(".")
+    ok = (
+        len(parts) == 2
+        and parts[0] in CASE_SCHEMA
+        and isinstance(CASE_SCHEMA[parts[0]].kind, dict)
+        and parts[1] in CASE_SCHEMA[parts[0]].kind
+    )
+    if not ok:
+        raise ConfigError(
+            "not a case parameter"
+            + did_you_mean(name, parameter_names())
+            + "; use an alias (E, mu_r, mu_s, mu_tool, ...) or section.key",
+            path,
+            line_of,
+            key,
+        )

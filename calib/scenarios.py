@@ -82,12 +82,44 @@ def make_recordings(
     """Run the truth of ``scenario`` at every condition of ``doe`` on ``beds``; write
     ``out/recordings.csv`` and return its path. ``prep`` are the lab's own case
     differences (bed preparation), applied to the truth only."""
-    pile = doe.case.test == "angle_of_repose"
-    spec = (PILE_SCENARIOS if pile else SCENARIOS)[scenario]
-    out = Path(out)
-    rng = np.random.default_rng(seed)
-    jobs_list = [(c, b) for c in doe.conditions for b in beds]
-    truth_set = {**(prep or {}), **spec.get("set", {})}
+    return make_recording_set(doe, [scenario], {scenario: Path(out)}, noise_N, seed, beds, prep, jobs)[
+        scenario
+    ]
+
+
+def make_recording_set(
+    doe: Doe,
+    scenarios: list[str],
+    outs: dict[str, Path],
+    noise_N: float = 1.5,
+    seed: int = 0,
+    beds: tuple[int, ...] = TRUTH_SEEDS,
+    prep: dict[str, Any] | None = None,
+    jobs: int = 1,
+) -> dict[str, Path]:
+    """:func:`make_recordings` for several scenarios at once, each written to
+    ``outs[scenario]/recordings.csv``. Scenarios whose truth decks are the same (the
+    measurement-chain ones, the drift and the null differ only after the simulation)
+    share one set of truth runs, simulated once in the first one's folder."""
+    spec_of = PILE_SCENARIOS if doe.case.test == "angle_of_repose" else SCENARIOS
+    groups: dict[str, list[str]] = {}
+    for name in scenarios:
+        truth_set = {**(prep or {}), **spec_of[name].get("set", {})}
+        groups.setdefault(repr(sorted(truth_set.items())), []).append(name)
+    paths = {}
+    for members in groups.values():
+        first = members[0]
+        truth_set = {**(prep or {}), **spec_of[first].get("set", {})}
+        results = _truth_runs(doe, truth_set, Path(outs[first]), beds, jobs)
+        for name in members:
+            paths[name] = _write_recordings(doe, spec_of[name], results, Path(outs[name]), noise_N, seed)
+    return paths
+
+
+def _truth_runs(
+    doe: Doe, truth_set: dict[str, Any], out: Path, beds: tuple[int, ...], jobs: int
+) -> list[tuple[str, int, Any]]:
+    """The truth simulated at every condition on every bed: (condition, bed, SimResult)."""
 
     def one(item: tuple[str, int]) -> tuple[str, int, Any]:
         cond, bed = item
@@ -98,9 +130,18 @@ def make_recordings(
         return cond, bed, res
 
     with ThreadPoolExecutor(max_workers=jobs) as ex:
-        results = list(ex.map(one, jobs_list))
+        return list(ex.map(one, [(c, b) for c in doe.conditions for b in beds]))
+
+
+def _write_recordings(
+    doe: Doe, spec: dict[str, Any], results: list[tuple[str, int, Any]], out: Path, noise_N: float, seed: int
+) -> Path:
+    """A lab's file from the truth runs: a per-pour table for a pile; for a tool pass the
+    force traces with an approach stretch, the scenario's measurement chain, its drift
+    and sensor noise (``noise_N``, from ``seed``)."""
+    out.mkdir(parents=True, exist_ok=True)
     path = out / "recordings.csv"
-    if pile:
+    if doe.case.test == "angle_of_repose":
         # a lab's per-pour sheet: the angle, the pile's height and base radius, and the
         # weighed fill's bulk density where the deck weighs it
         cols = ("angle_deg", "pile_height_m", "base_radius_m", "fill_bulk_density_kg_m3")
@@ -110,6 +151,7 @@ def make_recordings(
         ]
         pd.DataFrame(rows).to_csv(path, index=False, float_format="%.6g")
         return path
+    rng = np.random.default_rng(seed)
     frames = []
     for cond, bed, res in results:
         speed = doe.case_for(cond, {}, bed)["tool"]["speed_m_s"]

@@ -228,3 +228,26 @@ def test_doe_diagnosis_section(tmp_path):
     assert e.value.line == src.count("\n") + 1
     p.write_text(src + "diagnosis: {bic_margin: 4}\n")
     assert load_doe(p).diagnosis == {"bic_margin": 4}
+
+
+def test_scenarios_that_differ_after_the_simulation_share_their_truth_runs(tmp_path, monkeypatch):
+    import types
+
+    from calib import scenarios
+
+    calls = []
+
+    def fake_simulate(case, out_dir, beds_dir=None, **_):
+        calls.append(case["sand_tool"]["friction"])
+        x = np.linspace(0.0, 0.2, 50)
+        trace = pd.DataFrame({"t_s": x / 0.2, "x_m": x, "Fx_N": 20.0 + 0 * x, "Fz_N": -5.0 + 0 * x})
+        return types.SimpleNamespace(ok=True, trace=trace, outcome=None, measures={})
+
+    monkeypatch.setattr(scenarios, "simulate", fake_simulate)
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    names = ["none", "sensor_offset", "tool_friction"]
+    paths = scenarios.make_recording_set(doe, names, {s: tmp_path / s for s in names})
+    runs = len(doe.conditions) * len(scenarios.TRUTH_SEEDS)
+    assert len(calls) == 2 * runs and calls.count(0.8) == runs  # none and the offset: one set
+    none, off = (pd.read_csv(paths[s]) for s in ("none", "sensor_offset"))
+    assert (off.Fx_N - none.Fx_N).median() == pytest.approx(12.0)  # the same runs, the same noise

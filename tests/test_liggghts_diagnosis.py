@@ -14,7 +14,7 @@ import pytest
 from calib.diagnosis import DiagnosisSettings, diagnose
 from calib.doe import load_doe
 from calib.resources import cases_dir
-from calib.scenarios import make_recordings
+from calib.scenarios import make_recording_set
 
 pytestmark = pytest.mark.liggghts
 
@@ -35,7 +35,9 @@ def truths(tmp_path_factory):
     """Recordings of the diagnosis bin: a 12 N load-cell offset, and no effect at all."""
     doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
     root = tmp_path_factory.mktemp("truth")
-    return {s: make_recordings(doe, s, root / s) for s in ("sensor_offset", "none")}
+    # one set of truth runs: the offset is applied to the null's traces after the simulation
+    names = ["sensor_offset", "none"]
+    return make_recording_set(doe, names, {s: root / s for s in names})
 
 
 def baseline():

@@ -22,8 +22,16 @@ from scipy.integrate import trapezoid
 _BATCHES = 10  # batch-means batches for the standard error of a steady mean
 
 # Part of every run's identity (calib.store.run_key): raise it when a measure changes
-# what it returns, so that stored results are not reused as if current.
+# what it returns, so that stored results are not reused as if current. A change that
+# only one lab test measures raises that test's entry instead, so the other tests' stored
+# runs (hours of them) keep their keys.
 MEASURES_VERSION = 3  # 3: the furrow against the same bed before the pass, per y column
+MEASURES_VERSION_BY_TEST = {"plough": 4}  # 4: both furrow profiles on one grid
+
+
+def measures_version(test: str) -> int:
+    """The version of the measures a run of lab test ``test`` is read with."""
+    return MEASURES_VERSION_BY_TEST.get(test, MEASURES_VERSION)
 
 
 def _require(df: pd.DataFrame, cols: tuple[str, ...], what: str) -> None:

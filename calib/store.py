@@ -90,9 +90,10 @@ def run_key(case: Case) -> str:
     """The identity of a run: sha256 of everything that decides its result: the case's
     values that differ from the defaults, the rendered decks and meshes (a template or STL
     change reruns), the LIGGGHTS build and the version of calib's measures (a docs change
-    does not rerun). A changed default that decides a measure must raise MEASURES_VERSION;
-    one that decides a deck shows in the deck digest."""
-    from calib.measures import MEASURES_VERSION
+    does not rerun). A changed default that decides a measure must raise MEASURES_VERSION
+    (or its test's entry in MEASURES_VERSION_BY_TEST); one that decides a deck shows in
+    the deck digest."""
+    from calib.measures import measures_version
     from calib.runner import liggghts_version
     from calib.simulation import input_digest
 
@@ -104,7 +105,7 @@ def run_key(case: Case) -> str:
             "case": stated,
             "decks": input_digest(case),
             "liggghts": liggghts_version(),
-            "measures": MEASURES_VERSION,
+            "measures": measures_version(case.test),
         },
         sort_keys=True,
         default=str,

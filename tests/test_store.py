@@ -152,3 +152,12 @@ def test_fields_that_became_required_keep_old_run_keys():
     assert "friction" not in stated.get("sand_sand", {})
     stated = _stated(c.with_values({"E": 2.0e6}).data, CASE_SCHEMA)
     assert stated["material"]["youngs_modulus_Pa"] == 2.0e6
+
+
+def test_a_measure_of_one_test_reruns_only_that_test(monkeypatch):
+    from calib import measures
+
+    pile, plough = load_case(CASES / "smoke" / "aor.yaml"), load_case(CASES / "smoke" / "plough.yaml")
+    keys = run_key(pile), run_key(plough)
+    monkeypatch.setitem(measures.MEASURES_VERSION_BY_TEST, "plough", 99)
+    assert run_key(pile) == keys[0] and run_key(plough) != keys[1]

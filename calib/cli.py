@@ -278,8 +278,8 @@ def run(
         if jobs < 0:
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
         fixed = {**_params_from(params_from), **_overrides(set_)}
-        only = [c.strip() for c in conditions.split(",")] if conditions else None
-        vonly = [c.strip() for c in validate.split(",")] if validate else None
+        only = _comma_list(conditions)
+        vonly = _comma_list(validate)
         doe = load_doe(
             doe_file,
             case=case,
@@ -307,6 +307,11 @@ def run(
             err=True,
         )
         raise typer.Exit(1)
+
+
+def _comma_list(text: str | None) -> list[str] | None:
+    """A comma-separated option as names (None when not given)."""
+    return [c.strip() for c in text.split(",")] if text else None
 
 
 def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) -> None:
@@ -442,8 +447,8 @@ def diagnose(
         if calibrate and doe.parameters:
             res = run_campaign(doe, out / "calibration", quiet=quiet)
             doe = load_doe(doe_file, case=case, fixed={**fixed, **(res.best_point or {})})
-        names = [c.strip() for c in candidates.split(",")] if candidates else None
-        held = [c.strip() for c in held_out.split(",")] if held_out else None
+        names = _comma_list(candidates)
+        held = _comma_list(held_out)
         result = run_diag(
             doe,
             measured,

@@ -102,15 +102,13 @@ def make_recording_set(
     measurement-chain ones, the drift and the null differ only after the simulation)
     share one set of truth runs, simulated once in the first one's folder."""
     spec_of = PILE_SCENARIOS if doe.case.test == "angle_of_repose" else SCENARIOS
-    groups: dict[str, list[str]] = {}
+    groups: dict[str, tuple[dict[str, Any], list[str]]] = {}
     for name in scenarios:
         truth_set = {**(prep or {}), **spec_of[name].get("set", {})}
-        groups.setdefault(repr(sorted(truth_set.items())), []).append(name)
+        groups.setdefault(repr(sorted(truth_set.items())), (truth_set, []))[1].append(name)
     paths = {}
-    for members in groups.values():
-        first = members[0]
-        truth_set = {**(prep or {}), **spec_of[first].get("set", {})}
-        results = _truth_runs(doe, truth_set, Path(outs[first]), beds, jobs)
+    for truth_set, members in groups.values():
+        results = _truth_runs(doe, truth_set, Path(outs[members[0]]), beds, jobs)
         for name in members:
             paths[name] = _write_recordings(doe, spec_of[name], results, Path(outs[name]), noise_N, seed)
     return paths

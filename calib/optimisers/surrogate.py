@@ -166,10 +166,10 @@ class SurrogateOptimiser(_Base):
         seeds = [v for _, v in self.obs[self._verify_start :] if v is not None] if done else []
         for t in self.targets:
             gp, delta = self.gps[t.name], t.margin(self.k)
+            seen = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
             if self.settings.equivalence == "model":
                 mu, sd = gp.mean_sd(u[None])
                 # the seeds run so far may say the point is noisier than the model thinks
-                seen = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
                 widen = local_noise_inflation(seen, gp.noise_sd)
                 extra = seeds_for_model_test(
                     float(mu[0]) - t.mean,
@@ -182,8 +182,7 @@ class SurrogateOptimiser(_Base):
                 need = None if extra is None else done + extra
             else:
                 # after a look the test statistic is the seeds' own mean; before, the model's
-                iv = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
-                diff = iv.diff if iv is not None else float(gp.predict(u[None])[0][0]) - t.mean
+                diff = seen.diff if seen is not None else float(gp.predict(u[None])[0][0]) - t.mean
                 need = seeds_for_seed_test(diff, gp.noise_sd, delta, self.settings.verify_power)
             if need is None:
                 return None

@@ -5,7 +5,8 @@ For each scenario of calib.scenarios: truth runs of the small diagnosis bin
 (cases/diagnosis) at three depths, on beds the diagnosis never uses and with the lab's own
 bed preparation (``--prep``, by default a fill friction of 0.4 against the model's 0.3),
 an approach stretch and sensor noise; then the diagnosis from the baseline model, which
-lacks the effect. Only the recordings CSV passes from one to the other. The pile
+lacks the effect. Only the recordings CSV passes from one to the other. Scenarios whose
+truth decks are the same (the sensor ones and the null) share one set of truth runs. The pile
 scenarios do the same with the smoke angle-of-repose case and per-pour tables.
 
 Every diagnosis of one model shares a cache, so the first pays for the baseline and the
@@ -29,15 +30,21 @@ from pathlib import Path
 from calib.diagnosis import diagnose
 from calib.doe import load_doe
 from calib.resources import cases_dir
-from calib.scenarios import PILE_SCENARIOS, SCENARIOS, make_recordings
+from calib.scenarios import PILE_SCENARIOS, SCENARIOS, make_recording_set
 
 LAB_PREP = {"bin.fill_friction": 0.4}
 
 
-def run(doe, scen: str, out: Path, args, prep) -> dict:
+def record(doe, scens: list[str], out: Path, args, prep) -> None:
+    """The truth recordings of ``scens`` not yet written, into ``out/<scenario>/truth``:
+    scenarios whose truth decks are the same share one set of truth runs."""
+    todo = [s for s in scens if not (out / s / "truth" / "recordings.csv").is_file()]
+    if todo:
+        make_recording_set(doe, todo, {s: out / s / "truth" for s in todo}, prep=prep, jobs=args.jobs)
+
+
+def run(doe, scen: str, out: Path, args) -> dict:
     rec = out / "truth" / "recordings.csv"
-    if not rec.is_file():
-        rec = make_recordings(doe, scen, out / "truth", prep=prep, jobs=args.jobs)
     t0 = time.monotonic()
     res = diagnose(
         doe, rec, out / "diagnosis", replicates=args.replicates, jobs=args.jobs, cache=args.out / "cache"
@@ -87,15 +94,17 @@ def main() -> None:
         "bin": load_doe(cases_dir() / "diagnosis" / "doe.yaml"),
         "pile": load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml"),
     }
-    rows = []
     for model, scen in plan:
         if scen not in (SCENARIOS if model == "bin" else PILE_SCENARIOS):
             known = SCENARIOS if model == "bin" else PILE_SCENARIOS
             raise SystemExit(f"unknown {model} scenario {scen}; known: {', '.join(known)}")
-        row = {
-            "model": model,
-            **run(does[model], scen, args.out / model / scen, args, prep if model == "bin" else {}),
-        }
+    for model in does:
+        scens = [s for m, s in plan if m == model]
+        if scens:
+            record(does[model], scens, args.out / model, args, prep if model == "bin" else {})
+    rows = []
+    for model, scen in plan:
+        row = {"model": model, **run(does[model], scen, args.out / model / scen, args)}
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -276,7 +276,7 @@ class Campaign:
         if cfg["kind"] == "surrogate":
             try:
                 SurrogateSettings.from_mapping(cfg.get("settings"))
-            except (KeyError, TypeError) as exc:
+            except (KeyError, TypeError, ValueError) as exc:
                 known = ", ".join(SurrogateSettings.__dataclass_fields__)
                 raise ConfigError(
                     f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"

@@ -16,6 +16,7 @@ from calib.optimisers.equivalence import (
     combine,
     local_noise_inflation,
     model_interval,
+    noise_upper_bound,
     seed_interval,
 )
 
@@ -68,6 +69,27 @@ def test_seeds_noisier_than_the_model_widen_its_interval_and_never_narrow_it():
     assert local_noise_inflation(noisy, 0.0) == 1.0  # no model noise to compare with
 
 
+def test_a_noise_level_from_few_spare_runs_is_taken_at_its_upper_bound():
+    # the case that declared falsely on LIGGGHTS (pile_two, optimiser seed 3, 12 runs):
+    # the GP put the angle's noise at 0.46 deg on 5 spare runs, three seeds scattered
+    # 0.44, the point's true scatter was 1.53. Pooled over 7 df, the 90 % bound is 1.57x
+    seen = seed_interval(np.array([22.0, 22.44, 22.88]), 22.0, 1.0)  # sd 0.44
+    assert seen is not None
+    pooled = math.sqrt((5 * 0.46**2 + 2 * 0.44**2) / 7)
+    bound = noise_upper_bound(seen, 0.46, 5, 0.9)
+    assert bound == pytest.approx(pooled * math.sqrt(7 / stats.chi2.ppf(0.1, 7)))
+    assert local_noise_inflation(seen, 0.46, 5, 0.9) == pytest.approx(bound / 0.46)
+    assert bound / 0.46 > 1.5
+    assert local_noise_inflation(seen, 0.46) == 1.0  # the seeds' sd alone would not widen
+    # a noise level from many spare runs is known well: the bound is close to it
+    assert noise_upper_bound(seen, 0.46, 60, 0.9) < 1.2 * 0.46
+    # a locally noisier point still widens by its seeds' own ratio
+    noisy = seed_interval(np.array([20.0, 23.0, 26.0]), 22.0, 4.0)  # sd 3.0
+    assert local_noise_inflation(noisy, 1.5, 60, 0.9) == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="local_noise_confidence"):
+        SurrogateSettings(local_noise_confidence=1.0)
+
+
 def test_a_locally_noisier_response_gets_a_wider_verdict():
     # noise 1.0 over most of the box but 3.0 near the target: the recorded test must show
     # the widening and use the seeds' scatter
@@ -88,7 +110,7 @@ def test_a_locally_noisier_response_gets_a_wider_verdict():
             for _ in range(a.replicates):
                 opt.tell(a.point, {"angle": f(a.point["mu_r"])})
     rec = opt.verifications[0]["targets"]["angle"]
-    assert rec["noise_inflation"] == pytest.approx(max(1.0, rec["sd"] / rec["model_noise_sd"]))
+    assert rec["noise_inflation"] >= max(1.0, rec["sd"] / rec["model_noise_sd"])
     assert rec["noise_inflation"] > 1.0
 
 

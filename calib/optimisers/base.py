@@ -39,7 +39,10 @@ class SurrogateSettings:
     for as many seeds as its test needs to pass with probability ``verify_power`` if the
     model's predicted miss is right, and is not started (or not grown) when that is more
     than the doe's ``max_verify_replicates``; nor is it started before the model's mean
-    plus ``verify_trigger_sd`` of its posterior sd lies inside every target's margin."""
+    plus ``verify_trigger_sd`` of its posterior sd lies inside every target's margin.
+    Under 'model' evidence the interval widens where the seeds scatter more than the
+    GP's noise level, or where that level's ``local_noise_confidence`` upper bound (the
+    GP's spare runs pooled with the seeds; 0: no bound) exceeds it."""
 
     length_scale_bounds: tuple[float, float] = (0.08, 4.0)
     signal_variance_bounds: tuple[float, float] = (1e-3, 10.0)
@@ -59,8 +62,13 @@ class SurrogateSettings:
     equivalence: str = "model"
     verify_power: float = 0.5
     verify_trigger_sd: float = 1.0
+    local_noise_confidence: float = 0.9
 
     CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {"equivalence": ("seeds", "model")}
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.local_noise_confidence < 1:
+            raise ValueError(f"local_noise_confidence: {self.local_noise_confidence!r} is not in [0, 1)")
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any] | None) -> SurrogateSettings:

@@ -11,8 +11,9 @@ lies inside +-margin. Two sources of that interval:
   fewer fresh seeds are needed; the verification seeds must still not contradict it
   (:func:`combine`), which guards against a model that smooths over a local miss, and
   where they scatter more than the model's single noise level says, the model's interval
-  widens in proportion (:func:`local_noise_inflation`): one noise level for the whole box
-  is too confident where the response is locally noisier.
+  widens in proportion (:func:`local_noise_inflation`): one noise level for the whole
+  box is too confident where the response is locally noisier, and the level itself is
+  an estimate, so the interval is taken at its upper confidence bound.
 
 Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
 """
@@ -87,15 +88,40 @@ def model_interval(
     return Interval(float(mean - target), half, margin, n_runs, df, float(sd))
 
 
-def local_noise_inflation(seeds: Interval | None, noise_sd: float) -> float:
-    """The factor (>= 1) by which the model's posterior sd at the point is widened: the
-    verification seeds' own scatter over the model's noise level, when larger. The mean's
-    posterior variance near the data scales with the noise variance, so a point whose
-    seeds scatter 1.3x the box-wide noise gets a 1.3x wider interval. Only widens: a
-    test that passes must pass on the noisier of the two readings (1.0 below 2 seeds)."""
-    if seeds is None or not (math.isfinite(noise_sd) and noise_sd > 0 and math.isfinite(seeds.sd)):
+def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, confidence: float) -> float:
+    """One run's scatter at its one-sided upper confidence bound, in the measure's units:
+    the model's noise level (``noise_df`` degrees of freedom, its spare runs) pooled with
+    the verification seeds' variance (n - 1 more), times sqrt(df / chi2_(1-confidence)(df))
+    over the pooled df. A GP fitted on a dozen runs can take part of the noise for signal
+    (on the pile deck it once put 0.46 deg for a true 1.53), and three seeds that happen
+    to agree do not show otherwise: the bound says how noisy the point may still be."""
+    df = max(noise_df, 0.0) + (seeds.df if seeds is not None else 0.0)
+    if df <= 0 or confidence <= 0:
+        return noise_sd
+    var = max(noise_df, 0.0) * noise_sd**2 + (seeds.df * seeds.sd**2 if seeds is not None else 0.0)
+    return math.sqrt(var / df) * math.sqrt(df / float(stats.chi2.ppf(1 - confidence, df)))
+
+
+def local_noise_inflation(
+    seeds: Interval | None, noise_sd: float, noise_df: float = 0.0, confidence: float = 0.0
+) -> float:
+    """The factor (>= 1) by which the model's posterior sd at the point is widened, the
+    larger of two readings over the model's noise level ``noise_sd``:
+
+    * the verification seeds' own sd: one noise level for the whole box is too confident
+      where the response is locally noisier;
+    * the pooled noise's upper confidence bound (:func:`noise_upper_bound`, with the
+      model's ``noise_df`` and the seeds'; ``confidence`` 0 leaves it out): the noise
+      level is itself an estimate, poor when few runs are spare.
+
+    The mean's posterior variance near the data scales with the noise variance, so a
+    point that may be 1.3x as noisy gets a 1.3x wider interval. Only widens: a test that
+    passes must pass on the noisier reading (1.0 without a model noise to compare with)."""
+    if not (math.isfinite(noise_sd) and noise_sd > 0):
         return 1.0
-    return max(1.0, seeds.sd / noise_sd)
+    local = seeds.sd / noise_sd if seeds is not None and math.isfinite(seeds.sd) else 1.0
+    bound = noise_upper_bound(seeds, noise_sd, noise_df, confidence) / noise_sd
+    return max(1.0, local, bound)
 
 
 def combine(model: Interval, seeds: Interval | None) -> str:

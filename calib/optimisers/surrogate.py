@@ -170,7 +170,9 @@ class SurrogateOptimiser(_Base):
             if self.settings.equivalence == "model":
                 mu, sd = gp.mean_sd(u[None])
                 # the seeds run so far may say the point is noisier than the model thinks
-                widen = local_noise_inflation(seen, gp.noise_sd)
+                widen = local_noise_inflation(
+                    seen, gp.noise_sd, gp.spare_runs, self.settings.local_noise_confidence
+                )
                 extra = seeds_for_model_test(
                     float(mu[0]) - t.mean,
                     float(sd[0]) * widen,
@@ -233,7 +235,9 @@ class SurrogateOptimiser(_Base):
             if fitted:
                 gp = self.gps[t.name]
                 mu, sd = gp.mean_sd(self.u(self._verifying)[None])
-                widen = local_noise_inflation(seeds, gp.noise_sd)
+                widen = local_noise_inflation(
+                    seeds, gp.noise_sd, gp.spare_runs, self.settings.local_noise_confidence
+                )
                 shown = model_interval(
                     float(mu[0]), float(sd[0]) * widen, t.mean, delta, len(gp.y), gp.fitted_terms
                 )

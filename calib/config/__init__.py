@@ -10,29 +10,32 @@ to the typo. The same machinery validates doe.yaml (:mod:`calib.doe`).
 
 - :mod:`.located`: YAML loading that remembers lines;
 - :mod:`.schema`: fields, checks and :func:`validate`;
-- :mod:`.case`: the tests and their measures, the case schema, aliases, :class:`Case`,
-  the geometry checks and overrides.
+- :mod:`.case`: the tests and their measures, the case schema, aliases, :class:`Case`
+  and overrides;
+- :mod:`.checks`: checks across keys (geometry, settings that need each other).
 """
 
 from calib.config.case import (
     ALIASES,
-    BED_PACKING,
     CASE_SCHEMA,
     GROUP_ALIASES,
     MEASURES_BY_TEST,
-    POUR_PACKING,
     TESTS,
     Case,
     apply_overrides,
     case_from_dict,
-    estimated_bed_height_m,
     expand,
-    largest_radius_m,
     load_case,
-    mean_particle_volume_m3,
     parameter_names,
     parse_value,
     resolve_name,
+)
+from calib.config.checks import (
+    BED_PACKING,
+    POUR_PACKING,
+    estimated_bed_height_m,
+    largest_radius_m,
+    mean_particle_volume_m3,
 )
 from calib.config.located import OFF, Located, LocatedList, load_yaml
 from calib.config.schema import (

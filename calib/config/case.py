@@ -1,14 +1,14 @@
-"""The case schema and the Case: the lab tests, their measures, the aliases, the
-geometry checks and ``--set`` overrides (docs/cases.md)."""
+"""The case schema and the Case: the lab tests, their measures, the aliases and
+``--set`` overrides (docs/cases.md); the geometry checks are in :mod:`.checks`."""
 
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from calib.config.checks import check_consistency
 from calib.config.located import load_yaml
 from calib.config.schema import (
     MAX_PARTICLES,
@@ -346,138 +346,6 @@ def resolve_name(name: str) -> str:
     return ALIASES.get(name, name)
 
 
-# the solid fraction that LIGGGHTS's insert/pack reliably reaches in a pour region (random
-# insertion without overlaps: 22.7k spheres in a 0.125 m3 region stopped at 0.33, 3000
-# spheres filled a smoke plough region at 0.30)
-POUR_PACKING = 0.32
-
-
-def mean_particle_volume_m3(p: dict) -> float:
-    """Mean volume (m3) of one particle of the three-size PSD (equal volume fractions)."""
-    r, s = p["radius_m"], p["radius_spread"]
-    radii = [r] if s == 0 else [r * (1 - s), r, r * (1 + s)]
-    # equal volume per size: the number-weighted mean volume is the harmonic mean
-    vols = [4 / 3 * math.pi * x**3 for x in radii]
-    return len(vols) / sum(1 / v for v in vols)
-
-
-BED_PACKING = 0.6  # solid fraction of a settled bed, for estimates before it exists
-
-
-def largest_radius_m(p: dict) -> float:
-    """Radius (m) of the largest particle of the three-size PSD of ``particles`` ``p``."""
-    return p["radius_m"] * (1 + p["radius_spread"])
-
-
-def estimated_bed_height_m(data: dict) -> float:
-    """Bed height (m) a bin test's particles make at a solid fraction of BED_PACKING."""
-    p, b = data["particles"], data["bin"]
-    return p["count"] * mean_particle_volume_m3(p) / (BED_PACKING * b["length_m"] * b["width_m"])
-
-
-def _check_geometry(data: dict, file: Any) -> None:
-    """Particles, containers and pour regions that cannot work, before LIGGGHTS starts."""
-    p = data["particles"]
-    d_max = 2 * largest_radius_m(p)
-    need = p["count"] * mean_particle_volume_m3(p) / POUR_PACKING  # m3 of loose pour
-    if data["test"] == "angle_of_repose":
-        _check_cylinder(data, file, d_max, need)
-    else:
-        _check_bin(data, file, d_max, need)
-
-
-def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
-    """The lifting cylinder: wide enough for the particles, room to pour them."""
-    p = data["particles"]
-    cyl = data["cylinder"]
-    if cyl["inner_diameter_m"] < 3 * d_max:
-        raise ConfigError(
-            f"the largest particle ({d_max * 1000:.3g} mm) is too large for a cylinder of "
-            f"{cyl['inner_diameter_m'] * 1000:.3g} mm: it needs at least 3 diameters; "
-            "use smaller particles or a wider cylinder",
-            file,
-            None,
-            "particles.radius_m",
-        )
-    top = min(cyl["fill_height_m"], cyl["height_m"] - d_max / 2)
-    if top < 2 * d_max:
-        raise ConfigError(
-            f"{cyl['fill_height_m']} m leaves no room to pour particles of {d_max * 1000:.3g} mm "
-            "(at least 2 diameters)",
-            file,
-            None,
-            "cylinder.fill_height_m",
-        )
-    r_in = cyl["inner_diameter_m"] / 2 - d_max / 2 - 0.001
-    room = math.pi * r_in**2 * (top - d_max / 2)
-    if need > room:
-        raise ConfigError(
-            f"{p['count']} particles need about {need * 1e6:.4g} cm3 of pour region, the cylinder "
-            f"holds {room * 1e6:.4g} cm3 up to its fill height: raise cylinder.fill_height_m "
-            "(and height_m) or lower particles.count",
-            file,
-            None,
-            "particles.count",
-        )
-
-
-def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
-    """The bin: room to pour, a bed deeper than the tool, a tool narrower than the bin."""
-    p = data["particles"]
-    b, t = data["bin"], data["tool"]
-    if b["fill_height_m"] < 2 * d_max:
-        raise ConfigError(
-            f"{b['fill_height_m']} m leaves no room to pour particles of {d_max * 1000:.3g} mm",
-            file,
-            None,
-            "bin.fill_height_m",
-        )
-    room = (b["length_m"] - d_max) * (b["width_m"] - d_max) * (b["fill_height_m"] - d_max / 2)
-    if need > room:
-        raise ConfigError(
-            f"{p['count']} particles need about {need:.3g} m3 of pour region, the bin holds "
-            f"{room:.3g} m3 up to bin.fill_height_m: raise it (and box_height_m) or lower particles.count",
-            file,
-            None,
-            "particles.count",
-        )
-    bed = estimated_bed_height_m(data)
-    if t["depth_m"] > bed - d_max:
-        raise ConfigError(
-            f"a tool {t['depth_m']} m deep reaches the floor of a bed about {bed:.3g} m deep "
-            f"({p['count']} particles in {b['length_m']} x {b['width_m']} m): lower tool.depth_m or "
-            "raise particles.count",
-            file,
-            None,
-            "tool.depth_m",
-        )
-    if t["kind"] in ("box", "blade", "mouldboard") and t["width_m"] > b["width_m"] - 2 * d_max:
-        raise ConfigError(
-            f"a tool {t['width_m']} m wide does not fit a bin {b['width_m']} m wide with a particle "
-            "diameter either side: narrow the tool or widen bin.width_m",
-            file,
-            None,
-            "tool.width_m",
-        )
-
-
-def _check_consistency(data: dict, file: Any) -> None:
-    _check_geometry(data, file)
-    if data["contact"]["law"] == "edem" and data["contact"]["yield_strength_Pa"] == OFF:
-        raise ConfigError(
-            "contact.law edem needs contact.yield_strength_Pa (EDEM's Y: k1 = 5 R* Y)",
-            file,
-            None,
-            "contact.yield_strength_Pa",
-        )
-    if data["test"] in ("sandbin", "plough"):
-        rot = data["tool"]["rotate_deg"]
-        if len(rot) != 3 or not all(isinstance(a, (int, float)) and math.isfinite(a) for a in rot):
-            raise ConfigError("expected [rx, ry, rz] in degrees", file, None, "tool.rotate_deg")
-        if data["tool"]["kind"] == "stl" and not data["tool"]["file"]:
-            raise ConfigError("tool.kind is stl but tool.file is empty", file, None, "tool.file")
-
-
 def load_case(path: str | Path) -> Case:
     """Load and validate a case YAML file, or a shipped case by name (``smoke/aor``)."""
     from calib.resources import find_case
@@ -485,13 +353,13 @@ def load_case(path: str | Path) -> Case:
     path = find_case(path)
     raw = load_yaml(path)
     data = validate(raw, CASE_SCHEMA, path)
-    _check_consistency(data, path)
+    check_consistency(data, path)
     return Case(data=data, source=path.resolve())
 
 
 def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     data = validate(raw, CASE_SCHEMA, source)
-    _check_consistency(data, source)
+    check_consistency(data, source)
     return Case(data=data, source=source)
 
 

@@ -36,11 +36,24 @@ LAB_PREP = {"bin.fill_friction": 0.4}
 
 
 def record(doe, scens: list[str], out: Path, args, prep) -> None:
-    """The truth recordings of ``scens`` not yet written, into ``out/<scenario>/truth``:
-    scenarios whose truth decks are the same share one set of truth runs."""
-    todo = [s for s in scens if not (out / s / "truth" / "recordings.csv").is_file()]
+    """The truth recordings of ``scens`` into ``out/<scenario>/truth``, unless one made
+    from the same scenario and bed preparation is there (``scenario.json`` says what
+    made it); scenarios whose truth decks are the same share one set of truth runs."""
+    specs = PILE_SCENARIOS if doe.case.test == "angle_of_repose" else SCENARIOS
+    made = {s: {"scenario": specs[s], "prep": prep} for s in scens}
+
+    def current(s: str) -> bool:
+        d = out / s / "truth"
+        stamp = d / "scenario.json"
+        return (
+            (d / "recordings.csv").is_file() and stamp.is_file() and json.loads(stamp.read_text()) == made[s]
+        )
+
+    todo = [s for s in scens if not current(s)]
     if todo:
         make_recording_set(doe, todo, {s: out / s / "truth" for s in todo}, prep=prep, jobs=args.jobs)
+        for s in todo:
+            (out / s / "truth" / "scenario.json").write_text(json.dumps(made[s], indent=1))
 
 
 def run(doe, scen: str, out: Path, args) -> dict:
@@ -54,6 +67,7 @@ def run(doe, scen: str, out: Path, args) -> dict:
         "scenario": scen,
         "named": res["missing_physics"][0]["effect"],
         "detected": res["mismatch"]["detected"],
+        "mismatch_p": res["mismatch"].get("p"),
         "parameters": res["model"]["parameters"],
         "held_out_before": f["before"]["held_out_rmse"],
         "held_out_after": f["after"]["held_out_rmse"],
@@ -108,20 +122,36 @@ def main() -> None:
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
+    (args.out / "confusion.md").write_text(confusion(rows))
+    print(confusion(rows))
+
+
+def confusion(rows: list[dict]) -> str:
+    """The confusion table as Markdown, with the tally. A hidden effect whose recording
+    the baseline already matches within the scatter (mismatch p > 0.05: not detected) is
+    counted apart: there the data hold no evidence to name it from."""
     lines = [
-        "| model | hidden | named | right | held-out RMSE before -> after (floor) | sims | min |",
-        "|---|---|---|---|---|---|---|",
+        "| model | hidden | named | right | mismatch p | held-out RMSE before -> after (floor) | sims | min |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
+        p = r.get("mismatch_p")
         lines.append(
             f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if right(r['named'], r['scenario']) else 'no'} "
+            f"| {'-' if p is None else f'{p:.3g}'} "
             f"| {r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']} "
             f"| {r['simulations_started']} | {r['diagnosis_wall_min']:.1f} |"
         )
     n_right = sum(right(r["named"], r["scenario"]) for r in rows)
+    silent = [r for r in rows if r["scenario"] != "none" and not r["detected"]]
     lines.append(f"\n{n_right} of {len(rows)} named right.")
-    (args.out / "confusion.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    if silent:
+        lines.append(
+            f"{len(silent)} hidden effect(s) left no detectable mismatch ({', '.join(r['scenario'] for r in silent)}): "
+            "the baseline matches those recordings within their scatter, so 'none' is what the data support; "
+            "a larger effect or more pours would test the naming there."
+        )
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

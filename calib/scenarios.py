@@ -59,9 +59,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 PILE_SCENARIOS: dict[str, dict[str, Any]] = {
     "none": {},
     "rolling_resistance": {"set": {"rolling_resistance": 0.45}},
-    "sliding_friction": {"set": {"sand_sand.friction": 0.95}},
+    # lower, not higher, than the model's 0.7: above about 0.6 the pile's angle saturates
+    # in friction (0.95 and 0.85 left no detectable mismatch on 2 pours, p 0.89 and 0.94),
+    # while 0.4 moved the angle by -2.2 deg and the fill by +35 kg/m3 (the signature runs)
+    "sliding_friction": {"set": {"sand_sand.friction": 0.35}},
     "cohesion": {"set": {"cohesion": 2.0e4}},
-    "wall_friction": {"set": {"sand_wall.friction": 0.85}},
+    # a smooth base plate (the model's is 0.7; 0.4 left no mark on the signature runs)
+    "wall_friction": {"set": {"sand_wall.friction": 0.15}},
     "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
 }
 

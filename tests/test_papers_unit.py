@@ -136,3 +136,21 @@ def test_ucgul2020_writes_tests_and_trends_as_json(tmp_path):
     assert d["depth_trend_pct"]["measured_range"] == [56, 77]
     i = d["depth_trend_pct"]["pairs"].index([9, 11])
     assert d["depth_trend_pct"]["sim"][i] == pytest.approx(50.0)
+
+
+def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):
+    import pytest
+
+    from calib.papers.common import verifications
+
+    a, b = {"mu_s": 0.6, "mu_r": 0.1}, {"mu_s": 0.65, "mu_r": 0.11}
+    rows = [("search", "lift", 1, a, {"angle_deg": 27.0})]
+    rows += [("verify", "lift", 501 + i, a, {"angle_deg": x}) for i, x in enumerate((28.0, 30.0))]
+    rows += [("verify", "lift", 501, b, {"angle_deg": 29.5})]
+    folder = _store(tmp_path / "aor", rows, {"state": "running"})
+    got = verifications(Store(folder / "campaign.sqlite"), "angle_deg")
+    assert [v["n"] for v in got] == [2, 1]  # the search run is not a verification
+    assert got[0]["mean"] == pytest.approx(29.0) and got[0]["sd"] == pytest.approx(2**0.5)
+    assert got[1]["sd"] is None
+    text = katinas2025(folder)
+    assert "Verified so far" in text and "2 seed(s), 29.00 ± 1.41 deg" in text

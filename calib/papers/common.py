@@ -83,6 +83,39 @@ def _runs_note(store: Store) -> str:
     return f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
 
 
+def verifications(store: Store, measure: str) -> list[dict[str, Any]]:
+    """Every verification point of a campaign, from its store alone, in the order they
+    ran: ``point`` (parameter values), ``n`` finished seeds, ``mean`` and ``sd`` of
+    ``measure`` over them (its units; sd None below 2 seeds). What an unfinished
+    calibration has shown so far, and what a declared one was declared on."""
+    out: list[dict[str, Any]] = []
+    for r in store.records():
+        if r.phase != "verify" or not r.ok or measure not in r.measures:
+            continue
+        row = next((v for v in out if same_point(v["point"], r.params)), None)
+        if row is None:
+            row = {"point": dict(r.params), "values": []}
+            out.append(row)
+        row["values"].append(float(r.measures[measure]))
+    for row in out:
+        v = row.pop("values")
+        row.update(n=len(v), mean=float(np.mean(v)), sd=float(np.std(v, ddof=1)) if len(v) > 1 else None)
+    return out
+
+
+def verifications_note(rows: list[dict[str, Any]], unit: str) -> str:
+    """The verification points as one sentence (empty when there are none)."""
+    if not rows:
+        return ""
+    parts = [
+        f"({_pt(v['point'])}) {v['n']} seed(s), {v['mean']:.2f}"
+        + (f" ± {v['sd']:.2f}" if v["sd"] is not None else "")
+        + f" {unit}"
+        for v in rows
+    ]
+    return "Verified so far (mean ± sd over fresh seeds): " + "; ".join(parts) + "."
+
+
 SCALE_NOTE = (
     "Reduced scale (coarser spheres, a smaller bin, fewer particles across the tool) is the "
     "likely cause of differences in absolute force; trends and rankings are the fairer test."

@@ -22,6 +22,8 @@ from calib.papers.common import (
     _store,
     paper,
     save_figure,
+    verifications,
+    verifications_note,
 )
 from calib.space import same_point
 from calib.store import Store
@@ -81,6 +83,9 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         f"calib: {_runs_note(st)}. {_lift_note(a, best, st.get_meta('case'))}",
         "",
     ]
+    note = verifications_note(verifications(st, "angle_deg"), "deg")
+    if note:
+        out += [note, ""]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
         return "\n".join(out)
     return "\n".join(out + _table3_section(p, _store(sandbin).records()))
@@ -139,7 +144,8 @@ def _table3_section(p: dict[str, Any], recs: list) -> list[str]:
 
 def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
     """The comparison's numbers (comparison.json): the calibrated angle (deg) at the lift
-    speed it ran at (m/s), and per element the draught (N) and energy (J) beside the
+    speed it ran at (m/s), every verification point so far (:func:`verifications`), and
+    per element the draught (N) and energy (J) beside the
     experiment's, with Spearman's rank correlation of the draughts over the elements."""
     p = paper("katinas2025")
     a = p["angle_of_repose"]
@@ -155,6 +161,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
         "aor_lift_speed_m_s": (case.get("cylinder") or {}).get("lift_speed_m_s"),
         "aor_measured_deg": a["measured_deg"],
         "aor_paper_sim_deg": a["simulated_deg"],
+        "aor_verifications": verifications(st, "angle_deg"),
         "elements": {},
         "spearman_draught": None,
     }

@@ -1,8 +1,9 @@
 """One simulation of a case, end to end: render -> run LIGGGHTS -> parse -> measure.
 
 :func:`simulate` is what ``calib simulate`` calls and what a campaign calls per run.
-Bin tests run in two stages: a *bed* (pour and settle, ``bed.restart``) that is made
-once and reused by every pass whose bed inputs are equal, then the *pass* of the tool.
+Bin tests run in two stages: a *bed* (pour and settle, ``bed.restart``; :mod:`calib.beds`)
+that is made once and reused by every pass whose bed inputs are equal, then the *pass* of
+the tool.
 
 Results are a flat dict of measures with units in the key names (``angle_deg``,
 ``draught_N``...), written to ``result.json``; a tool pass also writes ``force.csv``
@@ -12,31 +13,25 @@ draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import json
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
 import pandas as pd
 
 from calib import measures, paraview
-from calib.config import Case, estimated_bed_height_m, largest_radius_m
-from calib.contact_law import contact_setup, rayleigh_time_s
-from calib.decks import Deck, aor_deck, fill_deck, pass_deck
+from calib.beds import Progress, compatible_bed_case, prepare_bed
+from calib.config import Case, estimated_bed_height_m
+from calib.decks import Deck, annotate_time_step, aor_deck, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
 from calib.jsonable import json_default
 from calib.parsers import read_dump, read_fix_print, read_log
-from calib.runner import Outcome, Status, run_deck
+from calib.runner import Outcome, run_deck
 
 if TYPE_CHECKING:
     from calib.doe import Doe
-
-Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 
 
 @dataclass
@@ -52,18 +47,6 @@ class SimResult:
     @property
     def ok(self) -> bool:
         return self.outcome.ok and "error" not in self.measures
-
-
-def _annotate(deck: Deck, case: Case) -> Deck:
-    p, m = case["particles"], case["material"]
-    t_r = rayleigh_time_s(
-        p["radius_m"] * (1 - p["radius_spread"]),
-        p["density_kg_m3"],
-        m["youngs_modulus_Pa"],
-        m["poisson_ratio"],
-    )
-    deck.meta["dt_fraction_rayleigh"] = deck.meta["dt_s"] / t_r
-    return deck
 
 
 def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -> list[Path]:
@@ -104,94 +87,6 @@ def render_summary(case: Case) -> list[str]:
 def _guess_surface(case: Case) -> float:
     """Bed height estimate (m) before the bed exists (config.estimated_bed_height_m)."""
     return estimated_bed_height_m(case.data)
-
-
-# ---------------------------------------------------------------------- the beds
-
-
-@contextmanager
-def _locked(path: Path) -> Iterator[None]:
-    # two runs that need the same bed must not both pour it
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
-
-
-@dataclass
-class Bed:
-    dir: Path
-    id: str
-    surface_m: float
-    outcome: Outcome
-    reused: bool
-    bulk_density_kg_m3: float = float("nan")  # of the settled bed, before any pass
-
-
-def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progress | None = None) -> Bed:
-    """Pour and settle the bed of ``case`` once; later calls reuse it."""
-    deck = _annotate(fill_deck(case), case)
-    bid = deck.digest()[:16]
-    bdir = Path(beds_dir) / bid
-    done = bdir / "bed.json"
-    with _locked(Path(beds_dir) / f".{bid}.lock"):
-        if done.is_file():
-            info = json.loads(done.read_text())
-            return Bed(
-                bdir,
-                bid,
-                info["surface_m"],
-                Outcome.from_json(info["outcome"]),
-                True,
-                info.get("bulk_density_kg_m3", float("nan")),
-            )
-        # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
-        cb = (lambda s, n: progress("bed", s, n)) if progress else None
-        out = run_deck(deck, bdir, np=1, timeout_s=case["run"]["timeout_s"], progress=cb)
-        surface, packing = float("nan"), float("nan")
-        if out.ok:
-            try:
-                atoms = read_dump(bdir / "post" / "final.dump").atoms
-                surface = bed_surface_m(atoms, case)
-                packing = bed_packing(atoms, case, surface)
-            except Exception as exc:  # a bed we cannot measure is a failed bed
-                out = Outcome(Status.INCOMPLETE, f"bed dump unreadable: {exc}", run_dir=str(bdir))
-        if out.ok:
-            info = {
-                "surface_m": surface,
-                "packing_fraction": packing,
-                "bulk_density_kg_m3": packing * case["particles"]["density_kg_m3"],
-                "outcome": out.to_json(),
-                "bed_id": bid,
-            }
-            done.write_text(json.dumps(info, indent=1))
-        return Bed(bdir, bid, surface, out, False, packing * case["particles"]["density_kg_m3"])
-
-
-def bed_packing(atoms: pd.DataFrame, case: Case, surface_m: float) -> float:
-    """Solid fraction of the settled bed: a box two particle diameters clear of the walls,
-    the floor and the surface (bulk density = fraction x particle density)."""
-    b = case["bin"]
-    d = 2 * largest_radius_m(case["particles"])
-    return measures.packing_fraction(
-        atoms,
-        (2 * d, b["length_m"] - 2 * d),
-        (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d),
-        (2 * d, surface_m - 2 * d),
-    )
-
-
-def bed_surface_m(atoms: pd.DataFrame, case: Case) -> float:
-    """Mean height (m) of the settled surface, away from the walls by two diameters."""
-    b = case["bin"]
-    d = 2 * case["particles"]["radius_m"]
-    x = (2 * d, b["length_m"] - 2 * d)
-    y = (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d)
-    _, z = measures.furrow_profile(atoms, x, y)
-    return float(np.nanmean(z))
 
 
 # -------------------------------------------------------------------- simulate
@@ -291,7 +186,7 @@ def write_result(result: SimResult, out_dir: Path) -> None:
 
 
 def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | None) -> SimResult:
-    deck = _annotate(aor_deck(case), case)
+    deck = annotate_time_step(aor_deck(case), case)
     cb = (lambda s, n: progress("aor", s, n)) if progress else None
     out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
     res = SimResult(out, run_dir=out_dir)
@@ -402,22 +297,6 @@ def _paraview(out_dir: Path, deck: Deck, case: Case) -> None:
     )
 
 
-def compatible_bed_case(case: Case, bed_case: Case) -> Case:
-    """A restart only fits a deck with the same contact-model switches (rolling
-    resistance adds contact history: 'restarted fix has incompatible data size'). If the
-    run switches a model the bed does not have (or the reverse), the bed is made with
-    the run's switches, so one bed still serves every run with the same switches."""
-    if contact_setup(case).model == contact_setup(bed_case).model:
-        return bed_case
-    values = {}
-    for pair in ("sand_sand", "sand_tool", "sand_wall"):
-        for key in ("rolling_friction",):  # cohesion adds no contact history: beds are shared
-            mine, bed = case[pair][key], bed_case[pair][key]
-            if (mine == "off") != (bed == "off"):
-                values[f"{pair}.{key}"] = mine
-    return bed_case.with_values(values)
-
-
 def _simulate_bin(
     case: Case, out_dir: Path, np_ranks: int, beds_dir: Path, bed_case: Case, progress: Progress | None
 ) -> SimResult:
@@ -429,7 +308,7 @@ def _simulate_bin(
             **{k: v for k, v in bed.outcome.to_json().items() if k not in ("status", "message")},
         )
         return SimResult(bad, run_dir=out_dir)
-    deck = _annotate(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
+    deck = annotate_time_step(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
     out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)

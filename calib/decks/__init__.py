@@ -12,13 +12,14 @@ gives byte-identical decks and meshes, so a run's identity is the hash of its in
 """
 
 from calib.decks.aor import aor_deck
-from calib.decks.base import Deck, comment_text, prime_seeds, render_template
+from calib.decks.base import Deck, annotate_time_step, comment_text, prime_seeds, render_template
 from calib.decks.bin import bin_box, fill_deck, pass_deck, tool_mesh
 from calib.decks.probe import PROBE_PAIRS, probe_deck, probe_pairs
 
 __all__ = [
     "PROBE_PAIRS",
     "Deck",
+    "annotate_time_step",
     "aor_deck",
     "bin_box",
     "comment_text",

@@ -1,0 +1,125 @@
+"""The beds of the bin tests: pour and settle once (``bed.restart`` with ``bed.json``),
+keyed by the fill deck's digest, and reused by every pass whose bed inputs are equal.
+Two runs that need the same bed wait on a file lock instead of both pouring it."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from calib import measures
+from calib.config import Case, largest_radius_m
+from calib.contact_law import contact_setup
+from calib.decks import annotate_time_step, fill_deck
+from calib.parsers import read_dump
+from calib.runner import Outcome, Status, run_deck
+
+Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
+
+
+@contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    # two runs that need the same bed must not both pour it
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+@dataclass
+class Bed:
+    dir: Path
+    id: str
+    surface_m: float
+    outcome: Outcome
+    reused: bool
+    bulk_density_kg_m3: float = float("nan")  # of the settled bed, before any pass
+
+
+def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progress | None = None) -> Bed:
+    """Pour and settle the bed of ``case`` once; later calls reuse it."""
+    deck = annotate_time_step(fill_deck(case), case)
+    bid = deck.digest()[:16]
+    bdir = Path(beds_dir) / bid
+    done = bdir / "bed.json"
+    with _locked(Path(beds_dir) / f".{bid}.lock"):
+        if done.is_file():
+            info = json.loads(done.read_text())
+            return Bed(
+                bdir,
+                bid,
+                info["surface_m"],
+                Outcome.from_json(info["outcome"]),
+                True,
+                info.get("bulk_density_kg_m3", float("nan")),
+            )
+        # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
+        cb = (lambda s, n: progress("bed", s, n)) if progress else None
+        out = run_deck(deck, bdir, np=1, timeout_s=case["run"]["timeout_s"], progress=cb)
+        surface, packing = float("nan"), float("nan")
+        if out.ok:
+            try:
+                atoms = read_dump(bdir / "post" / "final.dump").atoms
+                surface = bed_surface_m(atoms, case)
+                packing = bed_packing(atoms, case, surface)
+            except Exception as exc:  # a bed we cannot measure is a failed bed
+                out = Outcome(Status.INCOMPLETE, f"bed dump unreadable: {exc}", run_dir=str(bdir))
+        if out.ok:
+            info = {
+                "surface_m": surface,
+                "packing_fraction": packing,
+                "bulk_density_kg_m3": packing * case["particles"]["density_kg_m3"],
+                "outcome": out.to_json(),
+                "bed_id": bid,
+            }
+            done.write_text(json.dumps(info, indent=1))
+        return Bed(bdir, bid, surface, out, False, packing * case["particles"]["density_kg_m3"])
+
+
+def bed_packing(atoms: pd.DataFrame, case: Case, surface_m: float) -> float:
+    """Solid fraction of the settled bed: a box two particle diameters clear of the walls,
+    the floor and the surface (bulk density = fraction x particle density)."""
+    b = case["bin"]
+    d = 2 * largest_radius_m(case["particles"])
+    return measures.packing_fraction(
+        atoms,
+        (2 * d, b["length_m"] - 2 * d),
+        (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d),
+        (2 * d, surface_m - 2 * d),
+    )
+
+
+def bed_surface_m(atoms: pd.DataFrame, case: Case) -> float:
+    """Mean height (m) of the settled surface, away from the walls by two diameters."""
+    b = case["bin"]
+    d = 2 * case["particles"]["radius_m"]
+    x = (2 * d, b["length_m"] - 2 * d)
+    y = (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d)
+    _, z = measures.furrow_profile(atoms, x, y)
+    return float(np.nanmean(z))
+
+
+def compatible_bed_case(case: Case, bed_case: Case) -> Case:
+    """A restart only fits a deck with the same contact-model switches (rolling
+    resistance adds contact history: 'restarted fix has incompatible data size'). If the
+    run switches a model the bed does not have (or the reverse), the bed is made with
+    the run's switches, so one bed still serves every run with the same switches."""
+    if contact_setup(case).model == contact_setup(bed_case).model:
+        return bed_case
+    values = {}
+    for pair in ("sand_sand", "sand_tool", "sand_wall"):
+        for key in ("rolling_friction",):  # cohesion adds no contact history: beds are shared
+            mine, bed = case[pair][key], bed_case[pair][key]
+            if (mine == "off") != (bed == "off"):
+                values[f"{pair}.{key}"] = mine
+    return bed_case.with_values(values)

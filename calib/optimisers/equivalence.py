@@ -98,8 +98,9 @@ def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, 
     df = max(noise_df, 0.0) + (seeds.df if seeds is not None else 0.0)
     if df <= 0 or confidence <= 0:
         return noise_sd
-    var = max(noise_df, 0.0) * noise_sd**2 + (seeds.df * seeds.sd**2 if seeds is not None else 0.0)
-    return math.sqrt(var / df) * math.sqrt(df / float(stats.chi2.ppf(1 - confidence, df)))
+    # the pooled sum of squares over chi2's lower quantile: sqrt(s2 df / chi2_(1-c)(df))
+    ss = max(noise_df, 0.0) * noise_sd**2 + (seeds.df * seeds.sd**2 if seeds is not None else 0.0)
+    return math.sqrt(ss / float(stats.chi2.ppf(1 - confidence, df)))
 
 
 def local_noise_inflation(

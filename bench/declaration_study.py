@@ -18,6 +18,10 @@ that counts. This study only chooses between rules.
 
 Usage: python bench/declaration_study.py [--seeds 40] [--budget 32]
        [--rules seeds,model] [--out results/bench/declaration]
+       python bench/declaration_study.py --judge results/bench/calibration
+(``--judge``: the stand-in's mean at every point the LIGGGHTS benchmark's methods declared,
+beside the benchmark's own 5-seed verification of it: a second opinion on which of those
+declarations hold, since the verification of one point is itself a sample.)
 """
 
 from __future__ import annotations
@@ -104,7 +108,7 @@ class StandIn:
 
     def mean(self, point: dict[str, float]) -> dict[str, float]:
         F = _features(np.array([[point[k] for k in self.names]]), self.degree)
-        return {k: float(F @ c) for k, c in self.coef.items()}
+        return {k: float((F @ c)[0]) for k, c in self.coef.items()}
 
     def sample(self, point: dict[str, float], rng: np.random.Generator) -> dict[str, float]:
         return {k: v + rng.normal(0, self.noise[k]) for k, v in self.mean(point).items()}
@@ -161,6 +165,38 @@ def one_seed(
     }
 
 
+def judge(folder: Path, cache_lines: int) -> str:
+    """Markdown: per declared incumbent of the LIGGGHTS benchmark (its incumbents_*.csv at
+    the largest budget), the bench's verified miss and the stand-in's, per target in
+    units of its margin."""
+    import csv
+
+    lines = [
+        "| problem | method | seed | declared at | target | bench's verified miss / margin | stand-in's miss / margin |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for problem, pr in PROBLEMS.items():
+        path = folder / f"incumbents_{problem}.csv"
+        if not path.is_file():
+            continue
+        truth = StandIn(problem, lines=cache_lines)
+        rows = list(csv.DictReader(path.open()))
+        last = max(int(r["budget"]) for r in rows)
+        for r in rows:
+            if int(r["budget"]) != last or not r["declared_at"]:
+                continue
+            point = {k: float(r[f"param_{k}"]) if f"param_{k}" in r else v for k, v in pr["fixed"].items()}
+            point.update({k: float(r[f"param_{k}"]) for k in pr["params"]})
+            mean = truth.mean(point)
+            for m in pr["measures"]:
+                lab, _, margin = LAB[m]
+                lines.append(
+                    f"| {problem} | {r['method']} | {r['seed']} | {r['declared_at']} | {m} "
+                    f"| {abs(float(r[f'verified_{m}']) - lab) / margin:.2f} | {abs(mean[m] - lab) / margin:.2f} |"
+                )
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=40)
@@ -172,7 +208,18 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--setting", action="append", default=[], help="KEY=NUMBER, a SurrogateSettings override")
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results/bench/declaration")
+    ap.add_argument("--judge", type=Path, help="a calibration benchmark's folder: judge its declarations")
     a = ap.parse_args(argv)
+    if a.judge:
+        text = judge(a.judge, a.cache_lines)
+        (a.judge / "declarations_judged.md").write_text(
+            "# The LIGGGHTS benchmark's declarations, judged by the stand-in\n\n"
+            f"`python bench/declaration_study.py --judge {a.judge}`: the stand-in's mean (a cubic fitted to the "
+            f"cache's first {a.cache_lines} lines) at each declared point, beside the bench's 5-seed "
+            "verification. A miss below 1 holds.\n\n" + text
+        )
+        print(text)
+        return 0
     extra = {k: float(v) for k, v in (kv.split("=", 1) for kv in a.setting)}
     a.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()

@@ -153,4 +153,4 @@ def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):
     assert got[0]["mean"] == pytest.approx(29.0) and got[0]["sd"] == pytest.approx(2**0.5)
     assert got[1]["sd"] is None
     text = katinas2025(folder)
-    assert "Verified so far" in text and "2 seed(s), 29.00 ± 1.41 deg" in text
+    assert "Verification points" in text and "2 seed(s), 29.00 ± 1.41 deg" in text

@@ -113,7 +113,7 @@ def verifications_note(rows: list[dict[str, Any]], unit: str) -> str:
         + f" {unit}"
         for v in rows
     ]
-    return "Verified so far (mean ± sd over fresh seeds): " + "; ".join(parts) + "."
+    return "Verification points (mean ± sd over their fresh seeds): " + "; ".join(parts) + "."
 
 
 SCALE_NOTE = (

@@ -185,9 +185,7 @@ def judge(folder: Path, cache_lines: int) -> str:
         for r in rows:
             if int(r["budget"]) != last or not r["declared_at"]:
                 continue
-            point = {k: float(r[f"param_{k}"]) if f"param_{k}" in r else v for k, v in pr["fixed"].items()}
-            point.update({k: float(r[f"param_{k}"]) for k in pr["params"]})
-            mean = truth.mean(point)
+            mean = truth.mean({k: float(r[f"param_{k}"]) for k in pr["params"]})
             for m in pr["measures"]:
                 lab, _, margin = LAB[m]
                 lines.append(

@@ -1355,3 +1355,13 @@
     d05,draught_N,20,1,3
   exit: 2
   message: ["unknown diagnosis setting", "bic_margn"]
+- id: noise-confidence-out-of-range
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    optimiser.settings: {local_noise_confidence: 1.5}
+  exit: 2
+  message:
+  - local_noise_confidence
+  - optimiser.settings

@@ -19,7 +19,10 @@ that counts. This study only chooses between rules.
 Usage: python bench/declaration_study.py [--seeds 40] [--budget 32]
        [--rules seeds,model] [--out results/bench/declaration]
        python bench/declaration_study.py --judge results/bench/calibration
-(``--judge``: the stand-in's mean at every point the LIGGGHTS benchmark's methods declared,
+       python bench/declaration_study.py --scatter
+(``--scatter``: the per-pour scatter of the cached runs, pooled over every point with 4 or
+more seeds, and Bartlett's test of whether it is the same over the box.
+``--judge``: the stand-in's mean at every point the LIGGGHTS benchmark's methods declared,
 beside the benchmark's own 5-seed verification of it: a second opinion on which of those
 declarations hold, since the verification of one point is itself a sample.)
 """
@@ -195,6 +198,31 @@ def judge(folder: Path, cache_lines: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def scatter() -> str:
+    """Per measure: the pooled per-pour sd over the cached points with >= 4 seeds, their
+    count, and Bartlett's p for equal scatter at every point (the whole cache)."""
+    from scipy.stats import bartlett
+
+    groups: dict[tuple, dict[str, list[float]]] = {}
+    for line in CACHE.read_text().splitlines():
+        r = json.loads(line)
+        p = json.loads(r["key"])["p"]
+        g = groups.setdefault(tuple(sorted(p.items())), {})
+        for m in LAB:
+            v = r["measures"].get(m)
+            if v is not None and math.isfinite(v):
+                g.setdefault(m, []).append(float(v))
+    out = []
+    for m in LAB:
+        vs = [np.array(g[m]) for g in groups.values() if len(g.get(m, [])) >= 4]
+        dof = sum(len(v) - 1 for v in vs)
+        pooled = math.sqrt(sum(float(((v - v.mean()) ** 2).sum()) for v in vs) / dof)
+        out.append(
+            f"{m}: pooled sd {pooled:.3g} over {len(vs)} points, Bartlett p {bartlett(*vs).pvalue:.2f}"
+        )
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=40)
@@ -207,7 +235,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--setting", action="append", default=[], help="KEY=NUMBER, a SurrogateSettings override")
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results/bench/declaration")
     ap.add_argument("--judge", type=Path, help="a calibration benchmark's folder: judge its declarations")
+    ap.add_argument("--scatter", action="store_true", help="the cached runs' scatter and its uniformity")
     a = ap.parse_args(argv)
+    if a.scatter:
+        print(scatter())
+        return 0
     if a.judge:
         text = judge(a.judge, a.cache_lines)
         (a.judge / "declarations_judged.md").write_text(

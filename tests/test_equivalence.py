@@ -72,7 +72,7 @@ def test_seeds_noisier_than_the_model_widen_its_interval_and_never_narrow_it():
 def test_a_noise_level_from_few_spare_runs_is_taken_at_its_upper_bound():
     # the case that declared falsely on LIGGGHTS (pile_two, optimiser seed 3, 12 runs):
     # the GP put the angle's noise at 0.46 deg on 5 spare runs, three seeds scattered
-    # 0.44, the point's true scatter was 1.53. Pooled over 7 df, the 90 % bound is 1.57x
+    # 0.44, the point's true scatter was 1.5. Pooled over 7 df, the 90 % bound is 1.57x
     seen = seed_interval(np.array([22.0, 22.44, 22.88]), 22.0, 1.0)  # sd 0.44
     assert seen is not None
     pooled = math.sqrt((5 * 0.46**2 + 2 * 0.44**2) / 7)

@@ -93,7 +93,7 @@ def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, 
     the model's noise level (``noise_df`` degrees of freedom, its spare runs) pooled with
     the verification seeds' variance (n - 1 more), times sqrt(df / chi2_(1-confidence)(df))
     over the pooled df. A GP fitted on a dozen runs can take part of the noise for signal
-    (on the pile deck it once put 0.46 deg for a true 1.53), and three seeds that happen
+    (on the pile deck it once put 0.46 deg for a true 1.5), and three seeds that happen
     to agree do not show otherwise: the bound says how noisy the point may still be."""
     df = max(noise_df, 0.0) + (seeds.df if seeds is not None else 0.0)
     if df <= 0 or confidence <= 0:

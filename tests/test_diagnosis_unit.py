@@ -122,6 +122,21 @@ def test_naming_follows_the_evidence_and_stays_open():
     assert n2.unexplained
 
 
+def test_far_probe_sees_an_effect_that_sets_in_late():
+    # an effect that sets in late: the probe (half-way to the far end) moves the steady draught by 1 N,
+    # the far end by 6 N; the recording sits 4.5 N off. A straight line through the
+    # probe would need an amplitude past the range's end; the far signature places it.
+    rec, sim = tables({c: 4.5 for c in BASE})
+    ev = _evidence(rec, sim, {"wall_friction": lambda k: 1.0 if k[2] == "steady" else 0.0})
+    linear = name([CATALOGUE["wall_friction"]], ev).singles[0]
+    ev.far = {"wall_friction": (6.0 * (ev.signatures["wall_friction"][0] > 0), np.zeros(len(ev.res.keys)))}
+    bent = name([CATALOGUE["wall_friction"]], ev).singles[0]
+    assert linear.at_bound == ["wall_friction"] and not bent.at_bound
+    assert bent.share > linear.share
+    # base 0.5, probe 0.7, far end 0.9: 4.5 N is 0.7 of the way from 1 N to 6 N
+    assert bent.parameters["sand_wall.friction"] == pytest.approx(0.7 + 0.7 * 0.2, abs=0.03)
+
+
 def test_catalogue_ranges_and_tests():
     e = CATALOGUE["stiffness"]
     lo, hi = amplitude_bounds(2e6, 2e6 * 5**0.5, e)

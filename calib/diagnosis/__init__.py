@@ -297,23 +297,29 @@ class Diagnoser:
         cands = for_test(self.doe.case.test, self.candidates)
         deck = [c for c in cands if c.kind == "deck"]
         sigs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        far: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         if detected and deck:
-            points = [{c.param: probe_value(self.doe.case, c, self.settings.probe_fraction)} for c in deck]
+            pf = self.settings.probe_fraction
+            fractions = [pf] + ([1.0] if self.settings.far_probe and pf < 1.0 else [])
+            probes = [(c, f, {c.param: probe_value(self.doe.case, c, f)}) for f in fractions for c in deck]
             self._say(
-                f"signatures: {len(deck)} deck candidates x {len(fitted)} condition(s) x {self.replicates} seeds"
+                f"signatures: {len(deck)} deck candidates x {len(fractions)} probe(s) x {len(fitted)} "
+                f"condition(s) x {self.replicates} seeds"
             )
-            recs = self.sim.table("signatures", points, fitted)
-            for c, pt in zip(deck, points, strict=True):
+            recs = self.sim.table("signatures", [pt for _, _, pt in probes], fitted)
+            for c, f, pt in probes:
                 own = resolve_name(c.param).startswith(BED_LEVEL)
-                sigs[c.effect] = signature(
-                    sim_set(recs, pt, self.ctx).table, base.table, res.keys, floor.sim, own
-                )
+                ss = sim_set(recs, pt, self.ctx)
+                if f == pf:
+                    sigs[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
+                elif ss.table.values:  # a far end whose every run failed leaves the response linear
+                    far[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
 
         def chain_pred(params: dict[str, float]) -> np.ndarray:
             ft = base.chained(params, self.ctx)
             return np.array([ft.stats(k)[0] for k in res.keys]) - res.sim
 
-        ev = Evidence(res, sigs, chain_pred, self.doe.case, self.recordings.has_vertical, self.settings)
+        ev = Evidence(res, sigs, chain_pred, self.doe.case, self.recordings.has_vertical, self.settings, far)
         return (name(cands, ev) if detected and cands else None), ev
 
     def _model(

@@ -210,13 +210,16 @@ def value_at(base: float, probe: float, amplitude: float, scale: str) -> float:
     return base + amplitude * (probe - base)
 
 
+def amplitude_of(base: float, probe: float, value: float, scale: str) -> float:
+    """The amplitude at which the parameter reaches ``value`` (the inverse of :func:`value_at`)."""
+    if probe == base:
+        return 0.0
+    if scale == "log" and base > 0 and probe > 0:
+        return math.log(value / base) / math.log(probe / base)
+    return (value - base) / (probe - base)
+
+
 def amplitude_bounds(base: float, probe: float, c: Candidate) -> tuple[float, float]:
     """The amplitudes that keep the value inside the candidate's range."""
-    lo, hi = c.range_for(base)
-    if c.scale == "log" and base > 0 and probe > 0 and probe != base:
-        ends = (math.log(lo / base) / math.log(probe / base), math.log(hi / base) / math.log(probe / base))
-    elif probe != base:
-        ends = ((lo - base) / (probe - base), (hi - base) / (probe - base))
-    else:
-        ends = (0.0, 0.0)
+    ends = [amplitude_of(base, probe, v, c.scale) for v in c.range_for(base)]
     return min(ends), max(ends)

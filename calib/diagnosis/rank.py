@@ -25,7 +25,14 @@ from typing import Any
 import numpy as np
 from scipy import optimize, stats
 
-from calib.diagnosis.catalogue import Candidate, amplitude_bounds, base_value, probe_value, value_at
+from calib.diagnosis.catalogue import (
+    Candidate,
+    amplitude_bounds,
+    amplitude_of,
+    base_value,
+    probe_value,
+    value_at,
+)
 from calib.diagnosis.locate import Residuals
 from calib.diagnosis.settings import DiagnosisSettings
 
@@ -59,7 +66,9 @@ class Fit:
 @dataclass
 class Evidence:
     """What naming works from: the ranking residuals (fitted conditions only), the deck
-    signatures aligned with them, and the chain prediction for chain parameters."""
+    signatures aligned with them (mean and standard error per feature, at the probe and,
+    in ``far``, at the far end of the range), and the chain prediction for chain
+    parameters."""
 
     res: Residuals
     signatures: dict[str, tuple[np.ndarray, np.ndarray]]
@@ -67,20 +76,40 @@ class Evidence:
     case: Any
     has_vertical: bool
     settings: DiagnosisSettings
+    far: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+
+def deck_response(
+    near: tuple[np.ndarray, np.ndarray], far: tuple[np.ndarray, np.ndarray] | None, far_amplitude: float
+) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """A deck candidate's predicted change of every feature, and its variance, at
+    amplitude ``x[0]`` (1 = the probe's value). Linear in the amplitude up to the probe;
+    between the probe and the far end (at ``far_amplitude``) interpolated to the far
+    signature when there is one; beyond, and on the near side, extrapolated."""
+    s, se = near
+
+    def predict(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        a = float(x[0])
+        if far is None or a <= 1.0 or far_amplitude <= 1.0:
+            return a * s, (a * se) ** 2
+        t = (a - 1.0) / (far_amplitude - 1.0)
+        return (1 - t) * s + t * far[0], ((1 - t) * se) ** 2 + (t * far[1]) ** 2
+
+    return predict
 
 
 def member(c: Candidate, ev: Evidence) -> Member:
     st = ev.settings
     n = len(ev.res.keys)
     if c.kind == "deck":
-        s, s_se = ev.signatures[c.effect]
         base, probe = base_value(ev.case, c), probe_value(ev.case, c, st.probe_fraction)
         lo, hi = amplitude_bounds(base, probe, c)
+        far_amp = amplitude_of(base, probe, probe_value(ev.case, c, 1.0), c.scale)
         return Member(
             c,
             [(lo, hi)],
             [[a] for a in np.linspace(lo, hi, 9)],
-            lambda x, s=s, s_se=s_se: (x[0] * s, (x[0] * s_se) ** 2),
+            deck_response(ev.signatures[c.effect], ev.far.get(c.effect), far_amp),
             lambda x, base=base, probe=probe: {c.param: value_at(base, probe, float(x[0]), c.scale)},
             [0.0],
         )

@@ -38,6 +38,10 @@ class DiagnosisSettings:
     Naming
     - ``probe_fraction``: a deck candidate's signature run moves its parameter this
       fraction of the way from the baseline to the far end of its range.
+    - ``far_probe``: a second signature run at the far end itself. Between the two
+      probes the response is then interpolated, not extrapolated from the first (an
+      effect that sets in late, as a base plate's friction below about 0.4, is then
+      seen at its size); it costs one more run per deck candidate, condition and seed.
     - ``bic_margin``: a candidate or a second effect must lower the BIC by more than
       this to be named (2: "positive" evidence on Kass and Raftery's scale).
     - ``max_effects``: the largest set forward selection builds.
@@ -61,6 +65,7 @@ class DiagnosisSettings:
     time_shift_min_s: float = 0.1
     time_shift_min_samples: int = 5
     probe_fraction: float = 0.5
+    far_probe: bool = True
     bic_margin: float = 2.0
     max_effects: int = 2
     at_bound_fraction: float = 0.02

@@ -21,6 +21,7 @@ from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import ConfigError
 from calib.executors import LocalExecutor, execute_claimed
+from calib.jsonable import plain, significant
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser, out_of_reach_text
 from calib.progress import CampaignProgress
@@ -175,7 +176,7 @@ class Campaign:
         ex = self.executor or LocalExecutor(self.jobs)
         stop = threading.Event()
         ticker = None
-        if not self.quiet and self.progress.tty:
+        if not self.quiet:
             ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
             ticker.start()
         try:
@@ -416,7 +417,7 @@ class Campaign:
         if last:
             payload["verification"] = verification_text(last)
         path = self.out / "best.yaml"
-        path.write_text(yaml.safe_dump(_plain(payload), sort_keys=False))
+        path.write_text(yaml.safe_dump(plain(payload), sort_keys=False))
         if point is not None:
             self._write_best_case(point)
         self.store.table().to_csv(self.out / "runs.csv", index=False)
@@ -428,10 +429,10 @@ class Campaign:
         card that ``calib simulate best_case.yaml`` runs as it stands."""
         condition = next(iter(self.doe.conditions))
         case = self.doe.case_for(condition, point, 1)
-        data = _sig(case.data, 4)
+        data = significant(case.data, 4)
         if data["tool"]["file"]:
             data["tool"]["file"] = str((case.base_dir / data["tool"]["file"]).resolve())
-        calibrated = ", ".join(f"{k} = {_sig(v, 4)}" for k, v in point.items())
+        calibrated = ", ".join(f"{k} = {significant(v, 4)}" for k, v in point.items())
         # the provenance stays inside its comment lines, whatever the doe's name holds
         head = "".join(
             "# " + " ".join(line.split()) + "\n"
@@ -441,29 +442,8 @@ class Campaign:
             )
         )
         path = self.out / "best_case.yaml"
-        path.write_text(head + yaml.safe_dump(_plain(data), sort_keys=False))
+        path.write_text(head + yaml.safe_dump(plain(data), sort_keys=False))
         return path
-
-
-def _sig(o: Any, digits: int) -> Any:
-    """Floats rounded to ``digits`` significant figures, anywhere in ``o``."""
-    if isinstance(o, dict):
-        return {k: _sig(v, digits) for k, v in o.items()}
-    if isinstance(o, list):
-        return [_sig(v, digits) for v in o]
-    if isinstance(o, float) and math.isfinite(o) and o != 0:
-        return float(f"{o:.{digits}g}")
-    return o
-
-
-def _plain(o: Any) -> Any:
-    if isinstance(o, dict):
-        return {str(k): _plain(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_plain(v) for v in o]
-    if hasattr(o, "item"):
-        return o.item()
-    return o
 
 
 def _declaration_json(d: Declaration) -> dict[str, Any]:

@@ -7,7 +7,6 @@ user needs; errors become one clear line and exit code 2 (bad input) or 1 (faile
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -49,39 +48,6 @@ def _root(
 
 
 EXECUTORS = ("local", "dask")
-
-
-class StepProgress:
-    """Live progress of one LIGGGHTS run: an updating line on a terminal, plain
-    log lines (every 10 %) otherwise."""
-
-    def __init__(self, label: str = "", stream=None):
-        self.stream, self.label = (stream if stream is not None else sys.stderr), label
-        self.tty = self.stream.isatty()
-        self.t0 = time.monotonic()
-        self.last_decile: dict[str, int] = {}
-
-    def __call__(self, stage: str, step: int, total: int) -> None:
-        if total <= 0:
-            return
-        frac = min(step / total, 1.0)
-        el = time.monotonic() - self.t0
-        # no estimate from the first per cent: start-up dominates it
-        eta = f"ETA {el / frac - el:4.0f} s" if frac > 0.01 else "ETA after 1 %"
-        text = f"{self.label}{stage}: step {step}/{total} ({100 * frac:4.1f} %), {el:5.0f} s elapsed, {eta}"
-        if self.tty:
-            self.stream.write("\r" + text + " " * 4)
-            self.stream.flush()
-        else:
-            dec = int(frac * 10)
-            if dec > self.last_decile.get(stage, -1):
-                self.last_decile[stage] = dec
-                self.stream.write(text + "\n")
-                self.stream.flush()
-
-    def done(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
 
 
 def _fail(exc: Exception, code: int = 2) -> None:
@@ -176,6 +142,8 @@ def simulate(
             c = apply_overrides(c, _overrides(set_))
         if vtk:
             c = apply_overrides(c, {"run.vtk_every_s": vtk})
+        from calib.progress import StepProgress
+
         prog = None if quiet else StepProgress()
         res = run_sim(c, out, np_ranks=np or None, progress=prog)
         if prog is not None:

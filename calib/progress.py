@@ -3,7 +3,8 @@
 On a terminal: rich bars, one for the campaign (runs done of the budget, time left, the
 best run's target values against their bands) and one per running LIGGGHTS job (its
 stage and step, from the progress.json the job writes). Anywhere else (a log file, CI):
-one plain line per finished run, nothing in between.
+one plain line per finished run, and every ``heartbeat_s`` one line on the running jobs,
+so a log of hour-long passes shows they are alive.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ class CampaignProgress:
         self.finished = 0  # finished by this process: the time per run is measured on these
         self.line = ""  # the last summary line
         self.tick_s = 2.0
+        self.heartbeat_s = 300.0  # off a terminal: a line on the running jobs this often
+        self._last_beat = self.t0
         self._lock = threading.Lock()
         self._bars: Any = None  # rich.progress.Progress, once started on a terminal
         self._campaign_task: Any = None
@@ -102,8 +105,10 @@ class CampaignProgress:
 
     def tick(self, running: dict[str, tuple[str, Path]]) -> None:
         """On a terminal: a bar per running job (``running``: key -> (label, run
-        folder)), from the progress.json it writes; finished jobs' bars go."""
+        folder)), from the progress.json it writes; finished jobs' bars go. Elsewhere:
+        one line on the running jobs every ``heartbeat_s``."""
         if self._bars is None:
+            self._heartbeat(running)
             return
         with self._lock:
             for key in [k for k in self._job_tasks if k not in running]:
@@ -117,6 +122,21 @@ class CampaignProgress:
                 self._bars.update(self._job_tasks[key], completed=p.get("step", 0), total=total, extra=stage)
             self._bars.refresh()
 
+    def _heartbeat(self, running: dict[str, tuple[str, Path]]) -> None:
+        now = time.monotonic()
+        if not running or now - self._last_beat < self.heartbeat_s:
+            return
+        self._last_beat = now
+        jobs = []
+        for label, run_dir in running.values():
+            p = read_progress(run_dir) or {}
+            total = p.get("total")
+            jobs.append(
+                f"{label} {p['stage']} {100 * p['step'] / total:.0f} %" if total else f"{label} starting"
+            )
+        self.stream.write(f"  running ({(now - self.t0) / 60:.0f} min in): " + "; ".join(jobs) + "\n")
+        self.stream.flush()
+
     def close(self) -> None:
         with self._lock:
             if self._bars is not None:
@@ -125,3 +145,36 @@ class CampaignProgress:
                 if self.line:  # the final state, as a plain line that stays in the scrollback
                     self.stream.write(self.line + "\n")
                     self.stream.flush()
+
+
+class StepProgress:
+    """Live progress of one LIGGGHTS run: an updating line on a terminal, plain
+    log lines (every 10 %) otherwise."""
+
+    def __init__(self, label: str = "", stream=None):
+        self.stream, self.label = (stream if stream is not None else sys.stderr), label
+        self.tty = self.stream.isatty()
+        self.t0 = time.monotonic()
+        self.last_decile: dict[str, int] = {}
+
+    def __call__(self, stage: str, step: int, total: int) -> None:
+        if total <= 0:
+            return
+        frac = min(step / total, 1.0)
+        el = time.monotonic() - self.t0
+        # no estimate from the first per cent: start-up dominates it
+        eta = f"ETA {el / frac - el:4.0f} s" if frac > 0.01 else "ETA after 1 %"
+        text = f"{self.label}{stage}: step {step}/{total} ({100 * frac:4.1f} %), {el:5.0f} s elapsed, {eta}"
+        if self.tty:
+            self.stream.write("\r" + text + " " * 4)
+            self.stream.flush()
+        else:
+            dec = int(frac * 10)
+            if dec > self.last_decile.get(stage, -1):
+                self.last_decile[stage] = dec
+                self.stream.write(text + "\n")
+                self.stream.flush()
+
+    def done(self) -> None:
+        if self.tty:
+            self.stream.write("\n")

@@ -134,6 +134,22 @@ def test_running_jobs_show_their_own_progress(tmp_path):
     prog.close()
 
 
+def test_a_log_hears_from_long_runs(tmp_path):
+    from calib.executors import ProgressFile
+    from calib.progress import CampaignProgress
+
+    s = io.StringIO()  # a log file: no bars, a line on the running jobs now and then
+    prog = CampaignProgress(8, stream=s)
+    ProgressFile(tmp_path / "a")("tool pass", 450, 1000)
+    running = {"k1": ("Org s1", tmp_path / "a"), "k2": ("D1 s1", tmp_path / "b")}
+    prog.tick(running)
+    assert s.getvalue() == ""  # not yet: heartbeat_s has not passed
+    prog.heartbeat_s = 0.0
+    prog.tick(running)
+    line = s.getvalue()
+    assert line.startswith("  running (") and "Org s1 tool pass 45 %" in line and "D1 s1 starting" in line
+
+
 def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):
     import numpy as np
     import pandas as pd

@@ -67,6 +67,11 @@ PILE_SCENARIOS: dict[str, dict[str, Any]] = {
     # a smooth base plate (the model's is 0.7; 0.4 left no mark on the signature runs)
     "wall_friction": {"set": {"sand_wall.friction": 0.15}},
     "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
+    # heavier grains (a mineral of another density): the weighed fill shows it directly
+    "particle_density": {"set": {"particles.density_kg_m3": 3200.0}},
+    # the bin's stiffness and restitution scenarios, where the pile may not show them
+    "stiffness": {"set": {"material.youngs_modulus_Pa": 6.0e6}},
+    "restitution": {"set": {"restitution": 0.8}},
 }
 
 TRUTH_SEEDS = (7001, 7002)  # beds the diagnosis (seeds 1, 2, ...) never sees

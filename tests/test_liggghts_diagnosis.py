@@ -21,8 +21,11 @@ pytestmark = pytest.mark.liggghts
 # one deck entry whose signature reuses the model's beds (tool friction) beside the chain
 # entries; bulk density would settle six beds of its own, most of this file's time in CI
 CANDIDATES = ["tool_friction", "sensor_offset", "sensor_lag"]
-# a small re-calibration: 2 design points, 1 search point, 2 verification seeds
-SMALL = DiagnosisSettings(refit_design_runs=2, refit_search_points=1, refit_verify_replicates=2)
+# a small re-calibration: 2 design points, 1 search point, 2 verification seeds; one
+# signature probe (the offset is what this file proves; the pile test runs the far probe)
+SMALL = DiagnosisSettings(
+    refit_design_runs=2, refit_search_points=1, refit_verify_replicates=2, far_probe=False
+)
 
 
 @pytest.fixture(scope="module")

@@ -32,12 +32,16 @@ def test_pile_per_run_table_end_to_end(tmp_path):
         doe,
         rec,
         tmp_path / "diag",
-        candidates=["rolling_resistance", "cohesion"],
+        # one deck entry, probed twice (half-way and at the far end of its range): as
+        # many signature runs as two entries probed once, which CI's time allows
+        candidates=["rolling_resistance"],
         cache=tmp_path / "cache",
         settings=SMALL,
     )
     assert res["recordings"]["shape"] == "runs"
     assert res["mismatch"]["detected"], json.dumps(res["mismatch"], indent=1)
+    # probed half-way to the far end of its range (0.5) and at the far end itself
+    assert res["signatures"]["rolling_resistance"]["probes"] == pytest.approx([0.32, 0.5])
     top = res["missing_physics"][0]
     assert top["effect"] in ("rolling_resistance", "unexplained"), json.dumps(
         res["missing_physics"], indent=1

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import stats
 
 from calib.config import resolve_name
-from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, for_test, probe_value
+from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, base_value, for_test, probe_value
 from calib.diagnosis.chain import apply as apply_chain
 from calib.diagnosis.chain import gain, lagged, offset
 from calib.diagnosis.features import FORCE, FeatureTable
@@ -96,6 +96,8 @@ class Diagnoser:
     settings: DiagnosisSettings = field(default_factory=DiagnosisSettings)
     quiet: bool = False
     log: list[str] = field(default_factory=list)
+    # per deck candidate: its parameter, baseline value and the values its signatures ran at
+    probed: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def _say(self, text: str) -> None:
         self.log.append(text)
@@ -140,6 +142,7 @@ class Diagnoser:
                 "fitted_conditions": fitted,
                 "held_out_conditions": held,
             },
+            "signatures": self.probed,
             "cost": {"simulations_started": self.sim.started, "cache": str(self.sim.dir)},
             "recordings": {"shape": self.recordings.shape, "file": str(self.recordings.source)},
         }
@@ -314,6 +317,12 @@ class Diagnoser:
                     sigs[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
                 elif ss.table.values:  # a far end whose every run failed leaves the response linear
                     far[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
+                else:
+                    continue
+                entry = self.probed.setdefault(
+                    c.effect, {"parameter": c.param, "baseline": base_value(self.doe.case, c), "probes": []}
+                )
+                entry["probes"].append(pt[c.param])
 
         def chain_pred(params: dict[str, float]) -> np.ndarray:
             ft = base.chained(params, self.ctx)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -136,10 +137,15 @@ def confusion(rows: list[dict]) -> str:
     ]
     for r in rows:
         p = r.get("mismatch_p")
+        # a pile has one condition: nothing is held out, so it has no held-out RMSE
+        held = (
+            "-"
+            if math.isnan(float(r["held_out_before"]))
+            else f"{r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']}"
+        )
         lines.append(
             f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if right(r['named'], r['scenario']) else 'no'} "
-            f"| {'-' if p is None else f'{p:.3g}'} "
-            f"| {r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']} "
+            f"| {'-' if p is None else f'{p:.3g}'} | {held} "
             f"| {r['simulations_started']} | {r['diagnosis_wall_min']:.1f} |"
         )
     n_right = sum(right(r["named"], r["scenario"]) for r in rows)

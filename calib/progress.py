@@ -118,7 +118,7 @@ class CampaignProgress:
                 total = p.get("total") or None
                 if key not in self._job_tasks:
                     self._job_tasks[key] = self._bars.add_task(f"  {label}", total=total, extra="starting")
-                stage = f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
+                stage = _stage_text(p)
                 self._bars.update(self._job_tasks[key], completed=p.get("step", 0), total=total, extra=stage)
             self._bars.refresh()
 
@@ -127,13 +127,7 @@ class CampaignProgress:
         if not running or now - self._last_beat < self.heartbeat_s:
             return
         self._last_beat = now
-        jobs = []
-        for label, run_dir in running.values():
-            p = read_progress(run_dir) or {}
-            total = p.get("total")
-            jobs.append(
-                f"{label} {p['stage']} {100 * p['step'] / total:.0f} %" if total else f"{label} starting"
-            )
+        jobs = [f"{label} {_stage_text(read_progress(run_dir) or {})}" for label, run_dir in running.values()]
         self.stream.write(f"  running ({(now - self.t0) / 60:.0f} min in): " + "; ".join(jobs) + "\n")
         self.stream.flush()
 
@@ -145,6 +139,12 @@ class CampaignProgress:
                 if self.line:  # the final state, as a plain line that stays in the scrollback
                     self.stream.write(self.line + "\n")
                     self.stream.flush()
+
+
+def _stage_text(p: dict[str, Any]) -> str:
+    """A running job's stage and share from its progress.json ('starting' before it has one)."""
+    total = p.get("total")
+    return f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
 
 
 class StepProgress:

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import stats
 
 from calib.config import resolve_name
-from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, base_value, for_test, probe_value
+from calib.diagnosis.catalogue import CATALOGUE, FAR_END, TOOL_TESTS, Candidate, for_test, probe_value
 from calib.diagnosis.chain import apply as apply_chain
 from calib.diagnosis.chain import gain, lagged, offset
 from calib.diagnosis.features import FORCE, FeatureTable
@@ -51,6 +51,7 @@ from calib.diagnosis.rank import (
     Evidence,
     Naming,
     name,
+    probed,
 )
 from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.refit import Refit, refit, summary
@@ -96,8 +97,6 @@ class Diagnoser:
     settings: DiagnosisSettings = field(default_factory=DiagnosisSettings)
     quiet: bool = False
     log: list[str] = field(default_factory=list)
-    # per deck candidate: its parameter, baseline value and the values its signatures ran at
-    probed: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def _say(self, text: str) -> None:
         self.log.append(text)
@@ -142,7 +141,7 @@ class Diagnoser:
                 "fitted_conditions": fitted,
                 "held_out_conditions": held,
             },
-            "signatures": self.probed,
+            "signatures": probed(ev),
             "cost": {"simulations_started": self.sim.started, "cache": str(self.sim.dir)},
             "recordings": {"shape": self.recordings.shape, "file": str(self.recordings.source)},
         }
@@ -303,7 +302,7 @@ class Diagnoser:
         far: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         if detected and deck:
             pf = self.settings.probe_fraction
-            fractions = [pf] + ([1.0] if self.settings.far_probe and pf < 1.0 else [])
+            fractions = [pf] + ([FAR_END] if self.settings.far_probe and pf < FAR_END else [])
             probes = [(c, f, {c.param: probe_value(self.doe.case, c, f)}) for f in fractions for c in deck]
             self._say(
                 f"signatures: {len(deck)} deck candidates x {len(fractions)} probe(s) x {len(fitted)} "
@@ -317,12 +316,6 @@ class Diagnoser:
                     sigs[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
                 elif ss.table.values:  # a far end whose every run failed leaves the response linear
                     far[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
-                else:
-                    continue
-                entry = self.probed.setdefault(
-                    c.effect, {"parameter": c.param, "baseline": base_value(self.doe.case, c), "probes": []}
-                )
-                entry["probes"].append(pt[c.param])
 
         def chain_pred(params: dict[str, float]) -> np.ndarray:
             ft = base.chained(params, self.ctx)

@@ -191,6 +191,9 @@ def base_value(case: dict, c: Candidate) -> float:
     return 0.0 if v == OFF or v is None else float(v)
 
 
+FAR_END = 1.0  # the probe fraction of the far end of a range (the second signature run)
+
+
 def probe_value(case: dict, c: Candidate, fraction: float) -> float:
     """Where a signature run puts the parameter: ``fraction`` of the way from the
     baseline to the far end of its range (in log space for a log-scale entry)."""

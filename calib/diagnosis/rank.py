@@ -26,6 +26,8 @@ import numpy as np
 from scipy import optimize, stats
 
 from calib.diagnosis.catalogue import (
+    CATALOGUE,
+    FAR_END,
     Candidate,
     amplitude_bounds,
     amplitude_of,
@@ -98,13 +100,28 @@ def deck_response(
     return predict
 
 
+def probed(ev: Evidence) -> dict[str, dict[str, Any]]:
+    """Per deck candidate with a signature: its parameter, baseline value and the values
+    its signature runs were made at (the far end only where those runs gave data)."""
+    out = {}
+    for effect in ev.signatures:
+        c = CATALOGUE[effect]
+        fractions = [ev.settings.probe_fraction] + ([FAR_END] if effect in ev.far else [])
+        out[effect] = {
+            "parameter": c.param,
+            "baseline": base_value(ev.case, c),
+            "probes": [probe_value(ev.case, c, f) for f in fractions],
+        }
+    return out
+
+
 def member(c: Candidate, ev: Evidence) -> Member:
     st = ev.settings
     n = len(ev.res.keys)
     if c.kind == "deck":
         base, probe = base_value(ev.case, c), probe_value(ev.case, c, st.probe_fraction)
         lo, hi = amplitude_bounds(base, probe, c)
-        far_amp = amplitude_of(base, probe, probe_value(ev.case, c, 1.0), c.scale)
+        far_amp = amplitude_of(base, probe, probe_value(ev.case, c, FAR_END), c.scale)
         return Member(
             c,
             [(lo, hi)],

@@ -16,8 +16,8 @@ RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),)
 P = $(CURDIR)/cases
 O = $(abspath $(OUT)/$(SCALE))
 ifeq ($(SCALE),smoke)
-  KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 3 --validation-replicates 2
-  KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 3
+  KURE_CASE = --case $(P)/kure2021/smoke.yaml --budget 2 --validation-replicates 2
+  KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 2
   KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
   KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 4 --conditions Org,N2
   UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3 --validate test3,test5,test9
@@ -39,7 +39,7 @@ demo: setup
 # installs the package non-editably, then runs the fast unit tests and the
 # real-LIGGGHTS tests (two at a time: this machine has two cores)
 test: setup
-	cd /tmp && $(PY) -m pytest $(CURDIR)/tests -p no:cacheprovider -n $(JOBS) --dist loadfile -q \
+	cd /tmp && $(PY) -m pytest $(CURDIR)/tests -p no:cacheprovider -n $(JOBS) --dist loadfile --no-loadscope-reorder -q \
 	    --rootdir=$(CURDIR) -o addopts="" -W ignore::DeprecationWarning
 
 unit:

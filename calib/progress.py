@@ -114,7 +114,10 @@ class CampaignProgress:
             for key in [k for k in self._job_tasks if k not in running]:
                 self._bars.remove_task(self._job_tasks.pop(key))
             for key, (label, run_dir) in running.items():
-                p = read_progress(run_dir) or {}
+                p = read_progress(run_dir)
+                if p is None and key not in self._job_tasks:
+                    continue  # submitted, not yet started by a worker: no bar for a queue
+                p = p or {}
                 total = p.get("total") or None
                 if key not in self._job_tasks:
                     self._job_tasks[key] = self._bars.add_task(f"  {label}", total=total, extra="starting")
@@ -127,7 +130,13 @@ class CampaignProgress:
         if not running or now - self._last_beat < self.heartbeat_s:
             return
         self._last_beat = now
-        jobs = [f"{label} {_stage_text(read_progress(run_dir) or {})}" for label, run_dir in running.values()]
+        # the pool takes every job at once: those without a progress file are queued, and
+        # a count says more about them than a label each
+        states = [(label, read_progress(run_dir)) for label, run_dir in running.values()]
+        jobs = [f"{label} {_stage_text(p)}" for label, p in states if p is not None]
+        waiting = sum(p is None for _, p in states)
+        if waiting:
+            jobs.append(f"{waiting} queued or starting")
         self.stream.write(f"  running ({(now - self.t0) / 60:.0f} min in): " + "; ".join(jobs) + "\n")
         self.stream.flush()
 

@@ -128,9 +128,11 @@ def test_running_jobs_show_their_own_progress(tmp_path):
     # rich bars: the campaign's, then one per running job with its stage and share
     assert "runs" in out and "0/8" in out
     assert "wing0 s1" in out and "tool pass 45 %" in out and "450/1000" in out
-    assert "wing1 s1" in out and "starting" in out
+    # wing1's job has no progress file yet: queued behind the pool, so no bar of its own
+    assert "wing1 s1" not in out and list(prog._job_tasks) == ["k1"]
+    ProgressFile(tmp_path / "b")("settle", 10, 100)
     prog.tick({"k2": ("wing1 s1", tmp_path / "b")})  # wing0's job finished: its bar goes
-    assert list(prog._job_tasks) == ["k2"]
+    assert list(prog._job_tasks) == ["k2"] and "wing1 s1" in s.getvalue()
     prog.close()
 
 
@@ -147,7 +149,12 @@ def test_a_log_hears_from_long_runs(tmp_path):
     prog.heartbeat_s = 0.0
     prog.tick(running)
     line = s.getvalue()
-    assert line.startswith("  running (") and "Org s1 tool pass 45 %" in line and "D1 s1 starting" in line
+    assert (
+        line.startswith("  running (")
+        and "Org s1 tool pass 45 %" in line
+        and "1 queued or starting" in line
+        and "D1" not in line
+    )
 
 
 def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):

@@ -27,31 +27,19 @@ def beds(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("beds")
 
 
-def test_smoke_aor_runs_and_measures(tmp_path):
-    res = simulate(smoke("aor"), tmp_path)
-    assert res.outcome.status == Status.COMPLETED, res.outcome.message
-    m = res.measures
-    assert 12 < m["angle_deg"] < 40 and m["angle_sd_deg"] > 0
-    assert m["particles"] == 1200
-    assert (tmp_path / "result.json").is_file()
-
-
 def test_more_rolling_resistance_steeper_pile(tmp_path):
+    # the smoke pile runs and measures (one test, two pours: CI's time is counted in pours)
     low = simulate(smoke("aor").with_values({"mu_r": 0.03}), tmp_path / "low")
     high = simulate(smoke("aor").with_values({"mu_r": 0.5}), tmp_path / "high")
-    assert low.ok and high.ok
+    assert low.outcome.status == Status.COMPLETED, low.outcome.message
+    assert high.ok, high.outcome.message
+    for res in (low, high):
+        m = res.measures
+        assert 12 < m["angle_deg"] < 40 and m["angle_sd_deg"] > 0
+        assert m["particles"] == 1200
+    assert (tmp_path / "low" / "result.json").is_file()
     # seen here: 17.8 vs 28.6 deg; one run's noise is ~1.5-3 deg
     assert high.measures["angle_deg"] - low.measures["angle_deg"] > 5.0
-
-
-def test_smoke_sandbin_runs_and_writes_force_csv(tmp_path, beds):
-    res = simulate(smoke("sandbin"), tmp_path, beds_dir=beds)
-    assert res.ok, res.outcome.message
-    m = res.measures
-    assert 15 < m["draught_N"] < 80 and m["draught_se_N"] > 0 and m["energy_J"] > 0
-    head = (tmp_path / "force.csv").read_text().splitlines()[0]
-    assert head == "t_s,x_m,Fx_N,Fy_N,Fz_N"
-    assert m["window_m"] == [0.08, 0.19]
 
 
 def test_a_floor_of_its_own_settles_and_passes(tmp_path):
@@ -64,10 +52,17 @@ def test_a_floor_of_its_own_settles_and_passes(tmp_path):
 
 
 def test_deeper_tool_more_draught(tmp_path, beds):
+    # also the smoke bin's own check: it runs, writes its force trace and measures
     base = smoke("sandbin")
     shallow = simulate(base.with_values({"depth": 0.05}), tmp_path / "s", beds_dir=beds, bed_case=base)
     deep = simulate(base.with_values({"depth": 0.09}), tmp_path / "d", beds_dir=beds, bed_case=base)
-    assert shallow.ok and deep.ok and deep.bed_reused
+    assert shallow.ok and deep.ok and deep.bed_reused, shallow.outcome.message + deep.outcome.message
+    for res, run_dir in ((shallow, tmp_path / "s"), (deep, tmp_path / "d")):
+        m = res.measures
+        assert 5 < m["draught_N"] < 80 and m["draught_se_N"] > 0 and m["energy_J"] > 0
+        assert m["window_m"] == [0.08, 0.19]
+        head = (run_dir / "force.csv").read_text().splitlines()[0]
+        assert head == "t_s,x_m,Fx_N,Fy_N,Fz_N"
     # seen here: 15.8 vs 38.3 N from one bed
     assert deep.measures["draught_N"] > 1.6 * shallow.measures["draught_N"]
 

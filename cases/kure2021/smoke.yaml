@@ -8,5 +8,5 @@ sand_sand: {friction: 0.7, restitution: 0.3, rolling_friction: 0.14}
 sand_tool: {friction: 0.4, restitution: 0.3, rolling_friction: 0.14}
 sand_wall: {friction: 0.5, restitution: 0.3, rolling_friction: 0.14}
 bin: {length_m: 0.45, width_m: 0.3, fill_height_m: 0.45, fill_s: 0.7, clearance_m: 0.15, box_height_m: 0.55}
-tool: {kind: tine, wing: 0, depth_m: 0.08, speed_m_s: 0.2, travel_m: 0.2}
-measure: {window_m: [0.1, 0.19]}
+tool: {kind: tine, wing: 0, depth_m: 0.08, speed_m_s: 0.2, travel_m: 0.16}
+measure: {window_m: [0.08, 0.15]}

@@ -9,6 +9,9 @@ conditions:
 targets:
   - {measure: draught_N, condition: Org_w04, mean: 42.4, sd: 2.009, n: 3}
   - {measure: energy_J, condition: Org_w04, mean: 8.89, sd: 0.421, n: 3}
-design: {kind: none}
-optimiser: {kind: none}
+design:
+  kind: table
+  table:
+    - {}
+optimiser: {kind: none, replicates: 1}
 budget: 1

@@ -244,6 +244,15 @@ class Campaign:
         """Design, then ask/run/tell until declared or out of budget, then record the
         result (best.yaml, best_case.yaml, the store's meta)."""
         doe = self.doe
+        if doe.design.get("kind") == "none" and doe.optimiser.get("kind") == "none":
+            # a model for `calib diagnose`, not a campaign: say so rather than run nothing
+            raise ConfigError(
+                "design kind 'none' with optimiser kind 'none' runs no simulation; to run the "
+                "case once per condition, write design: {kind: table, table: [{}]}",
+                doe.source,
+                None,
+                "design.kind",
+            )
         if self.executor is None:
             # every run would error: say so once, before any budget is spent
             from calib.runner import liggghts_executable

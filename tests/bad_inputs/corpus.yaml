@@ -1365,3 +1365,15 @@
   message:
   - local_noise_confidence
   - optimiser.settings
+- id: doe-that-runs-nothing
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    design: {kind: none}
+    optimiser: {kind: none}
+  exit: 2
+  message:
+  - runs no simulation
+  - design.kind
+  - 'kind: table'

@@ -36,7 +36,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "wall_friction": {"set": {"sand_wall.friction": 0.85}},
     "floor_friction": {"set": {"sand_floor.friction": 0.9}},  # the side walls as the model's
     "bulk_density": {"set": {"bin.bed_density_kg_m3": 3500.0}},  # a more compacted bed
-    "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
+    "particle_size_distribution": {"set": {"psd_spread": 0.3}},
     "stiffness": {"set": {"material.youngs_modulus_Pa": 6.0e6}},
     "restitution": {"set": {"restitution": 0.8}},
     "sensor_lag": {"chain": {"tau_s": 0.25}},
@@ -66,7 +66,7 @@ PILE_SCENARIOS: dict[str, dict[str, Any]] = {
     "cohesion": {"set": {"cohesion": 2.0e4}},
     # a smooth base plate (the model's is 0.7; 0.4 left no mark on the signature runs)
     "wall_friction": {"set": {"sand_wall.friction": 0.15}},
-    "particle_size_distribution": {"set": {"particles.radius_spread": 0.3}},
+    "particle_size_distribution": {"set": {"psd_spread": 0.3}},
     # heavier grains (a mineral of another density): the weighed fill shows it directly
     "particle_density": {"set": {"particles.density_kg_m3": 3200.0}},
     # the bin's stiffness and restitution scenarios, where the pile may not show them

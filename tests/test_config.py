@@ -94,3 +94,19 @@ def test_parse_value():
     assert parse_value("3") == 3
     assert parse_value("2e6") == 2e6
     assert parse_value("stl") == "stl"
+
+
+def test_a_size_spread_keeps_the_bed_as_deep():
+    # psd_spread widens the grading at the same solid volume: a lab's wider sand fills the
+    # bin as deep, while a spread at a fixed count would make a shallower bed
+    from calib.config import estimated_bed_height_m, load_case, resolve_name
+
+    case = load_case("diagnosis/case")
+    wide = case.with_values({"psd_spread": 0.35})
+    assert wide["particles"]["radius_spread"] == 0.35
+    assert wide["particles"]["count"] > 1.5 * case["particles"]["count"]
+    assert estimated_bed_height_m(wide.data) == pytest.approx(estimated_bed_height_m(case.data), rel=1e-3)
+    assert resolve_name("psd_spread") == "particles.radius_spread"
+    # a count given beside it wins: the user said so
+    both = case.with_values({"psd_spread": 0.2, "particles.count": 2700})
+    assert both["particles"]["count"] == 2700

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from calib.config.checks import check_consistency
+from calib.config.checks import check_consistency, mean_particle_volume_m3
 from calib.config.located import load_yaml
 from calib.config.schema import (
     MAX_PARTICLES,
@@ -291,6 +291,24 @@ GROUP_ALIASES: dict[str, tuple[str, ...]] = {
 }
 
 
+def _psd_at_fixed_volume(data: dict, spread: Any) -> dict[str, Any]:
+    """A size spread at the same solid volume: as many particles as fill what the case's
+    own particles fill. A lab's wider grading fills its bin or cylinder as deep, whereas a
+    spread at a fixed count (equal volume per size, so most particles are the small ones)
+    makes a shallower bed and mixes that into the effect."""
+    p = data["particles"]
+    now = mean_particle_volume_m3(p)
+    new = mean_particle_volume_m3({**p, "radius_spread": float(spread)})
+    return {"particles.radius_spread": spread, "particles.count": max(1, round(p["count"] * now / new))}
+
+
+# one name, values of several case keys derived from the case it is applied to
+DERIVED: dict[str, tuple[str, Any]] = {
+    # (the key it is read back from, the function giving every key it sets)
+    "psd_spread": ("particles.radius_spread", _psd_at_fixed_volume),
+}
+
+
 def expand(values: dict[str, Any]) -> dict[str, Any]:
     """Replace group aliases by each of their case keys."""
     out: dict[str, Any] = {}
@@ -335,6 +353,7 @@ def parameter_names() -> list[str]:
     return (
         sorted(ALIASES)
         + sorted(GROUP_ALIASES)
+        + sorted(DERIVED)
         + [f"{s}.{k}" for s, f in CASE_SCHEMA.items() if isinstance(f.kind, dict) for k in f.kind]
     )
 
@@ -343,6 +362,8 @@ def resolve_name(name: str) -> str:
     """The case key a parameter name stands for (the first one, for a group alias)."""
     if name in GROUP_ALIASES:
         return GROUP_ALIASES[name][0]
+    if name in DERIVED:
+        return DERIVED[name][0]
     return ALIASES.get(name, name)
 
 
@@ -383,7 +404,11 @@ def parse_value(text: str) -> Any:
 def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
     """Return a new Case with dotted-path values set (aliases allowed), revalidated."""
     data = copy.deepcopy(case.data)
-    for name, value in expand(values).items():
+    derived = {k: v for k, v in values.items() if k in DERIVED}
+    direct = {k: v for k, v in values.items() if k not in DERIVED}
+    for name, value in derived.items():  # from the case as given, before the other values
+        direct = {**DERIVED[name][1](data, value), **direct}
+    for name, value in expand(direct).items():
         path = resolve_name(name)
         parts = path.split(".")
         node: Any = data

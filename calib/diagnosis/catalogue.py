@@ -117,11 +117,11 @@ def _entries() -> list[Candidate]:
         Candidate(
             "particle_size_distribution",
             "deck",
-            "particles.radius_spread",
+            "psd_spread",
             0.0,
             0.35,
             "-",
-            "PSD width: radii r(1-s), r, r(1+s)",
+            "PSD width: radii r(1-s), r, r(1+s), as much solid volume as the model's own fill",
         ),
         Candidate(
             "stiffness",

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -303,7 +304,7 @@ def _psd_at_fixed_volume(data: dict, spread: Any) -> dict[str, Any]:
 
 
 # one name, values of several case keys derived from the case it is applied to
-DERIVED: dict[str, tuple[str, Any]] = {
+DERIVED: dict[str, tuple[str, Callable[[dict, Any], dict[str, Any]]]] = {
     # (the key it is read back from, the function giving every key it sets)
     "psd_spread": ("particles.radius_spread", _psd_at_fixed_volume),
 }

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from calib import measures
+from calib import measures, surface
 from calib.config import Case, largest_radius_m
 from calib.contact_law import contact_setup
 from calib.decks import annotate_time_step, fill_deck
@@ -105,7 +105,7 @@ def bed_surface_m(atoms: pd.DataFrame, case: Case) -> float:
     d = 2 * case["particles"]["radius_m"]
     x = (2 * d, b["length_m"] - 2 * d)
     y = (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d)
-    _, z = measures.furrow_profile(atoms, x, y)
+    _, z = surface.furrow_profile(atoms, x, y)
     return float(np.nanmean(z))
 
 

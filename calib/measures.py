@@ -2,7 +2,6 @@
 
 * :func:`pile_angle` - angle of repose of a pile from one dump snapshot.
 * :func:`steady_force`, :func:`energy_J` - tool forces from a ``fix print`` trace.
-* :func:`furrow_profile`, :func:`furrow_area_m2` - soil surface after a tool pass.
 * :func:`total_force`, :func:`relative_error`, :func:`ucgul_errors` - comparisons.
 
 Atom tables are DataFrames with at least ``x, y, z, radius`` (m), as returned in
@@ -19,6 +18,8 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import trapezoid
 
+from calib.parsers import require_columns
+
 _BATCHES = 10  # batch-means batches for the standard error of a steady mean
 
 # Part of every run's identity (calib.store.run_key): raise it when a measure changes
@@ -32,11 +33,6 @@ MEASURES_VERSION_BY_TEST = {"plough": 4}  # 4: both furrow profiles on one grid
 def measures_version(test: str) -> int:
     """The version of the measures a run of lab test ``test`` is read with."""
     return MEASURES_VERSION_BY_TEST.get(test, MEASURES_VERSION)
-
-
-def _require(df: pd.DataFrame, cols: tuple[str, ...], what: str) -> None:
-    if missing := [c for c in cols if c not in df.columns]:
-        raise ValueError(f"{what}: missing column(s) {missing}; has {list(df.columns)}")
 
 
 # ------------------------------------------------------------------------ pile angle
@@ -128,7 +124,7 @@ def pile_angle(
     ``atoms``: shape (n, >=4) with ``x, y, z, radius`` (m). Raises ValueError for
     missing columns, or when fewer than 3 bins qualify in the all-azimuth fit.
     """
-    _require(atoms, ("x", "y", "z", "radius"), "pile_angle")
+    require_columns(atoms, ("x", "y", "z", "radius"), "pile_angle")
     _check_pile_args(sectors, lo, hi)
     df = atoms if max_z is None else atoms[atoms["z"] <= max_z]
     x, y, z, rad = (df[c].to_numpy(dtype=float) for c in ("x", "y", "z", "radius"))
@@ -285,7 +281,7 @@ def steady_force(
         ValueError: missing columns, or no sample in the window (the message names
             the window and the travel range of the trace).
     """
-    _require(trace, ("x_m", "Fx_N", "Fz_N"), "steady_force")
+    require_columns(trace, ("x_m", "Fx_N", "Fz_N"), "steady_force")
     df = trace.sort_values("t_s", kind="stable") if "t_s" in trace.columns else trace
     df = df.dropna(subset=["x_m", "Fx_N", "Fz_N"])
     if df.empty:
@@ -325,7 +321,7 @@ def energy_J(trace: pd.DataFrame, window_m: tuple[float, float] | None = None) -
     Raises:
         ValueError: missing columns, < 2 samples, or a window outside the trace.
     """
-    _require(trace, ("x_m", "Fx_N"), "energy_J")
+    require_columns(trace, ("x_m", "Fx_N"), "energy_J")
     df = trace.dropna(subset=["x_m", "Fx_N"]).sort_values("x_m", kind="stable")
     x = df["x_m"].to_numpy(dtype=float)
     f = df["Fx_N"].to_numpy(dtype=float)
@@ -342,92 +338,6 @@ def energy_J(trace: pd.DataFrame, window_m: tuple[float, float] | None = None) -
     xs = np.concatenate(([a], x[inner], [b]))
     fs = np.concatenate(([np.interp(a, x, f)], f[inner], [np.interp(b, x, f)]))
     return float(trapezoid(fs, xs))
-
-
-# ---------------------------------------------------------------------------- furrow
-
-
-def _cells(lo: float, hi: float, cell: float) -> tuple[int, float]:
-    """Number of cells tiling [lo, hi) exactly, and their width (close to ``cell``)."""
-    if hi <= lo:
-        raise ValueError(f"furrow_profile: empty range ({lo}, {hi})")
-    k = max(1, round((hi - lo) / cell))
-    return k, (hi - lo) / k
-
-
-def furrow_profile(
-    atoms: pd.DataFrame,
-    x_range_m: tuple[float, float],
-    y_range_m: tuple[float, float],
-    cell_m: float | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Surface height profile across the travel direction, averaged along it.
-
-    Particles with x0 <= x < x1 and y0 <= y < y1 are binned on an (x cell, y cell)
-    grid; each column's surface is max(z + radius). The profile at each y cell is the
-    mean over the x cells that hold particles. ``cell_m`` defaults to 2 * mean radius
-    (of the particles in the region), and is adjusted slightly so that whole cells
-    tile each range.
-
-    Returns:
-        (y_m, z_m): both shape (K,), the y cell centres and surface heights (m);
-        NaN where no x cell of that y cell holds a particle.
-    """
-    _require(atoms, ("x", "y", "z", "radius"), "furrow_profile")
-    (x0, x1), (y0, y1) = map(float, x_range_m), map(float, y_range_m)
-    x, y, z, rad = (atoms[c].to_numpy(dtype=float) for c in ("x", "y", "z", "radius"))
-    m = (x >= x0) & (x < x1) & (y >= y0) & (y < y1)
-    if cell_m is None:
-        rr = rad[m] if m.any() else rad
-        if len(rr) == 0:
-            raise ValueError("furrow_profile: no particles to size the cells (give cell_m)")
-        cell_m = 2.0 * float(rr.mean())
-    if cell_m <= 0:
-        raise ValueError(f"furrow_profile: cell_m must be > 0, got {cell_m}")
-    nx, dx = _cells(x0, x1, cell_m)
-    ny, dy = _cells(y0, y1, cell_m)
-    yc = y0 + (np.arange(ny) + 0.5) * dy
-    ix = np.minimum(((x[m] - x0) / dx).astype(np.int64), nx - 1)
-    iy = np.minimum(((y[m] - y0) / dy).astype(np.int64), ny - 1)
-    grid = np.full(nx * ny, -np.inf)
-    np.maximum.at(grid, ix * ny + iy, z[m] + rad[m])
-    grid = grid.reshape(nx, ny)
-    filled = np.isfinite(grid)
-    count = filled.sum(axis=0)
-    total = np.where(filled, grid, 0.0).sum(axis=0)
-    return yc, np.where(count > 0, total / np.maximum(count, 1), np.nan)
-
-
-def furrow_area_m2(y_m: np.ndarray, z_m: np.ndarray, z_ref_m: float | np.ndarray) -> float:
-    """Furrow profile area (ucgul2020): area below the undisturbed surface, m^2.
-
-    Integrates max(z_ref - z, 0) over y with the profile taken piecewise linear
-    between samples (the trapezoid rule, with segments that cross z_ref split exactly
-    at the crossing). Ridges above z_ref do not count. NaN samples are dropped (the
-    line joins their neighbours).
-
-    Args:
-        y_m, z_m: shape (K,), profile positions and heights (m), any order.
-        z_ref_m: reference surface height (m), scalar or shape (K,).
-    """
-    y, z = np.asarray(y_m, dtype=float), np.asarray(z_m, dtype=float)
-    d = np.broadcast_to(np.asarray(z_ref_m, dtype=float), y.shape) - z  # depth
-    ok = np.isfinite(y) & np.isfinite(d)
-    y, d = y[ok], d[ok]
-    if len(y) < 2:
-        return 0.0
-    order = np.argsort(y, kind="stable")
-    y, d = y[order], d[order]
-    h = np.diff(y)
-    a, b = d[:-1], d[1:]
-    both = (a >= 0) & (b >= 0)
-    cross = (a * b) < 0
-    area = np.sum(np.where(both, 0.5 * (a + b) * h, 0.0))
-    # Positive part of a segment crossing zero: triangle of height p over h*p/(|a|+|b|).
-    p = np.maximum(a, b)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        tri = np.where(cross, 0.5 * h * p * p / (np.abs(a) + np.abs(b)), 0.0)
-    return float(area + np.sum(tri))
 
 
 # ------------------------------------------------------------------------ comparison
@@ -485,7 +395,7 @@ def packing_fraction(
     """Solid volume fraction of a box inside a bed: the volume of the spheres whose
     centres lie in the box over the box's volume (unbiased away from walls and surface).
     ``atoms`` needs x, y, z, radius (m)."""
-    _require(atoms, ("x", "y", "z", "radius"), "packing_fraction")
+    require_columns(atoms, ("x", "y", "z", "radius"), "packing_fraction")
     (x0, x1), (y0, y1), (z0, z1) = x_range_m, y_range_m, z_range_m
     if x1 <= x0 or y1 <= y0 or z1 <= z0:
         raise ValueError(f"packing_fraction: empty box x {x_range_m}, y {y_range_m}, z {z_range_m}")

@@ -38,6 +38,7 @@ __all__ = [
     "read_dumps",
     "read_fix_print",
     "read_log",
+    "require_columns",
 ]
 
 _LOOP_RE = re.compile(
@@ -361,3 +362,9 @@ def read_dumps(path: str | Path | None = None, *, text: str | None = None) -> li
 def read_dump(path: str | Path | None = None, *, text: str | None = None) -> Snapshot:
     """Read a ``dump custom`` file; with several snapshots, return the last one."""
     return read_dumps(path, text=text)[-1]
+
+
+def require_columns(df: pd.DataFrame, cols: tuple[str, ...], what: str) -> None:
+    """ValueError naming ``what`` and the columns of ``cols`` that ``df`` lacks."""
+    if missing := [c for c in cols if c not in df.columns]:
+        raise ValueError(f"{what}: missing column(s) {missing}; has {list(df.columns)}")

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from calib import measures, paraview
+from calib import measures, paraview, surface
 from calib.beds import Progress, compatible_bed_case, prepare_bed
 from calib.config import Case, estimated_bed_height_m
 from calib.decks import Deck, annotate_time_step, aor_deck, fill_deck, pass_deck
@@ -381,9 +381,9 @@ def _furrow(
     ys = (-b["width_m"] / 2 + d, b["width_m"] / 2 - d)
     # one grid for both profiles: cells sized from each side's own mean radius differ
     # when the spheres are polydisperse, and the columns would not line up
-    y, z = measures.furrow_profile(atoms, (lo, hi), ys, cell_m=d)
-    y0, z0 = measures.furrow_profile(before, (lo, hi), ys, cell_m=d)
-    area = measures.furrow_area_m2(y, z, z0)
+    y, z = surface.furrow_profile(atoms, (lo, hi), ys, cell_m=d)
+    y0, z0 = surface.furrow_profile(before, (lo, hi), ys, cell_m=d)
+    area = surface.furrow_area_m2(y, z, z0)
     cut = (tool_bounds_m[1][1] - tool_bounds_m[0][1]) * t["depth_m"]
     out = {
         "furrow_area_m2": area,

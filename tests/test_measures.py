@@ -12,14 +12,13 @@ import pytest
 from calib.measures import (
     energy_J,
     fill_bulk_density,
-    furrow_area_m2,
-    furrow_profile,
     pile_angle,
     relative_error,
     steady_force,
     total_force,
     ucgul_errors,
 )
+from calib.surface import furrow_area_m2, furrow_profile
 
 
 def _cone(angle_deg: float, height: float = 0.06, rad: float = 0.0015, seed: int = 1):

@@ -39,6 +39,7 @@ class CampaignProgress:
         self._bars: Any = None  # rich.progress.Progress, once started on a terminal
         self._campaign_task: Any = None
         self._job_tasks: dict[str, Any] = {}
+        self._said: set[tuple[str, str]] = set()  # warnings already written
 
     def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
@@ -92,6 +93,7 @@ class CampaignProgress:
         else:
             timing = "timing after the first run"
         last = f"last: {rec.condition} seed {rec.replicate} {rec.status}" if rec is not None else ""
+        self._warn(rec)
         runs = f"runs {done}/{self.budget}" + (f" ({reused} reused)" if reused else "")
         self.line = " | ".join(x for x in (runs, best_text, timing, last) if x)
         with self._lock:
@@ -102,6 +104,20 @@ class CampaignProgress:
                 return
         self.stream.write(self.line + "\n")
         self.stream.flush()
+
+    def _warn(self, rec: RunRecord | None) -> None:
+        """A finished run's warnings about the case itself (its measures' ``*_warning``),
+        each said once per campaign: they hold for every run of the case."""
+        for key, text in sorted((rec.measures or {}).items() if rec is not None else ()):
+            if key.endswith("_warning") and isinstance(text, str) and (key, text) not in self._said:
+                self._said.add((key, text))
+                line = f"  warning ({rec.condition} seed {rec.replicate}): {text}"
+                with self._lock:
+                    if self._bars is not None:
+                        self._bars.console.print(line, markup=False, highlight=False)
+                        continue
+                self.stream.write(line + "\n")
+                self.stream.flush()
 
     def tick(self, running: dict[str, tuple[str, Path]]) -> None:
         """On a terminal: a bar per running job (``running``: key -> (label, run

@@ -339,9 +339,13 @@ def _simulate_bin(
             "wall_s": out.wall_s,
             "loop_s": out.loop_s,
         }
+        rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
         if case["measure"]["furrow"] or case.test == "plough":
-            rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
             res.measures.update(_furrow(out_dir, bed.dir, case, rear, win, deck.meta["tool_bounds_m"]))
+        try:
+            res.measures.update(_side_walls(out_dir, bed.dir, case, rear, deck.meta["tool_bounds_m"]))
+        except (OSError, ValueError, CalibError) as exc:  # a check on the case: the run still stands
+            res.measures["side_wall_error"] = f"{type(exc).__name__}: {exc}"
     except (ValueError, Exception) as exc:
         res.measures = {"error": f"{type(exc).__name__}: {exc}"}
     return res
@@ -399,6 +403,39 @@ def _furrow(
         out["furrow_warning"] = (
             f"the furrow ({area * 1e6:.0f} mm2) is larger than the tool's cut ({cut * 1e6:.0f} mm2): "
             "the bed settled during the pass (raise bin.resettle_s) or the stretch is too short"
+        )
+    return out
+
+
+# the surface beside the tool may rise this many particle radii at a side wall before the
+# wall is said to confine the tool (below it, the rise is within the surface's roughness)
+SIDE_HEAVE_RADII = 1.0
+
+
+def _side_walls(
+    run_dir: Path, bed_dir: Path, case: Case, tool_rear_x_m: float, tool_bounds_m: list[list[float]]
+) -> dict[str, Any]:
+    """How far the surface rose next to each side wall beside the tool at the end of the
+    pass (from one depth behind its rear to its front), against the same bed before the
+    pass, in the cell column one particle diameter in from each wall. A rise there says
+    the soil the tool lifts reaches the walls, which may then carry part of the load
+    (``confinement_warning``)."""
+    atoms = read_dump(Path(run_dir) / "post" / "final.dump").atoms
+    before = read_dump(Path(bed_dir) / "post" / "final.dump").atoms
+    b, t = case["bin"], case["tool"]
+    r = case["particles"]["radius_m"]
+    d = 2 * r
+    front = tool_rear_x_m + tool_bounds_m[1][0] - tool_bounds_m[0][0]
+    x_range = (max(2 * d, tool_rear_x_m - t["depth_m"]), front)
+    half = b["width_m"] / 2
+    heave = max(surface.side_heave_m(atoms, before, x_range, (-half + d, half - d), d))
+    gap = half - max(abs(tool_bounds_m[0][1]), abs(tool_bounds_m[1][1]))
+    out: dict[str, Any] = {"side_wall_heave_m": heave, "side_wall_gap_m": gap}
+    if heave > SIDE_HEAVE_RADII * r:
+        out["confinement_warning"] = (
+            f"the surface rose {heave * 1e3:.0f} mm at a side wall beside the tool (particle radius "
+            f"{r * 1e3:.0f} mm): the soil the tool lifts reaches walls {gap * 1e3:.0f} mm from it, so they "
+            "may carry part of the load; widen bin.width_m"
         )
     return out
 

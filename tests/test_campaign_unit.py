@@ -199,3 +199,20 @@ def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):
     assert (tmp_path / "pile" / "plots" / "pile_profiles.png").is_file()
     assert (tmp_path / "tool" / "plots" / "force_traces.png").is_file()
     assert (tmp_path / "tool" / "plots" / "furrows.png").is_file()
+
+
+def test_a_case_warning_is_said_once(tmp_path):
+    from calib.progress import CampaignProgress
+    from calib.store import RunRecord
+
+    s = io.StringIO()
+    prog = CampaignProgress(4, stream=s)
+    text = "the surface rose 19 mm at a side wall beside the tool"
+    for seed in (1, 2):
+        rec = RunRecord(
+            f"k{seed}", 0, "design", "Org", seed, {}, "completed",
+            {"draught_N": 60.0, "confinement_warning": text}, "", 10.0, "runs/x",
+        )  # fmt: skip
+        prog.update(seed, rec, None, 0)
+    out = s.getvalue()
+    assert out.count(text) == 1 and "warning (Org seed 1)" in out

@@ -61,6 +61,8 @@ def test_deeper_tool_more_draught(tmp_path, beds):
         m = res.measures
         assert 5 < m["draught_N"] < 80 and m["draught_se_N"] > 0 and m["energy_J"] > 0
         assert m["window_m"] == [0.08, 0.19]
+        # the bin's side walls, 85 mm from the 30 mm tine, and how far the surface rose there
+        assert m["side_wall_gap_m"] == pytest.approx(0.085) and abs(m["side_wall_heave_m"]) < 0.05
         head = (run_dir / "force.csv").read_text().splitlines()[0]
         assert head == "t_s,x_m,Fx_N,Fy_N,Fz_N"
     # seen here: 15.8 vs 38.3 N from one bed

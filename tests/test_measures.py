@@ -256,3 +256,16 @@ def test_furrow_lines_up_polydisperse_profiles(tmp_path) -> None:
     assert "furrow_error" not in out
     assert len(out["furrow_y_m"]) == len(out["furrow_z_before_m"])
     assert out["furrow_area_mm2"] > 0
+
+
+def test_side_heave_sees_the_surface_rise_at_the_walls():
+    from calib.surface import side_heave_m
+
+    # a flat layer of 2 mm spheres, 0.1 m wide; after the pass the columns by the walls rose
+    g = np.arange(0.001, 0.1, 0.002)
+    x, y = (a.ravel() for a in np.meshgrid(g, g - 0.05, indexing="ij"))
+    flat = pd.DataFrame({"x": x, "y": y, "z": 0.02, "radius": 0.001})
+    raised = flat.assign(z=np.where(np.abs(flat.y) > 0.04, 0.026, 0.02))
+    lo, hi = side_heave_m(raised, flat, (0.0, 0.1), (-0.046, 0.046), 0.004)
+    assert lo == pytest.approx(0.006) and hi == pytest.approx(0.006)
+    assert side_heave_m(flat, flat, (0.0, 0.1), (-0.046, 0.046), 0.004) == (0.0, 0.0)

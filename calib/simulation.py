@@ -435,7 +435,7 @@ def _side_walls(
         out["confinement_warning"] = (
             f"the surface rose {heave * 1e3:.0f} mm at a side wall beside the tool (particle radius "
             f"{r * 1e3:.0f} mm): the soil the tool lifts reaches walls {gap * 1e3:.0f} mm from it, so they "
-            "may carry part of the load; widen bin.width_m"
+            "may carry part of the load: a pass in a wider bin (bin.width_m) tells how much"
         )
     return out
 

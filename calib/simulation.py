@@ -344,7 +344,7 @@ def _simulate_bin(
             res.measures.update(_furrow(out_dir, bed.dir, case, rear, win, deck.meta["tool_bounds_m"]))
         try:
             res.measures.update(_side_walls(out_dir, bed.dir, case, rear, deck.meta["tool_bounds_m"]))
-        except (OSError, ValueError, CalibError) as exc:  # a check on the case: the run still stands
+        except Exception as exc:  # a check on the case, not a measure of it: the run still stands
             res.measures["side_wall_error"] = f"{type(exc).__name__}: {exc}"
     except (ValueError, Exception) as exc:
         res.measures = {"error": f"{type(exc).__name__}: {exc}"}

@@ -39,7 +39,7 @@ class CampaignProgress:
         self._bars: Any = None  # rich.progress.Progress, once started on a terminal
         self._campaign_task: Any = None
         self._job_tasks: dict[str, Any] = {}
-        self._said: set[tuple[str, str]] = set()  # warnings already written
+        self._said: set[str] = set()  # the kinds of warning already written
 
     def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
@@ -107,10 +107,11 @@ class CampaignProgress:
 
     def _warn(self, rec: RunRecord | None) -> None:
         """A finished run's warnings about the case itself (its measures' ``*_warning``),
-        each said once per campaign: they hold for every run of the case."""
+        each kind said once per campaign, from the first run that has it: it holds for
+        every run of the case, with figures that differ a little from run to run."""
         for key, text in sorted((rec.measures or {}).items() if rec is not None else ()):
-            if key.endswith("_warning") and isinstance(text, str) and (key, text) not in self._said:
-                self._said.add((key, text))
+            if key.endswith("_warning") and isinstance(text, str) and key not in self._said:
+                self._said.add(key)
                 line = f"  warning ({rec.condition} seed {rec.replicate}): {text}"
                 with self._lock:
                     if self._bars is not None:

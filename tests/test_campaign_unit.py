@@ -207,12 +207,12 @@ def test_a_case_warning_is_said_once(tmp_path):
 
     s = io.StringIO()
     prog = CampaignProgress(4, stream=s)
-    text = "the surface rose 19 mm at a side wall beside the tool"
-    for seed in (1, 2):
+    for seed, mm in ((1, 19), (2, 15)):  # the same warning, its figure a little different
         rec = RunRecord(
             f"k{seed}", 0, "design", "Org", seed, {}, "completed",
-            {"draught_N": 60.0, "confinement_warning": text}, "", 10.0, "runs/x",
+            {"draught_N": 60.0, "confinement_warning": f"the surface rose {mm} mm at a side wall"},
+            "", 10.0, "runs/x",
         )  # fmt: skip
         prog.update(seed, rec, None, 0)
     out = s.getvalue()
-    assert out.count(text) == 1 and "warning (Org seed 1)" in out
+    assert out.count("the surface rose") == 1 and "warning (Org seed 1): the surface rose 19 mm" in out

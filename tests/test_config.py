@@ -110,3 +110,13 @@ def test_a_size_spread_keeps_the_bed_as_deep():
     # a count given beside it wins: the user said so
     both = case.with_values({"psd_spread": 0.2, "particles.count": 2700})
     assert both["particles"]["count"] == 2700
+
+
+def test_a_list_can_be_set_from_the_command_line():
+    assert parse_value("[0.15, 0.35]") == [0.15, 0.35]
+    assert parse_value("[]") == []
+    case = load_case("smoke/sandbin")
+    assert apply_overrides(case, {"measure.window_m": parse_value("[0.1,0.18]")})["measure"]["window_m"] == [
+        0.1,
+        0.18,
+    ]

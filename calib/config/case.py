@@ -386,8 +386,12 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
 
 
 def parse_value(text: str) -> Any:
-    """``--set`` values: numbers, 'off', 'auto', true/false, or strings."""
+    """``--set`` values: numbers, 'off', 'auto', true/false, lists such as ``[0.15, 0.35]``,
+    or strings."""
     t = text.strip()
+    if t.startswith("[") and t.endswith("]"):  # e.g. measure.window_m=[0.15,0.35]
+        inner = t[1:-1].strip()
+        return [parse_value(x) for x in inner.split(",")] if inner else []
     if t.lower() in ("off", "none", "no"):
         return OFF
     if t.lower() in ("true", "false"):

@@ -136,6 +136,35 @@ def test_ucgul2020_writes_tests_and_trends_as_json(tmp_path):
     assert d["depth_trend_pct"]["measured_range"] == [56, 77]
     i = d["depth_trend_pct"]["pairs"].index([9, 11])
     assert d["depth_trend_pct"]["sim"][i] == pytest.approx(50.0)
+    # the tests as a picture, linked from the Markdown; no furrow profile was kept here
+    assert (cmp.parent / "comparison_tests.png").is_file()
+    assert "(comparison_tests.png)" in cmp.read_text() and "furrow11" not in cmp.read_text()
+
+
+def test_ucgul2020_draws_the_furrow_of_test_11(tmp_path):
+    from calib.papers import write
+
+    best = {"e": 0.1, "Y": 5.0e5}
+    y = [-0.2, -0.1, 0.0, 0.1, 0.2]
+    prof = {"furrow_y_m": y, "furrow_z_before_m": [0.45] * 5, "furrow_z_m": [0.45, 0.3, 0.25, 0.3, 0.45]}
+    rows = [("validate", "test11", 1001, best, {"draught_N": 3000.0, "furrow_area_mm2": 50000.0, **prof})]
+    cmp = write("ucgul2020", [_store(tmp_path / "c", rows, {"best_point": best})], tmp_path / "o" / "c.md")
+    assert (cmp.parent / "c_furrow11.png").is_file() and "(c_furrow11.png)" in cmp.read_text()
+
+
+def test_katinas2025_draws_table3(tmp_path):
+    from calib.papers import write
+
+    pt = {"mu_s": 0.7, "mu_r": 0.14}
+    aor = _store(
+        tmp_path / "aor", [("verify", "lift", 501, pt, {"angle_deg": 29.5})], {"declared": {"point": pt, "runs_used": 1}}
+    )
+    bins = [
+        ("design", el, 1, {}, {"draught_N": f, "energy_J": 12.0}) for el, f in (("Org", 60.0), ("D1", 59.0))
+    ]
+    sb = _store(tmp_path / "sb", bins, {})
+    cmp = write("katinas2025", [aor, sb], tmp_path / "o" / "comparison.md")
+    assert (cmp.parent / "comparison_table3.png").is_file() and "(comparison_table3.png)" in cmp.read_text()
 
 
 def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):

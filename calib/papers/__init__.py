@@ -11,21 +11,24 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.papers.common import paper
-from calib.papers.katinas2025 import katinas2025, katinas2025_data, katinas2025_plot
+from calib.papers.katinas2025 import katinas2025, katinas2025_data, katinas2025_plot, katinas2025_table3_plot
 from calib.papers.kure2021 import kure2021, kure2021_data, kure2021_markdown, kure2021_plot
-from calib.papers.ucgul2020 import ucgul2020, ucgul2020_data
+from calib.papers.ucgul2020 import ucgul2020, ucgul2020_data, ucgul2020_furrow_plot, ucgul2020_plot
 
 __all__ = [
     "paper",
     "katinas2025",
     "katinas2025_data",
     "katinas2025_plot",
+    "katinas2025_table3_plot",
     "kure2021",
     "kure2021_data",
     "kure2021_markdown",
     "kure2021_plot",
     "ucgul2020",
     "ucgul2020_data",
+    "ucgul2020_furrow_plot",
+    "ucgul2020_plot",
     "write",
 ]
 
@@ -47,14 +50,35 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
             text += f"\n![Table 3: paper against calib]({png.name})\n"
         out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
     else:
-        text = fn(*folders)
-        if name == "katinas2025":
-            png = katinas2025_plot(folders[0], out.with_name(out.stem + "_pile.png"))
-            if png is not None:
-                text += f"\n![The piles at the calibrated point]({png.name})\n"
-        data_fn = {"katinas2025": katinas2025_data, "ucgul2020": ucgul2020_data}[name]
         import json
 
-        out.with_suffix(".json").write_text(json.dumps(data_fn(*folders), indent=1, default=str))
+        text = fn(*folders)
+        data = {"katinas2025": katinas2025_data, "ucgul2020": ucgul2020_data}[name](*folders)
+        if name == "katinas2025":
+            pngs = [
+                (
+                    katinas2025_plot(folders[0], out.with_name(out.stem + "_pile.png")),
+                    "The piles at the calibrated point",
+                ),
+                (
+                    katinas2025_table3_plot(data, out.with_name(out.stem + "_table3.png")),
+                    "Table 3: draught per element",
+                ),
+            ]
+        else:
+            pngs = [
+                (
+                    ucgul2020_plot(data, out.with_name(out.stem + "_tests.png")),
+                    "Tests 1-11: draught and furrow area",
+                ),
+                (
+                    ucgul2020_furrow_plot(folders[0], out.with_name(out.stem + "_furrow11.png")),
+                    "The furrow of test 11",
+                ),
+            ]
+        for png, caption in pngs:
+            if png is not None:
+                text += f"\n![{caption}]({png.name})\n"
+        out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
     out.write_text(text)
     return out

@@ -226,3 +226,32 @@ def katinas2025_plot(aor: Path, path: Path) -> Path | None:
     ax.set_ylabel("pile height (mm)")
     ax.legend(fontsize=8)
     return save_figure(fig, path)
+
+
+def katinas2025_table3_plot(d: dict[str, Any], path: Path) -> Path | None:
+    """Table 3 (PNG): per element the experiment's draught, the paper's simulation and
+    calib's (from :func:`katinas2025_data`'s ``elements``); None if no element ran."""
+    els = d.get("elements") or {}
+    if not any(e["sim_draught_N"] is not None for e in els.values()):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(els)
+    x = np.arange(len(names))
+
+    def col(key: str) -> list[float]:
+        return [els[n][key] if els[n][key] is not None else np.nan for n in names]
+
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(x, col("exp_draught_N"), "ko", label="experiment")
+    ax.plot(x, col("paper_sim_draught_N"), "^", color="C0", label="paper (Rocky)")
+    ax.plot(x, col("sim_draught_N"), "s", color="C3", label="calib (LIGGGHTS, reduced)")
+    ax.set_xticks(x, names)
+    ax.set_xlabel("element")
+    ax.set_ylabel("draught over 0.3-0.5 m (N)")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8, loc="lower right")
+    return save_figure(fig, path)

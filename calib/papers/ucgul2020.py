@@ -7,6 +7,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from calib.papers.common import (
     SCALE_NOTE,
     _at,
@@ -22,7 +24,9 @@ from calib.papers.common import (
     _runs_note,
     _store,
     paper,
+    save_figure,
 )
+from calib.space import same_point
 
 
 def ucgul2020(campaign: Path) -> str:
@@ -173,3 +177,74 @@ def ucgul2020_data(campaign: Path) -> dict[str, Any]:
         "speed_trend_pct": {"sim": pct(sp), "measured_range": mt["speed"], "pairs": sp},
         "depth_trend_pct": {"sim": pct(dp), "measured_range": mt["depth"], "pairs": dp},
     }
+
+
+def ucgul2020_plot(d: dict[str, Any], path: Path) -> Path | None:
+    """Tables 1 and 5 (PNG): per test calib's draught (with the measured one of test 11)
+    and the furrow areas beside the measured ones, from :func:`ucgul2020_data`; None if
+    no test ran."""
+    tests = d.get("tests") or {}
+    if not any(t["sim_draught_N"] is not None for t in tests.values()):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(tests)
+    x = np.arange(len(names))
+
+    def col(key: str, scale: float = 1.0) -> list[float]:
+        return [tests[n][key] * scale if tests[n][key] is not None else np.nan for n in names]
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    a1.plot(x, col("measured_draught_N", 1e-3), "ko", label="measured (test 11)")
+    a1.plot(x, col("sim_draught_N", 1e-3), "s", color="C3", label="calib")
+    a1.set_ylabel("draught (kN)")
+    a2.plot(x, col("measured_furrow_mm2", 1e-3), "ko", label="measured (Table 5)")
+    a2.plot(x, col("sim_furrow_mm2", 1e-3), "s", color="C3", label="calib")
+    a2.set_ylabel("furrow area (10³ mm²)")
+    for ax in (a1, a2):
+        ax.set_xticks(x, names)
+        ax.set_xlabel("test")
+        ax.set_ylim(bottom=0)
+        ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | None:
+    """The furrow of ``test`` at the calibrated point (PNG): the surface across y before and
+    after the pass, per seed, with the measured area beside the simulated one; None if no
+    such run kept its profile."""
+    st = _store(campaign)
+    best = _best(st)
+    recs = [
+        r
+        for r in st.records()
+        if r.ok and r.condition == f"test{test}" and "furrow_y_m" in r.measures
+        and (best is None or same_point(r.params, best))
+    ]  # fmt: skip
+    if not recs:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    measured = {r[0]: r[1] for r in paper("ucgul2020")["furrow_table5"]["rows"]}.get(test)
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    for k, r in enumerate(recs):
+        m = r.measures
+        y = 1e3 * np.asarray(m["furrow_y_m"], dtype=float)
+        c = f"C{k % 10}"
+        ax.plot(y, 1e3 * np.asarray(m["furrow_z_before_m"], dtype=float), ":", color=c, lw=0.8)
+        ax.plot(y, 1e3 * np.asarray(m["furrow_z_m"], dtype=float), "-", color=c, lw=1.2,
+                label=f"seed {r.replicate}: {m['furrow_area_mm2']:.0f} mm²")  # fmt: skip
+    title = f"test {test}: furrow after the pass (solid) against the bed before it (dotted)"
+    if measured is not None:
+        title += f"; measured {measured:.0f} mm²"
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("across the travel, y (mm)")
+    ax.set_ylabel("surface height (mm)")
+    ax.legend(fontsize=8)
+    return save_figure(fig, path)

@@ -157,7 +157,9 @@ def test_katinas2025_draws_table3(tmp_path):
 
     pt = {"mu_s": 0.7, "mu_r": 0.14}
     aor = _store(
-        tmp_path / "aor", [("verify", "lift", 501, pt, {"angle_deg": 29.5})], {"declared": {"point": pt, "runs_used": 1}}
+        tmp_path / "aor",
+        [("verify", "lift", 501, pt, {"angle_deg": 29.5})],
+        {"declared": {"point": pt, "runs_used": 1}},
     )
     bins = [
         ("design", el, 1, {}, {"draught_N": f, "energy_J": 12.0}) for el, f in (("Org", 60.0), ("D1", 59.0))
@@ -183,3 +185,17 @@ def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):
     assert got[1]["sd"] is None
     text = katinas2025(folder)
     assert "Verification points" in text and "2 seed(s), 29.00 ± 1.41 deg" in text
+
+
+def test_kure2021_draws_table4(tmp_path):
+    from calib.papers import write
+
+    best = {"E": 2.0e6, "rolling_resistance": 0.12, "mu_tool": 0.4}
+    rows = [
+        ("validate", f"wing{w}", seed, best, {"draught_N": f + seed})
+        for w, f in ((0, 56.0), (1, 59.0), (2, 52.0), (3, 55.0))
+        for seed in (1001, 1002)
+    ]
+    cal = _store(tmp_path / "cal", rows, {"best_point": best})
+    cmp = write("kure2021", [cal], tmp_path / "o" / "comparison.md")
+    assert (cmp.parent / "comparison_table4.png").is_file() and "(comparison_table4.png)" in cmp.read_text()

@@ -12,7 +12,13 @@ from pathlib import Path
 
 from calib.papers.common import paper
 from calib.papers.katinas2025 import katinas2025, katinas2025_data, katinas2025_plot, katinas2025_table3_plot
-from calib.papers.kure2021 import kure2021, kure2021_data, kure2021_markdown, kure2021_plot
+from calib.papers.kure2021 import (
+    kure2021,
+    kure2021_data,
+    kure2021_markdown,
+    kure2021_plot,
+    kure2021_table4_plot,
+)
 from calib.papers.ucgul2020 import ucgul2020, ucgul2020_data, ucgul2020_furrow_plot, ucgul2020_plot
 
 __all__ = [
@@ -25,6 +31,7 @@ __all__ = [
     "kure2021_data",
     "kure2021_markdown",
     "kure2021_plot",
+    "kure2021_table4_plot",
     "ucgul2020",
     "ucgul2020_data",
     "ucgul2020_furrow_plot",
@@ -48,6 +55,9 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
         png = kure2021_plot(data, out.with_name(out.stem + "_table3.png"))
         if png is not None:
             text += f"\n![Table 3: paper against calib]({png.name})\n"
+        png = kure2021_table4_plot(data, out.with_name(out.stem + "_table4.png"))
+        if png is not None:
+            text += f"\n![Table 4: the wings, measured, paper and calib]({png.name})\n"
         out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
     else:
         import json

@@ -221,3 +221,33 @@ def kure2021_plot(d: dict[str, Any], path: Path) -> Path | None:
     ax.set_yscale("log")
     ax.legend(fontsize=8)
     return save_figure(fig, path)
+
+
+def kure2021_table4_plot(d: dict[str, Any], path: Path) -> Path | None:
+    """Table 4 (PNG): per wing the measured draught, the paper's model and calib's
+    validation, each mean ± sd; None if no wing was validated."""
+    wings = d.get("wings") or {}
+    if not any(w["sim_mean_N"] is not None for w in wings.values()):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(wings)
+    x = np.arange(len(names))
+
+    def col(key: str) -> np.ndarray:
+        return np.array([wings[n][key] if wings[n].get(key) is not None else np.nan for n in names], float)
+
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ax.errorbar(x - 0.15, col("measured_mean_N"), col("measured_sd_N"), fmt="ko", capsize=3, label="measured")
+    ax.errorbar(x, col("paper_model_N"), col("paper_model_sd_N"), fmt="^", color="C0", capsize=3,
+                label="paper (Rocky)")  # fmt: skip
+    ax.errorbar(x + 0.15, col("sim_mean_N"), col("sim_sd_N"), fmt="s", color="C3", capsize=3,
+                label="calib (LIGGGHTS, reduced)")  # fmt: skip
+    ax.set_xticks(x, [f"wing {n}" for n in names])
+    ax.set_ylabel("draught force (N)")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8, loc="lower right")
+    return save_figure(fig, path)

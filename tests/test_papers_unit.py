@@ -192,7 +192,7 @@ def test_kure2021_draws_table4(tmp_path):
 
     best = {"E": 2.0e6, "rolling_resistance": 0.12, "mu_tool": 0.4}
     rows = [
-        ("validate", f"wing{w}", seed, best, {"draught_N": f + seed})
+        ("validate", f"wing{w}", seed, best, {"draught_N": f + seed - 1001})
         for w, f in ((0, 56.0), (1, 59.0), (2, 52.0), (3, 55.0))
         for seed in (1001, 1002)
     ]

@@ -249,5 +249,5 @@ def kure2021_table4_plot(d: dict[str, Any], path: Path) -> Path | None:
     ax.set_xticks(x, [f"wing {n}" for n in names])
     ax.set_ylabel("draught force (N)")
     ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8)
     return save_figure(fig, path)

@@ -41,54 +41,37 @@ __all__ = [
 
 
 def write(name: str, folders: list[Path], out: Path) -> Path:
-    """The comparison as Markdown at ``out``; for papers with structured data also
-    ``out`` with .json (the same numbers) and the PNGs the Markdown links."""
-    fn = {"kure2021": kure2021, "katinas2025": katinas2025, "ucgul2020": ucgul2020}.get(name)
-    if fn is None:
+    """The comparison as Markdown at ``out``, ``out`` with .json (the same numbers) and
+    the PNGs the Markdown links (each named after ``out``)."""
+    import json
+
+    if name not in ("kure2021", "katinas2025", "ucgul2020"):
         raise ValueError(f"unknown paper '{name}'; known: kure2021, katinas2025, ucgul2020")
     out.parent.mkdir(parents=True, exist_ok=True)
-    if name == "kure2021":
-        import json
 
+    def png(suffix: str) -> Path:
+        return out.with_name(f"{out.stem}_{suffix}.png")
+
+    if name == "kure2021":
         data = kure2021_data(*folders)
         text = kure2021_markdown(data, folders[0])
-        png = kure2021_plot(data, out.with_name(out.stem + "_table3.png"))
-        if png is not None:
-            text += f"\n![Table 3: paper against calib]({png.name})\n"
-        png = kure2021_table4_plot(data, out.with_name(out.stem + "_table4.png"))
-        if png is not None:
-            text += f"\n![Table 4: the wings, measured, paper and calib]({png.name})\n"
-        out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
+        pngs = [
+            (kure2021_plot(data, png("table3")), "Table 3: paper against calib"),
+            (kure2021_table4_plot(data, png("table4")), "Table 4: the wings, measured, paper and calib"),
+        ]
+    elif name == "katinas2025":
+        data, text = katinas2025_data(*folders), katinas2025(*folders)
+        pngs = [
+            (katinas2025_plot(folders[0], png("pile")), "The piles at the calibrated point"),
+            (katinas2025_table3_plot(data, png("table3")), "Table 3: draught per element"),
+        ]
     else:
-        import json
-
-        text = fn(*folders)
-        data = {"katinas2025": katinas2025_data, "ucgul2020": ucgul2020_data}[name](*folders)
-        if name == "katinas2025":
-            pngs = [
-                (
-                    katinas2025_plot(folders[0], out.with_name(out.stem + "_pile.png")),
-                    "The piles at the calibrated point",
-                ),
-                (
-                    katinas2025_table3_plot(data, out.with_name(out.stem + "_table3.png")),
-                    "Table 3: draught per element",
-                ),
-            ]
-        else:
-            pngs = [
-                (
-                    ucgul2020_plot(data, out.with_name(out.stem + "_tests.png")),
-                    "Tests 1-11: draught and furrow area",
-                ),
-                (
-                    ucgul2020_furrow_plot(folders[0], out.with_name(out.stem + "_furrow11.png")),
-                    "The furrow of test 11",
-                ),
-            ]
-        for png, caption in pngs:
-            if png is not None:
-                text += f"\n![{caption}]({png.name})\n"
-        out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
+        data, text = ucgul2020_data(*folders), ucgul2020(*folders)
+        pngs = [
+            (ucgul2020_plot(data, png("tests")), "Tests 1-11: draught and furrow area"),
+            (ucgul2020_furrow_plot(folders[0], png("furrow11")), "The furrow of test 11"),
+        ]
+    text += "".join(f"\n![{caption}]({p.name})\n" for p, caption in pngs if p is not None)
+    out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
     out.write_text(text)
     return out

@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -340,10 +341,13 @@ def _simulate_bin(
             "loop_s": out.loop_s,
         }
         rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
+        bounds = deck.meta["tool_bounds_m"]
+        # the surface after the pass and the same bed's before it, read once for both
+        surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / "post" / "final.dump")
         if case["measure"]["furrow"] or case.test == "plough":
-            res.measures.update(_furrow(out_dir, bed.dir, case, rear, win, deck.meta["tool_bounds_m"]))
+            res.measures.update(_furrow(surfaces.after, surfaces.before, case, rear, win, bounds))
         try:
-            res.measures.update(_side_walls(out_dir, bed.dir, case, rear, deck.meta["tool_bounds_m"]))
+            res.measures.update(_side_walls(surfaces.after, surfaces.before, case, rear, bounds))
         except Exception as exc:  # a check on the case, not a measure of it: the run still stands
             res.measures["side_wall_error"] = f"{type(exc).__name__}: {exc}"
     except (ValueError, Exception) as exc:
@@ -351,9 +355,26 @@ def _simulate_bin(
     return res
 
 
+@dataclass
+class _Surfaces:
+    """The particles after a pass and in its bed before it (atom tables), each read from
+    its dump the first time it is asked for."""
+
+    after_dump: Path
+    before_dump: Path
+
+    @cached_property
+    def after(self) -> pd.DataFrame:
+        return read_dump(self.after_dump).atoms
+
+    @cached_property
+    def before(self) -> pd.DataFrame:
+        return read_dump(self.before_dump).atoms
+
+
 def _furrow(
-    run_dir: Path,
-    bed_dir: Path,
+    atoms: pd.DataFrame,
+    before: pd.DataFrame,
     case: Case,
     tool_rear_x_m: float,
     window_m: tuple[float, float],
@@ -366,9 +387,8 @@ def _furrow(
     short to leave such a stretch is measured over all it left (``furrow_stretch`` says which).
 
     The area is also given as a share of the tool's cut (width x depth): a furrow much
-    larger than the cut says the reference surface moved, not the tool."""
-    atoms = read_dump(Path(run_dir) / "post" / "final.dump").atoms
-    before = read_dump(Path(bed_dir) / "post" / "final.dump").atoms
+    larger than the cut says the reference surface moved, not the tool. ``atoms`` and
+    ``before``: the particles after the pass and in the bed before it."""
     b, t = case["bin"], case["tool"]
     d = 2 * case["particles"]["radius_m"]
     lo = max(2 * d, window_m[0] - t["start_gap_m"])
@@ -413,15 +433,17 @@ SIDE_HEAVE_RADII = 1.0
 
 
 def _side_walls(
-    run_dir: Path, bed_dir: Path, case: Case, tool_rear_x_m: float, tool_bounds_m: list[list[float]]
+    atoms: pd.DataFrame,
+    before: pd.DataFrame,
+    case: Case,
+    tool_rear_x_m: float,
+    tool_bounds_m: list[list[float]],
 ) -> dict[str, Any]:
     """How far the surface rose next to each side wall beside the tool at the end of the
     pass (from one depth behind its rear to its front), against the same bed before the
     pass, in the cell column one particle diameter in from each wall. A rise there says
     the soil the tool lifts reaches the walls, which may then carry part of the load
-    (``confinement_warning``)."""
-    atoms = read_dump(Path(run_dir) / "post" / "final.dump").atoms
-    before = read_dump(Path(bed_dir) / "post" / "final.dump").atoms
+    (``confinement_warning``). ``atoms`` and ``before``: as for :func:`_furrow`."""
     b, t = case["bin"], case["tool"]
     r = case["particles"]["radius_m"]
     d = 2 * r

@@ -238,7 +238,7 @@ def test_furrow_lines_up_polydisperse_profiles(tmp_path) -> None:
     # top) gave the two profiles different cell counts
     from calib.config import load_case
     from calib.resources import cases_dir
-    from calib.simulation import _furrow
+    from calib.simulation import _furrow, _Surfaces
 
     case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
     rad = case["particles"]["radius_m"]
@@ -252,7 +252,8 @@ def test_furrow_lines_up_polydisperse_profiles(tmp_path) -> None:
     cut = np.abs(y) < 0.1  # the tool took the top 5 cm out of a 0.2 m wide strip
     z_after = np.where(cut & (z > 0.15), z - 0.05, z)
     _dump(tmp_path / "run" / "post" / "final.dump", x, y, z_after, rng.uniform(1.2, 1.5, n) * rad)
-    out = _furrow(tmp_path / "run", tmp_path / "bed", case, 0.9, (0.2, 0.8), [[0, -0.1, 0], [0.3, 0.1, 0.2]])
+    s = _Surfaces(tmp_path / "run" / "post" / "final.dump", tmp_path / "bed" / "post" / "final.dump")
+    out = _furrow(s.after, s.before, case, 0.9, (0.2, 0.8), [[0, -0.1, 0], [0.3, 0.1, 0.2]])
     assert "furrow_error" not in out
     assert len(out["furrow_y_m"]) == len(out["furrow_z_before_m"])
     assert out["furrow_area_mm2"] > 0

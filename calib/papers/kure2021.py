@@ -84,6 +84,8 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
     return {
         "table3": rows,
         "table3_wall_min": sum(r.wall_s or 0 for r in recs) / 60,
+        # simulations, not table rows: runs 9 and 10 are one input and share one run
+        "table3_simulations": sum(1 for r in recs if r.ok and "draught_N" in r.measures),
         "trends": {
             name: {"paper_pct": trend(a, b, "paper_N"), "sim_pct": trend(a, b, "sim_N")}
             for name, a, b in (
@@ -161,7 +163,7 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             f"- Run {chosen} (the paper's choice): paper {rc['paper_N']} N, calib {_v(rc['sim_N'], '.1f', ' N')} "
             f"against the measured {w0_mean} N.",
             f"- Wall time: {d.get('table3_wall_min', 0.0):.0f} min of LIGGGHTS summed over the "
-            f"{sum(r['sim_n'] for r in d['table3'].values())} replayed runs, one at a time.",
+            f"{d.get('table3_simulations', 0)} simulations, one at a time.",
             "",
         ]
     if d["wings"] is None:

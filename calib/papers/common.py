@@ -151,6 +151,23 @@ def _bin_note(case: dict | None) -> str:
     return text + (f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else ".")
 
 
+def pyplot() -> Any:
+    """matplotlib's pyplot on the Agg backend (files, no display), imported only when a
+    comparison draws a figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def column(rows: dict[str, dict[str, Any]], key: str, scale: float = 1.0) -> np.ndarray:
+    """``rows[name][key] * scale`` for each name, in ``rows``' order; NaN where the value
+    is missing or None (a row that has not run)."""
+    return np.array([np.nan if r.get(key) is None else r[key] * scale for r in rows.values()], float)
+
+
 def save_figure(fig: Any, path: Path) -> Path:
     """Lay out, write (PNG, 120 dpi) and close a matplotlib figure; returns ``path``."""
     import matplotlib.pyplot as plt

@@ -20,7 +20,9 @@ from calib.papers.common import (
     _pct,
     _runs_note,
     _store,
+    column,
     paper,
+    pyplot,
     save_figure,
     verifications,
     verifications_note,
@@ -200,10 +202,7 @@ def katinas2025_plot(aor: Path, path: Path) -> Path | None:
     ]
     if not recs:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     a = paper("katinas2025")["angle_of_repose"]
     fig, ax = plt.subplots(figsize=(6, 3.4))
@@ -234,22 +233,14 @@ def katinas2025_table3_plot(d: dict[str, Any], path: Path) -> Path | None:
     els = d.get("elements") or {}
     if not any(e["sim_draught_N"] is not None for e in els.values()):
         return None
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(els)
-    x = np.arange(len(names))
-
-    def col(key: str) -> list[float]:
-        return [els[n][key] if els[n][key] is not None else np.nan for n in names]
-
+    x = np.arange(len(els))
     fig, ax = plt.subplots(figsize=(8, 3.6))
-    ax.plot(x, col("exp_draught_N"), "ko", label="experiment")
-    ax.plot(x, col("paper_sim_draught_N"), "^", color="C0", label="paper (Rocky)")
-    ax.plot(x, col("sim_draught_N"), "s", color="C3", label="calib (LIGGGHTS, reduced)")
-    ax.set_xticks(x, names)
+    ax.plot(x, column(els, "exp_draught_N"), "ko", label="experiment")
+    ax.plot(x, column(els, "paper_sim_draught_N"), "^", color="C0", label="paper (Rocky)")
+    ax.plot(x, column(els, "sim_draught_N"), "s", color="C3", label="calib (LIGGGHTS, reduced)")
+    ax.set_xticks(x, list(els))
     ax.set_xlabel("element")
     ax.set_ylabel("draught over 0.3-0.5 m (N)")
     ax.set_ylim(bottom=0)

@@ -19,7 +19,9 @@ from calib.papers.common import (
     _same,
     _store,
     _v,
+    column,
     paper,
+    pyplot,
     save_figure,
 )
 from calib.stats import compare
@@ -203,10 +205,7 @@ def kure2021_plot(d: dict[str, Any], path: Path) -> Path | None:
     """Table 3: the paper's force and calib's draught per run (PNG), or None if not run."""
     if d["table3"] is None:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     runs = list(d["table3"])
     x = np.arange(len(runs))
@@ -231,24 +230,24 @@ def kure2021_table4_plot(d: dict[str, Any], path: Path) -> Path | None:
     wings = d.get("wings") or {}
     if not any(w["sim_mean_N"] is not None for w in wings.values()):
         return None
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(wings)
-    x = np.arange(len(names))
-
-    def col(key: str) -> np.ndarray:
-        return np.array([wings[n][key] if wings[n].get(key) is not None else np.nan for n in names], float)
+    x = np.arange(len(wings))
 
     fig, ax = plt.subplots(figsize=(6, 3.6))
-    ax.errorbar(x - 0.15, col("measured_mean_N"), col("measured_sd_N"), fmt="ko", capsize=3, label="measured")
-    ax.errorbar(x, col("paper_model_N"), col("paper_model_sd_N"), fmt="^", color="C0", capsize=3,
+    ax.errorbar(
+        x - 0.15,
+        column(wings, "measured_mean_N"),
+        column(wings, "measured_sd_N"),
+        fmt="ko",
+        capsize=3,
+        label="measured",
+    )
+    ax.errorbar(x, column(wings, "paper_model_N"), column(wings, "paper_model_sd_N"), fmt="^", color="C0", capsize=3,
                 label="paper (Rocky)")  # fmt: skip
-    ax.errorbar(x + 0.15, col("sim_mean_N"), col("sim_sd_N"), fmt="s", color="C3", capsize=3,
+    ax.errorbar(x + 0.15, column(wings, "sim_mean_N"), column(wings, "sim_sd_N"), fmt="s", color="C3", capsize=3,
                 label="calib (LIGGGHTS, reduced)")  # fmt: skip
-    ax.set_xticks(x, [f"wing {n}" for n in names])
+    ax.set_xticks(x, [f"wing {n}" for n in wings])
     ax.set_ylabel("draught force (N)")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)

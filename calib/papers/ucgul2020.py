@@ -23,7 +23,9 @@ from calib.papers.common import (
     _pt,
     _runs_note,
     _store,
+    column,
     paper,
+    pyplot,
     save_figure,
 )
 from calib.space import same_point
@@ -186,26 +188,18 @@ def ucgul2020_plot(d: dict[str, Any], path: Path) -> Path | None:
     tests = d.get("tests") or {}
     if not any(t["sim_draught_N"] is not None for t in tests.values()):
         return None
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(tests)
-    x = np.arange(len(names))
-
-    def col(key: str, scale: float = 1.0) -> list[float]:
-        return [tests[n][key] * scale if tests[n][key] is not None else np.nan for n in names]
-
+    x = np.arange(len(tests))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    a1.plot(x, col("measured_draught_N", 1e-3), "ko", label="measured (test 11)")
-    a1.plot(x, col("sim_draught_N", 1e-3), "s", color="C3", label="calib")
+    a1.plot(x, column(tests, "measured_draught_N", 1e-3), "ko", label="measured (test 11)")
+    a1.plot(x, column(tests, "sim_draught_N", 1e-3), "s", color="C3", label="calib")
     a1.set_ylabel("draught (kN)")
-    a2.plot(x, col("measured_furrow_mm2", 1e-3), "ko", label="measured (Table 5)")
-    a2.plot(x, col("sim_furrow_mm2", 1e-3), "s", color="C3", label="calib")
+    a2.plot(x, column(tests, "measured_furrow_mm2", 1e-3), "ko", label="measured (Table 5)")
+    a2.plot(x, column(tests, "sim_furrow_mm2", 1e-3), "s", color="C3", label="calib")
     a2.set_ylabel("furrow area (10³ mm²)")
     for ax in (a1, a2):
-        ax.set_xticks(x, names)
+        ax.set_xticks(x, list(tests))
         ax.set_xlabel("test")
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=8)
@@ -226,10 +220,7 @@ def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | 
     ]  # fmt: skip
     if not recs:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     measured = {r[0]: r[1] for r in paper("ucgul2020")["furrow_table5"]["rows"]}.get(test)
     fig, ax = plt.subplots(figsize=(7, 3.4))

@@ -461,7 +461,9 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
             "",
         ]
         for m in methods:
-            rs = [r for r in inc if r["problem"] == p and r["method"] == m and r["budget"] == max(budgets)]
+            # each method at the largest budget it was run to (a peer may not have been extended)
+            mb = max((r["budget"] for r in inc if r["problem"] == p and r["method"] == m), default=0)
+            rs = [r for r in inc if r["problem"] == p and r["method"] == m and r["budget"] == mb]
             d = [r for r in rs if r["declared_at"] not in (None, "")]
             ok = [r for r in d if r["success"]]
             if rs:
@@ -472,9 +474,9 @@ def summary(inc: list[dict], problems: list[str], methods: list[str], budgets: l
                 # does not look fast
                 reach = [r["declared_at"] if r in ok else math.inf for r in rs]
                 med_all = statistics.median(reach)
-                med_all = f"{med_all:.0f}" if math.isfinite(med_all) else f"> {max(budgets)}"
+                med_all = f"{med_all:.0f}" if math.isfinite(med_all) else f"> {mb}"
                 lines.append(
-                    f"- {m}: {len(d)}/{len(rs)} declared (median {med} runs); {len(ok)}/{len(rs)} declared "
+                    f"- {m} (within {mb} runs): {len(d)}/{len(rs)} declared (median {med} runs); {len(ok)}/{len(rs)} declared "
                     f"and verified (median {med_ok} runs over those; over all {len(rs)} seeds, with a seed "
                     f"that got none counted as beyond the budget: {med_all})"
                 )
@@ -537,6 +539,16 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
     t0 = time.monotonic()
     state = args.out / f"state_{p}.json"
     done = {(r["method"], r["seed"]): r for r in json.loads(state.read_text())} if state.is_file() else {}
+    before = dict(done)
+    if args.extend:
+        # an entry of this invocation's methods measured at fewer budgets runs again: a calib
+        # campaign resumes its store (its first runs are not repeated), a peer replays its
+        # cached evaluations, and only the runs past its old largest budget are new
+        done = {
+            k: r
+            for k, r in done.items()
+            if k[0] not in methods or set(budgets) <= {i["budget"] for i in r["incumbents"]}
+        }
     skipped = (
         ["acces (its CMA-ES needs two parameters or more)"]
         if len(pr.params) < 2 and "acces" in methods
@@ -549,7 +561,9 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
                 continue
             work = args.work / p / f"{m}_{seed}"
             t1 = time.monotonic()
-            shutil.rmtree(work, ignore_errors=True)
+            resume = args.extend and m in CALIB_METHODS and (m, seed) in before
+            if not resume:
+                shutil.rmtree(work, ignore_errors=True)
             work.mkdir(parents=True, exist_ok=True)
             if m in CALIB_METHODS:
                 tr = run_calib(pr, m, seed, budgets, work, args.jobs)
@@ -570,11 +584,17 @@ def bench_problem(p: str, methods: list[str], budgets: list[int], args: argparse
                 }
                 for r in tr.runs
             ]
-            incs = [incumbent_row(pr, m, seed, b, tr, args.jobs) for b in budgets]
+            # an extended entry keeps its measured rows: a resumed store holds runs past a
+            # small budget, so its incumbent there would not be the one the budget had
+            old = {i["budget"]: i for i in before[(m, seed)]["incumbents"]} if (m, seed) in before else {}
+            incs = [old.get(b) or incumbent_row(pr, m, seed, b, tr, args.jobs) for b in budgets]
             done[(m, seed)] = {
                 "method": m,
                 "seed": seed,
-                "wall_s": time.monotonic() - t1,
+                # an extended entry's cost includes what it cost before
+                "wall_s": time.monotonic()
+                - t1
+                + (before[(m, seed)]["wall_s"] if (m, seed) in before else 0.0),
                 "runs": rows,
                 "incumbents": incs,
             }
@@ -731,6 +751,11 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS processes at once")
     ap.add_argument("--out", type=Path, default=ROOT_DIR / "results" / "bench" / "calibration")
     ap.add_argument("--work", type=Path, default=Path("/tmp/calib-bench-calibration"))
+    ap.add_argument(
+        "--extend",
+        action="store_true",
+        help="re-run the finished method-seeds that lack one of --budgets (calib campaigns resume from --work)",
+    )
     ap.add_argument("--summary-only", action="store_true", help="rewrite summary.md from the states")
     ap.add_argument(
         "--reguess",

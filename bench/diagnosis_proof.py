@@ -86,9 +86,16 @@ def expected(scen: str) -> str:
     return "unexplained" if scen == "sensor_drift" else scen
 
 
-def right(named: str, scen: str) -> bool:
+def right(named: str, scen: str, prep: bool = False) -> bool:
+    """Whether ``named`` is a right verdict. With the lab's own bed preparation (``prep``)
+    the recording also differs in how its bed was made, so naming that too
+    (``bed_preparation``, which models a pour of another friction) is right as well."""
     want = expected(scen)
-    return named == want or sorted(named.split("+")) == sorted(want.split("+"))
+    named_set = sorted(named.split("+"))
+    ok = [sorted(want.split("+"))]
+    if prep and want != "unexplained":
+        ok.append(["bed_preparation"] if want == "none" else sorted([*want.split("+"), "bed_preparation"]))
+    return named_set in ok
 
 
 def main() -> None:
@@ -119,7 +126,11 @@ def main() -> None:
             record(does[model], scens, args.out / model, args, prep if model == "bin" else {})
     rows = []
     for model, scen in plan:
-        row = {"model": model, **run(does[model], scen, args.out / model / scen, args)}
+        row = {
+            "model": model,
+            **run(does[model], scen, args.out / model / scen, args),
+            "prep": prep if model == "bin" else {},
+        }
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         (args.out / "rows.json").write_text(json.dumps(rows, indent=1, default=str))
@@ -144,11 +155,11 @@ def confusion(rows: list[dict]) -> str:
             else f"{r['held_out_before']:.3g} -> {r['held_out_after']:.3g} ({r['held_out_floor']:.3g}) {r['units']}"
         )
         lines.append(
-            f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if right(r['named'], r['scenario']) else 'no'} "
+            f"| {r['model']} | {r['scenario']} | {r['named']} | {'yes' if right(r['named'], r['scenario'], bool(r.get('prep'))) else 'no'} "
             f"| {'-' if p is None else f'{p:.3g}'} | {held} "
             f"| {r['simulations_started']} | {r['diagnosis_wall_min']:.1f} |"
         )
-    n_right = sum(right(r["named"], r["scenario"]) for r in rows)
+    n_right = sum(right(r["named"], r["scenario"], bool(r.get("prep"))) for r in rows)
     silent = [r for r in rows if r["scenario"] != "none" and not r["detected"]]
     lines.append(f"\n{n_right} of {len(rows)} named right.")
     if silent:

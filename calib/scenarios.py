@@ -36,6 +36,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "wall_friction": {"set": {"sand_wall.friction": 0.85}},
     "floor_friction": {"set": {"sand_floor.friction": 0.9}},  # the side walls as the model's
     "bulk_density": {"set": {"bin.bed_density_kg_m3": 3500.0}},  # a more compacted bed
+    "bed_preparation": {"set": {"bin.fill_friction": 0.3}},  # poured denser than the model's bed
     "particle_size_distribution": {"set": {"psd_spread": 0.3}},
     "stiffness": {"set": {"material.youngs_modulus_Pa": 6.0e6}},
     "restitution": {"set": {"restitution": 0.8}},

@@ -154,6 +154,21 @@ def test_catalogue_ranges_and_tests():
     assert isinstance(CATALOGUE["restitution"], Candidate)
 
 
+def test_bed_preparation_starts_from_the_sands_own_friction():
+    """An unset fill friction pours with the sand's friction, so that is the entry's
+    baseline, and its probes go towards the denser pour at the low end."""
+    from calib.config import load_case
+    from calib.diagnosis.catalogue import base_value, probe_value
+    from calib.resources import cases_dir
+
+    case = load_case(cases_dir() / "diagnosis" / "case.yaml")
+    e = CATALOGUE["bed_preparation"]
+    assert base_value(case, e) == pytest.approx(0.7)
+    assert probe_value(case, e, 1.0) == pytest.approx(e.low)
+    assert base_value(case.with_values({"bin.fill_friction": 0.4}), e) == pytest.approx(0.4)
+    assert "bed_preparation" not in {c.effect for c in for_test("angle_of_repose")}
+
+
 def test_chain_transforms():
     t = np.linspace(0, 2, 201)
     step = pd.DataFrame({"t_s": t, "x_m": 0.1 * t, "Fx_N": np.where(t > 0.5, 10.0, 0.0)})

@@ -105,6 +105,18 @@ def _entries() -> list[Candidate]:
             tests=TOOL_TESTS,
         ),
         Candidate(
+            "bed_preparation",
+            "deck",
+            "bin.fill_friction",
+            0.05,
+            0.9,
+            "-",
+            "how the bed was made: the friction while it is poured (lower packs denser, as a lab's "
+            "careful pour or compaction does), the pass at the case's own friction; each value "
+            "settles its own bed",
+            tests=TOOL_TESTS,
+        ),
+        Candidate(
             "particle_density",
             "deck",
             "particles.density_kg_m3",
@@ -182,10 +194,13 @@ def for_test(test: str, names: list[str] | None = None) -> list[Candidate]:
 
 def base_value(case: dict, c: Candidate) -> float:
     """The baseline model's value of a deck candidate's parameter ('off' counts as 0;
-    an unset bed density is the particles' own, an unset floor friction the walls')."""
+    an unset bed density is the particles' own, an unset floor friction the walls', an
+    unset fill friction the sand's own)."""
     v = case.get(resolve_name(c.param))
     if (v == OFF or v is None) and c.param == "bin.bed_density_kg_m3":
         return float(case["particles"]["density_kg_m3"])
+    if (v == OFF or v is None) and c.param == "bin.fill_friction":
+        return float(case["sand_sand"]["friction"])
     if v is None and c.param.startswith("sand_floor."):
         v = interaction(case, "sand_floor")[c.param.split(".", 1)[1]]  # unset: the walls' value
     return 0.0 if v == OFF or v is None else float(v)

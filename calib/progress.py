@@ -40,6 +40,8 @@ class CampaignProgress:
         self._campaign_task: Any = None
         self._job_tasks: dict[str, Any] = {}
         self._said: set[str] = set()  # the kinds of warning already written
+        # (job, stage) -> (time, step) of the first progress seen in that stage, for its rate
+        self._stage_start: dict[tuple[str, str], tuple[float, int]] = {}
 
     def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
@@ -149,13 +151,28 @@ class CampaignProgress:
         self._last_beat = now
         # the pool takes every job at once: those without a progress file are queued, and
         # a count says more about them than a label each
-        states = [(label, read_progress(run_dir)) for label, run_dir in running.values()]
-        jobs = [f"{label} {_stage_text(p)}" for label, p in states if p is not None]
-        waiting = sum(p is None for _, p in states)
+        states = [(key, label, read_progress(run_dir)) for key, (label, run_dir) in running.items()]
+        jobs = [
+            f"{label} {_stage_text(p)}{self._stage_left(key, p)}" for key, label, p in states if p is not None
+        ]
+        waiting = sum(p is None for _, _, p in states)
         if waiting:
             jobs.append(f"{waiting} queued or starting")
         self.stream.write(f"  running ({(now - self.t0) / 60:.0f} min in): " + "; ".join(jobs) + "\n")
         self.stream.flush()
+
+    def _stage_left(self, key: str, p: dict[str, Any]) -> str:
+        """', about N min left' in a job's stage, at the rate since the stage was first seen
+        (the job's own timestamps: a campaign's mean time per run says nothing about a run
+        five times larger than the others); '' until two sightings differ."""
+        stage, step, total, t = p.get("stage"), p.get("step"), p.get("total"), p.get("t")
+        if not (stage and total and isinstance(step, int | float) and isinstance(t, int | float)):
+            return ""
+        t0, s0 = self._stage_start.setdefault((key, stage), (t, step))
+        if step <= s0 or t <= t0:
+            return ""
+        left_s = (total - step) * (t - t0) / (step - s0)
+        return f", about {left_s / 60:.0f} min left"
 
     def close(self) -> None:
         with self._lock:

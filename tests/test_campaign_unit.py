@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 
 
 def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
@@ -155,6 +156,15 @@ def test_a_log_hears_from_long_runs(tmp_path):
         and "1 queued or starting" in line
         and "D1" not in line
     )
+    # a second sighting of the same stage gives its rate, hence the time left in it
+    (tmp_path / "c").mkdir()
+    later = {"k3": ("N2 s1", tmp_path / "c")}
+    for step, t in ((450, 1000.0), (550, 1060.0)):
+        (tmp_path / "c" / "progress.json").write_text(
+            json.dumps({"stage": "tool pass", "step": step, "total": 1000, "t": t})
+        )
+        prog.tick(later)
+    assert s.getvalue().splitlines()[-1].endswith("N2 s1 tool pass 55 %, about 4 min left")
 
 
 def test_report_draws_the_pile_the_traces_and_the_furrow(tmp_path):

@@ -17,7 +17,7 @@ import pandas as pd
 from calib import measures, surface
 from calib.config import Case, largest_radius_m
 from calib.contact_law import contact_setup
-from calib.decks import annotate_time_step, fill_deck
+from calib.decks import annotate_time_step, deck_timeout_s, fill_deck
 from calib.parsers import read_dump
 from calib.runner import Outcome, Status, run_deck
 
@@ -65,7 +65,9 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
             )
         # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
-        out = run_deck(deck, bdir, np=1, timeout_s=case["run"]["timeout_s"], progress=cb)
+        out = run_deck(
+            deck, bdir, np=1, timeout_s=deck_timeout_s(deck, case["run"]["timeout_s"]), progress=cb
+        )
         surface, packing = float("nan"), float("nan")
         if out.ok:
             try:

@@ -25,7 +25,15 @@ import pandas as pd
 from calib import measures, paraview, surface
 from calib.beds import Progress, compatible_bed_case, prepare_bed
 from calib.config import Case, estimated_bed_height_m
-from calib.decks import Deck, annotate_time_step, aor_deck, fill_deck, pass_deck
+from calib.decks import (
+    Deck,
+    annotate_time_step,
+    aor_deck,
+    deck_timeout_s,
+    estimated_s,
+    fill_deck,
+    pass_deck,
+)
 from calib.errors import CalibError, ConfigError
 from calib.jsonable import json_default
 from calib.parsers import read_dump, read_fix_print, read_log
@@ -61,18 +69,13 @@ def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -
     return [fill, passd]
 
 
-# one core runs about 3 million particle-timesteps a second with these contact models
-# (lab notes: 2.7-3.4e6 on this 2-core machine); used for run-time estimates only
-PARTICLE_STEPS_PER_S = 3.0e6
-
-
 def render_summary(case: Case) -> list[str]:
     """What a user wants to know before starting a run: time step, steps, particles, the
     estimated bed height (bins) and an estimated wall time on one core."""
     lines = []
     for label, d in case_decks(case):
         m = d.meta
-        est = m["steps"] * m["particles"] / PARTICLE_STEPS_PER_S
+        est = estimated_s(d)
         lines.append(
             f"{label}: dt {m['dt_s']:.3g} s, {m['steps']} steps, {m['particles']} particles, "
             f"about {est / 60:.1f} min on one core"
@@ -132,10 +135,28 @@ def case_decks(case: Case) -> list[tuple[str, Deck]]:
     ]
 
 
+#: a timeout set under this many times a deck's estimate is refused before any run
+#: (measured passes have taken 1.5-2.3 times the estimate)
+TIMEOUT_MARGIN = 2.0
+
+
 def preflight(case: Case) -> None:
     """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
-    its travel (with the bed height estimated). Raises ConfigError / TemplateError."""
-    case_decks(case)
+    its travel (with the bed height estimated), and a timeout set below a deck's estimate
+    would kill it. Raises ConfigError / TemplateError."""
+    limit = case["run"]["timeout_s"]
+    for label, deck in case_decks(case):
+        est = estimated_s(deck) / case["run"]["np"]  # as if the ranks shared it perfectly
+        if limit != "auto" and float(limit) < TIMEOUT_MARGIN * est:
+            raise ConfigError(
+                f"run.timeout_s is {float(limit):.0f} s, but the {label} deck ({deck.meta['steps']} steps "
+                f"of {deck.meta['particles']} particles) is estimated at {est:.0f} s on {case['run']['np']} core(s), and "
+                f"measured runs take up to twice that: LIGGGHTS may be killed before it ends. Set "
+                f"run.timeout_s to auto (4x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f}",
+                case.source,
+                None,
+                "run.timeout_s",
+            )
 
 
 def preflight_doe(doe: Doe) -> None:
@@ -189,7 +210,9 @@ def write_result(result: SimResult, out_dir: Path) -> None:
 def _simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | None) -> SimResult:
     deck = annotate_time_step(aor_deck(case), case)
     cb = (lambda s, n: progress("aor", s, n)) if progress else None
-    out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
+    out = run_deck(
+        deck, out_dir, np=np_ranks, timeout_s=deck_timeout_s(deck, case["run"]["timeout_s"]), progress=cb
+    )
     res = SimResult(out, run_dir=out_dir)
     if not out.ok:
         return res
@@ -311,7 +334,9 @@ def _simulate_bin(
         return SimResult(bad, run_dir=out_dir)
     deck = annotate_time_step(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
-    out = run_deck(deck, out_dir, np=np_ranks, timeout_s=case["run"]["timeout_s"], progress=cb)
+    out = run_deck(
+        deck, out_dir, np=np_ranks, timeout_s=deck_timeout_s(deck, case["run"]["timeout_s"]), progress=cb
+    )
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)
     if not out.ok:
         return res

@@ -168,3 +168,17 @@ def test_auto_timestep_resolves_the_unloading_branch():
     assert dt <= 0.35 * math.sqrt(m / t.k_unload_N_m) + 1e-15
     assert dt < 0.15 * contact_law.rayleigh_time_s(0.008, 2650, 1.7e6, 0.3)
     assert math.isfinite(dt)
+
+
+def test_an_auto_timeout_follows_the_decks_size():
+    """'auto' allows TIMEOUT_FACTOR times the estimate, never under the floor; a number
+    is used as set."""
+    from calib.decks import Deck, deck_timeout_s, estimated_s
+    from calib.decks.base import PARTICLE_STEPS_PER_S, TIMEOUT_FACTOR, TIMEOUT_FLOOR_S
+
+    small = Deck("s", "", meta={"steps": 1000, "particles": 1000})
+    big = Deck("b", "", meta={"steps": 200_000, "particles": 40_000})
+    assert estimated_s(big) == pytest.approx(200_000 * 40_000 / PARTICLE_STEPS_PER_S)
+    assert deck_timeout_s(small, "auto") == TIMEOUT_FLOOR_S
+    assert deck_timeout_s(big, "auto") == pytest.approx(TIMEOUT_FACTOR * estimated_s(big))
+    assert deck_timeout_s(big, 120.0) == 120.0

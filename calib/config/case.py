@@ -167,7 +167,12 @@ CASE_SCHEMA: dict[str, F] = {
         {
             "timestep_s": F("float_or_auto", "auto", check=positive),
             "np": F(int, 1, check=positive, doc="MPI ranks"),
-            "timeout_s": F(float, 3600.0, check=positive),
+            "timeout_s": F(
+                "float_or_auto",
+                "auto",
+                check=positive,
+                doc="kill a LIGGGHTS run after this many s; auto = 4x the deck's estimate, at least 3600",
+            ),
             "thermo_every": F(int, 2000, check=positive),
             "vtk_every_s": F(
                 float,

@@ -12,11 +12,23 @@ gives byte-identical decks and meshes, so a run's identity is the hash of its in
 """
 
 from calib.decks.aor import aor_deck
-from calib.decks.base import Deck, annotate_time_step, comment_text, prime_seeds, render_template
+from calib.decks.base import (
+    PARTICLE_STEPS_PER_S,
+    Deck,
+    annotate_time_step,
+    comment_text,
+    deck_timeout_s,
+    estimated_s,
+    prime_seeds,
+    render_template,
+)
 from calib.decks.bin import bin_box, fill_deck, pass_deck, tool_mesh
 from calib.decks.probe import PROBE_PAIRS, probe_deck, probe_pairs
 
 __all__ = [
+    "PARTICLE_STEPS_PER_S",
+    "deck_timeout_s",
+    "estimated_s",
     "PROBE_PAIRS",
     "Deck",
     "annotate_time_step",

@@ -24,6 +24,29 @@ class DeckTemplate(string.Template):
     delimiter = "@"
 
 
+#: particle-timesteps a second on one core with these contact models, for estimates only
+#: (lab notes: 2.7-3.4e6 with the other core idle; passes beside another job ran 1.8-2.0e6)
+PARTICLE_STEPS_PER_S = 3.0e6
+#: ``run.timeout_s: auto`` allows this many times a deck's estimate: measured passes have
+#: taken up to 2.3 times it with both cores busy, and a run killed near its end wastes it all
+TIMEOUT_FACTOR = 4.0
+#: and never less than this (s): start-up and small decks
+TIMEOUT_FLOOR_S = 3600.0
+
+
+def estimated_s(deck: Deck) -> float:
+    """A deck's wall time on one core (s) at PARTICLE_STEPS_PER_S: steps x particles."""
+    return deck.meta.get("steps", 0) * deck.meta.get("particles", 0) / PARTICLE_STEPS_PER_S
+
+
+def deck_timeout_s(deck: Deck, setting: float | str) -> float:
+    """The timeout (s) to run ``deck`` under: ``run.timeout_s`` as set, or for 'auto'
+    TIMEOUT_FACTOR times its estimate, at least TIMEOUT_FLOOR_S."""
+    if setting == "auto":
+        return max(TIMEOUT_FLOOR_S, TIMEOUT_FACTOR * estimated_s(deck))
+    return float(setting)
+
+
 @cache
 def _template_text(name: str) -> str:
     path = template_dir() / name

@@ -1377,3 +1377,10 @@
   - runs no simulation
   - design.kind
   - 'kind: table'
+- id: timeout-under-the-estimate
+  command: simulate
+  case: smoke/aor
+  case_set:
+    run.timeout_s: 1
+  exit: 2
+  message: killed before it ends

@@ -229,6 +229,9 @@ def run(
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also list every run that did not complete"),
+    retry_timeouts: bool = typer.Option(
+        False, "--retry-timeouts", help="run again the stored runs that failed on their timeout"
+    ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
 
@@ -258,6 +261,11 @@ def run(
             validation_replicates=validation_replicates,
         )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
+        if retry_timeouts and (folder / "campaign.sqlite").is_file():
+            from calib.store import Store
+
+            n = Store(folder / "campaign.sqlite").retry_timeouts()
+            typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
             res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet, executor=ex)

@@ -286,7 +286,8 @@ def classify(
     if timed_out:
         return Outcome(
             Status.TIMEOUT,
-            f"no result within the timeout of {timeout_s:.0f} s; raise run.timeout_s or reduce particles.count",
+            f"no result within the timeout of {timeout_s:.0f} s; raise run.timeout_s (or leave it auto) "
+            "or reduce particles.count; `calib run ... --retry-timeouts` then runs it again",
             **base,
         )
     return (

@@ -306,6 +306,17 @@ class Store:
             rows.append(row)
         return pd.DataFrame(rows)
 
+    def retry_timeouts(self) -> int:
+        """Mark every run that failed on its timeout ``errored``, so the next campaign over
+        this store runs it again (after run.timeout_s was raised: a timeout is the
+        machine's limit, not the model's answer). Returns how many."""
+        with self._conn() as c:
+            n = c.execute(
+                "UPDATE runs SET status=? WHERE status=? AND failure=?",
+                (RunState.ERRORED.value, RunState.FAILED.value, "timeout"),
+            ).rowcount
+        return n
+
     def count(self) -> int:
         with self._conn() as c:
             return c.execute("SELECT COUNT(*) FROM runs").fetchone()[0]

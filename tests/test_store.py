@@ -56,6 +56,19 @@ def test_errored_and_lost_runs_run_again_failed_ones_do_not(tmp_path):
         s.finish("a", "incomplete", {}, "", 1.0, 0.0)  # one spelling of a state
 
 
+def test_timed_out_runs_run_again_only_when_asked(tmp_path):
+    """A timeout is the machine's limit: after run.timeout_s is raised, --retry-timeouts
+    makes those runs (and no other failure) claimable again."""
+    s = Store(tmp_path / "c.sqlite")
+    kw = dict(trial=0, phase="design", condition="default", replicate=1, params={}, run_dir="r")
+    for key, failure in (("slow", "timeout"), ("broken", "liggghts_error")):
+        s.claim(key, **kw)
+        s.finish(key, "failed", {}, "x", 3600.0, 3599.0, failure=failure)
+    assert not s.claim("slow", **kw)
+    assert s.retry_timeouts() == 1
+    assert s.claim("slow", **kw) and not s.claim("broken", **kw)
+
+
 def test_old_store_statuses_are_migrated(tmp_path):
     import sqlite3
 

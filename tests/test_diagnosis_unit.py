@@ -122,6 +122,23 @@ def test_naming_follows_the_evidence_and_stays_open():
     assert n2.unexplained
 
 
+def test_every_rival_within_the_margin_is_named():
+    """Four entries with the same signature: the verdict's note lists the three others,
+    and says the named one is only the best of them."""
+    from calib.diagnosis.verdict import _notes
+
+    rec, sim = tables({"d05": 2.0, "d07": 6.0, "d09": 12.0})
+    depth = {"d05": 1, "d07": 3, "d09": 6}
+    same = lambda k: (1.0 if k[2] == "steady" else 0.0) * depth[k[0]]  # noqa: E731
+    effects = ["tool_friction", "wall_friction", "cohesion", "rolling_resistance"]
+    ev = _evidence(rec, sim, dict.fromkeys(effects, same))
+    naming = name([CATALOGUE[e] for e in effects], ev)
+    note = " ".join(_notes(naming, ev, ST.bic_margin))
+    named = naming.chosen.effects[0]
+    assert all(e in note for e in effects if e != named)
+    assert f"{named} is only the best of them" in note
+
+
 def test_far_probe_sees_an_effect_that_sets_in_late():
     # an effect that sets in late: the probe (half-way to the far end) moves the steady draught by 1 N,
     # the far end by 6 N; the recording sits 4.5 N off. A straight line through the

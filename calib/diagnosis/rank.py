@@ -295,9 +295,15 @@ def residual_sits(ev: Evidence, fit: Fit | None, top: int = 3) -> list[dict[str,
     ]
 
 
-def separating_measurement(a: str, b: str, ev: Evidence) -> str:
-    """Where two close candidates' signatures differ most, in words."""
-    msg = f"The data cannot separate {a} from {b} (BIC within {ev.settings.bic_margin:g})."
+def separating_measurement(a: str, rivals: str | list[str], ev: Evidence) -> str:
+    """That ``a`` cannot be told from its rivals (the closest first), and where its
+    signature and the closest one's differ most, in words."""
+    rivals = [rivals] if isinstance(rivals, str) else list(rivals)
+    b = rivals[0]
+    names = b if len(rivals) == 1 else ", ".join(rivals[:-1]) + f" or {rivals[-1]}"
+    msg = f"The data cannot separate {a} from {names} (BIC within {ev.settings.bic_margin:g})."
+    if len(rivals) > 2:
+        msg += f" With {len(rivals) + 1} candidates this close, {a} is only the best of them, not a finding."
     sig = ev.signatures
     if a in sig and b in sig:
         sa, sb = sig[a][0], sig[b][0]

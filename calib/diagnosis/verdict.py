@@ -74,9 +74,15 @@ def _notes(naming: Naming, ev: Evidence, bic_margin: float) -> list[str]:
             "or for a second effect, so it is not reported as the model."
         )
     if chosen is not None and len(chosen.effects) == 1 and len(naming.singles) > 1:
-        second = next(f for f in naming.singles if f.effects != chosen.effects)
-        if second.bic - chosen.bic < bic_margin:
-            notes.append(separating_measurement(chosen.effects[0], second.effects[0], ev))
+        # every rival within the margin, not only the runner-up: when several are, the
+        # named one is merely the best of a set the data cannot tell apart
+        rivals = [
+            f.effects[0]
+            for f in naming.singles
+            if f.effects != chosen.effects and f.bic - chosen.bic < bic_margin
+        ]
+        if rivals:
+            notes.append(separating_measurement(chosen.effects[0], rivals, ev))
     return notes
 
 

@@ -26,6 +26,7 @@ from calib import measures, paraview, surface
 from calib.beds import Progress, compatible_bed_case, prepare_bed
 from calib.config import Case, estimated_bed_height_m
 from calib.decks import (
+    TIMEOUT_FACTOR,
     Deck,
     annotate_time_step,
     aor_deck,
@@ -152,7 +153,7 @@ def preflight(case: Case) -> None:
                 f"run.timeout_s is {float(limit):.0f} s, but the {label} deck ({deck.meta['steps']} steps "
                 f"of {deck.meta['particles']} particles) is estimated at {est:.0f} s on {case['run']['np']} core(s), and "
                 f"measured runs take up to twice that: LIGGGHTS may be killed before it ends. Set "
-                f"run.timeout_s to auto (4x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f}",
+                f"run.timeout_s to auto ({TIMEOUT_FACTOR:g}x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f}",
                 case.source,
                 None,
                 "run.timeout_s",

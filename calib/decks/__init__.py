@@ -14,6 +14,7 @@ gives byte-identical decks and meshes, so a run's identity is the hash of its in
 from calib.decks.aor import aor_deck
 from calib.decks.base import (
     PARTICLE_STEPS_PER_S,
+    TIMEOUT_FACTOR,
     Deck,
     annotate_time_step,
     comment_text,
@@ -27,6 +28,7 @@ from calib.decks.probe import PROBE_PAIRS, probe_deck, probe_pairs
 
 __all__ = [
     "PARTICLE_STEPS_PER_S",
+    "TIMEOUT_FACTOR",
     "deck_timeout_s",
     "estimated_s",
     "PROBE_PAIRS",

@@ -295,10 +295,9 @@ def residual_sits(ev: Evidence, fit: Fit | None, top: int = 3) -> list[dict[str,
     ]
 
 
-def separating_measurement(a: str, rivals: str | list[str], ev: Evidence) -> str:
+def separating_measurement(a: str, rivals: list[str], ev: Evidence) -> str:
     """That ``a`` cannot be told from its rivals (the closest first), and where its
     signature and the closest one's differ most, in words."""
-    rivals = [rivals] if isinstance(rivals, str) else list(rivals)
     b = rivals[0]
     names = b if len(rivals) == 1 else ", ".join(rivals[:-1]) + f" or {rivals[-1]}"
     msg = f"The data cannot separate {a} from {names} (BIC within {ev.settings.bic_margin:g})."

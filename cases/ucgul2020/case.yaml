@@ -5,8 +5,9 @@
 # 0.75-1.5 x spread around 45 mm), about 42k spheres. The earlier 1.5 x 1.0 m bin started its
 # window before the 0.95 m body was in the soil and ended it 0.25 m from the end wall, on a
 # 0.29 m bed poured loose (1430 kg/m3).
-# Bed measured (one pour, seed 1, fill_friction 0.3): 0.469 m deep, 1576 kg/m3 in bed.json,
-# 3 % over the paper's 1530 (a fill friction near 0.4 should meet it; not yet measured).
+# Bed measured (one pour each, seed 1): fill_friction 0.3 gave 0.469 m and 1576 kg/m3, 3 %
+# over the paper's 1530; fill_friction 0.4 gave 0.481 m and 1534 kg/m3 (2026-12-18, 23 min
+# beside another job; results/reduced/ucgul2020/bed_fill_friction_0.4.json), so 0.4 it is.
 test: plough
 name: ucgul2020-reduced
 particles:
@@ -30,7 +31,7 @@ bin:
   width_m: 1.5
   fill_height_m: 1.05         # pour region: insert/pack places spheres at a solid fraction of ~0.3
   fill_s: 1.6
-  fill_friction: 0.3          # a denser pour: measured 1576 kg/m3 (the paper compacts to 1530)
+  fill_friction: 0.4          # the pour that meets the paper's compacted 1530 kg/m3 (measured 1534)
   resettle_s: 0.1
   clearance_m: 1.0            # the plough body is 0.95 m long
   box_height_m: 1.4

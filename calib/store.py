@@ -310,10 +310,12 @@ class Store:
         """Mark every run that failed on its timeout ``errored``, so the next campaign over
         this store runs it again (after run.timeout_s was raised: a timeout is the
         machine's limit, not the model's answer). Returns how many."""
+        from calib.runner import Status
+
         with self._conn() as c:
             n = c.execute(
                 "UPDATE runs SET status=? WHERE status=? AND failure=?",
-                (RunState.ERRORED.value, RunState.FAILED.value, "timeout"),
+                (RunState.ERRORED.value, RunState.FAILED.value, Status.TIMEOUT.value),
             ).rowcount
         return n
 

@@ -169,6 +169,21 @@ def test_katinas2025_draws_table3(tmp_path):
     assert (cmp.parent / "comparison_table3.png").is_file() and "(comparison_table3.png)" in cmp.read_text()
 
 
+def test_katinas2025_table3_states_the_sand_bins_own_window_and_spheres(tmp_path):
+    from calib.papers import katinas2025_data
+
+    pt = {"mu_s": 0.7, "mu_r": 0.14}
+    aor = _store(tmp_path / "aor", [("verify", "lift", 501, pt, {"angle_deg": 29.5})], {"best_point": pt})
+    case = {"particles": {"radius_m": 0.004}, "measure": {"window_m": [0.15, 0.35]}}
+    rows = [("design", "Org", 1, {}, {"draught_N": 50.0, "energy_J": 10.0})]
+    sb = _store(tmp_path / "sb", rows, {"case": case})
+    md = katinas2025(aor, sb)
+    assert "calib measures over 0.15-0.35 m of travel in its shorter bin, with 8 mm spheres" in md
+    assert "With 8 mm spheres the 26-35 mm elements are 3 to 4 particles wide" in md
+    d = katinas2025_data(aor, sb)
+    assert d["sandbin_window_m"] == [0.15, 0.35] and d["sandbin_sphere_diameter_mm"] == 8.0
+
+
 def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):
     import pytest
 

@@ -90,18 +90,34 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         out += [note, ""]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
         return "\n".join(out)
-    return "\n".join(out + _table3_section(p, _store(sandbin).records()))
+    return "\n".join(out + _table3_section(p, _store(sandbin)))
 
 
-def _table3_section(p: dict[str, Any], recs: list) -> list[str]:
+def _sandbin_scale(case: dict | None) -> tuple[list[float] | None, float | None]:
+    """The sand-bin campaign's steady window (m of travel) and sphere diameter (mm), from
+    the case stored with it; None where the store does not say."""
+    case = case or {}
+    window = (case.get("measure") or {}).get("window_m")
+    r = (case.get("particles") or {}).get("radius_m")
+    return (list(window) if window else None), (2000 * r if isinstance(r, (int, float)) else None)
+
+
+def _table3_section(p: dict[str, Any], st: Store) -> list[str]:
     """Table 3: per element calib's draught and energy beside the experiment's and the
     paper's simulation; the ranking and the change from the original element."""
     rows = p["results_table3"]["rows"]
+    recs = st.records()
+    window, d_mm = _sandbin_scale(st.get_meta("case"))
+    paper_window = p["sand_bin_virtual"]["steady_window_m"]
+    parts = []
+    if window and [float(x) for x in window] != [float(x) for x in paper_window]:
+        parts.append("over {:g}-{:g} m of travel in its shorter bin".format(*window))
+    if d_mm is not None:
+        parts.append(f"with {d_mm:g} mm spheres (the paper's: 5 mm)")
     out = [
-        "## Table 3: draught and energy over {:g}-{:g} m of travel".format(
-            *p["sand_bin_virtual"]["steady_window_m"]
-        ),
+        "## Table 3: draught and energy over {:g}-{:g} m of travel".format(*paper_window),
         "",
+        *([f"calib measures {', '.join(parts)}.", ""] if parts else []),
         "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -138,10 +154,20 @@ def _table3_section(p: dict[str, Any], recs: list) -> list[str]:
         f"- calib: {change(ours)}",
         "",
         "The paper's simulation sits 0.9-12.2 % above experiment; its authors blame the printed tool "
-        "surface. " + SCALE_NOTE + " With 12 mm spheres the 26-35 mm elements are two to three particles "
-        "wide, so shape differences between elements are at the edge of what this scale resolves.",
+        "surface. " + SCALE_NOTE + _resolution_note(d_mm),
         "",
     ]
+
+
+def _resolution_note(d_mm: float | None) -> str:
+    """How many spheres span the 26-35 mm elements, and what that means for their ranking."""
+    if d_mm is None:
+        return ""
+    return (
+        f" With {d_mm:g} mm spheres the 26-35 mm elements are {26 / d_mm:.0f} to {35 / d_mm:.0f} "
+        "particles wide, so shape differences between elements are at the edge of what this "
+        "scale resolves."
+    )
 
 
 def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
@@ -169,7 +195,9 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
     }
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
         return d
-    recs = _store(sandbin).records()
+    sb = _store(sandbin)
+    recs = sb.records()
+    d["sandbin_window_m"], d["sandbin_sphere_diameter_mm"] = _sandbin_scale(sb.get_meta("case"))
     for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
         f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")
         d["elements"][el] = {
@@ -242,7 +270,8 @@ def katinas2025_table3_plot(d: dict[str, Any], path: Path) -> Path | None:
     ax.plot(x, column(els, "sim_draught_N"), "s", color="C3", label="calib (LIGGGHTS, reduced)")
     ax.set_xticks(x, list(els))
     ax.set_xlabel("element")
-    ax.set_ylabel("draught over 0.3-0.5 m (N)")
+    window = d.get("sandbin_window_m") or paper("katinas2025")["sand_bin_virtual"]["steady_window_m"]
+    ax.set_ylabel("draught over {:g}-{:g} m (N)".format(*window))
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8, loc="lower right")
     return save_figure(fig, path)

@@ -8,6 +8,10 @@
 # Bed measured (one pour each, seed 1): fill_friction 0.3 gave 0.469 m and 1576 kg/m3, 3 %
 # over the paper's 1530; fill_friction 0.4 gave 0.481 m and 1534 kg/m3 (2026-12-18, 23 min
 # beside another job; results/reduced/ucgul2020/bed_fill_friction_0.4.json), so 0.4 it is.
+# Bin width: in this 1.5 m bin the thrown soil rose 192 mm at a side wall. The paper's 2.0 m
+# width (56k spheres, seed 1, 2026-12-21) cut that to 49 mm and moved the test-11 draught from
+# 5674 +- 204 to 5804 +- 148 N (+2.3 %, within the noise): the walls carry little of the load,
+# so the cheaper 1.5 m bin stays (results/reduced/ucgul2020/test11_bin_width_2.0_result.json).
 test: plough
 name: ucgul2020-reduced
 particles:

@@ -349,6 +349,23 @@ def report(
 
 
 @app.command()
+def status(
+    campaigns: list[Path] = typer.Argument(..., help="campaign folders (each holds campaign.sqlite)"),
+):
+    """Say where campaigns stand, from their stores alone: runs done, failed, running and
+    left, their cost, and whether the search has declared. Safe while they run.
+
+    Example: calib status out/reduced/kure2021_table3 out/reduced/ucgul2020
+    """
+    from calib.status import campaign_status, format_status
+
+    try:
+        typer.echo("\n".join(format_status(campaign_status(c)) for c in campaigns))
+    except CalibError as exc:
+        _fail(exc)
+
+
+@app.command()
 def paper(
     name: str = typer.Argument(..., help="kure2021, katinas2025 or ucgul2020"),
     campaigns: list[Path] = typer.Argument(
@@ -358,7 +375,7 @@ def paper(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only where the comparison went"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also list the files written beside it"),
 ):
-    """Set a paper's tables beside this project's campaign results (Markdown, and JSON for kure2021).
+    """Set a paper's tables beside this project's campaign results (Markdown, JSON and PNGs).
 
     Example: calib paper kure2021 out/reduced/kure2021 out/reduced/kure2021_table3 --out cmp.md
     """

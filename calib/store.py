@@ -147,6 +147,8 @@ class RunRecord:
     wall_s: float | None
     run_dir: str
     failure: str = ""
+    started: float | None = None  # Unix time its process started (None: not yet)
+    worker: str = ""  # 'host:pid' of the process that ran it
 
     @property
     def ok(self) -> bool:
@@ -154,10 +156,16 @@ class RunRecord:
 
 
 class Store:
-    """Open (or create) ``path``; safe to use from several threads (one connection each)."""
+    """Open (or create) ``path``; safe to use from several threads (one connection each).
 
-    def __init__(self, path: str | Path):
+    ``readonly``: open an existing store without writing to it (no schema update, and the
+    file's journal mode is left as it is, so a store committed to git stays unchanged)."""
+
+    def __init__(self, path: str | Path, readonly: bool = False):
         self.path = Path(path)
+        self.readonly = readonly
+        if readonly:
+            return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with self._conn() as c:
             c.executescript(SCHEMA)
@@ -165,10 +173,14 @@ class Store:
 
     @contextmanager
     def _conn(self) -> Iterator[sqlite3.Connection]:
-        conn = sqlite3.connect(self.path, timeout=60, isolation_level=None)
+        if self.readonly:
+            conn = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60, isolation_level=None)
+        else:
+            conn = sqlite3.connect(self.path, timeout=60, isolation_level=None)
         try:
-            conn.execute("PRAGMA journal_mode=WAL")
-            conn.execute("PRAGMA synchronous=FULL")  # a committed run survives a power cut
+            if not self.readonly:
+                conn.execute("PRAGMA journal_mode=WAL")
+                conn.execute("PRAGMA synchronous=FULL")  # a committed run survives a power cut
             yield conn
         finally:
             conn.close()
@@ -355,7 +367,7 @@ def _migrate(c: sqlite3.Connection) -> None:
 
 _SELECT = (
     "SELECT key, trial, phase, condition, replicate, params, status, measures, message,"
-    " wall_s, run_dir, failure FROM runs"
+    " wall_s, run_dir, failure, started, worker FROM runs"
 )
 
 
@@ -373,6 +385,8 @@ def _record(row: tuple, base: Path) -> RunRecord:
         wall_s=row[9],
         run_dir=str(base / row[10]) if row[10] and not Path(row[10]).is_absolute() else row[10] or "",
         failure=row[11] or "",
+        started=row[12],
+        worker=row[13] or "",
     )
 
 

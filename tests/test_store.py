@@ -174,3 +174,17 @@ def test_a_measure_of_one_test_reruns_only_that_test(monkeypatch):
     keys = run_key(pile), run_key(plough)
     monkeypatch.setitem(measures.MEASURES_VERSION_BY_TEST, "plough", 99)
     assert run_key(pile) == keys[0] and run_key(plough) != keys[1]
+
+
+def test_a_readonly_store_leaves_a_committed_file_as_it_was(tmp_path):
+    import sqlite3
+
+    db = tmp_path / "campaign.sqlite"
+    st = Store(db)
+    st.set_meta("state", "finished")
+    with sqlite3.connect(db) as c:
+        c.execute("PRAGMA journal_mode=DELETE")  # as scripts/publish_results.py commits it
+    before = db.read_bytes()
+    ro = Store(db, readonly=True)
+    assert ro.get_meta("state") == "finished" and ro.records() == []
+    assert db.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["campaign.sqlite"]

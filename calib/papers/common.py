@@ -23,7 +23,7 @@ def _store(folder: Path) -> Store:
     db = Path(folder) / "campaign.sqlite"
     if not db.is_file():
         raise FileNotFoundError(f"{db}: no campaign here (run its make target first)")
-    return Store(db)
+    return Store(db, readonly=True)  # a comparison built from results/ leaves its stores as committed
 
 
 def _best(store: Store) -> dict[str, Any] | None:

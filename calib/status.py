@@ -1,0 +1,166 @@
+"""A campaign's state from its folder alone (``calib status``).
+
+For whoever checks on an hour-long campaign started in the background, or copied from
+another machine: how many runs are done, failed, running and waiting, how far the running
+ones are, what the runs cost, and whether the search has declared. Nothing here starts or
+changes a run; the store and each running job's progress.json are only read.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sqlite3
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from calib.errors import CalibError
+from calib.executors import read_progress
+from calib.optimisers import out_of_reach_text
+from calib.store import RunRecord, RunState, Store
+
+# a resumed campaign runs these again (RunState's docstring)
+_AGAIN = (RunState.PENDING, RunState.RUNNING, RunState.ERRORED, RunState.LOST)
+
+
+@dataclass(frozen=True)
+class RunningJob:
+    """One run the store holds as running: its label, its stage and share from its
+    progress.json ('starting' before it has one), and minutes since its process started."""
+
+    label: str
+    stage: str
+    minutes: float | None
+    alive: bool | None  # its process on this machine still exists (None: another machine)
+
+
+@dataclass(frozen=True)
+class CampaignStatus:
+    """What :func:`campaign_status` read. Times in minutes of LIGGGHTS wall time."""
+
+    folder: Path
+    name: str
+    counts: dict[str, int]  # runs per RunState value
+    wall_min: float  # summed over the finished runs
+    mean_run_min: float | None  # per completed run
+    running: list[RunningJob]
+    failed: list[tuple[str, str]]  # (run label, failure class and LIGGGHTS's first line)
+    declared: dict[str, Any] | None
+    out_of_reach: dict[str, Any] | None
+    best_point: dict[str, Any] | None
+    finished: bool  # the campaign wrote its end (state 'finished')
+
+    @property
+    def waiting(self) -> int:
+        """Runs a resumed campaign would run (pending, errored, lost; running ones whose
+        process is gone too)."""
+        gone = sum(1 for j in self.running if j.alive is False)
+        return sum(self.counts.get(s.value, 0) for s in _AGAIN if s != RunState.RUNNING) + gone
+
+
+def _label(r: RunRecord) -> str:
+    return f"{r.condition} s{r.replicate} ({r.phase})"
+
+
+def _alive(worker: str) -> bool | None:
+    """Whether a worker 'host:pid' still runs; None when it ran on another host."""
+    host, _, pid = worker.rpartition(":")
+    if host != socket.gethostname() or not pid.isdigit():
+        return None
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, under another user
+        return True
+    return True
+
+
+def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
+    jobs = []
+    for r in recs:
+        if r.status != RunState.RUNNING:
+            continue
+        p = read_progress(Path(r.run_dir)) if r.run_dir else None
+        stage = f"{p['stage']} {100 * p['step'] / p['total']:.0f} %" if p and p.get("total") else "starting"
+        minutes = (now - r.started) / 60 if r.started else None
+        jobs.append(RunningJob(_label(r), stage, minutes, _alive(r.worker)))
+    return jobs
+
+
+def campaign_status(folder: str | Path, now: float | None = None) -> CampaignStatus:
+    """Read a campaign folder's store (``folder/campaign.sqlite``); ``now`` (Unix time)
+    dates the running jobs. Raises CalibError when there is no store."""
+    folder = Path(folder)
+    db = folder / "campaign.sqlite"
+    if not db.is_file():
+        raise CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml --out {folder}' first)")
+    st = Store(db, readonly=True)
+    try:
+        recs = st.records(finished_only=False)
+    except sqlite3.OperationalError as exc:  # a store from before a schema change
+        raise CalibError(
+            f"{db}: cannot read this store ({exc}); 'calib report {folder}' brings an older one up to date"
+        ) from exc
+    done = [r for r in recs if r.status in (RunState.COMPLETED, RunState.FAILED)]
+    walls = [r.wall_s for r in recs if r.status == RunState.COMPLETED and r.wall_s]
+    failed = [
+        (_label(r), f"{r.failure or 'failed'}: {(r.message.splitlines() or [''])[0]}".rstrip(": "))
+        for r in recs
+        if r.status == RunState.FAILED
+    ]
+    return CampaignStatus(
+        folder=folder,
+        name=(st.get_meta("doe") or {}).get("name", folder.name),
+        counts=dict(Counter(r.status for r in recs)),
+        wall_min=sum(r.wall_s or 0 for r in done) / 60,
+        mean_run_min=sum(walls) / len(walls) / 60 if walls else None,
+        running=_running(recs, time.time() if now is None else now),
+        failed=failed,
+        declared=st.get_meta("declared"),
+        out_of_reach=st.get_meta("out_of_reach"),
+        best_point=st.get_meta("best_point"),
+        finished=st.get_meta("state") == "finished",
+    )
+
+
+def _point(p: dict[str, Any]) -> str:
+    return ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in p.items())
+
+
+def format_status(s: CampaignStatus) -> str:
+    """The status as the few lines ``calib status`` prints."""
+    c = s.counts
+    live = [j for j in s.running if j.alive is not False]
+    state = "finished" if s.finished else "running" if any(j.alive for j in live) else "not finished"
+    # rows a finished search claimed but never needed (a resumed replay asks anew)
+    counts = f"  {sum(c.values())} runs in the store: {c.get('completed', 0)} completed, "
+    counts += f"{c.get('failed', 0)} failed, {len(live)} running"
+    if not s.finished:
+        counts += f", {s.waiting} to run on resume"
+    elif s.waiting:
+        counts += f", {s.waiting} claimed and never run (the finished search did not need them)"
+    lines = [f"campaign {s.name} ({s.folder}): {state}", counts]
+    cost = f"  summed LIGGGHTS wall time {s.wall_min:.0f} min"
+    if s.mean_run_min is not None:
+        cost += f", {s.mean_run_min:.1f} min per completed run"
+        if s.waiting and not s.finished:
+            cost += f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core"
+    lines.append(cost)
+    for j in s.running if not s.finished else live:
+        since = f", {j.minutes:.0f} min in" if j.minutes is not None else ""
+        gone = " (its process is gone: a resumed campaign runs it again)" if j.alive is False else ""
+        lines.append(f"  running: {j.label}: {j.stage}{since}{gone}")
+    lines += [f"  failed: {label}: {why}" for label, why in s.failed]
+    if s.declared:
+        lines.append(f"  declared: {_point(s.declared['point'])} after {s.declared.get('runs_used')} runs")
+    elif s.out_of_reach:
+        lines.append("  stopped: " + out_of_reach_text(s.out_of_reach))
+    elif s.best_point:
+        lines.append(f"  best point (not declared): {_point(s.best_point)}")
+    if state == "not finished":
+        lines.append(f"  to go on: calib run <its doe.yaml> --out {s.folder}")
+    return "\n".join(lines)

@@ -1,0 +1,77 @@
+"""calib status: a campaign's state read from a store filled by hand."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+
+from typer.testing import CliRunner
+
+from calib.cli import app
+from calib.status import campaign_status, format_status
+from calib.store import Store
+
+
+def _claim(st: Store, key: str, cond: str = "test11", rep: int = 1) -> None:
+    st.claim(key, trial=0, phase="design", condition=cond, replicate=rep, params={}, run_dir=f"runs/{key}")
+
+
+def _campaign(tmp_path, *, live: bool):
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("doe", {"name": "demo", "source": "doe.yaml"})
+    _claim(st, "done")
+    st.finish("done", "completed", {"draught_N": 1.0}, "", 600.0, 590.0)
+    _claim(st, "bad", rep=2)
+    st.finish("bad", "failed", {}, "particles lost\nat step 100", 60.0, 59.0, failure="particles_lost")
+    _claim(st, "now", rep=3)
+    # a pid that is this process (alive) or one past the largest possible (gone)
+    st.start("now", f"{socket.gethostname()}:{os.getpid() if live else 2**22 + 1}")
+    (tmp_path / "runs" / "now").mkdir(parents=True)
+    (tmp_path / "runs" / "now" / "progress.json").write_text(
+        json.dumps({"stage": "pass", "step": 30, "total": 60})
+    )
+    _claim(st, "later", rep=4)
+    return st
+
+
+def test_a_live_campaign_shows_its_running_job_and_what_is_left(tmp_path):
+    _campaign(tmp_path, live=True)
+    s = campaign_status(tmp_path)
+    assert s.counts == {"completed": 1, "failed": 1, "running": 1, "pending": 1}
+    assert s.waiting == 1 and s.mean_run_min == 10.0 and s.wall_min == 11.0
+    text = format_status(s)
+    assert text.startswith(f"campaign demo ({tmp_path}): running")
+    assert "1 completed, 1 failed, 1 running, 1 to run on resume" in text
+    assert "the 1 to run: about 10 min of one core" in text
+    assert "running: test11 s3 (design): pass 50 %, 0 min in" in text
+    assert "failed: test11 s2 (design): particles_lost: particles lost" in text
+    assert "to go on" not in text
+
+
+def test_a_killed_campaign_counts_its_orphaned_run_as_left_and_says_how_to_go_on(tmp_path):
+    _campaign(tmp_path, live=False)
+    text = format_status(campaign_status(tmp_path))
+    assert ": not finished" in text
+    assert "0 running, 2 to run on resume" in text
+    assert "(its process is gone: a resumed campaign runs it again)" in text
+    assert f"to go on: calib run <its doe.yaml> --out {tmp_path}" in text
+
+
+def test_a_finished_campaign_names_its_declaration(tmp_path):
+    st = _campaign(tmp_path, live=False)
+    st.set_meta("state", "finished")
+    st.set_meta("declared", {"point": {"mu_s": 0.62886, "mu_r": 0.099}, "runs_used": 30})
+    text = format_status(campaign_status(tmp_path))
+    assert ": finished" in text and "2 claimed and never run" in text
+    assert "declared: mu_s 0.6289, mu_r 0.099 after 30 runs" in text
+    assert "running:" not in text and "to go on" not in text
+
+
+def test_the_cli_reads_several_folders_and_names_a_missing_store(tmp_path):
+    _campaign(tmp_path / "a", live=True)
+    res = CliRunner().invoke(app, ["status", str(tmp_path / "a")])
+    assert res.exit_code == 0 and "campaign demo" in res.output
+    res = CliRunner().invoke(app, ["status", str(tmp_path / "nothing")])
+    assert res.exit_code == 2
+    assert "no campaign store here" in res.output and "Traceback" not in res.output

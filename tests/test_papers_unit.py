@@ -64,12 +64,22 @@ def test_kure2021_with_only_the_table3_replay(tmp_path):
             "wing0",
             1,
             {"E": 2.0e6, "rolling_resistance": "off", "mu_tool": 0.5},
-            {"draught_N": 60.0},
+            {"draught_N": 60.0, "draught_se_N": 2.0},
+        ),
+        (
+            "design",
+            "wing0",
+            1,
+            {"E": 2.0e6, "rolling_resistance": 0.15, "mu_tool": 0.5},
+            {"draught_N": 61.0, "draught_se_N": 3.0},
         ),
     ]
     md = kure2021(tmp_path / "missing", _store(t3, rows, {}))
     assert "| 1 | 8.0 | off | 0.5 | 375.4 | 80.0 | 1 |" in md
-    assert "paper -31.8 %, calib -25.0 %" in md
+    assert "paper -31.8 %, calib -25.0 %" in md  # no standard errors stored: none printed
+    # runs 4 -> 5 with SEs of 2 and 3 N: +1.7 +- 6.0 %, too small to tell a sign
+    assert "paper -74.0 %, calib +1.7 ± 6.0 % (within 2 standard errors)" in md
+    assert "2 of the 9 one-input steps have run; 1 of them move" in md
     assert "has not been run" in md
 
 
@@ -92,6 +102,7 @@ def test_kure2021_writes_json_and_png_beside_the_markdown(tmp_path):
         "paper_N": 375.4,
         "sim_N": 80.0,
         "sim_n": 1,
+        "sim_se_N": None,  # the run stored no batch-means standard error
     }
     assert data["table3"]["2"]["sim_N"] is None and data["wings"] is None
     assert (tmp_path / "cmp" / "comparison_table3.png").is_file()

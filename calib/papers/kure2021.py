@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +32,8 @@ from calib.store import RunRecord, Store
 def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
     """kure2021's numbers beside calib's, from the stores alone (JSON-ready; None = not run).
 
-    Keys: ``table3`` {run: {paper_N, sim_N, sim_n, E_MPa, rolling, mu_tool}}, ``trends``
-    (paper and calib % changes), ``wing0_sim_N``, ``wing0_verified_seeds``, ``calibrated``
+    Keys: ``table3`` {run: {paper_N, sim_N, sim_n, sim_se_N, E_MPa, rolling, mu_tool}}, ``trends``
+    (paper and calib % changes, calib's standard error in percentage points), ``wing0_sim_N``, ``wing0_verified_seeds``, ``calibrated``
     (the point), ``runs_note``, and ``wings`` {wing: {sim_mean_N, sim_sd_N, sim_n,
     measured_mean_N, measured_sd_N, paper_model_N, paper_p, welch_p, f_p}}."""
     p = paper("kure2021")
@@ -57,7 +58,7 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
 
 def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
     """Table 3's replay from its store's records: per run the paper's and calib's draught
-    (N), the summed wall time (min) and the three trends (% change, paper and calib)."""
+    (N), the summed wall time (min) and the one-input trends (:data:`TABLE3_TRENDS`)."""
     rows: dict[str, Any] = {}
     for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
         pt = {
@@ -65,11 +66,9 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
             "rolling_resistance": "off" if rr is None else rr,
             "mu_tool": mus,
         }
-        v = [
-            float(r.measures["draught_N"])
-            for r in recs
-            if r.ok and "draught_N" in r.measures and _same(r.params, pt)
-        ]
+        runs = [r for r in recs if r.ok and "draught_N" in r.measures and _same(r.params, pt)]
+        v = [float(r.measures["draught_N"]) for r in runs]
+        se = [float(r.measures.get("draught_se_N") or math.nan) for r in runs]
         rows[str(run)] = {
             "E_MPa": E,
             "rolling": "off" if rr is None else rr,
@@ -77,11 +76,20 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
             "paper_N": f,
             "sim_N": _finite(_mean(v)),
             "sim_n": len(v),
+            # the mean's standard error from each run's batch means (N)
+            "sim_se_N": _finite(math.sqrt(sum(x * x for x in se)) / len(se)) if se else None,
         }
 
     def trend(a: str, b: str, key: str) -> float | None:
         x, y = rows[a][key], rows[b][key]
         return None if x is None or y is None or x == 0 else 100.0 * (y - x) / x
+
+    def trend_se(a: str, b: str) -> float | None:
+        """The standard error (percentage points) of calib's change from run a to b."""
+        x, y, sx, sy = (rows[a]["sim_N"], rows[b]["sim_N"], rows[a]["sim_se_N"], rows[b]["sim_se_N"])
+        if None in (x, y, sx, sy) or x == 0:
+            return None
+        return 100.0 / abs(x) * math.sqrt(sy**2 + (y / x) ** 2 * sx**2)
 
     return {
         "table3": rows,
@@ -89,14 +97,29 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
         # simulations, not table rows: runs 9 and 10 are one input and share one run
         "table3_simulations": sum(1 for r in recs if r.ok and "draught_N" in r.measures),
         "trends": {
-            name: {"paper_pct": trend(a, b, "paper_N"), "sim_pct": trend(a, b, "sim_N")}
-            for name, a, b in (
-                ("E 8 -> 2 MPa, rolling off (runs 1 -> 4)", "1", "4"),
-                ("rolling off -> 0.15 at E 2 MPa (runs 4 -> 5)", "4", "5"),
-                ("rolling 0.15 -> 0.20 (runs 5 -> 7)", "5", "7"),
-            )
+            name: {
+                "paper_pct": trend(a, b, "paper_N"),
+                "sim_pct": trend(a, b, "sim_N"),
+                "sim_se_pct": trend_se(a, b),
+            }
+            for name, a, b in TABLE3_TRENDS
         },
     }
+
+
+# Table 3's steps that change one input, as (name, from run, to run). Runs 9 -> 10 change
+# only the dynamic tool friction, which LIGGGHTS does not have (calib's run 10 is run 9).
+TABLE3_TRENDS = (
+    ("E 8 -> 2 MPa, rolling off (runs 1 -> 4)", "1", "4"),
+    ("rolling off -> 0.15 at E 2 MPa (runs 4 -> 5)", "4", "5"),
+    ("rolling 0.15 -> 0.20 (runs 5 -> 7)", "5", "7"),
+    ("E 2 -> 1.9 MPa at rolling 0.15 (runs 5 -> 8)", "5", "8"),
+    ("rolling 0.15 -> 0.17 at E 1.9 MPa (runs 8 -> 9)", "8", "9"),
+    ("sand-tool static friction 0.5 -> 0.4 (runs 10 -> 11)", "10", "11"),
+    ("rolling 0.15 -> 0.14 at E 2 MPa (runs 12 -> 13)", "12", "13"),
+    ("E 1.9 -> 1.7 MPa at rolling 0.14 (runs 14 -> 17)", "14", "17"),
+    ("rolling 0.14 -> 0.12 at E 1.8 MPa (runs 15 -> 16)", "15", "16"),
+)
 
 
 def _calibration_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
@@ -131,6 +154,28 @@ def _calibration_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
     return out
 
 
+def _trend_text(t: dict[str, Any]) -> str:
+    """calib's change with its standard error, and whether it stands out of that noise."""
+    pct, se = t["sim_pct"], t.get("sim_se_pct")
+    if pct is None:
+        return "n/a"
+    if se is None:
+        return f"{pct:+.1f} %"
+    return f"{pct:+.1f} ± {se:.1f} %" + (" (within 2 standard errors)" if abs(pct) < 2 * se else "")
+
+
+def _signs_line(trends: dict[str, dict[str, Any]]) -> str:
+    """How many of the trends run so far have the paper's sign, counting only calib's
+    changes beyond two standard errors (the others cannot tell a sign)."""
+    done = [t for t in trends.values() if t["sim_pct"] is not None and t["paper_pct"] is not None]
+    clear = [t for t in done if t.get("sim_se_pct") is None or abs(t["sim_pct"]) >= 2 * t["sim_se_pct"]]
+    same = sum(1 for t in clear if (t["sim_pct"] > 0) == (t["paper_pct"] > 0) and t["paper_pct"] != 0)
+    return (
+        f"- Signs: {len(done)} of the {len(trends)} one-input steps have run; {len(clear)} of them move "
+        f"calib's draught by more than two standard errors, {same} of them in the paper's direction."
+    )
+
+
 def kure2021(calibration: Path, table3: Path | None = None) -> str:
     """kure2021: Table 3 replay trends, the calibration, Table 4 validation (Markdown)."""
     return kure2021_markdown(kure2021_data(calibration, table3), calibration)
@@ -156,9 +201,8 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             )
         out.append("")
         for name, t in d["trends"].items():
-            out.append(
-                f"- {name}: paper {_v(t['paper_pct'], '+.1f', ' %')}, calib {_v(t['sim_pct'], '+.1f', ' %')}."
-            )
+            out.append(f"- {name}: paper {_v(t['paper_pct'], '+.1f', ' %')}, calib {_trend_text(t)}.")
+        out.append(_signs_line(d["trends"]))
         chosen = str(p["doe_table3"]["chosen_run"])
         rc = d["table3"][chosen]
         out += [

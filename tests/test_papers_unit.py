@@ -195,6 +195,28 @@ def test_katinas2025_table3_states_the_sand_bins_own_window_and_spheres(tmp_path
     assert d["sandbin_window_m"] == [0.15, 0.35] and d["sandbin_sphere_diameter_mm"] == 8.0
 
 
+def test_katinas2025_spearman_comes_with_the_interval_of_calibs_noise(tmp_path):
+    from calib.papers import katinas2025_data
+
+    pt = {"mu_s": 0.7, "mu_r": 0.14}
+    aor = _store(tmp_path / "aor", [("verify", "lift", 501, pt, {"angle_deg": 29.5})], {"best_point": pt})
+    # experiment: N2 39.6 < O1 41.0 < Org 42.4 < D3 44.1; calib in the same order
+    draughts = {"N2": 50.0, "O1": 51.0, "Org": 52.0, "D3": 53.0}
+
+    def folder(name, se):
+        rows = [("design", el, 1, {}, {"draught_N": f, "draught_se_N": se}) for el, f in draughts.items()]
+        return _store(tmp_path / name, rows, {})
+
+    sharp = katinas2025_data(aor, folder("sharp", 1e-6))
+    assert sharp["spearman_draught"] == 1.0 and sharp["spearman_draught_ci90"] == [1.0, 1.0]
+    noisy = katinas2025_data(aor, folder("noisy", 5.0))
+    lo, hi = noisy["spearman_draught_ci90"]
+    assert lo < 0 < hi <= 1.0  # 1 N steps under 5 N of noise: the order is not established
+    assert "+1.00 (90 % interval from calib's own noise: +1.00 to +1.00)" in katinas2025(
+        aor, folder("t", 1e-6)
+    )
+
+
 def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):
     import pytest
 

@@ -42,6 +42,14 @@ def _at(recs: list[RunRecord], point: dict | None, condition: str, measure: str)
     ]
 
 
+def _se_of_mean(ses: list[float]) -> float | None:
+    """The standard error of a mean over runs, from each run's own standard error (its
+    batch means; same unit); None without runs or when one is missing."""
+    if not ses or not all(math.isfinite(x) for x in ses):
+        return None
+    return math.sqrt(sum(x * x for x in ses)) / len(ses)
+
+
 def _ms(v: list[float]) -> str:
     if not v:
         return "n/a"

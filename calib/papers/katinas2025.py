@@ -19,6 +19,7 @@ from calib.papers.common import (
     _p,
     _pct,
     _runs_note,
+    _se_of_mean,
     _store,
     column,
     paper,
@@ -90,7 +91,23 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
         out += [note, ""]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
         return "\n".join(out)
-    return "\n".join(out + _table3_section(p, _store(sandbin)))
+    return "\n".join(
+        out + _table3_section(p, _store(sandbin)) + _spearman_lines(katinas2025_data(aor, sandbin))
+    )
+
+
+def _spearman_lines(d: dict[str, Any]) -> list[str]:
+    """Spearman's rho of calib's draughts against the experiment's, with its interval."""
+    rho = d.get("spearman_draught")
+    if rho is None:
+        return []
+    ci = d.get("spearman_draught_ci90")
+    band = f" (90 % interval from calib's own noise: {ci[0]:+.2f} to {ci[1]:+.2f})" if ci else ""
+    return [
+        f"Spearman's rank correlation of calib's draughts with the experiment's, over the "
+        f"{d['spearman_n']} elements run so far: {rho:+.2f}{band}; the goal is at least +0.6.",
+        "",
+    ]
 
 
 def _sandbin_scale(case: dict | None) -> tuple[list[float] | None, float | None]:
@@ -200,21 +217,45 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
     d["sandbin_window_m"], d["sandbin_sphere_diameter_mm"] = _sandbin_scale(sb.get_meta("case"))
     for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
         f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")
+        se = _at(recs, None, el, "draught_se_N")
         d["elements"][el] = {
             "sim_draught_N": _finite(_mean(f)),
+            "sim_draught_se_N": _se_of_mean(se) if len(se) == len(f) else None,
             "sim_n": len(f),
             "exp_draught_N": ef,
             "paper_sim_draught_N": sf,
             "sim_energy_J": _finite(_mean(e)),
             "exp_energy_J": eenergy,
         }
-    pairs = [(x["sim_draught_N"], x["exp_draught_N"]) for x in d["elements"].values() if x["sim_draught_N"]]
-    if len(pairs) >= 3:
+    ran = [x for x in d["elements"].values() if x["sim_draught_N"]]
+    if len(ran) >= 3:
         from scipy.stats import spearmanr
 
-        d["spearman_draught"] = float(spearmanr(*zip(*pairs, strict=True)).statistic)
-        d["spearman_n"] = len(pairs)
+        sim, exp = [x["sim_draught_N"] for x in ran], [x["exp_draught_N"] for x in ran]
+        d["spearman_draught"] = float(spearmanr(sim, exp).statistic)
+        d["spearman_n"] = len(ran)
+        d["spearman_draught_ci90"] = _spearman_ci90(sim, [x["sim_draught_se_N"] for x in ran], exp)
     return d
+
+
+def _spearman_ci90(
+    sim: list[float], se: list[float | None], exp: list[float], draws: int = 2000
+) -> list[float] | None:
+    """A 90 % interval of Spearman's rho between calib's and the experiment's draughts,
+    from calib's noise alone: each element's draught drawn from a normal with its standard
+    error, ``draws`` times (fixed seed); None when an element has no standard error."""
+    if any(s is None for s in se):
+        return None
+    from scipy.stats import rankdata
+
+    rng = np.random.default_rng(0)
+    x = rng.normal(np.asarray(sim), np.asarray(se, dtype=float), size=(draws, len(sim)))
+    rx = rankdata(x, axis=1)
+    ry = rankdata(exp)
+    rx, ry = rx - rx.mean(axis=1, keepdims=True), ry - ry.mean()
+    rho = (rx @ ry) / np.sqrt((rx * rx).sum(axis=1) * (ry @ ry))
+    lo, hi = np.percentile(rho, [5, 95])
+    return [float(lo), float(hi)]
 
 
 def katinas2025_plot(aor: Path, path: Path) -> Path | None:

@@ -18,6 +18,7 @@ from calib.papers.common import (
     _pt,
     _runs_note,
     _same,
+    _se_of_mean,
     _store,
     _v,
     column,
@@ -68,7 +69,7 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
         }
         runs = [r for r in recs if r.ok and "draught_N" in r.measures and _same(r.params, pt)]
         v = [float(r.measures["draught_N"]) for r in runs]
-        se = [float(r.measures.get("draught_se_N") or math.nan) for r in runs]
+        se = [float(r.measures.get("draught_se_N") or math.nan) for r in runs]  # nan: not stored
         rows[str(run)] = {
             "E_MPa": E,
             "rolling": "off" if rr is None else rr,
@@ -77,7 +78,7 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
             "sim_N": _finite(_mean(v)),
             "sim_n": len(v),
             # the mean's standard error from each run's batch means (N)
-            "sim_se_N": _finite(math.sqrt(sum(x * x for x in se)) / len(se)) if se else None,
+            "sim_se_N": _se_of_mean(se),
         }
 
     def trend(a: str, b: str, key: str) -> float | None:

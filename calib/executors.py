@@ -78,28 +78,45 @@ def execute_run(
 
 
 class ProgressFile:
-    """A run's progress as ``<run_dir>/progress.json`` ({stage, step, total, t}), written at
-    most every ``every_s`` seconds: a campaign reads it to show each running job, from
-    a thread or from another machine's worker, and it is still there after a crash."""
+    """A run's progress as ``<run_dir>/progress.json`` ({stage, step, total, t, and the
+    stage's first sighting stage_t, stage_step}; t in Unix seconds), written at most every
+    ``every_s`` seconds: a campaign reads it to show each running job, from a thread or
+    from another machine's worker, and it is still there after a crash."""
 
     every_s = 2.0
 
     def __init__(self, run_dir: Path):
         self.path = Path(run_dir) / "progress.json"
         self.last = 0.0
+        self.stage: tuple[str, float, int] | None = None  # (name, first t, first step)
 
     def __call__(self, stage: str, step: int, total: int) -> None:
         now = time.time()
+        if self.stage is None or self.stage[0] != stage:
+            self.stage = (stage, now, step)
         if now - self.last < self.every_s and step < total:
             return
         self.last = now
+        _, t0, s0 = self.stage
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             tmp = self.path.with_suffix(".tmp")
-            tmp.write_text(json.dumps({"stage": stage, "step": step, "total": total, "t": now}))
+            p = {"stage": stage, "step": step, "total": total, "t": now, "stage_t": t0, "stage_step": s0}
+            tmp.write_text(json.dumps(p))
             tmp.replace(self.path)
         except OSError:
             pass  # a display, not a result
+
+
+def stage_left_s(p: dict[str, Any], since: tuple[float, int] | None = None) -> float | None:
+    """Seconds left in a progress.json's stage at its rate since ``since`` (t, step), or
+    else since the stage's first sighting the file records; None until the step moved."""
+    stage_t, stage_step = since or (p.get("stage_t"), p.get("stage_step"))
+    step, total, t = p.get("step"), p.get("total"), p.get("t")
+    nums = (stage_t, stage_step, step, total, t)
+    if not all(isinstance(x, int | float) for x in nums) or step <= stage_step or t <= stage_t:
+        return None
+    return (total - step) * (t - stage_t) / (step - stage_step)
 
 
 def read_progress(run_dir: Path) -> dict[str, Any] | None:

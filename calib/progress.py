@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from calib.executors import read_progress
+from calib.executors import read_progress, stage_left_s
 from calib.space import Target
 from calib.store import RunRecord
 
@@ -162,17 +162,15 @@ class CampaignProgress:
         self.stream.flush()
 
     def _stage_left(self, key: str, p: dict[str, Any]) -> str:
-        """', about N min left' in a job's stage, at the rate since the stage was first seen
-        (the job's own timestamps: a campaign's mean time per run says nothing about a run
-        five times larger than the others); '' until two sightings differ."""
-        stage, step, total, t = p.get("stage"), p.get("step"), p.get("total"), p.get("t")
-        if not (stage and total and isinstance(step, int | float) and isinstance(t, int | float)):
-            return ""
-        t0, s0 = self._stage_start.setdefault((key, stage), (t, step))
-        if step <= s0 or t <= t0:
-            return ""
-        left_s = (total - step) * (t - t0) / (step - s0)
-        return f", about {left_s / 60:.0f} min left"
+        """', about N min left' in a job's stage, at the rate since the stage began (the
+        job's own timestamps: a campaign's mean time per run says nothing about a run five
+        times larger than the others); a file without its stage's start (an older calib's)
+        is timed from this campaign's first sighting; '' until the step moved."""
+        since = None
+        if "stage_t" not in p and isinstance(p.get("t"), int | float):
+            since = self._stage_start.setdefault((key, p.get("stage")), (p["t"], p.get("step")))
+        left_s = stage_left_s(p, since)
+        return "" if left_s is None else f", about {left_s / 60:.0f} min left"
 
     def close(self) -> None:
         with self._lock:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.errors import CalibError
-from calib.executors import read_progress
+from calib.executors import read_progress, stage_left_s
 from calib.optimisers import out_of_reach_text
 from calib.store import RunRecord, RunState, Store
 
@@ -86,6 +86,8 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
             continue
         p = read_progress(Path(r.run_dir)) if r.run_dir else None
         stage = f"{p['stage']} {100 * p['step'] / p['total']:.0f} %" if p and p.get("total") else "starting"
+        left_s = stage_left_s(p) if p else None
+        stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
         jobs.append(RunningJob(_label(r), stage, minutes, _alive(r.worker)))
     return jobs

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import json
 
+import pytest
+
 
 def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
     from calib.progress import CampaignProgress
@@ -226,3 +228,21 @@ def test_a_case_warning_is_said_once(tmp_path):
         prog.update(seed, rec, None, 0)
     out = s.getvalue()
     assert out.count("the surface rose") == 1 and "warning (Org seed 1): the surface rose 19 mm" in out
+
+
+def test_a_progress_file_carries_its_stages_start_so_one_read_gives_the_time_left(tmp_path):
+    from calib.executors import ProgressFile, read_progress, stage_left_s
+
+    pf = ProgressFile(tmp_path)
+    pf("bed", 10, 100)
+    first = read_progress(tmp_path)
+    pf.last = 0.0  # past every_s
+    pf("bed", 60, 100)
+    p = read_progress(tmp_path)
+    assert (p["stage_t"], p["stage_step"]) == (first["t"], 10)
+    p.update(t=p["stage_t"] + 100.0)  # 50 steps in 100 s: 40 left take 80 s
+    assert stage_left_s(p) == pytest.approx(80.0)
+    pf.last = 0.0
+    pf("pass", 5, 1000)  # a new stage starts its own clock
+    p = read_progress(tmp_path)
+    assert p["stage_step"] == 5 and p["stage_t"] > first["t"] and stage_left_s(p) is None

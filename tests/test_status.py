@@ -28,9 +28,8 @@ def _campaign(tmp_path, *, live: bool):
     # a pid that is this process (alive) or one past the largest possible (gone)
     st.start("now", f"{socket.gethostname()}:{os.getpid() if live else 2**22 + 1}")
     (tmp_path / "runs" / "now").mkdir(parents=True)
-    (tmp_path / "runs" / "now" / "progress.json").write_text(
-        json.dumps({"stage": "pass", "step": 30, "total": 60})
-    )
+    progress = {"stage": "pass", "step": 30, "total": 60, "t": 1000.0, "stage_t": 880.0, "stage_step": 0}
+    (tmp_path / "runs" / "now" / "progress.json").write_text(json.dumps(progress))
     _claim(st, "later", rep=4)
     return st
 
@@ -44,7 +43,8 @@ def test_a_live_campaign_shows_its_running_job_and_what_is_left(tmp_path):
     assert text.startswith(f"campaign demo ({tmp_path}): running")
     assert "1 completed, 1 failed, 1 running, 1 to run on resume" in text
     assert "the 1 to run: about 10 min of one core" in text
-    assert "running: test11 s3 (design): pass 50 %, 0 min in" in text
+    # 30 steps in 120 s: the 30 left take 2 min
+    assert "running: test11 s3 (design): pass 50 %, about 2 min left in it, 0 min in" in text
     assert "failed: test11 s2 (design): particles_lost: particles lost" in text
     assert "to go on" not in text
 

@@ -33,8 +33,9 @@ from calib.store import RunRecord, Store
 def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
     """kure2021's numbers beside calib's, from the stores alone (JSON-ready; None = not run).
 
-    Keys: ``table3`` {run: {paper_N, sim_N, sim_n, sim_se_N, E_MPa, rolling, mu_tool}}, ``trends``
-    (paper and calib % changes, calib's standard error in percentage points), ``wing0_sim_N``, ``wing0_verified_seeds``, ``calibrated``
+    Keys: ``table3`` {run: {paper_N, sim_N, sim_n, sim_se_N, E_MPa, rolling, mu_tool}},
+    ``trends`` {name: {paper_pct, sim_pct, sim_se_pct}} (% changes; calib's standard error
+    in percentage points), ``wing0_sim_N``, ``wing0_verified_seeds``, ``calibrated``
     (the point), ``runs_note``, and ``wings`` {wing: {sim_mean_N, sim_sd_N, sim_n,
     measured_mean_N, measured_sd_N, paper_model_N, paper_p, welch_p, f_p}}."""
     p = paper("kure2021")

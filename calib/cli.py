@@ -66,11 +66,21 @@ def _overrides(pairs: list[str]) -> dict:
 
 
 def _params_from(path: Path | None) -> dict:
-    """The calibrated parameters of an earlier campaign's best.yaml ({} for None)."""
+    """The calibrated parameters of an earlier campaign ({} for None): its best.yaml, or a
+    campaign folder (its best.yaml, else the point its store concluded with, so a store
+    copied from results/ serves without rerunning the campaign)."""
     import yaml
 
     if path is None:
         return {}
+    if path.is_dir() and not (path / "best.yaml").is_file() and (path / "campaign.sqlite").is_file():
+        from calib.store import Store
+
+        point = Store(path / "campaign.sqlite", readonly=True).get_meta("best_point")
+        if not isinstance(point, dict):
+            raise CalibError(f"{path}: its campaign has not concluded (no best point in its store yet)")
+        return point
+    path = path / "best.yaml" if path.is_dir() else path
     if not path.is_file():
         raise CalibError(f"{path}: no such best.yaml (run the earlier campaign first)")
     try:
@@ -212,7 +222,7 @@ def run(
     budget: int = typer.Option(None, "--budget", help="replace the doe's budget"),
     set_: list[str] = typer.Option([], "--set", help="fixed NAME=VALUE for every run, repeatable"),
     params_from: Path = typer.Option(
-        None, "--params-from", help="fix the parameters of an earlier campaign's best.yaml"
+        None, "--params-from", help="fix the parameters of an earlier campaign (its best.yaml, or its folder)"
     ),
     conditions: str = typer.Option(
         None, "--conditions", help="only these fitting conditions, comma separated"
@@ -405,7 +415,9 @@ def diagnose(
         "(condition, observable, mean, sd, n) or a per-run table (run, seed, angle_deg, ...)",
     ),
     out: Path = typer.Option(..., "--out", help="diagnosis folder (diagnosis.json, diagnosis.html)"),
-    params_from: Path = typer.Option(None, "--params-from", help="calibrated best.yaml to start from"),
+    params_from: Path = typer.Option(
+        None, "--params-from", help="calibrated best.yaml (or its campaign folder) to start from"
+    ),
     set_: list[str] = typer.Option([], "--set", help="fixed NAME=VALUE of the model, repeatable"),
     case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
     calibrate: bool = typer.Option(False, "--calibrate", help="run the doe's calibration first"),

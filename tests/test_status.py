@@ -6,6 +6,7 @@ import json
 import os
 import socket
 
+import pytest
 from typer.testing import CliRunner
 
 from calib.cli import app
@@ -75,3 +76,19 @@ def test_the_cli_reads_several_folders_and_names_a_missing_store(tmp_path):
     res = CliRunner().invoke(app, ["status", str(tmp_path / "nothing")])
     assert res.exit_code == 2
     assert "no campaign store here" in res.output and "Traceback" not in res.output
+
+
+def test_params_from_takes_a_best_yaml_or_a_campaign_folder(tmp_path):
+    from calib.cli import _params_from
+    from calib.errors import CalibError
+
+    st = Store(tmp_path / "aor" / "campaign.sqlite")
+    with pytest.raises(CalibError, match="has not concluded"):
+        _params_from(tmp_path / "aor")
+    st.set_meta("best_point", {"mu_s": 0.629, "mu_r": 0.099})
+    assert _params_from(tmp_path / "aor") == {"mu_s": 0.629, "mu_r": 0.099}  # a store alone
+    (tmp_path / "aor" / "best.yaml").write_text("parameters: {mu_s: 0.7, mu_r: 0.14}\n")
+    assert _params_from(tmp_path / "aor") == {"mu_s": 0.7, "mu_r": 0.14}  # its best.yaml first
+    assert _params_from(tmp_path / "aor" / "best.yaml") == {"mu_s": 0.7, "mu_r": 0.14}
+    with pytest.raises(CalibError, match="no such best.yaml"):
+        _params_from(tmp_path / "elsewhere")

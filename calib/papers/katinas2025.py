@@ -90,7 +90,8 @@ def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
     if note:
         out += [note, ""]
     if sandbin is None or not (Path(sandbin) / "campaign.sqlite").is_file():
-        return "\n".join(out)
+        where = f" ({sandbin})" if sandbin is not None else ""
+        return "\n".join(out + [f"Table 3: the sand bin's 14 elements have not been run{where}.", ""])
     return "\n".join(
         out + _table3_section(p, _store(sandbin)) + _spearman_lines(katinas2025_data(aor, sandbin))
     )

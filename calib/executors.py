@@ -108,6 +108,12 @@ class ProgressFile:
             pass  # a display, not a result
 
 
+def stage_text(p: dict[str, Any]) -> str:
+    """A running job's stage and share from its progress.json ('starting' before it has one)."""
+    total = p.get("total")
+    return f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
+
+
 def stage_left_s(p: dict[str, Any], since: tuple[float, int] | None = None) -> float | None:
     """Seconds left in a progress.json's stage at its rate since ``since`` (t, step), or
     else since the stage's first sighting the file records; None until the step moved."""

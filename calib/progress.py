@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from calib.executors import read_progress, stage_left_s
+from calib.executors import read_progress, stage_left_s, stage_text
 from calib.space import Target
 from calib.store import RunRecord
 
@@ -140,7 +140,7 @@ class CampaignProgress:
                 total = p.get("total") or None
                 if key not in self._job_tasks:
                     self._job_tasks[key] = self._bars.add_task(f"  {label}", total=total, extra="starting")
-                stage = _stage_text(p)
+                stage = stage_text(p)
                 self._bars.update(self._job_tasks[key], completed=p.get("step", 0), total=total, extra=stage)
             self._bars.refresh()
 
@@ -153,7 +153,7 @@ class CampaignProgress:
         # a count says more about them than a label each
         states = [(key, label, read_progress(run_dir)) for key, (label, run_dir) in running.items()]
         jobs = [
-            f"{label} {_stage_text(p)}{self._stage_left(key, p)}" for key, label, p in states if p is not None
+            f"{label} {stage_text(p)}{self._stage_left(key, p)}" for key, label, p in states if p is not None
         ]
         waiting = sum(p is None for _, _, p in states)
         if waiting:
@@ -180,12 +180,6 @@ class CampaignProgress:
                 if self.line:  # the final state, as a plain line that stays in the scrollback
                     self.stream.write(self.line + "\n")
                     self.stream.flush()
-
-
-def _stage_text(p: dict[str, Any]) -> str:
-    """A running job's stage and share from its progress.json ('starting' before it has one)."""
-    total = p.get("total")
-    return f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
 
 
 class StepProgress:

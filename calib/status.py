@@ -18,12 +18,12 @@ from pathlib import Path
 from typing import Any
 
 from calib.errors import CalibError
-from calib.executors import read_progress, stage_left_s
+from calib.executors import read_progress, stage_left_s, stage_text
 from calib.optimisers import out_of_reach_text
 from calib.store import RunRecord, RunState, Store
 
-# a resumed campaign runs these again (RunState's docstring)
-_AGAIN = (RunState.PENDING, RunState.RUNNING, RunState.ERRORED, RunState.LOST)
+# not running, and run again by a resumed campaign (RunState's docstring)
+_AGAIN = (RunState.PENDING, RunState.ERRORED, RunState.LOST)
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ class CampaignStatus:
         """Runs a resumed campaign would run (pending, errored, lost; running ones whose
         process is gone too)."""
         gone = sum(1 for j in self.running if j.alive is False)
-        return sum(self.counts.get(s.value, 0) for s in _AGAIN if s != RunState.RUNNING) + gone
+        return sum(self.counts.get(s.value, 0) for s in _AGAIN) + gone
 
 
 def _label(r: RunRecord) -> str:
@@ -85,7 +85,7 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
         if r.status != RunState.RUNNING:
             continue
         p = read_progress(Path(r.run_dir)) if r.run_dir else None
-        stage = f"{p['stage']} {100 * p['step'] / p['total']:.0f} %" if p and p.get("total") else "starting"
+        stage = stage_text(p or {})
         left_s = stage_left_s(p) if p else None
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None

@@ -22,6 +22,16 @@ from calib.parsers import read_dump
 from calib.runner import Outcome, Status, run_deck
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
+BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, in its folder
+
+
+def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
+    """LIGGGHTS wall time (s) that pouring and settling bed ``bed_id`` took, read from its
+    record under ``beds_dir``; None where the record is absent (a store copied without it)."""
+    path = Path(beds_dir) / bed_id / BED_RECORD
+    if not path.is_file():
+        return None
+    return float(json.loads(path.read_text())["outcome"]["wall_s"])
 
 
 @contextmanager
@@ -51,7 +61,7 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
     deck = annotate_time_step(fill_deck(case), case)
     bid = deck.digest()[:16]
     bdir = Path(beds_dir) / bid
-    done = bdir / "bed.json"
+    done = bdir / BED_RECORD
     with _locked(Path(beds_dir) / f".{bid}.lock"):
         if done.is_file():
             info = json.loads(done.read_text())

@@ -23,9 +23,9 @@ from calib.executors import NOT_STARTED, LocalExecutor, clear_stop, execute_clai
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser
 from calib.progress import CampaignProgress
-from calib.simulation import preflight_doe
+from calib.simulation import preflight_doe, relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
-from calib.store import FINISHED, RunRecord, RunState, Store, run_key
+from calib.store import FINISHED, CampaignState, RunRecord, RunState, Store, run_key
 
 Point = dict[str, Any]
 
@@ -289,7 +289,7 @@ class Campaign:
         # changed, e.g. a tighter margin); a stopped campaign then reads as unfinished
         self.store.set_meta("declared", None)
         self.store.set_meta("best_point", None)
-        self.store.set_meta("state", "running")
+        self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
             self.progress.start(
                 doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"
@@ -303,7 +303,7 @@ class Campaign:
                 self.progress.close()
             return self._conclude(opt, best_obj)
         except CampaignStopped:
-            self.store.set_meta("state", "stopped")
+            self.store.set_state(CampaignState.STOPPED)
             if not self.quiet:
                 self.progress.close()
             raise
@@ -320,7 +320,7 @@ class Campaign:
                 raise ConfigError(
                     f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
                 ) from None
-        return make_optimiser(
+        opt = make_optimiser(
             cfg["kind"],
             doe.parameters,
             doe.targets,
@@ -331,6 +331,13 @@ class Campaign:
             cfg.get("settings"),
             cfg.get("max_verify_replicates", 0),
         )
+        if hasattr(opt, "cost"):
+            opt.cost = self._cost
+        return opt
+
+    def _cost(self, point: Point) -> float:
+        """A run's relative cost at ``point``, on the first target's condition."""
+        return relative_cost(self.doe.case_for(self.doe.targets[0].condition, point, SEARCH_SEED0))
 
     def _tell(
         self, opt: Any, point: Point, recs: list[RunRecord], reps: list[int], feed: bool = True
@@ -394,7 +401,7 @@ class Campaign:
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
-        self.store.set_meta("state", "finished")
+        self.store.set_state(CampaignState.FINISHED)
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             self.validate(best_point)
         write_best(self.store, doe, self.out, best_point, declared, reach)

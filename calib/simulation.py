@@ -25,6 +25,7 @@ import pandas as pd
 from calib import measures, paraview, surface
 from calib.beds import Progress, compatible_bed_case, prepare_bed
 from calib.config import Case, estimated_bed_height_m
+from calib.contact_law import timestep_s
 from calib.decks import (
     TIMEOUT_FACTOR,
     Deck,
@@ -139,6 +140,13 @@ def case_decks(case: Case) -> list[tuple[str, Deck]]:
 #: a timeout set under this many times a deck's estimate is refused before any run
 #: (measured passes have taken 1.5-2.3 times the estimate)
 TIMEOUT_MARGIN = 2.0
+
+
+def relative_cost(case: Case) -> float:
+    """What a run's wall time scales with from one point of a condition to another (1/s):
+    its particles over its time step, LIGGGHTS's cost being particles x steps. A stiffer
+    unloading spring (ucgul2020's low restitution) shortens the step and raises it."""
+    return case["particles"]["count"] / timestep_s(case)
 
 
 def preflight(case: Case) -> None:

@@ -21,7 +21,7 @@ from typing import Any
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
-from calib.store import RunRecord, RunState, Store
+from calib.store import CampaignState, RunRecord, RunState, Store
 
 # not running, and run again by a resumed campaign (RunState's docstring)
 _AGAIN = (RunState.PENDING, RunState.ERRORED, RunState.LOST)
@@ -166,10 +166,10 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         declared=st.get_meta("declared"),
         out_of_reach=st.get_meta("out_of_reach"),
         best_point=st.get_meta("best_point"),
-        finished=st.get_meta("state") == "finished",
+        finished=st.state() is CampaignState.FINISHED,
         latest=_latest(recs, st.get_meta("targets")),
         stop_requested=stop_requested(folder),
-        stopped=st.get_meta("state") == "stopped",
+        stopped=st.state() is CampaignState.STOPPED,
     )
 
 

@@ -75,6 +75,15 @@ class RunState(str, Enum):
 FINISHED = (RunState.COMPLETED.value, RunState.FAILED.value)  # results: never run again
 
 
+class CampaignState(str, Enum):
+    """The one spelling of a campaign's state (the store's ``state`` meta). A store
+    without one was never run by ``calib run`` (or predates the state)."""
+
+    RUNNING = "running"  # calib run is working on it, or was killed while it did
+    STOPPED = "stopped"  # ended by ``calib stop``: unfinished, resumes from the store
+    FINISHED = "finished"  # the campaign ran to its end (declared or not)
+
+
 def stated_case(case: Case) -> dict:
     """The case's values that differ from the schema defaults, without its labels (name,
     description): what decides a run, stable when the schema gains a defaulted key."""
@@ -279,6 +288,14 @@ class Store:
     def set_meta(self, name: str, value: Any) -> None:
         with self._conn() as c:
             c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (name, json.dumps(value, default=str)))
+
+    def set_state(self, state: CampaignState) -> None:
+        self.set_meta("state", state.value)
+
+    def state(self) -> CampaignState | None:
+        """The campaign's state, None if it was never run."""
+        v = self.get_meta("state")
+        return CampaignState(v) if v else None
 
     def get_meta(self, name: str, default: Any = None) -> Any:
         with self._conn() as c:

@@ -5,13 +5,15 @@ comparison from those copies alone, so anyone can re-read them after the machine
     python scripts/publish_results.py kure2021 [--scale reduced] [--out-root out]
 
 reads out/<scale>/<campaign>/campaign.sqlite for the paper's campaigns (see CAMPAIGNS)
-and writes results/<scale>/<paper>/<campaign>/campaign.sqlite plus comparison.md,
+and writes results/<scale>/<paper>/<campaign>/campaign.sqlite (with each bed's record,
+beds/<id>/bed.json) plus comparison.md,
 comparison.json and the PNGs (``calib paper``). A campaign that has not run is skipped.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import sqlite3
 import subprocess
 import sys
@@ -35,6 +37,15 @@ def copy_store(src: Path, dst: Path) -> None:
         b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
 
 
+def copy_bed_records(src: Path, dst: Path) -> None:
+    """Each bed's record (beds/<id>/bed.json: its surface, packing and wall time), without
+    its restart file and dumps, so a comparison counts the time the beds took."""
+    for rec in sorted(src.glob("*/bed.json")):
+        out = dst / rec.parent.name / rec.name
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(rec, out)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("paper", choices=sorted(CAMPAIGNS))
@@ -50,6 +61,7 @@ def main() -> int:
         if src.is_file():
             copy_store(src, folder / "campaign.sqlite")
             print(f"copied {src} -> {folder / 'campaign.sqlite'}")
+            copy_bed_records(src.parent / "beds", folder / "beds")
         folders.append(str(folder))
     cmd = ["calib", "paper", a.paper, *folders, "--out", str(dest / "comparison.md")]
     print(" ".join(cmd))

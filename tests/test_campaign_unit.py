@@ -308,3 +308,16 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     # resumed: the two finished runs are reused, the others run
     res = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6)).run()
     assert res.started >= design - 2 and len(model.seeds) == 2 + res.started
+
+
+def test_the_campaign_tells_the_surrogate_what_a_run_costs(tmp_path):
+    """ucgul2020's low restitution stiffens the unloading spring and shortens the time step:
+    the cost the surrogate weighs (doe optimiser.settings.cost_loss_slack) says so."""
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    c = Campaign(load_doe(cases_dir() / "ucgul2020" / "doe.yaml"), tmp_path)
+    opt = c._optimiser()
+    assert opt.cost is not None and opt.settings.cost_loss_slack > 0
+    assert opt.cost({"e": 0.1, "Y": 8e6}) > 2.5 * opt.cost({"e": 0.7, "Y": 8e6})

@@ -180,3 +180,26 @@ def test_best_guess_is_the_models_choice_not_the_luckiest_run():
     opt.tell({"mu_r": 0.45}, {"a": 24.0})
     guess = opt.best_guess()
     assert guess is not None and abs(guess["mu_r"] - 0.2) <= 0.05
+
+
+def test_a_known_cost_picks_the_cheap_one_of_equally_good_points():
+    """Where one parameter moves the target and the other only the cost (ucgul2020's
+    restitution sets the time step, not the draught), the search asks the cheap end,
+    and without a slack it asks what it always asked."""
+    from calib.optimisers import SurrogateSettings
+
+    mu2 = Parameter("e", "sand_sand.restitution", bounds=(0.1, 0.7))
+    target = Target("draught", "draught_N", "default", 30.0, 1.0, 3)
+
+    def run(slack):
+        rng = np.random.default_rng(3)
+        settings = SurrogateSettings(cost_loss_slack=slack)
+        opt = SurrogateOptimiser([MU, mu2], [target], tolerance=2.0, verify=0, seed=0, settings=settings)
+        opt.cost = lambda p: 1.0 / p["e"] ** 2  # a stiffer unloading spring: a shorter step
+        for p in latin_hypercube([MU, mu2], 6, seed=0):
+            opt.tell(p, {"draught": 15 + 25 * p["mu_r"] + rng.normal(0, 0.3)})
+        return opt.ask(1)[0].point
+
+    cheap, plain = run(0.5), run(0.0)
+    assert cheap["e"] > 0.6 and abs(15 + 25 * cheap["mu_r"] - 30) < 2.0
+    assert plain["e"] < 0.6  # the plain order: the cost does not decide

@@ -305,3 +305,17 @@ def test_kure2021_shows_no_wing_at_a_point_before_one_is_chosen(tmp_path):
     # but each is listed as a run of the search
     md = kure2021_markdown(d)
     assert "| design | 2.00 | 0 | 0.4 | 50.0 |" in md and "| design | 8.00 | 0.2 | 0.5 | 120.0 |" in md
+
+
+def test_runs_note_counts_each_bed_once_from_its_record(tmp_path):
+    import json
+
+    from calib.papers.common import _runs_note
+
+    rows = [("design", "test11", 1, {"Y": y}, {"draught_N": 1.0, "bed_id": "b1"}) for y in (1.0, 2.0)]
+    folder = _store(tmp_path, rows, {"state": "finished"})
+    st = Store(folder / "campaign.sqlite", readonly=True)
+    assert _runs_note(st).endswith("for the passes, and the time of its 1 bed is not recorded here")
+    (folder / "beds" / "b1").mkdir(parents=True)
+    (folder / "beds" / "b1" / "bed.json").write_text(json.dumps({"outcome": {"wall_s": 1236.0}}))
+    assert _runs_note(st).endswith("wall time 2.0 min for the passes, and 20.6 min for its 1 bed")

@@ -6,7 +6,7 @@ import pytest
 
 from calib.config import load_case
 from calib.resources import cases_dir
-from calib.store import SCHEMA, RunState, Store, run_key
+from calib.store import SCHEMA, CampaignState, RunState, Store, run_key
 
 CASES = cases_dir()
 
@@ -181,10 +181,11 @@ def test_a_readonly_store_leaves_a_committed_file_as_it_was(tmp_path):
 
     db = tmp_path / "campaign.sqlite"
     st = Store(db)
-    st.set_meta("state", "finished")
+    assert st.state() is None  # never run
+    st.set_state(CampaignState.FINISHED)
     with sqlite3.connect(db) as c:
         c.execute("PRAGMA journal_mode=DELETE")  # as scripts/publish_results.py commits it
     before = db.read_bytes()
     ro = Store(db, readonly=True)
-    assert ro.get_meta("state") == "finished" and ro.records() == []
+    assert ro.get_meta("state") == "finished" and ro.state() is CampaignState.FINISHED and ro.records() == []
     assert db.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["campaign.sqlite"]

@@ -33,6 +33,11 @@ class SurrogateSettings:
     least max(``reach_min_runs``, ``reach_runs_per_parameter`` x parameters) runs; a point
     whose verification failed keeps ``failed_exclusion_radius`` of space closed.
 
+    Cost: where the campaign can estimate a run's cost, candidates whose expected loss
+    (squared misses in target SDs) is within ``cost_loss_slack`` of the lowest count as
+    equally good and the cheapest of them is run or verified; 0 (the default) keeps the
+    plain order, so the asks of campaigns already stored stay as they were.
+
     Declaration: ``equivalence`` is where the equivalence test's interval comes from,
     'seeds' (the verification seeds alone) or 'model' (the GP's posterior over every
     run, vetoed by the seeds); see :mod:`calib.optimisers.equivalence`. A verification asks
@@ -59,6 +64,7 @@ class SurrogateSettings:
     reach_min_runs: int = 8
     reach_runs_per_parameter: int = 4
     failed_exclusion_radius: float = 0.05
+    cost_loss_slack: float = 0.0
     equivalence: str = "model"
     verify_power: float = 0.5
     verify_trigger_sd: float = 1.0

@@ -3,6 +3,7 @@ declaration only after an equivalence test on fresh seeds."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,9 @@ class SurrogateOptimiser(_Base):
         self._cooldown = False
         self.history: list[dict[str, Any]] = []
         self.out_of_reach: dict[str, Any] | None = None
+        # a run's relative cost at a point (the campaign's estimate); with
+        # settings.cost_loss_slack > 0 the cheapest of the near-best candidates is run
+        self.cost: Callable[[Point], float] | None = None
         self._fitted_runs = -1  # len(obs) at the last successful fit
 
     def _fit(self) -> bool:
@@ -119,8 +123,20 @@ class SurrogateOptimiser(_Base):
         loss = self._expected_loss(np.array([self.u(p) for p in cand]))
         return cand[int(np.argmin(loss))]
 
-    def _check_declare(self, U: np.ndarray, loss: np.ndarray) -> None:
-        i = int(np.argmin(loss))
+    def _order(self, U: np.ndarray, loss: np.ndarray) -> np.ndarray:
+        """Candidate indices, best first: by expected loss, except that candidates within
+        ``settings.cost_loss_slack`` of the lowest loss count as equally good and go
+        cheapest first, when a cost is known. Where a parameter barely moves the targets
+        (ucgul2020's restitution) but sets the time step, this picks the fast run."""
+        order = np.argsort(loss)
+        slack = self.settings.cost_loss_slack
+        if self.cost is None or slack <= 0:
+            return order
+        near = order[loss[order] <= loss[order[0]] + slack]
+        costs = np.array([self.cost(self.point(U[i])) for i in near])
+        return np.concatenate([near[np.argsort(costs, kind="stable")], order[len(near) :]])
+
+    def _check_declare(self, U: np.ndarray, loss: np.ndarray, i: int) -> None:
         best = U[i]
         pred, inside = {}, True
         for t in self.targets:
@@ -281,13 +297,14 @@ class SurrogateOptimiser(_Base):
         self.out_of_reach = self._reach(U)
         if self.out_of_reach is not None:
             return []
-        self._check_declare(U, loss)
+        order = self._order(U, loss)
+        self._check_declare(U, loss, int(order[0]))
         if self._verifying is not None:
             return [Ask(self._verifying, self._verify_target, "verify")]
         if self.declared:
             return []
         self._cooldown = False
-        return self._batch(U, loss, n)
+        return self._batch(U, order, n)
 
     def _continue_verification(self) -> list[Ask] | None:
         """The running verification's next step: its outstanding seeds, more seeds after
@@ -334,11 +351,12 @@ class SurrogateOptimiser(_Base):
             self._intervals(self._candidates(), best),
         )
 
-    def _batch(self, U: np.ndarray, loss: np.ndarray, n: int) -> list[Ask]:
-        """The ``n`` lowest-loss candidates, no two closer than batch_min_spacing in the
-        unit cube (a batch spreads out) and none near a point whose runs all failed."""
+    def _batch(self, U: np.ndarray, order: np.ndarray, n: int) -> list[Ask]:
+        """The first ``n`` candidates in ``order`` (:meth:`_order`), no two closer than
+        batch_min_spacing in the unit cube (a batch spreads out) and none near a point
+        whose runs all failed."""
         asks, chosen = [], list(self._bad)
-        for i in np.argsort(loss):
+        for i in order:
             if all(np.linalg.norm(U[i] - c) > self.settings.batch_min_spacing for c in chosen):
                 chosen.append(U[i])
                 asks.append(Ask(self.point(U[i]), self.replicates))

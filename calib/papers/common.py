@@ -10,9 +10,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+from calib.beds import bed_wall_s
 from calib.resources import cases_dir
 from calib.space import same_point
-from calib.store import RunRecord, Store
+from calib.store import CampaignState, RunRecord, Store
 
 
 def paper(name: str) -> dict[str, Any]:
@@ -110,11 +111,42 @@ def _runs_note(store: Store) -> str:
     wall = sum(r.wall_s or 0 for r in recs)
     if d:
         used = f"declared after {d['runs_used']} simulations"
-    elif store.get_meta("state") in ("running", "stopped"):  # stopped: on request (calib stop)
+    elif store.state() in (CampaignState.RUNNING, CampaignState.STOPPED):
         used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
     else:
         used = "not declared within the budget"
-    return f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
+    return (
+        f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
+        + _beds_note(store, recs)
+    )
+
+
+def _beds_note(store: Store, recs: list[RunRecord]) -> str:
+    text = beds_wall_text(*beds_wall_min(store, recs))
+    return f" for the passes, {text}" if text else ""
+
+
+def beds_wall_text(n: int, minutes: float | None) -> str:
+    """'and 20.6 min for its 1 bed' (or that its time is not recorded); '' without beds."""
+    if not n:
+        return ""
+    beds = f"{n} bed" + ("s" if n > 1 else "")
+    return (
+        f"and {minutes:.1f} min for its {beds}"
+        if minutes is not None
+        else f"and the time of its {beds} is not recorded here"
+    )
+
+
+def beds_wall_min(store: Store, recs: list[RunRecord]) -> tuple[int, float | None]:
+    """How many beds ``recs`` stood on, and the LIGGGHTS wall time (min) that making them
+    took (None where a bed's record is missing). A bed is poured once per campaign folder;
+    its time is in its record (``beds/<id>/bed.json``), not in any run's."""
+    ids = sorted({i for r in recs if (i := r.measures.get("bed_id"))})
+    walls = [bed_wall_s(store.path.parent / "beds", i) for i in ids]
+    if any(w is None for w in walls):
+        return len(ids), None
+    return len(ids), sum(w for w in walls if w is not None) / 60
 
 
 def verifications(store: Store, measure: str) -> list[dict[str, Any]]:

@@ -23,6 +23,8 @@ from calib.papers.common import (
     _search_rows,
     _store,
     _v,
+    beds_wall_min,
+    beds_wall_text,
     column,
     paper,
     pyplot,
@@ -30,7 +32,7 @@ from calib.papers.common import (
 )
 from calib.papers.goals import goals_markdown, kure2021_goals
 from calib.stats import compare
-from calib.store import RunRecord, Store
+from calib.store import Store
 
 
 def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
@@ -53,7 +55,7 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
         "wings": None,
     }
     if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
-        out.update(_table3_data(p, _store(table3).records()))
+        out.update(_table3_data(p, _store(table3)))
     if (Path(calibration) / "campaign.sqlite").is_file():
         out.update(_calibration_data(p, _store(calibration)))
     elif out["table3"] is None:
@@ -63,9 +65,11 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
     return out
 
 
-def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
-    """Table 3's replay from its store's records: per run the paper's and calib's draught
-    (N), the summed wall time (min) and the one-input trends (:data:`TABLE3_TRENDS`)."""
+def _table3_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
+    """Table 3's replay from its store: per run the paper's and calib's draught (N), the
+    summed wall time of the passes and of the beds (min) and the one-input trends
+    (:data:`TABLE3_TRENDS`)."""
+    recs = st.records()
     rows: dict[str, Any] = {}
     for run, E, rr, mus, _mud, f in p["doe_table3"]["rows"]:
         pt = {
@@ -108,6 +112,8 @@ def _table3_data(p: dict[str, Any], recs: list[RunRecord]) -> dict[str, Any]:
         "table3": rows,
         "rolling_off_on": _rolling_off_on(rows),
         "table3_wall_min": sum(r.wall_s or 0 for r in recs) / 60,
+        "table3_beds": (beds := beds_wall_min(st, recs))[0],
+        "table3_beds_wall_min": beds[1],
         # simulations, not table rows: runs 9 and 10 are one input and share one run
         "table3_simulations": sum(1 for r in recs if r.ok and "draught_N" in r.measures),
         "trends": {
@@ -303,7 +309,13 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             f"- Run {chosen} (the paper's choice): paper {rc['paper_N']} N, calib {_v(rc['sim_N'], '.1f', ' N')} "
             f"against the measured {w0_mean} N.",
             f"- Wall time: {d.get('table3_wall_min', 0.0):.0f} min of LIGGGHTS summed over the "
-            f"{d.get('table3_simulations', 0)} simulations, one at a time.",
+            f"{d.get('table3_simulations', 0)} simulations, one at a time"
+            + (
+                f", {t}"
+                if (t := beds_wall_text(d.get("table3_beds", 0), d.get("table3_beds_wall_min")))
+                else ""
+            )
+            + ".",
             "",
         ]
     if d["wings"] is None:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from calib.beds import BED_RECORD
 from calib.best import declaration_json, write_best
 from calib.designs import make_design
 from calib.doe import Doe, Target
@@ -291,9 +292,9 @@ class Campaign:
         self.store.set_meta("best_point", None)
         self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
-            self.progress.start(
-                doe.name, self.jobs, self.store.finished_count(), self.out, doe.case.test != "angle_of_repose"
-            )
+            # a bin test's first runs pour its bed, unless an earlier invocation did
+            pour = doe.case.test != "angle_of_repose" and not any((self.out / "beds").glob(f"*/{BED_RECORD}"))
+            self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out, pour)
         plan = _Plan(doe.budget, len(doe.conditions))
         try:
             best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))

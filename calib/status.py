@@ -215,7 +215,11 @@ def format_status(s: CampaignStatus) -> str:
     lines.append(cost)
     for j in s.running if not s.finished else live:
         since = f", {j.minutes:.0f} min in" if j.minutes is not None else ""
-        gone = " (its process is gone: a resumed campaign runs it again)" if j.alive is False else ""
+        gone = (
+            " (its process is gone: a resumed campaign runs it again if its replay asks for it)"
+            if j.alive is False
+            else ""
+        )
         lines.append(f"  running: {j.label}: {j.stage}{since}{gone}")
     lines += [f"  failed: {label}: {why}" for label, why in s.failed]
     lines += [_latest_line(r) for r in s.latest]

@@ -32,3 +32,11 @@ def test_optimisers_load_no_solver_code():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_python_dash_m_calib_is_the_command():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "calib", "--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.startswith("calib "), out.stdout + out.stderr

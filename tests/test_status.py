@@ -55,7 +55,7 @@ def test_a_killed_campaign_counts_its_orphaned_run_as_left_and_says_how_to_go_on
     text = format_status(campaign_status(tmp_path))
     assert ": not finished" in text
     assert "0 running, 2 to run on resume" in text
-    assert "(its process is gone: a resumed campaign runs it again)" in text
+    assert "(its process is gone: a resumed campaign runs it again if its replay asks for it)" in text
     assert f"to go on: calib run <its doe.yaml> --out {tmp_path}" in text
 
 

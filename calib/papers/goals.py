@@ -11,6 +11,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from scipy.stats import norm
+
 MET, MISSED, OPEN, UNMEASURABLE = "met", "missed", "open", "not measurable"
 
 
@@ -30,7 +32,7 @@ class Goal:
 class GoalSettings:
     """The goals' thresholds."""
 
-    band_z: float = 1.645  # a mean meets a band when its 90 % interval lies inside it
+    band_confidence: float = 0.90  # a mean meets a band when this two-sided interval lies inside it
     kure_wing0_sd_of_measured: float = 1.0  # wing 0 within the measured mean ± this many sd
     kure_min_verified_seeds: int = 5
     kure_welch_alpha: float = 0.05
@@ -58,10 +60,16 @@ def _every(inside: int, ran: int, total: int) -> str:
     return MISSED if inside < ran else (MET if ran == total else OPEN)
 
 
-def _in_band(mean: float, sd: float | None, n: int, lo: float, hi: float, z: float) -> str:
-    """Met when the mean's interval (± z sd / sqrt n) lies inside [lo, hi], missed when it
-    lies wholly outside, open otherwise: a noisy mean inside the band may not be."""
-    half = z * sd / math.sqrt(n) if sd is not None and n > 1 else math.inf
+def _z(confidence: float) -> float:
+    """The normal quantile of a two-sided interval: 1.645 for 0.90."""
+    return float(norm.ppf(0.5 + confidence / 2))
+
+
+def _in_band(mean: float, sd: float | None, n: int, lo: float, hi: float, confidence: float) -> str:
+    """Met when the mean's interval (± z sd / sqrt n at ``confidence``) lies inside
+    [lo, hi], missed when it lies wholly outside, open otherwise: a noisy mean inside the
+    band may not be."""
+    half = _z(confidence) * sd / math.sqrt(n) if sd is not None and n > 1 else math.inf
     if lo <= mean - half and mean + half <= hi:
         return MET
     if mean + half < lo or mean - half > hi:
@@ -69,10 +77,11 @@ def _in_band(mean: float, sd: float | None, n: int, lo: float, hi: float, z: flo
     return OPEN
 
 
-def _interval(mean: float, sd: float | None, n: int, z: float, fmt: str, unit: str) -> str:
+def _interval(mean: float, sd: float | None, n: int, confidence: float, fmt: str, unit: str) -> str:
     if sd is None or n < 2:
         return f"{mean:{fmt}}{unit} (n = {n}: no interval)"
-    return f"{mean:{fmt}} ± {z * sd / math.sqrt(n):{fmt}}{unit} (90 %, n = {n})"
+    half = _z(confidence) * sd / math.sqrt(n)
+    return f"{mean:{fmt}} ± {half:{fmt}}{unit} ({100 * confidence:.0f} %, n = {n})"
 
 
 def kure2021_goals(
@@ -92,10 +101,10 @@ def kure2021_goals(
         out = [Goal(goal0, "no point chosen yet", OPEN)]
     else:
         sd0 = (wings.get("0") or {}).get("sim_sd_N")
-        verdict = _in_band(w0, sd0, n0, lo, hi, s.band_z)
+        verdict = _in_band(w0, sd0, n0, lo, hi, s.band_confidence)
         if verdict == MET and n0 < s.kure_min_verified_seeds:
             verdict = OPEN
-        out = [Goal(goal0, _interval(w0, sd0, n0, s.band_z, ".1f", " N"), verdict)]
+        out = [Goal(goal0, _interval(w0, sd0, n0, s.band_confidence, ".1f", " N"), verdict)]
     ps = [wings[w]["welch_p"] for w in ("1", "2", "3") if w in wings]
     goal1 = f"wings 1-3: Welch p > {s.kure_welch_alpha:g} in at least {s.kure_wings_passing} of 3"
     if len(ps) < 3 or any(p is None for p in ps):
@@ -155,9 +164,10 @@ def katinas2025_goals(
     else:
         n, sd = d.get("aor_n", 0), d.get("aor_sd_deg")
         value = (
-            _interval(a, sd, n, s.band_z, ".2f", " deg") + f", {d.get('aor_sphere_diameter_mm')} mm spheres"
+            _interval(a, sd, n, s.band_confidence, ".2f", " deg")
+            + f", {d.get('aor_sphere_diameter_mm')} mm spheres"
         )
-        out = [Goal(goal, value, _in_band(a, sd, n, m - tol, m + tol, s.band_z))]
+        out = [Goal(goal, value, _in_band(a, sd, n, m - tol, m + tol, s.band_confidence))]
     els = d.get("elements") or {}
     tol = s.katinas_draught_tolerance_pct
     goal = f"every element's draught within ±{tol:g} % of the experiment's"
@@ -202,9 +212,13 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
             t11.get("sim_draught_sd_N"),
             t11.get("sim_n", 1),
         )
-        value = _interval(sim, sd, n, s.band_z, ".0f", " N") + f", {100 * (sim - m11) / m11:+.1f} %"
+        value = _interval(sim, sd, n, s.band_confidence, ".0f", " N") + f", {100 * (sim - m11) / m11:+.1f} %"
         out = [
-            Goal(goal, value, _in_band(sim, sd, n, m11 * (1 - tol / 100), m11 * (1 + tol / 100), s.band_z))
+            Goal(
+                goal,
+                value,
+                _in_band(sim, sd, n, m11 * (1 - tol / 100), m11 * (1 + tol / 100), s.band_confidence),
+            )
         ]
     out.append(
         Goal(

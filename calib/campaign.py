@@ -25,7 +25,7 @@ from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser
 from calib.progress import CampaignProgress
 from calib.simulation import preflight_doe, relative_cost
-from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, same_point
+from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text, same_point
 from calib.store import FINISHED, CampaignState, RunRecord, RunState, Store, run_key
 
 Point = dict[str, Any]
@@ -377,18 +377,45 @@ class Campaign:
         """Ask / run / tell until the optimiser declares, stops asking or the budget ends."""
         best = math.inf
         size = self.doe.optimiser["batch"] or self.jobs
+        stored = self._stored_search_points()
         while plan.budget_left > 0 and opt.declared is None:
             specs, batch = [], []
             for a in opt.ask(size):
-                rs = plan.seeds(a.point, a.replicates, a.phase, partial=True)
+                point = self._replayed(a, stored.get(plan.trial, []), plan.trial)
+                rs = plan.seeds(point, a.replicates, a.phase, partial=True)
                 if rs:
-                    specs += self._specs(a.point, rs, a.phase, plan.next_trial())
-                    batch.append((a.point, rs))
+                    specs += self._specs(point, rs, a.phase, plan.next_trial())
+                    batch.append((point, rs))
             if not specs:
                 break
             recs = self.run_specs(specs)
             best = min([best, *(self._tell(opt, pt, recs, rs) for pt, rs in batch)])
         return best
+
+    def _stored_search_points(self) -> dict[int, list[Point]]:
+        """The points of the search runs in the store that finished, by trial."""
+        out: dict[int, list[Point]] = {}
+        for r in sorted(self.store.records(), key=lambda r: r.started or 0.0):
+            if r.phase == "search" and r.status in FINISHED and r.trial is not None:
+                if not any(same_point(p, r.params) for p in out.get(r.trial, [])):
+                    out.setdefault(r.trial, []).append(r.params)
+        return out
+
+    def _replayed(self, ask: Any, stored: list[Point], trial: int) -> Point:
+        """The point to run for a surrogate's search ask: a resumed campaign replays its
+        asks, and where trial ``trial`` already ran at another point (the optimiser's
+        settings or code changed since) the stored run stands in for the ask, so that no
+        finished run is orphaned. The surrogate learns from any point it is told."""
+        if ask.phase != "search" or self.doe.optimiser["kind"] != "surrogate" or not stored:
+            return ask.point
+        if any(same_point(p, ask.point) for p in stored):
+            return ask.point
+        if not self.quiet:
+            self.progress.note(
+                f"  trial {trial}: the search now asks {point_text(ask.point)}, the store ran "
+                f"{point_text(stored[0])}: its finished run is reused (the optimiser changed since)"
+            )
+        return stored[0]
 
     def _conclude(self, opt: Any, best_obj: float) -> CampaignResult:
         doe = self.doe

@@ -114,13 +114,16 @@ class CampaignProgress:
         for key, text in sorted((rec.measures or {}).items() if rec is not None else ()):
             if key.endswith("_warning") and isinstance(text, str) and key not in self._said:
                 self._said.add(key)
-                line = f"  warning ({rec.condition} seed {rec.replicate}): {text}"
-                with self._lock:
-                    if self._bars is not None:
-                        self._bars.console.print(line, markup=False, highlight=False)
-                        continue
-                self.stream.write(line + "\n")
-                self.stream.flush()
+                self.note(f"  warning ({rec.condition} seed {rec.replicate}): {text}")
+
+    def note(self, line: str) -> None:
+        """One line above the bars (on a terminal) or in the log."""
+        with self._lock:
+            if self._bars is not None:
+                self._bars.console.print(line, markup=False, highlight=False)
+                return
+        self.stream.write(line + "\n")
+        self.stream.flush()
 
     def tick(self, running: dict[str, tuple[str, Path]]) -> None:
         """On a terminal: a bar per running job (``running``: key -> (label, run

@@ -102,6 +102,11 @@ def point_key(point: dict[str, Any]) -> str:
     return json.dumps(stored_point(point), sort_keys=True)
 
 
+def point_text(point: dict[str, Any]) -> str:
+    """A point as one line for people: 'e 0.1412, Y 7.889e+06'."""
+    return ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in point.items())
+
+
 def same_point(a: dict[str, Any], b: dict[str, Any]) -> bool:
     """Whether two points are the same point (see :func:`stored_point`)."""
     return stored_point(a) == stored_point(b)

@@ -21,6 +21,7 @@ from typing import Any
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
+from calib.space import point_text
 from calib.store import CampaignState, RunRecord, RunState, Store
 
 # not running, and run again by a resumed campaign (RunState's docstring)
@@ -173,10 +174,6 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
     )
 
 
-def _point(p: dict[str, Any]) -> str:
-    return ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in p.items())
-
-
 def _num(v: float) -> str:
     return f"{v:.0f}" if abs(v) >= 1e4 else f"{v:.4g}"  # a furrow of 110615 mm², not 1.106e+05
 
@@ -185,7 +182,7 @@ def _latest_line(r: LatestRun) -> str:
     vals = [
         f"{m} {_num(v)}" + (f" (target {_num(t[0])} ± {_num(t[1])})" if t else "") for m, v, t in r.values
     ]
-    at = f" at {_point(r.point)}" if r.point else ""
+    at = f" at {point_text(r.point)}" if r.point else ""
     took = f" ({r.minutes:.0f} min)" if r.minutes is not None else ""
     return f"  done: {r.label}{at}{took}: " + (", ".join(vals) or "no scalar measure")
 
@@ -224,11 +221,13 @@ def format_status(s: CampaignStatus) -> str:
     lines += [f"  failed: {label}: {why}" for label, why in s.failed]
     lines += [_latest_line(r) for r in s.latest]
     if s.declared:
-        lines.append(f"  declared: {_point(s.declared['point'])} after {s.declared.get('runs_used')} runs")
+        lines.append(
+            f"  declared: {point_text(s.declared['point'])} after {s.declared.get('runs_used')} runs"
+        )
     elif s.out_of_reach:
         lines.append("  stopped: " + out_of_reach_text(s.out_of_reach))
     elif s.best_point:
-        lines.append(f"  best point (not declared): {_point(s.best_point)}")
+        lines.append(f"  best point (not declared): {point_text(s.best_point)}")
     if not s.finished and not any(j.alive for j in live):
         lines.append(f"  to go on: calib run <its doe.yaml> --out {s.folder}")
     return "\n".join(lines)

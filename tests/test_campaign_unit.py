@@ -321,3 +321,33 @@ def test_the_campaign_tells_the_surrogate_what_a_run_costs(tmp_path):
     opt = c._optimiser()
     assert opt.cost is not None and opt.settings.cost_loss_slack > 0
     assert opt.cost({"e": 0.1, "Y": 8e6}) > 2.5 * opt.cost({"e": 0.7, "Y": 8e6})
+
+
+def test_a_resumed_search_reuses_its_runs_when_the_optimiser_has_changed(tmp_path, monkeypatch):
+    """The replay asks anew; where a trial ran at another point (here: other candidate
+    settings), the stored run stands in for the ask instead of being orphaned."""
+    from collections import Counter
+
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe.optimiser["batch"] = 1
+    Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    first = {
+        (r.trial, r.key) for r in Campaign(doe, tmp_path, quiet=True).store.records() if r.phase == "search"
+    }
+    assert first
+    doe.optimiser["settings"] = {"candidates": 256, "local_candidates": 40}  # other asks
+    out = io.StringIO()
+    camp = Campaign(doe, tmp_path, executor=_PileModel())
+    camp.progress.stream = out
+    camp.run()
+    search = [r for r in camp.store.records() if r.phase == "search"]
+    assert {(r.trial, r.key) for r in search} >= first
+    # one search point per trial: no trial ran twice
+    assert max(Counter(r.trial for r in search).values()) == 1
+    assert "its finished run is reused" in out.getvalue()

@@ -108,10 +108,11 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
             continue
         p = read_progress(Path(r.run_dir)) if r.run_dir else None
         stage = stage_text(p or {})
-        left_s = stage_left_s(p) if p else None
+        alive = _alive(r.worker)
+        left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
-        jobs.append(RunningJob(_label(r), stage, minutes, _alive(r.worker)))
+        jobs.append(RunningJob(_label(r), stage, minutes, alive))
     return jobs
 
 
@@ -211,13 +212,15 @@ def format_status(s: CampaignStatus) -> str:
             cost += f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core"
     lines.append(cost)
     for j in s.running if not s.finished else live:
+        if j.alive is False:  # its last progress and when it started, not a running clock
+            since = f", started {j.minutes:.0f} min ago" if j.minutes is not None else ""
+            lines.append(
+                f"  left unfinished: {j.label}: {j.stage}{since} (its process is gone: a resumed "
+                "campaign runs it again if its replay asks for it)"
+            )
+            continue
         since = f", {j.minutes:.0f} min in" if j.minutes is not None else ""
-        gone = (
-            " (its process is gone: a resumed campaign runs it again if its replay asks for it)"
-            if j.alive is False
-            else ""
-        )
-        lines.append(f"  running: {j.label}: {j.stage}{since}{gone}")
+        lines.append(f"  running: {j.label}: {j.stage}{since}")
     lines += [f"  failed: {label}: {why}" for label, why in s.failed]
     lines += [_latest_line(r) for r in s.latest]
     if s.declared:

@@ -20,12 +20,14 @@ ifeq ($(SCALE),smoke)
   KURE_T3 = --case $(P)/kure2021/smoke.yaml --budget 2
   KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
   KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 4 --conditions Org,N2
+  KAT_NO_CHECK = 1
   UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3 --validate test3,test5,test9
 else ifeq ($(SCALE),paper)
   KURE_CASE = --case $(P)/kure2021/case_paper.yaml
   KURE_T3 = --case $(P)/kure2021/case_paper.yaml
   KAT_AOR = --case $(P)/katinas2025/aor_paper.yaml
   KAT_SB = --case $(P)/katinas2025/sandbin_paper.yaml
+  KAT_CHK = --case $(P)/katinas2025/aor_paper.yaml
   UCG = --case $(P)/ucgul2020/case_paper.yaml
 endif
 
@@ -70,11 +72,15 @@ kure2021:
 	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(RJ) $(KURE_CASE)
 	$(CALIB) paper kure2021 $(O)/kure2021 $(O)/kure2021_table3 --out $(O)/kure2021_comparison.md
 
+# the AoR calibration, 15 fresh pours at its point (not in smoke: 15 runs), the 14 elements
 katinas2025:
 	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(RJ) $(KAT_AOR)
+	$(if $(KAT_NO_CHECK),,$(CALIB) run $(P)/katinas2025/doe_aor_check.yaml --out $(O)/katinas2025_aor_check \
+	    $(RJ) $(KAT_CHK) --params-from $(O)/katinas2025_aor/best.yaml)
 	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(RJ) $(KAT_SB) \
 	    --params-from $(O)/katinas2025_aor/best.yaml
-	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin --out $(O)/katinas2025_comparison.md
+	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin $(O)/katinas2025_aor_check \
+	    --out $(O)/katinas2025_comparison.md
 
 ucgul2020:
 	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(RJ) $(UCG)

@@ -22,7 +22,7 @@ from pathlib import Path
 # the campaign folders of each flow, in the order `calib paper` takes them
 CAMPAIGNS = {
     "kure2021": ["kure2021", "kure2021_table3"],
-    "katinas2025": ["katinas2025_aor", "katinas2025_sandbin"],
+    "katinas2025": ["katinas2025_aor", "katinas2025_sandbin", "katinas2025_aor_check"],
     "ucgul2020": ["ucgul2020", "ucgul2020_body"],
 }
 

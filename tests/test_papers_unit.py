@@ -319,3 +319,26 @@ def test_runs_note_counts_each_bed_once_from_its_record(tmp_path):
     (folder / "beds" / "b1").mkdir(parents=True)
     (folder / "beds" / "b1" / "bed.json").write_text(json.dumps({"outcome": {"wall_s": 1236.0}}))
     assert _runs_note(st).endswith("wall time 2.0 min for the passes, and 20.6 min for its 1 bed")
+
+
+def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tmp_path):
+    best = {"mu_s": 0.6, "mu_r": 0.1}
+    case = {"cylinder": {"lift_speed_m_s": 0.00325}, "particles": {"radius_m": 0.004}}
+    aor = _store(
+        tmp_path / "aor",
+        [("verify", "lift", 501, best, {"angle_deg": 29.0})],
+        {"best_point": best, "case": case},
+    )
+    at = {**case, "sand_sand": {"friction": 0.6, "rolling_friction": 0.1}}
+    rows = [("design", "lift", s, {}, {"angle_deg": 31.0}) for s in (1, 2, 3)]
+    check = _store(tmp_path / "check", rows, {"case": at})
+    from calib.papers import katinas2025_data
+
+    d = katinas2025_data(aor, None, check)
+    assert d["aor_n"] == 4 and d["aor_n_check"] == 3 and d["aor_deg"] == 30.5
+    elsewhere = _store(
+        tmp_path / "other", rows, {"case": {**case, "sand_sand": {"friction": 0.7, "rolling_friction": 0.1}}}
+    )
+    d = katinas2025_data(aor, None, elsewhere)
+    assert d["aor_n"] == 1 and "sand_sand.friction = 0.7, not the calibrated 0.6" in d["aor_check_note"]
+    assert "The check campaign: its pours are left out" in katinas2025(aor, None, elsewhere)

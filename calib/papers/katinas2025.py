@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from calib.config import expand, resolve_name
 from calib.papers.common import (
     SCALE_NOTE,
     _at,
@@ -66,9 +67,23 @@ def _calibrated_angles(st: Store) -> tuple[dict | None, list[float]]:
     return best, _at(st.records(), best, cond, "angle_deg") if best else []
 
 
-def katinas2025(aor: Path, sandbin: Path | None = None) -> str:
+def _check_angles(check: Path, point: dict | None) -> tuple[list[float], str | None]:
+    """The angles (deg) of the fresh-pour check (``doe_aor_check.yaml``, run with
+    --params-from the calibration) when its case holds ``point``; else [] and why not."""
+    st = _store(check)
+    case = st.get_meta("case") or {}
+    for alias, v in expand(point or {}).items():
+        key = resolve_name(alias)
+        section, name = key.split(".", 1)
+        x = (case.get(section) or {}).get(name)
+        if not isinstance(x, (int, float)) or not math.isclose(x, v, rel_tol=1e-6):
+            return [], f"its pours are left out: they ran at {key} = {x}, not the calibrated {v:.4g}"
+    return [float(r.measures["angle_deg"]) for r in st.records() if r.ok and "angle_deg" in r.measures], None
+
+
+def katinas2025(aor: Path, sandbin: Path | None = None, aor_check: Path | None = None) -> str:
     """katinas2025: the angle-of-repose calibration and Table 3 (14 elements), Markdown."""
-    return katinas2025_markdown(katinas2025_data(aor, sandbin), sandbin)
+    return katinas2025_markdown(katinas2025_data(aor, sandbin, aor_check), sandbin)
 
 
 def katinas2025_markdown(d: dict[str, Any], sandbin: Path | str | None = None) -> str:
@@ -92,6 +107,15 @@ def katinas2025_markdown(d: dict[str, Any], sandbin: Path | str | None = None) -
         f"calib: {d['aor_runs_note']}. {_lift_note(a, d)}",
         "",
     ]
+    if d.get("aor_n_check"):
+        out += [
+            f"The angle is over {d['aor_n']} pours at the calibrated point: the calibration's "
+            f"{d['aor_n'] - d['aor_n_check']} and {d['aor_n_check']} fresh ones of the check "
+            "(cases/katinas2025/doe_aor_check.yaml).",
+            "",
+        ]
+    elif d.get("aor_check_note"):
+        out += [f"The check campaign: {d['aor_check_note']}.", ""]
     note = verifications_note(d["aor_verifications"], "deg")
     if note:
         out += [note, ""]
@@ -199,10 +223,11 @@ def _resolution_note(d_mm: float | None) -> str:
     )
 
 
-def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
+def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | None = None) -> dict[str, Any]:
     """The comparison's numbers (comparison.json), from the stores alone: the calibrated
-    angle (deg, mean and sd over its runs) at the lift speed (m/s) and sphere size (mm) it
-    ran at, every verification point so far (:func:`verifications`), and per element the
+    angle (deg, mean and sd over its runs, and over the fresh pours of ``aor_check`` at
+    the same point: ``aor_n_check`` of ``aor_n``) at the lift speed (m/s) and sphere size
+    (mm) it ran at, every verification point so far (:func:`verifications`), and per element the
     draught (N, mean, sd and standard error) and energy (J) beside the experiment's, with
     Spearman's rank correlation of the draughts over the elements run. ``elements`` is
     empty when the sand bin has no store."""
@@ -210,11 +235,17 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None) -> dict[str, Any]:
     a = p["angle_of_repose"]
     st = _store(aor)
     best, v = _calibrated_angles(st)
+    checked, why = ([], None)
+    if aor_check is not None and (Path(aor_check) / "campaign.sqlite").is_file() and best:
+        checked, why = _check_angles(aor_check, best)
+    v = v + checked
     case = st.get_meta("case") or {}
     d: dict[str, Any] = {
         "aor_deg": _finite(_mean(v)) if v else None,
         "aor_sd_deg": _sd(v),
         "aor_n": len(v),
+        "aor_n_check": len(checked),
+        "aor_check_note": why,
         "aor_declared": st.get_meta("declared") is not None,
         "aor_point": best,
         "aor_runs_note": _runs_note(st),

@@ -377,45 +377,51 @@ class Campaign:
         """Ask / run / tell until the optimiser declares, stops asking or the budget ends."""
         best = math.inf
         size = self.doe.optimiser["batch"] or self.jobs
-        stored = self._stored_search_points()
+        stored = self._stored_trials()
         while plan.budget_left > 0 and opt.declared is None:
             specs, batch = [], []
             for a in opt.ask(size):
-                point = self._replayed(a, stored.get(plan.trial, []), plan.trial)
-                rs = plan.seeds(point, a.replicates, a.phase, partial=True)
+                a = self._replayed(opt, a, stored, plan.trial)
+                rs = plan.seeds(a.point, a.replicates, a.phase, partial=True)
                 if rs:
-                    specs += self._specs(point, rs, a.phase, plan.next_trial())
-                    batch.append((point, rs))
+                    specs += self._specs(a.point, rs, a.phase, plan.next_trial())
+                    batch.append((a.point, rs))
             if not specs:
                 break
             recs = self.run_specs(specs)
             best = min([best, *(self._tell(opt, pt, recs, rs) for pt, rs in batch)])
         return best
 
-    def _stored_search_points(self) -> dict[int, list[Point]]:
-        """The points of the search runs in the store that finished, by trial."""
-        out: dict[int, list[Point]] = {}
+    def _stored_trials(self) -> list[tuple[str, Point, int]]:
+        """The search and verification trials in the store, in the order they started:
+        each one's phase, point and number of finished seeds."""
+        out: dict[tuple[int, str, str], tuple[str, Point, int]] = {}
         for r in sorted(self.store.records(), key=lambda r: r.started or 0.0):
-            if r.phase == "search" and r.status in FINISHED and r.trial is not None:
-                if not any(same_point(p, r.params) for p in out.get(r.trial, [])):
-                    out.setdefault(r.trial, []).append(r.params)
-        return out
+            if r.phase in ("search", "verify") and r.status in FINISHED and r.trial is not None:
+                k = (r.trial, r.phase, point_key(r.params))
+                phase, point, n = out.get(k, (r.phase, r.params, 0))
+                out[k] = (phase, point, n + 1)
+        return list(out.values())
 
-    def _replayed(self, ask: Any, stored: list[Point], trial: int) -> Point:
-        """The point to run for a surrogate's search ask: a resumed campaign replays its
-        asks, and where trial ``trial`` already ran at another point (the optimiser's
-        settings or code changed since) the stored run stands in for the ask, so that no
-        finished run is orphaned. The surrogate learns from any point it is told."""
-        if ask.phase != "search" or self.doe.optimiser["kind"] != "surrogate" or not stored:
-            return ask.point
-        if any(same_point(p, ask.point) for p in stored):
-            return ask.point
+    def _replayed(self, opt: Any, ask: Any, stored: list[tuple[str, Point, int]], trial: int) -> Any:
+        """The ask to run. A resumed campaign replays its asks against ``stored`` (the
+        trials still to replay, consumed here): an ask that one of them ran goes ahead;
+        otherwise (the optimiser's settings or code changed since) the surrogate follows
+        the first of them (:meth:`SurrogateOptimiser.follow`), so that no finished run is
+        orphaned and the replay keeps to the stored path until it runs out."""
+        if not stored or not hasattr(opt, "follow"):
+            return ask
+        for i, (phase, point, _n) in enumerate(stored):
+            if phase == ask.phase and same_point(point, ask.point):
+                del stored[i]
+                return ask
+        phase, point, n = stored.pop(0)
         if not self.quiet:
             self.progress.note(
-                f"  trial {trial}: the search now asks {point_text(ask.point)}, the store ran "
-                f"{point_text(stored[0])}: its finished run is reused (the optimiser changed since)"
+                f"  trial {trial}: the {ask.phase} now asks {point_text(ask.point)}, the store ran "
+                f"{phase} at {point_text(point)}: its finished runs are reused (the optimiser changed since)"
             )
-        return stored[0]
+        return opt.follow(phase, point, n)
 
     def _conclude(self, opt: Any, best_obj: float) -> CampaignResult:
         doe = self.doe

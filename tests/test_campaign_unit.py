@@ -350,4 +350,23 @@ def test_a_resumed_search_reuses_its_runs_when_the_optimiser_has_changed(tmp_pat
     assert {(r.trial, r.key) for r in search} >= first
     # one search point per trial: no trial ran twice
     assert max(Counter(r.trial for r in search).values()) == 1
-    assert "its finished run is reused" in out.getvalue()
+    assert "its finished runs are reused" in out.getvalue()
+
+
+def test_a_resumed_campaign_follows_its_stored_verification_when_the_rules_changed(tmp_path, monkeypatch):
+    """A changed trigger would start verifying elsewhere (or later): the replay follows
+    the stored path instead, and with the same equivalence test it declares the same
+    point without a new simulation."""
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    first = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    assert first.declared is not None
+    doe.optimiser["settings"] = {"declare_band_fraction": 0.2, "candidates": 512}
+    again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    assert again.started == 0
+    assert again.declared is not None and again.declared.point == first.declared.point

@@ -325,16 +325,38 @@ class SurrogateOptimiser(_Base):
         if verdict == "equivalent" and self._fit():
             self._declare_verified()
             return []
-        # failed verification: its runs stay as data; search at least one batch before
-        # verifying again. This very point is never tested again (a fresh test of it would
-        # be another 5 % chance to pass by luck), and a point whose verification runs all
-        # failed keeps its neighbourhood closed too
+        self._end_verification()
+        return None
+
+    def _end_verification(self) -> None:
+        """A failed verification: its runs stay as data; search at least one batch before
+        verifying again. This very point is never tested again (a fresh test of it would
+        be another 5 % chance to pass by luck), and a point whose verification runs all
+        failed keeps its neighbourhood closed too."""
+        assert self._verifying is not None
         self._tested.append(self.u(self._verifying))
         if not any(v is not None for _, v in self.obs[self._verify_start :]):
             self._bad.append(self.u(self._verifying))
         self._verifying = None
         self._cooldown = True
-        return None
+
+    def follow(self, phase: str, point: Point, n: int) -> Ask:
+        """Turn the ask just made into what a campaign's store ran at that trial: a search
+        run at ``point``, or ``n`` verification seeds there. A resumed campaign whose
+        optimiser changed since (a setting, a new version) so keeps to its stored path, and
+        no finished run is orphaned; the model learns from whatever it is told, and its
+        own rules decide again once the stored trials run out."""
+        if phase == "verify":
+            if self._verifying is None or point_key(self._verifying) != point_key(point):
+                self._verifying, self._verify_start = dict(point), self.runs
+            self._verify_target = self.runs - self._verify_start + n
+            return Ask(self._verifying, n, "verify")
+        if self._verifying is not None:
+            if self.runs == self._verify_start:
+                self._verifying = None  # the verification the ask began did not happen
+            else:
+                self._end_verification()  # the stored path ended it here: it failed
+        return Ask(dict(point), n, "search")
 
     def _declare_verified(self) -> None:
         best = self.u(self._verifying)

@@ -397,7 +397,7 @@ class Campaign:
         each one's phase, point and number of finished seeds."""
         out: dict[tuple[int, str, str], tuple[str, Point, int]] = {}
         for r in sorted(self.store.records(), key=lambda r: r.started or 0.0):
-            if r.phase in ("search", "verify") and r.status in FINISHED and r.trial is not None:
+            if r.phase in ("search", "verify") and r.trial is not None:  # records(): finished ones
                 k = (r.trial, r.phase, point_key(r.params))
                 phase, point, n = out.get(k, (r.phase, r.params, 0))
                 out[k] = (phase, point, n + 1)

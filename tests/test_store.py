@@ -189,3 +189,19 @@ def test_a_readonly_store_leaves_a_committed_file_as_it_was(tmp_path):
     ro = Store(db, readonly=True)
     assert ro.get_meta("state") == "finished" and ro.state() is CampaignState.FINISHED and ro.records() == []
     assert db.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["campaign.sqlite"]
+
+
+def test_publishing_copies_each_beds_record_but_not_its_restart(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "publish_results.py"
+    spec = importlib.util.spec_from_file_location("publish_results", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    bed = tmp_path / "out" / "beds" / "abc"
+    bed.mkdir(parents=True)
+    (bed / "bed.json").write_text('{"outcome": {"wall_s": 60.0}}')
+    (bed / "bed.restart").write_bytes(b"\0" * 10)
+    mod.copy_bed_records(tmp_path / "out" / "beds", tmp_path / "res" / "beds")
+    assert sorted(p.name for p in (tmp_path / "res" / "beds" / "abc").iterdir()) == ["bed.json"]

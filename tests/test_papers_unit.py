@@ -336,6 +336,8 @@ def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tm
 
     d = katinas2025_data(aor, None, check)
     assert d["aor_n"] == 4 and d["aor_n_check"] == 3 and d["aor_deg"] == 30.5
+    assert "the calibration's 1 and 3 fresh ones of the check" in katinas2025(aor, None, check)
+    assert "3.0 min of LIGGGHTS" in katinas2025(aor, None, check)
     elsewhere = _store(
         tmp_path / "other", rows, {"case": {**case, "sand_sand": {"friction": 0.7, "rolling_friction": 0.1}}}
     )

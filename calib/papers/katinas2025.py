@@ -67,9 +67,10 @@ def _calibrated_angles(st: Store) -> tuple[dict | None, list[float]]:
     return best, _at(st.records(), best, cond, "angle_deg") if best else []
 
 
-def _check_angles(check: Path, point: dict | None) -> tuple[list[float], str | None]:
+def _check_angles(check: Path, point: dict | None) -> tuple[list[float], str | None, float]:
     """The angles (deg) of the fresh-pour check (``doe_aor_check.yaml``, run with
-    --params-from the calibration) when its case holds ``point``; else [] and why not."""
+    --params-from the calibration) and their summed wall time (min) when its case holds
+    ``point``; else [] and why not."""
     st = _store(check)
     case = st.get_meta("case") or {}
     for alias, v in expand(point or {}).items():
@@ -77,8 +78,9 @@ def _check_angles(check: Path, point: dict | None) -> tuple[list[float], str | N
         section, name = key.split(".", 1)
         x = (case.get(section) or {}).get(name)
         if not isinstance(x, (int, float)) or not math.isclose(x, v, rel_tol=1e-6):
-            return [], f"its pours are left out: they ran at {key} = {x}, not the calibrated {v:.4g}"
-    return [float(r.measures["angle_deg"]) for r in st.records() if r.ok and "angle_deg" in r.measures], None
+            return [], f"its pours are left out: they ran at {key} = {x}, not the calibrated {v:.4g}", 0.0
+    runs = [r for r in st.records() if r.ok and "angle_deg" in r.measures]
+    return [float(r.measures["angle_deg"]) for r in runs], None, sum(r.wall_s or 0 for r in runs) / 60
 
 
 def katinas2025(aor: Path, sandbin: Path | None = None, aor_check: Path | None = None) -> str:
@@ -111,7 +113,7 @@ def katinas2025_markdown(d: dict[str, Any], sandbin: Path | str | None = None) -
         out += [
             f"The angle is over {d['aor_n']} pours at the calibrated point: the calibration's "
             f"{d['aor_n'] - d['aor_n_check']} and {d['aor_n_check']} fresh ones of the check "
-            "(cases/katinas2025/doe_aor_check.yaml).",
+            f"(cases/katinas2025/doe_aor_check.yaml; {d['aor_check_wall_min']:.1f} min of LIGGGHTS).",
             "",
         ]
     elif d.get("aor_check_note"):
@@ -235,9 +237,9 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
     a = p["angle_of_repose"]
     st = _store(aor)
     best, v = _calibrated_angles(st)
-    checked, why = ([], None)
+    checked, why, check_min = [], None, 0.0
     if aor_check is not None and (Path(aor_check) / "campaign.sqlite").is_file() and best:
-        checked, why = _check_angles(aor_check, best)
+        checked, why, check_min = _check_angles(aor_check, best)
     v = v + checked
     case = st.get_meta("case") or {}
     d: dict[str, Any] = {
@@ -246,6 +248,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
         "aor_n": len(v),
         "aor_n_check": len(checked),
         "aor_check_note": why,
+        "aor_check_wall_min": check_min,
         "aor_declared": st.get_meta("declared") is not None,
         "aor_point": best,
         "aor_runs_note": _runs_note(st),

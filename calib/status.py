@@ -37,6 +37,7 @@ class RunningJob:
     stage: str
     minutes: float | None
     alive: bool | None  # its process on this machine still exists (None: another machine)
+    point: dict[str, Any] | None = None  # the parameters it runs at
 
 
 # measures shown for the latest runs of a store that does not list its targets (older
@@ -112,7 +113,7 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
         left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
-        jobs.append(RunningJob(_label(r), stage, minutes, alive))
+        jobs.append(RunningJob(_label(r), stage, minutes, alive, dict(r.params) or None))
     return jobs
 
 
@@ -212,15 +213,16 @@ def format_status(s: CampaignStatus) -> str:
             cost += f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core"
     lines.append(cost)
     for j in s.running if not s.finished else live:
+        at = f" at {point_text(j.point)}" if j.point else ""
         if j.alive is False:  # its last progress and when it started, not a running clock
             since = f", started {j.minutes:.0f} min ago" if j.minutes is not None else ""
             lines.append(
-                f"  left unfinished: {j.label}: {j.stage}{since} (its process is gone: a resumed "
+                f"  left unfinished: {j.label}{at}: {j.stage}{since} (its process is gone: a resumed "
                 "campaign runs it again if its replay asks for it)"
             )
             continue
         since = f", {j.minutes:.0f} min in" if j.minutes is not None else ""
-        lines.append(f"  running: {j.label}: {j.stage}{since}")
+        lines.append(f"  running: {j.label}{at}: {j.stage}{since}")
     lines += [f"  failed: {label}: {why}" for label, why in s.failed]
     lines += [_latest_line(r) for r in s.latest]
     if s.declared:

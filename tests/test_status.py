@@ -14,8 +14,16 @@ from calib.status import campaign_status, format_status
 from calib.store import Store
 
 
-def _claim(st: Store, key: str, cond: str = "test11", rep: int = 1) -> None:
-    st.claim(key, trial=0, phase="design", condition=cond, replicate=rep, params={}, run_dir=f"runs/{key}")
+def _claim(st: Store, key: str, cond: str = "test11", rep: int = 1, params: dict | None = None) -> None:
+    st.claim(
+        key,
+        trial=0,
+        phase="design",
+        condition=cond,
+        replicate=rep,
+        params=params or {},
+        run_dir=f"runs/{key}",
+    )
 
 
 def _campaign(tmp_path, *, live: bool):
@@ -25,7 +33,7 @@ def _campaign(tmp_path, *, live: bool):
     st.finish("done", "completed", {"draught_N": 1.0}, "", 600.0, 590.0)
     _claim(st, "bad", rep=2)
     st.finish("bad", "failed", {}, "particles lost\nat step 100", 60.0, 59.0, failure="particles_lost")
-    _claim(st, "now", rep=3)
+    _claim(st, "now", rep=3, params={"e": 0.3, "Y": 6.25e6})
     # a pid that is this process (alive) or one past the largest possible (gone)
     st.start("now", f"{socket.gethostname()}:{os.getpid() if live else 2**22 + 1}")
     (tmp_path / "runs" / "now").mkdir(parents=True)
@@ -45,7 +53,10 @@ def test_a_live_campaign_shows_its_running_job_and_what_is_left(tmp_path):
     assert "1 completed, 1 failed, 1 running, 1 to run on resume" in text
     assert "the 1 to run: about 10 min of one core" in text
     # 30 steps in 120 s: the 30 left take 2 min
-    assert "running: test11 s3 (design): pass 50 %, about 2 min left in it, 0 min in" in text
+    assert (
+        "running: test11 s3 (design) at e 0.3, Y 6.25e+06: pass 50 %, about 2 min left in it, 0 min in"
+        in text
+    )
     assert "failed: test11 s2 (design): particles_lost: particles lost" in text
     assert "to go on" not in text
 
@@ -55,6 +66,7 @@ def test_a_killed_campaign_counts_its_orphaned_run_as_left_and_says_how_to_go_on
     text = format_status(campaign_status(tmp_path))
     assert ": not finished" in text
     assert "0 running, 2 to run on resume" in text
+    assert "left unfinished: test11 s3 (design) at e 0.3, Y 6.25e+06: pass 50 %" in text
     assert "(its process is gone: a resumed campaign runs it again if its replay asks for it)" in text
     assert f"to go on: calib run <its doe.yaml> --out {tmp_path}" in text
 

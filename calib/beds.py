@@ -28,10 +28,13 @@ BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, i
 def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
     """LIGGGHTS wall time (s) that pouring and settling bed ``bed_id`` took, read from its
     record under ``beds_dir``; None where the record is absent (a store copied without it)."""
-    path = Path(beds_dir) / bed_id / BED_RECORD
-    if not path.is_file():
-        return None
-    return float(json.loads(path.read_text())["outcome"]["wall_s"])
+    info = _record(Path(beds_dir) / bed_id)
+    return float(info["outcome"]["wall_s"]) if info else None
+
+
+def _record(bdir: Path) -> dict | None:
+    path = bdir / BED_RECORD
+    return json.loads(path.read_text()) if path.is_file() else None
 
 
 @contextmanager
@@ -56,6 +59,22 @@ class Bed:
     bulk_density_kg_m3: float = float("nan")  # of the settled bed, before any pass
 
 
+def read_bed(bdir: Path) -> Bed | None:
+    """The bed made in folder ``bdir``, from its record; None where it has none (not made,
+    or a folder copied without it)."""
+    info = _record(Path(bdir))
+    if info is None:
+        return None
+    return Bed(
+        Path(bdir),
+        Path(bdir).name,
+        info["surface_m"],
+        Outcome.from_json(info["outcome"]),
+        True,
+        info.get("bulk_density_kg_m3", float("nan")),
+    )
+
+
 def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progress | None = None) -> Bed:
     """Pour and settle the bed of ``case`` once; later calls reuse it."""
     deck = annotate_time_step(fill_deck(case), case)
@@ -63,16 +82,9 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
     bdir = Path(beds_dir) / bid
     done = bdir / BED_RECORD
     with _locked(Path(beds_dir) / f".{bid}.lock"):
-        if done.is_file():
-            info = json.loads(done.read_text())
-            return Bed(
-                bdir,
-                bid,
-                info["surface_m"],
-                Outcome.from_json(info["outcome"]),
-                True,
-                info.get("bulk_density_kg_m3", float("nan")),
-            )
+        made = read_bed(bdir)
+        if made is not None:
+            return made
         # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
         out = run_deck(

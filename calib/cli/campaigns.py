@@ -166,8 +166,10 @@ def report(
 def stop(
     campaign: Path = typer.Argument(..., help="campaign folder (holds campaign.sqlite)"),
 ):
-    """Stop a running campaign once its running simulations end: they finish and are
-    stored, none starts after them, and `calib run` with the same doe resumes it.
+    """Stop a running campaign once its running simulations end.
+
+    They finish and are stored, none starts after them, and `calib run` with the same
+    doe resumes it.
 
     Example: calib stop out/reduced/kure2021
     """
@@ -186,8 +188,9 @@ def stop(
 def status(
     campaigns: list[Path] = typer.Argument(..., help="campaign folders (each holds campaign.sqlite)"),
 ):
-    """Say where campaigns stand, from their stores alone: runs done, failed, running and
-    left, their cost, and whether the search has declared. Safe while they run.
+    """Say where campaigns stand, from their stores alone. Safe while they run.
+
+    Runs done, failed, running and left, their cost, and whether the search has declared.
 
     Example: calib status out/reduced/kure2021_table3 out/reduced/ucgul2020
     """

@@ -46,8 +46,10 @@ def diagnose(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the verdict"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also print every candidate's fit"),
 ):
-    """Locate where the model misses the recordings, name the missing physics, add it,
-    re-calibrate and compare the fit before and after (diagnosis.json, diagnosis.html).
+    """Name the physics the model misses, add it, re-calibrate, compare before and after.
+
+    It locates where the model misses the recordings and writes diagnosis.json and
+    diagnosis.html.
 
     Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag --held-out d09
     """

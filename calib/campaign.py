@@ -406,9 +406,9 @@ class Campaign:
     def _replayed(self, opt: Any, ask: Any, stored: list[tuple[str, Point, int]], trial: int) -> Any:
         """The ask to run. A resumed campaign replays its asks against ``stored`` (the
         trials still to replay, consumed here): an ask that one of them ran goes ahead;
-        otherwise (the optimiser's settings or code changed since) the surrogate follows
-        the first of them (:meth:`SurrogateOptimiser.follow`), so that no finished run is
-        orphaned and the replay keeps to the stored path until it runs out."""
+        otherwise (the optimiser's settings or code changed since) the optimiser follows
+        the first of them (``follow``: the surrogate's and trial and error's), so that no
+        finished run is orphaned and the replay keeps to the stored path until it runs out."""
         if not stored or not hasattr(opt, "follow"):
             return ask
         for i, (phase, point, _n) in enumerate(stored):

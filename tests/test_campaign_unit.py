@@ -370,3 +370,25 @@ def test_a_resumed_campaign_follows_its_stored_verification_when_the_rules_chang
     again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
     assert again.started == 0
     assert again.declared is not None and again.declared.point == first.declared.point
+
+
+def test_a_resumed_trial_and_error_follows_its_stored_steps_when_they_changed(tmp_path, monkeypatch):
+    """Trial and error with another first step would walk elsewhere: the replay runs the
+    stored steps instead, and reaches the same declaration without a new simulation."""
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe.design = {**doe.design, "kind": "none"}
+    doe.optimiser = {**doe.optimiser, "kind": "trial_and_error", "batch": 1}
+    mu_r = next(p for p in doe.parameters if p.name == "mu_r")
+    mu_r.start, mu_r.step = 0.1, 0.1
+    first = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    assert first.declared is not None and first.started >= 2
+    mu_r.step = 0.07  # other steps: other points
+    again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    assert again.started == 0
+    assert again.declared is not None and again.declared.point == first.declared.point

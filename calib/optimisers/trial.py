@@ -49,6 +49,15 @@ class TrialAndError(_Base):
             self._pending = self._move(self.current, p, self.direction)
         return [Ask(self._pending, 1)]
 
+    def follow(self, phase: str, point: Point, n: int) -> Ask:
+        """Run what a campaign's store ran at this trial (``point``) instead of the ask
+        just made: a resumed campaign whose steps changed since keeps to its stored path.
+        Each stored run is told as usual, so the steps, the direction and the current best
+        go on from the stored path once it runs out. ``phase`` and ``n`` are the store's
+        (trial and error has one phase, one run a step)."""
+        self._pending = dict(point)
+        return Ask(self._pending, 1)
+
     def tell(self, point: Point, values: dict[str, float] | None) -> None:
         super().tell(point, values)
         loss = objective(values or {}, self.targets)

@@ -12,7 +12,12 @@ conditions:
 targets:
   - {measure: draught_N, condition: wing0, mean: 57.3, sd: 2.9, n: 3}
 design: {kind: lhs, runs: 6, seed: 1}
-optimiser: {kind: surrogate, replicates: 1, verify_replicates: 5, seed: 0}   # the calibrated point is trusted after at least 5 fresh seeds
+# E barely moves calib's draught (Table 3 replay: E 8 -> 2 MPa +0.0 +- 3.2 %, rolling off;
+# the design: 84 N at E 2.0 MPa and 82 N at 5.5 MPa with similar rolling), but the time step
+# shrinks as 1/sqrt(E): a pass at 8 MPa costs 2.3 times one at 1.5 MPa. Among the near-best
+# points the search runs and verifies the cheapest (docs/doe.md, "What a run costs").
+# The calibrated point is trusted after at least 5 fresh seeds.
+optimiser: {kind: surrogate, replicates: 1, verify_replicates: 5, seed: 0, settings: {cost_loss_slack: 0.1}}
 budget: 24
 tolerance: 2.0
 jobs: 2

@@ -91,6 +91,14 @@ BAD = [
     ),
     ("bad design", "budget: 10", "budget: 10\ndesign: {kind: random}", 11, "design.kind", "not one of"),
     (
+        "bad fixed value",
+        "budget: 10",
+        "budget: 10\nset:\n  mu_s: 0.5\n  particles.count: 0",
+        13,
+        "set.particles.count",
+        "must be in",
+    ),
+    (
         "deep key typo",
         "budget: 10",
         "budget: 10\nconditions:\n  low: {tool.mouldboard.top_lift: 60}",
@@ -99,6 +107,15 @@ BAD = [
         "did you mean 'tool.mouldboard.top_lift_deg'",
     ),
 ]
+
+
+def test_a_bad_value_from_the_command_line_is_named_as_such(write):
+    """--set or --params-from: no line of the doe to point at, so the error says where
+    the value came from."""
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD), fixed={"particles.count": 0})
+    assert err.value.key == "particles.count" and err.value.file is None
+    assert "particles.count=0, given on the command line (--set or --params-from)" in str(err.value)
 
 
 def test_a_condition_may_set_a_key_below_a_section(write):

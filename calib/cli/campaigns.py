@@ -47,10 +47,13 @@ def run(
     retry_timeouts: bool = typer.Option(
         False, "--retry-timeouts", help="run again the stored runs that failed on their timeout"
     ),
+    dry_run: bool = typer.Option(
+        False, "--dry-run", help="check the doe and say what it would run and cost; run nothing"
+    ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
 
-    Example: calib run smoke/doe_aor --out out/aor --jobs 2
+    Example: calib run smoke/doe_aor --out out/aor --jobs 2 (add --dry-run to see its cost first)
     """
 
     from calib.campaign import run_campaign
@@ -76,6 +79,11 @@ def run(
             validation_replicates=validation_replicates,
         )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
+        if dry_run:
+            from calib.plan import campaign_plan, format_plan
+
+            typer.echo(format_plan(campaign_plan(doe, folder), jobs or doe.jobs))
+            return
         if retry_timeouts and (folder / "campaign.sqlite").is_file():
             from calib.store import Store
 

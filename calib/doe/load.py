@@ -186,13 +186,32 @@ def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed:
             raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
         case_path = shipped
     base = load_case(case_path)
-    fixed = {**_overrides(raw.get("set"), path, "set"), **(fixed or {})}
-    if fixed:
+    doe_set, cli = _overrides(raw.get("set"), path, "set"), dict(fixed or {})
+    merged = {**doe_set, **cli}
+    if merged:
         try:
-            base = apply_overrides(base, fixed)
+            base = apply_overrides(base, merged)
         except ConfigError as exc:
-            raise _err(exc.message, raw.get("set"), "set", path) from None
+            raise _override_error(exc, doe_set, cli, raw.get("set"), path) from None
     return base
+
+
+def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, path: Path) -> ConfigError:
+    """The error of a bad fixed value, naming where the value came from: the doe's
+    ``set:`` (its line and key) or the command line (--set, --params-from)."""
+    # the validator names the case's key; find the override that set it (aliases allowed)
+    bad = next((n for n in (*cli, *doe_set) if exc.key and resolve_name(n) == exc.key), None)
+    if bad is not None and bad in cli:
+        return ConfigError(
+            f"{bad}={cli[bad]!r}, given on the command line (--set or --params-from) for {path}: "
+            f"{exc.message}",
+            None,
+            None,
+            bad,
+        )
+    if bad is not None:
+        return _err(exc.message, raw_set, f"set.{bad}", path, bad)
+    return _err(exc.message, raw_set, "set", path)
 
 
 def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, int | None]]:

@@ -1,0 +1,237 @@
+"""What a campaign would run and what it would cost, before it starts (``calib run --dry-run``).
+
+An hour-long simulation is a poor way to learn that a campaign needs two days. The plan
+counts the simulations a doe can start (the design, the rest of the budget, the
+validation runs at the chosen point) and prices one run of each condition from its decks
+(steps x particles, :func:`calib.decks.base.estimated_s`) at the cheapest and the dearest
+corner of the parameter box. Where the campaign folder already holds finished runs, the
+estimate is scaled by how long those runs really took against the same estimate: the
+deck estimate assumes an idle core, and passes beside another job have taken 1.6-2.7
+times it. Nothing here runs LIGGGHTS or writes a file.
+"""
+
+from __future__ import annotations
+
+import itertools
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from calib.beds import BED_RECORD
+from calib.decks.base import estimated_s
+from calib.designs import make_design
+from calib.doe import Doe
+from calib.simulation import case_decks, preflight_doe, relative_cost
+from calib.space import SEARCH_SEED0, point_text
+from calib.store import RunState, Store
+
+#: decks whose estimate counts once per campaign, not once per run (a bin's bed)
+SHARED_DECKS = ("bed fill",)
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """One condition's run priced at the box's cheapest and dearest corner (minutes of
+    one core, by the deck estimate, before any scaling)."""
+
+    condition: str
+    low_min: float
+    high_min: float
+    low_point: dict[str, Any]
+    high_point: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class CampaignPlan:
+    """What :func:`campaign_plan` found. Run counts are simulations; times are minutes of
+    one core."""
+
+    name: str
+    source: Path
+    design_runs: int  # the design's points x conditions x replicates (as the budget holds)
+    budget: int  # design, search and verification seeds together
+    validation_runs: int  # at the chosen point, after the budget
+    fitting: tuple[RunCost, ...]  # the fitting conditions over the box
+    validation: tuple[RunCost, ...]  # every condition, over the box or at the chosen point
+    bed_min: float | None  # the shared bed's deck estimate (None: no bed, or one is made)
+    stored: int  # finished runs already in the store, validation ones included
+    stored_validation: int
+    scale: float | None  # median of (wall time / deck estimate) over the stored runs
+    scale_range: tuple[float, float] | None
+    scale_runs: int = 0
+
+    @property
+    def budget_left(self) -> int:
+        return max(0, self.budget - (self.stored - self.stored_validation))
+
+    @property
+    def validation_left(self) -> int:
+        return max(0, self.validation_runs - self.stored_validation)
+
+
+def _corners(doe: Doe) -> list[dict[str, Any]]:
+    """The corners of the parameter box (a discrete parameter's first and last level)."""
+    ends = []
+    for p in doe.parameters:
+        ends.append((p.levels[0], p.levels[-1]) if p.discrete else tuple(p.bounds))
+    return [dict(zip([p.name for p in doe.parameters], c, strict=True)) for c in itertools.product(*ends)]
+
+
+def _run_min(doe: Doe, condition: str, point: dict[str, Any]) -> float:
+    """Deck estimate (min, one core) of one run of ``condition`` at ``point``, shared decks
+    left out."""
+    case = doe.case_for(condition, point, SEARCH_SEED0)
+    return sum(estimated_s(d) for label, d in case_decks(case) if label not in SHARED_DECKS) / 60
+
+
+def _run_cost(doe: Doe, condition: str, corners: list[dict[str, Any]]) -> RunCost:
+    # the time step and particle count decide the cost; render only the two extreme decks
+    by_cost = sorted(corners, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
+    lo, hi = by_cost[0], by_cost[-1]
+    return RunCost(condition, _run_min(doe, condition, lo), _run_min(doe, condition, hi), lo, hi)
+
+
+def _bed_min(doe: Doe, out: Path | None) -> float | None:
+    if doe.case.test == "angle_of_repose":
+        return None
+    if out is not None and any((out / "beds").glob(f"*/{BED_RECORD}")):
+        return None
+    cond = next(iter(doe.conditions))
+    decks = dict(case_decks(doe.case_for(cond, {}, SEARCH_SEED0)))
+    return estimated_s(decks["bed fill"]) / 60 if "bed fill" in decks else None
+
+
+def _stored_scale(doe: Doe, store: Store) -> tuple[list[float], int, int]:
+    """(wall time / deck estimate) of each completed stored run the doe can price, the
+    number of finished runs, and of those the validation runs."""
+    recs = store.records()
+    ratios = []
+    conds = doe.all_conditions()
+    for r in recs:
+        if r.status != RunState.COMPLETED or not r.wall_s or r.condition not in conds:
+            continue
+        try:
+            est = _run_min(doe, r.condition, dict(r.params)) * 60
+        except Exception:  # a run of an older case or parameter set: not comparable
+            continue
+        if est > 0:
+            ratios.append(r.wall_s / est)
+    return ratios, len(recs), sum(1 for r in recs if r.phase == "validate")
+
+
+def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
+    """The simulations ``doe`` can start and their cost by deck estimate; with ``out``
+    (a campaign folder), less what its store has finished, and scaled by what those runs
+    took. Runs the campaign's own checks first (:func:`calib.simulation.preflight_doe`),
+    so a doe that would fail before its first simulation fails here too."""
+    if not doe.preflighted:
+        preflight_doe(doe)
+    d = doe.design
+    points = make_design(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"], d["seed"])
+    per_point = len(doe.conditions) * doe.optimiser["replicates"]
+    design_runs = min(len(points) * per_point, doe.budget // per_point * per_point)
+    corners = _corners(doe) or [{}]
+    fitting = tuple(_run_cost(doe, c, corners) for c in doe.conditions)
+    # the validation runs every condition at the chosen point: priced there once it is known
+    validation = tuple(_run_cost(doe, c, corners) for c in (*doe.conditions, *doe.validation_conditions))
+    has_validation = bool(doe.validation_conditions or doe.validation_targets)
+    n_val = (len(doe.conditions) + len(doe.validation_conditions)) * doe.validation_replicates
+    ratios, stored, stored_val, chosen = [], 0, 0, None
+    db = Path(out) / "campaign.sqlite" if out is not None else None
+    if db is not None and db.is_file():
+        st = Store(db, readonly=True)
+        ratios, stored, stored_val = _stored_scale(doe, st)
+        chosen = (st.get_meta("declared") or {}).get("point") or st.get_meta("best_point")
+    if chosen is not None and set(chosen) == {p.name for p in doe.parameters}:
+        validation = tuple(_run_cost(doe, c, [chosen]) for c in (*doe.conditions, *doe.validation_conditions))
+    return CampaignPlan(
+        name=doe.name,
+        source=doe.source,
+        design_runs=design_runs,
+        budget=doe.budget,
+        validation_runs=n_val if has_validation else 0,
+        fitting=fitting,
+        validation=validation,
+        bed_min=_bed_min(doe, out),
+        stored=stored,
+        stored_validation=stored_val,
+        scale=statistics.median(ratios) if ratios else None,
+        scale_range=(min(ratios), max(ratios)) if ratios else None,
+        scale_runs=len(ratios),
+    )
+
+
+def _span(lo: float, hi: float) -> str:
+    return f"{lo:.0f} min" if round(lo) == round(hi) else f"{lo:.0f}-{hi:.0f} min"
+
+
+def _hours_span(lo: float, hi: float) -> str:
+    if hi >= 90:
+        return f"{lo / 60:.1f} h" if round(lo / 6) == round(hi / 6) else f"{lo / 60:.1f}-{hi / 60:.1f} h"
+    return _span(lo, hi)
+
+
+def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, float, float, str]]:
+    """(condition names, low min, high min, where) with the conditions of equal cost and
+    corners on one line."""
+    groups: dict[tuple, list[str]] = {}
+    for c in costs:
+        lo, hi = round(c.low_min * scale, 1), round(c.high_min * scale, 1)
+        where = f" ({point_text(c.low_point)} to {point_text(c.high_point)})" if c.low_point else ""
+        if c.low_point and c.low_point == c.high_point:
+            where = f" (at {point_text(c.low_point)})"
+        groups.setdefault((lo, hi, where), []).append(c.condition)
+    return [(", ".join(names), lo, hi, where) for (lo, hi, where), names in groups.items()]
+
+
+def format_plan(p: CampaignPlan, jobs: int) -> str:
+    """The plan as the lines ``calib run --dry-run`` prints."""
+    scale = p.scale or 1.0
+    lines = [f"plan of {p.name} ({p.source}): no error found before LIGGGHTS; nothing was run"]
+    runs = f"  simulations: up to {p.budget} in the budget ({p.design_runs} of them the design"
+    search = p.budget > p.design_runs
+    runs += ", then the search and its verification seeds)" if search else ")"
+    if p.validation_runs:
+        runs += f", then {p.validation_runs} validation runs at the chosen point"
+    lines.append(runs)
+    if p.stored:
+        val = f" and {p.validation_left} validation runs" if p.validation_runs else ""
+        lines.append(f"  the store holds {p.stored} finished: {p.budget_left} of the budget{val} left")
+    if p.scale is not None and p.scale_range is not None:
+        lines.append(
+            f"  its {p.scale_runs} completed runs took {p.scale_range[0]:.1f}-{p.scale_range[1]:.1f} "
+            f"times their deck estimate (median {p.scale:.1f}): the times below are scaled by it"
+        )
+    else:
+        lines.append(
+            "  times are deck estimates (steps x particles at an idle core's rate); runs beside "
+            "another job have taken up to 2.7 times them"
+        )
+    for names, lo, hi, where in _cost_lines(p.fitting, scale):
+        lines.append(f"  one run of {names}: {_span(lo, hi)}{where}")
+    if p.validation_runs:
+        lines += [
+            f"  one validation run of {names}: {_span(lo, hi)}{where}"
+            for names, lo, hi, where in _cost_lines(p.validation, scale)
+        ]
+    if p.bed_min is not None:
+        lines.append(f"  the first run also pours the shared bed: about {p.bed_min * scale:.0f} min")
+    left = p.budget_left if p.stored else p.budget
+    total_lo = left * min(c.low_min for c in p.fitting) * scale
+    total_hi = left * max(c.high_min for c in p.fitting) * scale
+    if p.validation_runs:
+        # validation_runs / len(validation) seeds of each condition, less the share stored
+        seeds = p.validation_left / len(p.validation)
+        total_lo += seeds * sum(c.low_min for c in p.validation) * scale
+        total_hi += seeds * sum(c.high_min for c in p.validation) * scale
+    total_lo += (p.bed_min or 0) * scale
+    total_hi += (p.bed_min or 0) * scale
+    left_txt = "left " if p.stored else ""
+    both = jobs > 1 and total_hi > 0
+    lines.append(
+        f"  all of it {left_txt}(at most): {_hours_span(total_lo, total_hi)} of one core"
+        + (f", about {_hours_span(total_lo / jobs, total_hi / jobs)} with {jobs} at a time" if both else "")
+        + ("; a search that declares early uses less" if left and search else "")
+    )
+    return "\n".join(lines)

@@ -54,12 +54,13 @@ class CampaignPlan:
     validation_runs: int  # at the chosen point, after the budget
     fitting: tuple[RunCost, ...]  # the fitting conditions over the box
     validation: tuple[RunCost, ...]  # every condition, over the box or at the chosen point
-    bed_min: float | None  # the shared bed's deck estimate (None: no bed, or one is made)
+    bed_min: float | None  # one bed's deck estimate (None: the test pours no bed)
     stored: int  # finished runs already in the store, validation ones included
     stored_validation: int
     scale: float | None  # median of (wall time / deck estimate) over the stored runs
     scale_range: tuple[float, float] | None
     scale_runs: int = 0
+    beds_left: int = 0  # beds still to pour: one per seed, less those made
 
     @property
     def budget_left(self) -> int:
@@ -92,14 +93,23 @@ def _run_cost(doe: Doe, condition: str, corners: list[dict[str, Any]]) -> RunCos
     return RunCost(condition, _run_min(doe, condition, lo), _run_min(doe, condition, hi), lo, hi)
 
 
-def _bed_min(doe: Doe, out: Path | None) -> float | None:
+def _bed_min(doe: Doe) -> float | None:
     if doe.case.test == "angle_of_repose":
-        return None
-    if out is not None and any((out / "beds").glob(f"*/{BED_RECORD}")):
         return None
     cond = next(iter(doe.conditions))
     decks = dict(case_decks(doe.case_for(cond, {}, SEARCH_SEED0)))
     return estimated_s(decks["bed fill"]) / 60 if "bed fill" in decks else None
+
+
+def _beds_left(doe: Doe, out: Path | None, search: bool, validation: bool) -> int:
+    """Beds still to pour: a bin's bed is poured once per seed (the design's and search's,
+    each verification seed, each validation seed), less those the folder has made. An
+    estimate: a run that switches a contact model the bed lacks pours one more."""
+    seeds = doe.optimiser["replicates"]
+    seeds += doe.optimiser["verify_replicates"] if search and doe.optimiser["kind"] == "surrogate" else 0
+    seeds += doe.validation_replicates if validation else 0
+    made = len(list((out / "beds").glob(f"*/{BED_RECORD}"))) if out is not None else 0
+    return max(0, seeds - made)
 
 
 def _stored_scale(doe: Doe, store: Store) -> tuple[list[float], int, int]:
@@ -153,7 +163,8 @@ def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
         validation_runs=n_val if has_validation else 0,
         fitting=fitting,
         validation=validation,
-        bed_min=_bed_min(doe, out),
+        bed_min=_bed_min(doe),
+        beds_left=_beds_left(doe, out, doe.budget > design_runs, has_validation) if _bed_min(doe) else 0,
         stored=stored,
         stored_validation=stored_val,
         scale=statistics.median(ratios) if ratios else None,
@@ -215,8 +226,11 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
             f"  one validation run of {names}: {_span(lo, hi)}{where}"
             for names, lo, hi, where in _cost_lines(p.validation, scale)
         ]
-    if p.bed_min is not None:
-        lines.append(f"  the first run also pours the shared bed: about {p.bed_min * scale:.0f} min")
+    if p.bed_min is not None and p.beds_left:
+        lines.append(
+            f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, about "
+            f"{p.bed_min * scale:.0f} min each"
+        )
     left = p.budget_left if p.stored else p.budget
     total_lo = left * min(c.low_min for c in p.fitting) * scale
     total_hi = left * max(c.high_min for c in p.fitting) * scale
@@ -225,8 +239,8 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         seeds = p.validation_left / len(p.validation)
         total_lo += seeds * sum(c.low_min for c in p.validation) * scale
         total_hi += seeds * sum(c.high_min for c in p.validation) * scale
-    total_lo += (p.bed_min or 0) * scale
-    total_hi += (p.bed_min or 0) * scale
+    total_lo += p.beds_left * (p.bed_min or 0) * scale
+    total_hi += p.beds_left * (p.bed_min or 0) * scale
     left_txt = "left " if p.stored else ""
     both = jobs > 1 and total_hi > 0
     lines.append(

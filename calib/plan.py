@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import statistics
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +24,7 @@ from calib.decks.base import estimated_s
 from calib.designs import make_design
 from calib.doe import Doe
 from calib.simulation import case_decks, preflight_doe, relative_cost
-from calib.space import SEARCH_SEED0, point_text
+from calib.space import SEARCH_SEED0, point_key, point_text
 from calib.store import RunState, Store
 
 #: decks whose estimate counts once per campaign, not once per run (a bin's bed)
@@ -61,6 +62,28 @@ class CampaignPlan:
     scale_range: tuple[float, float] | None
     scale_runs: int = 0
     beds_left: int = 0  # beds still to pour: one per seed, less those made
+    design_left: int = 0  # design runs not yet in the store
+    design_left_min: float = 0.0  # their deck estimates, each at its own point
+
+    @property
+    def search_left(self) -> int:
+        """Search and verification runs the budget still holds."""
+        return max(0, self.budget_left - self.design_left)
+
+    @property
+    def left_min(self) -> tuple[float, float]:
+        """What is left to run, in minutes of one core, scaled by :attr:`scale`: every
+        search run at the box's cheapest corner, and at its dearest."""
+        k = self.scale or 1.0
+        lo = self.design_left_min + self.search_left * min((c.low_min for c in self.fitting), default=0)
+        hi = self.design_left_min + self.search_left * max((c.high_min for c in self.fitting), default=0)
+        if self.validation_runs and self.validation:
+            # validation_runs / len(validation) seeds of each condition, less the share stored
+            seeds = self.validation_left / len(self.validation)
+            lo += seeds * sum(c.low_min for c in self.validation)
+            hi += seeds * sum(c.high_min for c in self.validation)
+        beds = self.beds_left * (self.bed_min or 0.0)
+        return (lo + beds) * k, (hi + beds) * k
 
     @property
     def budget_left(self) -> int:
@@ -147,12 +170,13 @@ def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
     validation = tuple(_run_cost(doe, c, corners) for c in (*doe.conditions, *doe.validation_conditions))
     has_validation = bool(doe.validation_conditions or doe.validation_targets)
     n_val = (len(doe.conditions) + len(doe.validation_conditions)) * doe.validation_replicates
-    ratios, stored, stored_val, chosen = [], 0, 0, None
+    ratios, stored, stored_val, chosen, st = [], 0, 0, None, None
     db = Path(out) / "campaign.sqlite" if out is not None else None
     if db is not None and db.is_file():
         st = Store(db, readonly=True)
         ratios, stored, stored_val = _stored_scale(doe, st)
         chosen = (st.get_meta("declared") or {}).get("point") or st.get_meta("best_point")
+    design_left = _design_left(doe, points[: design_runs // per_point], st)
     if chosen is not None and set(chosen) == {p.name for p in doe.parameters}:
         validation = tuple(_run_cost(doe, c, [chosen]) for c in (*doe.conditions, *doe.validation_conditions))
     return CampaignPlan(
@@ -170,7 +194,24 @@ def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
         scale=statistics.median(ratios) if ratios else None,
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
+        design_left=len(design_left),
+        design_left_min=sum(_run_min(doe, c, pt) for pt, c in design_left),
     )
+
+
+def _design_left(doe: Doe, points: list[dict[str, Any]], st: Store | None) -> list[tuple[dict, str]]:
+    """(point, condition) of each design run the store has not finished, replicates
+    repeated."""
+    done = Counter()
+    for r in st.records() if st is not None else []:
+        if r.phase == "design":
+            done[(point_key(r.params), r.condition)] += 1
+    left = []
+    for pt in points:
+        for c in doe.conditions:
+            n = doe.optimiser["replicates"] - done[(point_key(pt), c)]
+            left += [(pt, c)] * max(0, n)
+    return left
 
 
 def _span(lo: float, hi: float) -> str:
@@ -231,21 +272,15 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
             f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, about "
             f"{p.bed_min * scale:.0f} min each"
         )
-    left = p.budget_left if p.stored else p.budget
-    total_lo = left * min(c.low_min for c in p.fitting) * scale
-    total_hi = left * max(c.high_min for c in p.fitting) * scale
-    if p.validation_runs:
-        # validation_runs / len(validation) seeds of each condition, less the share stored
-        seeds = p.validation_left / len(p.validation)
-        total_lo += seeds * sum(c.low_min for c in p.validation) * scale
-        total_hi += seeds * sum(c.high_min for c in p.validation) * scale
-    total_lo += p.beds_left * (p.bed_min or 0) * scale
-    total_hi += p.beds_left * (p.bed_min or 0) * scale
+    total_lo, total_hi = p.left_min
     left_txt = "left " if p.stored else ""
     both = jobs > 1 and total_hi > 0
+    if total_hi <= 0:
+        lines.append("  nothing is left to run")
+        return "\n".join(lines)
     lines.append(
         f"  all of it {left_txt}(at most): {_hours_span(total_lo, total_hi)} of one core"
         + (f", about {_hours_span(total_lo / jobs, total_hi / jobs)} with {jobs} at a time" if both else "")
-        + ("; a search that declares early uses less" if left and search else "")
+        + ("; a search that declares early uses less" if p.search_left else "")
     )
     return "\n".join(lines)

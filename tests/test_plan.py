@@ -41,6 +41,13 @@ def test_a_stored_campaign_scales_the_estimate_by_what_its_runs_took(tmp_path):
         st.finish(f"k{i}", "completed", {"angle_deg": 26.0}, "", factor * est_s, factor * est_s)
     p = campaign_plan(doe, tmp_path)
     assert p.stored == 3 and p.budget_left == 13
+    # the stored runs are not design points: all 4 design runs are left, priced at their
+    # own points, and the other 9 of the budget over the box
+    assert p.design_left == 4 and p.search_left == 9
+    lo, hi = p.left_min
+    (c,) = p.fitting
+    assert lo == pytest.approx(2.0 * (p.design_left_min + 9 * c.low_min))
+    assert hi == pytest.approx(2.0 * (p.design_left_min + 9 * c.high_min))
     assert p.scale == pytest.approx(2.0) and p.scale_range == pytest.approx((1.5, 2.5))
     text = format_plan(p, jobs=1)
     assert "the store holds 3 finished: 13 of the budget left" in text

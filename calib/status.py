@@ -75,6 +75,7 @@ class CampaignStatus:
     latest: tuple[LatestRun, ...] = ()  # the last completed runs, newest last
     stop_requested: bool = False  # `calib stop` asked it to start no more runs
     stopped: bool = False  # it stopped on such a request (state 'stopped')
+    doe_file: str | None = None  # the doe.yaml it last ran from, as the store records it
 
     @property
     def waiting(self) -> int:
@@ -173,6 +174,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         latest=_latest(recs, st.get_meta("targets")),
         stop_requested=stop_requested(folder),
         stopped=st.state() is CampaignState.STOPPED,
+        doe_file=(st.get_meta("doe") or {}).get("source"),
     )
 
 
@@ -234,5 +236,8 @@ def format_status(s: CampaignStatus) -> str:
     elif s.best_point:
         lines.append(f"  best point (not declared): {point_text(s.best_point)}")
     if not s.finished and not any(j.alive for j in live):
-        lines.append(f"  to go on: calib run <its doe.yaml> --out {s.folder}")
+        doe = s.doe_file if s.doe_file and Path(s.doe_file).is_file() else "<its doe.yaml>"
+        lines.append(
+            f"  to go on: calib run {doe} --out {s.folder} (with --dry-run first: what is left, and its cost)"
+        )
     return "\n".join(lines)

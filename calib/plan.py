@@ -23,9 +23,10 @@ from calib.beds import BED_RECORD
 from calib.decks.base import estimated_s
 from calib.designs import make_design
 from calib.doe import Doe
+from calib.errors import CalibError
 from calib.simulation import case_decks, preflight_doe, relative_cost
 from calib.space import SEARCH_SEED0, point_key, point_text
-from calib.store import RunState, Store
+from calib.store import RunRecord, RunState, Store
 
 #: decks whose estimate counts once per campaign, not once per run (a bin's bed)
 SHARED_DECKS = ("bed fill",)
@@ -135,10 +136,8 @@ def _beds_left(doe: Doe, out: Path | None, search: bool, validation: bool) -> in
     return max(0, seeds - made)
 
 
-def _stored_scale(doe: Doe, store: Store) -> tuple[list[float], int, int]:
-    """(wall time / deck estimate) of each completed stored run the doe can price, the
-    number of finished runs, and of those the validation runs."""
-    recs = store.records()
+def _scale_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
+    """(wall time / deck estimate) of each completed stored run the doe can price."""
     ratios = []
     conds = doe.all_conditions()
     for r in recs:
@@ -146,11 +145,22 @@ def _stored_scale(doe: Doe, store: Store) -> tuple[list[float], int, int]:
             continue
         try:
             est = _run_min(doe, r.condition, dict(r.params)) * 60
-        except Exception:  # a run of an older case or parameter set: not comparable
+        except (CalibError, KeyError, ValueError):  # a run of an older case or parameter set
             continue
         if est > 0:
             ratios.append(r.wall_s / est)
-    return ratios, len(recs), sum(1 for r in recs if r.phase == "validate")
+    return ratios
+
+
+def _design_left(doe: Doe, points: list[dict[str, Any]], recs: list[RunRecord]) -> list[tuple[dict, str]]:
+    """(point, condition) of each design run the store has not finished, replicates
+    repeated."""
+    done = Counter((point_key(r.params), r.condition) for r in recs if r.phase == "design")
+    left = []
+    for pt in points:
+        for c in doe.conditions:
+            left += [(pt, c)] * max(0, doe.optimiser["replicates"] - done[(point_key(pt), c)])
+    return left
 
 
 def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
@@ -160,58 +170,46 @@ def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
     so a doe that would fail before its first simulation fails here too."""
     if not doe.preflighted:
         preflight_doe(doe)
+    recs: list[RunRecord] = []
+    chosen = None
+    db = Path(out) / "campaign.sqlite" if out is not None else None
+    if db is not None and db.is_file():
+        st = Store(db, readonly=True)
+        recs = st.records()
+        chosen = (st.get_meta("declared") or {}).get("point") or st.get_meta("best_point")
     d = doe.design
     points = make_design(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"], d["seed"])
     per_point = len(doe.conditions) * doe.optimiser["replicates"]
     design_runs = min(len(points) * per_point, doe.budget // per_point * per_point)
+    design_left = _design_left(doe, points[: design_runs // per_point], recs)
     corners = _corners(doe) or [{}]
     fitting = tuple(_run_cost(doe, c, corners) for c in doe.conditions)
     # the validation runs every condition at the chosen point: priced there once it is known
-    validation = tuple(_run_cost(doe, c, corners) for c in (*doe.conditions, *doe.validation_conditions))
+    if chosen is None or set(chosen) != {p.name for p in doe.parameters}:
+        chosen = None
+    vconds = (*doe.conditions, *doe.validation_conditions)
+    validation = tuple(_run_cost(doe, c, [chosen] if chosen else corners) for c in vconds)
     has_validation = bool(doe.validation_conditions or doe.validation_targets)
-    n_val = (len(doe.conditions) + len(doe.validation_conditions)) * doe.validation_replicates
-    ratios, stored, stored_val, chosen, st = [], 0, 0, None, None
-    db = Path(out) / "campaign.sqlite" if out is not None else None
-    if db is not None and db.is_file():
-        st = Store(db, readonly=True)
-        ratios, stored, stored_val = _stored_scale(doe, st)
-        chosen = (st.get_meta("declared") or {}).get("point") or st.get_meta("best_point")
-    design_left = _design_left(doe, points[: design_runs // per_point], st)
-    if chosen is not None and set(chosen) == {p.name for p in doe.parameters}:
-        validation = tuple(_run_cost(doe, c, [chosen]) for c in (*doe.conditions, *doe.validation_conditions))
+    bed_min = _bed_min(doe)
+    ratios = _scale_ratios(doe, recs)
     return CampaignPlan(
         name=doe.name,
         source=doe.source,
         design_runs=design_runs,
         budget=doe.budget,
-        validation_runs=n_val if has_validation else 0,
+        validation_runs=len(vconds) * doe.validation_replicates if has_validation else 0,
         fitting=fitting,
         validation=validation,
-        bed_min=_bed_min(doe),
-        beds_left=_beds_left(doe, out, doe.budget > design_runs, has_validation) if _bed_min(doe) else 0,
-        stored=stored,
-        stored_validation=stored_val,
+        bed_min=bed_min,
+        beds_left=_beds_left(doe, out, doe.budget > design_runs, has_validation) if bed_min else 0,
+        stored=len(recs),
+        stored_validation=sum(1 for r in recs if r.phase == "validate"),
         scale=statistics.median(ratios) if ratios else None,
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
         design_left=len(design_left),
         design_left_min=sum(_run_min(doe, c, pt) for pt, c in design_left),
     )
-
-
-def _design_left(doe: Doe, points: list[dict[str, Any]], st: Store | None) -> list[tuple[dict, str]]:
-    """(point, condition) of each design run the store has not finished, replicates
-    repeated."""
-    done = Counter()
-    for r in st.records() if st is not None else []:
-        if r.phase == "design":
-            done[(point_key(r.params), r.condition)] += 1
-    left = []
-    for pt in points:
-        for c in doe.conditions:
-            n = doe.optimiser["replicates"] - done[(point_key(pt), c)]
-            left += [(pt, c)] * max(0, n)
-    return left
 
 
 def _span(lo: float, hi: float) -> str:

@@ -6,8 +6,9 @@ validation runs at the chosen point) and prices one run of each condition from i
 (steps x particles, :func:`calib.decks.base.estimated_s`) at the cheapest and the dearest
 corner of the parameter box. Where the campaign folder already holds finished runs, the
 estimate is scaled by how long those runs really took against the same estimate: the
-deck estimate assumes an idle core, and passes beside another job have taken 1.6-2.7
-times it. Nothing here runs LIGGGHTS or writes a file.
+deck estimate assumes an idle core, and the reduced flows' runs, mostly beside another
+job, took 1.4-2.8 times it (``bench/estimate_accuracy.py``). Nothing here runs LIGGGHTS
+or writes a file.
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ def _corners(doe: Doe) -> list[dict[str, Any]]:
     return [dict(zip([p.name for p in doe.parameters], c, strict=True)) for c in itertools.product(*ends)]
 
 
-def _run_min(doe: Doe, condition: str, point: dict[str, Any]) -> float:
+def run_estimate_min(doe: Doe, condition: str, point: dict[str, Any]) -> float:
     """Deck estimate (min, one core) of one run of ``condition`` at ``point``, shared decks
     left out."""
     case = doe.case_for(condition, point, SEARCH_SEED0)
@@ -114,7 +115,7 @@ def _run_cost(doe: Doe, condition: str, corners: list[dict[str, Any]]) -> RunCos
     # the time step and particle count decide the cost; render only the two extreme decks
     by_cost = sorted(corners, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
     lo, hi = by_cost[0], by_cost[-1]
-    return RunCost(condition, _run_min(doe, condition, lo), _run_min(doe, condition, hi), lo, hi)
+    return RunCost(condition, run_estimate_min(doe, condition, lo), run_estimate_min(doe, condition, hi), lo, hi)
 
 
 def _bed_min(doe: Doe) -> float | None:
@@ -144,7 +145,7 @@ def _scale_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
         if r.status != RunState.COMPLETED or not r.wall_s or r.condition not in conds:
             continue
         try:
-            est = _run_min(doe, r.condition, dict(r.params)) * 60
+            est = run_estimate_min(doe, r.condition, dict(r.params)) * 60
         except (CalibError, KeyError, ValueError):  # a run of an older case or parameter set
             continue
         if est > 0:
@@ -208,7 +209,7 @@ def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
         design_left=len(design_left),
-        design_left_min=sum(_run_min(doe, c, pt) for pt, c in design_left),
+        design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c in design_left),
     )
 
 
@@ -255,8 +256,8 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         )
     else:
         lines.append(
-            "  times are deck estimates (steps x particles at an idle core's rate); runs beside "
-            "another job have taken up to 2.7 times them"
+            "  times are deck estimates (steps x particles at an idle core's rate); the reduced "
+            "flows' runs here took 1.4-2.8 times them (docs/benchmarks.md)"
         )
     for names, lo, hi, where in _cost_lines(p.fitting, scale):
         lines.append(f"  one run of {names}: {_span(lo, hi)}{where}")

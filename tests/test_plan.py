@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 
 from calib.cli import app
 from calib.doe import load_doe
-from calib.plan import _run_min, campaign_plan, format_plan
+from calib.plan import campaign_plan, format_plan, run_estimate_min
 from calib.resources import cases_dir
 from calib.store import Store
 
@@ -23,7 +23,7 @@ def test_a_fresh_plan_counts_the_budget_and_prices_the_box_from_its_decks():
     (c,) = p.fitting
     # the dearest corner's deck is never cheaper than the cheapest one's
     assert 0 < c.low_min <= c.high_min
-    assert c.low_min == pytest.approx(_run_min(doe, "fast_lift", c.low_point))
+    assert c.low_min == pytest.approx(run_estimate_min(doe, "fast_lift", c.low_point))
     text = format_plan(p, jobs=2)
     assert "up to 16 in the budget (4 of them the design" in text
     assert "times are deck estimates" in text and "nothing was run" in text
@@ -33,7 +33,7 @@ def test_a_stored_campaign_scales_the_estimate_by_what_its_runs_took(tmp_path):
     doe = _smoke()
     st = Store(tmp_path / "campaign.sqlite")
     point = {"mu_r": 0.3}
-    est_s = _run_min(doe, "fast_lift", point) * 60
+    est_s = run_estimate_min(doe, "fast_lift", point) * 60
     for i, factor in enumerate((1.5, 2.0, 2.5)):
         st.claim(
             f"k{i}", trial=i, phase="design", condition="fast_lift", replicate=1, params=point, run_dir="r"

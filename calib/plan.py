@@ -115,7 +115,9 @@ def _run_cost(doe: Doe, condition: str, corners: list[dict[str, Any]]) -> RunCos
     # the time step and particle count decide the cost; render only the two extreme decks
     by_cost = sorted(corners, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
     lo, hi = by_cost[0], by_cost[-1]
-    return RunCost(condition, run_estimate_min(doe, condition, lo), run_estimate_min(doe, condition, hi), lo, hi)
+    return RunCost(
+        condition, run_estimate_min(doe, condition, lo), run_estimate_min(doe, condition, hi), lo, hi
+    )
 
 
 def _bed_min(doe: Doe) -> float | None:

@@ -52,10 +52,12 @@ lint:
 	ruff format --check calib tests bench scripts
 
 # figures, not timed tests: throughput and overhead, Dask against the local pool,
-# calibration efficiency against ACCES and GrainLearning, the diagnosis proof
+# calibration efficiency against ACCES and GrainLearning, the diagnosis proof, the run-time
+# estimate against the committed runs
 bench: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
 	cd /tmp && $(PY) $(CURDIR)/bench/dask_vs_local.py
+	cd $(CURDIR) && $(PY) bench/estimate_accuracy.py
 
 # calib against ACCES, GrainLearning and LHS at equal budgets (hours on 2 cores; resumes
 # from results/bench/calibration/state_*.json)

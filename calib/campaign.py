@@ -138,6 +138,18 @@ class Campaign:
         src = str(case.source) if case.source else None
         return None, (key, (case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np))
 
+    def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
+        """Rows an earlier invocation claimed for these search or verification trials at
+        other points (a replay that followed the store, or a changed optimiser) are never
+        run: mark them so, lest they count as left to run."""
+        n = sum(
+            self.store.supersede(trial, phase, keys)
+            for (trial, phase), keys in trials.items()
+            if phase in ("search", "verify")
+        )
+        if n and not self.quiet:
+            self.progress.note(f"  {n} run(s) an earlier invocation claimed for these trials are superseded")
+
     def _finish(self, key: str, result: dict[str, Any]) -> RunRecord:
         self.store.finish(
             key,
@@ -178,9 +190,11 @@ class Campaign:
         if not self.quiet:
             ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
             ticker.start()
+        trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
         try:
             for i, spec in enumerate(specs):
                 rec, job = self._claim(spec)
+                trials.setdefault((spec.trial, spec.phase), set()).add(rec.key if rec else job[0])
                 if rec is not None:
                     out[i] = rec
                     self._note_best(rec)  # a resumed campaign's best includes its reused runs
@@ -190,6 +204,7 @@ class Campaign:
                 self.progress.started += 1
                 running[key] = (f"{spec.condition} s{spec.replicate}", Path(args[2]))
                 futures[ex.submit(execute_claimed, str(self.store.path), key, *args)] = (i, key)
+            self._supersede(trials)
             not_started = 0
             for f in ex.as_completed(list(futures)):
                 i, key = futures[f]

@@ -18,7 +18,7 @@ import hashlib
 import json
 import sqlite3
 import time
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
@@ -70,6 +70,9 @@ class RunState(str, Enum):
     FAILED = "failed"
     ERRORED = "errored"
     LOST = "lost"
+    # claimed by an earlier invocation for a search or verification trial that a resumed
+    # replay ran elsewhere (Store.supersede): not a result, not left to run, claimable again
+    SUPERSEDED = "superseded"
 
 
 FINISHED = (RunState.COMPLETED.value, RunState.FAILED.value)  # results: never run again
@@ -240,6 +243,22 @@ class Store:
                 )
             c.execute("COMMIT")
         return True
+
+    def supersede(self, trial: int, phase: str, keep: Collection[str]) -> int:
+        """Mark superseded the unfinished rows (pending, running, errored, lost) of
+        ``trial`` in ``phase`` whose keys are not in ``keep``: an earlier invocation claimed
+        them for this trial, and this one runs the trial at another point. Returns how many."""
+        unfinished = (RunState.PENDING, RunState.RUNNING, RunState.ERRORED, RunState.LOST)
+        with self._conn() as c:
+            rows = c.execute(
+                f"SELECT key FROM runs WHERE trial=? AND phase=? AND status IN ({','.join('?' * len(unfinished))})",
+                (trial, phase, *(u.value for u in unfinished)),
+            ).fetchall()
+            stale = [k for (k,) in rows if k not in set(keep)]
+            c.executemany(
+                "UPDATE runs SET status=? WHERE key=?", [(RunState.SUPERSEDED.value, k) for k in stale]
+            )
+        return len(stale)
 
     def _relative(self, run_dir: str) -> str:
         """Run folders inside the campaign folder are stored relative to it, so a copied

@@ -392,3 +392,33 @@ def test_a_resumed_trial_and_error_follows_its_stored_steps_when_they_changed(tm
     again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
     assert again.started == 0
     assert again.declared is not None and again.declared.point == first.declared.point
+
+
+def test_a_resumed_replay_supersedes_a_claim_it_ran_elsewhere(tmp_path, monkeypatch):
+    """A row an earlier invocation claimed for a search trial and never ran (killed, or
+    its optimiser since changed) is marked superseded once the replay runs that trial
+    at its stored point, so that it no longer counts as left to run."""
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import RunState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe.optimiser["batch"] = 1
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
+    camp.run()
+    trial = min(r.trial for r in camp.store.records() if r.phase == "search")
+    camp.store.claim(
+        "stale",
+        trial=trial,
+        phase="search",
+        condition="fast_lift",
+        replicate=1,
+        params={"mu_r": 0.55},
+        run_dir="r",
+    )
+    again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
+    assert again.run().started == 0
+    assert again.store.get("stale").status == RunState.SUPERSEDED

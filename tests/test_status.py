@@ -137,3 +137,20 @@ def test_calib_stop_asks_a_running_campaign_to_start_no_more_runs(tmp_path):
     assert "stop requested" in format_status(campaign_status(tmp_path))
     r = CliRunner().invoke(app, ["stop", str(tmp_path / "nowhere")])
     assert r.exit_code == 2 and "no campaign.sqlite here" in r.output
+
+
+def test_a_superseded_claim_is_neither_left_nor_running(tmp_path):
+    """A replay that ran trial 5 elsewhere supersedes the row an earlier invocation
+    claimed for it: status counts it apart, not as a run left to do."""
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("doe", {"name": "demo", "source": "doe.yaml"})
+    for key, params in (("old", {"e": 0.11}), ("new", {"e": 0.14})):
+        st.claim(key, trial=5, phase="search", condition="test11", replicate=1, params=params, run_dir="r")
+    st.start("old", f"{socket.gethostname()}:{2**22 + 1}")  # its process is gone
+    assert st.supersede(5, "search", {"new"}) == 1
+    st.finish("new", "completed", {"draught_N": 1.0}, "", 60.0, 59.0)
+    s = campaign_status(tmp_path)
+    assert s.waiting == 0 and not s.running
+    assert "1 superseded (claimed for trials a resumed replay ran elsewhere)" in format_status(s)
+    # asked again, a superseded row is claimed like any unfinished one
+    assert st.claim("old", trial=7, phase="search", condition="test11", replicate=1, params={}, run_dir="r")

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.executors import read_progress, stage_left_s, stage_text
-from calib.space import Target
+from calib.space import Target, point_text
 from calib.store import RunRecord
 
 
@@ -94,7 +94,7 @@ class CampaignProgress:
             timing = f"{per:.0f} s/run, about {per * left / 60:.0f} min left"
         else:
             timing = "timing after the first run"
-        last = f"last: {rec.condition} seed {rec.replicate} {rec.status}" if rec is not None else ""
+        last = _last_text(rec, targets) if rec is not None else ""
         self._warn(rec)
         runs = f"runs {done}/{self.budget}" + (f" ({reused} reused)" if reused else "")
         self.line = " | ".join(x for x in (runs, best_text, timing, last) if x)
@@ -216,3 +216,16 @@ class StepProgress:
     def done(self) -> None:
         if self.tty:
             self.stream.write("\n")
+
+
+def _last_text(rec: RunRecord, targets: list[Target] | None) -> str:
+    """'last: test11 seed 1 (search) at e 0.3, Y 6.25e+06 completed: draught_N 5158, ...':
+    where the run was, and what it gave on its condition's targets."""
+    at = f" at {point_text(rec.params)}" if rec.params else ""
+    text = f"last: {rec.condition} seed {rec.replicate} ({rec.phase}){at} {rec.status}"
+    got = [
+        f"{t.measure} {rec.measures[t.measure]:.4g}"
+        for t in targets or []
+        if t.condition == rec.condition and isinstance(rec.measures.get(t.measure), (int, float))
+    ]
+    return text + (": " + ", ".join(got) if got else "")

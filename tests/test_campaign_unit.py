@@ -29,10 +29,12 @@ def test_campaign_progress_shows_the_best_in_the_targets_units():
     buf = io.StringIO()
     p = CampaignProgress(budget=12, stream=buf)
     t = Target("draught_N@wing0", "draught_N", "wing0", 57.3, 2.9, 3)
-    rec = RunRecord("k", 0, "design", "wing0", 1, {}, "completed", {}, "", 10.0, "r")
+    rec = RunRecord("k", 0, "design", "wing0", 1, {"E": 2e6}, "completed", {"draught_N": 63.1}, "", 10.0, "r")
     p.update(1, rec, {t.name: 61.24}, 0, [t])
     line = buf.getvalue()
     assert "best draught_N 61.24 (target 57.3 ± 2.9)" in line and "min left" in line
+    # the run just finished: where it was and what it gave
+    assert "last: wing0 seed 1 (design) at E 2e+06 completed: draught_N 63.1" in line
 
 
 def test_best_observed_ignores_validation_runs(tmp_path):

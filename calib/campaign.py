@@ -141,10 +141,13 @@ class Campaign:
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
         other points (a replay that followed the store, or a changed optimiser) are never
-        run: mark them so, lest they count as left to run."""
+        run: mark them so, lest they count as left to run. Every key this batch claimed
+        is kept, whatever trial its row was first claimed for (a claim keeps the row's
+        first trial number)."""
+        batch = set().union(*trials.values()) if trials else set()
         n = sum(
-            self.store.supersede(trial, phase, keys)
-            for (trial, phase), keys in trials.items()
+            self.store.supersede(trial, phase, batch)
+            for (trial, phase) in trials
             if phase in ("search", "verify")
         )
         if n and not self.quiet:
@@ -410,13 +413,13 @@ class Campaign:
     def _stored_trials(self) -> list[tuple[str, Point, int]]:
         """The search and verification trials in the store, in the order they started:
         each one's phase, point and number of finished seeds."""
-        out: dict[tuple[int, str, str], tuple[str, Point, int]] = {}
+        # each trial's point and its seeds (one row per seed and condition)
+        out: dict[tuple[int, str, str], tuple[str, Point, set[int]]] = {}
         for r in sorted(self.store.records(), key=lambda r: r.started or 0.0):
             if r.phase in ("search", "verify") and r.trial is not None:  # records(): finished ones
                 k = (r.trial, r.phase, point_key(r.params))
-                phase, point, n = out.get(k, (r.phase, r.params, 0))
-                out[k] = (phase, point, n + 1)
-        return list(out.values())
+                out.setdefault(k, (r.phase, r.params, set()))[2].add(r.replicate)
+        return [(phase, point, len(seeds)) for phase, point, seeds in out.values()]
 
     def _replayed(self, opt: Any, ask: Any, stored: list[tuple[str, Point, int]], trial: int) -> Any:
         """The ask to run. A resumed campaign replays its asks against ``stored`` (the

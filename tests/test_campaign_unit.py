@@ -424,3 +424,28 @@ def test_a_resumed_replay_supersedes_a_claim_it_ran_elsewhere(tmp_path, monkeypa
     again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
     assert again.run().started == 0
     assert again.store.get("stale").status == RunState.SUPERSEDED
+
+
+def test_supersede_keeps_every_key_of_the_batch_and_stored_trials_count_seeds(tmp_path):
+    """A row first claimed for trial 7 and asked again at trial 8 in the same batch is
+    kept (a claim keeps its row's first trial); a trial's seeds are counted once over its
+    conditions."""
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import RunState
+
+    camp = Campaign(load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), tmp_path, quiet=True)
+    st = camp.store
+    for key, trial in (("A2", 7), ("B", 7), ("C", 7)):
+        st.claim(
+            key, trial=trial, phase="search", condition="c1", replicate=1, params={"k": key}, run_dir="r"
+        )
+    camp._supersede({(7, "search"): {"B"}, (8, "search"): {"A2"}})
+    assert st.get("A2").status == RunState.PENDING and st.get("C").status == RunState.SUPERSEDED
+    for key, cond in (("v1", "c1"), ("v2", "c2")):
+        st.claim(
+            key, trial=9, phase="verify", condition=cond, replicate=501, params={"mu_r": 0.3}, run_dir="r"
+        )
+        st.finish(key, "completed", {"angle_deg": 26.0}, "", 1.0, 1.0)
+    assert camp._stored_trials() == [("verify", {"mu_r": 0.3}, 1)]

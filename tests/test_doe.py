@@ -116,6 +116,11 @@ def test_a_bad_value_from_the_command_line_is_named_as_such(write):
         load_doe(write("doe.yaml", GOOD), fixed={"particles.count": 0})
     assert err.value.key == "particles.count" and err.value.file is None
     assert "particles.count=0, given on the command line (--set or --params-from)" in str(err.value)
+    # values that fail a check of the case as a whole: the command line is named, not a set:
+    with pytest.raises(ConfigError) as err:
+        load_doe(CASES / "kure2021" / "doe.yaml", fixed={"particles.count": 3000})
+    assert "with particles.count=3000 from the command line" in str(err.value)
+    assert "key 'set'" not in str(err.value)
 
 
 def test_a_condition_may_set_a_key_below_a_section(write):

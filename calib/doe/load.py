@@ -211,6 +211,16 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
         )
     if bad is not None:
         return _err(exc.message, raw_set, f"set.{bad}", path, bad)
+    # an error on a key no override names (a deck check the values together fail)
+    given = ", ".join(f"{k}={v!r}" for k, v in cli.items())
+    if cli and not doe_set:
+        return ConfigError(
+            f"{path} with {given} from the command line (--set or --params-from): {exc.message}"
+        )
+    if cli:
+        return _err(
+            f"with the doe's set: and {given} from the command line: {exc.message}", raw_set, "set", path
+        )
     return _err(exc.message, raw_set, "set", path)
 
 

@@ -58,10 +58,13 @@ def store_rows(db: Path, root: Path) -> tuple[list[dict], int]:
     doe_file = _doe_file((st.get_meta("doe") or {}).get("source", ""))
     if doe_file is None:
         return [], 0
-    doe = load_doe(doe_file)
-    does = [doe]
-    if st.get_meta("case"):  # the case as it last ran: with --params-from, --set or --case
-        does.append(dataclasses.replace(doe, case=case_from_dict(st.get_meta("case"), doe.case.source)))
+    try:
+        doe = load_doe(doe_file)
+        does = [doe]
+        if st.get_meta("case"):  # the case as it last ran: with --params-from, --set or --case
+            does.append(dataclasses.replace(doe, case=case_from_dict(st.get_meta("case"), doe.case.source)))
+    except CalibError:  # a doe or recorded case that no longer validates: none of its runs match
+        return [], len(st.records())
     rows, stale = [], 0
     for r in st.records():
         if r.status != RunState.COMPLETED or not r.wall_s:

@@ -17,7 +17,7 @@ import pandas as pd
 from calib import measures, surface
 from calib.config import Case, largest_radius_m
 from calib.contact_law import contact_setup
-from calib.decks import annotate_time_step, deck_timeout_s, fill_deck
+from calib.decks import Deck, annotate_time_step, deck_timeout_s, fill_deck
 from calib.parsers import read_dump
 from calib.runner import Outcome, Status, run_deck
 
@@ -75,10 +75,16 @@ def read_bed(bdir: Path) -> Bed | None:
     )
 
 
+def bed_deck(case: Case) -> tuple[str, Deck]:
+    """The bed of ``case``: its id (its folder under beds/, the fill deck's digest) and
+    its fill deck."""
+    deck = annotate_time_step(fill_deck(case), case)
+    return deck.digest()[:16], deck
+
+
 def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progress | None = None) -> Bed:
     """Pour and settle the bed of ``case`` once; later calls reuse it."""
-    deck = annotate_time_step(fill_deck(case), case)
-    bid = deck.digest()[:16]
+    bid, deck = bed_deck(case)
     bdir = Path(beds_dir) / bid
     done = bdir / BED_RECORD
     with _locked(Path(beds_dir) / f".{bid}.lock"):

@@ -275,22 +275,12 @@ class Campaign:
         """Design, then ask/run/tell until declared or out of budget, then record the
         result (best.yaml, best_case.yaml, the store's meta)."""
         doe = self.doe
-        if doe.design.get("kind") == "none" and doe.optimiser.get("kind") == "none":
-            # a model for `calib diagnose`, not a campaign: say so rather than run nothing
-            raise ConfigError(
-                "design kind 'none' with optimiser kind 'none' runs no simulation; to run the "
-                "case once per condition, write design: {kind: table, table: [{}]}",
-                doe.source,
-                None,
-                "design.kind",
-            )
+        check_campaign(doe)  # a mesh that does not fit fails here, before any budget is spent
         if self.executor is None:
             # every run would error: say so once, before any budget is spent
             from calib.runner import liggghts_executable
 
             liggghts_executable()
-        if not doe.preflighted:
-            preflight_doe(doe)  # a mesh that does not fit fails here, before any budget is spent
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
         opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
@@ -331,14 +321,6 @@ class Campaign:
 
     def _optimiser(self) -> Any:
         doe, cfg = self.doe, self.doe.optimiser
-        if cfg["kind"] == "surrogate":
-            try:
-                SurrogateSettings.from_mapping(cfg.get("settings"))
-            except (KeyError, TypeError, ValueError) as exc:
-                known = ", ".join(SurrogateSettings.__dataclass_fields__)
-                raise ConfigError(
-                    f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
-                ) from None
         opt = make_optimiser(
             cfg["kind"],
             doe.parameters,
@@ -495,6 +477,32 @@ class Campaign:
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
         self.progress.budget = self.store.finished_count() + len(specs)
         return self.run_specs(specs)
+
+
+def check_campaign(doe: Doe) -> None:
+    """The checks a campaign makes before its first simulation that need neither
+    LIGGGHTS nor a store (``calib run`` and ``calib run --dry-run`` alike): it runs
+    something, its optimiser's settings exist, and every deck it needs renders
+    (:func:`calib.simulation.preflight_doe`). Raises ConfigError naming the doe and key."""
+    if doe.design.get("kind") == "none" and doe.optimiser.get("kind") == "none":
+        # a model for `calib diagnose`, not a campaign: say so rather than run nothing
+        raise ConfigError(
+            "design kind 'none' with optimiser kind 'none' runs no simulation; to run the "
+            "case once per condition, write design: {kind: table, table: [{}]}",
+            doe.source,
+            None,
+            "design.kind",
+        )
+    if doe.optimiser["kind"] == "surrogate":
+        try:
+            SurrogateSettings.from_mapping(doe.optimiser.get("settings"))
+        except (KeyError, TypeError, ValueError) as exc:
+            known = ", ".join(SurrogateSettings.__dataclass_fields__)
+            raise ConfigError(
+                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
+            ) from None
+    if not doe.preflighted:
+        preflight_doe(doe)
 
 
 def run_campaign(

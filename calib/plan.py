@@ -1,42 +1,48 @@
 """What a campaign would run and what it would cost, before it starts (``calib run --dry-run``).
 
 An hour-long simulation is a poor way to learn that a campaign needs two days. The plan
-counts the simulations a doe can start (the design, the rest of the budget, the
-validation runs at the chosen point) and prices one run of each condition from its decks
-(steps x particles, :func:`calib.decks.base.estimated_s`) at the cheapest and the dearest
-corner of the parameter box. Where the campaign folder already holds finished runs, the
-estimate is scaled by how long those runs really took against the same estimate: the
-deck estimate assumes an idle core, and the reduced flows' runs, mostly beside another
-job, took 1.4-2.8 times it (``bench/estimate_accuracy.py``). Nothing here runs LIGGGHTS
-or writes a file.
+makes the campaign's own checks (:func:`calib.campaign.check_campaign`), then counts the
+simulations a doe can still start: the design's runs whose keys the store lacks, the rest
+of the budget for the search and its verification seeds, and the validation runs at the
+chosen point. It prices each from its decks (steps x particles,
+:func:`calib.decks.base.estimated_s`): a design or validation run at its own point, a
+search run at the cheapest and the dearest corner of the parameter box, and each bed
+still to pour. Where the folder's store holds finished runs, the prices are scaled by
+what those runs took against the same estimate: the estimate assumes an idle core, and
+the reduced flows' runs, mostly beside another job, took 1.4-3.1 times it
+(``bench/estimate_accuracy.py``). Only stored runs whose key the doe still makes count as
+done (another case, LIGGGHTS build or calib version reruns). Nothing is run or written.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import statistics
-from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import BED_RECORD
+from calib.beds import BED_RECORD, bed_deck, compatible_bed_case
+from calib.campaign import check_campaign
 from calib.decks.base import estimated_s
 from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CalibError
-from calib.simulation import case_decks, preflight_doe, relative_cost
-from calib.space import SEARCH_SEED0, point_key, point_text
-from calib.store import RunRecord, RunState, Store
+from calib.runner import Status
+from calib.simulation import case_decks, relative_cost
+from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
+from calib.store import RunRecord, RunState, Store, run_key
 
-#: decks whose estimate counts once per campaign, not once per run (a bin's bed)
+#: decks priced once per bed, not once per run
 SHARED_DECKS = ("bed fill",)
 
 
 @dataclass(frozen=True)
 class RunCost:
-    """One condition's run priced at the box's cheapest and dearest corner (minutes of
-    one core, by the deck estimate, before any scaling)."""
+    """One condition's run priced at two points (minutes of one core, by the deck
+    estimate, before any scaling): the box's cheapest and dearest corner, or twice the
+    chosen point."""
 
     condition: str
     low_min: float
@@ -48,170 +54,229 @@ class RunCost:
 @dataclass(frozen=True)
 class CampaignPlan:
     """What :func:`campaign_plan` found. Run counts are simulations; times are minutes of
-    one core."""
+    one core by the deck estimate, unscaled (:attr:`left_min` scales them)."""
 
     name: str
     source: Path
-    design_runs: int  # the design's points x conditions x replicates (as the budget holds)
     budget: int  # design, search and verification seeds together
-    validation_runs: int  # at the chosen point, after the budget
-    fitting: tuple[RunCost, ...]  # the fitting conditions over the box
-    validation: tuple[RunCost, ...]  # every condition, over the box or at the chosen point
-    bed_min: float | None  # one bed's deck estimate (None: the test pours no bed)
-    stored: int  # finished runs already in the store, validation ones included
-    stored_validation: int
-    scale: float | None  # median of (wall time / deck estimate) over the stored runs
-    scale_range: tuple[float, float] | None
+    design_runs: int  # the design's points x conditions x replicates (as the budget holds)
+    searches: bool  # the optimiser asks after the design
+    validation_runs: int  # every condition at the chosen point, after the budget
+    fitting: tuple[RunCost, ...]  # a search run of each fitting condition, over the box
+    validation: tuple[RunCost, ...]  # a validation run of each condition
+    stored: int  # finished rows in the store
+    reusable: int  # of them, the ones whose key this doe still makes
+    reusable_validation: int
+    declared: bool  # the store's search has declared: no search run is left
+    design_left: int  # design runs whose keys the store lacks
+    design_left_min: float  # their estimates, each at its own point
+    validation_left: int
+    beds_left: int  # beds still to pour for the runs left
+    beds_left_min: float  # their estimates
+    scale: float | None = None  # median of (wall time / deck estimate) over the stored runs
+    scale_range: tuple[float, float] | None = None
     scale_runs: int = 0
-    beds_left: int = 0  # beds still to pour: one per seed, less those made
-    design_left: int = 0  # design runs not yet in the store
-    design_left_min: float = 0.0  # their deck estimates, each at its own point
+
+    @property
+    def budget_left(self) -> int:
+        """Runs of the budget not yet in the store (the replay re-asks the stored ones)."""
+        return max(0, self.budget - (self.reusable - self.reusable_validation))
 
     @property
     def search_left(self) -> int:
-        """Search and verification runs the budget still holds."""
-        return max(0, self.budget_left - self.design_left)
+        """Search and verification runs the budget still holds, in whole seeds (each
+        seed runs every fitting condition)."""
+        if not self.searches or self.declared:
+            return 0
+        n = max(0, self.budget_left - self.design_left)
+        return n - n % max(1, len(self.fitting))
 
     @property
     def left_min(self) -> tuple[float, float]:
         """What is left to run, in minutes of one core, scaled by :attr:`scale`: every
         search run at the box's cheapest corner, and at its dearest."""
         k = self.scale or 1.0
-        lo = self.design_left_min + self.search_left * min((c.low_min for c in self.fitting), default=0)
-        hi = self.design_left_min + self.search_left * max((c.high_min for c in self.fitting), default=0)
-        if self.validation_runs and self.validation:
-            # validation_runs / len(validation) seeds of each condition, less the share stored
-            seeds = self.validation_left / len(self.validation)
-            lo += seeds * sum(c.low_min for c in self.validation)
-            hi += seeds * sum(c.high_min for c in self.validation)
-        beds = self.beds_left * (self.bed_min or 0.0)
-        return (lo + beds) * k, (hi + beds) * k
+        per_seed_lo = sum(c.low_min for c in self.fitting)
+        per_seed_hi = sum(c.high_min for c in self.fitting)
+        seeds = self.search_left / max(1, len(self.fitting))
+        lo = self.design_left_min + seeds * per_seed_lo
+        hi = self.design_left_min + seeds * per_seed_hi
+        if self.validation_left and self.validation:
+            share = self.validation_left / self.validation_runs  # of every condition's seeds
+            per_round_lo = sum(c.low_min for c in self.validation)
+            per_round_hi = sum(c.high_min for c in self.validation)
+            rounds = self.validation_runs / len(self.validation)
+            lo += share * rounds * per_round_lo
+            hi += share * rounds * per_round_hi
+        return (lo + self.beds_left_min) * k, (hi + self.beds_left_min) * k
 
     @property
-    def budget_left(self) -> int:
-        return max(0, self.budget - (self.stored - self.stored_validation))
-
-    @property
-    def validation_left(self) -> int:
-        return max(0, self.validation_runs - self.stored_validation)
+    def runs_left(self) -> int:
+        return self.design_left + self.search_left + self.validation_left
 
 
 def _corners(doe: Doe) -> list[dict[str, Any]]:
     """The corners of the parameter box (a discrete parameter's first and last level)."""
-    ends = []
-    for p in doe.parameters:
-        ends.append((p.levels[0], p.levels[-1]) if p.discrete else tuple(p.bounds))
+    ends = [(p.levels[0], p.levels[-1]) if p.discrete else tuple(p.bounds) for p in doe.parameters]
     return [dict(zip([p.name for p in doe.parameters], c, strict=True)) for c in itertools.product(*ends)]
 
 
+def _mid(doe: Doe) -> dict[str, Any]:
+    return {p.name: p.from_unit(0.5) for p in doe.parameters}
+
+
 def run_estimate_min(doe: Doe, condition: str, point: dict[str, Any]) -> float:
-    """Deck estimate (min, one core) of one run of ``condition`` at ``point``, shared decks
+    """Deck estimate (min, one core) of one run of ``condition`` at ``point``, its bed
     left out."""
     case = doe.case_for(condition, point, SEARCH_SEED0)
     return sum(estimated_s(d) for label, d in case_decks(case) if label not in SHARED_DECKS) / 60
 
 
-def _run_cost(doe: Doe, condition: str, corners: list[dict[str, Any]]) -> RunCost:
+def _run_cost(doe: Doe, condition: str, points: list[dict[str, Any]]) -> RunCost:
     # the time step and particle count decide the cost; render only the two extreme decks
-    by_cost = sorted(corners, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
+    by_cost = sorted(points, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
     lo, hi = by_cost[0], by_cost[-1]
     return RunCost(
         condition, run_estimate_min(doe, condition, lo), run_estimate_min(doe, condition, hi), lo, hi
     )
 
 
-def _bed_min(doe: Doe) -> float | None:
+def _key(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> str:
+    return run_key(doe.case_for(condition, point, seed))
+
+
+def _reusable(doe: Doe, recs: list[RunRecord], retry_timeouts: bool) -> list[RunRecord]:
+    """The finished rows a campaign of ``doe`` would reuse: those whose key it still
+    makes (with ``retry_timeouts``, not those that failed on their timeout)."""
+    conds = doe.all_conditions()
+    out = []
+    for r in recs:
+        if r.condition not in conds:
+            continue
+        if retry_timeouts and r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value:
+            continue
+        try:
+            if _key(doe, r.condition, dict(r.params), r.replicate) == r.key:
+                out.append(r)
+        except (CalibError, KeyError, ValueError):  # a row of another parameter set
+            continue
+    return out
+
+
+def _design_runs(doe: Doe) -> list[tuple[dict[str, Any], str, int]]:
+    """(point, condition, seed) of each design run the budget holds, with the seeds the
+    campaign gives them (a repeated point gets fresh ones)."""
+    d = doe.design
+    points = make_design(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"], d["seed"])
+    reps = doe.optimiser["replicates"]
+    per_point = len(doe.conditions) * reps
+    seed_next: dict[str, int] = {}
+    runs = []
+    for pt in points[: doe.budget // per_point if per_point else 0]:
+        first = seed_next.get(point_key(pt), SEARCH_SEED0)
+        seed_next[point_key(pt)] = first + reps
+        runs += [(pt, c, s) for s in range(first, first + reps) for c in doe.conditions]
+    return runs
+
+
+def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], out: Path | None) -> tuple[int, float]:
+    """How many beds ``runs`` (point, condition, seed) need that ``out`` has not made,
+    and their estimate (min): a bed per seed and bed-level condition."""
     if doe.case.test == "angle_of_repose":
-        return None
-    cond = next(iter(doe.conditions))
-    decks = dict(case_decks(doe.case_for(cond, {}, SEARCH_SEED0)))
-    return estimated_s(decks["bed fill"]) / 60 if "bed fill" in decks else None
-
-
-def _beds_left(doe: Doe, out: Path | None, search: bool, validation: bool) -> int:
-    """Beds still to pour: a bin's bed is poured once per seed (the design's and search's,
-    each verification seed, each validation seed), less those the folder has made. An
-    estimate: a run that switches a contact model the bed lacks pours one more."""
-    seeds = doe.optimiser["replicates"]
-    seeds += doe.optimiser["verify_replicates"] if search and doe.optimiser["kind"] == "surrogate" else 0
-    seeds += doe.validation_replicates if validation else 0
-    made = len(list((out / "beds").glob(f"*/{BED_RECORD}"))) if out is not None else 0
-    return max(0, seeds - made)
+        return 0, 0.0
+    beds: dict[str, float] = {}
+    for pt, c, seed in runs:
+        case = doe.case_for(c, pt, seed)
+        bid, deck = bed_deck(compatible_bed_case(case, doe.bed_case_for(c, seed, pt)))
+        if bid not in beds and not (out is not None and (out / "beds" / bid / BED_RECORD).is_file()):
+            beds[bid] = estimated_s(deck) / 60
+    return len(beds), sum(beds.values())
 
 
 def _scale_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
-    """(wall time / deck estimate) of each completed stored run the doe can price."""
+    """(wall time / deck estimate) of each completed run in ``recs``."""
     ratios = []
-    conds = doe.all_conditions()
     for r in recs:
-        if r.status != RunState.COMPLETED or not r.wall_s or r.condition not in conds:
-            continue
-        try:
+        if r.status == RunState.COMPLETED and r.wall_s:
             est = run_estimate_min(doe, r.condition, dict(r.params)) * 60
-        except (CalibError, KeyError, ValueError):  # a run of an older case or parameter set
-            continue
-        if est > 0:
-            ratios.append(r.wall_s / est)
+            if est > 0:
+                ratios.append(r.wall_s / est)
     return ratios
 
 
-def _design_left(doe: Doe, points: list[dict[str, Any]], recs: list[RunRecord]) -> list[tuple[dict, str]]:
-    """(point, condition) of each design run the store has not finished, replicates
-    repeated."""
-    done = Counter((point_key(r.params), r.condition) for r in recs if r.phase == "design")
-    left = []
-    for pt in points:
-        for c in doe.conditions:
-            left += [(pt, c)] * max(0, doe.optimiser["replicates"] - done[(point_key(pt), c)])
-    return left
-
-
-def campaign_plan(doe: Doe, out: Path | None = None) -> CampaignPlan:
-    """The simulations ``doe`` can start and their cost by deck estimate; with ``out``
-    (a campaign folder), less what its store has finished, and scaled by what those runs
-    took. Runs the campaign's own checks first (:func:`calib.simulation.preflight_doe`),
-    so a doe that would fail before its first simulation fails here too."""
-    if not doe.preflighted:
-        preflight_doe(doe)
+def campaign_plan(doe: Doe, out: Path | None = None, retry_timeouts: bool = False) -> CampaignPlan:
+    """The simulations ``doe`` can still start and their cost by deck estimate; with
+    ``out`` (a campaign folder), less the runs its store would reuse, and scaled by what
+    they took. Raises ConfigError where ``calib run`` would stop before its first
+    simulation."""
+    check_campaign(doe)
     recs: list[RunRecord] = []
-    chosen = None
+    declared = None
     db = Path(out) / "campaign.sqlite" if out is not None else None
     if db is not None and db.is_file():
         st = Store(db, readonly=True)
         recs = st.records()
-        chosen = (st.get_meta("declared") or {}).get("point") or st.get_meta("best_point")
-    d = doe.design
-    points = make_design(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"], d["seed"])
-    per_point = len(doe.conditions) * doe.optimiser["replicates"]
-    design_runs = min(len(points) * per_point, doe.budget // per_point * per_point)
-    design_left = _design_left(doe, points[: design_runs // per_point], recs)
+        declared = (st.get_meta("declared") or {}).get("point")
+    reusable = _reusable(doe, recs, retry_timeouts)
+    done = {r.key for r in reusable}
+    design = _design_runs(doe)
+    design_left = [(pt, c, s) for pt, c, s in design if _key(doe, c, pt, s) not in done]
+    names = {p.name for p in doe.parameters}
+    chosen = declared if declared is not None and set(declared) == names else None
+    vconds = (*doe.conditions, *doe.validation_conditions)
+    has_validation = bool(doe.validation_conditions or doe.validation_targets)
+    vseeds = range(VALIDATION_SEED0, VALIDATION_SEED0 + doe.validation_replicates) if has_validation else ()
+    if chosen is not None:
+        validation_left = [
+            (chosen, c, s) for s in vseeds for c in vconds if _key(doe, c, chosen, s) not in done
+        ]
+    else:  # the point is not chosen yet: the stored validation runs are of another
+        stored_val = sum(r.phase == "validate" for r in reusable)
+        validation_left = [(_mid(doe), c, s) for s in vseeds for c in vconds][stored_val:]
     corners = _corners(doe) or [{}]
     fitting = tuple(_run_cost(doe, c, corners) for c in doe.conditions)
-    # the validation runs every condition at the chosen point: priced there once it is known
-    if chosen is None or set(chosen) != {p.name for p in doe.parameters}:
-        chosen = None
-    vconds = (*doe.conditions, *doe.validation_conditions)
     validation = tuple(_run_cost(doe, c, [chosen] if chosen else corners) for c in vconds)
-    has_validation = bool(doe.validation_conditions or doe.validation_targets)
-    bed_min = _bed_min(doe)
-    ratios = _scale_ratios(doe, recs)
-    return CampaignPlan(
+    searches = doe.optimiser["kind"] != "none" and doe.budget > len(design)
+    plan = CampaignPlan(
         name=doe.name,
         source=doe.source,
-        design_runs=design_runs,
         budget=doe.budget,
-        validation_runs=len(vconds) * doe.validation_replicates if has_validation else 0,
+        design_runs=len(design),
+        searches=searches,
+        validation_runs=len(vconds) * len(vseeds),
         fitting=fitting,
         validation=validation,
-        bed_min=bed_min,
-        beds_left=_beds_left(doe, out, doe.budget > design_runs, has_validation) if bed_min else 0,
         stored=len(recs),
-        stored_validation=sum(1 for r in recs if r.phase == "validate"),
+        reusable=len(reusable),
+        reusable_validation=sum(r.phase == "validate" for r in reusable),
+        declared=declared is not None,
+        design_left=len(design_left),
+        design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c, _ in design_left),
+        validation_left=len(validation_left),
+        beds_left=0,
+        beds_left_min=0.0,
+    )
+    # the beds of the runs left: the design's, a search seed and the verification's at
+    # the box's middle, the validation's
+    left = list(design_left) + list(validation_left)
+    if plan.search_left:
+        mid = _mid(doe)
+        left += [(mid, c, SEARCH_SEED0) for c in doe.conditions]
+        if doe.optimiser["kind"] == "surrogate":
+            left += [
+                (mid, c, VERIFY_SEED0 + i)
+                for i in range(doe.optimiser["verify_replicates"])
+                for c in doe.conditions
+            ]
+    n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
+    ratios = _scale_ratios(doe, reusable)
+    return dataclasses.replace(
+        plan,
+        beds_left=n_beds,
+        beds_left_min=beds_min,
         scale=statistics.median(ratios) if ratios else None,
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
-        design_left=len(design_left),
-        design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c in design_left),
     )
 
 
@@ -227,7 +292,7 @@ def _hours_span(lo: float, hi: float) -> str:
 
 def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, float, float, str]]:
     """(condition names, low min, high min, where) with the conditions of equal cost and
-    corners on one line."""
+    points on one line."""
     groups: dict[tuple, list[str]] = {}
     for c in costs:
         lo, hi = round(c.low_min * scale, 1), round(c.high_min * scale, 1)
@@ -243,14 +308,21 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
     scale = p.scale or 1.0
     lines = [f"plan of {p.name} ({p.source}): no error found before LIGGGHTS; nothing was run"]
     runs = f"  simulations: up to {p.budget} in the budget ({p.design_runs} of them the design"
-    search = p.budget > p.design_runs
-    runs += ", then the search and its verification seeds)" if search else ")"
+    runs += ", then the search and its verification seeds)" if p.searches else ")"
     if p.validation_runs:
         runs += f", then {p.validation_runs} validation runs at the chosen point"
     lines.append(runs)
     if p.stored:
-        val = f" and {p.validation_left} validation runs" if p.validation_runs else ""
-        lines.append(f"  the store holds {p.stored} finished: {p.budget_left} of the budget{val} left")
+        stale = p.stored - p.reusable
+        other = (
+            f" ({stale} of them ran another case, LIGGGHTS build or calib version: not reused)"
+            if stale
+            else ""
+        )
+        left = f"{p.design_left} design, {p.search_left} search and verification"
+        left += f", {p.validation_left} validation" if p.validation_runs else ""
+        decl = "; the search has declared" if p.declared else ""
+        lines.append(f"  the store holds {p.stored} finished runs{other}{decl}; left to run: {left}")
     if p.scale is not None and p.scale_range is not None:
         lines.append(
             f"  its {p.scale_runs} completed runs took {p.scale_range[0]:.1f}-{p.scale_range[1]:.1f} "
@@ -259,29 +331,32 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
     else:
         lines.append(
             "  times are deck estimates (steps x particles at an idle core's rate); the reduced "
-            "flows' runs here took 1.4-2.8 times them (docs/benchmarks.md)"
+            "flows' runs here took 1.4-3.1 times them (docs/benchmarks.md)"
         )
-    for names, lo, hi, where in _cost_lines(p.fitting, scale):
-        lines.append(f"  one run of {names}: {_span(lo, hi)}{where}")
-    if p.validation_runs:
+    if p.search_left:
+        lines += [
+            f"  one search run of {names}: {_span(lo, hi)}{where}"
+            for names, lo, hi, where in _cost_lines(p.fitting, scale)
+        ]
+    if p.design_left:
+        lines.append(f"  the {p.design_left} design runs left: {p.design_left_min * scale:.0f} min")
+    if p.validation_left:
         lines += [
             f"  one validation run of {names}: {_span(lo, hi)}{where}"
             for names, lo, hi, where in _cost_lines(p.validation, scale)
         ]
-    if p.bed_min is not None and p.beds_left:
+    if p.beds_left:
         lines.append(
-            f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, about "
-            f"{p.bed_min * scale:.0f} min each"
+            f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, "
+            f"about {p.beds_left_min * scale:.0f} min in all"
         )
-    total_lo, total_hi = p.left_min
-    left_txt = "left " if p.stored else ""
-    both = jobs > 1 and total_hi > 0
-    if total_hi <= 0:
+    if not p.runs_left:
         lines.append("  nothing is left to run")
         return "\n".join(lines)
+    lo, hi = p.left_min
+    both = f", about {_hours_span(lo / jobs, hi / jobs)} with {jobs} at a time" if jobs > 1 else ""
+    early = "; a search that declares early uses less" if p.search_left else ""
     lines.append(
-        f"  all of it {left_txt}(at most): {_hours_span(total_lo, total_hi)} of one core"
-        + (f", about {_hours_span(total_lo / jobs, total_hi / jobs)} with {jobs} at a time" if both else "")
-        + ("; a search that declares early uses less" if p.search_left else "")
+        f"  all of it {'left ' if p.stored else ''}(at most): {_hours_span(lo, hi)} of one core{both}{early}"
     )
     return "\n".join(lines)

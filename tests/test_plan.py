@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 
 from calib.cli import app
 from calib.doe import load_doe
-from calib.plan import campaign_plan, format_plan, run_estimate_min
+from calib.plan import _key, campaign_plan, format_plan, run_estimate_min
 from calib.resources import cases_dir
 from calib.store import Store
 
@@ -16,42 +16,66 @@ def _smoke():
     return load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
 
 
+def _store_run(st: Store, doe, key: str, point: dict, phase: str, seed: int, wall_s: float) -> None:
+    st.claim(key, trial=0, phase=phase, condition="fast_lift", replicate=seed, params=point, run_dir="r")
+    st.finish(key, "completed", {"angle_deg": 26.0}, "", wall_s, wall_s)
+
+
 def test_a_fresh_plan_counts_the_budget_and_prices_the_box_from_its_decks():
     doe = _smoke()
     p = campaign_plan(doe)
-    assert p.design_runs == 4 and p.budget == 16 and p.validation_runs == 0 and p.stored == 0
+    assert (p.design_runs, p.budget, p.validation_runs, p.stored) == (4, 16, 0, 0)
+    assert p.design_left == 4 and p.search_left == 12 and p.runs_left == 16
     (c,) = p.fitting
     # the dearest corner's deck is never cheaper than the cheapest one's
     assert 0 < c.low_min <= c.high_min
     assert c.low_min == pytest.approx(run_estimate_min(doe, "fast_lift", c.low_point))
+    lo, hi = p.left_min
+    assert lo == pytest.approx(p.design_left_min + 12 * c.low_min)
+    assert hi == pytest.approx(p.design_left_min + 12 * c.high_min)
     text = format_plan(p, jobs=2)
     assert "up to 16 in the budget (4 of them the design" in text
     assert "times are deck estimates" in text and "nothing was run" in text
 
 
-def test_a_stored_campaign_scales_the_estimate_by_what_its_runs_took(tmp_path):
+def test_stored_runs_count_only_where_their_key_still_matches_and_scale_the_estimate(tmp_path):
     doe = _smoke()
     st = Store(tmp_path / "campaign.sqlite")
     point = {"mu_r": 0.3}
     est_s = run_estimate_min(doe, "fast_lift", point) * 60
-    for i, factor in enumerate((1.5, 2.0, 2.5)):
-        st.claim(
-            f"k{i}", trial=i, phase="design", condition="fast_lift", replicate=1, params=point, run_dir="r"
-        )
-        st.finish(f"k{i}", "completed", {"angle_deg": 26.0}, "", factor * est_s, factor * est_s)
+    for seed, factor in ((1, 1.5), (2, 2.0), (3, 2.5)):
+        _store_run(st, doe, _key(doe, "fast_lift", point, seed), point, "search", seed, factor * est_s)
+    _store_run(st, doe, "another-build", point, "search", 4, 60.0)  # a key the doe no longer makes
     p = campaign_plan(doe, tmp_path)
-    assert p.stored == 3 and p.budget_left == 13
-    # the stored runs are not design points: all 4 design runs are left, priced at their
-    # own points, and the other 9 of the budget over the box
+    assert (p.stored, p.reusable) == (4, 3)
+    # the 4 design runs are not in the store; 16 - 3 stored - 4 design = 9 search runs
     assert p.design_left == 4 and p.search_left == 9
+    assert p.scale == pytest.approx(2.0) and p.scale_range == pytest.approx((1.5, 2.5))
     lo, hi = p.left_min
     (c,) = p.fitting
     assert lo == pytest.approx(2.0 * (p.design_left_min + 9 * c.low_min))
-    assert hi == pytest.approx(2.0 * (p.design_left_min + 9 * c.high_min))
-    assert p.scale == pytest.approx(2.0) and p.scale_range == pytest.approx((1.5, 2.5))
     text = format_plan(p, jobs=1)
-    assert "the store holds 3 finished: 13 of the budget left" in text
+    assert "4 finished runs (1 of them ran another case" in text
+    assert "left to run: 4 design, 9 search and verification" in text
     assert "took 1.5-2.5 times their deck estimate (median 2.0)" in text
+
+
+def test_a_declared_search_or_an_optimiser_that_does_not_ask_leaves_no_search(tmp_path):
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("declared", {"point": {"mu_r": 0.3}, "runs_used": 10})
+    assert campaign_plan(doe, tmp_path).search_left == 0
+    doe.optimiser = {**doe.optimiser, "kind": "none"}
+    p = campaign_plan(doe)
+    assert not p.searches and p.search_left == 0 and p.runs_left == 4
+
+
+def test_a_repeated_design_point_gets_fresh_seeds(tmp_path):
+    doe = _smoke()
+    doe.design = {**doe.design, "kind": "table", "table": [{"mu_r": 0.2}, {"mu_r": 0.2}]}
+    st = Store(tmp_path / "campaign.sqlite")
+    _store_run(st, doe, _key(doe, "fast_lift", {"mu_r": 0.2}, 1), {"mu_r": 0.2}, "design", 1, 60.0)
+    assert campaign_plan(doe, tmp_path).design_left == 1  # seed 2 of the repeat is left
 
 
 def test_dry_run_checks_the_doe_and_runs_nothing(tmp_path):
@@ -62,3 +86,13 @@ def test_dry_run_checks_the_doe_and_runs_nothing(tmp_path):
     assert not out.exists()  # no store, no run folder
     bad = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--dry-run", "--set", "particles.count=0"])
     assert bad.exit_code == 2 and "particles.count=0, given on the command line" in bad.output
+    # what `calib run` refuses before its first simulation, the dry run refuses too
+    text = (cases_dir() / "smoke" / "doe_aor.yaml").read_text()
+    doe = tmp_path / "doe.yaml"
+    doe.write_text(
+        text.replace("case: aor.yaml", f"case: {cases_dir() / 'smoke' / 'aor.yaml'}").replace(
+            "  seed: 0\nbudget", "  seed: 0\n  settings: {no_such_setting: 1}\nbudget"
+        )
+    )
+    typo = CliRunner().invoke(app, ["run", str(doe), "--dry-run"])
+    assert typo.exit_code == 2 and "no_such_setting" in typo.output, typo.output

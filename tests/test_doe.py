@@ -141,3 +141,22 @@ def test_bad_doe(write, what, old, new, line, key, words):
     assert e.key == key, str(e)
     assert e.line == line, str(e)
     assert words in str(e)
+
+
+@pytest.mark.parametrize(
+    "paper, recordings",
+    [
+        ("kure2021", "recordings_table4.csv"),
+        ("katinas2025", "recordings_table3.csv"),
+        ("ucgul2020", "recordings_tests.csv"),
+    ],
+)
+def test_each_papers_diagnosis_doe_reads_its_recordings(paper, recordings):
+    """The shipped `calib diagnose` inputs load together: every recorded condition is one
+    of the doe's, every observable a measure of its test."""
+    from calib.diagnosis.recordings import load_recordings
+
+    doe = load_doe(CASES / paper / "doe_diagnose.yaml")
+    rec = load_recordings(CASES / paper / recordings, doe)
+    assert rec.shape == "scalar" and "draught_N" in rec.observables
+    assert {c for c, _, _ in rec.table.summary} <= set(doe.conditions)

@@ -230,7 +230,7 @@ def campaign_plan(doe: Doe, out: Path | None = None, retry_timeouts: bool = Fals
         validation_left = [
             (chosen, c, s) for s in vseeds for c in vconds if _key(doe, c, chosen, s) not in done
         ]
-    else:  # the point is not chosen yet: the stored validation runs are of another
+    else:  # no point declared: count the stored validation runs (of the best point) as done
         stored_val = sum(r.phase == "validate" for r in reusable)
         validation_left = [(_mid(doe), c, s) for s in vseeds for c in vconds][stored_val:]
     corners = _corners(doe) or [{}]

@@ -152,11 +152,14 @@ def test_bad_doe(write, what, old, new, line, key, words):
     ],
 )
 def test_each_papers_diagnosis_doe_reads_its_recordings(paper, recordings):
-    """The shipped `calib diagnose` inputs load together: every recorded condition is one
-    of the doe's, every observable a measure of its test."""
+    """The shipped `calib diagnose` inputs load together: every condition's decks render,
+    every recorded condition is one of the doe's, every observable a measure of its test."""
     from calib.diagnosis.recordings import load_recordings
 
+    from calib.simulation import preflight_doe
+
     doe = load_doe(CASES / paper / "doe_diagnose.yaml")
+    preflight_doe(doe)  # every condition's decks render and its tool fits the bin
     rec = load_recordings(CASES / paper / recordings, doe)
     assert rec.shape == "scalar" and "draught_N" in rec.observables
     assert {c for c, _, _ in rec.table.summary} <= set(doe.conditions)

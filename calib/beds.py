@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import shutil
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -35,6 +36,15 @@ def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
 def _record(bdir: Path) -> dict | None:
     path = bdir / BED_RECORD
     return json.loads(path.read_text()) if path.is_file() else None
+
+
+def copy_bed_records(src: Path, dst: Path) -> None:
+    """Each bed's record (``src/<id>/bed.json``: its surface, packing and wall time) into
+    ``dst``, without its restart file and dumps."""
+    for rec in sorted(Path(src).glob(f"*/{BED_RECORD}")):
+        out = Path(dst) / rec.parent.name / rec.name
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(rec, out)
 
 
 @contextmanager

@@ -98,6 +98,17 @@ def stated_case(case: Case) -> dict:
     return stated
 
 
+def copy_store(src: Path, dst: Path) -> None:
+    """A consistent copy of a live SQLite store (its WAL included), as one self-contained
+    file: what is published under results/, or a scratch copy to replay."""
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    dst.unlink(missing_ok=True)
+    with sqlite3.connect(src) as a, sqlite3.connect(dst) as b:
+        a.backup(b)
+    with sqlite3.connect(dst) as b:
+        b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
+
+
 def run_key(case: Case) -> str:
     """The identity of a run: sha256 of everything that decides its result: the case's
     values that differ from the defaults, the rendered decks and meshes (a template or STL

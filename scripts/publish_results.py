@@ -13,11 +13,12 @@ comparison.json and the PNGs (``calib paper``). A campaign that has not run is s
 from __future__ import annotations
 
 import argparse
-import shutil
-import sqlite3
 import subprocess
 import sys
 from pathlib import Path
+
+from calib.beds import copy_bed_records
+from calib.store import copy_store
 
 # the campaign folders of each flow, in the order `calib paper` takes them
 CAMPAIGNS = {
@@ -25,25 +26,6 @@ CAMPAIGNS = {
     "katinas2025": ["katinas2025_aor", "katinas2025_sandbin", "katinas2025_aor_check"],
     "ucgul2020": ["ucgul2020", "ucgul2020_body"],
 }
-
-
-def copy_store(src: Path, dst: Path) -> None:
-    """A consistent copy of a live SQLite store (its WAL included)."""
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    dst.unlink(missing_ok=True)
-    with sqlite3.connect(src) as a, sqlite3.connect(dst) as b:
-        a.backup(b)
-    with sqlite3.connect(dst) as b:
-        b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
-
-
-def copy_bed_records(src: Path, dst: Path) -> None:
-    """Each bed's record (beds/<id>/bed.json: its surface, packing and wall time), without
-    its restart file and dumps, so a comparison counts the time the beds took."""
-    for rec in sorted(src.glob("*/bed.json")):
-        out = dst / rec.parent.name / rec.name
-        out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(rec, out)
 
 
 def main() -> int:

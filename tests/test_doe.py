@@ -155,7 +155,6 @@ def test_each_papers_diagnosis_doe_reads_its_recordings(paper, recordings):
     """The shipped `calib diagnose` inputs load together: every condition's decks render,
     every recorded condition is one of the doe's, every observable a measure of its test."""
     from calib.diagnosis.recordings import load_recordings
-
     from calib.simulation import preflight_doe
 
     doe = load_doe(CASES / paper / "doe_diagnose.yaml")

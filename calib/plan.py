@@ -19,23 +19,27 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import statistics
+import tempfile
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import BED_RECORD, bed_deck, compatible_bed_case
-from calib.campaign import check_campaign
+from calib.beds import BED_RECORD, bed_deck, compatible_bed_case, copy_bed_records
+from calib.campaign import Campaign, check_campaign
 from calib.decks.base import estimated_s
 from calib.designs import make_design
 from calib.doe import Doe
-from calib.errors import CalibError
+from calib.errors import CalibError, CampaignStopped
+from calib.executors import NOT_STARTED
 from calib.runner import Status
 from calib.simulation import case_decks, relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
-from calib.store import RunRecord, RunState, Store, run_key
+from calib.store import RunRecord, RunState, Store, copy_store, run_key
 
 #: decks priced once per bed, not once per run
 SHARED_DECKS = ("bed fill",)
+NEXT_SHOWN = 3  # next runs the dry run lists
 
 
 @dataclass(frozen=True)
@@ -76,6 +80,7 @@ class CampaignPlan:
     scale: float | None = None  # median of (wall time / deck estimate) over the stored runs
     scale_range: tuple[float, float] | None = None
     scale_runs: int = 0
+    next: tuple[NextRun, ...] = ()  # what a resumed campaign starts first (next_runs)
 
     @property
     def budget_left(self) -> int:
@@ -204,11 +209,78 @@ def _scale_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
     return ratios
 
 
-def campaign_plan(doe: Doe, out: Path | None = None, retry_timeouts: bool = False) -> CampaignPlan:
+class _NotStarted:
+    """An executor that starts nothing: each job answers as if a stop request came first,
+    so its row stays claimed and the campaign stops."""
+
+    def submit(self, fn: Any, *args: Any, **kwargs: Any) -> Future:
+        f: Future = Future()
+        f.set_result({"status": NOT_STARTED})
+        return f
+
+    def as_completed(self, futures: list[Future]) -> Any:
+        return iter(list(futures))
+
+    def shutdown(self) -> None:
+        pass
+
+
+@dataclass(frozen=True)
+class NextRun:
+    """A run the campaign would start next: its phase, condition, seed and point."""
+
+    phase: str
+    condition: str
+    replicate: int
+    point: dict[str, Any]
+    running: bool = False  # the real store holds it as running (a live campaign's, or a killed one's)
+
+
+def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool = False) -> list[NextRun]:
+    """What ``calib run doe --out out --jobs jobs`` would start first, found by replaying
+    the campaign on a scratch copy of its store (and its beds' records) with an executor
+    that starts nothing: the stored runs are reused as on a resume, and the first batch
+    of new ones is claimed and left. The real store is only read. Asks depend on
+    ``jobs`` (a batch holds that many points), so give the one the campaign runs with."""
+    with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
+        scratch = Path(tmp)
+        if (Path(out) / "campaign.sqlite").is_file():
+            copy_store(Path(out) / "campaign.sqlite", scratch / "campaign.sqlite")
+            if retry_timeouts:
+                Store(scratch / "campaign.sqlite").retry_timeouts()
+        copy_bed_records(Path(out) / "beds", scratch / "beds")
+        camp = Campaign(
+            dataclasses.replace(doe, preflighted=True), scratch, jobs=jobs, quiet=True, executor=_NotStarted()
+        )
+        try:
+            camp.run()
+        except CampaignStopped:
+            pass
+        real = Path(out) / "campaign.sqlite"
+        running = (
+            {
+                r.key
+                for r in Store(real, readonly=True).records(finished_only=False)
+                if r.status == RunState.RUNNING
+            }
+            if real.is_file()
+            else set()
+        )
+        return [
+            NextRun(r.phase, r.condition, r.replicate, dict(r.params), r.key in running)
+            for r in camp.store.records(finished_only=False)
+            if r.status == RunState.PENDING
+        ]
+
+
+def campaign_plan(
+    doe: Doe, out: Path | None = None, retry_timeouts: bool = False, jobs: int | None = None
+) -> CampaignPlan:
     """The simulations ``doe`` can still start and their cost by deck estimate; with
     ``out`` (a campaign folder), less the runs its store would reuse, and scaled by what
-    they took. Raises ConfigError where ``calib run`` would stop before its first
-    simulation."""
+    they took, and with the first runs a resume would start (:func:`next_runs`, with
+    ``jobs`` at once). Raises ConfigError where ``calib run`` would stop before its
+    first simulation."""
     check_campaign(doe)
     recs: list[RunRecord] = []
     declared = None
@@ -277,6 +349,9 @@ def campaign_plan(doe: Doe, out: Path | None = None, retry_timeouts: bool = Fals
         scale=statistics.median(ratios) if ratios else None,
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
+        next=tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
+        if db is not None and db.is_file()
+        else (),
     )
 
 
@@ -350,6 +425,12 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
             f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, "
             f"about {p.beds_left_min * scale:.0f} min in all"
         )
+    for r in p.next[:NEXT_SHOWN]:
+        at = f" at {point_text(r.point)}" if r.point else ""
+        what = "next (the store holds it as running)" if r.running else "next to start"
+        lines.append(f"  {what}: {r.phase} run of {r.condition}, seed {r.replicate}{at}")
+    if len(p.next) > NEXT_SHOWN:
+        lines.append(f"  and {len(p.next) - NEXT_SHOWN} more in the same batch")
     if not p.runs_left:
         lines.append("  nothing is left to run")
         return "\n".join(lines)

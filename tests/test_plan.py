@@ -96,3 +96,21 @@ def test_dry_run_checks_the_doe_and_runs_nothing(tmp_path):
     )
     typo = CliRunner().invoke(app, ["run", str(doe), "--dry-run"])
     assert typo.exit_code == 2 and "no_such_setting" in typo.output, typo.output
+
+
+def test_the_next_runs_are_what_a_resume_would_start_and_the_store_is_only_read(tmp_path):
+    from calib.plan import next_runs
+
+    doe = _smoke()
+    first = next_runs(doe, tmp_path, jobs=1)
+    assert [r.phase for r in first] == ["design"] * 4 and not any(r.running for r in first)
+    st = Store(tmp_path / "campaign.sqlite")
+    done = first[0]
+    _store_run(st, doe, _key(doe, "fast_lift", done.point, 1), done.point, "design", 1, 60.0)
+    before = (tmp_path / "campaign.sqlite").read_bytes()
+    again = campaign_plan(doe, tmp_path, jobs=1).next
+    assert [r.point for r in again] == [r.point for r in first[1:]]
+    assert (tmp_path / "campaign.sqlite").read_bytes() == before  # replayed on a scratch copy
+    assert "next to start: design run of fast_lift, seed 1 at mu_r" in format_plan(
+        campaign_plan(doe, tmp_path, jobs=1), jobs=1
+    )

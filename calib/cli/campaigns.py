@@ -82,7 +82,9 @@ def run(
         if dry_run:
             from calib.plan import campaign_plan, format_plan
 
-            typer.echo(format_plan(campaign_plan(doe, folder, retry_timeouts), jobs or doe.jobs))
+            typer.echo(
+                format_plan(campaign_plan(doe, folder, retry_timeouts, jobs or None), jobs or doe.jobs)
+            )
             return
         if retry_timeouts and (folder / "campaign.sqlite").is_file():
             from calib.store import Store

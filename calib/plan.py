@@ -81,6 +81,8 @@ class CampaignPlan:
     scale_range: tuple[float, float] | None = None
     scale_runs: int = 0
     next: tuple[NextRun, ...] = ()  # what a resumed campaign starts first (next_runs)
+    # the fitting conditions' runs, then the validation's, priced at the next search point
+    at_next: tuple[RunCost, ...] = ()
 
     @property
     def budget_left(self) -> int:
@@ -100,20 +102,29 @@ class CampaignPlan:
     def left_min(self) -> tuple[float, float]:
         """What is left to run, in minutes of one core, scaled by :attr:`scale`: every
         search run at the box's cheapest corner, and at its dearest."""
-        k = self.scale or 1.0
-        per_seed_lo = sum(c.low_min for c in self.fitting)
-        per_seed_hi = sum(c.high_min for c in self.fitting)
+        lo = self._left([c.low_min for c in self.fitting], [c.low_min for c in self.validation])
+        hi = self._left([c.high_min for c in self.fitting], [c.high_min for c in self.validation])
+        return lo, hi
+
+    @property
+    def left_at_next_min(self) -> float | None:
+        """What is left, scaled, with every search run at the point the search asks next
+        and the validation there too (unless a point is declared): where the search is,
+        not the box's ends. None when no search run is next."""
+        if not self.at_next:
+            return None
+        fit = [c.low_min for c in self.at_next[: len(self.fitting)]]
+        return self._left(fit, [c.low_min for c in self.at_next[len(self.fitting) :]])
+
+    def _left(self, search_min: list[float], validation_min: list[float]) -> float:
+        """Minutes left (scaled) with one search run of each fitting condition taking
+        ``search_min`` and one validation run of each condition ``validation_min``."""
         seeds = self.search_left / max(1, len(self.fitting))
-        lo = self.design_left_min + seeds * per_seed_lo
-        hi = self.design_left_min + seeds * per_seed_hi
-        if self.validation_left and self.validation:
-            share = self.validation_left / self.validation_runs  # of every condition's seeds
-            per_round_lo = sum(c.low_min for c in self.validation)
-            per_round_hi = sum(c.high_min for c in self.validation)
-            rounds = self.validation_runs / len(self.validation)
-            lo += share * rounds * per_round_lo
-            hi += share * rounds * per_round_hi
-        return (lo + self.beds_left_min) * k, (hi + self.beds_left_min) * k
+        total = self.design_left_min + seeds * sum(search_min) + self.beds_left_min
+        if self.validation_left and validation_min:
+            rounds = self.validation_runs / len(validation_min)  # seeds of each condition
+            total += self.validation_left / self.validation_runs * rounds * sum(validation_min)
+        return total * (self.scale or 1.0)
 
     @property
     def runs_left(self) -> int:
@@ -342,6 +353,14 @@ def campaign_plan(
             ]
     n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
     ratios = _scale_ratios(doe, reusable)
+    upcoming = (
+        tuple(next_runs(doe, Path(out), jobs, retry_timeouts)) if db is not None and db.is_file() else ()
+    )
+    at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)
+    at_next = ()
+    if at is not None:
+        at_next = tuple(_run_cost(doe, c, [at]) for c in doe.conditions)
+        at_next += tuple(_run_cost(doe, c, [chosen or at]) for c in vconds) if vseeds else ()
     return dataclasses.replace(
         plan,
         beds_left=n_beds,
@@ -349,9 +368,8 @@ def campaign_plan(
         scale=statistics.median(ratios) if ratios else None,
         scale_range=(min(ratios), max(ratios)) if ratios else None,
         scale_runs=len(ratios),
-        next=tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
-        if db is not None and db.is_file()
-        else (),
+        next=upcoming,
+        at_next=at_next,
     )
 
 
@@ -437,6 +455,13 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
     lo, hi = p.left_min
     both = f", about {_hours_span(lo / jobs, hi / jobs)} with {jobs} at a time" if jobs > 1 else ""
     early = "; a search that declares early uses less" if p.search_left else ""
+    likely = p.left_at_next_min
+    if likely is not None:
+        lines.append(
+            f"  all of it left, every search and validation run at the next search point: about "
+            f"{_hours_span(likely, likely)} of one core"
+            + (f", {_hours_span(likely / jobs, likely / jobs)} with {jobs} at a time" if jobs > 1 else "")
+        )
     lines.append(
         f"  all of it {'left ' if p.stored else ''}(at most): {_hours_span(lo, hi)} of one core{both}{early}"
     )

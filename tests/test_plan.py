@@ -114,3 +114,19 @@ def test_the_next_runs_are_what_a_resume_would_start_and_the_store_is_only_read(
     assert "next to start: design run of fast_lift, seed 1 at mu_r" in format_plan(
         campaign_plan(doe, tmp_path, jobs=1), jobs=1
     )
+
+
+def test_once_the_search_asks_the_plan_prices_the_rest_where_it_asks(tmp_path):
+    from calib.plan import _design_runs
+
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    for pt, c, seed in _design_runs(doe):  # the whole design in the store
+        _store_run(st, doe, _key(doe, c, pt, seed), pt, "design", seed, 60.0)
+    p = campaign_plan(doe, tmp_path, jobs=1)
+    assert p.design_left == 0 and p.next and p.next[0].phase == "search"
+    (c,) = p.at_next
+    assert c.low_point == p.next[0].point
+    lo, hi = p.left_min
+    assert lo <= p.left_at_next_min <= hi
+    assert "every search and validation run at the next search point: about" in format_plan(p, jobs=1)

@@ -11,7 +11,8 @@ still to pour. Where the folder's store holds finished runs, the prices are scal
 what those runs took against the same estimate: the estimate assumes an idle core, and
 the reduced flows' runs, mostly beside another job, took 1.4-3.1 times it
 (``bench/estimate_accuracy.py``). Only stored runs whose key the doe still makes count as
-done (another case, LIGGGHTS build or calib version reruns). Nothing is run or written.
+done (another case, LIGGGHTS build or calib version reruns). No simulation runs (LIGGGHTS
+is only asked its version, for the run keys) and nothing is written but scratch copies.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CalibError, CampaignStopped
 from calib.executors import NOT_STARTED
-from calib.runner import Status
+from calib.runner import Status, liggghts_executable
 from calib.simulation import case_decks, relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
 from calib.store import RunRecord, RunState, Store, copy_store, run_key
@@ -70,7 +71,8 @@ class CampaignPlan:
     validation: tuple[RunCost, ...]  # a validation run of each condition
     stored: int  # finished rows in the store
     reusable: int  # of them, the ones whose key this doe still makes
-    reusable_validation: int
+    reusable_in_budget: int  # of those, this design's runs and the search's (the replay asks them)
+    retried: int  # stored runs that failed on their timeout and run again (--retry-timeouts)
     declared: bool  # the store's search has declared: no search run is left
     design_left: int  # design runs whose keys the store lacks
     design_left_min: float  # their estimates, each at its own point
@@ -86,8 +88,9 @@ class CampaignPlan:
 
     @property
     def budget_left(self) -> int:
-        """Runs of the budget not yet in the store (the replay re-asks the stored ones)."""
-        return max(0, self.budget - (self.reusable - self.reusable_validation))
+        """Runs of the budget not yet in the store: the replay re-asks the stored runs of
+        this design and of the search, not those of a design since changed."""
+        return max(0, self.budget - self.reusable_in_budget)
 
     @property
     def search_left(self) -> int:
@@ -96,7 +99,10 @@ class CampaignPlan:
         if not self.searches or self.declared:
             return 0
         n = max(0, self.budget_left - self.design_left)
-        return n - n % max(1, len(self.fitting))
+        # a store with rows off the replay's path (earlier rules) undercounts what is left:
+        # the replay's own next batch is the floor
+        asked = sum(r.phase in ("search", "verify") for r in self.next)
+        return max(n - n % max(1, len(self.fitting)), asked)
 
     @property
     def left_min(self) -> tuple[float, float]:
@@ -161,6 +167,20 @@ def _key(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> str:
     return run_key(doe.case_for(condition, point, seed))
 
 
+def _read_store(db: Path) -> tuple[list[RunRecord], dict[str, Any] | None]:
+    """The finished rows and the declared point of store ``db``, read from a scratch
+    copy (brought up to date there if the store is older than this calib): the real one
+    is only read."""
+    with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
+        copy_store(db, Path(tmp) / "campaign.sqlite")
+        st = Store(Path(tmp) / "campaign.sqlite")
+        return st.records(), (st.get_meta("declared") or {}).get("point")
+
+
+def _timed_out(r: RunRecord) -> bool:
+    return r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value
+
+
 def _reusable(doe: Doe, recs: list[RunRecord], retry_timeouts: bool) -> list[RunRecord]:
     """The finished rows a campaign of ``doe`` would reuse: those whose key it still
     makes (with ``retry_timeouts``, not those that failed on their timeout)."""
@@ -169,7 +189,7 @@ def _reusable(doe: Doe, recs: list[RunRecord], retry_timeouts: bool) -> list[Run
     for r in recs:
         if r.condition not in conds:
             continue
-        if retry_timeouts and r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value:
+        if retry_timeouts and _timed_out(r):
             continue
         try:
             if _key(doe, r.condition, dict(r.params), r.replicate) == r.key:
@@ -293,17 +313,27 @@ def campaign_plan(
     ``jobs`` at once). Raises ConfigError where ``calib run`` would stop before its
     first simulation."""
     check_campaign(doe)
+    liggghts_executable()  # as calib run: without it no run key can be made, nor any run
     recs: list[RunRecord] = []
     declared = None
     db = Path(out) / "campaign.sqlite" if out is not None else None
+    upcoming: tuple[NextRun, ...] = ()
     if db is not None and db.is_file():
-        st = Store(db, readonly=True)
-        recs = st.records()
-        declared = (st.get_meta("declared") or {}).get("point")
+        recs, declared = _read_store(db)
+        upcoming = tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
+    # a stored declaration is worked out again on resume (the doe may have changed since):
+    # it stands only where the replay asks nothing more before the validation
+    if any(r.phase != "validate" for r in upcoming):
+        declared = None
     reusable = _reusable(doe, recs, retry_timeouts)
+    retried = sum(_timed_out(r) for r in recs) if retry_timeouts else 0
     done = {r.key for r in reusable}
     design = _design_runs(doe)
+    design_keys = {_key(doe, c, pt, s) for pt, c, s in design}
     design_left = [(pt, c, s) for pt, c, s in design if _key(doe, c, pt, s) not in done]
+    in_budget = sum(
+        (r.phase == "design" and r.key in design_keys) or r.phase in ("search", "verify") for r in reusable
+    )
     names = {p.name for p in doe.parameters}
     chosen = declared if declared is not None and set(declared) == names else None
     vconds = (*doe.conditions, *doe.validation_conditions)
@@ -331,7 +361,8 @@ def campaign_plan(
         validation=validation,
         stored=len(recs),
         reusable=len(reusable),
-        reusable_validation=sum(r.phase == "validate" for r in reusable),
+        reusable_in_budget=in_budget,
+        retried=retried,
         declared=declared is not None,
         design_left=len(design_left),
         design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c, _ in design_left),
@@ -353,9 +384,6 @@ def campaign_plan(
             ]
     n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
     ratios = _scale_ratios(doe, reusable)
-    upcoming = (
-        tuple(next_runs(doe, Path(out), jobs, retry_timeouts)) if db is not None and db.is_file() else ()
-    )
     at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)
     at_next = ()
     if at is not None:
@@ -406,8 +434,9 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         runs += f", then {p.validation_runs} validation runs at the chosen point"
     lines.append(runs)
     if p.stored:
-        stale = p.stored - p.reusable
-        other = (
+        stale = p.stored - p.reusable - p.retried
+        other = f" ({p.retried} timed out and run again)" if p.retried else ""
+        other += (
             f" ({stale} of them ran another case, LIGGGHTS build or calib version: not reused)"
             if stale
             else ""

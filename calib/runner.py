@@ -97,7 +97,10 @@ def liggghts_version(executable: str | None = None) -> str:
     part of every run's identity, so results of another build are not reused."""
     try:
         exe = executable or liggghts_executable()
-        out = subprocess.run([exe], input="", capture_output=True, text=True, timeout=60).stdout
+        # -log none: the probe leaves no log.liggghts in the working folder
+        out = subprocess.run(
+            [exe, "-log", "none"], input="", capture_output=True, text=True, timeout=60
+        ).stdout
     except (LiggghtsNotFound, OSError, subprocess.SubprocessError) as exc:
         return f"unavailable ({type(exc).__name__})"
     return next((ln.strip() for ln in out.splitlines() if ln.startswith("LIGGGHTS")), "unknown banner")

@@ -60,11 +60,8 @@ def test_stored_runs_count_only_where_their_key_still_matches_and_scale_the_esti
     assert "took 1.5-2.5 times their deck estimate (median 2.0)" in text
 
 
-def test_a_declared_search_or_an_optimiser_that_does_not_ask_leaves_no_search(tmp_path):
+def test_an_optimiser_that_does_not_ask_leaves_no_search():
     doe = _smoke()
-    st = Store(tmp_path / "campaign.sqlite")
-    st.set_meta("declared", {"point": {"mu_r": 0.3}, "runs_used": 10})
-    assert campaign_plan(doe, tmp_path).search_left == 0
     doe.optimiser = {**doe.optimiser, "kind": "none"}
     p = campaign_plan(doe)
     assert not p.searches and p.search_left == 0 and p.runs_left == 4
@@ -130,3 +127,28 @@ def test_once_the_search_asks_the_plan_prices_the_rest_where_it_asks(tmp_path):
     lo, hi = p.left_min
     assert lo <= p.left_at_next_min <= hi
     assert "every search and validation run at the next search point: about" in format_plan(p, jobs=1)
+
+
+def test_a_changed_design_spends_no_budget_on_its_old_runs_and_liggghts_must_exist(tmp_path, monkeypatch):
+    from calib.errors import LiggghtsNotFound
+    from calib.plan import _design_runs
+
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    for pt, c, seed in _design_runs(doe):
+        _store_run(st, doe, _key(doe, c, pt, seed), pt, "design", seed, 60.0)
+    doe.design = {**doe.design, "seed": 5}  # other design points: the stored ones are never asked
+    p = campaign_plan(doe, tmp_path, jobs=1)
+    assert p.reusable == 4 and p.reusable_in_budget == 0 and p.design_left == 4 and p.budget_left == 16
+    monkeypatch.setenv("CALIB_LIGGGHTS", "/nonexistent/liggghts")
+    with pytest.raises(LiggghtsNotFound):
+        campaign_plan(doe)  # as calib run: no run key, and no run, without LIGGGHTS
+
+
+def test_a_stored_declaration_stands_only_if_the_replay_asks_nothing_more(tmp_path):
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("declared", {"point": {"mu_r": 0.3}, "runs_used": 10})
+    # the store holds no run: the replay asks the design, and the declaration is void
+    p = campaign_plan(doe, tmp_path, jobs=1)
+    assert not p.declared and p.search_left == 12

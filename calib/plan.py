@@ -275,10 +275,13 @@ def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool
     ``jobs`` (a batch holds that many points), so give the one the campaign runs with."""
     with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
         scratch = Path(tmp)
+        running: set[str] = set()  # the rows the real store holds as running
         if (Path(out) / "campaign.sqlite").is_file():
             copy_store(Path(out) / "campaign.sqlite", scratch / "campaign.sqlite")
+            copied = Store(scratch / "campaign.sqlite")  # an older store is migrated here, not in place
+            running = {r.key for r in copied.records(finished_only=False) if r.status == RunState.RUNNING}
             if retry_timeouts:
-                Store(scratch / "campaign.sqlite").retry_timeouts()
+                copied.retry_timeouts()
         copy_bed_records(Path(out) / "beds", scratch / "beds")
         camp = Campaign(
             dataclasses.replace(doe, preflighted=True), scratch, jobs=jobs, quiet=True, executor=_NotStarted()
@@ -287,16 +290,6 @@ def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool
             camp.run()
         except CampaignStopped:
             pass
-        real = Path(out) / "campaign.sqlite"
-        running = (
-            {
-                r.key
-                for r in Store(real, readonly=True).records(finished_only=False)
-                if r.status == RunState.RUNNING
-            }
-            if real.is_file()
-            else set()
-        )
         return [
             NextRun(r.phase, r.condition, r.replicate, dict(r.params), r.key in running)
             for r in camp.store.records(finished_only=False)
@@ -329,8 +322,9 @@ def campaign_plan(
     retried = sum(_timed_out(r) for r in recs) if retry_timeouts else 0
     done = {r.key for r in reusable}
     design = _design_runs(doe)
-    design_keys = {_key(doe, c, pt, s) for pt, c, s in design}
-    design_left = [(pt, c, s) for pt, c, s in design if _key(doe, c, pt, s) not in done]
+    keyed = [(_key(doe, c, pt, s), (pt, c, s)) for pt, c, s in design]
+    design_keys = {k for k, _ in keyed}
+    design_left = [run for k, run in keyed if k not in done]
     in_budget = sum(
         (r.phase == "design" and r.key in design_keys) or r.phase in ("search", "verify") for r in reusable
     )

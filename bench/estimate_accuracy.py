@@ -6,7 +6,7 @@ For every committed store under results/reduced/ whose doe is still in cases/, e
 completed run's case is rebuilt from the doe (condition, parameters, seed). Only runs
 whose key still matches (the same decks, meshes, LIGGGHTS build and measures) are
 compared: for them the estimate is of the very deck that ran. The ratio is LIGGGHTS's
-wall time over calib.plan.run_estimate_min (steps x particles at
+wall time over calib.cost.run_estimate_min (steps x particles at
 calib.decks.base.PARTICLE_STEPS_PER_S). Nothing is run.
 
 Usage: python bench/estimate_accuracy.py [--results results/reduced] [--out results/bench/estimates]
@@ -21,9 +21,9 @@ import statistics
 from pathlib import Path
 
 from calib.config.case import case_from_dict
+from calib.cost import run_estimate_min
 from calib.doe import load_doe
 from calib.errors import CalibError
-from calib.plan import run_estimate_min
 from calib.resources import cases_dir
 from calib.store import RunState, Store, run_key
 

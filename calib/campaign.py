@@ -11,16 +11,18 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from calib.beds import BED_RECORD
 from calib.best import declaration_json, write_best
+from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import CampaignStopped, ConfigError
-from calib.executors import NOT_STARTED, LocalExecutor, clear_stop, execute_claimed
+from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, StartWindow, clear_stop, execute_claimed
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, SurrogateSettings, make_optimiser
 from calib.progress import CampaignProgress
@@ -96,7 +98,13 @@ class Campaign:
     """A doe.yaml bound to an output folder (its store, runs, beds and report)."""
 
     def __init__(
-        self, doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False, executor: Any = None
+        self,
+        doe: Doe,
+        out_dir: Path,
+        jobs: int | None = None,
+        quiet: bool = False,
+        executor: Any = None,
+        walltime_s: float | None = None,
     ):
         self.doe = doe
         self.out = Path(out_dir)
@@ -110,6 +118,11 @@ class Campaign:
         self.progress = CampaignProgress(doe.budget)
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
+        # start no run whose estimate ends after this long (s); counted from run()
+        self.walltime_s = walltime_s
+        self.ends_at: float | None = None
+        self._ratios: list[float] = []  # wall time / deck estimate of the completed runs
+        self._estimates: dict[str, float] = {}  # a started run's deck estimate (s), by key
 
     # ------------------------------------------------------------- one run
 
@@ -136,7 +149,26 @@ class Campaign:
             return self.store.get(key), None
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
         src = str(case.source) if case.source else None
-        return None, (key, (case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np))
+        window = self._window(key, spec)
+        return None, (
+            key,
+            (window, case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np),
+        )
+
+    def _window(self, key: str, spec: RunSpec) -> StartWindow | None:
+        """When the run may still start under the walltime: its deck estimate and its
+        bed's, scaled by what this store's runs took (None without a walltime)."""
+        if self.ends_at is None:
+            return None
+        est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
+        self._estimates[key] = est_s
+        ratio = wall_ratio(self._ratios)
+        bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
+        if bed is None:
+            return StartWindow(self.ends_at, est_s * ratio)
+        bid, bed_min = bed
+        record = self.out / "beds" / bid / BED_RECORD
+        return StartWindow(self.ends_at, est_s * ratio, bed_min * 60 * ratio, str(record))
 
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -205,10 +237,10 @@ class Campaign:
                 key, args = job
                 self.started += 1
                 self.progress.started += 1
-                running[key] = (f"{spec.condition} s{spec.replicate}", Path(args[2]))
+                running[key] = (f"{spec.condition} s{spec.replicate}", Path(args[3]))
                 futures[ex.submit(execute_claimed, str(self.store.path), key, *args)] = (i, key)
             self._supersede(trials)
-            not_started = 0
+            not_started, too_late = 0, 0
             for f in ex.as_completed(list(futures)):
                 i, key = futures[f]
                 running.pop(key, None)
@@ -224,23 +256,21 @@ class Campaign:
                     }
                 if result.get("status") == NOT_STARTED:  # a stop request: its row stays claimable
                     not_started += 1
+                    too_late += result.get("reason") == WALLTIME
                     self.started -= 1
                     self.progress.started -= 1
                     continue
                 rec = self._finish(key, result)
                 out[i] = rec
+                if rec.status == RunState.COMPLETED and rec.wall_s and self._estimates.get(key):
+                    self._ratios.append(rec.wall_s / self._estimates[key])
                 self._note_best(rec)
                 if not self.quiet:
                     self.progress.update(
                         self.store.finished_count(), rec, self.best_values, self.reused, self.doe.targets
                     )
             if not_started:
-                raise CampaignStopped(
-                    f"campaign {self.doe.name} stopped on request once its running simulations "
-                    f"ended; {not_started} queued simulation(s) did not start. Every finished run "
-                    f"is in {self.store.path}; the same calib run command resumes it",
-                    not_started,
-                )
+                raise self._stopped(not_started, too_late)
         finally:
             stop.set()
             if ticker is not None:
@@ -248,6 +278,28 @@ class Campaign:
             if own:
                 ex.shutdown()
         return [r for r in out if r is not None]
+
+    def _stopped(self, not_started: int, too_late: int) -> CampaignStopped:
+        """What stopped the campaign: a stop request, or queued runs that would have
+        ended after its walltime. Recorded in the store for ``calib status``."""
+        end = time.strftime("%H:%M", time.localtime(self.ends_at)) if self.ends_at else ""
+        why = (
+            f"reached its walltime ({self.walltime_s / 3600:.2f} h, to {end})"
+            if too_late
+            else "stopped on request"
+        )
+        self.store.set_meta("stopped_by", "walltime" if too_late else "request")
+        detail = (
+            f"{too_late} queued simulation(s) would have ended after {end} by their estimate "
+            f"and did not start"
+            if too_late
+            else f"{not_started} queued simulation(s) did not start"
+        )
+        return CampaignStopped(
+            f"campaign {self.doe.name} {why} once its running simulations ended; {detail}. "
+            f"Every finished run is in {self.store.path}; the same calib run command resumes it",
+            not_started,
+        )
 
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
         while not stop.wait(self.progress.tick_s):
@@ -282,6 +334,9 @@ class Campaign:
 
             liggghts_executable()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
+        if self.walltime_s is not None:
+            self.ends_at = time.time() + self.walltime_s
+            self._ratios = wall_ratios(doe, self.store.records())
         opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
@@ -298,6 +353,7 @@ class Campaign:
         # changed, e.g. a tighter margin); a stopped campaign then reads as unfinished
         self.store.set_meta("declared", None)
         self.store.set_meta("best_point", None)
+        self.store.set_meta("stopped_by", None)
         self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
             # a bin test's first runs pour its bed, unless an earlier invocation did
@@ -506,7 +562,14 @@ def check_campaign(doe: Doe) -> None:
 
 
 def run_campaign(
-    doe: Doe, out_dir: Path, jobs: int | None = None, quiet: bool = False, executor: Any = None
+    doe: Doe,
+    out_dir: Path,
+    jobs: int | None = None,
+    quiet: bool = False,
+    executor: Any = None,
+    walltime_s: float | None = None,
 ) -> CampaignResult:
-    """Library entry point of ``calib run``; ``executor`` e.g. a DaskExecutor."""
-    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet, executor=executor).run()
+    """Library entry point of ``calib run``; ``executor`` e.g. a DaskExecutor. With
+    ``walltime_s``, no run starts whose estimate would end after that many seconds: the
+    campaign then stops (CampaignStopped) and resumes on the next call."""
+    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet, executor=executor, walltime_s=walltime_s).run()

@@ -20,11 +20,29 @@ import json
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
 NOT_STARTED = "not_started"  # a job's answer when it found a stop request before its start
+WALLTIME = "walltime"  # why a job did not start: it would have ended after the campaign's walltime
+
+
+@dataclass(frozen=True)
+class StartWindow:
+    """Whether a queued run may still start under a campaign's walltime
+    (``calib run --walltime``): only if its estimated wall time ends before the walltime
+    does. Plain data, checked on the worker as the run reaches a slot."""
+
+    ends_at: float  # epoch s: when the campaign's walltime ends
+    run_s: float  # estimated wall time of the run (s), its bed left out
+    bed_s: float = 0.0  # estimated wall time of its bed (s), paid if the bed is not made by then
+    bed_record: str = ""  # the file whose presence says the bed is made ("" : no bed)
+
+    def allows(self, now: float) -> bool:
+        bed = self.bed_s if self.bed_record and not Path(self.bed_record).is_file() else 0.0
+        return now + self.run_s + bed <= self.ends_at
 
 
 def request_stop(folder: Path) -> Path:
@@ -152,10 +170,11 @@ def read_progress(run_dir: Path) -> dict[str, Any] | None:
         return None
 
 
-def execute_claimed(store_path: str, key: str, *args: Any) -> dict[str, Any]:
+def execute_claimed(store_path: str, key: str, window: StartWindow | None, *args: Any) -> dict[str, Any]:
     """:func:`execute_run` for a claimed run: marked running in the store when its process
     starts (a worker that cannot reach the store still runs it); not started at all
-    (``{"status": NOT_STARTED}``, its row left claimable) once a stop is requested."""
+    (``{"status": NOT_STARTED}``, its row left claimable) once a stop is requested, or
+    (``"reason": WALLTIME``) when ``window`` says it would end too late."""
     import os
     import socket
 
@@ -163,6 +182,8 @@ def execute_claimed(store_path: str, key: str, *args: Any) -> dict[str, Any]:
     # folders, so every worker that can run a job can see the request
     if stop_requested(Path(store_path).parent):
         return {"status": NOT_STARTED}
+    if window is not None and not window.allows(time.time()):
+        return {"status": NOT_STARTED, "reason": WALLTIME}
     try:
         from calib.store import Store
 

@@ -26,20 +26,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import BED_RECORD, bed_deck, compatible_bed_case, copy_bed_records
+from calib.beds import BED_RECORD, copy_bed_records
 from calib.campaign import Campaign, check_campaign
-from calib.decks.base import estimated_s
+from calib.cost import bed_estimate, run_estimate_min, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CalibError, CampaignStopped
 from calib.executors import NOT_STARTED
 from calib.runner import Status, liggghts_executable
-from calib.simulation import case_decks, relative_cost
+from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
 from calib.store import RunRecord, RunState, Store, copy_store, run_key
 
-#: decks priced once per bed, not once per run
-SHARED_DECKS = ("bed fill",)
 NEXT_SHOWN = 3  # next runs the dry run lists
 
 
@@ -147,13 +145,6 @@ def _mid(doe: Doe) -> dict[str, Any]:
     return {p.name: p.from_unit(0.5) for p in doe.parameters}
 
 
-def run_estimate_min(doe: Doe, condition: str, point: dict[str, Any]) -> float:
-    """Deck estimate (min, one core) of one run of ``condition`` at ``point``, its bed
-    left out."""
-    case = doe.case_for(condition, point, SEARCH_SEED0)
-    return sum(estimated_s(d) for label, d in case_decks(case) if label not in SHARED_DECKS) / 60
-
-
 def _run_cost(doe: Doe, condition: str, points: list[dict[str, Any]]) -> RunCost:
     # the time step and particle count decide the cost; render only the two extreme decks
     by_cost = sorted(points, key=lambda pt: relative_cost(doe.case_for(condition, pt, SEARCH_SEED0)))
@@ -218,26 +209,15 @@ def _design_runs(doe: Doe) -> list[tuple[dict[str, Any], str, int]]:
 def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], out: Path | None) -> tuple[int, float]:
     """How many beds ``runs`` (point, condition, seed) need that ``out`` has not made,
     and their estimate (min): a bed per seed and bed-level condition."""
-    if doe.case.test == "angle_of_repose":
-        return 0, 0.0
     beds: dict[str, float] = {}
     for pt, c, seed in runs:
-        case = doe.case_for(c, pt, seed)
-        bid, deck = bed_deck(compatible_bed_case(case, doe.bed_case_for(c, seed, pt)))
+        bed = bed_estimate(doe, c, pt, seed)
+        if bed is None:
+            continue
+        bid, minutes = bed
         if bid not in beds and not (out is not None and (out / "beds" / bid / BED_RECORD).is_file()):
-            beds[bid] = estimated_s(deck) / 60
+            beds[bid] = minutes
     return len(beds), sum(beds.values())
-
-
-def _scale_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
-    """(wall time / deck estimate) of each completed run in ``recs``."""
-    ratios = []
-    for r in recs:
-        if r.status == RunState.COMPLETED and r.wall_s:
-            est = run_estimate_min(doe, r.condition, dict(r.params)) * 60
-            if est > 0:
-                ratios.append(r.wall_s / est)
-    return ratios
 
 
 class _NotStarted:
@@ -377,7 +357,7 @@ def campaign_plan(
                 for c in doe.conditions
             ]
     n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
-    ratios = _scale_ratios(doe, reusable)
+    ratios = wall_ratios(doe, reusable)
     at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)
     at_next = ()
     if at is not None:

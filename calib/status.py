@@ -74,7 +74,8 @@ class CampaignStatus:
     finished: bool  # the campaign wrote its end (state 'finished')
     latest: tuple[LatestRun, ...] = ()  # the last completed runs, newest last
     stop_requested: bool = False  # `calib stop` asked it to start no more runs
-    stopped: bool = False  # it stopped on such a request (state 'stopped')
+    stopped: bool = False  # it stopped on such a request or at its walltime (state 'stopped')
+    stopped_by: str | None = None  # "request" (calib stop) or "walltime" (calib run --walltime)
     doe_file: str | None = None  # the doe.yaml it last ran from, as the store records it
 
     @property
@@ -174,6 +175,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         latest=_latest(recs, st.get_meta("targets")),
         stop_requested=stop_requested(folder),
         stopped=st.state() is CampaignState.STOPPED,
+        stopped_by=st.get_meta("stopped_by"),
         doe_file=(st.get_meta("doe") or {}).get("source"),
     )
 
@@ -199,7 +201,12 @@ def format_status(s: CampaignStatus) -> str:
     if state == "running" and s.stop_requested:
         state = "running, stop requested (no simulation starts after the running ones)"
     elif state == "not finished" and s.stopped:
-        state = "stopped on request (calib stop), not finished"
+        why = (
+            "at its walltime (calib run --walltime)"
+            if s.stopped_by == "walltime"
+            else "on request (calib stop)"
+        )
+        state = f"stopped {why}, not finished"
     # rows a finished search claimed but never needed (a resumed replay asks anew)
     counts = f"  {sum(c.values())} runs in the store: {c.get('completed', 0)} completed, "
     counts += f"{c.get('failed', 0)} failed, {len(live)} running"

@@ -68,7 +68,7 @@ class _PileModel:
     def __init__(self):
         self.seeds: list[tuple[float, int]] = []
 
-    def submit(self, fn, store_path, key, case_data, src, run_dir, beds, bed_data, np):
+    def submit(self, fn, store_path, key, window, case_data, src, run_dir, beds, bed_data, np):
         from concurrent.futures import Future
 
         import numpy as np_
@@ -290,7 +290,7 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     model = _PileModel()
 
     def pile(case_data, *rest):
-        return model.submit(None, None, None, case_data, *rest[:5]).result()
+        return model.submit(None, None, None, None, case_data, *rest[:5]).result()
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(executors_mod, "execute_run", pile)

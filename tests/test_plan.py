@@ -6,8 +6,9 @@ import pytest
 from typer.testing import CliRunner
 
 from calib.cli import app
+from calib.cost import run_estimate_min
 from calib.doe import load_doe
-from calib.plan import _key, campaign_plan, format_plan, run_estimate_min
+from calib.plan import _key, campaign_plan, format_plan
 from calib.resources import cases_dir
 from calib.store import Store
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import typer
@@ -66,3 +67,30 @@ def _params_from(path: Path | None) -> dict:
 def _comma_list(text: str | None) -> list[str] | None:
     """A comma-separated option as names (None when not given)."""
     return [c.strip() for c in text.split(",")] if text else None
+
+
+_DURATION = re.compile(r"(?:(\d+(?:\.\d+)?)h)?(?:(\d+(?:\.\d+)?)m)?(?:(\d+(?:\.\d+)?)s)?")
+
+
+def _walltime_s(text: str | None) -> float | None:
+    """``--walltime`` in seconds (None when not given): 2h45m, 165m, 2.5h, 90s or
+    HH:MM:SS. A bare H:MM is refused, since SLURM reads it as minutes:seconds."""
+    if text is None:
+        return None
+    t = text.strip().lower()
+    parts = t.split(":")
+    if len(parts) == 3 and all(p.isdigit() for p in parts):
+        s = int(parts[0]) * 3600 + int(parts[1]) * 60 + int(parts[2])
+    else:
+        m = _DURATION.fullmatch(t)
+        if not t or m is None or not any(m.groups()):
+            s = -1.0
+        else:
+            h, mi, se = (float(g) if g else 0.0 for g in m.groups())
+            s = h * 3600 + mi * 60 + se
+    if s <= 0:
+        raise CalibError(
+            f"--walltime {text!r}: give how long this campaign may run, as 2h45m, 165m, 2.5h "
+            f"or 02:45:00 (hours:minutes:seconds)"
+        )
+    return float(s)

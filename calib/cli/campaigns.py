@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, app
+from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _walltime_s, app
 from calib.errors import CalibError, CampaignStopped
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
@@ -50,6 +50,11 @@ def run(
     dry_run: bool = typer.Option(
         False, "--dry-run", help="check the doe and say what it would run and cost; run nothing"
     ),
+    walltime: str = typer.Option(
+        None,
+        "--walltime",
+        help="start no simulation whose estimate ends after this (2h45m, 165m, 02:45:00), then stop",
+    ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
 
@@ -66,6 +71,7 @@ def run(
             raise CalibError(f"--executor {executor!r}: choose one of {', '.join(EXECUTORS)}")
         if jobs < 0:
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
+        walltime_s = _walltime_s(walltime)
         fixed = {**_params_from(params_from), **_overrides(set_)}
         only = _comma_list(conditions)
         vonly = _comma_list(validate)
@@ -93,7 +99,9 @@ def run(
             typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
-            res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet, executor=ex)
+            res = run_campaign(
+                doe, folder, jobs=jobs or None, quiet=quiet, executor=ex, walltime_s=walltime_s
+            )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
             typer.echo(f"report: {write_report(doe, folder)}")

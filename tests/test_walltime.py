@@ -1,0 +1,105 @@
+"""calib run --walltime: no run starts whose estimate would end after the walltime; the
+campaign stops, says why, and resumes (fast tests: the pile model stands in for LIGGGHTS)."""
+
+from __future__ import annotations
+
+import pytest
+
+from calib.errors import CalibError
+
+
+@pytest.mark.parametrize(
+    ("text", "seconds"),
+    [("2h45m", 9900), ("165m", 9900), ("2.5h", 9000), ("90s", 90), ("02:45:00", 9900), ("1h", 3600)],
+)
+def test_a_walltime_reads_as_hours_minutes_or_seconds(text, seconds):
+    from calib.cli.app import _walltime_s
+
+    assert _walltime_s(text) == seconds
+
+
+@pytest.mark.parametrize("text", ["2:45", "", "0m", "soon", "2h-5m", "45"])
+def test_an_unclear_walltime_is_refused_with_the_forms_it_takes(text):
+    from calib.cli.app import _walltime_s
+
+    with pytest.raises(CalibError, match="--walltime .*2h45m, 165m, 2.5h or 02:45:00"):
+        _walltime_s(text)
+
+
+def test_a_window_counts_the_bed_only_while_it_is_not_made(tmp_path):
+    from calib.executors import StartWindow
+
+    record = tmp_path / "bed.json"
+    w = StartWindow(ends_at=1000.0, run_s=300.0, bed_s=400.0, bed_record=str(record))
+    assert w.allows(600.0) is False  # 600 + 300 + 400 > 1000
+    assert w.allows(300.0) is True
+    record.write_text("{}")
+    assert w.allows(600.0) is True  # the bed is made: only the run is left
+    assert StartWindow(ends_at=1000.0, run_s=300.0).allows(701.0) is False
+
+
+class _Clock:
+    """Stands in for time.time in the campaign and on the worker: each run takes 10 min."""
+
+    def __init__(self):
+        self.now = 1.0e9
+
+    def time(self):
+        return self.now
+
+    def strftime(self, fmt, t=None):
+        import time
+
+        return time.strftime(fmt, t) if t is not None else time.strftime(fmt)
+
+    def localtime(self, t=None):
+        import time
+
+        return time.localtime(t)
+
+
+def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resumes(tmp_path, monkeypatch):
+    import calib.campaign as campaign_mod
+    import calib.executors as executors_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.resources import cases_dir
+    from calib.status import campaign_status, format_status
+
+    clock = _Clock()
+    ran = []
+
+    def run(case_data, *rest):  # a run of 10 min of wall time, 2x its estimate
+        clock.now += 600.0
+        ran.append(case_data["particles"]["seed"])
+        return {
+            "status": "completed",
+            "measures": {"angle_deg": 30.0},
+            "message": "",
+            "wall_s": 600.0,
+            "loop_s": 0.0,
+        }
+
+    from tests.test_campaign_unit import _StopAfter
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(campaign_mod, "run_estimate_min", lambda *a: 5.0)  # 5 min by the decks
+    monkeypatch.setattr(campaign_mod, "time", clock)
+    monkeypatch.setattr(executors_mod, "time", clock)
+    monkeypatch.setattr(executors_mod, "execute_run", run)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    # the design's runs are claimed as one batch before any is stored, so each is priced
+    # at CostSettings.unmeasured_ratio (2.5) x 5 min: under a 35 min walltime the fourth,
+    # reaching its slot at 30 min, would end too late
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6), walltime_s=35 * 60)
+    with pytest.raises(CampaignStopped, match="reached its walltime .* would have ended after") as e:
+        camp.run()
+    assert len(ran) == 3 and camp.started == 3
+    assert e.value.not_started == doe.design["runs"] - 3
+    text = format_status(campaign_status(tmp_path))
+    assert "stopped at its walltime (calib run --walltime), not finished" in text
+    # resumed without a walltime: the three stored runs are reused, the rest run
+    res = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6)).run()
+    assert res.started == res.total - 3 and len(ran) == 3 + res.started
+    assert "walltime" not in format_status(campaign_status(tmp_path))

@@ -24,6 +24,7 @@ import pandas as pd
 
 from calib import measures, paraview, surface
 from calib.beds import Progress, compatible_bed_case, prepare_bed
+from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case, estimated_bed_height_m
 from calib.contact_law import timestep_s
 from calib.decks import (
@@ -105,12 +106,15 @@ def simulate(
     beds_dir: Path | None = None,
     bed_case: Case | None = None,
     progress: Progress | None = None,
+    checkpoints: CheckpointSettings | None = None,
 ) -> SimResult:
     """Run ``case`` in ``out_dir`` and measure it. Writes result.json (and force.csv).
 
     ``bed_case`` is the case whose bed a tool pass starts from (default: ``case``):
     a campaign passes its base case so that every trial shares one bed, re-settled
-    for ``bin.resettle_s`` with the trial's own parameters.
+    for ``bin.resettle_s`` with the trial's own parameters. A long tool pass writes
+    checkpoints, and a pass killed in ``out_dir`` earlier goes on from its last one
+    (:mod:`calib.checkpoint`; ``checkpoints`` says when).
     """
     preflight(case)  # a missing or broken STL fails here, before any LIGGGHTS starts
     out_dir = Path(out_dir)
@@ -120,7 +124,7 @@ def simulate(
         result = _simulate_aor(case, out_dir, np_ranks, progress)
     else:
         result = _simulate_bin(
-            case, out_dir, np_ranks, beds_dir or out_dir / "beds", bed_case or case, progress
+            case, out_dir, np_ranks, beds_dir or out_dir / "beds", bed_case or case, progress, checkpoints
         )
     write_result(result, out_dir)
     return result
@@ -331,7 +335,13 @@ def _paraview(out_dir: Path, deck: Deck, case: Case) -> None:
 
 
 def _simulate_bin(
-    case: Case, out_dir: Path, np_ranks: int, beds_dir: Path, bed_case: Case, progress: Progress | None
+    case: Case,
+    out_dir: Path,
+    np_ranks: int,
+    beds_dir: Path,
+    bed_case: Case,
+    progress: Progress | None,
+    checkpoints: CheckpointSettings | None = None,
 ) -> SimResult:
     bed = prepare_bed(compatible_bed_case(case, bed_case), beds_dir, progress=progress)
     if not bed.outcome.ok:
@@ -343,9 +353,7 @@ def _simulate_bin(
         return SimResult(bad, run_dir=out_dir)
     deck = annotate_time_step(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
-    out = run_deck(
-        deck, out_dir, np=np_ranks, timeout_s=deck_timeout_s(deck, case["run"]["timeout_s"]), progress=cb
-    )
+    out = run_pass(deck, out_dir, np_ranks, case["run"]["timeout_s"], cb, checkpoints)
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)
     if not out.ok:
         return res

@@ -204,6 +204,7 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
             "tool_z_m": z_tool,
             "tool_x0_m": x0,
             "pass_start_s": values["n_resettle"] * dt,
+            "print_every": print_every,
             "bed_surface_m": bed_surface_m,
             "bed_id": bed_id,
             "tool_bounds_m": [lo.tolist(), hi.tolist()],

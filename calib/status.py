@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from calib.checkpoint import plan_resume
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
@@ -38,6 +39,7 @@ class RunningJob:
     minutes: float | None
     alive: bool | None  # its process on this machine still exists (None: another machine)
     point: dict[str, Any] | None = None  # the parameters it runs at
+    resumes_at: float | None = None  # a gone pass's checkpoint, as a share (0-1) of its deck
 
 
 # measures shown for the latest runs of a store that does not list its targets (older
@@ -115,8 +117,19 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
         left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
-        jobs.append(RunningJob(_label(r), stage, minutes, alive, dict(r.params) or None))
+        resumes_at = _checkpoint_share(Path(r.run_dir), p) if alive is False and r.run_dir else None
+        jobs.append(RunningJob(_label(r), stage, minutes, alive, dict(r.params) or None, resumes_at))
     return jobs
+
+
+def _checkpoint_share(run_dir: Path, progress: dict[str, Any] | None) -> float | None:
+    """Where a killed pass in ``run_dir`` would go on from, as a share of its deck's
+    steps (None: no checkpoint to go on from)."""
+    resume = plan_resume(run_dir)
+    total = (progress or {}).get("total")
+    if resume is None or not total:
+        return None
+    return min(1.0, (resume.step - resume.first_step) / total)
 
 
 def _latest(recs: list[RunRecord], targets: list[dict[str, Any]] | None) -> tuple[LatestRun, ...]:
@@ -229,9 +242,14 @@ def format_status(s: CampaignStatus) -> str:
         at = f" at {point_text(j.point)}" if j.point else ""
         if j.alive is False:  # its last progress and when it started, not a running clock
             since = f", started {j.minutes:.0f} min ago" if j.minutes is not None else ""
+            how = (
+                f"goes on from its checkpoint at {100 * j.resumes_at:.0f} %"
+                if j.resumes_at is not None
+                else "runs it again"
+            )
             lines.append(
                 f"  left unfinished: {j.label}{at}: {j.stage}{since} (its process is gone: a resumed "
-                "campaign runs it again if its replay asks for it)"
+                f"campaign {how} if its replay asks for it)"
             )
             continue
         since = f", {j.minutes:.0f} min in" if j.minutes is not None else ""

@@ -71,6 +71,17 @@ def test_a_killed_campaign_counts_its_orphaned_run_as_left_and_says_how_to_go_on
     assert f"to go on: calib run <its doe.yaml> --out {tmp_path}" in text
 
 
+def test_a_killed_pass_with_a_checkpoint_is_said_to_go_on_from_it(tmp_path):
+    _campaign(tmp_path, live=False)
+    run = tmp_path / "runs" / "now"
+    (run / "checkpoint").mkdir()
+    (run / "checkpoint" / "pass.1024.restart").write_bytes(b"x")
+    rows = "\n".join(f"{s} 0.1 3000" for s in (1000, 1024, 1030))
+    (run / "stdout.txt").write_text(f"Memory usage per processor = 1 Mbytes\nStep Time Atoms\n{rows}\n")
+    text = format_status(campaign_status(tmp_path))  # 24 of the deck's 60 steps: 40 %
+    assert "a resumed campaign goes on from its checkpoint at 40 % if its replay asks for it" in text
+
+
 def test_a_finished_campaign_names_its_declaration(tmp_path):
     st = _campaign(tmp_path, live=False)
     st.set_meta("state", "finished")

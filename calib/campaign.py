@@ -18,6 +18,7 @@ from typing import Any
 
 from calib.beds import BED_RECORD
 from calib.best import declaration_json, write_best
+from calib.checkpoint import plan_resume
 from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe, Target
@@ -123,6 +124,7 @@ class Campaign:
         self.ends_at: float | None = None
         self._ratios: list[float] = []  # wall time / deck estimate of the completed runs
         self._estimates: dict[str, float] = {}  # a started run's deck estimate (s), by key
+        self._too_long: list[str] = []  # runs longer than the whole walltime, for the stop message
 
     # ------------------------------------------------------------- one run
 
@@ -149,26 +151,33 @@ class Campaign:
             return self.store.get(key), None
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
         src = str(case.source) if case.source else None
-        window = self._window(key, spec)
+        window = self._window(key, spec, run_dir)
         return None, (
             key,
             (window, case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np),
         )
 
-    def _window(self, key: str, spec: RunSpec) -> StartWindow | None:
-        """When the run may still start under the walltime: its deck estimate and its
-        bed's, scaled by what this store's runs took (None without a walltime)."""
-        if self.ends_at is None:
+    def _window(self, key: str, spec: RunSpec, run_dir: Path) -> StartWindow | None:
+        """When the run may still start under the walltime: its deck estimate (the part
+        left after a checkpoint it would go on from) and its bed's, scaled by what this
+        store's runs took (None without a walltime). A run that would not end within a
+        whole walltime is noted for the stop message."""
+        if self.ends_at is None or self.walltime_s is None:
             return None
         est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
         self._estimates[key] = est_s
+        resume = plan_resume(run_dir)
+        if resume is not None and resume.deck_steps:
+            est_s *= max(0.0, 1.0 - (resume.step - resume.first_step) / resume.deck_steps)
         ratio = wall_ratio(self._ratios)
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
-        if bed is None:
-            return StartWindow(self.ends_at, est_s * ratio)
-        bid, bed_min = bed
-        record = self.out / "beds" / bid / BED_RECORD
-        return StartWindow(self.ends_at, est_s * ratio, bed_min * 60 * ratio, str(record))
+        record = self.out / "beds" / bed[0] / BED_RECORD if bed else None
+        bed_s = bed[1] * 60 * ratio if bed and not record.is_file() else 0.0
+        if est_s * ratio + bed_s > self.walltime_s:  # it would never start: say why, once stopped
+            self._too_long.append(
+                f"{spec.condition} seed {spec.replicate}, {(est_s * ratio + bed_s) / 3600:.1f} h"
+            )
+        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(record) if bed_s else "")
 
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -280,25 +289,30 @@ class Campaign:
         return [r for r in out if r is not None]
 
     def _stopped(self, not_started: int, too_late: int) -> CampaignStopped:
-        """What stopped the campaign: a stop request, or queued runs that would have
-        ended after its walltime. Recorded in the store for ``calib status``."""
+        """What stopped the campaign: a stop request, queued runs that would have ended
+        after its walltime, or both. Recorded in the store for ``calib status``."""
         end = time.strftime("%H:%M", time.localtime(self.ends_at)) if self.ends_at else ""
-        why = (
-            f"reached its walltime ({self.walltime_s / 3600:.2f} h, to {end})"
-            if too_late
-            else "stopped on request"
-        )
-        self.store.set_meta("stopped_by", "walltime" if too_late else "request")
-        detail = (
-            f"{too_late} queued simulation(s) would have ended after {end} by their estimate "
-            f"and did not start"
-            if too_late
-            else f"{not_started} queued simulation(s) did not start"
-        )
+        requested = not_started - too_late
+        why, detail = [], []
+        if too_late:
+            why.append(f"reached its walltime ({(self.walltime_s or 0) / 3600:.2f} h, to {end})")
+            detail.append(f"{too_late} queued simulation(s) would have ended after {end} by their estimate")
+        if self._too_long:
+            detail.append(
+                f"{len(self._too_long)} of them would not end within a whole walltime this long "
+                f"({'; '.join(self._too_long[:3])}): give a longer --walltime, or none (a long pass "
+                f"writes checkpoints, and one killed at a job's end goes on from them in the next job)"
+            )
+        if requested:
+            why.append("stopped on request")
+            detail.append(f"{requested} queued simulation(s) did not start on the request")
+        self.store.set_meta("stopped_by", "request" if requested else "walltime")
         return CampaignStopped(
-            f"campaign {self.doe.name} {why} once its running simulations ended; {detail}. "
-            f"Every finished run is in {self.store.path}; the same calib run command resumes it",
+            f"campaign {self.doe.name} {' and '.join(why)} once its running simulations ended; "
+            f"{'; '.join(detail)}. Every finished run is in {self.store.path}; the same calib run "
+            f"command resumes it",
             not_started,
+            by_walltime=bool(too_late),
         )
 
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:

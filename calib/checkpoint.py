@@ -30,6 +30,7 @@ deck by its ``restart`` line.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import re
 import time
@@ -38,13 +39,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from calib.decks.base import PARTICLE_STEPS_PER_S, Deck, deck_timeout_s
-from calib.parsers import read_log
+from calib.parsers import Log, read_log
 from calib.runner import Outcome, Status, classify, run_deck
 
 FOLDER = "checkpoint"
 PART1 = "stdout.part1.txt"  # the killed attempt's screen output, once a resume starts
-STARTED = "started_s"  # epoch s at which the running attempt started
-EARLIER = "earlier_wall_s"  # wall time (s) of the attempts killed before it, summed
+ATTEMPT = "attempt.json"  # the deck an attempt runs (sha256), when it started, what ran before
 _CKPT = re.compile(r"pass\.(\d+)\.restart$")
 
 _PASS_PRINT = re.compile(r"^fix\s+pr\s+all\s+print\s", re.M)
@@ -71,6 +71,7 @@ class Resume:
     step: int
     first_step: int
     earlier_wall_s: float
+    deck_steps: int = 0  # the whole pass deck's steps (re-settle and pass)
 
 
 def _pass_run(text: str) -> re.Match[str]:
@@ -116,59 +117,82 @@ def prune(run_dir: Path, keep: int = 2) -> None:
         p.unlink(missing_ok=True)
 
 
-def _mark_started(run_dir: Path, earlier_wall_s: float) -> None:
-    """Note when an attempt starts and what the killed ones before it ran, for the wall
-    time of the whole pass."""
+def _mark_started(run_dir: Path, deck: Deck, earlier_wall_s: float, deck_steps: int) -> None:
+    """Note which deck an attempt runs, when it starts and what the killed attempts
+    before it ran (s), for a later resume and the whole pass's wall time."""
     d = Path(run_dir) / FOLDER
     d.mkdir(parents=True, exist_ok=True)
-    (d / STARTED).write_text(f"{time.time():.3f}\n")
-    (d / EARLIER).write_text(f"{earlier_wall_s:.3f}\n")
+    note = {
+        "deck_sha256": deck_sha256(deck),
+        "started_s": time.time(),
+        "earlier_wall_s": earlier_wall_s,
+        "deck_steps": deck_steps,
+    }
+    (d / ATTEMPT).write_text(json.dumps(note))
 
 
-def _read_float(path: Path) -> float:
+def deck_sha256(deck: Deck) -> str:
+    """The digest a checkpoint is tied to: the pass deck as written, its checkpoint line
+    included (a checkpoint of another deck, say on a bed poured again, is not resumed)."""
+    return hashlib.sha256(deck.text.encode()).hexdigest()
+
+
+def _attempt(run_dir: Path) -> dict:
     try:
-        return float(path.read_text())
+        note = json.loads((Path(run_dir) / FOLDER / ATTEMPT).read_text())
+        return note if isinstance(note, dict) else {}
     except (OSError, ValueError):
-        return 0.0
+        return {}
 
 
 def clear(run_dir: Path) -> None:
-    """Remove a pass's checkpoints and their notes (it ended, or starts again whole)."""
+    """Remove a pass's checkpoints and their note (it ended, or starts again whole)."""
     d = Path(run_dir) / FOLDER
     for _, p in checkpoints(run_dir):
         p.unlink(missing_ok=True)
-    for name in (STARTED, EARLIER):
-        (d / name).unlink(missing_ok=True)
+    (d / ATTEMPT).unlink(missing_ok=True)
     # what LIGGGHTS writes as it is killed (write_restart_on_signal): a checkpoint's size,
     # and not known to be whole, so not resumed from
     for p in Path(run_dir).glob("restart_forced_liggghts_*.data"):
         p.unlink(missing_ok=True)
+    if d.is_dir() and not any(d.iterdir()):
+        d.rmdir()
 
 
-def plan_resume(run_dir: Path) -> Resume | None:
-    """How the pass in ``run_dir`` can go on from a killed attempt, or None (no
-    checkpoint, or none that the attempt is known to have written whole)."""
+def plan_resume(run_dir: Path, sha256: str | None = None) -> Resume | None:
+    """How the pass in ``run_dir`` can go on from a killed attempt, or None: no
+    checkpoint, none known to be whole, one of another deck than ``sha256`` (a
+    :func:`deck_sha256`), or an attempt that ended (with an error, or at its end).
+
+    A checkpoint is whole when a newer one exists (LIGGGHTS writes them one after the
+    other) or when the attempts' output went on past its step; the kill may have cut the
+    newest one short."""
     run_dir = Path(run_dir)
-    stdout = run_dir / "stdout.txt"
     found = checkpoints(run_dir)
-    if not found or not stdout.is_file():
+    note = _attempt(run_dir)
+    if not found or not note or (sha256 is not None and note.get("deck_sha256") != sha256):
         return None
-    log = read_log(stdout)
-    steps = _steps(log)
-    if not steps or log.errors or "END" in log.markers:
-        return None  # no thermo output, an error, or a finished deck: nothing to resume
-    done = [(s, p) for s, p in found if s < max(steps)]  # output went on: written whole
-    if not done:
+    stdout = run_dir / "stdout.txt"
+    log = read_log(stdout) if stdout.is_file() else None
+    if log is not None and (log.errors or "END" in log.markers):
         return None
-    step, path = done[-1]
-    # the first step is the bed's: in the first attempt's output, kept once a resume starts
-    first = min(steps + (_steps(read_log(run_dir / PART1)) if (run_dir / PART1).is_file() else []))
-    d = run_dir / FOLDER
-    this = max(0.0, stdout.stat().st_mtime - _read_float(d / STARTED)) if (d / STARTED).is_file() else 0.0
-    return Resume(path, step, first, _read_float(d / EARLIER) + this)
+    # the first attempt's output (kept once a resume starts), then the latest one's
+    steps = (_steps(read_log(run_dir / PART1)) if (run_dir / PART1).is_file() else []) + (
+        _steps(log) if log is not None else []
+    )
+    if not steps:
+        return None
+    whole = found[:-1] + [c for c in found[-1:] if c[0] < max(steps)]
+    if not whole:
+        return None
+    step, path = whole[-1]
+    started = float(note.get("started_s", 0.0))
+    this = max(0.0, stdout.stat().st_mtime - started) if log is not None and started > 0 else 0.0
+    earlier = float(note.get("earlier_wall_s", 0.0)) + this
+    return Resume(path, step, min(steps), earlier, int(note.get("deck_steps", 0)))
 
 
-def _steps(log) -> list[int]:
+def _steps(log: Log) -> list[int]:
     return [int(s) for r in log.runs if "Step" in r.data for s in r.data["Step"]]
 
 
@@ -233,8 +257,8 @@ def run_pass(
     settings: CheckpointSettings | None = None,
 ) -> Outcome:
     """Run a tool pass deck in ``run_dir`` with checkpoints (where it is long enough),
-    going on from a killed attempt's checkpoint if one is there. A resume that fails
-    (its checkpoint unreadable, say) is noted and the pass runs again whole."""
+    going on from a killed attempt's checkpoint if one is there. A resume that LIGGGHTS
+    refuses (an unreadable checkpoint, say) is noted and the pass runs again whole."""
     run_dir = Path(run_dir)
     every = every_steps(deck, settings or CheckpointSettings())
     if every is None:
@@ -248,26 +272,35 @@ def run_pass(
         if progress is not None:
             progress(step, total)
 
-    note = ""
-    resume = plan_resume(run_dir)
+    note, spent = "", 0.0
+    resume = plan_resume(run_dir, deck_sha256(deck))
     if resume is not None:
         out = _resume(deck, run_dir, np, timeout_setting, watch, resume)
-        if out.ok or out.status.value == "timeout":
-            if out.ok:
-                clear(run_dir)
+        if out.status != Status.LIGGGHTS_ERROR:  # done, or failed as the whole pass would
+            _tidy(run_dir, out)
             return out
-        note = (
-            f"a resume from {resume.restart.name} failed ({out.status.value}: {out.message}); run again whole"
-        )
+        note = f"a resume from {resume.restart.name} failed ({out.message}); the pass ran again whole"
+        spent = out.wall_s
     clear(run_dir)
     (run_dir / PART1).unlink(missing_ok=True)
-    _mark_started(run_dir, 0.0)
+    _mark_started(run_dir, deck, 0.0, int(deck.meta.get("steps", 0)))
     out = run_deck(deck, run_dir, np=np, timeout_s=deck_timeout_s(deck, timeout_setting), progress=watch)
+    out.wall_s += spent  # a failed resume's time is the pass's too
     if note:
         out.warnings.append(note)
-    if out.ok:
-        clear(run_dir)
+    _tidy(run_dir, out)
     return out
+
+
+def _tidy(run_dir: Path, out: Outcome) -> None:
+    """After an attempt: a pass that timed out keeps its checkpoints (``calib run
+    --retry-timeouts`` goes on from them); any other end removes them, and a finished
+    pass the killed attempts' output, which its stdout.txt now holds."""
+    if out.status == Status.TIMEOUT:
+        return
+    clear(run_dir)
+    if out.ok:
+        (Path(run_dir) / PART1).unlink(missing_ok=True)
 
 
 def _resume(
@@ -281,23 +314,20 @@ def _resume(
     """Go on from ``resume``; the outcome is classified on the whole pass's output."""
     stdout, part1 = run_dir / "stdout.txt", run_dir / PART1
     # the output so far, oldest first (a resume killed in turn adds its own)
-    earlier = (part1.read_text(errors="replace") if part1.is_file() else "") + stdout.read_text(
-        errors="replace"
+    earlier = (part1.read_text(errors="replace") if part1.is_file() else "") + (
+        stdout.read_text(errors="replace") if stdout.is_file() else ""
     )
     rdeck = resumed_deck(deck, resume)
     part1.write_text(earlier)
-    t_ck = (resume.step - resume.first_step) * float(deck.meta["dt_s"])
-    trim_trace(run_dir / "post" / "force.txt", t_ck + 0.5 * float(deck.meta["dt_s"]))
-    _mark_started(run_dir, resume.earlier_wall_s)
+    dt = float(deck.meta["dt_s"])
+    trim_trace(run_dir / "post" / "force.txt", (resume.step - resume.first_step) * dt + 0.5 * dt)
+    _mark_started(run_dir, deck, resume.earlier_wall_s, resume.deck_steps or int(deck.meta.get("steps", 0)))
     out = run_deck(rdeck, run_dir, np=np, timeout_s=deck_timeout_s(rdeck, timeout_setting), progress=progress)
     if out.status == Status.TIMEOUT:
         return out
     share = 100 * (resume.step - resume.first_step) / max(1, int(deck.meta.get("steps", 0)))
-    text = (
-        earlier
-        + f"\n# calib: resumed from {resume.restart.name} (step {resume.step})\n"
-        + stdout.read_text(errors="replace")
-    )
+    mark = f"\n# calib: resumed from {resume.restart.name} (step {resume.step})\n"
+    text = earlier + mark + stdout.read_text(errors="replace")
     whole = classify(out.returncode, text, deck)
     whole.wall_s = resume.earlier_wall_s + out.wall_s
     whole.run_dir = out.run_dir

@@ -38,11 +38,13 @@ class ConfigError(CalibError):
 
 
 class CampaignStopped(CalibError):
-    """A campaign stopped on request (``calib stop``) once its running simulations ended.
-    Every finished run is in its store; ``calib run`` with the same doe resumes it."""
+    """A campaign stopped on request (``calib stop``) or at its walltime (``calib run
+    --walltime``) once its running simulations ended. Every finished run is in its
+    store; ``calib run`` with the same doe resumes it."""
 
-    def __init__(self, message: str, not_started: int = 0):
+    def __init__(self, message: str, not_started: int = 0, by_walltime: bool = False):
         self.not_started = not_started
+        self.by_walltime = by_walltime
         super().__init__(message)
 
 

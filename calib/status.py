@@ -117,19 +117,18 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
         left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
-        resumes_at = _checkpoint_share(Path(r.run_dir), p) if alive is False and r.run_dir else None
+        resumes_at = _checkpoint_share(Path(r.run_dir)) if alive is False and r.run_dir else None
         jobs.append(RunningJob(_label(r), stage, minutes, alive, dict(r.params) or None, resumes_at))
     return jobs
 
 
-def _checkpoint_share(run_dir: Path, progress: dict[str, Any] | None) -> float | None:
+def _checkpoint_share(run_dir: Path) -> float | None:
     """Where a killed pass in ``run_dir`` would go on from, as a share of its deck's
     steps (None: no checkpoint to go on from)."""
     resume = plan_resume(run_dir)
-    total = (progress or {}).get("total")
-    if resume is None or not total:
+    if resume is None or not resume.deck_steps:
         return None
-    return min(1.0, (resume.step - resume.first_step) / total)
+    return min(1.0, (resume.step - resume.first_step) / resume.deck_steps)
 
 
 def _latest(recs: list[RunRecord], targets: list[dict[str, Any]] | None) -> tuple[LatestRun, ...]:

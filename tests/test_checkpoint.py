@@ -69,31 +69,46 @@ def _thermo(steps: list[int], end: bool = False) -> str:
     return f"Memory usage per processor = 10 Mbytes\nStep Time Atoms KinEng\n{rows}\n{tail}"
 
 
-def test_the_resume_takes_the_newest_checkpoint_that_the_killed_run_went_past(tmp_path):
+def _attempt(ck: Path, **note) -> None:
+    import json
+
+    (ck / checkpoint.ATTEMPT).write_text(json.dumps({"deck_sha256": "abc", "started_s": 0.0, **note}))
+
+
+def test_the_resume_takes_the_newest_whole_checkpoint(tmp_path):
     ck = tmp_path / "checkpoint"
     ck.mkdir()
+    _attempt(ck, deck_steps=9000, started_s=1.0)
     for s in (3000, 5000, 7000):
         (ck / f"pass.{s}.restart").write_bytes(b"x")
     (tmp_path / "stdout.txt").write_text(_thermo([1000, 3000, 5000, 6500]))
-    (ck / checkpoint.STARTED).write_text("0\n")
-    r = checkpoint.plan_resume(tmp_path)
-    assert r is not None and (r.step, r.first_step) == (5000, 1000)  # 7000: maybe cut short
+    r = checkpoint.plan_resume(tmp_path, "abc")
+    # 7000: the newest, and no output past it: maybe cut short by the kill
+    assert r is not None and (r.step, r.first_step, r.deck_steps) == (5000, 1000, 9000)
     assert r.restart == ck / "pass.5000.restart" and r.earlier_wall_s > 0
-    (tmp_path / "stdout.txt").write_text(_thermo([1000, 3000, 5000, 6500], end=True))
-    assert checkpoint.plan_resume(tmp_path) is None  # it finished: nothing to resume
+    (tmp_path / "stdout.txt").write_text(_thermo([1000, 8000]))
+    assert checkpoint.plan_resume(tmp_path, "abc").step == 7000  # output went past it
+    # thermo sparser than the checkpoints: one newer than another was written whole
     (tmp_path / "stdout.txt").write_text(_thermo([1000, 2000]))
-    assert checkpoint.plan_resume(tmp_path) is None  # killed before its first checkpoint
+    assert checkpoint.plan_resume(tmp_path, "abc").step == 5000
+    assert checkpoint.plan_resume(tmp_path, "another deck") is None  # not this deck's
+    (tmp_path / "stdout.txt").write_text(_thermo([1000, 3000, 5000, 6500], end=True))
+    assert checkpoint.plan_resume(tmp_path, "abc") is None  # it finished: nothing to resume
 
 
 def test_a_second_resume_counts_from_the_beds_step_and_adds_the_earlier_attempts_time(tmp_path):
     ck = tmp_path / "checkpoint"
     ck.mkdir()
+    _attempt(ck, earlier_wall_s=600.0)
     (ck / "pass.9000.restart").write_bytes(b"x")
-    (tmp_path / checkpoint.PART1).write_text(_thermo([1000, 5000, 6000]))
-    (tmp_path / "stdout.txt").write_text(_thermo([5000, 9000, 9500]))
-    (ck / checkpoint.EARLIER).write_text("600\n")
+    (tmp_path / checkpoint.PART1).write_text(_thermo([1000, 5000, 9500]))
+    (tmp_path / "stdout.txt").write_text(_thermo([9000, 9400]))
     r = checkpoint.plan_resume(tmp_path)
-    assert r is not None and (r.step, r.first_step) == (9000, 1000) and r.earlier_wall_s == 600
+    assert r is not None and (r.step, r.first_step) == (9000, 1000) and r.earlier_wall_s >= 600
+    # a resume killed before its first thermo row: the checkpoint it read is still whole
+    (tmp_path / "stdout.txt").write_text("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\n")
+    r = checkpoint.plan_resume(tmp_path)
+    assert r is not None and (r.step, r.first_step) == (9000, 1000)
 
 
 def test_the_trace_is_cut_back_to_the_checkpoint_and_a_row_cut_short_is_dropped(tmp_path):
@@ -110,3 +125,54 @@ def test_pruning_keeps_the_two_newest_checkpoints(tmp_path):
         (ck / f"pass.{s}.restart").write_bytes(b"x")
     checkpoint.prune(tmp_path)
     assert [s for s, _ in checkpoint.checkpoints(tmp_path)] == [2000, 40000]
+
+
+def _killed_attempt(run: Path, deck) -> None:
+    """A run folder as a pass killed at step 9000 leaves it (checkpoints at 4160 and 8320)."""
+    ck = run / "checkpoint"
+    ck.mkdir(parents=True)
+    _attempt(
+        ck, deck_sha256=checkpoint.deck_sha256(deck), deck_steps=deck.meta["steps"], earlier_wall_s=100.0
+    )
+    for s in (4160, 8320):
+        (ck / f"pass.{s}.restart").write_bytes(b"x")
+    (run / "stdout.txt").write_text(_thermo([1000, 4000, 9000]))
+    (run / "post").mkdir()
+    (run / "post" / "force.txt").write_text("# t_s xref_m fx_N fy_N fz_N\n0.1 0 1 2 3\n")
+
+
+@pytest.mark.parametrize(
+    ("resumed_as", "runs", "left"),
+    [
+        ("liggghts_error", ["resume", "pass"], False),  # refused: the pass runs again whole
+        ("timeout", ["resume"], True),  # kept for --retry-timeouts
+        ("particles_lost", ["resume"], False),  # failed as the whole pass would: no rerun
+    ],
+)
+def test_after_a_resume_the_pass_reruns_only_when_liggghts_refused_it(
+    tmp_path, monkeypatch, resumed_as, runs, left
+):
+    from calib.runner import Outcome, Status
+
+    settings = CheckpointSettings(every_min=0.05, min_pass_min=0.0)
+    deck = _deck()
+    every = checkpoint.every_steps(deck, settings)
+    _killed_attempt(tmp_path, checkpoint.with_checkpoints(deck, every))
+    ran = []
+
+    def fake_run_deck(d, run_dir, np, timeout_s, progress):
+        ran.append(d.name)
+        refused = d.name == "resume" and resumed_as == "liggghts_error"
+        error = "ERROR: Cannot open restart file checkpoint/pass.8320.restart\n" if refused else ""
+        (run_dir / "stdout.txt").write_text(error + _thermo([8320, 9000]))
+        status = Status(resumed_as) if d.name == "resume" else Status.COMPLETED
+        return Outcome(status, "boom" if d.name == "resume" else "", returncode=0, wall_s=50.0)
+
+    monkeypatch.setattr(checkpoint, "run_deck", fake_run_deck)
+    out = checkpoint.run_pass(deck, tmp_path, 1, "auto", None, settings)
+    assert ran == runs
+    assert bool(checkpoint.checkpoints(tmp_path)) is left
+    if resumed_as == "liggghts_error":
+        assert out.ok and out.wall_s == pytest.approx(200.0)  # the killed, the refused and the whole
+        assert "failed (ERROR: Cannot open restart file" in out.warnings[-1]
+        assert out.warnings[-1].endswith("the pass ran again whole")

@@ -76,6 +76,7 @@ def test_a_killed_pass_with_a_checkpoint_is_said_to_go_on_from_it(tmp_path):
     run = tmp_path / "runs" / "now"
     (run / "checkpoint").mkdir()
     (run / "checkpoint" / "pass.1024.restart").write_bytes(b"x")
+    (run / "checkpoint" / "attempt.json").write_text('{"deck_steps": 60, "started_s": 0}')
     rows = "\n".join(f"{s} 0.1 3000" for s in (1000, 1024, 1030))
     (run / "stdout.txt").write_text(f"Memory usage per processor = 1 Mbytes\nStep Time Atoms\n{rows}\n")
     text = format_status(campaign_status(tmp_path))  # 24 of the deck's 60 steps: 40 %

@@ -103,3 +103,40 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
     res = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6)).run()
     assert res.started == res.total - 3 and len(ran) == 3 + res.started
     assert "walltime" not in format_status(campaign_status(tmp_path))
+
+
+def test_a_run_longer_than_the_whole_walltime_is_named_with_what_to_do(tmp_path, monkeypatch):
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.resources import cases_dir
+    from tests.test_campaign_unit import _StopAfter
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(campaign_mod, "run_estimate_min", lambda *a: 60.0)  # 2.5 h with the ratio
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6), walltime_s=3600)
+    with pytest.raises(CampaignStopped) as e:
+        camp.run()
+    assert e.value.by_walltime and camp.started == 0
+    assert "would not end within a whole walltime this long (fast_lift seed 1, 2.5 h" in str(e.value)
+    assert "give a longer --walltime, or none" in str(e.value)
+
+
+def test_calib_run_exits_3_when_it_stops_at_its_walltime(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    import calib.campaign as campaign_mod
+    from calib.cli import app
+    from calib.errors import CampaignStopped
+
+    def stopped(*a, **kw):
+        assert 0 < kw["walltime_s"] <= 600
+        raise CampaignStopped("campaign x reached its walltime", 2, by_walltime=True)
+
+    monkeypatch.setattr(campaign_mod, "run_campaign", stopped)
+    monkeypatch.setattr("calib.report.write_report", lambda doe, folder: tmp_path / "report.html")
+    res = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--out", str(tmp_path), "--walltime", "10m"])
+    assert res.exit_code == 3, res.output
+    assert "reached its walltime" in res.output

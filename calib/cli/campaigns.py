@@ -14,6 +14,9 @@ if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fa
     from calib.campaign import CampaignResult
 
 
+WALLTIME_EXIT = 3  # `calib run --walltime` stopped before the campaign's end: run it again
+
+
 @app.command()
 def run(
     doe_file: Path = typer.Argument(
@@ -53,7 +56,7 @@ def run(
     walltime: str = typer.Option(
         None,
         "--walltime",
-        help="start no simulation whose estimate ends after this (2h45m, 165m, 02:45:00), then stop",
+        help="start no simulation whose estimate ends after this (2h45m, 165m, 02:45:00), then stop (exit code 3)",
     ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
@@ -61,11 +64,14 @@ def run(
     Example: calib run smoke/doe_aor --out out/aor --jobs 2 (add --dry-run to see its cost first)
     """
 
+    import time
+
     from calib.campaign import run_campaign
     from calib.doe import load_doe
     from calib.executors import make_executor
     from calib.report import write_report
 
+    t0 = time.time()  # a walltime counts from here: loading the doe and starting Dask take time too
     try:
         if executor not in EXECUTORS:
             raise CalibError(f"--executor {executor!r}: choose one of {', '.join(EXECUTORS)}")
@@ -99,12 +105,13 @@ def run(
             typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
-            res = run_campaign(
-                doe, folder, jobs=jobs or None, quiet=quiet, executor=ex, walltime_s=walltime_s
-            )
+            left_s = None if walltime_s is None else walltime_s - (time.time() - t0)
+            res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet, executor=ex, walltime_s=left_s)
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
             typer.echo(f"report: {write_report(doe, folder)}")
+            if exc.by_walltime:  # not finished: a batch script resubmits on this code
+                raise typer.Exit(WALLTIME_EXIT) from None
             return
         finally:
             if ex is not None:

@@ -67,8 +67,8 @@ def execute_run(
     """One simulation, from plain data to plain data (safe to ship to a Dask worker).
 
     ``status`` is a :class:`calib.store.RunState` value: completed, failed (with
-    LIGGGHTS's class in ``failure``) or errored (a Python or system error, run again on
-    resume)."""
+    LIGGGHTS's class in ``failure``) or errored (a Python or system error, or LIGGGHTS
+    killed by a signal from outside: run again on resume)."""
     from calib.config import Case
     from calib.runner import Status
     from calib.simulation import simulate
@@ -87,7 +87,11 @@ def execute_run(
         measures = dict(res.measures)
         message = res.outcome.message
         status, failure = "completed", ""
-        if res.outcome.status != Status.COMPLETED:
+        if res.outcome.status == Status.KILLED:
+            # a signal from outside (out of memory, a kill, a job's end) says nothing of the
+            # case: not a result; a resumed campaign runs it again, from its checkpoint
+            status, failure = "errored", res.outcome.status.value
+        elif res.outcome.status != Status.COMPLETED:
             status, failure = "failed", res.outcome.status.value
         elif "error" in measures:
             status, failure, message = "failed", "measure_failed", measures["error"]

@@ -60,7 +60,8 @@ class RunState(str, Enum):
 
     ``failed`` runs carry LIGGGHTS's class in ``failure`` (a :class:`calib.runner.Status`
     value, or ``measure_failed``): they are results, never rerun. ``errored`` (a Python or
-    system error: LIGGGHTS missing, a full disk) and ``lost`` (the worker died) are not
+    system error: LIGGGHTS missing, a full disk, LIGGGHTS killed by a signal from outside)
+    and ``lost`` (the worker died) are not
     results: a resumed campaign runs them again, as it does ``pending`` and ``running``
     rows left by a killed campaign."""
 

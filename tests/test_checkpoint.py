@@ -176,3 +176,17 @@ def test_after_a_resume_the_pass_reruns_only_when_liggghts_refused_it(
         assert out.ok and out.wall_s == pytest.approx(200.0)  # the killed, the refused and the whole
         assert "failed (ERROR: Cannot open restart file" in out.warnings[-1]
         assert out.warnings[-1].endswith("the pass ran again whole")
+
+
+def test_a_liggghts_killed_from_outside_is_not_a_result_and_runs_again_on_resume(tmp_path, monkeypatch):
+    import calib.simulation as simulation_mod
+    from calib.executors import execute_run
+    from calib.runner import Outcome, Status
+    from calib.simulation import SimResult
+
+    def killed(*a, **kw):
+        return SimResult(Outcome(Status.KILLED, "LIGGGHTS was killed by signal 9", returncode=-9))
+
+    monkeypatch.setattr(simulation_mod, "simulate", killed)
+    out = execute_run({}, None, str(tmp_path / "run"), str(tmp_path / "beds"), {}, 1)
+    assert (out["status"], out["failure"]) == ("errored", "killed")  # RunState.ERRORED: not FINISHED

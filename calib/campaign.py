@@ -9,6 +9,8 @@ told to the optimiser as a failure; the campaign goes on.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import threading
 import time
@@ -347,6 +349,9 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
+        concluded = self.store.get_meta("concluded") or {}
+        if self.store.state() is CampaignState.FINISHED and concluded.get("doe") == doe_digest(doe):
+            return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
         if self.walltime_s is not None:
             self.ends_at = time.time() + self.walltime_s
@@ -509,6 +514,10 @@ class Campaign:
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             self.validate(best_point)
         write_best(self.store, doe, self.out, best_point, declared, reach)
+        # the question and engine this answer is for: the same again is not searched anew
+        self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})
+        # claims an earlier invocation left for search trials this answer did not need
+        self.store.supersede(None, ("search", "verify"))
         return CampaignResult(
             self.out,
             self.started,
@@ -519,6 +528,24 @@ class Campaign:
             self.store.records(),
             reach,
         )
+
+    def _finished_already(self) -> CampaignResult:
+        """The stored answer of a campaign that finished with this doe and engine
+        (:func:`doe_digest`): nothing runs and the optimiser is not replayed (a changed
+        optimiser would otherwise search a finished campaign again). best.yaml and its
+        companions are written again from the store."""
+        st = self.store
+        st.supersede(None, ("search", "verify"))  # claims left by a replay before the conclusion was kept
+        d = st.get_meta("declared")
+        declared = Declaration(**d) if d else None
+        best_point, reach = st.get_meta("best_point"), st.get_meta("out_of_reach")
+        write_best(st, self.doe, self.out, best_point, declared, reach)
+        if not self.quiet:
+            self.progress.note(
+                f"campaign {self.doe.name} finished already with this doe and engine ({self.out}): "
+                "nothing to run; a changed doe (budget, targets, settings) searches again"
+            )
+        return CampaignResult(self.out, 0, st.count(), declared, best_point, math.nan, st.records(), reach)
 
     def _best_observed(self) -> Point | None:
         """The point whose replicate-mean objective is lowest (no model), over the search's
@@ -547,6 +574,30 @@ class Campaign:
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
         self.progress.budget = self.store.finished_count() + len(specs)
         return self.run_specs(specs)
+
+
+def doe_digest(doe: Doe) -> str:
+    """What decides a campaign's answer, hashed: its question (parameters, conditions,
+    targets, validation, design, optimiser and its settings, budget, tolerance) and its
+    engine (the base case's run key: decks, LIGGGHTS build, measures). Not the number of
+    simulations at once, the executor, nor the doe's file or line numbers."""
+    question = {
+        "parameters": [
+            (p.name, p.path, p.bounds, p.scale, p.levels, p.start, p.step) for p in doe.parameters
+        ],
+        "targets": [
+            (t.name, t.measure, t.condition, t.mean, t.sd, t.n, t.weight, t.window_m, t.tolerance)
+            for t in (*doe.targets, *doe.validation_targets)
+        ],
+        "conditions": doe.conditions,
+        "validation": [doe.validation_conditions, doe.validation_replicates],
+        "design": doe.design,
+        "optimiser": doe.optimiser,
+        "budget": doe.budget,
+        "tolerance": doe.tolerance,
+        "engine": run_key(doe.case),
+    }
+    return hashlib.sha256(json.dumps(question, sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
 def check_campaign(doe: Doe) -> None:

@@ -256,16 +256,19 @@ class Store:
             c.execute("COMMIT")
         return True
 
-    def supersede(self, trial: int, phase: str, keep: Collection[str]) -> int:
+    def supersede(self, trial: int | None, phase: str | tuple[str, ...], keep: Collection[str] = ()) -> int:
         """Mark superseded the unfinished rows (pending, running, errored, lost) of
-        ``trial`` in ``phase`` whose keys are not in ``keep``: an earlier invocation claimed
-        them for this trial, and this one runs the trial at another point. Returns how many."""
+        ``trial`` (every trial if None) in ``phase`` whose keys are not in ``keep``: an
+        earlier invocation claimed them for this trial, and this one runs the trial at
+        another point, or the campaign concluded without them. Returns how many."""
         unfinished = (RunState.PENDING, RunState.RUNNING, RunState.ERRORED, RunState.LOST)
+        phases = (phase,) if isinstance(phase, str) else tuple(phase)
+        where = f"phase IN ({','.join('?' * len(phases))}) AND status IN ({','.join('?' * len(unfinished))})"
+        args: tuple = (*phases, *(u.value for u in unfinished))
+        if trial is not None:
+            where, args = f"trial=? AND {where}", (trial, *args)
         with self._conn() as c:
-            rows = c.execute(
-                f"SELECT key FROM runs WHERE trial=? AND phase=? AND status IN ({','.join('?' * len(unfinished))})",
-                (trial, phase, *(u.value for u in unfinished)),
-            ).fetchall()
+            rows = c.execute(f"SELECT key FROM runs WHERE {where}", args).fetchall()
             stale = [k for (k,) in rows if k not in set(keep)]
             c.executemany(
                 "UPDATE runs SET status=? WHERE key=?", [(RunState.SUPERSEDED.value, k) for k in stale]

@@ -421,6 +421,9 @@ def test_a_resumed_replay_supersedes_a_claim_it_ran_elsewhere(tmp_path, monkeypa
         params={"mu_r": 0.55},
         run_dir="r",
     )
+    # a store that does not record its conclusion (older than calib's "concluded") is
+    # replayed on a rerun, as an unfinished one is
+    camp.store.set_meta("concluded", None)
     again = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
     assert again.run().started == 0
     assert again.store.get("stale").status == RunState.SUPERSEDED
@@ -449,3 +452,47 @@ def test_supersede_keeps_every_key_of_the_batch_and_stored_trials_count_seeds(tm
         )
         st.finish(key, "completed", {"angle_deg": 26.0}, "", 1.0, 1.0)
     assert camp._stored_trials() == [("verify", {"mu_r": 0.3}, 1)]
+
+
+def test_a_finished_campaign_is_not_searched_again_with_the_same_doe(tmp_path, monkeypatch):
+    """A rerun of a finished campaign gives its stored answer without replaying the
+    optimiser (a changed optimiser would search it anew); a changed doe searches again."""
+    import dataclasses
+
+    import calib.campaign as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import RunState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    first = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    (tmp_path / "best.yaml").unlink()
+    # a claim an earlier replay left behind is no run left to do
+    first_store = Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).store
+    first_store.claim(
+        "left", trial=99, phase="verify", condition="fast_lift", replicate=509, params={}, run_dir="r"
+    )
+
+    class _Refuses(_PileModel):
+        def submit(self, *a):
+            raise AssertionError("a finished campaign started a run")
+
+    again = Campaign(doe, tmp_path, quiet=True, executor=_Refuses())
+    monkeypatch.setattr(again, "_optimiser", lambda: pytest.fail("the optimiser was replayed"))
+    res = again.run()
+    assert res.started == 0 and res.best_point == first.best_point
+    assert (res.declared is None) == (first.declared is None)
+    if first.declared is not None:
+        assert res.declared.point == first.declared.point
+    assert (tmp_path / "best.yaml").is_file()  # written again from the store
+    assert again.store.get("left").status == RunState.SUPERSEDED
+    more = Campaign(
+        dataclasses.replace(doe, budget=doe.budget + 4), tmp_path, quiet=True, executor=_PileModel()
+    )
+    replayed = []
+    own = more._optimiser
+    monkeypatch.setattr(more, "_optimiser", lambda: replayed.append(1) or own())
+    more.run()  # another question: the optimiser is replayed and searches on
+    assert replayed

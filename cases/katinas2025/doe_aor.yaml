@@ -16,6 +16,8 @@ targets:
   - {measure: angle_deg, condition: lift, mean: 29.73, sd: 0.18, n: 5, tolerance: 1.0}
 design: {kind: lhs, runs: 6, seed: 0}
 optimiser: {kind: surrogate, replicates: 1, verify_replicates: 4, max_verify_replicates: 16, seed: 0}
-budget: 40
+# 60: at about 1.5 deg a pour, 40 runs were too few to declare within ±1.0 deg; the flow was
+# resumed with --budget 60 on 2026-12-17 and declared after 30 (docs/papers.md)
+budget: 60
 tolerance: 2.0
 jobs: 2

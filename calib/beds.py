@@ -24,6 +24,7 @@ from calib.runner import Outcome, Status, run_deck
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, in its folder
+BED_RESTART = "bed.restart"  # the settled bed the passes read, beside its record
 
 
 def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
@@ -71,7 +72,8 @@ class Bed:
 
 def read_bed(bdir: Path) -> Bed | None:
     """The bed made in folder ``bdir``, from its record; None where it has none (not made,
-    or a folder copied without it)."""
+    or a folder copied without it). The record alone: :func:`prepare_bed` also wants
+    the restart file beside it."""
     info = _record(Path(bdir))
     if info is None:
         return None
@@ -99,8 +101,10 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
     done = bdir / BED_RECORD
     with _locked(Path(beds_dir) / f".{bid}.lock"):
         made = read_bed(bdir)
-        if made is not None:
+        if made is not None and (bdir / BED_RESTART).is_file():
             return made
+        # a record without its restart (a store copied to a new machine with its beds'
+        # records, for their wall time): the bed is poured again
         # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
         out = run_deck(

@@ -354,6 +354,13 @@ def _from_atoms(
             return Outcome(Status.TIMESTEP_TOO_LARGE, f"{msg}; time step too large: {why}", **base)
         return Outcome(Status.PARTICLES_LOST, msg + " (no pile or bed? rolling resistance off?)", **base)
     if "END" not in log.markers:
+        if any("Forced restart written" in w for w in log.warnings):
+            # LIGGGHTS traps SIGTERM/SIGINT: it writes restart_forced_*.data and exits 0
+            return Outcome(
+                Status.KILLED,
+                "LIGGGHTS was stopped by a signal from outside (it wrote a forced restart and exited)",
+                **base,
+            )
         if reference == 0 or end == 0:
             return Outcome(Status.PARTICLES_LOST, "no particles in the simulation", **base)
         return Outcome(

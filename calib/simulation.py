@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from calib import measures, paraview, surface
-from calib.beds import Progress, compatible_bed_case, prepare_bed
+from calib.beds import BED_RESTART, Progress, compatible_bed_case, prepare_bed
 from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case, estimated_bed_height_m
 from calib.contact_law import timestep_s
@@ -351,7 +351,7 @@ def _simulate_bin(
             **{k: v for k, v in bed.outcome.to_json().items() if k not in ("status", "message")},
         )
         return SimResult(bad, run_dir=out_dir)
-    deck = annotate_time_step(pass_deck(case, bed.dir / "bed.restart", bed.surface_m, bed.id), case)
+    deck = annotate_time_step(pass_deck(case, bed.dir / BED_RESTART, bed.surface_m, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
     out = run_pass(deck, out_dir, np_ranks, case["run"]["timeout_s"], cb, checkpoints)
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)

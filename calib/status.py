@@ -227,9 +227,7 @@ def format_status(s: CampaignStatus) -> str:
     elif s.waiting:
         counts += f", {s.waiting} claimed and never run (the finished search did not need them)"
     if c.get(RunState.SUPERSEDED.value):
-        counts += (
-            f", {c[RunState.SUPERSEDED.value]} superseded (claimed by an earlier invocation, never needed: not left to run)"
-        )
+        counts += f", {c[RunState.SUPERSEDED.value]} superseded (claimed by an earlier invocation, never needed: not left to run)"
     lines = [f"campaign {s.name} ({s.folder}): {state}", counts]
     cost = f"  summed LIGGGHTS wall time {s.wall_min:.0f} min"
     if s.mean_run_min is not None:

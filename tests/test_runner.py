@@ -204,6 +204,14 @@ BAD_TABLE = [
     ),
     ("SIGFPE", 136, "Signal: Floating point exception (8)", Status.LIGGGHTS_ERROR, "floating point"),
     ("empty deck", 0, "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)", Status.INCOMPLETE, "CALIB_END"),
+    (
+        # LIGGGHTS traps SIGTERM: it writes a forced restart and exits 0 (seen on a kill)
+        "SIGTERM caught",
+        0,
+        "Step Atom\n100 22700\nWARNING: Forced restart written (./src/output.cpp:427)",
+        Status.KILLED,
+        "signal",
+    ),
 ]
 
 

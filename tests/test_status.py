@@ -163,6 +163,8 @@ def test_a_superseded_claim_is_neither_left_nor_running(tmp_path):
     st.finish("new", "completed", {"draught_N": 1.0}, "", 60.0, 59.0)
     s = campaign_status(tmp_path)
     assert s.waiting == 0 and not s.running
-    assert "1 superseded (claimed by an earlier invocation, never needed: not left to run)" in format_status(s)
+    assert "1 superseded (claimed by an earlier invocation, never needed: not left to run)" in format_status(
+        s
+    )
     # asked again, a superseded row is claimed like any unfinished one
     assert st.claim("old", trial=7, phase="search", condition="test11", replicate=1, params={}, run_dir="r")

@@ -34,6 +34,12 @@ def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
     return float(info["outcome"]["wall_s"]) if info else None
 
 
+def bed_made(bdir: Path) -> bool:
+    """Whether the bed in folder ``bdir`` is made and can be read: its record and its
+    restart file, both (a record alone is what a copied store brings)."""
+    return all((Path(bdir) / f).is_file() for f in (BED_RECORD, BED_RESTART))
+
+
 def _record(bdir: Path) -> dict | None:
     path = bdir / BED_RECORD
     return json.loads(path.read_text()) if path.is_file() else None
@@ -101,7 +107,7 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
     done = bdir / BED_RECORD
     with _locked(Path(beds_dir) / f".{bid}.lock"):
         made = read_bed(bdir)
-        if made is not None and (bdir / BED_RESTART).is_file():
+        if made is not None and bed_made(bdir):
             return made
         # a record without its restart (a store copied to a new machine with its beds'
         # records, for their wall time): the bed is poured again

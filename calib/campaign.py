@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from calib.beds import BED_RECORD
+from calib.beds import bed_made
 from calib.best import declaration_json, write_best
 from calib.checkpoint import plan_resume
 from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
@@ -173,13 +173,13 @@ class Campaign:
             est_s *= max(0.0, 1.0 - (resume.step - resume.first_step) / resume.deck_steps)
         ratio = wall_ratio(self._ratios)
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
-        record = self.out / "beds" / bed[0] / BED_RECORD if bed else None
-        bed_s = bed[1] * 60 * ratio if bed and not record.is_file() else 0.0
+        bed_dir = self.out / "beds" / bed[0] if bed else None
+        bed_s = bed[1] * 60 * ratio if bed and not bed_made(bed_dir) else 0.0
         if est_s * ratio + bed_s > self.walltime_s:  # it would never start: say why, once stopped
             self._too_long.append(
                 f"{spec.condition} seed {spec.replicate}, {(est_s * ratio + bed_s) / 3600:.1f} h"
             )
-        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(record) if bed_s else "")
+        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(bed_dir) if bed_s else "")
 
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -376,7 +376,8 @@ class Campaign:
         self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
             # a bin test's first runs pour its bed, unless an earlier invocation did
-            pour = doe.case.test != "angle_of_repose" and not any((self.out / "beds").glob(f"*/{BED_RECORD}"))
+            made = (self.out / "beds").glob("*/")
+            pour = doe.case.test != "angle_of_repose" and not any(bed_made(b) for b in made)
             self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out, pour)
         plan = _Plan(doe.budget, len(doe.conditions))
         try:

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from calib.beds import bed_made
+
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
 NOT_STARTED = "not_started"  # a job's answer when it found a stop request before its start
 WALLTIME = "walltime"  # why a job did not start: it would have ended after the campaign's walltime
@@ -38,10 +40,10 @@ class StartWindow:
     ends_at: float  # epoch s: when the campaign's walltime ends
     run_s: float  # estimated wall time of the run (s), its bed left out
     bed_s: float = 0.0  # estimated wall time of its bed (s), paid if the bed is not made by then
-    bed_record: str = ""  # the file whose presence says the bed is made ("" : no bed)
+    bed_dir: str = ""  # the bed's folder ("" : no bed); its bed is paid until it is made
 
     def allows(self, now: float) -> bool:
-        bed = self.bed_s if self.bed_record and not Path(self.bed_record).is_file() else 0.0
+        bed = self.bed_s if self.bed_dir and not bed_made(Path(self.bed_dir)) else 0.0
         return now + self.run_s + bed <= self.ends_at
 
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import BED_RECORD, BED_RESTART, copy_bed_records
+from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign
 from calib.cost import bed_estimate, run_estimate_min, wall_ratios
 from calib.designs import make_design
@@ -215,8 +215,7 @@ def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], out: Path | Non
         if bed is None:
             continue
         bid, minutes = bed
-        made = out is not None and all((out / "beds" / bid / f).is_file() for f in (BED_RECORD, BED_RESTART))
-        if bid not in beds and not made:
+        if bid not in beds and not (out is not None and bed_made(out / "beds" / bid)):
             beds[bid] = minutes
     return len(beds), sum(beds.values())
 

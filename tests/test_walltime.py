@@ -29,11 +29,12 @@ def test_an_unclear_walltime_is_refused_with_the_forms_it_takes(text):
 def test_a_window_counts_the_bed_only_while_it_is_not_made(tmp_path):
     from calib.executors import StartWindow
 
-    record = tmp_path / "bed.json"
-    w = StartWindow(ends_at=1000.0, run_s=300.0, bed_s=400.0, bed_record=str(record))
+    w = StartWindow(ends_at=1000.0, run_s=300.0, bed_s=400.0, bed_dir=str(tmp_path))
     assert w.allows(600.0) is False  # 600 + 300 + 400 > 1000
     assert w.allows(300.0) is True
-    record.write_text("{}")
+    (tmp_path / "bed.json").write_text("{}")
+    assert w.allows(600.0) is False  # a record without its restart: the bed is poured again
+    (tmp_path / "bed.restart").write_text("")
     assert w.allows(600.0) is True  # the bed is made: only the run is left
     assert StartWindow(ends_at=1000.0, run_s=300.0).allows(701.0) is False
 

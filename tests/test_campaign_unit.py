@@ -96,7 +96,7 @@ class _PileModel:
 
 
 def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(tmp_path, monkeypatch):
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
@@ -279,7 +279,7 @@ class _StopAfter:
 
 
 def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_path, monkeypatch):
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     import calib.executors as executors_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
@@ -330,7 +330,7 @@ def test_a_resumed_search_reuses_its_runs_when_the_optimiser_has_changed(tmp_pat
     settings), the stored run stands in for the ask instead of being orphaned."""
     from collections import Counter
 
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
@@ -359,7 +359,7 @@ def test_a_resumed_campaign_follows_its_stored_verification_when_the_rules_chang
     """A changed trigger would start verifying elsewhere (or later): the replay follows
     the stored path instead, and with the same equivalence test it declares the same
     point without a new simulation."""
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
@@ -377,7 +377,7 @@ def test_a_resumed_campaign_follows_its_stored_verification_when_the_rules_chang
 def test_a_resumed_trial_and_error_follows_its_stored_steps_when_they_changed(tmp_path, monkeypatch):
     """Trial and error with another first step would walk elsewhere: the replay runs the
     stored steps instead, and reaches the same declaration without a new simulation."""
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
@@ -400,7 +400,7 @@ def test_a_resumed_replay_supersedes_a_claim_it_ran_elsewhere(tmp_path, monkeypa
     """A row an earlier invocation claimed for a search trial and never ran (killed, or
     its optimiser since changed) is marked superseded once the replay runs that trial
     at its stored point, so that it no longer counts as left to run."""
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
@@ -459,7 +459,7 @@ def test_a_finished_campaign_is_not_searched_again_with_the_same_doe(tmp_path, m
     optimiser (a changed optimiser would search it anew); a changed doe searches again."""
     import dataclasses
 
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir

@@ -60,7 +60,9 @@ class _Clock:
 
 
 def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resumes(tmp_path, monkeypatch):
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as checks_mod
+    import calib.campaign.loop as loop_mod
+    import calib.campaign.walltime as walltime_mod
     import calib.executors as executors_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
@@ -84,9 +86,10 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
 
     from tests.test_campaign_unit import _StopAfter
 
-    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
-    monkeypatch.setattr(campaign_mod, "run_estimate_min", lambda *a: 5.0)  # 5 min by the decks
-    monkeypatch.setattr(campaign_mod, "time", clock)
+    monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 5.0)  # 5 min by the decks
+    monkeypatch.setattr(walltime_mod, "time", clock)
+    monkeypatch.setattr(loop_mod, "time", clock)
     monkeypatch.setattr(executors_mod, "time", clock)
     monkeypatch.setattr(executors_mod, "execute_run", run)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
@@ -107,15 +110,16 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
 
 
 def test_a_run_longer_than_the_whole_walltime_is_named_with_what_to_do(tmp_path, monkeypatch):
-    import calib.campaign as campaign_mod
+    import calib.campaign.checks as checks_mod
+    import calib.campaign.walltime as walltime_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.errors import CampaignStopped
     from calib.resources import cases_dir
     from tests.test_campaign_unit import _StopAfter
 
-    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
-    monkeypatch.setattr(campaign_mod, "run_estimate_min", lambda *a: 60.0)  # 2.5 h with the ratio
+    monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 60.0)  # 2.5 h with the ratio
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
     camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6), walltime_s=3600)
     with pytest.raises(CampaignStopped) as e:

@@ -1,100 +1,29 @@
-"""Campaigns: run a doe.yaml's design and optimiser against real LIGGGHTS.
-
-The loop is ask -> run -> tell. Every simulation is a *run* with an input hash
-(:func:`calib.store.run_key`); a run already finished in the store is never started
-again, so a killed campaign, rerun, replays the same asks, finds their results and
-continues where it stopped. A failed run is recorded with LIGGGHTS's message and
-told to the optimiser as a failure; the campaign goes on.
-"""
+"""The campaign loop: design, then ask -> run -> tell until declared or out of budget,
+then the validation at the chosen point (the package docstring says what persists)."""
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import threading
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
-from calib.checkpoint import plan_resume
-from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
+from calib.campaign.checks import check_campaign, doe_digest
+from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
+from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
 from calib.doe import Doe, Target
-from calib.errors import CampaignStopped, ConfigError
-from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, StartWindow, clear_stop, execute_claimed
+from calib.errors import CampaignStopped
+from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, clear_stop, execute_claimed
 from calib.objectives import mean_and_se, objective
-from calib.optimisers import Declaration, SurrogateSettings, make_optimiser
+from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
-from calib.simulation import preflight_doe, relative_cost
-from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text, same_point
+from calib.simulation import relative_cost
+from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_key, point_text, same_point
 from calib.store import FINISHED, CampaignState, RunRecord, RunState, Store, run_key
-
-Point = dict[str, Any]
-
-
-@dataclass
-class RunSpec:
-    """One simulation: a point, a condition and a replicate seed."""
-
-    point: Point
-    condition: str
-    replicate: int
-    phase: str
-    trial: int
-
-
-@dataclass
-class CampaignResult:
-    out_dir: Path
-    started: int  # simulations started by this invocation
-    total: int  # simulations in the store
-    declared: Declaration | None
-    best_point: Point | None
-    best_objective: float
-    records: list[RunRecord] = field(default_factory=list)
-    out_of_reach: dict[str, Any] | None = None  # why the search stopped early, if it did
-
-    @property
-    def completed(self) -> int:
-        """Runs in the store with a usable result."""
-        return sum(r.ok for r in self.records)
-
-
-@dataclass
-class _Plan:
-    """The budget and the replicate seeds, shared by the design and the search phase.
-
-    Each point gets fresh seeds in ask order; a verification's come from a range no
-    search run used (:data:`calib.space.VERIFY_SEED0`)."""
-
-    budget_left: int
-    n_conditions: int
-    seed_next: dict[str, int] = field(default_factory=dict)
-    trial: int = 0
-
-    def seeds(self, point: Point, replicates: int, phase: str, partial: bool) -> list[int]:
-        """The next ``replicates`` seeds of ``point`` that the budget holds (all or
-        none unless ``partial``); spends their runs."""
-        key = point_key(point) + ("|verify" if phase == "verify" else "")
-        first = self.seed_next.get(key, VERIFY_SEED0 if phase == "verify" else SEARCH_SEED0)
-        n = replicates
-        if n * self.n_conditions > self.budget_left:
-            n = self.budget_left // self.n_conditions if partial else 0
-        if phase == "verify":
-            n = min(n, VALIDATION_SEED0 - first)  # never into the validation seeds' range
-        if n <= 0:
-            return []
-        self.seed_next[key] = first + n
-        self.budget_left -= n * self.n_conditions
-        return list(range(first, first + n))
-
-    def next_trial(self) -> int:
-        self.trial += 1
-        return self.trial - 1
 
 
 class Campaign:
@@ -122,11 +51,7 @@ class Campaign:
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
         # start no run whose estimate ends after this long (s); counted from run()
-        self.walltime_s = walltime_s
-        self.ends_at: float | None = None
-        self._ratios: list[float] = []  # wall time / deck estimate of the completed runs
-        self._estimates: dict[str, float] = {}  # a started run's deck estimate (s), by key
-        self._too_long: list[str] = []  # runs longer than the whole walltime, for the stop message
+        self.walltime = Walltime(walltime_s, doe, self.out / "beds") if walltime_s is not None else None
 
     # ------------------------------------------------------------- one run
 
@@ -153,33 +78,11 @@ class Campaign:
             return self.store.get(key), None
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
         src = str(case.source) if case.source else None
-        window = self._window(key, spec, run_dir)
+        window = self.walltime.window(key, spec, run_dir) if self.walltime else None
         return None, (
             key,
             (window, case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np),
         )
-
-    def _window(self, key: str, spec: RunSpec, run_dir: Path) -> StartWindow | None:
-        """When the run may still start under the walltime: its deck estimate (the part
-        left after a checkpoint it would go on from) and its bed's, scaled by what this
-        store's runs took (None without a walltime). A run that would not end within a
-        whole walltime is noted for the stop message."""
-        if self.ends_at is None or self.walltime_s is None:
-            return None
-        est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
-        self._estimates[key] = est_s
-        resume = plan_resume(run_dir)
-        if resume is not None and resume.deck_steps:
-            est_s *= max(0.0, 1.0 - (resume.step - resume.first_step) / resume.deck_steps)
-        ratio = wall_ratio(self._ratios)
-        bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
-        bed_dir = self.out / "beds" / bed[0] if bed else None
-        bed_s = bed[1] * 60 * ratio if bed and not bed_made(bed_dir) else 0.0
-        if est_s * ratio + bed_s > self.walltime_s:  # it would never start: say why, once stopped
-            self._too_long.append(
-                f"{spec.condition} seed {spec.replicate}, {(est_s * ratio + bed_s) / 3600:.1f} h"
-            )
-        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(bed_dir) if bed_s else "")
 
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -273,15 +176,16 @@ class Campaign:
                     continue
                 rec = self._finish(key, result)
                 out[i] = rec
-                if rec.status == RunState.COMPLETED and rec.wall_s and self._estimates.get(key):
-                    self._ratios.append(rec.wall_s / self._estimates[key])
+                if self.walltime:
+                    self.walltime.observe(rec)
                 self._note_best(rec)
                 if not self.quiet:
                     self.progress.update(
                         self.store.finished_count(), rec, self.best_values, self.reused, self.doe.targets
                     )
             if not_started:
-                raise self._stopped(not_started, too_late)
+                self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
+                raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
         finally:
             stop.set()
             if ticker is not None:
@@ -289,33 +193,6 @@ class Campaign:
             if own:
                 ex.shutdown()
         return [r for r in out if r is not None]
-
-    def _stopped(self, not_started: int, too_late: int) -> CampaignStopped:
-        """What stopped the campaign: a stop request, queued runs that would have ended
-        after its walltime, or both. Recorded in the store for ``calib status``."""
-        end = time.strftime("%H:%M", time.localtime(self.ends_at)) if self.ends_at else ""
-        requested = not_started - too_late
-        why, detail = [], []
-        if too_late:
-            why.append(f"reached its walltime ({(self.walltime_s or 0) / 3600:.2f} h, to {end})")
-            detail.append(f"{too_late} queued simulation(s) would have ended after {end} by their estimate")
-        if self._too_long:
-            detail.append(
-                f"{len(self._too_long)} of them would not end within a whole walltime this long "
-                f"({'; '.join(self._too_long[:3])}): give a longer --walltime, or none (a long pass "
-                f"writes checkpoints, and one killed at a job's end goes on from them in the next job)"
-            )
-        if requested:
-            why.append("stopped on request")
-            detail.append(f"{requested} queued simulation(s) did not start on the request")
-        self.store.set_meta("stopped_by", "request" if requested else "walltime")
-        return CampaignStopped(
-            f"campaign {self.doe.name} {' and '.join(why)} once its running simulations ended; "
-            f"{'; '.join(detail)}. Every finished run is in {self.store.path}; the same calib run "
-            f"command resumes it",
-            not_started,
-            by_walltime=bool(too_late),
-        )
 
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
         while not stop.wait(self.progress.tick_s):
@@ -353,9 +230,8 @@ class Campaign:
         if self.store.state() is CampaignState.FINISHED and concluded.get("doe") == doe_digest(doe):
             return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
-        if self.walltime_s is not None:
-            self.ends_at = time.time() + self.walltime_s
-            self._ratios = wall_ratios(doe, self.store.records())
+        if self.walltime:
+            self.walltime.start(self.store.records())
         opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
@@ -379,7 +255,7 @@ class Campaign:
             made = (self.out / "beds").glob("*/")
             pour = doe.case.test != "angle_of_repose" and not any(bed_made(b) for b in made)
             self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out, pour)
-        plan = _Plan(doe.budget, len(doe.conditions))
+        plan = SeedPlan(doe.budget, len(doe.conditions))
         try:
             best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))
             if opt.declared is None and doe.optimiser["kind"] == "surrogate":
@@ -432,7 +308,7 @@ class Campaign:
                 best = min(best, objective(v, self.doe.targets))
         return best
 
-    def _design_phase(self, opt: Any, plan: _Plan) -> float:
+    def _design_phase(self, opt: Any, plan: SeedPlan) -> float:
         """The design's points as one batch, as many as the budget holds; the surrogate
         learns from them, the other optimisers start from their own points."""
         doe = self.doe
@@ -449,7 +325,7 @@ class Campaign:
         feed = doe.optimiser["kind"] == "surrogate"
         return min([self._tell(opt, pt, recs, rs, feed) for pt, rs in batch], default=math.inf)
 
-    def _search_phase(self, opt: Any, plan: _Plan) -> float:
+    def _search_phase(self, opt: Any, plan: SeedPlan) -> float:
         """Ask / run / tell until the optimiser declares, stops asking or the budget ends."""
         best = math.inf
         size = self.doe.optimiser["batch"] or self.jobs
@@ -575,56 +451,6 @@ class Campaign:
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
         self.progress.budget = self.store.finished_count() + len(specs)
         return self.run_specs(specs)
-
-
-def doe_digest(doe: Doe) -> str:
-    """What decides a campaign's answer, hashed: its question (parameters, conditions,
-    targets, validation, design, optimiser and its settings, budget, tolerance) and its
-    engine (the base case's run key: decks, LIGGGHTS build, measures). Not the number of
-    simulations at once, the executor, nor the doe's file or line numbers."""
-    question = {
-        "parameters": [
-            (p.name, p.path, p.bounds, p.scale, p.levels, p.start, p.step) for p in doe.parameters
-        ],
-        "targets": [
-            (t.name, t.measure, t.condition, t.mean, t.sd, t.n, t.weight, t.window_m, t.tolerance)
-            for t in (*doe.targets, *doe.validation_targets)
-        ],
-        "conditions": doe.conditions,
-        "validation": [doe.validation_conditions, doe.validation_replicates],
-        "design": doe.design,
-        "optimiser": doe.optimiser,
-        "budget": doe.budget,
-        "tolerance": doe.tolerance,
-        "engine": run_key(doe.case),
-    }
-    return hashlib.sha256(json.dumps(question, sort_keys=True, default=str).encode()).hexdigest()[:20]
-
-
-def check_campaign(doe: Doe) -> None:
-    """The checks a campaign makes before its first simulation that need neither
-    LIGGGHTS nor a store (``calib run`` and ``calib run --dry-run`` alike): it runs
-    something, its optimiser's settings exist, and every deck it needs renders
-    (:func:`calib.simulation.preflight_doe`). Raises ConfigError naming the doe and key."""
-    if doe.design.get("kind") == "none" and doe.optimiser.get("kind") == "none":
-        # a model for `calib diagnose`, not a campaign: say so rather than run nothing
-        raise ConfigError(
-            "design kind 'none' with optimiser kind 'none' runs no simulation; to run the "
-            "case once per condition, write design: {kind: table, table: [{}]}",
-            doe.source,
-            None,
-            "design.kind",
-        )
-    if doe.optimiser["kind"] == "surrogate":
-        try:
-            SurrogateSettings.from_mapping(doe.optimiser.get("settings"))
-        except (KeyError, TypeError, ValueError) as exc:
-            known = ", ".join(SurrogateSettings.__dataclass_fields__)
-            raise ConfigError(
-                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
-            ) from None
-    if not doe.preflighted:
-        preflight_doe(doe)
 
 
 def run_campaign(

@@ -1,0 +1,94 @@
+"""A campaign's walltime (``calib run --walltime``) and why a campaign stopped.
+
+Each new run is priced by its deck estimate (the part left after a checkpoint it would go
+on from) and its bed's, both scaled by what this store's runs took against their
+estimates; a run starts only if that ends before the walltime (:class:`StartWindow`,
+checked on the worker as the run reaches a slot)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from calib.beds import bed_made
+from calib.campaign.specs import RunSpec
+from calib.checkpoint import plan_resume
+from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
+from calib.doe import Doe
+from calib.errors import CampaignStopped
+from calib.executors import StartWindow
+from calib.store import RunRecord, RunState
+
+
+class Walltime:
+    """The walltime of one invocation: ``seconds`` from :meth:`start`. Learns the
+    wall-time/estimate ratio from the runs it sees end (:meth:`observe`)."""
+
+    def __init__(self, seconds: float, doe: Doe, beds_dir: Path):
+        self.seconds = seconds
+        self.doe = doe
+        self.beds_dir = Path(beds_dir)
+        self.ends_at: float | None = None  # epoch s, set by start()
+        self._ratios: list[float] = []  # wall time / deck estimate of the completed runs
+        self._estimates: dict[str, float] = {}  # a started run's deck estimate (s), by key
+        self.too_long: list[str] = []  # runs longer than the whole walltime, for the stop message
+
+    def start(self, records: list[RunRecord]) -> None:
+        """Start the clock; the stored runs give the first ratios."""
+        self.ends_at = time.time() + self.seconds
+        self._ratios = wall_ratios(self.doe, records)
+
+    def window(self, key: str, spec: RunSpec, run_dir: Path) -> StartWindow | None:
+        """When the run may still start (None before :meth:`start`). A run that would
+        not end within a whole walltime is noted for the stop message."""
+        if self.ends_at is None:
+            return None
+        est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
+        self._estimates[key] = est_s
+        resume = plan_resume(run_dir)
+        if resume is not None and resume.deck_steps:
+            est_s *= max(0.0, 1.0 - (resume.step - resume.first_step) / resume.deck_steps)
+        ratio = wall_ratio(self._ratios)
+        bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
+        bed_dir = self.beds_dir / bed[0] if bed else None
+        bed_s = bed[1] * 60 * ratio if bed and not bed_made(bed_dir) else 0.0
+        if est_s * ratio + bed_s > self.seconds:  # it would never start: say why, once stopped
+            self.too_long.append(
+                f"{spec.condition} seed {spec.replicate}, {(est_s * ratio + bed_s) / 3600:.1f} h"
+            )
+        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(bed_dir) if bed_s else "")
+
+    def observe(self, rec: RunRecord) -> None:
+        """A run that ended: a completed one refines the ratio."""
+        if rec.status == RunState.COMPLETED and rec.wall_s and self._estimates.get(rec.key):
+            self._ratios.append(rec.wall_s / self._estimates[rec.key])
+
+
+def stop_error(
+    name: str, store_path: Path, not_started: int, too_late: int, walltime: Walltime | None
+) -> CampaignStopped:
+    """What stopped campaign ``name``: a stop request, ``too_late`` queued runs that would
+    have ended after its walltime, or both (``not_started`` in all)."""
+    ends_at = walltime.ends_at if walltime else None
+    end = time.strftime("%H:%M", time.localtime(ends_at)) if ends_at else ""
+    requested = not_started - too_late
+    why, detail = [], []
+    if too_late:
+        why.append(f"reached its walltime ({(walltime.seconds if walltime else 0) / 3600:.2f} h, to {end})")
+        detail.append(f"{too_late} queued simulation(s) would have ended after {end} by their estimate")
+    if walltime and walltime.too_long:
+        detail.append(
+            f"{len(walltime.too_long)} of them would not end within a whole walltime this long "
+            f"({'; '.join(walltime.too_long[:3])}): give a longer --walltime, or none (a long pass "
+            f"writes checkpoints, and one killed at a job's end goes on from them in the next job)"
+        )
+    if requested:
+        why.append("stopped on request")
+        detail.append(f"{requested} queued simulation(s) did not start on the request")
+    return CampaignStopped(
+        f"campaign {name} {' and '.join(why)} once its running simulations ended; "
+        f"{'; '.join(detail)}. Every finished run is in {store_path}; the same calib run "
+        f"command resumes it",
+        not_started,
+        by_walltime=bool(too_late),
+    )

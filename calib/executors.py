@@ -176,6 +176,12 @@ def read_progress(run_dir: Path) -> dict[str, Any] | None:
         return None
 
 
+def clear_progress(run_dir: Path) -> None:
+    """Forget the progress an earlier attempt of this run wrote: a run queued again would
+    otherwise show as running at that attempt's last step."""
+    (Path(run_dir) / "progress.json").unlink(missing_ok=True)
+
+
 def execute_claimed(store_path: str, key: str, window: StartWindow | None, *args: Any) -> dict[str, Any]:
     """:func:`execute_run` for a claimed run: marked running in the store when its process
     starts (a worker that cannot reach the store still runs it); not started at all

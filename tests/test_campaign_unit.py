@@ -496,3 +496,32 @@ def test_a_finished_campaign_is_not_searched_again_with_the_same_doe(tmp_path, m
     monkeypatch.setattr(more, "_optimiser", lambda: replayed.append(1) or own())
     more.run()  # another question: the optimiser is replayed and searches on
     assert replayed
+
+
+def test_a_run_queued_again_does_not_show_its_killed_attempts_progress(tmp_path, monkeypatch):
+    """A run folder keeps progress.json from an attempt killed with its campaign; queued
+    again, the run would show as running at that step until it starts."""
+    from pathlib import Path
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import run_key
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    seen = []
+
+    class _Looks(_PileModel):
+        def submit(self, fn, store_path, key, window, case_data, src, run_dir, *rest):
+            seen.append((Path(run_dir) / "progress.json").exists())
+            return super().submit(fn, store_path, key, window, case_data, src, run_dir, *rest)
+
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_Looks())
+    first = camp._specs({"mu_r": 0.3}, [1], "design", 0)[0]
+    stale = tmp_path / "runs" / run_key(doe.case_for(first.condition, first.point, first.replicate))
+    stale.mkdir(parents=True)
+    (stale / "progress.json").write_text(json.dumps({"stage": "bed", "step": 7, "total": 100, "t": 0}))
+    camp.run_specs([first])
+    assert seen == [False]

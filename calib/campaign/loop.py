@@ -17,7 +17,7 @@ from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import CampaignStopped
-from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, clear_stop, execute_claimed
+from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, clear_progress, clear_stop, execute_claimed
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
@@ -76,6 +76,7 @@ class Campaign:
         ):
             self.reused += 1
             return self.store.get(key), None
+        clear_progress(run_dir)
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
         src = str(case.source) if case.source else None
         window = self.walltime.window(key, spec, run_dir) if self.walltime else None

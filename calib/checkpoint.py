@@ -73,6 +73,13 @@ class Resume:
     earlier_wall_s: float
     deck_steps: int = 0  # the whole pass deck's steps (re-settle and pass)
 
+    @property
+    def done_share(self) -> float | None:
+        """The share of the pass deck's steps behind this checkpoint (None: unknown)."""
+        if not self.deck_steps:
+            return None
+        return min(1.0, max(0.0, (self.step - self.first_step) / self.deck_steps))
+
 
 def _pass_run(text: str) -> re.Match[str]:
     """The pass's ``run`` line: the first after its ``fix pr ... print``."""

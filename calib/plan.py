@@ -28,6 +28,7 @@ from typing import Any
 
 from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign
+from calib.checkpoint import plan_resume
 from calib.cost import bed_estimate, run_estimate_min, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe
@@ -83,6 +84,10 @@ class CampaignPlan:
     next: tuple[NextRun, ...] = ()  # what a resumed campaign starts first (next_runs)
     # the fitting conditions' runs, then the validation's, priced at the next search point
     at_next: tuple[RunCost, ...] = ()
+    # next runs that go on from a checkpoint of a killed attempt: their shares done, and
+    # the deck minutes (unscaled) those checkpoints hold, taken off what is left
+    resumable: tuple[float, ...] = ()
+    resumed_min: float = 0.0
 
     @property
     def budget_left(self) -> int:
@@ -124,11 +129,11 @@ class CampaignPlan:
         """Minutes left (scaled) with one search run of each fitting condition taking
         ``search_min`` and one validation run of each condition ``validation_min``."""
         seeds = self.search_left / max(1, len(self.fitting))
-        total = self.design_left_min + seeds * sum(search_min) + self.beds_left_min
+        total = self.design_left_min + seeds * sum(search_min) + self.beds_left_min - self.resumed_min
         if self.validation_left and validation_min:
             rounds = self.validation_runs / len(validation_min)  # seeds of each condition
             total += self.validation_left / self.validation_runs * rounds * sum(validation_min)
-        return total * (self.scale or 1.0)
+        return max(0.0, total) * (self.scale or 1.0)
 
     @property
     def runs_left(self) -> int:
@@ -188,6 +193,19 @@ def _reusable(doe: Doe, recs: list[RunRecord], retry_timeouts: bool) -> list[Run
         except (CalibError, KeyError, ValueError):  # a row of another parameter set
             continue
     return out
+
+
+def _resumable(doe: Doe, out: Path, upcoming: tuple[NextRun, ...]) -> tuple[tuple[float, ...], float]:
+    """The shares done of the next runs that would go on from a checkpoint (their run
+    folders under ``out``), and the deck minutes those shares hold (unscaled)."""
+    shares, saved = [], 0.0
+    for r in upcoming:
+        resume = plan_resume(Path(out) / "runs" / _key(doe, r.condition, r.point, r.replicate))
+        share = resume.done_share if resume is not None else None
+        if share:
+            shares.append(share)
+            saved += share * run_estimate_min(doe, r.condition, r.point, r.replicate)
+    return tuple(shares), saved
 
 
 def _design_runs(doe: Doe) -> list[tuple[dict[str, Any], str, int]]:
@@ -357,6 +375,7 @@ def campaign_plan(
                 for c in doe.conditions
             ]
     n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
+    shares, resumed_min = _resumable(doe, Path(out), upcoming) if out is not None else ((), 0.0)
     ratios = wall_ratios(doe, reusable)
     at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)
     at_next = ()
@@ -372,6 +391,8 @@ def campaign_plan(
         scale_runs=len(ratios),
         next=upcoming,
         at_next=at_next,
+        resumable=shares,
+        resumed_min=resumed_min,
     )
 
 
@@ -452,6 +473,12 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         lines.append(f"  {what}: {r.phase} run of {r.condition}, seed {r.replicate}{at}")
     if len(p.next) > NEXT_SHOWN:
         lines.append(f"  and {len(p.next) - NEXT_SHOWN} more in the same batch")
+    if p.resumable:
+        at = ", ".join(f"{100 * s:.0f} %" for s in p.resumable)
+        lines.append(
+            f"  {len(p.resumable)} of them go on from a checkpoint of a killed attempt (at {at}): "
+            f"about {p.resumed_min * scale:.0f} min less, taken off below"
+        )
     if not p.runs_left:
         lines.append("  nothing is left to run")
         return "\n".join(lines)

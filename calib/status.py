@@ -126,9 +126,7 @@ def _checkpoint_share(run_dir: Path) -> float | None:
     """Where a killed pass in ``run_dir`` would go on from, as a share of its deck's
     steps (None: no checkpoint to go on from)."""
     resume = plan_resume(run_dir)
-    if resume is None or not resume.deck_steps:
-        return None
-    return min(1.0, (resume.step - resume.first_step) / resume.deck_steps)
+    return resume.done_share if resume is not None else None
 
 
 def _latest(recs: list[RunRecord], targets: list[dict[str, Any]] | None) -> tuple[LatestRun, ...]:

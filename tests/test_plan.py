@@ -153,3 +153,24 @@ def test_a_stored_declaration_stands_only_if_the_replay_asks_nothing_more(tmp_pa
     # the store holds no run: the replay asks the design, and the declaration is void
     p = campaign_plan(doe, tmp_path, jobs=1)
     assert not p.declared and p.search_left == 12
+
+
+def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp_path, monkeypatch):
+    import calib.plan as plan_mod
+    from calib.checkpoint import Resume
+
+    doe = _smoke()
+    Store(tmp_path / "campaign.sqlite")  # a campaign begun: the plan replays it for its next runs
+    whole = campaign_plan(doe, tmp_path, jobs=1)
+    first = whole.next[0]
+    killed = tmp_path / "runs" / _key(doe, first.condition, first.point, first.replicate)
+
+    def resume(run_dir, sha256=None):  # a checkpoint 60 % into the first run's deck
+        return Resume(run_dir / "pass.1.restart", 6000, 0, 30.0, 10000) if run_dir == killed else None
+
+    monkeypatch.setattr(plan_mod, "plan_resume", resume)
+    p = campaign_plan(doe, tmp_path, jobs=1)
+    saved = 0.6 * run_estimate_min(doe, first.condition, first.point, first.replicate)
+    assert p.resumable == (0.6,) and p.resumed_min == pytest.approx(saved)
+    assert p.left_min[0] == pytest.approx(whole.left_min[0] - saved)
+    assert "1 of them go on from a checkpoint of a killed attempt (at 60 %)" in format_plan(p, jobs=1)

@@ -46,8 +46,8 @@ class Walltime:
         est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
         self._estimates[key] = est_s
         resume = plan_resume(run_dir)
-        if resume is not None and resume.deck_steps:
-            est_s *= max(0.0, 1.0 - (resume.step - resume.first_step) / resume.deck_steps)
+        if resume is not None and resume.done_share is not None:
+            est_s *= 1.0 - resume.done_share
         ratio = wall_ratio(self._ratios)
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
         bed_dir = self.beds_dir / bed[0] if bed else None

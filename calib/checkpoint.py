@@ -40,7 +40,7 @@ from pathlib import Path
 
 from calib.decks.base import PARTICLE_STEPS_PER_S, Deck, deck_timeout_s
 from calib.parsers import Log, read_log
-from calib.runner import Outcome, Status, classify, run_deck
+from calib.runner import Outcome, Status, classify, remove_forced_restarts, run_deck
 
 FOLDER = "checkpoint"
 PART1 = "stdout.part1.txt"  # the killed attempt's screen output, once a resume starts
@@ -52,6 +52,9 @@ _RUN = re.compile(r"^run[ \t]+(\d+)[ \t]*$", re.M)
 _READ_BED = re.compile(r"^read_restart[ \t]+bed\.restart[ \t]*$", re.M)
 _TIME_VAR = re.compile(r"^(variable[ \t]+t[ \t]+equal[ \t]+)time[ \t]*$", re.M)
 _NATOMS = re.compile(r'^print[ \t]+"CALIB_NATOMS \$\{natoms\}"[ \t]*\n', re.M)
+
+# ends after which a pass goes on from its checkpoints when it runs again
+KEEPS_CHECKPOINTS = (Status.TIMEOUT, Status.KILLED)
 
 
 @dataclass(frozen=True)
@@ -158,12 +161,16 @@ def clear(run_dir: Path) -> None:
     for _, p in checkpoints(run_dir):
         p.unlink(missing_ok=True)
     (d / ATTEMPT).unlink(missing_ok=True)
-    # what LIGGGHTS writes as it is killed (write_restart_on_signal): a checkpoint's size,
-    # and not known to be whole, so not resumed from
-    for p in Path(run_dir).glob("restart_forced_liggghts_*.data"):
-        p.unlink(missing_ok=True)
+    remove_forced_restarts(run_dir)  # a kill's own restart: not known to be whole, not resumed from
     if d.is_dir() and not any(d.iterdir()):
         d.rmdir()
+
+
+def resume_share(run_dir: Path) -> float | None:
+    """The share of its deck a killed pass in ``run_dir`` would go on from (None: no
+    checkpoint to go on from, or its deck's length unknown)."""
+    resume = plan_resume(run_dir)
+    return resume.done_share if resume is not None else None
 
 
 def plan_resume(run_dir: Path, sha256: str | None = None) -> Resume | None:
@@ -300,10 +307,11 @@ def run_pass(
 
 
 def _tidy(run_dir: Path, out: Outcome) -> None:
-    """After an attempt: a pass that timed out keeps its checkpoints (``calib run
-    --retry-timeouts`` goes on from them); any other end removes them, and a finished
-    pass the killed attempts' output, which its stdout.txt now holds."""
-    if out.status == Status.TIMEOUT:
+    """After an attempt: a pass that timed out (``calib run --retry-timeouts`` goes on
+    from its checkpoints) or was killed from outside (a resumed campaign runs it again)
+    keeps its checkpoints; any other end removes them, and a finished pass the killed
+    attempts' output, which its stdout.txt now holds."""
+    if out.status in KEEPS_CHECKPOINTS:
         return
     clear(run_dir)
     if out.ok:
@@ -330,7 +338,7 @@ def _resume(
     trim_trace(run_dir / "post" / "force.txt", (resume.step - resume.first_step) * dt + 0.5 * dt)
     _mark_started(run_dir, deck, resume.earlier_wall_s, resume.deck_steps or int(deck.meta.get("steps", 0)))
     out = run_deck(rdeck, run_dir, np=np, timeout_s=deck_timeout_s(rdeck, timeout_setting), progress=progress)
-    if out.status == Status.TIMEOUT:
+    if out.status in KEEPS_CHECKPOINTS:  # stdout.txt stays this attempt's: the next resume adds it
         return out
     share = 100 * (resume.step - resume.first_step) / max(1, int(deck.meta.get("steps", 0)))
     mark = f"\n# calib: resumed from {resume.restart.name} (step {resume.step})\n"

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import bed_made
-
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
 NOT_STARTED = "not_started"  # a job's answer when it found a stop request before its start
 WALLTIME = "walltime"  # why a job did not start: it would have ended after the campaign's walltime
@@ -43,6 +41,8 @@ class StartWindow:
     bed_dir: str = ""  # the bed's folder ("" : no bed); its bed is paid until it is made
 
     def allows(self, now: float) -> bool:
+        from calib.beds import bed_made  # beds pulls the decks and pandas: not for calib stop
+
         bed = self.bed_s if self.bed_dir and not bed_made(Path(self.bed_dir)) else 0.0
         return now + self.run_s + bed <= self.ends_at
 

@@ -28,7 +28,7 @@ from typing import Any
 
 from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign
-from calib.checkpoint import plan_resume
+from calib.checkpoint import resume_share
 from calib.cost import bed_estimate, run_estimate_min, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe
@@ -200,8 +200,7 @@ def _resumable(doe: Doe, out: Path, upcoming: tuple[NextRun, ...]) -> tuple[tupl
     folders under ``out``), and the deck minutes those shares hold (unscaled)."""
     shares, saved = [], 0.0
     for r in upcoming:
-        resume = plan_resume(Path(out) / "runs" / _key(doe, r.condition, r.point, r.replicate))
-        share = resume.done_share if resume is not None else None
+        share = resume_share(Path(out) / "runs" / _key(doe, r.condition, r.point, r.replicate))
         if share:
             shares.append(share)
             saved += share * run_estimate_min(doe, r.condition, r.point, r.replicate)

@@ -213,7 +213,15 @@ def run_deck(
     outcome.wall_s = wall
     outcome.run_dir = str(run_dir)
     (run_dir / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=1))
+    remove_forced_restarts(run_dir)
     return outcome
+
+
+def remove_forced_restarts(run_dir: Path) -> None:
+    """Delete what LIGGGHTS writes as a signal stops it (write_restart_on_signal): a
+    checkpoint's size, not known to be whole, and never read by calib."""
+    for p in Path(run_dir).glob("restart_forced_liggghts_*.data"):
+        p.unlink(missing_ok=True)
 
 
 def _stage(deck: Deck, run_dir: Path) -> Path:
@@ -274,7 +282,7 @@ def classify(
 ) -> Outcome:
     """Pure classification of a finished run from its exit code and screen output.
 
-    In order: a timeout, LIGGGHTS's own ERROR line, an abnormal exit, particles lost,
+    In order: a timeout, LIGGGHTS's own ERROR line, a stop by a signal, an abnormal exit, particles lost,
     a deck that stopped before its end, too few particles inserted; else completed."""
     log = read_log(text=stdout_text)
     start, end = _atom_counts(log)
@@ -295,6 +303,7 @@ def classify(
         )
     return (
         _from_error_line(log, base)
+        or _from_signal(log, base)
         or _from_exit(returncode, stdout_text, base)
         or _from_atoms(log, deck, start, end, base)
         or Outcome(Status.COMPLETED, "", **base)
@@ -321,6 +330,18 @@ def _from_error_line(log: Log, base: dict[str, Any]) -> Outcome | None:
     if "Lost atoms" in msg:
         return Outcome(Status.PARTICLES_LOST, msg + " (the counts LIGGGHTS prints here are wrong)", **base)
     return Outcome(Status.LIGGGHTS_ERROR, msg, **base)
+
+
+def _from_signal(log: Log, base: dict[str, Any]) -> Outcome | None:
+    """LIGGGHTS traps SIGTERM and SIGINT: it writes restart_forced_liggghts_<pid>.data and
+    exits 0, before the deck's end. Killed, whatever its particles say."""
+    if "END" in log.markers or not any("Forced restart written" in w for w in log.warnings):
+        return None
+    return Outcome(
+        Status.KILLED,
+        "LIGGGHTS was stopped by a signal from outside (it wrote a forced restart and exited)",
+        **base,
+    )
 
 
 def _from_exit(returncode: int | None, stdout_text: str, base: dict[str, Any]) -> Outcome | None:
@@ -354,13 +375,6 @@ def _from_atoms(
             return Outcome(Status.TIMESTEP_TOO_LARGE, f"{msg}; time step too large: {why}", **base)
         return Outcome(Status.PARTICLES_LOST, msg + " (no pile or bed? rolling resistance off?)", **base)
     if "END" not in log.markers:
-        if any("Forced restart written" in w for w in log.warnings):
-            # LIGGGHTS traps SIGTERM/SIGINT: it writes restart_forced_*.data and exits 0
-            return Outcome(
-                Status.KILLED,
-                "LIGGGHTS was stopped by a signal from outside (it wrote a forced restart and exited)",
-                **base,
-            )
         if reference == 0 or end == 0:
             return Outcome(Status.PARTICLES_LOST, "no particles in the simulation", **base)
         return Outcome(

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.checkpoint import plan_resume
+from calib.checkpoint import resume_share
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
@@ -117,16 +117,9 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
         left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None
-        resumes_at = _checkpoint_share(Path(r.run_dir)) if alive is False and r.run_dir else None
+        resumes_at = resume_share(Path(r.run_dir)) if alive is False and r.run_dir else None
         jobs.append(RunningJob(_label(r), stage, minutes, alive, dict(r.params) or None, resumes_at))
     return jobs
-
-
-def _checkpoint_share(run_dir: Path) -> float | None:
-    """Where a killed pass in ``run_dir`` would go on from, as a share of its deck's
-    steps (None: no checkpoint to go on from)."""
-    resume = plan_resume(run_dir)
-    return resume.done_share if resume is not None else None
 
 
 def _latest(recs: list[RunRecord], targets: list[dict[str, Any]] | None) -> tuple[LatestRun, ...]:

@@ -146,6 +146,7 @@ def _killed_attempt(run: Path, deck) -> None:
     [
         ("liggghts_error", ["resume", "pass"], False),  # refused: the pass runs again whole
         ("timeout", ["resume"], True),  # kept for --retry-timeouts
+        ("killed", ["resume"], True),  # killed again from outside: the next resume goes on from them
         ("particles_lost", ["resume"], False),  # failed as the whole pass would: no rerun
     ],
 )

@@ -165,10 +165,10 @@ def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp
     first = whole.next[0]
     killed = tmp_path / "runs" / _key(doe, first.condition, first.point, first.replicate)
 
-    def resume(run_dir, sha256=None):  # a checkpoint 60 % into the first run's deck
-        return Resume(run_dir / "pass.1.restart", 6000, 0, 30.0, 10000) if run_dir == killed else None
+    def share(run_dir):  # a checkpoint 60 % into the first run's deck
+        return Resume(run_dir / "pass.1.restart", 6000, 0, 30.0, 10000).done_share if run_dir == killed else None
 
-    monkeypatch.setattr(plan_mod, "plan_resume", resume)
+    monkeypatch.setattr(plan_mod, "resume_share", share)
     p = campaign_plan(doe, tmp_path, jobs=1)
     saved = 0.6 * run_estimate_min(doe, first.condition, first.point, first.replicate)
     assert p.resumable == (0.6,) and p.resumed_min == pytest.approx(saved)

@@ -212,6 +212,14 @@ BAD_TABLE = [
         Status.KILLED,
         "signal",
     ),
+    (
+        # stopped while particles were still being inserted: no count to hold against the deck's
+        "SIGTERM during the insertion",
+        0,
+        "WARNING: Forced restart written (./src/output.cpp:427)",
+        Status.KILLED,
+        "signal",
+    ),
 ]
 
 

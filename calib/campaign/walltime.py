@@ -12,7 +12,7 @@ from pathlib import Path
 
 from calib.beds import bed_made
 from calib.campaign.specs import RunSpec
-from calib.checkpoint import plan_resume
+from calib.checkpoint import resume_share
 from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
 from calib.doe import Doe
 from calib.errors import CampaignStopped
@@ -45,9 +45,7 @@ class Walltime:
             return None
         est_s = run_estimate_min(self.doe, spec.condition, spec.point, spec.replicate) * 60
         self._estimates[key] = est_s
-        resume = plan_resume(run_dir)
-        if resume is not None and resume.done_share is not None:
-            est_s *= 1.0 - resume.done_share
+        est_s *= 1.0 - (resume_share(run_dir) or 0.0)
         ratio = wall_ratio(self._ratios)
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
         bed_dir = self.beds_dir / bed[0] if bed else None

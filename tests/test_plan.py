@@ -166,7 +166,9 @@ def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp
     killed = tmp_path / "runs" / _key(doe, first.condition, first.point, first.replicate)
 
     def share(run_dir):  # a checkpoint 60 % into the first run's deck
-        return Resume(run_dir / "pass.1.restart", 6000, 0, 30.0, 10000).done_share if run_dir == killed else None
+        return (
+            Resume(run_dir / "pass.1.restart", 6000, 0, 30.0, 10000).done_share if run_dir == killed else None
+        )
 
     monkeypatch.setattr(plan_mod, "resume_share", share)
     p = campaign_plan(doe, tmp_path, jobs=1)

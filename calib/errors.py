@@ -42,9 +42,12 @@ class CampaignStopped(CalibError):
     --walltime``) once its running simulations ended. Every finished run is in its
     store; ``calib run`` with the same doe resumes it."""
 
-    def __init__(self, message: str, not_started: int = 0, by_walltime: bool = False):
+    def __init__(
+        self, message: str, not_started: int = 0, by_walltime: bool = False, never_fits: bool = False
+    ):
         self.not_started = not_started
         self.by_walltime = by_walltime
+        self.never_fits = never_fits  # a run left is longer than the whole walltime
         super().__init__(message)
 
 

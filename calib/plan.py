@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.beds import bed_made, copy_bed_records
-from calib.campaign import Campaign, check_campaign
+from calib.campaign import Campaign, check_campaign, is_concluded
 from calib.checkpoint import resume_share
 from calib.cost import bed_estimate, run_estimate_min, wall_ratios
 from calib.designs import make_design
@@ -84,6 +84,7 @@ class CampaignPlan:
     next: tuple[NextRun, ...] = ()  # what a resumed campaign starts first (next_runs)
     # the fitting conditions' runs, then the validation's, priced at the next search point
     at_next: tuple[RunCost, ...] = ()
+    concluded: bool = False  # finished with this doe and engine: calib run runs nothing
     # next runs that go on from a checkpoint of a killed attempt: their shares done, and
     # the deck minutes (unscaled) those checkpoints hold, taken off what is left
     resumable: tuple[float, ...] = ()
@@ -99,7 +100,7 @@ class CampaignPlan:
     def search_left(self) -> int:
         """Search and verification runs the budget still holds, in whole seeds (each
         seed runs every fitting condition)."""
-        if not self.searches or self.declared:
+        if not self.searches or self.declared or self.concluded:
             return 0
         n = max(0, self.budget_left - self.design_left)
         # a store with rows off the replay's path (earlier rules) undercounts what is left:
@@ -163,14 +164,15 @@ def _key(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> str:
     return run_key(doe.case_for(condition, point, seed))
 
 
-def _read_store(db: Path) -> tuple[list[RunRecord], dict[str, Any] | None]:
-    """The finished rows and the declared point of store ``db``, read from a scratch
-    copy (brought up to date there if the store is older than this calib): the real one
-    is only read."""
+def _read_store(db: Path, doe: Doe) -> tuple[list[RunRecord], dict[str, Any] | None, bool]:
+    """The finished rows and the declared point of store ``db``, and whether it
+    concluded with ``doe`` (:func:`calib.campaign.is_concluded`), read from a scratch copy
+    (brought up to date there if the store is older than this calib): the real one is
+    only read."""
     with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
         copy_store(db, Path(tmp) / "campaign.sqlite")
         st = Store(Path(tmp) / "campaign.sqlite")
-        return st.records(), (st.get_meta("declared") or {}).get("point")
+        return st.records(), (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe)
 
 
 def _timed_out(r: RunRecord) -> bool:
@@ -305,11 +307,11 @@ def campaign_plan(
     check_campaign(doe)
     liggghts_executable()  # as calib run: without it no run key can be made, nor any run
     recs: list[RunRecord] = []
-    declared = None
+    declared, concluded = None, False
     db = Path(out) / "campaign.sqlite" if out is not None else None
     upcoming: tuple[NextRun, ...] = ()
     if db is not None and db.is_file():
-        recs, declared = _read_store(db)
+        recs, declared, concluded = _read_store(db, doe)
         upcoming = tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
     # a stored declaration is worked out again on resume (the doe may have changed since):
     # it stands only where the replay asks nothing more before the validation
@@ -337,6 +339,8 @@ def campaign_plan(
     else:  # no point declared: count the stored validation runs (of the best point) as done
         stored_val = sum(r.phase == "validate" for r in reusable)
         validation_left = [(_mid(doe), c, s) for s in vseeds for c in vconds][stored_val:]
+    if concluded:  # the same doe again starts nothing (docs/runs.md)
+        design_left, validation_left = [], []
     corners = _corners(doe) or [{}]
     fitting = tuple(_run_cost(doe, c, corners) for c in doe.conditions)
     validation = tuple(_run_cost(doe, c, [chosen] if chosen else corners) for c in vconds)
@@ -358,6 +362,7 @@ def campaign_plan(
         design_left=len(design_left),
         design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c, _ in design_left),
         validation_left=len(validation_left),
+        concluded=concluded,
         beds_left=0,
         beds_left_min=0.0,
     )
@@ -438,6 +443,11 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         left = f"{p.design_left} design, {p.search_left} search and verification"
         left += f", {p.validation_left} validation" if p.validation_runs else ""
         decl = "; the search has declared" if p.declared else ""
+        decl += (
+            "; it finished with this doe and engine (calib run writes its answer again)"
+            if p.concluded
+            else ""
+        )
         lines.append(f"  the store holds {p.stored} finished runs{other}{decl}; left to run: {left}")
     if p.scale is not None and p.scale_range is not None:
         lines.append(

@@ -380,6 +380,8 @@ class Store:
                 "UPDATE runs SET status=? WHERE status=? AND failure=?",
                 (RunState.ERRORED.value, RunState.FAILED.value, Status.TIMEOUT.value),
             ).rowcount
+        if n:  # runs to do again: the campaign's answer no longer stands as it was
+            self.set_meta("concluded", None)
         return n
 
     def count(self) -> int:

@@ -525,3 +525,43 @@ def test_a_run_queued_again_does_not_show_its_killed_attempts_progress(tmp_path,
     (stale / "progress.json").write_text(json.dumps({"stage": "bed", "step": 7, "total": 100, "t": 0}))
     camp.run_specs([first])
     assert seen == [False]
+
+
+def test_a_conclusion_stands_only_for_its_own_doe_and_until_runs_are_redone(tmp_path, monkeypatch):
+    """Another doe's search clears the conclusion as it starts (killed before its own, it
+    must not pass for the first doe's answer); so do timeouts to run again; and the dry
+    run reads the conclusion as calib run does."""
+    import dataclasses
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign, is_concluded
+    from calib.doe import load_doe
+    from calib.plan import campaign_plan
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
+    camp.run()
+    assert is_concluded(camp.store, doe)
+    plan = campaign_plan(dataclasses.replace(doe, preflighted=True), tmp_path, jobs=1)
+    assert plan.concluded and plan.runs_left == 0 and not plan.next
+
+    other = Campaign(
+        dataclasses.replace(doe, budget=doe.budget + 4), tmp_path, quiet=True, executor=_PileModel()
+    )
+    seen = []
+    design = other._design_phase
+
+    def looks(*a):  # the first thing the other search does: the old conclusion is gone by then
+        seen.append(other.store.get_meta("concluded"))
+        return design(*a)
+
+    monkeypatch.setattr(other, "_design_phase", looks)
+    other.run()
+    assert seen == [None]
+
+    camp.store.set_meta("concluded", {"doe": "x"})
+    key = camp.store.records()[0].key
+    camp.store.finish(key, "failed", {}, "timeout", 1.0, 1.0, failure="timeout")
+    assert camp.store.retry_timeouts() == 1 and camp.store.get_meta("concluded") is None

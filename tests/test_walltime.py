@@ -3,6 +3,8 @@ campaign stops, says why, and resumes (fast tests: the pile model stands in for 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from calib.errors import CalibError
@@ -145,3 +147,30 @@ def test_calib_run_exits_3_when_it_stops_at_its_walltime(tmp_path, monkeypatch):
     res = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--out", str(tmp_path), "--walltime", "10m"])
     assert res.exit_code == 3, res.output
     assert "reached its walltime" in res.output
+
+
+def test_a_walltime_counts_from_the_commands_start():
+    from calib.campaign.walltime import Walltime
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    w = Walltime(600.0, load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), Path("beds"), since=1000.0)
+    w.start([])
+    assert w.ends_at == 1600.0
+
+
+def test_calib_run_exits_1_when_a_run_left_is_longer_than_the_whole_walltime(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    import calib.campaign as campaign_mod
+    from calib.cli import app
+    from calib.errors import CampaignStopped
+
+    def stopped(*a, **kw):
+        raise CampaignStopped("x would not end within a whole walltime", 1, by_walltime=True, never_fits=True)
+
+    monkeypatch.setattr(campaign_mod, "run_campaign", stopped)
+    monkeypatch.setattr("calib.report.write_report", lambda doe, folder: tmp_path / "report.html")
+    res = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--out", str(tmp_path), "--walltime", "10m"])
+    assert res.exit_code == 1, res.output
+    assert "would not end within a whole walltime" in res.output

@@ -10,8 +10,16 @@ nothing. :mod:`~calib.campaign.checks` holds what is checked before any run,
 :mod:`~calib.campaign.walltime` the ``--walltime`` pricing and the stop message.
 """
 
-from calib.campaign.checks import check_campaign, doe_digest
+from calib.campaign.checks import check_campaign, doe_digest, is_concluded
 from calib.campaign.loop import Campaign, run_campaign
 from calib.campaign.specs import CampaignResult, RunSpec
 
-__all__ = ["Campaign", "CampaignResult", "RunSpec", "check_campaign", "doe_digest", "run_campaign"]
+__all__ = [
+    "Campaign",
+    "CampaignResult",
+    "RunSpec",
+    "check_campaign",
+    "doe_digest",
+    "is_concluded",
+    "run_campaign",
+]

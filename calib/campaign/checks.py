@@ -9,7 +9,7 @@ from calib.doe import Doe
 from calib.errors import ConfigError
 from calib.optimisers import SurrogateSettings
 from calib.simulation import preflight_doe
-from calib.store import run_key
+from calib.store import CampaignState, Store, run_key
 
 
 def doe_digest(doe: Doe) -> str:
@@ -34,6 +34,13 @@ def doe_digest(doe: Doe) -> str:
         "engine": run_key(doe.case),
     }
     return hashlib.sha256(json.dumps(question, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def is_concluded(store: Store, doe: Doe) -> bool:
+    """Whether the campaign in ``store`` ran to its end with this very question and
+    engine (:func:`doe_digest`): then nothing is left to run."""
+    concluded = store.get_meta("concluded") or {}
+    return store.state() is CampaignState.FINISHED and concluded.get("doe") == doe_digest(doe)
 
 
 def check_campaign(doe: Doe) -> None:

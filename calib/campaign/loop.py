@@ -11,7 +11,7 @@ from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
-from calib.campaign.checks import check_campaign, doe_digest
+from calib.campaign.checks import check_campaign, doe_digest, is_concluded
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
@@ -37,7 +37,10 @@ class Campaign:
         quiet: bool = False,
         executor: Any = None,
         walltime_s: float | None = None,
+        walltime_from: float | None = None,
     ):
+        """``walltime_s``: start no run whose estimate would end after that many seconds,
+        counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts)."""
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -50,8 +53,9 @@ class Campaign:
         self.progress = CampaignProgress(doe.budget)
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
-        # start no run whose estimate ends after this long (s); counted from run()
-        self.walltime = Walltime(walltime_s, doe, self.out / "beds") if walltime_s is not None else None
+        self.walltime = (
+            Walltime(walltime_s, doe, self.out / "beds", walltime_from) if walltime_s is not None else None
+        )
 
     # ------------------------------------------------------------- one run
 
@@ -227,8 +231,7 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
-        concluded = self.store.get_meta("concluded") or {}
-        if self.store.state() is CampaignState.FINISHED and concluded.get("doe") == doe_digest(doe):
+        if is_concluded(self.store, doe):
             return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
         if self.walltime:
@@ -249,6 +252,7 @@ class Campaign:
         # changed, e.g. a tighter margin); a stopped campaign then reads as unfinished
         self.store.set_meta("declared", None)
         self.store.set_meta("best_point", None)
+        self.store.set_meta("concluded", None)
         self.store.set_meta("stopped_by", None)
         self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
@@ -454,15 +458,9 @@ class Campaign:
         return self.run_specs(specs)
 
 
-def run_campaign(
-    doe: Doe,
-    out_dir: Path,
-    jobs: int | None = None,
-    quiet: bool = False,
-    executor: Any = None,
-    walltime_s: float | None = None,
-) -> CampaignResult:
-    """Library entry point of ``calib run``; ``executor`` e.g. a DaskExecutor. With
-    ``walltime_s``, no run starts whose estimate would end after that many seconds: the
-    campaign then stops (CampaignStopped) and resumes on the next call."""
-    return Campaign(doe, out_dir, jobs=jobs, quiet=quiet, executor=executor, walltime_s=walltime_s).run()
+def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
+    """Library entry point of ``calib run``: :class:`Campaign` with ``options`` (``jobs``,
+    ``quiet``, ``executor``, e.g. a DaskExecutor, ``walltime_s`` and ``walltime_from``),
+    run. With a walltime, no run starts whose estimate would end after it: the campaign
+    then stops (CampaignStopped) and resumes on the next call."""
+    return Campaign(doe, out_dir, **options).run()

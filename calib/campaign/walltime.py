@@ -21,11 +21,13 @@ from calib.store import RunRecord, RunState
 
 
 class Walltime:
-    """The walltime of one invocation: ``seconds`` from :meth:`start`. Learns the
-    wall-time/estimate ratio from the runs it sees end (:meth:`observe`)."""
+    """The walltime of one invocation: ``seconds`` from ``since`` (epoch s; default: when
+    :meth:`start` is called). Learns the wall-time/estimate ratio from the runs it sees
+    end (:meth:`observe`)."""
 
-    def __init__(self, seconds: float, doe: Doe, beds_dir: Path):
+    def __init__(self, seconds: float, doe: Doe, beds_dir: Path, since: float | None = None):
         self.seconds = seconds
+        self.since = since
         self.doe = doe
         self.beds_dir = Path(beds_dir)
         self.ends_at: float | None = None  # epoch s, set by start()
@@ -35,7 +37,7 @@ class Walltime:
 
     def start(self, records: list[RunRecord]) -> None:
         """Start the clock; the stored runs give the first ratios."""
-        self.ends_at = time.time() + self.seconds
+        self.ends_at = (self.since if self.since is not None else time.time()) + self.seconds
         self._ratios = wall_ratios(self.doe, records)
 
     def window(self, key: str, spec: RunSpec, run_dir: Path) -> StartWindow | None:
@@ -83,10 +85,12 @@ def stop_error(
     if requested:
         why.append("stopped on request")
         detail.append(f"{requested} queued simulation(s) did not start on the request")
+    never_fits = bool(walltime and walltime.too_long)  # the same walltime again stops on them again
     return CampaignStopped(
         f"campaign {name} {' and '.join(why)} once its running simulations ended; "
         f"{'; '.join(detail)}. Every finished run is in {store_path}; the same calib run "
-        f"command resumes it",
+        f"command resumes it" + (", with a longer --walltime" if never_fits else ""),
         not_started,
         by_walltime=bool(too_late),
+        never_fits=never_fits,
     )

@@ -105,11 +105,20 @@ def run(
             typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
-            left_s = None if walltime_s is None else walltime_s - (time.time() - t0)
-            res = run_campaign(doe, folder, jobs=jobs or None, quiet=quiet, executor=ex, walltime_s=left_s)
+            res = run_campaign(
+                doe,
+                folder,
+                jobs=jobs or None,
+                quiet=quiet,
+                executor=ex,
+                walltime_s=walltime_s,
+                walltime_from=t0,
+            )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
             typer.echo(f"report: {write_report(doe, folder)}")
+            if exc.never_fits:  # resubmitted as it is, it would stop here again
+                raise typer.Exit(1) from None
             if exc.by_walltime:  # not finished: a batch script resubmits on this code
                 raise typer.Exit(WALLTIME_EXIT) from None
             return

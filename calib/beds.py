@@ -18,13 +18,12 @@ import pandas as pd
 from calib import measures, surface
 from calib.config import Case, largest_radius_m
 from calib.contact_law import contact_setup
-from calib.decks import Deck, annotate_time_step, deck_timeout_s, fill_deck
+from calib.decks import BED_RESTART, Deck, annotate_time_step, deck_timeout_s, fill_deck
 from calib.parsers import read_dump
 from calib.runner import Outcome, Status, run_deck
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, in its folder
-BED_RESTART = "bed.restart"  # the settled bed the passes read, beside its record
 
 
 def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:

@@ -68,7 +68,7 @@ def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -
         return [aor_deck(case).write(out_dir)]
     fill = fill_deck(case).write(out_dir / "bed")
     surface = bed_surface_m if bed_surface_m is not None else _guess_surface(case)
-    passd = pass_deck(case, out_dir / "bed" / "bed.restart", surface).write(out_dir / "pass")
+    passd = pass_deck(case, out_dir / "bed" / BED_RESTART, surface).write(out_dir / "pass")
     return [fill, passd]
 
 
@@ -137,7 +137,7 @@ def case_decks(case: Case) -> list[tuple[str, Deck]]:
         return [("angle of repose", aor_deck(case))]
     return [
         ("bed fill", fill_deck(case)),
-        ("tool pass", pass_deck(case, Path("bed.restart"), _guess_surface(case))),
+        ("tool pass", pass_deck(case, Path(BED_RESTART), _guess_surface(case))),
     ]
 
 

@@ -23,10 +23,11 @@ from calib.decks.base import (
     prime_seeds,
     render_template,
 )
-from calib.decks.bin import bin_box, fill_deck, pass_deck, tool_mesh
+from calib.decks.bin import BED_RESTART, bin_box, fill_deck, pass_deck, tool_mesh
 from calib.decks.probe import PROBE_PAIRS, probe_deck, probe_pairs
 
 __all__ = [
+    "BED_RESTART",
     "PARTICLE_STEPS_PER_S",
     "TIMEOUT_FACTOR",
     "deck_timeout_s",

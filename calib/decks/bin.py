@@ -20,6 +20,8 @@ from calib.decks.base import (
 )
 from calib.errors import ConfigError, GeometryError
 
+BED_RESTART = "bed.restart"  # the settled bed: bin_fill.in writes it, the pass deck reads it
+
 
 def bin_box(case: Case) -> list[float]:
     """Simulation box of a bin test (m): [xlo, xhi, ylo, yhi, zlo, zhi]. The space
@@ -175,7 +177,7 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
         **c,
         "header": render_template(
             "common/restart_header.in",
-            {**c, "processors": _processors(case, "1 * 1"), "restart": "bed.restart"},
+            {**c, "processors": _processors(case, "1 * 1"), "restart": BED_RESTART},
         ),
         "density_kg_m3": p["density_kg_m3"],
         "walls": _bin_walls(case, c),
@@ -195,7 +197,7 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
         "pass",
         render_template("tool_pass.in", values),
         files={"meshes/tool.stl": _stl_bytes(mesh, "tool.stl")},
-        needs={"bed.restart": bed_restart},
+        needs={BED_RESTART: bed_restart},
         expected_atoms=None,
         meta={
             "dt_s": dt,

@@ -182,11 +182,28 @@ def clear_progress(run_dir: Path) -> None:
     (Path(run_dir) / "progress.json").unlink(missing_ok=True)
 
 
-def execute_claimed(store_path: str, key: str, window: StartWindow | None, *args: Any) -> dict[str, Any]:
+@dataclass(frozen=True)
+class RunJob:
+    """What a worker needs to run one claimed simulation: plain data, shipped as it is
+    to a Dask worker (:func:`execute_run`'s arguments, and the walltime's window)."""
+
+    case_data: dict
+    source: str | None  # the case file, for paths relative to it
+    run_dir: str
+    beds_dir: str
+    bed_case_data: dict
+    np_ranks: int
+    window: StartWindow | None = None  # None: no walltime
+
+    def args(self) -> tuple:
+        return (self.case_data, self.source, self.run_dir, self.beds_dir, self.bed_case_data, self.np_ranks)
+
+
+def execute_claimed(store_path: str, key: str, job: RunJob) -> dict[str, Any]:
     """:func:`execute_run` for a claimed run: marked running in the store when its process
     starts (a worker that cannot reach the store still runs it); not started at all
     (``{"status": NOT_STARTED}``, its row left claimable) once a stop is requested, or
-    (``"reason": WALLTIME``) when ``window`` says it would end too late."""
+    (``"reason": WALLTIME``) when the job's window says it would end too late."""
     import os
     import socket
 
@@ -194,7 +211,7 @@ def execute_claimed(store_path: str, key: str, window: StartWindow | None, *args
     # folders, so every worker that can run a job can see the request
     if stop_requested(Path(store_path).parent):
         return {"status": NOT_STARTED}
-    if window is not None and not window.allows(time.time()):
+    if job.window is not None and not job.window.allows(time.time()):
         return {"status": NOT_STARTED, "reason": WALLTIME}
     try:
         from calib.store import Store
@@ -202,7 +219,7 @@ def execute_claimed(store_path: str, key: str, window: StartWindow | None, *args
         Store(store_path).start(key, f"{socket.gethostname()}:{os.getpid()}")
     except Exception:  # noqa: BLE001 - the state is a display; the run matters more
         pass
-    return execute_run(*args)
+    return execute_run(*job.args())
 
 
 class LocalExecutor:

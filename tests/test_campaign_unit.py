@@ -68,12 +68,12 @@ class _PileModel:
     def __init__(self):
         self.seeds: list[tuple[float, int]] = []
 
-    def submit(self, fn, store_path, key, window, case_data, src, run_dir, beds, bed_data, np):
+    def submit(self, fn, store_path, key, job):
         from concurrent.futures import Future
 
         import numpy as np_
 
-        mu_r, seed = case_data["sand_sand"]["rolling_friction"], case_data["particles"]["seed"]
+        mu_r, seed = job.case_data["sand_sand"]["rolling_friction"], job.case_data["particles"]["seed"]
         self.seeds.append((mu_r, seed))
         f = Future()
         angle = 18.0 + 25.0 * mu_r + np_.random.default_rng(seed).normal(0, 0.3)
@@ -289,8 +289,10 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
 
     model = _PileModel()
 
-    def pile(case_data, *rest):
-        return model.submit(None, None, None, None, case_data, *rest[:5]).result()
+    def pile(*args):  # execute_run's arguments
+        from calib.executors import RunJob
+
+        return model.submit(None, None, None, RunJob(*args)).result()
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(executors_mod, "execute_run", pile)
@@ -514,9 +516,9 @@ def test_a_run_queued_again_does_not_show_its_killed_attempts_progress(tmp_path,
     seen = []
 
     class _Looks(_PileModel):
-        def submit(self, fn, store_path, key, window, case_data, src, run_dir, *rest):
-            seen.append((Path(run_dir) / "progress.json").exists())
-            return super().submit(fn, store_path, key, window, case_data, src, run_dir, *rest)
+        def submit(self, fn, store_path, key, job):
+            seen.append((Path(job.run_dir) / "progress.json").exists())
+            return super().submit(fn, store_path, key, job)
 
     camp = Campaign(doe, tmp_path, quiet=True, executor=_Looks())
     first = camp._specs({"mu_r": 0.3}, [1], "design", 0)[0]

@@ -17,7 +17,15 @@ from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import CampaignStopped
-from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, clear_progress, clear_stop, execute_claimed
+from calib.executors import (
+    NOT_STARTED,
+    WALLTIME,
+    LocalExecutor,
+    RunJob,
+    clear_progress,
+    clear_stop,
+    execute_claimed,
+)
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
@@ -59,7 +67,7 @@ class Campaign:
 
     # ------------------------------------------------------------- one run
 
-    def _claim(self, spec: RunSpec) -> tuple[RunRecord | None, tuple | None]:
+    def _claim(self, spec: RunSpec) -> tuple[RunRecord | None, tuple[str, RunJob] | None]:
         """Either the stored record of a finished run, or the arguments of a new one
         (claimed in the store first, so no key is ever submitted twice at once)."""
         case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
@@ -82,12 +90,16 @@ class Campaign:
             return self.store.get(key), None
         clear_progress(run_dir)
         bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
-        src = str(case.source) if case.source else None
-        window = self.walltime.window(key, spec, run_dir) if self.walltime else None
-        return None, (
-            key,
-            (window, case.data, src, str(run_dir), str(self.out / "beds"), bed.data, self.doe.np),
+        job = RunJob(
+            case.data,
+            str(case.source) if case.source else None,
+            str(run_dir),
+            str(self.out / "beds"),
+            bed.data,
+            self.doe.np,
+            self.walltime.window(key, spec, run_dir) if self.walltime else None,
         )
+        return None, (key, job)
 
     def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -153,11 +165,11 @@ class Campaign:
                     out[i] = rec
                     self._note_best(rec)  # a resumed campaign's best includes its reused runs
                     continue
-                key, args = job
+                key, run_job = job
                 self.started += 1
                 self.progress.started += 1
-                running[key] = (f"{spec.condition} s{spec.replicate}", Path(args[3]))
-                futures[ex.submit(execute_claimed, str(self.store.path), key, *args)] = (i, key)
+                running[key] = (f"{spec.condition} s{spec.replicate}", Path(run_job.run_dir))
+                futures[ex.submit(execute_claimed, str(self.store.path), key, run_job)] = (i, key)
             self._supersede(trials)
             not_started, too_late = 0, 0
             for f in ex.as_completed(list(futures)):

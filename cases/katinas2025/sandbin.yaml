@@ -18,5 +18,7 @@ sand_sand: {friction: 0.7, restitution: 0.3, rolling_friction: 0.14}   # from th
 sand_tool: {friction: 0.4, restitution: 0.3, rolling_friction: 0.14}   # Table 2 sand-geometry
 sand_wall: {friction: 0.4, restitution: 0.3, rolling_friction: 0.14}
 bin: {length_m: 0.6, width_m: 0.2, fill_height_m: 0.5, fill_s: 1.0, clearance_m: 0.08, box_height_m: 0.6}
-tool: {kind: ripper, element: Org, depth_m: 0.10, speed_m_s: 0.10, travel_m: 0.4, sample_every_s: 0.01}
+# travel 0.36 m: the window ends at 0.35 m, and what the tool meets after it cannot reach back
+# into the trace before it; 0.4 m cost 10 % more a pass for nothing (2026-12-22)
+tool: {kind: ripper, element: Org, depth_m: 0.10, speed_m_s: 0.10, travel_m: 0.36, sample_every_s: 0.01}
 measure: {window_m: [0.15, 0.35]}

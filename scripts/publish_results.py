@@ -17,8 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from calib.beds import copy_bed_records
-from calib.store import copy_store
+from calib.campaign.copy import copy_campaign
 
 # the campaign folders of each flow, in the order `calib paper` takes them
 CAMPAIGNS = {
@@ -41,9 +40,7 @@ def main() -> int:
         src = a.out_root / a.scale / name / "campaign.sqlite"
         folder = dest / name
         if src.is_file():
-            copy_store(src, folder / "campaign.sqlite")
-            print(f"copied {src} -> {folder / 'campaign.sqlite'}")
-            copy_bed_records(src.parent / "beds", folder / "beds")
+            print(f"copied {src} -> {copy_campaign(src.parent, folder)}")
         folders.append(str(folder))
     cmd = ["calib", "paper", a.paper, *folders, "--out", str(dest / "comparison.md")]
     print(" ".join(cmd))

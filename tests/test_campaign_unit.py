@@ -567,3 +567,29 @@ def test_a_conclusion_stands_only_for_its_own_doe_and_until_runs_are_redone(tmp_
     key = camp.store.records()[0].key
     camp.store.finish(key, "failed", {}, "timeout", 1.0, 1.0, failure="timeout")
     assert camp.store.retry_timeouts() == 1 and camp.store.get_meta("concluded") is None
+
+
+def test_a_mirror_gets_the_store_after_every_run_and_a_failing_one_stops_nothing(tmp_path, monkeypatch):
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import Store
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    counts = []
+
+    class _Counts(_PileModel):
+        def submit(self, *a):  # what the mirror holds as each run is submitted
+            db = tmp_path / "copy" / "campaign.sqlite"
+            counts.append(Store(db).finished_count() if db.is_file() else 0)
+            return super().submit(*a)
+
+    res = Campaign(doe, tmp_path / "run", quiet=True, executor=_Counts(), mirror=tmp_path / "copy").run()
+    copy = Store(tmp_path / "copy" / "campaign.sqlite")
+    assert copy.finished_count() == res.total and copy.get_meta("concluded") is not None
+    assert counts[-1] > 0  # copied during the campaign, not only at its end
+    (tmp_path / "blocked").write_text("a file where the mirror folder should be")
+    again = Campaign(doe, tmp_path / "run2", quiet=True, executor=_PileModel(), mirror=tmp_path / "blocked")
+    assert again.run().total == res.total

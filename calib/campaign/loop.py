@@ -4,6 +4,7 @@ then the validation at the chosen point (the package docstring says what persist
 from __future__ import annotations
 
 import math
+import sqlite3
 import threading
 import time
 from pathlib import Path
@@ -12,6 +13,7 @@ from typing import Any
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
 from calib.campaign.checks import check_campaign, doe_digest, is_concluded
+from calib.campaign.copy import copy_campaign
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
@@ -46,9 +48,12 @@ class Campaign:
         executor: Any = None,
         walltime_s: float | None = None,
         walltime_from: float | None = None,
+        mirror: Path | None = None,
     ):
         """``walltime_s``: start no run whose estimate would end after that many seconds,
-        counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts)."""
+        counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts).
+        ``mirror``: a folder that gets a copy of the store and the beds' records after
+        every finished run (:func:`calib.campaign.copy.copy_campaign`)."""
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -59,6 +64,8 @@ class Campaign:
         self.quiet = quiet
         self.executor = executor  # None: a local thread pool of `jobs` per batch
         self.progress = CampaignProgress(doe.budget)
+        self.mirror = Path(mirror) if mirror is not None else None
+        self._mirror_failed = False
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
         self.walltime = (
@@ -126,7 +133,22 @@ class Campaign:
             result["loop_s"],
             failure=result.get("failure", ""),
         )
+        self._copy_to_mirror()
         return self.store.get(key)  # type: ignore[return-value]
+
+    def _copy_to_mirror(self) -> None:
+        """The store and beds' records into the mirror folder, if one was given. A copy
+        that fails (a full or unmounted disk) is said once and never stops the campaign."""
+        if self.mirror is None:
+            return
+        try:
+            copy_campaign(self.out, self.mirror)
+        except (OSError, sqlite3.Error) as exc:
+            if not self._mirror_failed and not self.quiet:
+                self.progress.note(
+                    f"  could not copy the store to {self.mirror}: {exc} (the campaign goes on)"
+                )
+            self._mirror_failed = True
 
     def _note_best(self, rec: RunRecord) -> None:
         """Best single-replicate objective so far, for the progress display."""
@@ -282,6 +304,7 @@ class Campaign:
             return self._conclude(opt, best_obj)
         except CampaignStopped:
             self.store.set_state(CampaignState.STOPPED)
+            self._copy_to_mirror()
             if not self.quiet:
                 self.progress.close()
             raise
@@ -412,6 +435,7 @@ class Campaign:
         self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})
         # claims an earlier invocation left for search trials this answer did not need
         self.store.supersede(None, ("search", "verify"))
+        self._copy_to_mirror()
         return CampaignResult(
             self.out,
             self.started,

@@ -53,6 +53,11 @@ def run(
     dry_run: bool = typer.Option(
         False, "--dry-run", help="check the doe and say what it would run and cost; run nothing"
     ),
+    mirror: Path = typer.Option(
+        None,
+        "--mirror",
+        help="after every finished run, copy the store and beds' records here (off the run folders' disk)",
+    ),
     walltime: str = typer.Option(
         None,
         "--walltime",
@@ -113,6 +118,7 @@ def run(
                 executor=ex,
                 walltime_s=walltime_s,
                 walltime_from=t0,
+                mirror=mirror,
             )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)

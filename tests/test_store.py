@@ -203,5 +203,7 @@ def test_publishing_copies_each_beds_record_but_not_its_restart(tmp_path):
     bed.mkdir(parents=True)
     (bed / "bed.json").write_text('{"outcome": {"wall_s": 60.0}}')
     (bed / "bed.restart").write_bytes(b"\0" * 10)
-    mod.copy_bed_records(tmp_path / "out" / "beds", tmp_path / "res" / "beds")
+    Store(tmp_path / "out" / "campaign.sqlite")
+    mod.copy_campaign(tmp_path / "out", tmp_path / "res")  # what the script (and --mirror) copies
     assert sorted(p.name for p in (tmp_path / "res" / "beds" / "abc").iterdir()) == ["bed.json"]
+    assert (tmp_path / "res" / "campaign.sqlite").is_file()

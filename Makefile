@@ -12,7 +12,13 @@ OUT ?= out
 SCALE ?= reduced
 CALIB = cd /tmp && calib
 RUNJOBS ?=
-RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),)
+# RUNFLAGS: more calib run options for every campaign, e.g. RUNFLAGS="--walltime 2h35m"
+RUNFLAGS ?=
+RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),) $(RUNFLAGS)
+# MIRROR=1: each campaign's store is copied into results/$(SCALE)/<paper>/<campaign>/ after
+# every finished run (calib run --mirror), where make publish puts it
+MIRROR ?=
+MR = $(if $(MIRROR),--mirror $(CURDIR)/results/$(SCALE)/$(1)/$(2),)
 P = $(CURDIR)/cases
 O = $(abspath $(OUT)/$(SCALE))
 ifeq ($(SCALE),smoke)
@@ -70,22 +76,24 @@ bench-diagnosis: setup
 	cd /tmp && $(PY) $(CURDIR)/bench/diagnosis_proof.py
 
 kure2021:
-	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(RJ) $(KURE_T3) --quiet
-	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(RJ) $(KURE_CASE)
+	$(CALIB) run $(P)/kure2021/doe_table3.yaml --out $(O)/kure2021_table3 $(RJ) $(KURE_T3) --quiet \
+	    $(call MR,kure2021,kure2021_table3)
+	$(CALIB) run $(P)/kure2021/doe.yaml --out $(O)/kure2021 $(RJ) $(KURE_CASE) $(call MR,kure2021,kure2021)
 	$(CALIB) paper kure2021 $(O)/kure2021 $(O)/kure2021_table3 --out $(O)/kure2021_comparison.md
 
 # the AoR calibration, 15 fresh pours at its point (not in smoke: 15 runs), the 14 elements
 katinas2025:
-	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(RJ) $(KAT_AOR)
+	$(CALIB) run $(P)/katinas2025/doe_aor.yaml --out $(O)/katinas2025_aor $(RJ) $(KAT_AOR) \
+	    $(call MR,katinas2025,katinas2025_aor)
 	$(if $(KAT_NO_CHECK),,$(CALIB) run $(P)/katinas2025/doe_aor_check.yaml --out $(O)/katinas2025_aor_check \
-	    $(RJ) $(KAT_CHK) --params-from $(O)/katinas2025_aor/best.yaml)
+	    $(RJ) $(KAT_CHK) --params-from $(O)/katinas2025_aor/best.yaml $(call MR,katinas2025,katinas2025_aor_check))
 	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(RJ) $(KAT_SB) \
-	    --params-from $(O)/katinas2025_aor/best.yaml
+	    --params-from $(O)/katinas2025_aor/best.yaml $(call MR,katinas2025,katinas2025_sandbin)
 	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin $(O)/katinas2025_aor_check \
 	    --out $(O)/katinas2025_comparison.md
 
 ucgul2020:
-	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(RJ) $(UCG)
+	$(CALIB) run $(P)/ucgul2020/doe.yaml --out $(O)/ucgul2020 $(RJ) $(UCG) $(call MR,ucgul2020,ucgul2020)
 	$(CALIB) paper ucgul2020 $(O)/ucgul2020 --out $(O)/ucgul2020_comparison.md
 
 # copy a flow's stores (no run folders) into results/$(SCALE)/$(PAPER)/ and rebuild its

@@ -110,6 +110,17 @@ def test_killed_by_signal(tmp_path):
     assert out.status == Status.KILLED and "signal 9" in out.message
 
 
+def test_a_sigterm_that_liggghts_traps_is_a_kill_and_its_forced_restart_is_removed(tmp_path):
+    # what LIGGGHTS does on SIGTERM: a forced restart in its folder, a warning, exit 0
+    body = (
+        "open('restart_forced_liggghts_123.data', 'wb').write(b'x' * 100)\n"
+        "print('Step Atom\\n100 22700\\nWARNING: Forced restart written (./src/output.cpp:427)')"
+    )
+    out = run_deck(deck(), tmp_path / "run", executable=fake(tmp_path, body))
+    assert out.status == Status.KILLED and "signal" in out.message
+    assert not list((tmp_path / "run").glob("restart_forced_liggghts_*"))
+
+
 def test_lost_particles_exit_zero(tmp_path):
     exe = fake(tmp_path, f"print({GOOD.format(end=10, marker='CALIB_END ok')!r})")
     out = run_deck(deck(), tmp_path / "run", executable=exe)

@@ -458,6 +458,7 @@ class Campaign:
         declared = Declaration(**d) if d else None
         best_point, reach = st.get_meta("best_point"), st.get_meta("out_of_reach")
         write_best(st, self.doe, self.out, best_point, declared, reach)
+        self._copy_to_mirror()
         if not self.quiet:
             self.progress.note(
                 f"campaign {self.doe.name} finished already with this doe and engine ({self.out}): "

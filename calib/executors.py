@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
+PROGRESS_FILE = "progress.json"  # in a run folder: its last progress (ProgressFile)
 NOT_STARTED = "not_started"  # a job's answer when it found a stop request before its start
 WALLTIME = "walltime"  # why a job did not start: it would have ended after the campaign's walltime
 
@@ -129,7 +130,7 @@ class ProgressFile:
     every_s = 2.0
 
     def __init__(self, run_dir: Path):
-        self.path = Path(run_dir) / "progress.json"
+        self.path = Path(run_dir) / PROGRESS_FILE
         self.last = 0.0
         self.stage: tuple[str, float, int] | None = None  # (name, first t, first step)
 
@@ -171,7 +172,7 @@ def stage_left_s(p: dict[str, Any], since: tuple[float, int] | None = None) -> f
 def read_progress(run_dir: Path) -> dict[str, Any] | None:
     """The last progress a run wrote (None if none yet)."""
     try:
-        return json.loads((Path(run_dir) / "progress.json").read_text())
+        return json.loads((Path(run_dir) / PROGRESS_FILE).read_text())
     except (OSError, ValueError):
         return None
 
@@ -179,7 +180,7 @@ def read_progress(run_dir: Path) -> dict[str, Any] | None:
 def clear_progress(run_dir: Path) -> None:
     """Forget the progress an earlier attempt of this run wrote: a run queued again would
     otherwise show as running at that attempt's last step."""
-    (Path(run_dir) / "progress.json").unlink(missing_ok=True)
+    (Path(run_dir) / PROGRESS_FILE).unlink(missing_ok=True)
 
 
 @dataclass(frozen=True)

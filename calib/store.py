@@ -88,6 +88,9 @@ class CampaignState(str, Enum):
     FINISHED = "finished"  # the campaign ran to its end (declared or not)
 
 
+STORE_FILE = "campaign.sqlite"  # a campaign folder's store
+
+
 def stated_case(case: Case) -> dict:
     """The case's values that differ from the schema defaults, without its labels (name,
     description): what decides a run, stable when the schema gains a defaulted key."""

@@ -7,9 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.beds import copy_bed_records
-from calib.store import copy_store
-
-STORE = "campaign.sqlite"
+from calib.store import STORE_FILE, copy_store
 
 
 def copy_campaign(src: Path, dst: Path) -> Path:
@@ -17,6 +15,6 @@ def copy_campaign(src: Path, dst: Path) -> Path:
     records into ``dst``; returns the copied store's path. Run folders, bed restarts and
     dumps stay behind."""
     src, dst = Path(src), Path(dst)
-    copy_store(src / STORE, dst / STORE)
+    copy_store(src / STORE_FILE, dst / STORE_FILE)
     copy_bed_records(src / "beds", dst / "beds")
-    return dst / STORE
+    return dst / STORE_FILE

@@ -6,6 +6,7 @@ import io
 import json
 
 import pytest
+from tests_support import StopAfter
 
 
 def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
@@ -250,34 +251,6 @@ def test_a_progress_file_carries_its_stages_start_so_one_read_gives_the_time_lef
     assert p["stage_step"] == 5 and p["stage_t"] > first["t"] and stage_left_s(p) is None
 
 
-class _StopAfter:
-    """An executor that runs each job in order through execute_claimed (whose simulation is
-    the pile model above) and writes a stop request once ``n`` runs have finished, as a
-    user's `calib stop` during the n-th run would."""
-
-    def __init__(self, folder, n):
-        self.folder, self.n, self.jobs = folder, n, []
-
-    def submit(self, fn, *args):
-        from concurrent.futures import Future
-
-        self.jobs.append((fn, args))
-        return Future()
-
-    def as_completed(self, futures):
-        from calib.executors import request_stop
-
-        for i, ((fn, args), f) in enumerate(zip(self.jobs, futures, strict=True)):
-            f.set_result(fn(*args))
-            if i + 1 == self.n:
-                request_stop(self.folder)
-            yield f
-        self.jobs = []
-
-    def shutdown(self):
-        pass
-
-
 def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_path, monkeypatch):
     import calib.campaign.checks as campaign_mod
     import calib.executors as executors_mod
@@ -297,7 +270,7 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(executors_mod, "execute_run", pile)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
-    camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 2))
+    camp = Campaign(doe, tmp_path, quiet=True, executor=StopAfter(tmp_path, 2))
     with pytest.raises(CampaignStopped, match="stopped on request") as e:
         camp.run()
     design = doe.design["runs"]
@@ -310,7 +283,7 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     text = format_status(campaign_status(tmp_path))
     assert "stopped on request" in text and "to go on: calib run" in text
     # resumed: the two finished runs are reused, the others run
-    res = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6)).run()
+    res = Campaign(doe, tmp_path, quiet=True, executor=StopAfter(tmp_path, 10**6)).run()
     assert res.started >= design - 2 and len(model.seeds) == 2 + res.started
 
 

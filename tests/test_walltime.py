@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from tests_support import StopAfter
 
 from calib.errors import CalibError
 
@@ -86,8 +87,6 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
             "loop_s": 0.0,
         }
 
-    from tests.test_campaign_unit import _StopAfter
-
     monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 5.0)  # 5 min by the decks
     monkeypatch.setattr(walltime_mod, "time", clock)
@@ -98,7 +97,7 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
     # the design's runs are claimed as one batch before any is stored, so each is priced
     # at CostSettings.unmeasured_ratio (2.5) x 5 min: under a 35 min walltime the fourth,
     # reaching its slot at 30 min, would end too late
-    camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6), walltime_s=35 * 60)
+    camp = Campaign(doe, tmp_path, quiet=True, executor=StopAfter(tmp_path, 10**6), walltime_s=35 * 60)
     with pytest.raises(CampaignStopped, match="reached its walltime .* would have ended after") as e:
         camp.run()
     assert len(ran) == 3 and camp.started == 3
@@ -106,7 +105,7 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
     text = format_status(campaign_status(tmp_path))
     assert "stopped at its walltime (calib run --walltime), not finished" in text
     # resumed without a walltime: the three stored runs are reused, the rest run
-    res = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6)).run()
+    res = Campaign(doe, tmp_path, quiet=True, executor=StopAfter(tmp_path, 10**6)).run()
     assert res.started == res.total - 3 and len(ran) == 3 + res.started
     assert "walltime" not in format_status(campaign_status(tmp_path))
 
@@ -118,12 +117,11 @@ def test_a_run_longer_than_the_whole_walltime_is_named_with_what_to_do(tmp_path,
     from calib.doe import load_doe
     from calib.errors import CampaignStopped
     from calib.resources import cases_dir
-    from tests.test_campaign_unit import _StopAfter
 
     monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 60.0)  # 2.5 h with the ratio
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
-    camp = Campaign(doe, tmp_path, quiet=True, executor=_StopAfter(tmp_path, 10**6), walltime_s=3600)
+    camp = Campaign(doe, tmp_path, quiet=True, executor=StopAfter(tmp_path, 10**6), walltime_s=3600)
     with pytest.raises(CampaignStopped) as e:
         camp.run()
     assert e.value.by_walltime and camp.started == 0

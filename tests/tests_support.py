@@ -1,4 +1,4 @@
-"""Helpers shared by the real-LIGGGHTS tests."""
+"""Helpers shared by the tests."""
 
 from __future__ import annotations
 
@@ -61,3 +61,31 @@ def paper_smoke(tmp_path: Path, target: str, tables: list[str]) -> None:
 def can_make() -> bool:
     """The source tree's Makefile and the installed calib command are both here."""
     return (ROOT / "Makefile").is_file() and shutil.which("calib") is not None
+
+
+class StopAfter:
+    """An executor that runs each job in order through execute_claimed (whose simulation each
+    test patches in) and writes a stop request once ``n`` runs have finished, as a
+    user's `calib stop` during the n-th run would."""
+
+    def __init__(self, folder, n):
+        self.folder, self.n, self.jobs = folder, n, []
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        self.jobs.append((fn, args))
+        return Future()
+
+    def as_completed(self, futures):
+        from calib.executors import request_stop
+
+        for i, ((fn, args), f) in enumerate(zip(self.jobs, futures, strict=True)):
+            f.set_result(fn(*args))
+            if i + 1 == self.n:
+                request_stop(self.folder)
+            yield f
+        self.jobs = []
+
+    def shutdown(self):
+        pass

@@ -117,6 +117,25 @@ def test_the_loop_designs_searches_verifies_on_fresh_seeds_and_keeps_the_budget(
     assert again.started == 0 and again.declared is not None
 
 
+def test_a_campaign_reads_as_running_until_its_validation_has_run(tmp_path, monkeypatch):
+    # `calib status` said "finished" while the Table 4 validation runs went on for hours
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import CampaignState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
+    states = []
+    monkeypatch.setattr(camp.doe, "validation_conditions", {"again": {}}, raising=False)
+    monkeypatch.setattr(camp, "validate", lambda point: states.append(camp.store.state()))
+    camp.run()
+    assert states == [CampaignState.RUNNING]
+    assert camp.store.state() is CampaignState.FINISHED
+
+
 def test_running_jobs_show_their_own_progress(tmp_path):
     from calib.executors import ProgressFile
     from calib.progress import CampaignProgress

@@ -427,9 +427,9 @@ class Campaign:
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
-        self.store.set_state(CampaignState.FINISHED)
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
-            self.validate(best_point)
+            self.validate(best_point)  # hours of runs: the campaign still reads as running
+        self.store.set_state(CampaignState.FINISHED)
         write_best(self.store, doe, self.out, best_point, declared, reach)
         # the question and engine this answer is for: the same again is not searched anew
         self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})

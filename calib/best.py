@@ -16,7 +16,7 @@ import yaml
 from calib.errors import CalibError
 from calib.jsonable import plain, significant
 from calib.optimisers import Declaration, out_of_reach_text
-from calib.store import Store
+from calib.store import STORE_FILE, Store
 
 if TYPE_CHECKING:
     from calib.doe import Doe
@@ -28,8 +28,8 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     ``path``: a best.yaml, or a campaign folder (its best.yaml, else the point its store
     concluded with). Raises CalibError naming the file when there is nothing to read."""
     path = Path(path)
-    if path.is_dir() and not (path / "best.yaml").is_file() and (path / "campaign.sqlite").is_file():
-        point = Store(path / "campaign.sqlite", readonly=True).get_meta("best_point")
+    if path.is_dir() and not (path / "best.yaml").is_file() and (path / STORE_FILE).is_file():
+        point = Store(path / STORE_FILE, readonly=True).get_meta("best_point")
         if not isinstance(point, dict):
             raise CalibError(f"{path}: its campaign has not concluded (no best point in its store yet)")
         return point

@@ -37,7 +37,7 @@ from calib.executors import NOT_STARTED
 from calib.runner import Status, liggghts_executable
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
-from calib.store import RunRecord, RunState, Store, copy_store, run_key
+from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store, run_key
 
 NEXT_SHOWN = 3  # next runs the dry run lists
 
@@ -170,8 +170,8 @@ def _read_store(db: Path, doe: Doe) -> tuple[list[RunRecord], dict[str, Any] | N
     (brought up to date there if the store is older than this calib): the real one is
     only read."""
     with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
-        copy_store(db, Path(tmp) / "campaign.sqlite")
-        st = Store(Path(tmp) / "campaign.sqlite")
+        copy_store(db, Path(tmp) / STORE_FILE)
+        st = Store(Path(tmp) / STORE_FILE)
         return st.records(), (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe)
 
 
@@ -275,9 +275,9 @@ def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool
     with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
         scratch = Path(tmp)
         running: set[str] = set()  # the rows the real store holds as running
-        if (Path(out) / "campaign.sqlite").is_file():
-            copy_store(Path(out) / "campaign.sqlite", scratch / "campaign.sqlite")
-            copied = Store(scratch / "campaign.sqlite")  # an older store is migrated here, not in place
+        if (Path(out) / STORE_FILE).is_file():
+            copy_store(Path(out) / STORE_FILE, scratch / STORE_FILE)
+            copied = Store(scratch / STORE_FILE)  # an older store is migrated here, not in place
             running = {r.key for r in copied.records(finished_only=False) if r.status == RunState.RUNNING}
             if retry_timeouts:
                 copied.retry_timeouts()
@@ -308,7 +308,7 @@ def campaign_plan(
     liggghts_executable()  # as calib run: without it no run key can be made, nor any run
     recs: list[RunRecord] = []
     declared, concluded = None, False
-    db = Path(out) / "campaign.sqlite" if out is not None else None
+    db = Path(out) / STORE_FILE if out is not None else None
     upcoming: tuple[NextRun, ...] = ()
     if db is not None and db.is_file():
         recs, declared, concluded = _read_store(db, doe)

@@ -28,7 +28,7 @@ from calib.pages import table as _table  # noqa: E402
 from calib.pages import with_unit as _with_unit  # noqa: E402
 from calib.space import point_key, same_point  # noqa: E402
 from calib.stats import compare, ols  # noqa: E402
-from calib.store import RunRecord, Store  # noqa: E402
+from calib.store import STORE_FILE, RunRecord, Store  # noqa: E402
 
 
 def _values(recs: list[RunRecord], t: Target) -> list[float]:
@@ -381,7 +381,7 @@ def _runs_table(table: pd.DataFrame, recs: list[RunRecord], doe: Doe, out: Path)
 def write_report(doe: Doe, out_dir: Path) -> Path:
     """Write ``report.html`` and its PNGs into ``out_dir`` from the campaign store."""
     out = Path(out_dir)
-    store = Store(out / "campaign.sqlite")
+    store = Store(out / STORE_FILE)
     recs = store.records()
     table = store.table()
     declared = store.get_meta("declared")

@@ -23,7 +23,7 @@ from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
 from calib.space import point_text
-from calib.store import CampaignState, RunRecord, RunState, Store
+from calib.store import STORE_FILE, CampaignState, RunRecord, RunState, Store
 
 # not running, and run again by a resumed campaign (RunState's docstring)
 _AGAIN = (RunState.PENDING, RunState.ERRORED, RunState.LOST)
@@ -146,7 +146,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
     """Read a campaign folder's store (``folder/campaign.sqlite``); ``now`` (Unix time)
     dates the running jobs. Raises CalibError when there is no store."""
     folder = Path(folder)
-    db = folder / "campaign.sqlite"
+    db = folder / STORE_FILE
     if not db.is_file():
         raise CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml --out {folder}' first)")
     st = Store(db, readonly=True)

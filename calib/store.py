@@ -451,7 +451,7 @@ def read_campaign(path: str | Path) -> pd.DataFrame:
     key, trial, phase, condition, replicate, status, failure, wall_s, ``param:<name>``
     columns and one column per scalar measure (units in their names), and message."""
     p = Path(path)
-    db = p / "campaign.sqlite" if p.is_dir() else p
+    db = p / STORE_FILE if p.is_dir() else p
     if not db.is_file():
         raise FileNotFoundError(f"{db}: no campaign store here (run 'calib run doe.yaml' first)")
     return Store(db).table()

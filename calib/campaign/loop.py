@@ -33,7 +33,7 @@ from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_key, point_text, same_point
-from calib.store import FINISHED, CampaignState, RunRecord, RunState, Store, run_key
+from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
 
 
 class Campaign:
@@ -57,7 +57,7 @@ class Campaign:
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
-        self.store = Store(self.out / "campaign.sqlite")
+        self.store = Store(self.out / STORE_FILE)
         self.jobs = jobs or doe.jobs
         self.started = 0
         self.reused = 0

@@ -103,10 +103,10 @@ def run(
                 format_plan(campaign_plan(doe, folder, retry_timeouts, jobs or None), jobs or doe.jobs)
             )
             return
-        if retry_timeouts and (folder / "campaign.sqlite").is_file():
-            from calib.store import Store
+        from calib.store import STORE_FILE, Store
 
-            n = Store(folder / "campaign.sqlite").retry_timeouts()
+        if retry_timeouts and (folder / STORE_FILE).is_file():
+            n = Store(folder / STORE_FILE).retry_timeouts()
             typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
@@ -138,7 +138,7 @@ def run(
     if res.total and not res.completed:
         typer.echo(
             f"error: none of the {res.total} simulations completed; their messages are in the report "
-            f"and in {folder / 'campaign.sqlite'}",
+            f"and in {folder / STORE_FILE}",
             err=True,
         )
         raise typer.Exit(1)
@@ -148,16 +148,16 @@ def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) 
     """What a finished ``calib run`` prints: counts, the verdict, where everything went."""
     from calib.best import verification_text
     from calib.optimisers import out_of_reach_text
-    from calib.store import Store
+    from calib.store import STORE_FILE, Store
 
-    typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / 'campaign.sqlite'})")
+    typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / STORE_FILE})")
     if res.declared:
         typer.echo(f"calibrated after {res.declared.runs_used} simulations: {res.declared.point}")
     else:
         if res.out_of_reach:
             typer.echo("search stopped early: " + out_of_reach_text(res.out_of_reach))
         typer.echo(f"not declared within the budget; best estimate so far: {res.best_point}")
-    last = (Store(folder / "campaign.sqlite").get_meta("verifications") or [None])[-1]
+    last = (Store(folder / STORE_FILE).get_meta("verifications") or [None])[-1]
     if last:
         typer.echo(f"verification: {verification_text(last)}")
     typer.echo(f"best parameters: {folder / 'best.yaml'}")
@@ -184,9 +184,9 @@ def report(
     """
     from calib.doe import load_doe
     from calib.report import write_report
-    from calib.store import Store
+    from calib.store import STORE_FILE, Store
 
-    db = campaign / "campaign.sqlite"
+    db = campaign / STORE_FILE
     if not db.is_file():
         _fail(CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml' first)"))
     try:
@@ -214,8 +214,9 @@ def stop(
     Example: calib stop out/reduced/kure2021
     """
     from calib.executors import request_stop
+    from calib.store import STORE_FILE
 
-    if not (campaign / "campaign.sqlite").is_file():
+    if not (campaign / STORE_FILE).is_file():
         _fail(CalibError(f"{campaign}: no campaign.sqlite here; give the folder that calib run --out wrote"))
     path = request_stop(campaign)
     typer.echo(

@@ -32,7 +32,7 @@ from calib.papers.common import (
 )
 from calib.papers.goals import goals_markdown, katinas2025_goals
 from calib.space import same_point
-from calib.store import Store
+from calib.store import STORE_FILE, Store
 
 
 def _lift_note(a: dict, d: dict[str, Any]) -> str:
@@ -238,7 +238,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
     st = _store(aor)
     best, v = _calibrated_angles(st)
     checked, why, check_min = [], None, 0.0
-    if aor_check is not None and (Path(aor_check) / "campaign.sqlite").is_file() and best:
+    if aor_check is not None and (Path(aor_check) / STORE_FILE).is_file() and best:
         checked, why, check_min = _check_angles(aor_check, best)
     v = v + checked
     case = st.get_meta("case") or {}
@@ -260,7 +260,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
         "elements": {},
         "spearman_draught": None,
     }
-    if sandbin is not None and (Path(sandbin) / "campaign.sqlite").is_file():
+    if sandbin is not None and (Path(sandbin) / STORE_FILE).is_file():
         d.update(_elements_data(p, _store(sandbin)))
     d["goals"] = [
         g.as_json() for g in katinas2025_goals(d, a["lift_speed_m_s"], len(p["results_table3"]["rows"]))

@@ -32,7 +32,7 @@ from calib.papers.common import (
 )
 from calib.papers.goals import goals_markdown, kure2021_goals
 from calib.stats import compare
-from calib.store import Store
+from calib.store import STORE_FILE, Store
 
 
 def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, Any]:
@@ -54,9 +54,9 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
         "wing0_verified_seeds": 0,
         "wings": None,
     }
-    if table3 is not None and (Path(table3) / "campaign.sqlite").is_file():
+    if table3 is not None and (Path(table3) / STORE_FILE).is_file():
         out.update(_table3_data(p, _store(table3)))
-    if (Path(calibration) / "campaign.sqlite").is_file():
+    if (Path(calibration) / STORE_FILE).is_file():
         out.update(_calibration_data(p, _store(calibration)))
     elif out["table3"] is None:
         _store(calibration)  # neither campaign exists: say which to run

@@ -31,6 +31,7 @@ from calib.papers.common import (
 )
 from calib.papers.goals import goals_markdown, ucgul2020_goals
 from calib.space import same_point
+from calib.store import STORE_FILE
 
 
 def ucgul2020(campaign: Path, body_test: Path | None = None) -> str:
@@ -252,7 +253,7 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
         "speed_trend_pct": {"sim": pct(sp), "measured_range": mt["speed"], "pairs": sp},
         "depth_trend_pct": {"sim": pct(dp), "measured_range": mt["depth"], "pairs": dp},
     }
-    if body_test is not None and (Path(body_test) / "campaign.sqlite").is_file():
+    if body_test is not None and (Path(body_test) / STORE_FILE).is_file():
         d["body_test"] = _body_data(body_test)
     d["goals"] = [g.as_json() for g in ucgul2020_goals(d)]
     return d

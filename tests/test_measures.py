@@ -238,7 +238,7 @@ def test_furrow_lines_up_polydisperse_profiles(tmp_path) -> None:
     # top) gave the two profiles different cell counts
     from calib.config import load_case
     from calib.resources import cases_dir
-    from calib.simulation import _furrow, _Surfaces
+    from calib.simulation.bin import _furrow, _Surfaces
 
     case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
     rad = case["particles"]["radius_m"]

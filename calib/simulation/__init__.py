@@ -1,0 +1,191 @@
+"""One simulation of a case, end to end: render -> run LIGGGHTS -> parse -> measure.
+
+:func:`simulate` is what ``calib simulate`` calls and what a campaign calls per run.
+Bin tests run in two stages: a *bed* (pour and settle, ``bed.restart``; :mod:`calib.beds`)
+that is made once and reused by every pass whose bed inputs are equal, then the *pass* of
+the tool.
+
+Results are a flat dict of measures with units in the key names (``angle_deg``,
+``draught_N``...), written to ``result.json``; a tool pass also writes ``force.csv``
+with ``t_s,x_m,Fx_N,Fy_N,Fz_N`` (x_m = travel since the pass started, Fx_N the
+draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from calib.beds import BED_RESTART, Progress, prepare_bed
+from calib.checkpoint import CheckpointSettings
+from calib.config import Case, estimated_bed_height_m
+from calib.contact_law import timestep_s
+from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
+from calib.errors import CalibError, ConfigError
+from calib.simulation.aor import simulate_aor
+from calib.simulation.bin import read_trace, simulate_bin, steady_window
+from calib.simulation.output import SimResult, write_result
+
+if TYPE_CHECKING:
+    from calib.doe import Doe
+
+
+def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -> list[Path]:
+    """Write the decks and meshes of a case without running (``calib render``)."""
+    out_dir = Path(out_dir)
+    if case.test == "angle_of_repose":
+        return [aor_deck(case).write(out_dir)]
+    fill = fill_deck(case).write(out_dir / "bed")
+    surface = bed_surface_m if bed_surface_m is not None else _guess_surface(case)
+    passd = pass_deck(case, out_dir / "bed" / BED_RESTART, surface).write(out_dir / "pass")
+    return [fill, passd]
+
+
+def render_summary(case: Case) -> list[str]:
+    """What a user wants to know before starting a run: time step, steps, particles, the
+    estimated bed height (bins) and an estimated wall time on one core."""
+    lines = []
+    for label, d in case_decks(case):
+        m = d.meta
+        est = estimated_s(d)
+        lines.append(
+            f"{label}: dt {m['dt_s']:.3g} s, {m['steps']} steps, {m['particles']} particles, "
+            f"about {est / 60:.1f} min on one core"
+        )
+    if case.test != "angle_of_repose":
+        bed = _guess_surface(case)
+        lines.append(
+            f"estimated bed height {bed:.3f} m (tool bottom at {bed - case['tool']['depth_m']:.3f} m)"
+        )
+    return lines
+
+
+def _guess_surface(case: Case) -> float:
+    """Bed height estimate (m) before the bed exists (config.estimated_bed_height_m)."""
+    return estimated_bed_height_m(case.data)
+
+
+def simulate(
+    case: Case,
+    out_dir: Path,
+    np_ranks: int | None = None,
+    beds_dir: Path | None = None,
+    bed_case: Case | None = None,
+    progress: Progress | None = None,
+    checkpoints: CheckpointSettings | None = None,
+) -> SimResult:
+    """Run ``case`` in ``out_dir`` and measure it. Writes result.json (and force.csv).
+
+    ``bed_case`` is the case whose bed a tool pass starts from (default: ``case``):
+    a campaign passes its base case so that every trial shares one bed, re-settled
+    for ``bin.resettle_s`` with the trial's own parameters. A long tool pass writes
+    checkpoints, and a pass killed in ``out_dir`` earlier goes on from its last one
+    (:mod:`calib.checkpoint`; ``checkpoints`` says when).
+    """
+    preflight(case)  # a missing or broken STL fails here, before any LIGGGHTS starts
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    np_ranks = np_ranks or case["run"]["np"]
+    if case.test == "angle_of_repose":
+        result = simulate_aor(case, out_dir, np_ranks, progress)
+    else:
+        result = simulate_bin(
+            case, out_dir, np_ranks, beds_dir or out_dir / "beds", bed_case or case, progress, checkpoints
+        )
+    write_result(result, out_dir)
+    return result
+
+
+def case_decks(case: Case) -> list[tuple[str, Deck]]:
+    """(label, deck) of every deck ``case`` renders, before any run: a bin's pass deck
+    takes the estimated bed height (the real one follows from the fill deck)."""
+    if case.test == "angle_of_repose":
+        return [("angle of repose", aor_deck(case))]
+    return [
+        ("bed fill", fill_deck(case)),
+        ("tool pass", pass_deck(case, Path(BED_RESTART), _guess_surface(case))),
+    ]
+
+
+#: a timeout set under this many times a deck's estimate is refused before any run
+#: (measured passes have taken 1.5-2.3 times the estimate)
+TIMEOUT_MARGIN = 2.0
+
+
+def relative_cost(case: Case) -> float:
+    """What a run's wall time scales with from one point of a condition to another (1/s):
+    its particles over its time step, LIGGGHTS's cost being particles x steps. A stiffer
+    unloading spring (ucgul2020's low restitution) shortens the step and raises it."""
+    return case["particles"]["count"] / timestep_s(case)
+
+
+def preflight(case: Case) -> None:
+    """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
+    its travel (with the bed height estimated), and a timeout set below a deck's estimate
+    would kill it. Raises ConfigError / TemplateError."""
+    limit = case["run"]["timeout_s"]
+    for label, deck in case_decks(case):
+        est = estimated_s(deck) / case["run"]["np"]  # as if the ranks shared it perfectly
+        if limit != "auto" and float(limit) < TIMEOUT_MARGIN * est:
+            raise ConfigError(
+                f"run.timeout_s is {float(limit):.0f} s, but the {label} deck ({deck.meta['steps']} steps "
+                f"of {deck.meta['particles']} particles) is estimated at {est:.0f} s on {case['run']['np']} core(s), and "
+                f"measured runs take up to twice that: LIGGGHTS may be killed before it ends. Set "
+                f"run.timeout_s to auto ({TIMEOUT_FACTOR:g}x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f}",
+                case.source,
+                None,
+                "run.timeout_s",
+            )
+
+
+def preflight_doe(doe: Doe) -> None:
+    """A doe's checks that need the decks, before any simulation: one case per
+    condition renders (its meshes load and fit the box), at every end of every
+    parameter's range (the others at their midpoint). Raises ConfigError naming the
+    doe.yaml, the condition or the parameter and its line."""
+    mid = {p.name: p.from_unit(0.5) for p in doe.parameters}
+    cname = ""
+    try:
+        for cname in doe.all_conditions():
+            preflight(doe.case_for(cname, mid, 1))
+    except CalibError as exc:
+        raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
+    for p in doe.parameters:
+        for value in p.levels if p.discrete else list(p.bounds):
+            try:
+                for cname in doe.all_conditions():
+                    preflight(doe.case_for(cname, {**mid, p.name: value}, 1))
+            except CalibError as exc:
+                what = exc.message if isinstance(exc, ConfigError) else str(exc)
+                raise ConfigError(
+                    f"at {p.name} = {value!r} (an end of its range): {what}",
+                    doe.source,
+                    doe.parameter_lines.get(p.name),
+                    f"parameters.{p.name}",
+                ) from None
+
+
+def input_digest(case: Case) -> str:
+    """sha256 of every deck and mesh that ``case`` renders (:func:`case_decks`)."""
+    h = hashlib.sha256()
+    for _, d in case_decks(case):
+        h.update(d.digest().encode())
+    return h.hexdigest()
+
+
+__all__ = [
+    "simulate",
+    "render_case",
+    "render_summary",
+    "case_decks",
+    "prepare_bed",
+    "preflight",
+    "preflight_doe",
+    "relative_cost",
+    "input_digest",
+    "read_trace",
+    "steady_window",
+    "write_result",
+    "SimResult",
+]

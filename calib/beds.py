@@ -44,11 +44,14 @@ def _record(bdir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def copy_bed_records(src: Path, dst: Path) -> None:
+def copy_bed_records(src: Path, dst: Path, overwrite: bool = True) -> None:
     """Each bed's record (``src/<id>/bed.json``: its surface, packing and wall time) into
-    ``dst``, without its restart file and dumps."""
+    ``dst``, without its restart file and dumps; ``overwrite=False`` keeps the records
+    ``dst`` has."""
     for rec in sorted(Path(src).glob(f"*/{BED_RECORD}")):
         out = Path(dst) / rec.parent.name / rec.name
+        if not overwrite and out.exists():
+            continue
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(rec, out)
 

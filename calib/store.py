@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Collection, Iterator
@@ -106,11 +107,15 @@ def copy_store(src: Path, dst: Path) -> None:
     """A consistent copy of a live SQLite store (its WAL included), as one self-contained
     file: what is published under results/, or a scratch copy to replay."""
     dst.parent.mkdir(parents=True, exist_ok=True)
-    dst.unlink(missing_ok=True)
-    with sqlite3.connect(src) as a, sqlite3.connect(dst) as b:
+    # written beside dst and moved over it: a kill or a `git add` mid-copy never sees a
+    # missing or half-written store
+    tmp = dst.with_name(f".{dst.name}.part")
+    tmp.unlink(missing_ok=True)
+    with sqlite3.connect(src) as a, sqlite3.connect(tmp) as b:
         a.backup(b)
-    with sqlite3.connect(dst) as b:
+    with sqlite3.connect(tmp) as b:
         b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
+    os.replace(tmp, dst)
 
 
 def run_key(case: Case) -> str:
@@ -390,6 +395,12 @@ class Store:
     def count(self) -> int:
         with self._conn() as c:
             return c.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+
+    def finished_keys(self) -> set[str]:
+        """The keys of the runs with a result (completed or failed)."""
+        with self._conn() as c:
+            q = f"SELECT key FROM runs WHERE status IN ({', '.join('?' * len(FINISHED))})"
+            return {k for (k,) in c.execute(q, FINISHED)}
 
     def finished_count(self) -> int:
         """Runs with a result (completed or failed)."""

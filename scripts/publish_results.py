@@ -18,6 +18,8 @@ import sys
 from pathlib import Path
 
 from calib.campaign.copy import copy_campaign
+from calib.errors import CalibError
+from calib.store import STORE_FILE
 
 # the campaign folders of each flow, in the order `calib paper` takes them
 CAMPAIGNS = {
@@ -37,10 +39,14 @@ def main() -> int:
     dest = a.results_root / a.scale / a.paper
     folders = []
     for name in CAMPAIGNS[a.paper]:
-        src = a.out_root / a.scale / name / "campaign.sqlite"
+        src = a.out_root / a.scale / name / STORE_FILE
         folder = dest / name
         if src.is_file():
-            print(f"copied {src} -> {copy_campaign(src.parent, folder)}")
+            try:
+                print(f"copied {src} -> {copy_campaign(src.parent, folder)}")
+            except CalibError as exc:  # the published store holds runs this one lacks
+                print(f"error: {exc}", file=sys.stderr)
+                return 1
         folders.append(str(folder))
     cmd = ["calib", "paper", a.paper, *folders, "--out", str(dest / "comparison.md")]
     print(" ".join(cmd))

@@ -585,3 +585,35 @@ def test_a_mirror_gets_the_store_after_every_run_and_a_failing_one_stops_nothing
     (tmp_path / "blocked").write_text("a file where the mirror folder should be")
     again = Campaign(doe, tmp_path / "run2", quiet=True, executor=_PileModel(), mirror=tmp_path / "blocked")
     assert again.run().total == res.total
+
+
+def test_a_folder_without_a_store_resumes_from_its_mirror_and_never_overwrites_it(tmp_path, monkeypatch):
+    # a new machine: out/ is gone, the mirror under results/ holds the finished runs
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.campaign.copy import copy_campaign
+    from calib.doe import load_doe
+    from calib.errors import CalibError
+    from calib.resources import cases_dir
+    from calib.store import Store
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    mirror = tmp_path / "results"
+    first = Campaign(doe, tmp_path / "machine1", quiet=True, executor=_PileModel(), mirror=mirror).run()
+
+    class _Refuses(_PileModel):
+        def submit(self, *a):
+            raise AssertionError("a run already in the mirror started again")
+
+    again = Campaign(doe, tmp_path / "machine2", quiet=True, executor=_Refuses(), mirror=mirror)
+    assert again.restored
+    res = again.run()
+    assert res.started == 0 and res.best_point == first.best_point
+    # a campaign begun afresh elsewhere must not replace the mirror's runs with fewer
+    fresh = tmp_path / "fresh"
+    Store(fresh / "campaign.sqlite")  # an empty store
+    before = (mirror / "campaign.sqlite").read_bytes()
+    with pytest.raises(CalibError, match=r"holds \d+ finished run\(s\) that .* lacks: not overwritten"):
+        copy_campaign(fresh, mirror)
+    assert (mirror / "campaign.sqlite").read_bytes() == before

@@ -7,14 +7,40 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.beds import copy_bed_records
-from calib.store import STORE_FILE, copy_store
+from calib.errors import CalibError
+from calib.store import STORE_FILE, Store, copy_store
 
 
 def copy_campaign(src: Path, dst: Path) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
     records into ``dst``; returns the copied store's path. Run folders, bed restarts and
-    dumps stay behind."""
+    dumps stay behind. Raises CalibError, copying nothing, when ``dst`` holds finished
+    runs that ``src`` lacks (a campaign started afresh beside its published store)."""
     src, dst = Path(src), Path(dst)
+    if (dst / STORE_FILE).is_file():
+        lost = (
+            Store(dst / STORE_FILE, readonly=True).finished_keys()
+            - Store(src / STORE_FILE, readonly=True).finished_keys()
+        )
+        if lost:
+            raise CalibError(
+                f"{dst / STORE_FILE} holds {len(lost)} finished run(s) that {src / STORE_FILE} lacks: "
+                f"not overwritten. To resume from it, copy it into {src} first "
+                "(calib run --mirror does so when the campaign folder has no store yet)"
+            )
     copy_store(src / STORE_FILE, dst / STORE_FILE)
     copy_bed_records(src / "beds", dst / "beds")
     return dst / STORE_FILE
+
+
+def restore_from_mirror(out: Path, mirror: Path) -> bool:
+    """Campaign folder ``out`` without a store takes its mirror's store and beds' records
+    (a new machine, a checkout with only results/): the campaign resumes instead of
+    starting afresh and then overwriting the mirror. Returns whether it did. A bed whose
+    record comes without its restart is poured again (:func:`calib.beds.bed_made`)."""
+    out, mirror = Path(out), Path(mirror)
+    if (out / STORE_FILE).is_file() or not (mirror / STORE_FILE).is_file():
+        return False
+    copy_store(mirror / STORE_FILE, out / STORE_FILE)
+    copy_bed_records(mirror / "beds", out / "beds", overwrite=False)
+    return True

@@ -13,12 +13,12 @@ from typing import Any
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
 from calib.campaign.checks import check_campaign, doe_digest, is_concluded
-from calib.campaign.copy import copy_campaign
+from calib.campaign.copy import copy_campaign, restore_from_mirror
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
 from calib.designs import make_design
 from calib.doe import Doe, Target
-from calib.errors import CampaignStopped
+from calib.errors import CalibError, CampaignStopped
 from calib.executors import (
     NOT_STARTED,
     WALLTIME,
@@ -57,6 +57,9 @@ class Campaign:
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
+        self.mirror = Path(mirror) if mirror is not None else None
+        # a folder without a store beside a mirror with one: resume from it
+        self.restored = self.mirror is not None and restore_from_mirror(self.out, self.mirror)
         self.store = Store(self.out / STORE_FILE)
         self.jobs = jobs or doe.jobs
         self.started = 0
@@ -64,7 +67,6 @@ class Campaign:
         self.quiet = quiet
         self.executor = executor  # None: a local thread pool of `jobs` per batch
         self.progress = CampaignProgress(doe.budget)
-        self.mirror = Path(mirror) if mirror is not None else None
         self._mirror_failed = False
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
@@ -143,7 +145,7 @@ class Campaign:
             return
         try:
             copy_campaign(self.out, self.mirror)
-        except (OSError, sqlite3.Error) as exc:
+        except (OSError, sqlite3.Error, CalibError) as exc:
             if not self._mirror_failed and not self.quiet:
                 self.progress.note(
                     f"  could not copy the store to {self.mirror}: {exc} (the campaign goes on)"
@@ -265,6 +267,11 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
+        if self.restored and not self.quiet:
+            self.progress.note(
+                f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
+                f"{self.store.finished_count()} finished runs)"
+            )
         if is_concluded(self.store, doe):
             return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void

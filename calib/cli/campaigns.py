@@ -96,14 +96,17 @@ def run(
             validation_replicates=validation_replicates,
         )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
+        from calib.store import STORE_FILE, Store
+
         if dry_run:
             from calib.plan import campaign_plan, format_plan
 
+            # a run would resume from the mirror's store (a new machine): price that one
+            planned = mirror if mirror and not (folder / STORE_FILE).is_file() else folder
             typer.echo(
-                format_plan(campaign_plan(doe, folder, retry_timeouts, jobs or None), jobs or doe.jobs)
+                format_plan(campaign_plan(doe, planned, retry_timeouts, jobs or None), jobs or doe.jobs)
             )
             return
-        from calib.store import STORE_FILE, Store
 
         if retry_timeouts and (folder / STORE_FILE).is_file():
             n = Store(folder / STORE_FILE).retry_timeouts()

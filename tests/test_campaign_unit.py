@@ -130,7 +130,7 @@ def test_a_campaign_reads_as_running_until_its_validation_has_run(tmp_path, monk
     camp = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
     states = []
     monkeypatch.setattr(camp.doe, "validation_conditions", {"again": {}}, raising=False)
-    monkeypatch.setattr(camp, "validate", lambda point: states.append(camp.store.state()))
+    monkeypatch.setattr(camp, "validate", lambda point: states.append(camp.store.state()) or [])
     camp.run()
     assert states == [CampaignState.RUNNING]
     assert camp.store.state() is CampaignState.FINISHED
@@ -617,3 +617,64 @@ def test_a_folder_without_a_store_resumes_from_its_mirror_and_never_overwrites_i
     with pytest.raises(CalibError, match=r"holds \d+ finished run\(s\) that .* lacks: not overwritten"):
         copy_campaign(fresh, mirror)
     assert (mirror / "campaign.sqlite").read_bytes() == before
+
+
+def test_a_validation_run_without_a_result_runs_again_on_the_next_call(tmp_path, monkeypatch):
+    # an errored run (LIGGGHTS killed by the OOM killer, a full disk) is no result: the
+    # campaign must not conclude around it, or its Table 4 row stays empty for good
+    import dataclasses
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.space import VALIDATION_SEED0
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe = dataclasses.replace(
+        doe, validation_conditions={"slow": {"cylinder.lift_speed_m_s": 0.04}}, validation_replicates=1
+    )
+
+    class _OneErrors(_PileModel):
+        errored = 0
+
+        def submit(self, fn, store_path, key, job):
+            f = super().submit(fn, store_path, key, job)
+            if job.case_data["particles"]["seed"] >= VALIDATION_SEED0 and not _OneErrors.errored:
+                _OneErrors.errored += 1
+                f = type(f)()
+                f.set_result(
+                    {"status": "errored", "measures": {}, "message": "killed", "wall_s": 0.0, "loop_s": 0.0}
+                )
+            return f
+
+    first = Campaign(doe, tmp_path, quiet=True, executor=_OneErrors())
+    first.run()
+    assert _OneErrors.errored == 1 and first.store.get_meta("concluded") is None
+    ex = _PileModel()
+    again = Campaign(doe, tmp_path, quiet=True, executor=ex)
+    again.run()
+    assert again.started == 1 and ex.seeds[0][1] >= VALIDATION_SEED0  # only the errored one ran
+    assert again.store.get_meta("concluded") is not None
+
+
+def test_one_case_under_two_names_in_a_batch_runs_once(tmp_path, monkeypatch):
+    # a validation condition equal to a fitted one: two LIGGGHTS in one folder otherwise
+    import dataclasses
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.space import VALIDATION_SEED0
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe = dataclasses.replace(doe, validation_conditions={"same": {}}, validation_replicates=2)
+    ex = _PileModel()
+    camp = Campaign(doe, tmp_path, quiet=True, executor=ex)
+    camp.run()
+    validated = [s for _, s in ex.seeds if s >= VALIDATION_SEED0]
+    assert sorted(validated) == [VALIDATION_SEED0, VALIDATION_SEED0 + 1]
+    assert camp.store.get_meta("concluded") is not None

@@ -16,6 +16,7 @@ from calib.campaign.checks import check_campaign, doe_digest, is_concluded
 from calib.campaign.copy import copy_campaign, restore_from_mirror
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
+from calib.config import Case
 from calib.designs import make_design
 from calib.doe import Doe, Target
 from calib.errors import CalibError, CampaignStopped
@@ -76,11 +77,12 @@ class Campaign:
 
     # ------------------------------------------------------------- one run
 
-    def _claim(self, spec: RunSpec) -> tuple[RunRecord | None, tuple[str, RunJob] | None]:
+    def _claim(
+        self, spec: RunSpec, case: Case, key: str
+    ) -> tuple[RunRecord | None, tuple[str, RunJob] | None]:
         """Either the stored record of a finished run, or the arguments of a new one
-        (claimed in the store first, so no key is ever submitted twice at once)."""
-        case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
-        key = run_key(case)
+        (claimed in the store first, so no key is ever submitted twice at once). ``case``
+        is the spec's and ``key`` its run key."""
         rec = self.store.get(key)
         if rec is not None and rec.status in FINISHED:
             self.reused += 1
@@ -181,10 +183,20 @@ class Campaign:
             ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
             ticker.start()
         trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
+        batch: dict[str, int] = {}  # key -> the first spec of this batch that has it
+        twins: list[tuple[int, int]] = []  # (spec, its earlier twin)
         try:
             for i, spec in enumerate(specs):
-                rec, job = self._claim(spec)
-                trials.setdefault((spec.trial, spec.phase), set()).add(rec.key if rec else job[0])
+                case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
+                key = run_key(case)
+                trials.setdefault((spec.trial, spec.phase), set()).add(key)
+                if key in batch:
+                    # one case under two names (a validation condition equal to a fitted
+                    # one): one simulation serves both, never two in one folder
+                    twins.append((i, batch[key]))
+                    continue
+                batch[key] = i
+                rec, job = self._claim(spec, case, key)
                 if rec is not None:
                     out[i] = rec
                     self._note_best(rec)  # a resumed campaign's best includes its reused runs
@@ -227,6 +239,8 @@ class Campaign:
             if not_started:
                 self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
                 raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
+            for i, first in twins:
+                out[i] = out[first]
         finally:
             stop.set()
             if ticker is not None:
@@ -434,12 +448,23 @@ class Campaign:
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
+        validated: list[RunRecord] = []
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
-            self.validate(best_point)  # hours of runs: the campaign still reads as running
+            validated = self.validate(best_point)  # hours of runs: the campaign still reads as running
         self.store.set_state(CampaignState.FINISHED)
         write_best(self.store, doe, self.out, best_point, declared, reach)
-        # the question and engine this answer is for: the same again is not searched anew
-        self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})
+        unrun = [r for r in validated if r.status not in FINISHED]
+        if unrun:
+            # an errored or lost run is no result: the next `calib run` replays and runs it
+            if not self.quiet:
+                self.progress.note(
+                    f"  {len(unrun)} validation run(s) ended without a result ("
+                    + ", ".join(f"{r.condition} s{r.replicate}: {r.status}" for r in unrun[:3])
+                    + "): run the same command again to run them"
+                )
+        else:
+            # the question and engine this answer is for: the same again is not searched anew
+            self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})
         # claims an earlier invocation left for search trials this answer did not need
         self.store.supersede(None, ("search", "verify"))
         self._copy_to_mirror()

@@ -78,6 +78,10 @@ class LiggghtsNotFound(CalibError):
     """The ``liggghts`` executable is not on PATH."""
 
 
+class LiggghtsError(CalibError):
+    """LIGGGHTS is there but does not answer as it must (its version probe)."""
+
+
 def did_you_mean(name: str, known) -> str:
     """' (did you mean 'x'?)' for the closest of ``known`` to a misspelt ``name``, or ''."""
     import difflib

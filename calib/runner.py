@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.decks import Deck
-from calib.errors import LiggghtsNotFound
+from calib.errors import LiggghtsError, LiggghtsNotFound
 from calib.parsers import Log, read_log
 
 
@@ -91,18 +91,32 @@ def liggghts_executable() -> str:
     return exe
 
 
+VERSION_PROBE_S = 60  # LIGGGHTS answers in well under a second; a loaded machine is slower
+
+
 @functools.cache
 def liggghts_version(executable: str | None = None) -> str:
     """LIGGGHTS's banner line ('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'):
-    part of every run's identity, so results of another build are not reused."""
+    part of every run's identity, so results of another build are not reused.
+
+    Without LIGGGHTS: 'unavailable (LiggghtsNotFound)' (nothing can run; a dry run still
+    prices). A LIGGGHTS that is there but does not answer raises LiggghtsError, uncached:
+    a stand-in banner would change every run key and rerun a whole store."""
     try:
         exe = executable or liggghts_executable()
+    except LiggghtsNotFound as exc:
+        return f"unavailable ({type(exc).__name__})"
+    try:
         # -log none: the probe leaves no log.liggghts in the working folder
         out = subprocess.run(
-            [exe, "-log", "none"], input="", capture_output=True, text=True, timeout=60
+            [exe, "-log", "none"], input="", capture_output=True, text=True, timeout=VERSION_PROBE_S
         ).stdout
-    except (LiggghtsNotFound, OSError, subprocess.SubprocessError) as exc:
-        return f"unavailable ({type(exc).__name__})"
+    except (OSError, subprocess.SubprocessError) as exc:
+        raise LiggghtsError(
+            f"'{exe}' did not tell its version within {VERSION_PROBE_S} s ({type(exc).__name__}: {exc}); "
+            "every run's key holds it. Is the machine overloaded? Try again, or check that "
+            f"'{exe} -log none < /dev/null' prints a LIGGGHTS banner"
+        ) from exc
     return next((ln.strip() for ln in out.splitlines() if ln.startswith("LIGGGHTS")), "unknown banner")
 
 

@@ -239,3 +239,19 @@ def test_bad_input_table_is_classified(name, rc, text, status, words):
     out = classify(rc, text + "\n", deck())
     assert out.status == status
     assert words.lower() in out.message.lower()
+
+
+def test_a_liggghts_that_does_not_tell_its_version_is_an_error_not_a_new_key(tmp_path, monkeypatch):
+    # a stand-in banner would change every run key: a whole store would run again
+    import calib.runner as runner
+    from calib.errors import LiggghtsError
+
+    monkeypatch.setattr(runner, "VERSION_PROBE_S", 1)
+    exe = fake(tmp_path, "import time; time.sleep(30)")
+    runner.liggghts_version.cache_clear()
+    with pytest.raises(LiggghtsError, match="did not tell its version within 1 s"):
+        runner.liggghts_version(exe)
+    monkeypatch.setenv("CALIB_LIGGGHTS", str(tmp_path / "nowhere"))  # no LIGGGHTS: nothing runs
+    runner.liggghts_version.cache_clear()
+    assert runner.liggghts_version() == "unavailable (LiggghtsNotFound)"
+    runner.liggghts_version.cache_clear()

@@ -34,3 +34,17 @@ def test_frames_are_indexed_in_step_order_with_the_mesh_at_each(tmp_path):
 def test_no_frames_no_index(tmp_path):
     (tmp_path / "post").mkdir()
     assert write_series(tmp_path, 1e-4, 0) == []
+
+
+def test_pictures_that_fail_leave_the_simulation_a_result(tmp_path):
+    # the run ended well: a frame index it cannot write is said, not a run to do again
+    from calib.config import load_case
+    from calib.decks import aor_deck
+    from calib.resources import cases_dir
+    from calib.simulation.output import write_paraview
+
+    case = load_case(cases_dir() / "smoke" / "aor.yaml").with_values({"run.vtk_every_s": 0.05})
+    out = write_paraview(tmp_path, aor_deck(case), case)  # no stdout.txt to read the steps from
+    assert list(out) == ["paraview_error"] and out["paraview_error"]
+    off = case.with_values({"run.vtk_every_s": 0.0})
+    assert write_paraview(tmp_path, aor_deck(off), off) == {}

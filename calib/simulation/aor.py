@@ -22,7 +22,7 @@ def simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | 
     res = SimResult(out, run_dir=out_dir)
     if not out.ok:
         return res
-    write_paraview(out_dir, deck, case)
+    viewer = write_paraview(out_dir, deck, case)
     try:
         atoms = read_dump(out_dir / "post" / "final.dump").atoms
         # particles held up in the lifted cylinder are not part of the pile
@@ -45,6 +45,7 @@ def simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | 
         **_fill_measures(out_dir, case),
         "wall_s": out.wall_s,
         "loop_s": out.loop_s,
+        **viewer,
     }
     return res
 

@@ -77,7 +77,7 @@ def simulate_bin(
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)
     if not out.ok:
         return res
-    write_paraview(out_dir, deck, case)
+    viewer = write_paraview(out_dir, deck, case)
     try:
         trace = read_trace(out_dir, deck, case)
         res.trace = trace
@@ -101,6 +101,7 @@ def simulate_bin(
             "bed_id": bed.id,
             "wall_s": out.wall_s,
             "loop_s": out.loop_s,
+            **viewer,
         }
         rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
         bounds = deck.meta["tool_bounds_m"]

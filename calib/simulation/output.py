@@ -46,8 +46,18 @@ def write_result(result: SimResult, out_dir: Path) -> None:
         result.trace.to_csv(out_dir / "force.csv", index=False, float_format="%.6g")
 
 
-def write_paraview(out_dir: Path, deck: Deck, case: Case) -> None:
-    """Index the run's ParaView frames, with its moving mesh at each (run.vtk_every_s)."""
+def write_paraview(out_dir: Path, deck: Deck, case: Case) -> dict[str, str]:
+    """Index the run's ParaView frames, with its moving mesh at each (run.vtk_every_s).
+    Returns {} or ``{"paraview_error": why}``: the pictures failing (a full disk, an
+    unreadable frame) leaves the simulation a result, never a run to do again."""
+    try:
+        _write_paraview(out_dir, deck, case)
+    except Exception as exc:
+        return {"paraview_error": f"{type(exc).__name__}: {exc}"}
+    return {}
+
+
+def _write_paraview(out_dir: Path, deck: Deck, case: Case) -> None:
     if case["run"]["vtk_every_s"] <= 0:
         return
     log = read_log(Path(out_dir) / "stdout.txt")

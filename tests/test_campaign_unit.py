@@ -678,3 +678,45 @@ def test_one_case_under_two_names_in_a_batch_runs_once(tmp_path, monkeypatch):
     validated = [s for _, s in ex.seeds if s >= VALIDATION_SEED0]
     assert sorted(validated) == [VALIDATION_SEED0, VALIDATION_SEED0 + 1]
     assert camp.store.get_meta("concluded") is not None
+
+
+def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypatch):
+    import time
+
+    import calib.campaign.checks as campaign_mod
+    import calib.executors as executors_mod
+    from calib.campaign import Campaign, RunSpec
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    ran = []
+
+    def run(case_data, *rest):
+        ran.append(case_data["particles"]["seed"])
+        time.sleep(0.5)
+        return {
+            "status": "completed",
+            "measures": {"angle_deg": 30.0},
+            "message": "",
+            "wall_s": 1.0,
+            "loop_s": 0.0,
+        }
+
+    monkeypatch.setattr(executors_mod, "execute_run", run)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    camp = Campaign(doe, tmp_path, jobs=1, quiet=True)
+    own, calls = camp._claim, []
+
+    def claim(*a):
+        calls.append(1)
+        if len(calls) == 3:
+            raise RuntimeError("the store is locked")
+        return own(*a)
+
+    monkeypatch.setattr(camp, "_claim", claim)
+    specs = [RunSpec({"mu_r": 0.2}, "fast_lift", seed, "design", 0) for seed in (1, 2, 3)]
+    with pytest.raises(RuntimeError, match="locked"):
+        camp.run_specs(specs)
+    time.sleep(0.6)
+    assert ran == [1]  # the queued second run was cancelled, the running first one ended

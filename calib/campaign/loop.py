@@ -241,6 +241,12 @@ class Campaign:
                 raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
             for i, first in twins:
                 out[i] = out[first]
+        except BaseException:
+            # an error or Ctrl-C mid-batch: the queued runs would still run, hours of them,
+            # with nobody to store their results (their rows stay claimable)
+            for f in futures:
+                f.cancel()
+            raise
         finally:
             stop.set()
             if ticker is not None:

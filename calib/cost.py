@@ -17,9 +17,10 @@ from typing import Any
 from calib.beds import bed_deck, compatible_bed_case
 from calib.decks.base import estimated_s
 from calib.doe import Doe
+from calib.errors import CalibError
 from calib.simulation import case_decks
 from calib.space import SEARCH_SEED0
-from calib.store import RunRecord, RunState
+from calib.store import RunRecord, RunState, run_key
 
 #: decks priced once per bed, not once per run
 SHARED_DECKS = ("bed fill",)
@@ -53,14 +54,22 @@ def bed_estimate(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> 
 
 
 def wall_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
-    """(wall time / deck estimate) of each completed run of ``doe``'s conditions in ``recs``."""
+    """(wall time / deck estimate) of each completed run of ``doe``'s conditions in ``recs``
+    that ``doe`` still makes: a run of an older case (other decks, other steps) would
+    skew the ratio, and a row of another parameter set has no estimate here."""
     conds = doe.all_conditions()
     ratios = []
     for r in recs:
-        if r.status == RunState.COMPLETED and r.wall_s and r.condition in conds:
-            est = run_estimate_min(doe, r.condition, dict(r.params), r.replicate) * 60
-            if est > 0:
-                ratios.append(r.wall_s / est)
+        if r.status != RunState.COMPLETED or not r.wall_s or r.condition not in conds:
+            continue
+        try:
+            if run_key(doe.case_for(r.condition, dict(r.params), r.replicate)) != r.key:
+                continue
+        except (CalibError, KeyError, ValueError):
+            continue
+        est = run_estimate_min(doe, r.condition, dict(r.params), r.replicate) * 60
+        if est > 0:
+            ratios.append(r.wall_s / est)
     return ratios
 
 

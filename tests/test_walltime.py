@@ -172,3 +172,22 @@ def test_calib_run_exits_1_when_a_run_left_is_longer_than_the_whole_walltime(tmp
     res = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--out", str(tmp_path), "--walltime", "10m"])
     assert res.exit_code == 1, res.output
     assert "would not end within a whole walltime" in res.output
+
+
+def test_the_wall_ratio_reads_only_runs_of_the_case_as_it_is_now():
+    # a run of an older case (other decks, other steps) would skew what runs are priced at
+    from calib.cost import run_estimate_min, wall_ratios
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import RunRecord, run_key
+
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    point = {"mu_r": 0.2}
+    key = run_key(doe.case_for("fast_lift", point, 1))
+    est_s = run_estimate_min(doe, "fast_lift", point, 1) * 60
+
+    def row(k, params=point):
+        return RunRecord(k, 0, "design", "fast_lift", 1, params, "completed", {}, "", 2 * est_s, "r")
+
+    assert wall_ratios(doe, [row(key)]) == pytest.approx([2.0])
+    assert wall_ratios(doe, [row("a-key-of-an-older-case"), row(key, {"E": 1e6})]) == []

@@ -390,6 +390,7 @@ class Store:
             ).rowcount
         if n:  # runs to do again: the campaign's answer no longer stands as it was
             self.set_meta("concluded", None)
+            self.set_meta("answered", None)
         return n
 
     def count(self) -> int:

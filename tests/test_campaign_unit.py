@@ -720,3 +720,55 @@ def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypat
         camp.run_specs(specs)
     time.sleep(0.6)
     assert ran == [1]  # the queued second run was cancelled, the running first one ended
+
+
+def test_a_campaign_stopped_in_its_validation_resumes_there_without_replaying_its_search(
+    tmp_path, monkeypatch
+):
+    import dataclasses
+    from concurrent.futures import Future
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.executors import NOT_STARTED
+    from calib.resources import cases_dir
+    from calib.space import VALIDATION_SEED0
+    from calib.store import CampaignState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    doe = dataclasses.replace(
+        doe, validation_conditions={"slow": {"cylinder.lift_speed_m_s": 0.04}}, validation_replicates=2
+    )
+
+    class _StopsInValidation(_PileModel):
+        def submit(self, fn, store_path, key, job):
+            if job.case_data["particles"]["seed"] > VALIDATION_SEED0:  # the second seed: a walltime
+                f = Future()
+                f.set_result({"status": NOT_STARTED})
+                return f
+            return super().submit(fn, store_path, key, job)
+
+    first = Campaign(doe, tmp_path, quiet=True, executor=_StopsInValidation())
+    with pytest.raises(CampaignStopped):
+        first.run()
+    assert first.store.state() is CampaignState.STOPPED and first.store.get_meta("concluded") is None
+    point = first.store.get_meta("best_point")
+    ex = _PileModel()
+    again = Campaign(doe, tmp_path, quiet=True, executor=ex)
+    monkeypatch.setattr(again, "_optimiser", lambda: pytest.fail("the search was replayed"))
+    res = again.run()
+    assert [s for _, s in ex.seeds] == [VALIDATION_SEED0 + 1] * 2  # both conditions' second seed
+    assert res.best_point == point and again.store.get_meta("concluded") is not None
+    assert again.store.state() is CampaignState.FINISHED
+    # another question (a larger budget) searches again: the stored answer was for the old one
+    more = Campaign(
+        dataclasses.replace(doe, budget=doe.budget + 4), tmp_path, quiet=True, executor=_PileModel()
+    )
+    replayed = []
+    own = more._optimiser
+    monkeypatch.setattr(more, "_optimiser", lambda: replayed.append(1) or own())
+    more.run()
+    assert replayed

@@ -43,6 +43,14 @@ def is_concluded(store: Store, doe: Doe) -> bool:
     return store.state() is CampaignState.FINISHED and concluded.get("doe") == doe_digest(doe)
 
 
+def is_answered(store: Store, doe: Doe) -> bool:
+    """Whether the campaign in ``store`` searched this very question and engine to its
+    answer (``answered``, :func:`doe_digest`) and has not concluded: what is left is its
+    validation, at the stored point."""
+    answered = store.get_meta("answered") or {}
+    return store.state() is not CampaignState.FINISHED and answered.get("doe") == doe_digest(doe)
+
+
 def check_campaign(doe: Doe) -> None:
     """The checks a campaign makes before its first simulation that need neither
     LIGGGHTS nor a store (``calib run`` and ``calib run --dry-run`` alike): it runs

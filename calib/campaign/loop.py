@@ -7,12 +7,14 @@ import math
 import sqlite3
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
-from calib.campaign.checks import check_campaign, doe_digest, is_concluded
+from calib.campaign.checks import check_campaign, doe_digest, is_answered, is_concluded
 from calib.campaign.copy import copy_campaign, restore_from_mirror
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
@@ -297,6 +299,8 @@ class Campaign:
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
         if self.walltime:
             self.walltime.start(self.store.records())
+        if is_answered(self.store, doe):
+            return self._validate_answer()
         opt = self._optimiser()
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
@@ -314,29 +318,49 @@ class Campaign:
         self.store.set_meta("declared", None)
         self.store.set_meta("best_point", None)
         self.store.set_meta("concluded", None)
+        self.store.set_meta("answered", None)
+        plan = SeedPlan(doe.budget, len(doe.conditions))
+        with self._running():
+            best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))
+            if opt.declared is None and doe.optimiser["kind"] == "surrogate":
+                opt.ask(0)  # let the model state its best guess for the record
+            self._record_answer(opt, best_obj)
+            return self._close()
+
+    @contextmanager
+    def _running(self) -> Iterator[None]:
+        """The store reads ``running`` while its runs go on; a stop (request or walltime)
+        leaves it ``stopped``, copied to the mirror."""
         self.store.set_meta("stopped_by", None)
         self.store.set_state(CampaignState.RUNNING)
         if not self.quiet:
             # a bin test's first runs pour its bed, unless an earlier invocation did
             made = (self.out / "beds").glob("*/")
-            pour = doe.case.test != "angle_of_repose" and not any(bed_made(b) for b in made)
-            self.progress.start(doe.name, self.jobs, self.store.finished_count(), self.out, pour)
-        plan = SeedPlan(doe.budget, len(doe.conditions))
+            pour = self.doe.case.test != "angle_of_repose" and not any(bed_made(b) for b in made)
+            self.progress.start(self.doe.name, self.jobs, self.store.finished_count(), self.out, pour)
         try:
-            best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))
-            if opt.declared is None and doe.optimiser["kind"] == "surrogate":
-                opt.ask(0)  # let the model state its best guess for the record
-            if not self.quiet:
-                self.progress.close()
-            return self._conclude(opt, best_obj)
+            yield
         except CampaignStopped:
             self.store.set_state(CampaignState.STOPPED)
             self._copy_to_mirror()
-            if not self.quiet:
-                self.progress.close()
             raise
         finally:
+            if not self.quiet:
+                self.progress.close()
             clear_stop(self.out)  # the request was for this invocation, not the next
+
+    def _validate_answer(self) -> CampaignResult:
+        """Resume a campaign whose search answered this doe (:func:`is_answered`) and
+        whose validation was cut short: the stored answer is validated on, and the
+        optimiser is not replayed (a replay could run errored search runs again or, with
+        an optimiser changed since, choose another point and orphan the validation)."""
+        if not self.quiet:
+            self.progress.note(
+                f"campaign {self.doe.name}: its search answered already "
+                f"({point_text(self.store.get_meta('best_point') or {})}): the validation goes on"
+            )
+        with self._running():
+            return self._close()
 
     def _optimiser(self) -> Any:
         doe, cfg = self.doe, self.doe.optimiser
@@ -442,18 +466,25 @@ class Campaign:
             )
         return opt.follow(phase, point, n)
 
-    def _conclude(self, opt: Any, best_obj: float) -> CampaignResult:
-        doe = self.doe
+    def _record_answer(self, opt: Any, best_obj: float) -> None:
+        """The search's answer into the store's meta, before any validation run: what
+        :meth:`_close` reads, now or in a resumed campaign (``answered``)."""
         declared = opt.declared
         # undeclared: the surrogate's own choice among the runs (its model averages the
         # noise), else the run point with the best replicate-mean objective
         best_point = declared.point if declared else opt.best_guess() or self._best_observed()
         self.store.set_meta("declared", declaration_json(declared) if declared else None)
-        reach = getattr(opt, "out_of_reach", None)
-        self.store.set_meta("out_of_reach", reach)
+        self.store.set_meta("out_of_reach", getattr(opt, "out_of_reach", None))
         self.store.set_meta("best_point", best_point)
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
+        self.store.set_meta("answered", {"doe": doe_digest(self.doe), "best_obj": best_obj})
+
+    def _close(self) -> CampaignResult:
+        """Validate the stored answer, write best.yaml and conclude the campaign."""
+        doe, st = self.doe, self.store
+        declared, best_point, reach = self._stored_answer()
+        best_obj = (st.get_meta("answered") or {}).get("best_obj", math.nan)
         validated: list[RunRecord] = []
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             validated = self.validate(best_point)  # hours of runs: the campaign still reads as running
@@ -485,6 +516,12 @@ class Campaign:
             reach,
         )
 
+    def _stored_answer(self) -> tuple[Declaration | None, Point | None, Any]:
+        """(declaration, best point, out-of-reach record) as :meth:`_record_answer` stored them."""
+        d = self.store.get_meta("declared")
+        reach = self.store.get_meta("out_of_reach")
+        return (Declaration(**d) if d else None), self.store.get_meta("best_point"), reach
+
     def _finished_already(self) -> CampaignResult:
         """The stored answer of a campaign that finished with this doe and engine
         (:func:`doe_digest`): nothing runs and the optimiser is not replayed (a changed
@@ -492,9 +529,7 @@ class Campaign:
         companions are written again from the store."""
         st = self.store
         st.supersede(None, ("search", "verify"))  # claims left by a replay before the conclusion was kept
-        d = st.get_meta("declared")
-        declared = Declaration(**d) if d else None
-        best_point, reach = st.get_meta("best_point"), st.get_meta("out_of_reach")
+        declared, best_point, reach = self._stored_answer()
         write_best(st, self.doe, self.out, best_point, declared, reach)
         self._copy_to_mirror()
         if not self.quiet:

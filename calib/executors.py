@@ -37,15 +37,25 @@ class StartWindow:
     does. Plain data, checked on the worker as the run reaches a slot."""
 
     ends_at: float  # epoch s: when the campaign's walltime ends
-    run_s: float  # estimated wall time of the run (s), its bed left out
-    bed_s: float = 0.0  # estimated wall time of its bed (s), paid if the bed is not made by then
+    run_s: float  # deck estimate of the run (s), its bed left out
+    bed_s: float = 0.0  # deck estimate of its bed (s), paid if the bed is not made by then
     bed_dir: str = ""  # the bed's folder ("" : no bed); its bed is paid until it is made
+    ratio: float = 1.0  # wall time / deck estimate when the run was queued
+    ratio_file: str = ""  # where the campaign keeps the ratio as its runs end ("": none)
 
     def allows(self, now: float) -> bool:
         from calib.beds import bed_made  # beds pulls the decks and pandas: not for calib stop
 
         bed = self.bed_s if self.bed_dir and not bed_made(Path(self.bed_dir)) else 0.0
-        return now + self.run_s + bed <= self.ends_at
+        return now + (self.run_s + bed) * self.current_ratio() <= self.ends_at
+
+    def current_ratio(self) -> float:
+        """The ratio as the campaign last wrote it (runs of its batch that ended since
+        this one was queued refine it), else the one at queueing."""
+        try:
+            return float(json.loads(Path(self.ratio_file).read_text())["ratio"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return self.ratio
 
 
 def request_stop(folder: Path) -> Path:

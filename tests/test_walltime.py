@@ -152,7 +152,7 @@ def test_a_walltime_counts_from_the_commands_start():
     from calib.doe import load_doe
     from calib.resources import cases_dir
 
-    w = Walltime(600.0, load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), Path("beds"), since=1000.0)
+    w = Walltime(600.0, load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), Path("."), since=1000.0)
     w.start([])
     assert w.ends_at == 1600.0
 
@@ -191,3 +191,19 @@ def test_the_wall_ratio_reads_only_runs_of_the_case_as_it_is_now():
 
     assert wall_ratios(doe, [row(key)]) == pytest.approx([2.0])
     assert wall_ratios(doe, [row("a-key-of-an-older-case"), row(key, {"E": 1e6})]) == []
+
+
+def test_a_queued_run_is_priced_at_the_ratio_the_batch_has_learnt_by_its_slot(tmp_path):
+    # a batch is queued at one ratio (2.5 before any run ended); its first runs may show
+    # that runs take less (or more): the later ones are priced by what they showed
+    import json
+
+    from calib.executors import StartWindow
+
+    ratio = tmp_path / ".wall_ratio.json"
+    w = StartWindow(ends_at=1000.0, run_s=300.0, ratio=2.5, ratio_file=str(ratio))
+    assert w.allows(0.0) is True and w.allows(300.0) is False  # 300 + 750 > 1000
+    ratio.write_text(json.dumps({"ratio": 1.5, "runs": 1}))
+    assert w.allows(300.0) is True  # 300 + 450
+    ratio.write_text("half-written")
+    assert w.current_ratio() == 2.5

@@ -73,9 +73,7 @@ class Campaign:
         self._mirror_failed = False
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
-        self.walltime = (
-            Walltime(walltime_s, doe, self.out / "beds", walltime_from) if walltime_s is not None else None
-        )
+        self.walltime = Walltime(walltime_s, doe, self.out, walltime_from) if walltime_s is not None else None
 
     # ------------------------------------------------------------- one run
 

@@ -3,10 +3,12 @@
 Each new run is priced by its deck estimate (the part left after a checkpoint it would go
 on from) and its bed's, both scaled by what this store's runs took against their
 estimates; a run starts only if that ends before the walltime (:class:`StartWindow`,
-checked on the worker as the run reaches a slot)."""
+checked on the worker as the run reaches a slot, at the ratio the campaign last wrote to
+:data:`RATIO_FILE`: the runs of its own batch that ended before it count)."""
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -19,17 +21,22 @@ from calib.errors import CampaignStopped
 from calib.executors import StartWindow
 from calib.store import RunRecord, RunState
 
+#: the wall-time/estimate ratio a walltime's queued runs read (in the campaign folder)
+RATIO_FILE = ".wall_ratio.json"
+
 
 class Walltime:
     """The walltime of one invocation: ``seconds`` from ``since`` (epoch s; default: when
     :meth:`start` is called). Learns the wall-time/estimate ratio from the runs it sees
     end (:meth:`observe`)."""
 
-    def __init__(self, seconds: float, doe: Doe, beds_dir: Path, since: float | None = None):
+    def __init__(self, seconds: float, doe: Doe, folder: Path, since: float | None = None):
+        """``folder``: the campaign's (its beds and the ratio file the windows read)."""
         self.seconds = seconds
         self.since = since
         self.doe = doe
-        self.beds_dir = Path(beds_dir)
+        self.beds_dir = Path(folder) / "beds"
+        self.ratio_file = Path(folder) / RATIO_FILE
         self.ends_at: float | None = None  # epoch s, set by start()
         self._ratios: list[float] = []  # wall time / deck estimate of the completed runs
         self._estimates: dict[str, float] = {}  # a started run's deck estimate (s), by key
@@ -39,6 +46,7 @@ class Walltime:
         """Start the clock; the stored runs give the first ratios."""
         self.ends_at = (self.since if self.since is not None else time.time()) + self.seconds
         self._ratios = wall_ratios(self.doe, records)
+        self._write_ratio()
 
     def window(self, key: str, spec: RunSpec, run_dir: Path) -> StartWindow | None:
         """When the run may still start (None before :meth:`start`). A run that would
@@ -51,17 +59,29 @@ class Walltime:
         ratio = wall_ratio(self._ratios)
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
         bed_dir = self.beds_dir / bed[0] if bed else None
-        bed_s = bed[1] * 60 * ratio if bed and not bed_made(bed_dir) else 0.0
-        if est_s * ratio + bed_s > self.seconds:  # it would never start: say why, once stopped
+        bed_s = bed[1] * 60 if bed and not bed_made(bed_dir) else 0.0
+        if (est_s + bed_s) * ratio > self.seconds:  # it would never start: say why, once stopped
             self.too_long.append(
-                f"{spec.condition} seed {spec.replicate}, {(est_s * ratio + bed_s) / 3600:.1f} h"
+                f"{spec.condition} seed {spec.replicate}, {(est_s + bed_s) * ratio / 3600:.1f} h"
             )
-        return StartWindow(self.ends_at, est_s * ratio, bed_s, str(bed_dir) if bed_s else "")
+        return StartWindow(
+            self.ends_at, est_s, bed_s, str(bed_dir) if bed_s else "", ratio, str(self.ratio_file)
+        )
 
     def observe(self, rec: RunRecord) -> None:
         """A run that ended: a completed one refines the ratio."""
         if rec.status == RunState.COMPLETED and rec.wall_s and self._estimates.get(rec.key):
             self._ratios.append(rec.wall_s / self._estimates[rec.key])
+            self._write_ratio()  # the batch's queued runs read it as they reach a slot
+
+    def _write_ratio(self) -> None:
+        try:
+            self.ratio_file.parent.mkdir(parents=True, exist_ok=True)
+            self.ratio_file.write_text(
+                json.dumps({"ratio": wall_ratio(self._ratios), "runs": len(self._ratios)})
+            )
+        except OSError:  # the windows keep the ratio they were queued with
+            pass
 
 
 def stop_error(

@@ -147,12 +147,12 @@ def test_calib_run_exits_3_when_it_stops_at_its_walltime(tmp_path, monkeypatch):
     assert "reached its walltime" in res.output
 
 
-def test_a_walltime_counts_from_the_commands_start():
+def test_a_walltime_counts_from_the_commands_start(tmp_path):
     from calib.campaign.walltime import Walltime
     from calib.doe import load_doe
     from calib.resources import cases_dir
 
-    w = Walltime(600.0, load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), Path("."), since=1000.0)
+    w = Walltime(600.0, load_doe(cases_dir() / "smoke" / "doe_aor.yaml"), tmp_path, since=1000.0)
     w.start([])
     assert w.ends_at == 1600.0
 

@@ -3,8 +3,6 @@ campaign stops, says why, and resumes (fast tests: the pile model stands in for 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from tests_support import StopAfter
 

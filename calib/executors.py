@@ -168,13 +168,20 @@ def stage_text(p: dict[str, Any]) -> str:
     return f"{p['stage']} {100 * p['step'] / total:.0f} %" if total else "starting"
 
 
+TIMED_SHARE = 0.01  # the share of a stage's steps run before its time left is said
+
+
 def stage_left_s(p: dict[str, Any], since: tuple[float, int] | None = None) -> float | None:
     """Seconds left in a progress.json's stage at its rate since ``since`` (t, step), or
-    else since the stage's first sighting the file records; None until the step moved."""
+    else since the stage's first sighting the file records; None until the stage has run
+    :data:`TIMED_SHARE` of its steps (its first steps carry the restart's read and the
+    first neighbour lists: a pass of 80 min read as 439 min at 0 %)."""
     stage_t, stage_step = since or (p.get("stage_t"), p.get("stage_step"))
     step, total, t = p.get("step"), p.get("total"), p.get("t")
     nums = (stage_t, stage_step, step, total, t)
     if not all(isinstance(x, int | float) for x in nums) or step <= stage_step or t <= stage_t:
+        return None
+    if step - stage_step < TIMED_SHARE * total:
         return None
     return (total - step) * (t - stage_t) / (step - stage_step)
 

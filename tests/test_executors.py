@@ -35,3 +35,12 @@ def test_pbs_job_script_reserves_the_mpi_cores():
     finally:
         cluster.close()
     assert "#PBS -l select=1:ncpus=8:mem=16GB" in script and "--nthreads 1" in script
+
+
+def test_a_stage_says_its_time_left_only_once_it_has_run_a_share_of_its_steps():
+    # a pass's first steps carry the restart's read: 80 min read as 439 min at 0 %
+    from calib.executors import TIMED_SHARE, stage_left_s
+
+    p = {"stage_t": 0.0, "stage_step": 0, "t": 60.0, "total": 150000}
+    assert stage_left_s({**p, "step": int(TIMED_SHARE * 150000) - 1}) is None
+    assert stage_left_s({**p, "step": 15000}) == 60.0 * 135000 / 15000

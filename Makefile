@@ -12,7 +12,8 @@ OUT ?= out
 SCALE ?= reduced
 CALIB = cd /tmp && calib
 RUNJOBS ?=
-# RUNFLAGS: more calib run options for every campaign, e.g. RUNFLAGS="--walltime 2h35m"
+# RUNFLAGS: more calib run options for every campaign, e.g. RUNFLAGS="--until 14:55" (one
+# deadline for the whole chain; a --walltime counts from each command)
 RUNFLAGS ?=
 RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),) $(RUNFLAGS)
 # MIRROR=1: each campaign's store is copied into results/$(SCALE)/<paper>/<campaign>/ after

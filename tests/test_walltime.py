@@ -205,3 +205,31 @@ def test_a_queued_run_is_priced_at_the_ratio_the_batch_has_learnt_by_its_slot(tm
     assert w.allows(300.0) is True  # 300 + 450
     ratio.write_text("half-written")
     assert w.current_ratio() == 2.5
+
+
+def test_until_gives_one_deadline_for_a_chain_of_campaigns():
+    from datetime import datetime
+
+    from calib.cli.app import _until_s
+
+    now = datetime(2026, 12, 22, 12, 15).timestamp()
+    assert _until_s("14:55", now) == pytest.approx(160 * 60)
+    assert _until_s("2026-12-23T09:00", now) == pytest.approx((20 * 60 + 45) * 60)
+    assert _until_s(None, now) is None
+    with pytest.raises(CalibError, match="75 min ago"):
+        _until_s("11:00", now)
+    with pytest.raises(CalibError, match="give a clock time today"):
+        _until_s("teatime", now)
+
+
+def test_calib_run_takes_a_walltime_or_a_deadline_not_both(tmp_path):
+    from typer.testing import CliRunner
+
+    from calib.cli import app
+    from calib.resources import cases_dir
+
+    doe = cases_dir() / "smoke" / "doe_aor.yaml"
+    res = CliRunner().invoke(
+        app, ["run", str(doe), "--out", str(tmp_path), "--walltime", "1h", "--until", "23:59"]
+    )
+    assert res.exit_code != 0 and "--walltime and --until both given" in res.output

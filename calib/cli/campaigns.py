@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _walltime_s, app
+from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _until_s, _walltime_s, app
 from calib.errors import CalibError, CampaignStopped
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
@@ -63,6 +63,11 @@ def run(
         "--walltime",
         help="start no simulation whose estimate ends after this (2h45m, 165m, 02:45:00), then stop (exit code 3)",
     ),
+    until: str = typer.Option(
+        None,
+        "--until",
+        help="as --walltime, to a clock time (14:55 today, or 2026-12-22T14:55): one deadline for a chain of runs",
+    ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.
 
@@ -82,7 +87,9 @@ def run(
             raise CalibError(f"--executor {executor!r}: choose one of {', '.join(EXECUTORS)}")
         if jobs < 0:
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
-        walltime_s = _walltime_s(walltime)
+        if walltime is not None and until is not None:
+            raise CalibError("--walltime and --until both given: give one (how long, or until when)")
+        walltime_s = _walltime_s(walltime) if until is None else _until_s(until, t0)
         fixed = {**_params_from(params_from), **_overrides(set_)}
         only = _comma_list(conditions)
         vonly = _comma_list(validate)

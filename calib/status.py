@@ -77,7 +77,9 @@ class CampaignStatus:
     latest: tuple[LatestRun, ...] = ()  # the last completed runs, newest last
     stop_requested: bool = False  # `calib stop` asked it to start no more runs
     stopped: bool = False  # it stopped on such a request or at its walltime (state 'stopped')
-    stopped_by: str | None = None  # "request" (calib stop) or "walltime" (calib run --walltime)
+    stopped_by: str | None = (
+        None  # "request" (calib stop), "walltime" (--walltime) or "unrun" (validation runs without a result)
+    )
     doe_file: str | None = None  # the doe.yaml it last ran from, as the store records it
 
     @property
@@ -204,11 +206,10 @@ def format_status(s: CampaignStatus) -> str:
     if state == "running" and s.stop_requested:
         state = "running, stop requested (no simulation starts after the running ones)"
     elif state == "not finished" and s.stopped:
-        why = (
-            "at its walltime (calib run --walltime)"
-            if s.stopped_by == "walltime"
-            else "on request (calib stop)"
-        )
+        why = {
+            "walltime": "at its walltime (calib run --walltime)",
+            "unrun": "with validation runs left without a result (calib run again runs them)",
+        }.get(s.stopped_by or "", "on request (calib stop)")
         state = f"stopped {why}, not finished"
     # rows a finished search claimed but never needed (a resumed replay asks anew)
     counts = f"  {sum(c.values())} runs in the store: {c.get('completed', 0)} completed, "

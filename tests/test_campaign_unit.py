@@ -629,6 +629,8 @@ def test_a_validation_run_without_a_result_runs_again_on_the_next_call(tmp_path,
     from calib.doe import load_doe
     from calib.resources import cases_dir
     from calib.space import VALIDATION_SEED0
+    from calib.status import campaign_status, format_status
+    from calib.store import CampaignState
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
@@ -652,8 +654,11 @@ def test_a_validation_run_without_a_result_runs_again_on_the_next_call(tmp_path,
     first = Campaign(doe, tmp_path, quiet=True, executor=_OneErrors())
     first.run()
     assert _OneErrors.errored == 1 and first.store.get_meta("concluded") is None
+    assert first.store.state() is CampaignState.STOPPED
+    assert "validation runs left without a result" in format_status(campaign_status(tmp_path))
     ex = _PileModel()
     again = Campaign(doe, tmp_path, quiet=True, executor=ex)
+    monkeypatch.setattr(again, "_optimiser", lambda: pytest.fail("the search was replayed"))
     again.run()
     assert again.started == 1 and ex.seeds[0][1] >= VALIDATION_SEED0  # only the errored one ran
     assert again.store.get_meta("concluded") is not None

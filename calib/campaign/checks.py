@@ -45,10 +45,10 @@ def is_concluded(store: Store, doe: Doe) -> bool:
 
 def is_answered(store: Store, doe: Doe) -> bool:
     """Whether the campaign in ``store`` searched this very question and engine to its
-    answer (``answered``, :func:`doe_digest`) and has not concluded: what is left is its
-    validation, at the stored point."""
+    answer (``answered``, :func:`doe_digest`): what is left, unless :func:`is_concluded`,
+    is its validation at the stored point."""
     answered = store.get_meta("answered") or {}
-    return store.state() is not CampaignState.FINISHED and answered.get("doe") == doe_digest(doe)
+    return answered.get("doe") == doe_digest(doe)
 
 
 def check_campaign(doe: Doe) -> None:

@@ -38,6 +38,9 @@ from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_key, point_text, same_point
 from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
 
+#: the ``stopped_by`` of a campaign whose validation left runs without a result
+UNRUN = "unrun"
+
 
 class Campaign:
     """A doe.yaml bound to an output folder (its store, runs, beds and report)."""
@@ -486,18 +489,21 @@ class Campaign:
         validated: list[RunRecord] = []
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             validated = self.validate(best_point)  # hours of runs: the campaign still reads as running
-        self.store.set_state(CampaignState.FINISHED)
         write_best(self.store, doe, self.out, best_point, declared, reach)
-        unrun = [r for r in validated if r.status not in FINISHED]
+        unrun = {r.key: r for r in validated if r.status not in FINISHED}.values()  # twins once
         if unrun:
-            # an errored or lost run is no result: the next `calib run` replays and runs it
+            # an errored or lost run is no result: the campaign is not finished, and the
+            # next `calib run` validates on from its answer and runs just those
+            self.store.set_state(CampaignState.STOPPED)
+            self.store.set_meta("stopped_by", UNRUN)
             if not self.quiet:
                 self.progress.note(
                     f"  {len(unrun)} validation run(s) ended without a result ("
-                    + ", ".join(f"{r.condition} s{r.replicate}: {r.status}" for r in unrun[:3])
+                    + ", ".join(f"{r.condition} s{r.replicate}: {r.status}" for r in list(unrun)[:3])
                     + "): run the same command again to run them"
                 )
         else:
+            self.store.set_state(CampaignState.FINISHED)
             # the question and engine this answer is for: the same again is not searched anew
             self.store.set_meta("concluded", {"doe": doe_digest(doe), "at": time.strftime("%Y-%m-%d %H:%M")})
         # claims an earlier invocation left for search trials this answer did not need

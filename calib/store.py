@@ -397,6 +397,11 @@ class Store:
         with self._conn() as c:
             return c.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
 
+    def keys(self) -> set[str]:
+        """Every run key in the store, whatever its state."""
+        with self._conn() as c:
+            return {k for (k,) in c.execute("SELECT key FROM runs")}
+
     def finished_keys(self) -> set[str]:
         """The keys of the runs with a result (completed or failed)."""
         with self._conn() as c:

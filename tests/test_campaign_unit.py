@@ -610,6 +610,14 @@ def test_a_folder_without_a_store_resumes_from_its_mirror_and_never_overwrites_i
     assert again.restored
     res = again.run()
     assert res.started == 0 and res.best_point == first.best_point
+    # a timeout retried on the new machine: the mirror's run is copied over, not refused
+    mirror_store = Store(mirror / "campaign.sqlite")
+    key = mirror_store.records()[0].key
+    mirror_store.finish(key, "failed", {}, "timeout", 1.0, 1.0, failure="timeout")
+    ex = _PileModel()
+    third = Campaign(doe, tmp_path / "machine3", quiet=True, executor=ex, mirror=mirror, retry_timeouts=True)
+    assert third.restored and third.run().started == 1 and len(ex.seeds) == 1
+    assert Store(mirror / "campaign.sqlite").get(key).status == "completed"
     # a campaign begun afresh elsewhere must not replace the mirror's runs with fewer
     fresh = tmp_path / "fresh"
     Store(fresh / "campaign.sqlite")  # an empty store

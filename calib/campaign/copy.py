@@ -15,12 +15,13 @@ def copy_campaign(src: Path, dst: Path) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
     records into ``dst``; returns the copied store's path. Run folders, bed restarts and
     dumps stay behind. Raises CalibError, copying nothing, when ``dst`` holds finished
-    runs that ``src`` lacks (a campaign started afresh beside its published store)."""
+    runs that ``src`` has no row of (a campaign started afresh beside its published
+    store); a row ``src`` holds in another state (a timeout to retry) is copied over."""
     src, dst = Path(src), Path(dst)
     if (dst / STORE_FILE).is_file():
         lost = (
             Store(dst / STORE_FILE, readonly=True).finished_keys()
-            - Store(src / STORE_FILE, readonly=True).finished_keys()
+            - Store(src / STORE_FILE, readonly=True).keys()
         )
         if lost:
             raise CalibError(

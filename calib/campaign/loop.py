@@ -55,11 +55,14 @@ class Campaign:
         walltime_s: float | None = None,
         walltime_from: float | None = None,
         mirror: Path | None = None,
+        retry_timeouts: bool = False,
     ):
         """``walltime_s``: start no run whose estimate would end after that many seconds,
         counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts).
         ``mirror``: a folder that gets a copy of the store and the beds' records after
-        every finished run (:func:`calib.campaign.copy.copy_campaign`)."""
+        every finished run (:func:`calib.campaign.copy.copy_campaign`); a folder without
+        a store first takes the mirror's. ``retry_timeouts``: runs that failed on their
+        timeout run again (:meth:`calib.store.Store.retry_timeouts`)."""
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -67,6 +70,7 @@ class Campaign:
         # a folder without a store beside a mirror with one: resume from it
         self.restored = self.mirror is not None and restore_from_mirror(self.out, self.mirror)
         self.store = Store(self.out / STORE_FILE)
+        self.retry_timeouts = retry_timeouts
         self.jobs = jobs or doe.jobs
         self.started = 0
         self.reused = 0
@@ -295,6 +299,10 @@ class Campaign:
                 f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
                 f"{self.store.finished_count()} finished runs)"
             )
+        if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
+            n = self.store.retry_timeouts()
+            if not self.quiet:
+                self.progress.note(f"{n} run(s) that failed on their timeout will run again")
         if is_concluded(self.store, doe):
             return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void

@@ -103,7 +103,7 @@ def run(
             validation_replicates=validation_replicates,
         )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
-        from calib.store import STORE_FILE, Store
+        from calib.store import STORE_FILE
 
         if dry_run:
             from calib.plan import campaign_plan, format_plan
@@ -114,10 +114,6 @@ def run(
                 format_plan(campaign_plan(doe, planned, retry_timeouts, jobs or None), jobs or doe.jobs)
             )
             return
-
-        if retry_timeouts and (folder / STORE_FILE).is_file():
-            n = Store(folder / STORE_FILE).retry_timeouts()
-            typer.echo(f"{n} run(s) that failed on their timeout will run again", err=True)
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         try:
             res = run_campaign(
@@ -129,6 +125,7 @@ def run(
                 walltime_s=walltime_s,
                 walltime_from=t0,
                 mirror=mirror,
+                retry_timeouts=retry_timeouts,
             )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)

@@ -210,16 +210,42 @@ def test_a_queued_run_is_priced_at_the_ratio_the_batch_has_learnt_by_its_slot(tm
 def test_until_gives_one_deadline_for_a_chain_of_campaigns():
     from datetime import datetime
 
-    from calib.cli.app import _until_s
+    from calib.cli.app import _until
 
     now = datetime(2026, 12, 22, 12, 15).timestamp()
-    assert _until_s("14:55", now) == pytest.approx(160 * 60)
-    assert _until_s("2026-12-23T09:00", now) == pytest.approx((20 * 60 + 45) * 60)
-    assert _until_s(None, now) is None
-    with pytest.raises(CalibError, match="75 min ago"):
-        _until_s("11:00", now)
+    assert _until("14:55", now) - now == pytest.approx(160 * 60)
+    assert _until("2026-12-23T09:00", now) - now == pytest.approx((20 * 60 + 45) * 60)
+    assert _until("11:00", now) - now == pytest.approx(-75 * 60)  # past: the chain starts nothing
+    assert _until(None, now) is None
     with pytest.raises(CalibError, match="give a clock time today"):
-        _until_s("teatime", now)
+        _until("teatime", now)
+
+
+def test_a_deadline_stops_a_campaign_with_exit_3_and_never_calls_a_run_too_long(tmp_path, monkeypatch):
+    # 10 min left of a chain's deadline is not a walltime too short for a 25 min run
+    import calib.campaign.checks as checks_mod
+    import calib.campaign.walltime as walltime_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 10.0)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    now = 1.0e9
+    camp = Campaign(
+        doe,
+        tmp_path,
+        quiet=True,
+        executor=StopAfter(tmp_path, 10**6),
+        walltime_from=now,
+        walltime_until=now + 600.0,
+    )
+    assert camp.walltime.deadline and camp.walltime.seconds == 600.0
+    with pytest.raises(CampaignStopped) as e:
+        camp.run()
+    assert e.value.by_walltime and not e.value.never_fits
 
 
 def test_calib_run_takes_a_walltime_or_a_deadline_not_both(tmp_path):

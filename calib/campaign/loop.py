@@ -54,11 +54,13 @@ class Campaign:
         executor: Any = None,
         walltime_s: float | None = None,
         walltime_from: float | None = None,
+        walltime_until: float | None = None,
         mirror: Path | None = None,
         retry_timeouts: bool = False,
     ):
         """``walltime_s``: start no run whose estimate would end after that many seconds,
-        counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts).
+        counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts);
+        ``walltime_until`` (epoch s) instead: none that would end after that deadline.
         ``mirror``: a folder that gets a copy of the store and the beds' records after
         every finished run (:func:`calib.campaign.copy.copy_campaign`); a folder without
         a store first takes the mirror's. ``retry_timeouts``: runs that failed on their
@@ -80,7 +82,12 @@ class Campaign:
         self._mirror_failed = False
         self.best_seen = math.inf
         self.best_values: dict[str, float] | None = None
-        self.walltime = Walltime(walltime_s, doe, self.out, walltime_from) if walltime_s is not None else None
+        self.walltime = None
+        if walltime_until is not None:
+            now = walltime_from if walltime_from is not None else time.time()
+            self.walltime = Walltime(max(0.0, walltime_until - now), doe, self.out, now, deadline=True)
+        elif walltime_s is not None:
+            self.walltime = Walltime(walltime_s, doe, self.out, walltime_from)
 
     # ------------------------------------------------------------- one run
 
@@ -582,7 +589,8 @@ class Campaign:
 
 def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
     """Library entry point of ``calib run``: :class:`Campaign` with ``options`` (``jobs``,
-    ``quiet``, ``executor``, e.g. a DaskExecutor, ``walltime_s`` and ``walltime_from``),
+    ``quiet``, ``executor``, e.g. a DaskExecutor, ``walltime_s`` and ``walltime_from``, or
+    ``walltime_until``),
     run. With a walltime, no run starts whose estimate would end after it: the campaign
     then stops (CampaignStopped) and resumes on the next call."""
     return Campaign(doe, out_dir, **options).run()

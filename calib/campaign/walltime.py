@@ -30,9 +30,14 @@ class Walltime:
     :meth:`start` is called). Learns the wall-time/estimate ratio from the runs it sees
     end (:meth:`observe`)."""
 
-    def __init__(self, seconds: float, doe: Doe, folder: Path, since: float | None = None):
-        """``folder``: the campaign's (its beds and the ratio file the windows read)."""
+    def __init__(
+        self, seconds: float, doe: Doe, folder: Path, since: float | None = None, deadline: bool = False
+    ):
+        """``folder``: the campaign's (its beds and the ratio file the windows read).
+        ``deadline``: ``seconds`` is what is left of a fixed deadline (``--until``), not
+        a job's whole length: no run is said to be longer than any walltime."""
         self.seconds = seconds
+        self.deadline = deadline
         self.since = since
         self.doe = doe
         self.beds_dir = Path(folder) / "beds"
@@ -60,7 +65,9 @@ class Walltime:
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
         bed_dir = self.beds_dir / bed[0] if bed else None
         bed_s = bed[1] * 60 if bed and not bed_made(bed_dir) else 0.0
-        if (est_s + bed_s) * ratio > self.seconds:  # it would never start: say why, once stopped
+        if (
+            not self.deadline and (est_s + bed_s) * ratio > self.seconds
+        ):  # it would never start: say why, once stopped
             self.too_long.append(
                 f"{spec.condition} seed {spec.replicate}, {(est_s + bed_s) * ratio / 3600:.1f} h"
             )

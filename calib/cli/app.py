@@ -72,10 +72,11 @@ def _comma_list(text: str | None) -> list[str] | None:
 _DURATION = re.compile(r"(?:(\d+(?:\.\d+)?)h)?(?:(\d+(?:\.\d+)?)m)?(?:(\d+(?:\.\d+)?)s)?")
 
 
-def _until_s(text: str | None, now: float) -> float | None:
-    """``--until`` as seconds from ``now`` (epoch s; None when not given): a clock time
-    today (14:55, local time) or a date and time (2026-12-22T14:55). One deadline for a
-    chain of campaigns (a make target), where each ``--walltime`` would count anew."""
+def _until(text: str | None, now: float) -> float | None:
+    """``--until`` as an epoch deadline (None when not given): a clock time today (14:55,
+    local time) or a date and time (2026-12-22T14:55). One deadline for a chain of
+    campaigns (a make target), where each ``--walltime`` would count anew. A time already
+    past is a deadline too (the chain's later campaigns start nothing and exit 3)."""
     if text is None:
         return None
     from datetime import datetime
@@ -84,22 +85,12 @@ def _until_s(text: str | None, now: float) -> float | None:
     try:
         if re.fullmatch(r"\d{1,2}:\d{2}", t):
             h, m = (int(x) for x in t.split(":"))
-            at = datetime.fromtimestamp(now).replace(hour=h, minute=m, second=0, microsecond=0)
-        else:
-            at = datetime.fromisoformat(t)
+            return datetime.fromtimestamp(now).replace(hour=h, minute=m, second=0, microsecond=0).timestamp()
+        return datetime.fromisoformat(t).timestamp()
     except ValueError:
-        at = None
-    if at is None:
         raise CalibError(
             f"--until {text!r}: give a clock time today (14:55) or a date and time (2026-12-22T14:55)"
-        )
-    left = at.timestamp() - now
-    if left <= 0:
-        raise CalibError(
-            f"--until {text!r}: that is {-left / 60:.0f} min ago; give a later time "
-            "(or a date and time for tomorrow: 2026-12-23T09:00)"
-        )
-    return left
+        ) from None
 
 
 def _walltime_s(text: str | None) -> float | None:

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _until_s, _walltime_s, app
+from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _until, _walltime_s, app
 from calib.errors import CalibError, CampaignStopped
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
@@ -89,7 +89,11 @@ def run(
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
         if walltime is not None and until is not None:
             raise CalibError("--walltime and --until both given: give one (how long, or until when)")
-        walltime_s = _walltime_s(walltime) if until is None else _until_s(until, t0)
+        walltime_s, deadline = _walltime_s(walltime), _until(until, t0)
+        if deadline is not None and deadline <= t0:
+            typer.echo(
+                f"--until {until}: that is {(t0 - deadline) / 60:.0f} min ago; no simulation starts", err=True
+            )
         fixed = {**_params_from(params_from), **_overrides(set_)}
         only = _comma_list(conditions)
         vonly = _comma_list(validate)
@@ -124,6 +128,7 @@ def run(
                 executor=ex,
                 walltime_s=walltime_s,
                 walltime_from=t0,
+                walltime_until=deadline,
                 mirror=mirror,
                 retry_timeouts=retry_timeouts,
             )

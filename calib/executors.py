@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from calib.jsonable import write_json_whole
+
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
 PROGRESS_FILE = "progress.json"  # in a run folder: its last progress (ProgressFile)
 NOT_STARTED = "not_started"  # a job's answer when it found a stop request before its start
@@ -154,10 +156,8 @@ class ProgressFile:
         _, t0, s0 = self.stage
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = self.path.with_suffix(".tmp")
             p = {"stage": stage, "step": step, "total": total, "t": now, "stage_t": t0, "stage_step": s0}
-            tmp.write_text(json.dumps(p))
-            tmp.replace(self.path)
+            write_json_whole(self.path, p)
         except OSError:
             pass  # a display, not a result
 

@@ -3,7 +3,9 @@ values as plain ones."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 from typing import Any
 
 
@@ -13,6 +15,14 @@ def json_default(o: Any) -> Any:
     if hasattr(o, "tolist"):
         return o.tolist()  # numpy arrays and numpy scalars alike
     return str(o)
+
+
+def write_json_whole(path: Path, data: Any) -> None:
+    """``data`` as JSON in ``path``, written beside it and moved over it: a reader in
+    another thread or on another worker sees the old file or the new one, never half."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, default=json_default))
+    tmp.replace(path)
 
 
 def significant(o: Any, digits: int) -> Any:

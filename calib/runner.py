@@ -108,16 +108,24 @@ def liggghts_version(executable: str | None = None) -> str:
         return f"unavailable ({type(exc).__name__})"
     try:
         # -log none: the probe leaves no log.liggghts in the working folder
-        out = subprocess.run(
+        probe = subprocess.run(
             [exe, "-log", "none"], input="", capture_output=True, text=True, timeout=VERSION_PROBE_S
-        ).stdout
+        )
     except (OSError, subprocess.SubprocessError) as exc:
         raise LiggghtsError(
             f"'{exe}' did not tell its version within {VERSION_PROBE_S} s ({type(exc).__name__}: {exc}); "
             "every run's key holds it. Is the machine overloaded? Try again, or check that "
             f"'{exe} -log none < /dev/null' prints a LIGGGHTS banner"
         ) from exc
-    return next((ln.strip() for ln in out.splitlines() if ln.startswith("LIGGGHTS")), "unknown banner")
+    banner = next((ln.strip() for ln in probe.stdout.splitlines() if ln.startswith("LIGGGHTS")), None)
+    if banner is None:  # a missing library, another program of that name
+        tail = " | ".join((probe.stderr or probe.stdout).strip().splitlines()[-3:])
+        raise LiggghtsError(
+            f"'{exe}' printed no LIGGGHTS banner (exit code {probe.returncode}: {tail or 'no output'}); "
+            "every run's key holds it. Check that it is Debian's liggghts: "
+            f"'{exe} -log none < /dev/null' prints 'LIGGGHTS (Version ...)'"
+        )
+    return banner
 
 
 def command(deck_file: str, np: int = 1, executable: str | None = None) -> list[str]:

@@ -251,6 +251,12 @@ def test_a_liggghts_that_does_not_tell_its_version_is_an_error_not_a_new_key(tmp
     runner.liggghts_version.cache_clear()
     with pytest.raises(LiggghtsError, match="did not tell its version within 1 s"):
         runner.liggghts_version(exe)
+    mute = fake(
+        tmp_path,
+        "print('error while loading shared libraries: libmpi.so.40', file=sys.stderr); sys.exit(127)",
+    )
+    with pytest.raises(LiggghtsError, match="printed no LIGGGHTS banner .*exit code 127.*libmpi"):
+        runner.liggghts_version(mute)
     monkeypatch.setenv("CALIB_LIGGGHTS", str(tmp_path / "nowhere"))  # no LIGGGHTS: nothing runs
     runner.liggghts_version.cache_clear()
     assert runner.liggghts_version() == "unavailable (LiggghtsNotFound)"

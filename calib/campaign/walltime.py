@@ -8,7 +8,6 @@ checked on the worker as the run reaches a slot, at the ratio the campaign last 
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from calib.cost import bed_estimate, run_estimate_min, wall_ratio, wall_ratios
 from calib.doe import Doe
 from calib.errors import CampaignStopped
 from calib.executors import StartWindow
+from calib.jsonable import write_json_whole
 from calib.store import RunRecord, RunState
 
 #: the wall-time/estimate ratio a walltime's queued runs read (in the campaign folder)
@@ -84,9 +84,7 @@ class Walltime:
     def _write_ratio(self) -> None:
         try:
             self.ratio_file.parent.mkdir(parents=True, exist_ok=True)
-            self.ratio_file.write_text(
-                json.dumps({"ratio": wall_ratio(self._ratios), "runs": len(self._ratios)})
-            )
+            write_json_whole(self.ratio_file, {"ratio": wall_ratio(self._ratios), "runs": len(self._ratios)})
         except OSError:  # the windows keep the ratio they were queued with
             pass
 

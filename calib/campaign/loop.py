@@ -310,14 +310,8 @@ class Campaign:
             n = self.store.retry_timeouts()
             if not self.quiet:
                 self.progress.note(f"{n} run(s) that failed on their timeout will run again")
-        if is_concluded(self.store, doe):
-            return self._finished_already()
-        clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
-        if self.walltime:
-            self.walltime.start(self.store.records())
-        if is_answered(self.store, doe):
-            return self._validate_answer()
-        opt = self._optimiser()
+        # what this doe is (its file and name count for no answer's digest, so they may
+        # have changed since the answer): a report and `calib status` read them
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         self.store.set_meta("case", doe.case.data)
@@ -329,6 +323,14 @@ class Campaign:
                 for t in doe.targets
             ],
         )
+        if is_concluded(self.store, doe):
+            return self._finished_already()
+        clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
+        if self.walltime:
+            self.walltime.start(self.store.records())
+        if is_answered(self.store, doe):
+            return self._validate_answer()
+        opt = self._optimiser()
         # an earlier run's verdict no longer stands while this one runs (its doe may have
         # changed, e.g. a tighter margin); a stopped campaign then reads as unfinished
         self.store.set_meta("declared", None)

@@ -18,6 +18,7 @@ from calib.beds import bed_deck, compatible_bed_case
 from calib.decks.base import estimated_s
 from calib.doe import Doe
 from calib.errors import CalibError
+from calib.runner import Status
 from calib.simulation import case_decks
 from calib.space import SEARCH_SEED0
 from calib.store import RunRecord, RunState, run_key
@@ -53,23 +54,37 @@ def bed_estimate(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> 
     return bid, estimated_s(deck) / 60
 
 
-def wall_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
-    """(wall time / deck estimate) of each completed run of ``doe``'s conditions in ``recs``
-    that ``doe`` still makes: a run of an older case (other decks, other steps) would
-    skew the ratio, and a row of another parameter set has no estimate here."""
+def timed_out(r: RunRecord) -> bool:
+    """A run that failed on its timeout (``calib run --retry-timeouts`` runs it again)."""
+    return r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value
+
+
+def reusable_records(doe: Doe, recs: list[RunRecord], retry_timeouts: bool = False) -> list[RunRecord]:
+    """The finished rows a campaign of ``doe`` would reuse: those whose key it still
+    makes (with ``retry_timeouts``, not those that failed on their timeout). A run of an
+    older case (other decks) or of another parameter set is left out."""
     conds = doe.all_conditions()
-    ratios = []
+    out = []
     for r in recs:
-        if r.status != RunState.COMPLETED or not r.wall_s or r.condition not in conds:
+        if r.condition not in conds or (retry_timeouts and timed_out(r)):
             continue
         try:
-            if run_key(doe.case_for(r.condition, dict(r.params), r.replicate)) != r.key:
-                continue
-        except (CalibError, KeyError, ValueError):
+            if run_key(doe.case_for(r.condition, dict(r.params), r.replicate)) == r.key:
+                out.append(r)
+        except (CalibError, KeyError, ValueError):  # a row of another parameter set
             continue
-        est = run_estimate_min(doe, r.condition, dict(r.params), r.replicate) * 60
-        if est > 0:
-            ratios.append(r.wall_s / est)
+    return out
+
+
+def wall_ratios(doe: Doe, recs: list[RunRecord]) -> list[float]:
+    """(wall time / deck estimate) of each completed run in ``recs`` that ``doe`` still
+    makes (:func:`reusable_records`): a run of an older case would skew the ratio."""
+    ratios = []
+    for r in reusable_records(doe, recs):
+        if r.status == RunState.COMPLETED and r.wall_s:
+            est = run_estimate_min(doe, r.condition, dict(r.params), r.replicate) * 60
+            if est > 0:
+                ratios.append(r.wall_s / est)
     return ratios
 
 

@@ -29,12 +29,12 @@ from typing import Any
 from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign, is_concluded
 from calib.checkpoint import resume_share
-from calib.cost import bed_estimate, run_estimate_min, wall_ratios
+from calib.cost import bed_estimate, reusable_records, run_estimate_min, timed_out, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe
-from calib.errors import CalibError, CampaignStopped
+from calib.errors import CampaignStopped
 from calib.executors import NOT_STARTED
-from calib.runner import Status, liggghts_executable
+from calib.runner import liggghts_executable
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
 from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store, run_key
@@ -175,28 +175,6 @@ def _read_store(db: Path, doe: Doe) -> tuple[list[RunRecord], dict[str, Any] | N
         return st.records(), (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe)
 
 
-def _timed_out(r: RunRecord) -> bool:
-    return r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value
-
-
-def _reusable(doe: Doe, recs: list[RunRecord], retry_timeouts: bool) -> list[RunRecord]:
-    """The finished rows a campaign of ``doe`` would reuse: those whose key it still
-    makes (with ``retry_timeouts``, not those that failed on their timeout)."""
-    conds = doe.all_conditions()
-    out = []
-    for r in recs:
-        if r.condition not in conds:
-            continue
-        if retry_timeouts and _timed_out(r):
-            continue
-        try:
-            if _key(doe, r.condition, dict(r.params), r.replicate) == r.key:
-                out.append(r)
-        except (CalibError, KeyError, ValueError):  # a row of another parameter set
-            continue
-    return out
-
-
 def _resumable(doe: Doe, out: Path, upcoming: tuple[NextRun, ...]) -> tuple[tuple[float, ...], float]:
     """The shares done of the next runs that would go on from a checkpoint (their run
     folders under ``out``), and the deck minutes those shares hold (unscaled)."""
@@ -317,8 +295,8 @@ def campaign_plan(
     # it stands only where the replay asks nothing more before the validation
     if any(r.phase != "validate" for r in upcoming):
         declared = None
-    reusable = _reusable(doe, recs, retry_timeouts)
-    retried = sum(_timed_out(r) for r in recs) if retry_timeouts else 0
+    reusable = reusable_records(doe, recs, retry_timeouts)
+    retried = sum(timed_out(r) for r in recs) if retry_timeouts else 0
     done = {r.key for r in reusable}
     design = _design_runs(doe)
     keyed = [(_key(doe, c, pt, s), (pt, c, s)) for pt, c, s in design]

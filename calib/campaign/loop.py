@@ -247,8 +247,10 @@ class Campaign:
                     self.walltime.observe(rec)
                 self._note_best(rec)
                 if not self.quiet:
+                    # a validation run's line shows what it gave on its own targets too
+                    shown = self.doe.targets + self.doe.validation_targets
                     self.progress.update(
-                        self.store.finished_count(), rec, self.best_values, self.reused, self.doe.targets
+                        self.store.finished_count(), rec, self.best_values, self.reused, shown
                     )
             if not_started:
                 self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")

@@ -22,6 +22,7 @@ import re
 import shutil
 import signal
 import subprocess
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -186,6 +187,23 @@ def _kill_group(proc: subprocess.Popen, grace_s: float = 10.0) -> None:
         proc.wait()
 
 
+# the LIGGGHTS processes this process waits on (one per worker thread), so that a Ctrl-C
+# in the main thread can stop them: each runs in its own session, out of the terminal's reach
+_LIVE: set[subprocess.Popen] = set()
+_LIVE_LOCK = threading.Lock()
+
+
+def stop_running_simulations() -> int:
+    """SIGTERM (then SIGKILL) every LIGGGHTS run this process is waiting on, in any
+    thread; returns how many. Each ends as KILLED: its checkpoints are kept, and a
+    resumed campaign runs it again from them."""
+    with _LIVE_LOCK:
+        procs = list(_LIVE)
+    for proc in procs:
+        _kill_group(proc, grace_s=5.0)
+    return len(procs)
+
+
 def run_deck(
     deck: Deck,
     run_dir: Path,
@@ -214,11 +232,16 @@ def run_deck(
             start_new_session=True,
             preexec_fn=_die_with_parent,
         )
+        with _LIVE_LOCK:
+            _LIVE.add(proc)
         try:
             ending = _watch(proc, stdout, int(deck.meta.get("steps", 0)), timeout_s, progress)
         except BaseException:
             _kill_group(proc, grace_s=5.0)  # Ctrl-C or an error: leave no ranks behind
             raise
+        finally:
+            with _LIVE_LOCK:
+                _LIVE.discard(proc)
     wall = time.monotonic() - t0
     outcome = classify(
         0 if ending == "hung_after_end" else proc.returncode,

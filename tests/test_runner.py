@@ -261,3 +261,24 @@ def test_a_liggghts_that_does_not_tell_its_version_is_an_error_not_a_new_key(tmp
     runner.liggghts_version.cache_clear()
     assert runner.liggghts_version() == "unavailable (LiggghtsNotFound)"
     runner.liggghts_version.cache_clear()
+
+
+def test_the_main_thread_can_stop_the_runs_of_its_worker_threads(tmp_path):
+    # Ctrl-C on a campaign: its LIGGGHTS runs sit in their own sessions, out of the
+    # terminal's reach, and would hold the exit for as long as they take
+    import threading
+
+    from calib.runner import stop_running_simulations
+
+    exe = fake(tmp_path, "print('Step Atom', flush=True); time.sleep(300)")
+    outs = []
+    worker = threading.Thread(target=lambda: outs.append(run_deck(deck(), tmp_path / "run", executable=exe)))
+    t0 = time.monotonic()
+    worker.start()
+    while not (tmp_path / "run" / "stdout.txt").exists() and time.monotonic() - t0 < 20:
+        time.sleep(0.1)
+    time.sleep(1.0)
+    assert stop_running_simulations() == 1
+    worker.join(timeout=30)
+    assert outs and outs[0].status == Status.KILLED and time.monotonic() - t0 < 30
+    assert stop_running_simulations() == 0

@@ -34,6 +34,7 @@ from calib.executors import (
 from calib.objectives import mean_and_se, objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
+from calib.runner import stop_running_simulations
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_key, point_text, same_point
 from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
@@ -257,11 +258,20 @@ class Campaign:
                 raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
             for i, first in twins:
                 out[i] = out[first]
-        except BaseException:
+        except BaseException as exc:
             # an error or Ctrl-C mid-batch: the queued runs would still run, hours of them,
             # with nobody to store their results (their rows stay claimable)
             for f in futures:
                 f.cancel()
+            if isinstance(exc, KeyboardInterrupt) and own:
+                # and the running ones, out of the terminal's reach, would hold the exit for
+                # as long again; stopped, they go on from their checkpoints on resume
+                n = stop_running_simulations()
+                if n and not self.quiet:
+                    self.progress.note(
+                        f"  interrupted: {n} running simulation(s) stopped (their checkpoints are kept); "
+                        "the same calib run command resumes the campaign"
+                    )
             raise
         finally:
             stop.set()

@@ -6,7 +6,7 @@ import io
 import json
 
 import pytest
-from tests_support import StopAfter
+from tests_support import StopAfter, completed
 
 
 def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
@@ -708,13 +708,7 @@ def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypat
     def run(case_data, *rest):
         ran.append(case_data["particles"]["seed"])
         time.sleep(0.5)
-        return {
-            "status": "completed",
-            "measures": {"angle_deg": 30.0},
-            "message": "",
-            "wall_s": 1.0,
-            "loop_s": 0.0,
-        }
+        return completed(1.0)
 
     monkeypatch.setattr(executors_mod, "execute_run", run)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")

@@ -4,7 +4,7 @@ campaign stops, says why, and resumes (fast tests: the pile model stands in for 
 from __future__ import annotations
 
 import pytest
-from tests_support import StopAfter
+from tests_support import StopAfter, completed
 
 from calib.errors import CalibError
 
@@ -77,13 +77,7 @@ def test_a_campaign_starts_only_the_runs_that_end_within_its_walltime_and_resume
     def run(case_data, *rest):  # a run of 10 min of wall time, 2x its estimate
         clock.now += 600.0
         ran.append(case_data["particles"]["seed"])
-        return {
-            "status": "completed",
-            "measures": {"angle_deg": 30.0},
-            "message": "",
-            "wall_s": 600.0,
-            "loop_s": 0.0,
-        }
+        return completed(600.0)
 
     monkeypatch.setattr(checks_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(walltime_mod, "run_estimate_min", lambda *a: 5.0)  # 5 min by the decks

@@ -89,3 +89,14 @@ class StopAfter:
 
     def shutdown(self):
         pass
+
+
+def completed(wall_s: float, angle_deg: float = 30.0) -> dict:
+    """What execute_run returns for a completed pile run of ``wall_s`` seconds."""
+    return {
+        "status": "completed",
+        "measures": {"angle_deg": angle_deg},
+        "message": "",
+        "wall_s": wall_s,
+        "loop_s": 0.0,
+    }

@@ -54,6 +54,11 @@ def bed_estimate(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> 
     return bid, estimated_s(deck) / 60
 
 
+def case_key(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> str:
+    """The run key ``doe`` makes for ``condition`` at ``point`` and ``seed``."""
+    return run_key(doe.case_for(condition, point, seed))
+
+
 def timed_out(r: RunRecord) -> bool:
     """A run that failed on its timeout (``calib run --retry-timeouts`` runs it again)."""
     return r.status == RunState.FAILED and r.failure == Status.TIMEOUT.value
@@ -69,7 +74,7 @@ def reusable_records(doe: Doe, recs: list[RunRecord], retry_timeouts: bool = Fal
         if r.condition not in conds or (retry_timeouts and timed_out(r)):
             continue
         try:
-            if run_key(doe.case_for(r.condition, dict(r.params), r.replicate)) == r.key:
+            if case_key(doe, r.condition, dict(r.params), r.replicate) == r.key:
                 out.append(r)
         except (CalibError, KeyError, ValueError):  # a row of another parameter set
             continue

@@ -29,7 +29,7 @@ from typing import Any
 from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign, is_concluded
 from calib.checkpoint import resume_share
-from calib.cost import bed_estimate, reusable_records, run_estimate_min, timed_out, wall_ratios
+from calib.cost import bed_estimate, case_key, reusable_records, run_estimate_min, timed_out, wall_ratios
 from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CampaignStopped
@@ -37,7 +37,7 @@ from calib.executors import NOT_STARTED
 from calib.runner import liggghts_executable
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key, point_text
-from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store, run_key
+from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store
 
 NEXT_SHOWN = 3  # next runs the dry run lists
 
@@ -160,10 +160,6 @@ def _run_cost(doe: Doe, condition: str, points: list[dict[str, Any]]) -> RunCost
     )
 
 
-def _key(doe: Doe, condition: str, point: dict[str, Any], seed: int) -> str:
-    return run_key(doe.case_for(condition, point, seed))
-
-
 def _read_store(db: Path, doe: Doe) -> tuple[list[RunRecord], dict[str, Any] | None, bool]:
     """The finished rows and the declared point of store ``db``, and whether it
     concluded with ``doe`` (:func:`calib.campaign.is_concluded`), read from a scratch copy
@@ -180,7 +176,7 @@ def _resumable(doe: Doe, out: Path, upcoming: tuple[NextRun, ...]) -> tuple[tupl
     folders under ``out``), and the deck minutes those shares hold (unscaled)."""
     shares, saved = [], 0.0
     for r in upcoming:
-        share = resume_share(Path(out) / "runs" / _key(doe, r.condition, r.point, r.replicate))
+        share = resume_share(Path(out) / "runs" / case_key(doe, r.condition, r.point, r.replicate))
         if share:
             shares.append(share)
             saved += share * run_estimate_min(doe, r.condition, r.point, r.replicate)
@@ -299,7 +295,7 @@ def campaign_plan(
     retried = sum(timed_out(r) for r in recs) if retry_timeouts else 0
     done = {r.key for r in reusable}
     design = _design_runs(doe)
-    keyed = [(_key(doe, c, pt, s), (pt, c, s)) for pt, c, s in design]
+    keyed = [(case_key(doe, c, pt, s), (pt, c, s)) for pt, c, s in design]
     design_keys = {k for k, _ in keyed}
     design_left = [run for k, run in keyed if k not in done]
     in_budget = sum(
@@ -312,7 +308,7 @@ def campaign_plan(
     vseeds = range(VALIDATION_SEED0, VALIDATION_SEED0 + doe.validation_replicates) if has_validation else ()
     if chosen is not None:
         validation_left = [
-            (chosen, c, s) for s in vseeds for c in vconds if _key(doe, c, chosen, s) not in done
+            (chosen, c, s) for s in vseeds for c in vconds if case_key(doe, c, chosen, s) not in done
         ]
     else:  # no point declared: count the stored validation runs (of the best point) as done
         stored_val = sum(r.phase == "validate" for r in reusable)

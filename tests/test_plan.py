@@ -6,9 +6,10 @@ import pytest
 from typer.testing import CliRunner
 
 from calib.cli import app
+from calib.cost import case_key as _key
 from calib.cost import run_estimate_min
 from calib.doe import load_doe
-from calib.plan import _key, campaign_plan, format_plan
+from calib.plan import campaign_plan, format_plan
 from calib.resources import cases_dir
 from calib.store import Store
 

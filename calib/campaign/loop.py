@@ -519,7 +519,7 @@ class Campaign:
         if best_point is not None and (doe.validation_conditions or doe.validation_targets):
             validated = self.validate(best_point)  # hours of runs: the campaign still reads as running
         write_best(self.store, doe, self.out, best_point, declared, reach)
-        unrun = {r.key: r for r in validated if r.status not in FINISHED}.values()  # twins once
+        unrun = list({r.key: r for r in validated if r.status not in FINISHED}.values())  # twins once
         if unrun:
             # an errored or lost run is no result: the campaign is not finished, and the
             # next `calib run` validates on from its answer and runs just those
@@ -528,7 +528,7 @@ class Campaign:
             if not self.quiet:
                 self.progress.note(
                     f"  {len(unrun)} validation run(s) ended without a result ("
-                    + ", ".join(f"{r.condition} s{r.replicate}: {r.status}" for r in list(unrun)[:3])
+                    + ", ".join(f"{r.condition} s{r.replicate}: {r.status}" for r in unrun[:3])
                     + "): run the same command again to run them"
                 )
         else:

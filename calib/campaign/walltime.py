@@ -65,9 +65,8 @@ class Walltime:
         bed = bed_estimate(self.doe, spec.condition, spec.point, spec.replicate)
         bed_dir = self.beds_dir / bed[0] if bed else None
         bed_s = bed[1] * 60 if bed and not bed_made(bed_dir) else 0.0
-        if (
-            not self.deadline and (est_s + bed_s) * ratio > self.seconds
-        ):  # it would never start: say why, once stopped
+        # longer than a whole walltime, it would never start: said once stopped
+        if not self.deadline and (est_s + bed_s) * ratio > self.seconds:
             self.too_long.append(
                 f"{spec.condition} seed {spec.replicate}, {(est_s + bed_s) * ratio / 3600:.1f} h"
             )

@@ -48,8 +48,11 @@ def test_kure_wings_and_signs():
     assert kure2021_goals(_kure(trends={"b": wrong}), 57.3, 2.9)[2].verdict == MISSED
 
 
-def _katinas(aor=29.9, speed=0.00325, draughts=None, sd=0.3):
-    els = {k: {"sim_draught_N": s, "exp_draught_N": 100.0} for k, s in (draughts or {}).items()}
+def _katinas(aor=29.9, speed=0.00325, draughts=None, sd=0.3, seeds=2, draught_sd=2.0):
+    els = {
+        k: {"sim_draught_N": s, "sim_draught_sd_N": draught_sd, "sim_n": seeds, "exp_draught_N": 100.0}
+        for k, s in (draughts or {}).items()
+    }
     return {
         "aor_deg": aor,
         "aor_lift_speed_m_s": speed,
@@ -74,6 +77,21 @@ def test_katinas_angle_at_the_papers_speed_and_every_element():
     assert katinas2025_goals(_katinas(draughts=all_in), 0.00325, 14)[1].verdict == MET
 
 
+def test_one_seed_outside_the_band_leaves_every_element_undecided():
+    # the committed Org: +17 % at one seed has no seed-to-seed scatter to tell a miss by
+    one = _katinas(draughts={"Org": 117.0}, seeds=1, draught_sd=None)
+    g = katinas2025_goals(one, 0.00325, 14)[1]
+    assert g.verdict == OPEN and "1 undecided" in g.value and "(n = 1)" in g.value
+    # two seeds at 117 ± 1 N: 117 - 1.645 x 1 / sqrt 2 = 115.8 N, past the 115 N line
+    assert (
+        katinas2025_goals(_katinas(draughts={"Org": 117.0}, draught_sd=1.0), 0.00325, 14)[1].verdict == MISSED
+    )
+    # two seeds at 117 ± 4 N: the interval reaches back into the band
+    assert (
+        katinas2025_goals(_katinas(draughts={"Org": 117.0}, draught_sd=4.0), 0.00325, 14)[1].verdict == OPEN
+    )
+
+
 def _ucgul(d11=None, furrow_err=None, speed=(None,) * 3):
     tests = {
         str(t): {
@@ -82,6 +100,9 @@ def _ucgul(d11=None, furrow_err=None, speed=(None,) * 3):
             "sim_n": 2,
             "measured_draught_N": 5500.0 if t == 11 else None,
             "measured_furrow_mm2": 70000,
+            "sim_furrow_mm2": None if furrow_err is None else 70000 * (1 + furrow_err / 100),
+            "sim_furrow_sd_mm2": 1000.0,
+            "sim_furrow_n": 2,
             "sim_furrow_error_pct": furrow_err,
         }
         for t in range(1, 12)

@@ -54,10 +54,13 @@ def _verdict(ok: bool) -> str:
     return MET if ok else MISSED
 
 
-def _every(inside: int, ran: int, total: int) -> str:
-    """A goal on every item: missed once a run item is outside, met once all are run and
-    inside, open while some are not run."""
-    return MISSED if inside < ran else (MET if ran == total else OPEN)
+def _every(verdicts: list[str], total: int) -> str:
+    """A goal on every item, from the run items' band verdicts: missed once one item's
+    interval lies wholly outside its band, met once all ``total`` are run and met, open
+    otherwise (some not run, or a mean too noisy to tell, e.g. one seed)."""
+    if MISSED in verdicts:
+        return MISSED
+    return MET if len(verdicts) == total and all(v == MET for v in verdicts) else OPEN
 
 
 def _z(confidence: float) -> float:
@@ -171,20 +174,31 @@ def katinas2025_goals(
     els = d.get("elements") or {}
     tol = s.katinas_draught_tolerance_pct
     goal = f"every element's draught within ±{tol:g} % of the experiment's"
-    errs = {
-        k: 100 * (e["sim_draught_N"] - e["exp_draught_N"]) / e["exp_draught_N"]
-        for k, e in els.items()
-        if e["sim_draught_N"] is not None
-    }
-    if not errs:
+    run = {k: e for k, e in els.items() if e["sim_draught_N"] is not None}
+    if not run:
         out.append(Goal(goal, f"0 of {n_elements} elements run", OPEN))
     else:
-        inside = sum(abs(x) <= tol for x in errs.values())
+        errs = {
+            k: 100 * (e["sim_draught_N"] - e["exp_draught_N"]) / e["exp_draught_N"] for k, e in run.items()
+        }
+        verdicts = [
+            _in_band(
+                e["sim_draught_N"],
+                e.get("sim_draught_sd_N"),
+                e.get("sim_n", 1),
+                e["exp_draught_N"] * (1 - tol / 100),
+                e["exp_draught_N"] * (1 + tol / 100),
+                s.band_confidence,
+            )
+            for e in run.values()
+        ]
         worst = max(errs, key=lambda k: abs(errs[k]))
         value = (
-            f"{len(errs)} of {n_elements} run, {inside} of them within; worst {worst} {errs[worst]:+.1f} %"
+            f"{len(run)} of {n_elements} run: {verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, "
+            f"{verdicts.count(OPEN)} undecided (one seed, or an interval across the band); "
+            f"worst {worst} {errs[worst]:+.1f} % (n = {run[worst].get('sim_n', 1)})"
         )
-        out.append(Goal(goal, value, _every(inside, len(errs), n_elements)))
+        out.append(Goal(goal, value, _every(verdicts, n_elements)))
     rho = d.get("spearman_draught")
     goal = f"Spearman's rho ≥ {s.katinas_min_spearman:g} between calib's and the measured draughts over all {n_elements}"
     if rho is None:
@@ -237,17 +251,30 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
         else:
             ok = all(lo - pp <= x <= hi + pp for x in sim)
             out.append(Goal(goal, ", ".join(f"{x:+.1f} %" for x in sim), _verdict(ok)))
-    errs = {t: x["sim_furrow_error_pct"] for t, x in d["tests"].items() if x["measured_furrow_mm2"]}
+    measured = {t: x for t, x in d["tests"].items() if x["measured_furrow_mm2"]}
     tol = s.ucgul_max_furrow_error_pct
     goal = f"every test's furrow area within {tol:g} % of the measured"
-    got = {t: e for t, e in errs.items() if e is not None}
+    got = {t: x for t, x in measured.items() if x["sim_furrow_error_pct"] is not None}
     if not got:
-        out.append(Goal(goal, f"0 of {len(errs)} tests at a chosen point", OPEN))
+        out.append(Goal(goal, f"0 of {len(measured)} tests at a chosen point", OPEN))
     else:
-        worst = max(got, key=got.get)
-        value = f"{len(got)} of {len(errs)} tests; worst test {worst} {got[worst]:.1f} %"
-        inside = sum(e <= tol for e in got.values())
-        out.append(Goal(goal, value, _every(inside, len(got), len(errs))))
+        verdicts = [
+            _in_band(
+                x["sim_furrow_mm2"],
+                x.get("sim_furrow_sd_mm2"),
+                x.get("sim_furrow_n", 1),
+                x["measured_furrow_mm2"] * (1 - tol / 100),
+                x["measured_furrow_mm2"] * (1 + tol / 100),
+                s.band_confidence,
+            )
+            for x in got.values()
+        ]
+        worst = max(got, key=lambda t: got[t]["sim_furrow_error_pct"])
+        value = (
+            f"{len(got)} of {len(measured)} tests: {verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, "
+            f"{verdicts.count(OPEN)} undecided; worst test {worst} {got[worst]['sim_furrow_error_pct']:.1f} %"
+        )
+        out.append(Goal(goal, value, _every(verdicts, len(measured))))
     return out
 
 

@@ -770,6 +770,8 @@ def test_a_campaign_stopped_in_its_validation_resumes_there_without_replaying_it
     assert [s for _, s in ex.seeds] == [VALIDATION_SEED0 + 1] * 2  # both conditions' second seed
     assert res.best_point == point and again.store.get_meta("concluded") is not None
     assert again.store.state() is CampaignState.FINISHED
+    # the progress total counts each validation run once, not its reused rows again
+    assert again.progress.budget == again.store.finished_count()
     # another question (a larger budget) searches again: the stored answer was for the old one
     more = Campaign(
         dataclasses.replace(doe, budget=doe.budget + 4), tmp_path, quiet=True, executor=_PileModel()

@@ -597,8 +597,13 @@ class Campaign:
         conds = list(self.doe.conditions) + list(self.doe.validation_conditions)
         reps = list(range(VALIDATION_SEED0, VALIDATION_SEED0 + self.doe.validation_replicates))
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]
-        self.progress.budget = self.store.finished_count() + len(specs)
+        self.progress.budget = self.store.finished_count() + len(self._unfinished_keys(specs))
         return self.run_specs(specs)
+
+    def _unfinished_keys(self, specs: list[RunSpec]) -> set[str]:
+        """The run keys of ``specs`` with no finished row (twins once): what is left to run."""
+        keys = {run_key(self.doe.case_for(s.condition, s.point, s.replicate)) for s in specs}
+        return {k for k in keys if (r := self.store.get(k)) is None or r.status not in FINISHED}
 
 
 def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:

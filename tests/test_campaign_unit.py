@@ -58,7 +58,9 @@ def test_best_observed_ignores_validation_runs(tmp_path):
             f"k{i}", trial=i, phase=phase, condition=t.condition, replicate=1, params=params, run_dir="r"
         )
         camp.store.finish(f"k{i}", "completed", {t.measure: v}, "", 1.0, 1.0)
-    assert camp._best_observed() == {"mu_r": 0.1}
+    from calib.campaign.replay import best_observed
+
+    assert best_observed(camp.store.records(), doe.targets) == {"mu_r": 0.1}
 
 
 class _PileModel:
@@ -445,7 +447,9 @@ def test_supersede_keeps_every_key_of_the_batch_and_stored_trials_count_seeds(tm
             key, trial=9, phase="verify", condition=cond, replicate=501, params={"mu_r": 0.3}, run_dir="r"
         )
         st.finish(key, "completed", {"angle_deg": 26.0}, "", 1.0, 1.0)
-    assert camp._stored_trials() == [("verify", {"mu_r": 0.3}, 1)]
+    from calib.campaign.replay import stored_trials
+
+    assert stored_trials(st.records()) == [("verify", {"mu_r": 0.3}, 1)]
 
 
 def test_a_finished_campaign_is_not_searched_again_with_the_same_doe(tmp_path, monkeypatch):

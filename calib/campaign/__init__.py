@@ -7,7 +7,8 @@ results and continues where it stopped. A failed run is recorded with LIGGGHTS's
 and told to the optimiser as a failure; the campaign goes on. A campaign that finished
 records the digest of its question (:func:`doe_digest`); the same doe again starts
 nothing. :mod:`~calib.campaign.checks` holds what is checked before any run,
-:mod:`~calib.campaign.walltime` the ``--walltime`` pricing and the stop message.
+:mod:`~calib.campaign.walltime` the ``--walltime`` pricing and the stop message,
+:mod:`~calib.campaign.replay` what a resumed campaign reads back from its store.
 """
 
 from calib.campaign.checks import check_campaign, doe_digest, is_concluded

@@ -16,11 +16,12 @@ from calib.beds import bed_made
 from calib.best import declaration_json, write_best
 from calib.campaign.checks import check_campaign, doe_digest, is_answered, is_concluded
 from calib.campaign.copy import copy_campaign, restore_from_mirror
+from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime, stop_error
 from calib.config import Case
 from calib.designs import make_design
-from calib.doe import Doe, Target
+from calib.doe import Doe
 from calib.errors import CalibError, CampaignStopped
 from calib.executors import (
     NOT_STARTED,
@@ -31,12 +32,12 @@ from calib.executors import (
     clear_stop,
     execute_claimed,
 )
-from calib.objectives import mean_and_se, objective
+from calib.objectives import objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
 from calib.runner import stop_running_simulations
 from calib.simulation import relative_cost
-from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_key, point_text, same_point
+from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
 from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
 
 #: the ``stopped_by`` of a campaign whose validation left runs without a result
@@ -178,7 +179,7 @@ class Campaign:
             for r in self.store.records()
             if same_point(r.params, rec.params) and r.replicate == rec.replicate
         ]
-        v = self._values(same, self.doe.targets)
+        v = target_values(same, self.doe.targets)
         if v is not None:
             obj = objective(v, self.doe.targets)
             if obj < self.best_seen:
@@ -281,6 +282,10 @@ class Campaign:
                 ex.shutdown()
         return [r for r in out if r is not None]
 
+    def _note(self, text: str) -> None:
+        if not self.quiet:
+            self.progress.note(text)
+
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
         while not stop.wait(self.progress.tick_s):
             self.progress.tick(dict(running))
@@ -292,16 +297,6 @@ class Campaign:
     ) -> list[RunSpec]:
         conds = conditions or list(self.doe.conditions)
         return [RunSpec(point, c, r, phase, trial) for r in replicates for c in conds]
-
-    def _values(self, recs: list[RunRecord], targets: list[Target]) -> dict[str, float] | None:
-        """Target values of one replicate's runs (one per condition); None if any failed."""
-        vals = {}
-        for t in targets:
-            match = [r for r in recs if r.condition == t.condition]
-            if not match or not match[0].ok or t.measure not in match[0].measures:
-                return None
-            vals[t.name] = float(match[0].measures[t.measure])
-        return vals
 
     def run(self) -> CampaignResult:
         """Design, then ask/run/tell until declared or out of budget, then record the
@@ -420,7 +415,7 @@ class Campaign:
         return the best single-replicate objective among them."""
         best = math.inf
         for r in reps:
-            v = self._values(
+            v = target_values(
                 [x for x in recs if x.replicate == r and same_point(x.params, point)], self.doe.targets
             )
             if feed:
@@ -450,11 +445,11 @@ class Campaign:
         """Ask / run / tell until the optimiser declares, stops asking or the budget ends."""
         best = math.inf
         size = self.doe.optimiser["batch"] or self.jobs
-        stored = self._stored_trials()
+        stored = stored_trials(self.store.records())
         while plan.budget_left > 0 and opt.declared is None:
             specs, batch = [], []
             for a in opt.ask(size):
-                a = self._replayed(opt, a, stored, plan.trial)
+                a = replayed(opt, a, stored, plan.trial, self._note)
                 rs = plan.seeds(a.point, a.replicates, a.phase, partial=True)
                 if rs:
                     specs += self._specs(a.point, rs, a.phase, plan.next_trial())
@@ -465,44 +460,17 @@ class Campaign:
             best = min([best, *(self._tell(opt, pt, recs, rs) for pt, rs in batch)])
         return best
 
-    def _stored_trials(self) -> list[tuple[str, Point, int]]:
-        """The search and verification trials in the store, in the order they started:
-        each one's phase, point and number of finished seeds."""
-        # each trial's point and its seeds (one row per seed and condition)
-        out: dict[tuple[int, str, str], tuple[str, Point, set[int]]] = {}
-        for r in sorted(self.store.records(), key=lambda r: r.started or 0.0):
-            if r.phase in ("search", "verify") and r.trial is not None:  # records(): finished ones
-                k = (r.trial, r.phase, point_key(r.params))
-                out.setdefault(k, (r.phase, r.params, set()))[2].add(r.replicate)
-        return [(phase, point, len(seeds)) for phase, point, seeds in out.values()]
-
-    def _replayed(self, opt: Any, ask: Any, stored: list[tuple[str, Point, int]], trial: int) -> Any:
-        """The ask to run. A resumed campaign replays its asks against ``stored`` (the
-        trials still to replay, consumed here): an ask that one of them ran goes ahead;
-        otherwise (the optimiser's settings or code changed since) the optimiser follows
-        the first of them (``follow``: the surrogate's and trial and error's), so that no
-        finished run is orphaned and the replay keeps to the stored path until it runs out."""
-        if not stored or not hasattr(opt, "follow"):
-            return ask
-        for i, (phase, point, _n) in enumerate(stored):
-            if phase == ask.phase and same_point(point, ask.point):
-                del stored[i]
-                return ask
-        phase, point, n = stored.pop(0)
-        if not self.quiet:
-            self.progress.note(
-                f"  trial {trial}: the {ask.phase} now asks {point_text(ask.point)}, the store ran "
-                f"{phase} at {point_text(point)}: its finished runs are reused (the optimiser changed since)"
-            )
-        return opt.follow(phase, point, n)
-
     def _record_answer(self, opt: Any, best_obj: float) -> None:
         """The search's answer into the store's meta, before any validation run: what
         :meth:`_close` reads, now or in a resumed campaign (``answered``)."""
         declared = opt.declared
         # undeclared: the surrogate's own choice among the runs (its model averages the
         # noise), else the run point with the best replicate-mean objective
-        best_point = declared.point if declared else opt.best_guess() or self._best_observed()
+        best_point = (
+            declared.point
+            if declared
+            else opt.best_guess() or best_observed(self.store.records(), self.doe.targets)
+        )
         self.store.set_meta("declared", declaration_json(declared) if declared else None)
         self.store.set_meta("out_of_reach", getattr(opt, "out_of_reach", None))
         self.store.set_meta("best_point", best_point)
@@ -571,25 +539,6 @@ class Campaign:
                 "nothing to run; a changed doe (budget, targets, settings) searches again"
             )
         return CampaignResult(self.out, 0, st.count(), declared, best_point, math.nan, st.records(), reach)
-
-    def _best_observed(self) -> Point | None:
-        """The point whose replicate-mean objective is lowest (no model), over the search's
-        runs only: validation runs come after the choice, and counting them would move the
-        choice on a rerun and start new simulations for a finished campaign."""
-        by_point: dict[str, list[RunRecord]] = {}
-        for r in self.store.records():
-            if r.phase != "validate":
-                by_point.setdefault(point_key(r.params), []).append(r)
-        best, best_obj = None, math.inf
-        for recs in by_point.values():
-            means = {}
-            for t in self.doe.targets:
-                vals = [r.measures.get(t.measure) for r in recs if r.condition == t.condition and r.ok]
-                means[t.name] = mean_and_se([v for v in vals if v is not None])[0]
-            o = objective(means, self.doe.targets)
-            if o < best_obj:
-                best, best_obj = recs[0].params, o
-        return best
 
     def validate(self, point: Point) -> list[RunRecord]:
         """Run the calibrated point on the validation conditions (not used for fitting)."""

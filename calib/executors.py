@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.jsonable import write_json_whole
+from calib.runner import stop_running_simulations
 
 STOP_FILE = "STOP"  # in a campaign folder: start no more simulations (``calib stop``)
 PROGRESS_FILE = "progress.json"  # in a run folder: its last progress (ProgressFile)
@@ -257,6 +258,10 @@ class LocalExecutor:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             yield from done
 
+    def stop_running(self) -> int:
+        """Stop the LIGGGHTS runs of this process's pool (:func:`stop_running_simulations`)."""
+        return stop_running_simulations()
+
     def shutdown(self) -> None:
         self.pool.shutdown(wait=True)
 
@@ -295,6 +300,15 @@ class DaskExecutor:
         from distributed import as_completed
 
         yield from as_completed(list(futures))
+
+    def stop_running(self) -> int:
+        """Stop the LIGGGHTS runs on every worker (:func:`stop_running_simulations` on
+        each); a worker that fails to answer keeps its runs."""
+        try:
+            answers = self.client.run(stop_running_simulations, on_error="return")
+        except Exception:  # a lost scheduler: nothing more can be stopped from here
+            return 0
+        return sum(n for n in answers.values() if isinstance(n, int))
 
     def shutdown(self) -> None:
         self.client.close()

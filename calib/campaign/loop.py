@@ -35,7 +35,6 @@ from calib.executors import (
 from calib.objectives import objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
-from calib.runner import stop_running_simulations
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
 from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
@@ -264,10 +263,11 @@ class Campaign:
             # with nobody to store their results (their rows stay claimable)
             for f in futures:
                 f.cancel()
-            if isinstance(exc, KeyboardInterrupt) and own:
-                # and the running ones, out of the terminal's reach, would hold the exit for
-                # as long again; stopped, they go on from their checkpoints on resume
-                n = stop_running_simulations()
+            if isinstance(exc, KeyboardInterrupt) and hasattr(ex, "stop_running"):
+                # and the running ones, out of the terminal's reach (or on Dask workers),
+                # would hold the exit for as long again; stopped, they go on from their
+                # checkpoints on resume
+                n = ex.stop_running()
                 if n and not self.quiet:
                     self.progress.note(
                         f"  interrupted: {n} running simulation(s) stopped (their checkpoints are kept); "

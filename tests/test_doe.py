@@ -162,3 +162,32 @@ def test_each_papers_diagnosis_doe_reads_its_recordings(paper, recordings):
     rec = load_recordings(CASES / paper / recordings, doe)
     assert rec.shape == "scalar" and "draught_N" in rec.observables
     assert {c for c, _, _ in rec.table.summary} <= set(doe.conditions)
+
+
+def test_a_value_fixed_for_a_searched_parameter_is_refused_where_it_was_given(write):
+    # the search overrides it in every run: silently, the user would think it was used
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD), fixed={"E": 3e6})
+    assert err.value.key == "E" and "given on the command line" in str(err.value)
+    assert "searches it as parameter 'E'" in str(err.value)
+    text = GOOD.replace("budget: 10", "budget: 10\nset:\n  sand_sand.rolling_friction: 0.3")
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text))
+    assert err.value.key == "set.sand_sand.rolling_friction" and err.value.line == 12
+    text = GOOD + "conditions:\n  low: {mu_r: 0.3}\n"
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text.replace("    sd: 0.5", "    sd: 0.5\n    condition: low")))
+    assert err.value.key == "conditions.low.mu_r" and err.value.line == 13
+    # a diagnosis starts from its calibrated point, searched parameters included
+    assert load_doe(write("doe.yaml", GOOD), fixed={"E": 3e6}, fixed_may_be_searched=True)
+
+
+@pytest.mark.parametrize("name", ["a b", "../../etc", "x\nshell ls", "<b>x</b>", "-x"])
+def test_names_that_label_lines_and_listings_are_plain(write, name):
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD.replace("name: t", f"name: {name!r}")))
+    assert err.value.key == "name" and "letters, digits" in str(err.value)
+    text = GOOD + f"conditions:\n  {name!r}: {{mu_r: 0.3}}\n"
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text))
+    assert err.value.key.startswith("conditions.") and "condition name" in str(err.value)

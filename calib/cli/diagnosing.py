@@ -59,10 +59,13 @@ def diagnose(
 
     try:
         fixed = {**_params_from(params_from), **_overrides(set_)}
-        doe = load_doe(doe_file, case=case, fixed=fixed)
+        # the calibrated point is where the model stands, searched parameters included
+        doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=True)
         if calibrate and doe.parameters:
             res = run_campaign(doe, out / "calibration", quiet=quiet)
-            doe = load_doe(doe_file, case=case, fixed={**fixed, **(res.best_point or {})})
+            doe = load_doe(
+                doe_file, case=case, fixed={**fixed, **(res.best_point or {})}, fixed_may_be_searched=True
+            )
         names = _comma_list(candidates)
         held = _comma_list(held_out)
         result = run_diag(

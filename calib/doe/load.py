@@ -18,7 +18,7 @@ from calib.config import (
     validate,
 )
 from calib.doe.model import Doe
-from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path
+from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path, plain_name
 from calib.errors import ConfigError, did_you_mean
 from calib.resources import find_case
 from calib.space import Parameter, Target
@@ -103,6 +103,7 @@ def load_doe(
     only: list[str] | None = None,
     validate_only: list[str] | None = None,
     validation_replicates: int | None = None,
+    fixed_may_be_searched: bool = False,
 ) -> Doe:
     """Load and validate a doe.yaml, section by section.
 
@@ -111,7 +112,9 @@ def load_doe(
     ``budget`` replaces the budget, ``only`` keeps just these fitting conditions (and
     the targets on them), ``validate_only`` just these validation conditions (a first
     look before the whole validation) and ``validation_replicates`` replaces the seeds
-    per validation condition. What needs the decks (a mesh that does not fit, a parameter
+    per validation condition. A ``fixed`` value for a searched parameter is an error
+    (the search would override it) unless ``fixed_may_be_searched``: a diagnosis's
+    calibrated point, where its model stands before it searches again. What needs the decks (a mesh that does not fit, a parameter
     end that breaks a case) is checked by :func:`calib.simulation.preflight_doe`, which
     a campaign runs before its first simulation.
     """
@@ -127,6 +130,9 @@ def load_doe(
     base = _case_section(raw, v, path, case, fixed)
     params, lines = _parameter_section(raw, path)
     conditions, vconds = _condition_sections(raw, path)
+    _check_not_searched(
+        params, raw, {} if fixed_may_be_searched else dict(fixed or {}), conditions, vconds, path
+    )
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -273,11 +279,14 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
 def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
     """Fitting conditions (default: one named 'default') and validation conditions."""
     craw = _mapping(raw.get("conditions"), path, "conditions")
+    for c in craw:
+        _check_name(c, craw, f"conditions.{c}", path)
     conditions = {c: _overrides(spec, path, f"conditions.{c}") for c, spec in craw.items()} or {"default": {}}
     vraw = raw.get("validation") or {}
     vc = _mapping(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
     vconds = {}
     for cname, cspec in vc.items():
+        _check_name(cname, vc, f"validation.conditions.{cname}", path)
         if cname in conditions:
             raise _err(
                 f"validation condition '{cname}' is also a fitting condition",
@@ -288,6 +297,60 @@ def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
             )
         vconds[cname] = _overrides(cspec, path, f"validation.conditions.{cname}")
     return conditions, vconds
+
+
+def _check_name(name: Any, raw: Any, key: str, path: Path) -> None:
+    """A condition name labels log lines, listings and plots: plain characters only."""
+    why = plain_name(str(name))
+    if why:
+        raise _err(f"condition name {str(name)!r} {why}", raw, key, path, name)
+
+
+def _check_not_searched(
+    params: list[Parameter], raw: Any, cli: dict[str, Any], conditions: dict, vconds: dict, path: Path
+) -> None:
+    """A value fixed for a searched parameter would be overridden by the search in every
+    run, silently: refuse it, naming where it was given (the command line, ``set:`` or a
+    condition) and the parameter's line."""
+    searched = {resolve_name(p.path): p for p in params}
+
+    def hit(names: Any) -> tuple[str, Parameter] | None:
+        for n in names or {}:
+            p = searched.get(resolve_name(str(n)))
+            if p is not None:
+                return str(n), p
+        return None
+
+    def why(name: str, p: Parameter) -> str:
+        return f"{name} is fixed here, but the doe searches it as parameter {p.name!r}: the search would override it"
+
+    if found := hit(cli):
+        n, p = found
+        raise ConfigError(
+            f"{n}={cli[n]!r}, given on the command line (--set or --params-from) for {path}: {why(n, p)}; "
+            f"drop it from the command line, or remove {p.name!r} from the doe's parameters",
+            None,
+            None,
+            n,
+        )
+    if found := hit(raw.get("set")):
+        n, p = found
+        raise _err(f"{why(n, p)}; remove one of the two", raw.get("set"), f"set.{n}", path, n)
+    vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
+    for section, conds, craw in (
+        ("conditions", conditions, raw.get("conditions")),
+        ("validation.conditions", vconds, vraw.get("conditions")),
+    ):
+        for c, spec in conds.items():
+            if found := hit(spec):
+                n, p = found
+                raise _err(
+                    f"{why(n, p)} (a condition may set what the search leaves fixed, not what it searches)",
+                    (craw or {}).get(c),
+                    f"{section}.{c}.{n}",
+                    path,
+                    n,
+                )
 
 
 def _only(only: list[str], conditions: dict, raw_t: Any, raw: Any, path: Path) -> tuple[dict, Any]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,17 @@ from calib.config import (
 )
 from calib.errors import ConfigError, did_you_mean
 from calib.space import MAX_REPLICATES
+
+#: a campaign or condition name: it labels log and status lines, run listings and plots
+NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+
+
+def plain_name(v: Any) -> str | None:
+    """A name of letters, digits and ``_ . + -`` (at most 64, not starting with a sign)."""
+    if isinstance(v, str) and v and not NAME_RE.fullmatch(v):
+        return "must be 1-64 letters, digits or _ . + - (no spaces, slashes or line breaks), e.g. wing-1"
+    return None
+
 
 PARAM_SCHEMA = {
     "bounds": F("list", None, doc="[low, high] for a continuous parameter"),
@@ -55,7 +67,7 @@ def _replicates(v: Any) -> str | None:
 
 
 DOE_SCHEMA: dict[str, F] = {
-    "name": F(str, ""),
+    "name": F(str, "", check=plain_name),
     "description": F(str, ""),
     "case": F(str, required=True, doc="path of the case YAML (relative to this file) or a shipped case"),
     "set": F("any", None, doc="fixed overrides of the case, NAME: value"),

@@ -32,7 +32,7 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
         point = Store(path / STORE_FILE, readonly=True).get_meta("best_point")
         if not isinstance(point, dict):
             raise CalibError(f"{path}: its campaign has not concluded (no best point in its store yet)")
-        return point
+        return _handed_on(point, path)
     path = path / "best.yaml" if path.is_dir() else path
     if not path.is_file():
         raise CalibError(f"{path}: no such best.yaml (run the earlier campaign first)")
@@ -43,6 +43,17 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     params = best.get("parameters", {}) if isinstance(best, dict) else None
     if not isinstance(params, dict):
         raise CalibError(f"{path}: no 'parameters:' mapping; is it a best.yaml written by calib run?")
+    return _handed_on(params, path)
+
+
+def _handed_on(params: dict[str, Any], path: Path) -> dict[str, Any]:
+    """An empty point (a campaign that searched nothing, e.g. a table of fixed runs)
+    hands nothing on: fixing it would silently change nothing."""
+    if not params:
+        raise CalibError(
+            f"{path}: its campaign searched no parameter, so it has none to hand on; give the folder "
+            "(or best.yaml) of the campaign that calibrated them"
+        )
     return params
 
 

@@ -28,8 +28,17 @@ from typing import Any
 
 from calib.beds import bed_made, copy_bed_records
 from calib.campaign import Campaign, check_campaign, is_concluded
+from calib.campaign.checks import case_changes, check_same_campaign
 from calib.checkpoint import resume_share
-from calib.cost import bed_estimate, case_key, reusable_records, run_estimate_min, timed_out, wall_ratios
+from calib.cost import (
+    CostSettings,
+    bed_estimate,
+    case_key,
+    reusable_records,
+    run_estimate_min,
+    timed_out,
+    wall_ratios,
+)
 from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CampaignStopped
@@ -89,6 +98,8 @@ class CampaignPlan:
     # the deck minutes (unscaled) those checkpoints hold, taken off what is left
     resumable: tuple[float, ...] = ()
     resumed_min: float = 0.0
+    # how the doe's case differs from the one the store last ran (campaign.checks.case_changes)
+    case_changes: tuple[str, ...] = ()
 
     @property
     def budget_left(self) -> int:
@@ -134,7 +145,13 @@ class CampaignPlan:
         if self.validation_left and validation_min:
             rounds = self.validation_runs / len(validation_min)  # seeds of each condition
             total += self.validation_left / self.validation_runs * rounds * sum(validation_min)
-        return max(0.0, total) * (self.scale or 1.0)
+        return max(0.0, total) * self.applied_scale
+
+    @property
+    def applied_scale(self) -> float:
+        """The factor the deck estimates are scaled by: what the stored runs took against
+        theirs, or, before any, the ratio a walltime assumes (:class:`calib.cost.CostSettings`)."""
+        return self.scale if self.scale is not None else CostSettings().unmeasured_ratio
 
     @property
     def runs_left(self) -> int:
@@ -160,15 +177,27 @@ def _run_cost(doe: Doe, condition: str, points: list[dict[str, Any]]) -> RunCost
     )
 
 
-def _read_store(db: Path, doe: Doe) -> tuple[list[RunRecord], dict[str, Any] | None, bool]:
-    """The finished rows and the declared point of store ``db``, and whether it
-    concluded with ``doe`` (:func:`calib.campaign.is_concluded`), read from a scratch copy
+@dataclass(frozen=True)
+class _StoreRead:
+    records: list[RunRecord]  # the finished rows
+    declared: dict[str, Any] | None  # the declared point
+    concluded: bool  # it finished with this doe and engine
+    case_changes: tuple[str, ...]  # how the doe's case differs from the one it last ran
+
+
+def _read_store(db: Path, doe: Doe) -> _StoreRead:
+    """What the plan needs of store ``db`` (:class:`_StoreRead`), read from a scratch copy
     (brought up to date there if the store is older than this calib): the real one is
-    only read."""
+    only read. Raises CalibError, as ``calib run`` would, when it is another campaign's."""
     with tempfile.TemporaryDirectory(prefix="calib-plan-") as tmp:
         copy_store(db, Path(tmp) / STORE_FILE)
         st = Store(Path(tmp) / STORE_FILE)
-        return st.records(), (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe)
+        check_same_campaign(st.get_meta("doe"), doe, db.parent)
+        recs = st.records()
+        changes = case_changes(st.get_meta("case"), doe.case.data) if recs else []
+        return _StoreRead(
+            recs, (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe), tuple(changes)
+        )
 
 
 def _resumable(doe: Doe, out: Path, upcoming: tuple[NextRun, ...]) -> tuple[tuple[float, ...], float]:
@@ -284,8 +313,10 @@ def campaign_plan(
     declared, concluded = None, False
     db = Path(out) / STORE_FILE if out is not None else None
     upcoming: tuple[NextRun, ...] = ()
+    changes: tuple[str, ...] = ()
     if db is not None and db.is_file():
-        recs, declared, concluded = _read_store(db, doe)
+        read = _read_store(db, doe)
+        recs, declared, concluded, changes = read.records, read.declared, read.concluded, read.case_changes
         upcoming = tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
     # a stored declaration is worked out again on resume (the doe may have changed since):
     # it stands only where the replay asks nothing more before the validation
@@ -371,6 +402,7 @@ def campaign_plan(
         at_next=at_next,
         resumable=shares,
         resumed_min=resumed_min,
+        case_changes=changes,
     )
 
 
@@ -399,8 +431,15 @@ def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, flo
 
 def format_plan(p: CampaignPlan, jobs: int) -> str:
     """The plan as the lines ``calib run --dry-run`` prints."""
-    scale = p.scale or 1.0
+    scale = p.applied_scale
     lines = [f"plan of {p.name} ({p.source}): no error found before LIGGGHTS; nothing was run"]
+    if p.case_changes:
+        lines.append(
+            "  warning: the case differs from the one the store last ran ("
+            + "; ".join(p.case_changes)
+            + "): runs made with the old one are not reused; a forgotten --params-from or --set? "
+            "(calib status shows the last command)"
+        )
     runs = f"  simulations: up to {p.budget} in the budget ({p.design_runs} of them the design"
     runs += ", then the search and its verification seeds)" if p.searches else ")"
     if p.validation_runs:
@@ -430,8 +469,9 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         )
     else:
         lines.append(
-            "  times are deck estimates (steps x particles at an idle core's rate); the reduced "
-            "flows' runs here took 1.4-3.1 times them (docs/benchmarks.md)"
+            f"  no completed run to scale by yet: times are deck estimates (steps x particles at an "
+            f"idle core's rate) x {scale:g}, what a walltime assumes; the reduced flows' runs here "
+            "took 1.4-3.1 times them (docs/benchmarks.md)"
         )
     if p.search_left:
         lines += [

@@ -81,6 +81,7 @@ class CampaignStatus:
         None  # "request" (calib stop), "walltime" (--walltime) or "unrun" (validation runs without a result)
     )
     doe_file: str | None = None  # the doe.yaml it last ran from, as the store records it
+    command: str | None = None  # the calib run command it last ran with, as the store records it
 
     @property
     def waiting(self) -> int:
@@ -127,13 +128,15 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
 def _latest(recs: list[RunRecord], targets: list[dict[str, Any]] | None) -> tuple[LatestRun, ...]:
     """The last :data:`LATEST_RUNS` completed runs (by start time; rows from before start
     times were kept come first) with their targets' measures, or the headline measures
-    where the store lists no targets."""
+    where the store lists no target on their condition."""
     done = [r for r in recs if r.ok]
     done.sort(key=lambda r: (r.started is not None, r.started or 0.0))
     out = []
     for r in done[-LATEST_RUNS:]:
         mine = [t for t in targets or [] if t["condition"] == r.condition]
-        names = [t["measure"] for t in mine] if targets else list(HEADLINE_MEASURES)
+        # a condition no stored target is on (validation, in stores of before 2026-12-22):
+        # its headline measures rather than nothing
+        names = [t["measure"] for t in mine] if mine else list(HEADLINE_MEASURES)
         want = {t["measure"]: (t["mean"], t["sd"]) for t in mine}
         values = [
             (m, float(r.measures[m]), want.get(m))
@@ -182,6 +185,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         stopped=st.state() is CampaignState.STOPPED,
         stopped_by=st.get_meta("stopped_by"),
         doe_file=(st.get_meta("doe") or {}).get("source"),
+        command=st.get_meta("command"),
     )
 
 
@@ -254,8 +258,14 @@ def format_status(s: CampaignStatus) -> str:
     elif s.best_point:
         lines.append(f"  best point (not declared): {point_text(s.best_point)}")
     if not s.finished and not any(j.alive for j in live):
-        doe = s.doe_file if s.doe_file and Path(s.doe_file).is_file() else "<its doe.yaml>"
-        lines.append(
-            f"  to go on: calib run {doe} --out {s.folder} (with --dry-run first: what is left, and its cost)"
-        )
+        if s.command:
+            # the same flags (--params-from, --set, ...): a forgotten one changes every run
+            lines.append(
+                f"  to go on: {s.command} (its last command; with --dry-run first: what is left, and its cost)"
+            )
+        else:
+            doe = s.doe_file if s.doe_file and Path(s.doe_file).is_file() else "<its doe.yaml>"
+            lines.append(
+                f"  to go on: calib run {doe} --out {s.folder} (with --dry-run first: what is left, and its cost)"
+            )
     return "\n".join(lines)

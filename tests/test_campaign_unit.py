@@ -785,3 +785,35 @@ def test_a_campaign_stopped_in_its_validation_resumes_there_without_replaying_it
     monkeypatch.setattr(more, "_optimiser", lambda: replayed.append(1) or own())
     more.run()
     assert replayed
+
+
+def test_a_campaign_keeps_out_of_another_campaigns_folder_and_says_a_changed_case(tmp_path, monkeypatch):
+    import dataclasses
+    import io
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.config import apply_overrides
+    from calib.doe import load_doe
+    from calib.errors import CalibError
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    first = Campaign(
+        doe, tmp_path, quiet=True, executor=_PileModel(), command="calib run smoke/doe_aor --set x=1"
+    )
+    first.run()
+    assert first.store.get_meta("command") == "calib run smoke/doe_aor --set x=1"
+    other = dataclasses.replace(doe, name="kure2021")
+    with pytest.raises(CalibError, match="holds the store of campaign 'smoke-aor-mu_r'"):
+        Campaign(other, tmp_path, quiet=True, executor=_PileModel()).run()
+    # the same campaign with another friction (a forgotten --set): said before it runs
+    changed = dataclasses.replace(doe, case=apply_overrides(doe.case, {"sand_sand.friction": 0.45}))
+    again = Campaign(changed, tmp_path, executor=_PileModel())
+    again.progress.stream = io.StringIO()
+    again.run()
+    assert (
+        "the case differs from the one this store last ran (sand_sand.friction"
+        in again.progress.stream.getvalue()
+    )

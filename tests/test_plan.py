@@ -6,8 +6,8 @@ import pytest
 from typer.testing import CliRunner
 
 from calib.cli import app
+from calib.cost import CostSettings, run_estimate_min
 from calib.cost import case_key as _key
-from calib.cost import run_estimate_min
 from calib.doe import load_doe
 from calib.plan import campaign_plan, format_plan
 from calib.resources import cases_dir
@@ -33,11 +33,14 @@ def test_a_fresh_plan_counts_the_budget_and_prices_the_box_from_its_decks():
     assert 0 < c.low_min <= c.high_min
     assert c.low_min == pytest.approx(run_estimate_min(doe, "fast_lift", c.low_point))
     lo, hi = p.left_min
-    assert lo == pytest.approx(p.design_left_min + 12 * c.low_min)
-    assert hi == pytest.approx(p.design_left_min + 12 * c.high_min)
+    # before any measured run, priced as a walltime prices them: the estimates x 2.5
+    assert p.applied_scale == CostSettings().unmeasured_ratio == 2.5
+    assert lo == pytest.approx(2.5 * (p.design_left_min + 12 * c.low_min))
+    assert hi == pytest.approx(2.5 * (p.design_left_min + 12 * c.high_min))
     text = format_plan(p, jobs=2)
     assert "up to 16 in the budget (4 of them the design" in text
-    assert "times are deck estimates" in text and "nothing was run" in text
+    assert "times are deck estimates (steps x particles at an idle core's rate) x 2.5" in text
+    assert "nothing was run" in text
 
 
 def test_stored_runs_count_only_where_their_key_still_matches_and_scale_the_estimate(tmp_path):
@@ -175,5 +178,25 @@ def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp
     p = campaign_plan(doe, tmp_path, jobs=1)
     saved = 0.6 * run_estimate_min(doe, first.condition, first.point, first.replicate)
     assert p.resumable == (0.6,) and p.resumed_min == pytest.approx(saved)
-    assert p.left_min[0] == pytest.approx(whole.left_min[0] - saved)
+    assert p.left_min[0] == pytest.approx(whole.left_min[0] - saved * p.applied_scale)
     assert "1 of them go on from a checkpoint of a killed attempt (at 60 %)" in format_plan(p, jobs=1)
+
+
+def test_a_folder_of_another_campaign_is_refused_and_a_changed_case_is_said(tmp_path):
+    from calib.errors import CalibError
+    from calib.plan import _design_runs
+
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("doe", {"name": "kure2021", "source": "/x/cases/kure2021/doe.yaml"})
+    with pytest.raises(CalibError, match="holds the store of campaign 'kure2021'.*a folder of its own"):
+        campaign_plan(doe, tmp_path)
+    # its own store, whose runs were made with another friction (a forgotten --set)
+    st.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+    old = dict(doe.case.data, sand_sand={**doe.case.data["sand_sand"], "friction": 0.45})
+    st.set_meta("case", old)
+    pt, c, seed = _design_runs(doe)[0]
+    _store_run(st, doe, "old-key", pt, "design", seed, 60.0)
+    p = campaign_plan(doe, tmp_path)
+    assert p.case_changes == (f"sand_sand.friction 0.45 -> {doe.case.data['sand_sand']['friction']:.4g}",)
+    assert "warning: the case differs from the one the store last ran" in format_plan(p, jobs=1)

@@ -168,3 +168,21 @@ def test_a_superseded_claim_is_neither_left_nor_running(tmp_path):
     )
     # asked again, a superseded row is claimed like any unfinished one
     assert st.claim("old", trial=7, phase="search", condition="test11", replicate=1, params={}, run_dir="r")
+
+
+def test_a_run_on_a_condition_no_stored_target_is_on_shows_its_headline_measures(tmp_path):
+    # a validation run in a store that lists the fitting targets only (before 2026-12-22)
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("targets", [{"measure": "draught_N", "condition": "wing0", "mean": 57.3, "sd": 2.9}])
+    st.claim("v", trial=-1, phase="validate", condition="wing3", replicate=1001, params={}, run_dir="v")
+    st.start("v", "elsewhere:1")
+    st.finish("v", "completed", {"draught_N": 57.5}, "", 1200.0, 1190.0)
+    text = format_status(campaign_status(tmp_path))
+    assert "done: wing3 s1001 (validate) (20 min): draught_N 57.5" in text
+
+
+def test_to_go_on_repeats_the_last_command_with_its_flags(tmp_path):
+    _campaign(tmp_path, live=False)
+    cmd = "calib run doe_sandbin.yaml --out out/x --params-from results/aor --until 18:00"
+    Store(tmp_path / "campaign.sqlite").set_meta("command", cmd)
+    assert f"to go on: {cmd} (its last command" in format_status(campaign_status(tmp_path))

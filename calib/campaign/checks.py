@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+from pathlib import Path
+from typing import Any
 
 from calib.doe import Doe
-from calib.errors import ConfigError
+from calib.errors import CalibError, ConfigError
 from calib.optimisers import SurrogateSettings
 from calib.simulation import preflight_doe
 from calib.store import CampaignState, Store, run_key
@@ -75,3 +77,43 @@ def check_campaign(doe: Doe) -> None:
             ) from None
     if not doe.preflighted:
         preflight_doe(doe)
+
+
+def check_same_campaign(stored_doe: dict[str, Any] | None, doe: Doe, folder: Path) -> None:
+    """A folder holds one campaign: a store another doe (by name) ran would get this
+    one's runs mixed into its rows and its records overwritten. ``stored_doe``: the
+    store's ``doe`` meta (None for a new store, or one older than that record)."""
+    old = (stored_doe or {}).get("name")
+    if old and old != doe.name:
+        raise CalibError(
+            f"{folder} holds the store of campaign {old!r} (run from {stored_doe.get('source')}); "
+            f"{doe.source} is campaign {doe.name!r}: give it a folder of its own (--out), "
+            f"or remove {folder} to start there anew"
+        )
+
+
+def _flat(d: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(d, dict):
+        return {prefix[:-1]: d}
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{prefix}{k}."))
+    return out
+
+
+def _v(x: Any) -> str:
+    return f"{x:.4g}" if isinstance(x, float) else str(x)
+
+
+def case_changes(stored_case: dict[str, Any] | None, case: dict[str, Any], limit: int = 6) -> list[str]:
+    """What differs between the case a store's runs were made with (its ``case`` meta)
+    and this doe's, key by key (``sand_sand.friction 0.629 -> 0.7``; at most ``limit``
+    and a count of the rest). Empty when they agree or nothing is stored."""
+    if not stored_case:
+        return []
+    old, new = _flat(stored_case), _flat(case)
+    diff = [k for k in sorted(old.keys() | new.keys()) if old.get(k) != new.get(k)]
+    text = [f"{k} {_v(old.get(k, '(unset)'))} -> {_v(new.get(k, '(unset)'))}" for k in diff[:limit]]
+    if len(diff) > limit:
+        text.append(f"and {len(diff) - limit} more")
+    return text

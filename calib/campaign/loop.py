@@ -14,7 +14,14 @@ from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
-from calib.campaign.checks import check_campaign, doe_digest, is_answered, is_concluded
+from calib.campaign.checks import (
+    case_changes,
+    check_campaign,
+    check_same_campaign,
+    doe_digest,
+    is_answered,
+    is_concluded,
+)
 from calib.campaign.copy import copy_campaign, restore_from_mirror
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
@@ -58,6 +65,7 @@ class Campaign:
         walltime_until: float | None = None,
         mirror: Path | None = None,
         retry_timeouts: bool = False,
+        command: str | None = None,
     ):
         """``walltime_s``: start no run whose estimate would end after that many seconds,
         counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts);
@@ -65,7 +73,8 @@ class Campaign:
         ``mirror``: a folder that gets a copy of the store and the beds' records after
         every finished run (:func:`calib.campaign.copy.copy_campaign`); a folder without
         a store first takes the mirror's. ``retry_timeouts``: runs that failed on their
-        timeout run again (:meth:`calib.store.Store.retry_timeouts`)."""
+        timeout run again (:meth:`calib.store.Store.retry_timeouts`). ``command``: the
+        command line that runs it, kept in the store for ``calib status``'s "to go on"."""
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -74,6 +83,7 @@ class Campaign:
         self.restored = self.mirror is not None and restore_from_mirror(self.out, self.mirror)
         self.store = Store(self.out / STORE_FILE)
         self.retry_timeouts = retry_timeouts
+        self.command = command
         self.jobs = jobs or doe.jobs
         self.started = 0
         self.reused = 0
@@ -317,9 +327,21 @@ class Campaign:
             n = self.store.retry_timeouts()
             if not self.quiet:
                 self.progress.note(f"{n} run(s) that failed on their timeout will run again")
+        check_same_campaign(self.store.get_meta("doe"), doe, self.out)
+        changed = case_changes(self.store.get_meta("case"), doe.case.data)
+        if changed and self.store.finished_count() and not self.quiet:
+            # a forgotten --params-from or --set: hours of runs made anew, silently
+            self.progress.note(
+                f"campaign {doe.name}: the case differs from the one this store last ran ("
+                + "; ".join(changed)
+                + "): runs made with the old one are not reused; if that is not meant, give the "
+                "command its earlier --params-from or --set (calib status shows the last command)"
+            )
         # what this doe is (its file and name count for no answer's digest, so they may
         # have changed since the answer): a report and `calib status` read them
         self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+        if self.command:
+            self.store.set_meta("command", self.command)
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         self.store.set_meta("case", doe.case.data)
         # what the runs are held against, for `calib status` to show beside the latest runs
@@ -327,7 +349,7 @@ class Campaign:
             "targets",
             [
                 {"measure": t.measure, "condition": t.condition, "mean": t.mean, "sd": t.sd}
-                for t in doe.targets
+                for t in (*doe.targets, *doe.validation_targets)
             ],
         )
         if is_concluded(self.store, doe):

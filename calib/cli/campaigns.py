@@ -74,6 +74,8 @@ def run(
     Example: calib run smoke/doe_aor --out out/aor --jobs 2 (add --dry-run to see its cost first)
     """
 
+    import shlex
+    import sys
     import time
 
     from calib.campaign import run_campaign
@@ -94,7 +96,16 @@ def run(
             typer.echo(
                 f"--until {until}: that is {(t0 - deadline) / 60:.0f} min ago; no simulation starts", err=True
             )
-        fixed = {**_params_from(params_from), **_overrides(set_)}
+        handed = _params_from(params_from)
+        if handed:  # said, since a wrong folder here changes every run
+            typer.echo(
+                f"fixed from {params_from}: "
+                + ", ".join(
+                    f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in handed.items()
+                ),
+                err=True,
+            )
+        fixed = {**handed, **_overrides(set_)}
         only = _comma_list(conditions)
         vonly = _comma_list(validate)
         doe = load_doe(
@@ -131,6 +142,7 @@ def run(
                 walltime_until=deadline,
                 mirror=mirror,
                 retry_timeouts=retry_timeouts,
+                command=shlex.join(["calib", *sys.argv[1:]]),
             )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)

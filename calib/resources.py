@@ -38,3 +38,23 @@ def find_case(name: str | Path) -> Path:
         if cand.is_file():
             return cand
     return p  # let the loader report 'file not found' with the name the user gave
+
+
+def find_stored_doe(source: str | Path, here: Path | None = None) -> Path | None:
+    """The doe.yaml a store names (its ``doe`` meta ``source``), found again where the
+    store was copied or published: a store from another checkout or machine names a path
+    that may be gone, or stale (a deleted worktree's). Under a ``cases/`` folder, the same
+    relative path in the current checkout (``here``, default the working folder), then
+    the stored path, then the shipped cases; elsewhere, the stored path. None if none is
+    a file."""
+    p = Path(source)
+    if not str(source):
+        return None
+    parts = p.parts
+    if "cases" in parts:
+        rel = Path(*parts[len(parts) - parts[::-1].index("cases") :])
+        for cand in ((here or Path.cwd()) / "cases" / rel, p, cases_dir() / rel):
+            if cand.is_file():
+                return cand
+        return None
+    return p if p.is_file() else None

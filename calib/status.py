@@ -22,6 +22,7 @@ from calib.checkpoint import resume_share
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
 from calib.optimisers import out_of_reach_text
+from calib.resources import find_stored_doe
 from calib.space import point_text
 from calib.store import STORE_FILE, CampaignState, RunRecord, RunState, Store
 
@@ -264,7 +265,7 @@ def format_status(s: CampaignStatus) -> str:
                 f"  to go on: {s.command} (its last command; with --dry-run first: what is left, and its cost)"
             )
         else:
-            doe = s.doe_file if s.doe_file and Path(s.doe_file).is_file() else "<its doe.yaml>"
+            doe = (find_stored_doe(s.doe_file) if s.doe_file else None) or "<its doe.yaml>"
             lines.append(
                 f"  to go on: calib run {doe} --out {s.folder} (with --dry-run first: what is left, and its cost)"
             )

@@ -94,3 +94,24 @@ def test_every_command_has_quiet_and_verbose():
     for cmd in ("render", "simulate", "contact", "run", "report", "paper", "diagnose"):
         out = runner.invoke(app, [cmd, "--help"], env={"COLUMNS": "200"}).output
         assert "--quiet" in out and "--verbose" in out, cmd
+
+
+def test_a_published_store_finds_its_doe_in_this_checkout(tmp_path):
+    # a store names the doe of the checkout (or deleted worktree) it ran in
+    from calib.resources import cases_dir, find_stored_doe
+
+    here = tmp_path / "checkout"
+    (here / "cases" / "kure2021").mkdir(parents=True)
+    (here / "cases" / "kure2021" / "doe.yaml").write_text("name: x\n")
+    gone = "/tmp/flowGone/cases/kure2021/doe.yaml"
+    assert find_stored_doe(gone, here) == here / "cases" / "kure2021" / "doe.yaml"
+    assert find_stored_doe(gone, tmp_path) == cases_dir() / "kure2021" / "doe.yaml"  # the shipped one
+    assert find_stored_doe("/tmp/flowGone/mine/doe.yaml", here) is None
+    assert find_stored_doe("", here) is None
+    store = tmp_path / "pub"
+    store.mkdir()
+    from calib.store import Store
+
+    Store(store / "campaign.sqlite").set_meta("doe", {"name": "x", "source": "/gone/my/doe.yaml"})
+    res = CliRunner().invoke(app, ["report", str(store)])
+    assert res.exit_code == 2 and "give it with --doe" in res.output and "Traceback" not in res.output

@@ -208,14 +208,22 @@ def report(
     """
     from calib.doe import load_doe
     from calib.report import write_report
+    from calib.resources import find_stored_doe
     from calib.store import STORE_FILE, Store
 
     db = campaign / STORE_FILE
     if not db.is_file():
         _fail(CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml' first)"))
     try:
-        source = doe_file or Path(Store(db).get_meta("doe", {}).get("source", ""))
-        doe = load_doe(source)
+        if doe_file is None:
+            stored = (Store(db).get_meta("doe") or {}).get("source", "")
+            doe_file = find_stored_doe(stored)
+            if doe_file is None:
+                raise CalibError(
+                    f"{db}: the doe.yaml its campaign ran ({stored or 'not recorded'}) is not here; "
+                    "give it with --doe cases/.../doe.yaml"
+                )
+        doe = load_doe(doe_file)
     except CalibError as exc:
         _fail(exc)
     page = write_report(doe, campaign)

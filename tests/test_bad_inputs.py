@@ -69,6 +69,8 @@ def test_bad_input(entry, tmp_path, fake_liggghts, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for name in entry.get("touch", []):
         (tmp_path / name).write_text("")
+    for name, text in (entry.get("files") or {}).items():
+        (tmp_path / name).write_text(text)
     case_file = _write_case(tmp_path, entry)
     if "replace_case" in entry:
         case_file = Path(entry["replace_case"].replace("{tmp}", str(tmp_path)))

@@ -210,8 +210,8 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     try:
         with np.errstate(over="ignore"):  # meshio's binary-size probe overflows on ASCII
             raw = meshio.read(path, file_format="stl")
-    except Exception as exc:  # meshio raises many types on garbage
-        raise GeometryError(f"{path}: cannot read as STL ({exc}); {export}") from exc
+    except (Exception, SystemExit) as exc:  # meshio raises many types on garbage, and exits on some
+        raise GeometryError(f"{path}: cannot read as STL ({exc or type(exc).__name__}); {export}") from None
     tri = raw.cells_dict.get("triangle") if raw.cells else None
     if tri is None or len(tri) == 0:
         raise GeometryError(f"{path}: STL contains no triangles (empty solid); {export}")

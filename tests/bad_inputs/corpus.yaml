@@ -532,6 +532,19 @@
   message:
   - nope.stl
   - tool.file
+- id: stl-file-truncated
+  # meshio exits the interpreter on some broken ASCII STLs (SystemExit, not an exception)
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    tool.kind: stl
+    tool.file: broken.stl
+  files:
+    broken.stl: "solid tool\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0\n"
+  exit: 2
+  message:
+  - broken.stl
+  - cannot read as STL
 - id: window-reversed
   command: simulate
   case: smoke/sandbin

@@ -211,7 +211,8 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
         with np.errstate(over="ignore"):  # meshio's binary-size probe overflows on ASCII
             raw = meshio.read(path, file_format="stl")
     except (Exception, SystemExit) as exc:  # meshio raises many types on garbage, and exits on some
-        raise GeometryError(f"{path}: cannot read as STL ({exc or type(exc).__name__}); {export}") from None
+        why = "a facet or its header is malformed" if isinstance(exc, SystemExit) else str(exc)
+        raise GeometryError(f"{path}: cannot read as STL ({why}); {export}") from None
     tri = raw.cells_dict.get("triangle") if raw.cells else None
     if tri is None or len(tri) == 0:
         raise GeometryError(f"{path}: STL contains no triangles (empty solid); {export}")

@@ -540,7 +540,7 @@
     tool.kind: stl
     tool.file: broken.stl
   files:
-    broken.stl: "solid tool\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0\n"
+    broken.stl: "solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 1 0 0\n endloop\n endfacet\nendsolid\n"
   exit: 2
   message:
   - broken.stl

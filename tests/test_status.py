@@ -100,6 +100,9 @@ def test_the_cli_reads_several_folders_and_names_a_missing_store(tmp_path):
     res = CliRunner().invoke(app, ["status", str(tmp_path / "nothing")])
     assert res.exit_code == 2
     assert "no campaign store here" in res.output and "Traceback" not in res.output
+    # a bad folder among good ones: the good ones are still shown
+    res = CliRunner().invoke(app, ["status", str(tmp_path / "nothing"), str(tmp_path / "a")])
+    assert res.exit_code == 2 and "no campaign store here" in res.output and "campaign demo" in res.output
 
 
 def test_params_from_takes_a_best_yaml_or_a_campaign_folder(tmp_path):

@@ -23,7 +23,9 @@ def run(
         ..., help="campaign description (doe.yaml), or a shipped one (smoke/doe_aor)"
     ),
     out: Path = typer.Option(
-        None, "--out", help="campaign folder (default: ./<doe name>.campaign in the current folder)"
+        None,
+        "--out",
+        help="campaign folder (default: ./<doe file name>.campaign in the current folder, e.g. ./doe_aor.campaign)",
     ),
     jobs: int = typer.Option(0, "--jobs", help="simulations at once (default: the doe's jobs)"),
     case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
@@ -269,10 +271,15 @@ def status(
     """
     from calib.status import campaign_status, format_status
 
-    try:
-        typer.echo("\n".join(format_status(campaign_status(c)) for c in campaigns))
-    except CalibError as exc:
-        _fail(exc)
+    bad = []
+    for c in campaigns:  # one folder without a store does not hide the others
+        try:
+            typer.echo(format_status(campaign_status(c)))
+        except CalibError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            bad.append(c)
+    if bad:
+        raise typer.Exit(2)
 
 
 @app.command()

@@ -191,3 +191,11 @@ def test_names_that_label_lines_and_listings_are_plain(write, name):
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", text))
     assert err.value.key.startswith("conditions.") and "condition name" in str(err.value)
+
+
+def test_an_end_of_a_parameters_bounds_the_case_refuses_is_named_at_the_bounds(write):
+    # rolling resistance 60 for 0.6: a typo, caught at its line, not at a run in the box
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD.replace("[0.02, 0.6]", "[0.02, 60]")))
+    assert err.value.key == "parameters.mu_r.bounds" and err.value.line == 4
+    assert "mu_r = 60.0 at an end of its range" in str(err.value) and "must be at most 5" in str(err.value)

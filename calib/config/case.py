@@ -18,6 +18,7 @@ from calib.config.schema import (
     F,
     at_least,
     between,
+    coefficient,
     fraction,
     nonneg,
     plain_name,
@@ -67,7 +68,7 @@ def _interaction(friction: float, rolling: Any) -> dict[str, F]:
             float,
             None,
             required=True,
-            check=nonneg,
+            check=coefficient,
             doc="Coulomb (static) friction coefficient",
             key_default=friction,
         ),
@@ -76,7 +77,7 @@ def _interaction(friction: float, rolling: Any) -> dict[str, F]:
             "float_or_off",
             None,
             required=True,
-            check=nonneg,
+            check=coefficient,
             doc="epsd2 coefficient, or off",
             key_default=rolling,
         ),
@@ -89,10 +90,12 @@ def _floor_interaction() -> dict[str, F]:
     Every value left unset takes sand_wall's; setting any gives the floor an atom type of
     its own (type 4), which the settled bed carries too."""
     return {
-        "friction": F(float, None, check=nonneg, doc="Coulomb friction on the floor (unset: sand_wall's)"),
+        "friction": F(
+            float, None, check=coefficient, doc="Coulomb friction on the floor (unset: sand_wall's)"
+        ),
         "restitution": F(float, None, check=fraction, doc="unset: sand_wall's"),
         "rolling_friction": F(
-            "float_or_off", None, check=nonneg, doc="epsd2 coefficient, or off (unset: sand_wall's)"
+            "float_or_off", None, check=coefficient, doc="epsd2 coefficient, or off (unset: sand_wall's)"
         ),
         "cohesion_J_m3": F("float_or_off", None, check=nonneg, doc="unset: sand_wall's"),
     }

@@ -87,6 +87,20 @@ def travel_window(v: Any) -> str | None:
     return None if ok and v[0] < v[1] else "expected [x0, x1] with x0 < x1 (metres of travel)"
 
 
+#: the largest friction and rolling-resistance coefficients a case may state: far past any
+#: sand's (the papers': 0.1-1.5), so that a typo (60 for 0.6) is caught, not simulated
+MAX_FRICTION = 5.0
+
+
+def coefficient(v: Any) -> str | None:
+    """A friction or rolling-resistance coefficient: 0 to :data:`MAX_FRICTION` (or off)."""
+    if v is None or v == OFF or (isinstance(v, (int, float)) and 0 <= v <= MAX_FRICTION):
+        return None
+    if isinstance(v, (int, float)) and v < 0:
+        return "must be >= 0"
+    return f"must be at most {MAX_FRICTION:g} (sands lie within 0.1-1.5; is it a typo?)"
+
+
 def fraction(v: Any) -> str | None:
     return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
 

@@ -133,6 +133,7 @@ def load_doe(
     _check_not_searched(
         params, raw, {} if fixed_may_be_searched else dict(fixed or {}), conditions, vconds, path
     )
+    _check_parameter_ends(params, base, raw, path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -228,6 +229,25 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
             f"with the doe's set: and {given} from the command line: {exc.message}", raw_set, "set", path
         )
     return _err(exc.message, raw_set, "set", path)
+
+
+def _check_parameter_ends(params: list[Parameter], base: Case, raw: Any, path: Path) -> None:
+    """Each end of a parameter's bounds (each level) must be a value the case accepts:
+    said at the parameter's bounds, rather than later at a run in the box's middle."""
+    praw = raw.get("parameters") or {}
+    for p in params:
+        for v in p.levels if p.discrete else p.bounds:
+            try:
+                apply_overrides(base, {p.path: v})
+            except ConfigError as exc:
+                where = "levels" if p.discrete else "bounds"
+                raise _err(
+                    f"{p.name} = {v!r} at an end of its range: {exc.message}",
+                    praw.get(p.name),
+                    f"parameters.{p.name}.{where}",
+                    path,
+                    where,
+                ) from None
 
 
 def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, int | None]]:

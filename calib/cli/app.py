@@ -52,6 +52,8 @@ def _overrides(pairs: list[str]) -> dict:
         if "=" not in p:
             raise CalibError(f"--set expects NAME=VALUE, got '{p}' (e.g. --set mu_r=0.2)")
         k, v = p.split("=", 1)
+        if not k.strip():
+            raise CalibError(f"--set '{p}': no NAME before '=' (e.g. --set mu_r=0.2)")
         out[k.strip()] = parse_value(v)
     return out
 

@@ -464,12 +464,20 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
         for i, part in enumerate(parts):
             if not isinstance(schema, dict) or part not in schema:
                 raise ConfigError(
-                    "unknown parameter" + did_you_mean(path, parameter_names()), None, None, name
+                    f"unknown parameter {name!r}" + did_you_mean(path, parameter_names()), None, None, name
                 )
             f = schema[part]
             if i < len(parts) - 1:
                 node = node[part]
                 schema = f.kind
+            elif isinstance(f.kind, dict) and not isinstance(value, dict):
+                keys = list(f.kind)  # in the schema's order: the first is the main one
+                raise ConfigError(
+                    f"{name} is a section ({', '.join(keys)}): set one of its keys, e.g. {path}.{keys[0]}=...",
+                    None,
+                    None,
+                    name,
+                )
             else:
                 node[part] = value
     new = case_from_dict(data, case.source)

@@ -690,6 +690,26 @@
   args:
   - --set
   - mu_x=0.2
+- id: set-no-name
+  command: simulate
+  case: smoke/aor
+  case_set: {}
+  exit: 2
+  message: no NAME before '='
+  args:
+  - --set
+  - =1
+- id: set-a-whole-section
+  command: simulate
+  case: smoke/aor
+  case_set: {}
+  exit: 2
+  message:
+  - sand_sand is a section
+  - sand_sand.friction
+  args:
+  - --set
+  - sand_sand=3
 - id: set-bad-value
   command: simulate
   case: smoke/aor

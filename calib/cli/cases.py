@@ -29,12 +29,13 @@ def render(
 
     Example: calib render smoke/plough --out decks/plough
     """
-    from calib.simulation import render_case, render_summary
+    from calib.simulation import preflight, render_case, render_summary
 
     try:
         c = load_case(find_case(case))
         if set_:
             c = apply_overrides(c, _overrides(set_))
+        preflight(c)  # what calib simulate would refuse before LIGGGHTS (a short timeout...)
         paths = render_case(c, out)
         summary = render_summary(c)
     except CalibError as exc:

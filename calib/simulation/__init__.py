@@ -132,7 +132,7 @@ def preflight(case: Case) -> None:
                 f"run.timeout_s is {float(limit):.0f} s, but the {label} deck ({deck.meta['steps']} steps "
                 f"of {deck.meta['particles']} particles) is estimated at {est:.0f} s on {case['run']['np']} core(s), and "
                 f"measured runs take up to twice that: LIGGGHTS may be killed before it ends. Set "
-                f"run.timeout_s to auto ({TIMEOUT_FACTOR:g}x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f}",
+                f"run.timeout_s to auto ({TIMEOUT_FACTOR:g}x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f} s",
                 case.source,
                 None,
                 "run.timeout_s",

@@ -710,6 +710,16 @@
   args:
   - --set
   - sand_sand=3
+- id: render-timeout-too-short
+  # render is the check before anything runs: it refuses what simulate would
+  command: render
+  case: smoke/sandbin
+  case_set:
+    run.timeout_s: 10
+  exit: 2
+  message:
+  - run.timeout_s
+  - " s"
 - id: set-bad-value
   command: simulate
   case: smoke/aor

@@ -244,9 +244,13 @@ def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], out: Path | Non
 
 class _NotStarted:
     """An executor that starts nothing: each job answers as if a stop request came first,
-    so its row stays claimed and the campaign stops."""
+    so its row stays claimed and the campaign stops. ``keys``: the runs submitted, in order."""
+
+    def __init__(self) -> None:
+        self.keys: list[str] = []
 
     def submit(self, fn: Any, *args: Any, **kwargs: Any) -> Future:
+        self.keys.append(args[1])  # execute_claimed(store_path, key, job)
         f: Future = Future()
         f.set_result({"status": NOT_STARTED})
         return f
@@ -285,17 +289,20 @@ def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool
             if retry_timeouts:
                 copied.retry_timeouts()
         copy_bed_records(Path(out) / "beds", scratch / "beds")
+        starts = _NotStarted()
         camp = Campaign(
-            dataclasses.replace(doe, preflighted=True), scratch, jobs=jobs, quiet=True, executor=_NotStarted()
+            dataclasses.replace(doe, preflighted=True), scratch, jobs=jobs, quiet=True, executor=starts
         )
         try:
             camp.run()
         except CampaignStopped:
             pass
+        # the runs this replay would start; rows an older invocation claimed and left
+        # (of keys no longer asked) are not among them
+        rows = {r.key: r for r in camp.store.records(finished_only=False)}
         return [
             NextRun(r.phase, r.condition, r.replicate, dict(r.params), r.key in running)
-            for r in camp.store.records(finished_only=False)
-            if r.status == RunState.PENDING
+            for r in (rows[k] for k in dict.fromkeys(starts.keys) if k in rows)
         ]
 
 
@@ -498,8 +505,10 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         lines.append(f"  and {len(p.next) - NEXT_SHOWN} more in the same batch")
     if p.resumable:
         at = ", ".join(f"{100 * s:.0f} %" for s in p.resumable)
+        # a live campaign's running pass writes checkpoints too: its share is as done
+        whose = "a killed attempt" if not any(r.running for r in p.next) else "a killed or running attempt"
         lines.append(
-            f"  {len(p.resumable)} of them go on from a checkpoint of a killed attempt (at {at}): "
+            f"  {len(p.resumable)} of them go on from a checkpoint of {whose} (at {at}): "
             f"about {p.resumed_min * scale:.0f} min less, taken off below"
         )
     if not p.runs_left:

@@ -200,3 +200,14 @@ def test_a_folder_of_another_campaign_is_refused_and_a_changed_case_is_said(tmp_
     p = campaign_plan(doe, tmp_path)
     assert p.case_changes == (f"sand_sand.friction 0.45 -> {doe.case.data['sand_sand']['friction']:.4g}",)
     assert "warning: the case differs from the one the store last ran" in format_plan(p, jobs=1)
+
+
+def test_the_next_runs_leave_out_rows_an_older_invocation_claimed_for_keys_no_longer_asked(tmp_path):
+    doe = _smoke()
+    st = Store(tmp_path / "campaign.sqlite")
+    st.claim(
+        "an-old-case", trial=0, phase="design", condition="fast_lift", replicate=1, params={}, run_dir="r"
+    )
+    nxt = campaign_plan(doe, tmp_path, jobs=1).next
+    assert nxt and all(r.phase == "design" for r in nxt)
+    assert len(nxt) == 4  # the design's own runs, not the old row as well

@@ -262,7 +262,8 @@ def format_status(s: CampaignStatus) -> str:
         if s.command:
             # the same flags (--params-from, --set, ...): a forgotten one changes every run
             lines.append(
-                f"  to go on: {s.command} (its last command; with --dry-run first: what is left, and its cost)"
+                f"  to go on: {s.command} (its last command, less any --walltime or --until; "
+                "with --dry-run first: what is left, and its cost)"
             )
         else:
             doe = (find_stored_doe(s.doe_file) if s.doe_file else None) or "<its doe.yaml>"

@@ -806,8 +806,15 @@ def test_a_campaign_keeps_out_of_another_campaigns_folder_and_says_a_changed_cas
     first.run()
     assert first.store.get_meta("command") == "calib run smoke/doe_aor --set x=1"
     other = dataclasses.replace(doe, name="kure2021")
+    concluded = first.store.get_meta("concluded")
     with pytest.raises(CalibError, match="holds the store of campaign 'smoke-aor-mu_r'"):
-        Campaign(other, tmp_path, quiet=True, executor=_PileModel()).run()
+        Campaign(other, tmp_path, quiet=True, executor=_PileModel(), retry_timeouts=True).run()
+    assert first.store.get_meta("concluded") == concluded  # refused before anything was written
+    # a store named before names were plain is the campaign its renamed doe resumes
+    first.store.set_meta("doe", {"name": "smoke aor mu_r", "source": str(doe.source)})
+    Campaign(
+        dataclasses.replace(doe, name="smoke-aor-mu_r"), tmp_path, quiet=True, executor=_PileModel()
+    ).run()
     # the same campaign with another friction (a forgotten --set): said before it runs
     changed = dataclasses.replace(doe, case=apply_overrides(doe.case, {"sand_sand.friction": 0.45}))
     again = Campaign(changed, tmp_path, executor=_PileModel())
@@ -817,3 +824,25 @@ def test_a_campaign_keeps_out_of_another_campaigns_folder_and_says_a_changed_cas
         "the case differs from the one this store last ran (sand_sand.friction"
         in again.progress.stream.getvalue()
     )
+
+
+def test_derived_campaigns_share_a_cache_folder_and_labels_are_no_case_change(tmp_path, monkeypatch):
+    import dataclasses
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.campaign.checks import case_changes
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    # a diagnosis's tables: derived campaigns of other names, runs cached by key in one folder
+    for name in ("diagnosis-baseline", "diagnosis-signatures"):
+        d = dataclasses.replace(doe, name=name)
+        Campaign(d, tmp_path, quiet=True, executor=_PileModel(), shared_folder=True).run()
+    # a label or a default spelt out decides no run, so it is no change
+    data = doe.case.data
+    assert case_changes({**data, "description": "edited"}, data) == []
+    stated = {k: v for k, v in data.items() if k != "run"}  # as a calib before that section had stored it
+    assert case_changes(stated, data) == []

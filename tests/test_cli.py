@@ -115,3 +115,11 @@ def test_a_published_store_finds_its_doe_in_this_checkout(tmp_path):
     Store(store / "campaign.sqlite").set_meta("doe", {"name": "x", "source": "/gone/my/doe.yaml"})
     res = CliRunner().invoke(app, ["report", str(store)])
     assert res.exit_code == 2 and "give it with --doe" in res.output and "Traceback" not in res.output
+
+
+def test_the_stored_resume_command_drops_this_sessions_deadline_and_keeps_its_folder(tmp_path, monkeypatch):
+    from calib.cli.campaigns import _resume_command
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["run", "doe.yaml", "--out", "out/x", "--until", "14:55", "--params-from", "a b", "--walltime=2h"]
+    assert _resume_command(argv) == f"cd {tmp_path} && calib run doe.yaml --out out/x --params-from 'a b'"

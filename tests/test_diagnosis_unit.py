@@ -298,3 +298,21 @@ def test_scenarios_that_differ_after_the_simulation_share_their_truth_runs(tmp_p
     assert len(calls) == 2 * runs and calls.count(0.8) == runs  # none and the offset: one set
     none, off = (pd.read_csv(paths[s]) for s in ("none", "sensor_offset"))
     assert (off.Fx_N - none.Fx_N).median() == pytest.approx(12.0)  # the same runs, the same noise
+
+
+def test_a_diagnosis_runs_its_tables_in_one_cache_folder(tmp_path, monkeypatch):
+    # its baseline and signature tables are derived campaigns of other names in one folder
+    from tests_support import completed
+
+    import calib.campaign.checks as campaign_mod
+    import calib.executors as executors_mod
+    from calib.diagnosis.sims import Simulator
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    monkeypatch.setattr(executors_mod, "execute_run", lambda *a: completed(1.0))
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    sim = Simulator(doe, tmp_path, replicates=1, jobs=1, say=lambda *_: None)
+    assert sim.table("baseline", [{"mu_r": 0.2}], ["fast_lift"])
+    assert sim.table("signatures", [{"mu_r": 0.3}], ["fast_lift"])

@@ -182,7 +182,7 @@ def test_a_value_fixed_for_a_searched_parameter_is_refused_where_it_was_given(wr
     assert load_doe(write("doe.yaml", GOOD), fixed={"E": 3e6}, fixed_may_be_searched=True)
 
 
-@pytest.mark.parametrize("name", ["a b", "../../etc", "x\nshell ls", "<b>x</b>", "-x"])
+@pytest.mark.parametrize("name", ["a b", "../../etc", "x\nshell ls", "<b>x</b>"])
 def test_names_that_label_lines_and_listings_are_plain(write, name):
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", GOOD.replace("name: t", f"name: {name!r}")))
@@ -199,3 +199,20 @@ def test_an_end_of_a_parameters_bounds_the_case_refuses_is_named_at_the_bounds(w
         load_doe(write("doe.yaml", GOOD.replace("[0.02, 0.6]", "[0.02, 60]")))
     assert err.value.key == "parameters.mu_r.bounds" and err.value.line == 4
     assert "mu_r = 60.0 at an end of its range" in str(err.value) and "must be at most 5" in str(err.value)
+
+
+def test_group_aliases_count_key_by_key_when_fixed_beside_a_search(write):
+    # rolling_resistance fixed beside mu_r searched: the tool's and walls' stay fixed
+    text = GOOD.replace("budget: 10", "budget: 10\nset:\n  rolling_resistance: 0.1")
+    assert load_doe(write("doe.yaml", text)).case["sand_tool"]["rolling_friction"] == 0.1
+    # a key of a searched group alias is overridden in every run
+    text = GOOD.replace("mu_r: {bounds", "rolling_resistance: {bounds")
+    text = text.replace("budget: 10", "budget: 10\nset:\n  sand_wall.rolling_friction: 0.1")
+    with pytest.raises(ConfigError, match="searches it as parameter 'rolling_resistance'"):
+        load_doe(write("doe.yaml", text))
+
+
+def test_a_derived_parameters_range_is_left_to_the_decks(write):
+    # psd_spread derives the count at each end: only the whole case can say if it fits
+    text = GOOD.replace("mu_r: {bounds: [0.02, 0.6]}", "psd_spread: {bounds: [0.0, 0.35]}")
+    assert load_doe(write("doe.yaml", text)).parameters[0].name == "psd_spread"

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from pathlib import Path
 from typing import Any
 
+from calib.config import Case
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
 from calib.optimisers import SurrogateSettings
 from calib.simulation import preflight_doe
-from calib.store import CampaignState, Store, run_key
+from calib.store import CampaignState, Store, run_key, stated_case
 
 
 def doe_digest(doe: Doe) -> str:
@@ -84,12 +86,18 @@ def check_same_campaign(stored_doe: dict[str, Any] | None, doe: Doe, folder: Pat
     one's runs mixed into its rows and its records overwritten. ``stored_doe``: the
     store's ``doe`` meta (None for a new store, or one older than that record)."""
     old = (stored_doe or {}).get("name")
-    if old and old != doe.name:
+    if old and _plain(old) != _plain(doe.name):
         raise CalibError(
             f"{folder} holds the store of campaign {old!r} (run from {stored_doe.get('source')}); "
-            f"{doe.source} is campaign {doe.name!r}: give it a folder of its own (--out), "
-            f"or remove {folder} to start there anew"
+            f"{doe.source} is campaign {doe.name!r}: give it a folder of its own (--out), or remove "
+            f"{folder} to start there anew; if it is that campaign renamed, give its doe name: {_plain(old)}"
         )
+
+
+def _plain(name: str) -> str:
+    """A name as names must now be spelt: a store named before that rule ('my sand')
+    is the campaign its renamed doe ('my-sand') resumes."""
+    return re.sub(r"[^A-Za-z0-9_.\-]", "-", name)
 
 
 def _flat(d: Any, prefix: str = "") -> dict[str, Any]:
@@ -111,9 +119,12 @@ def case_changes(stored_case: dict[str, Any] | None, case: dict[str, Any], limit
     and a count of the rest). Empty when they agree or nothing is stored."""
     if not stored_case:
         return []
-    old, new = _flat(stored_case), _flat(case)
+    # compared as a run key sees them (no labels, no defaults a newer calib added), shown
+    # as the cases spell them
+    old, new = _flat(stated_case(Case(stored_case))), _flat(stated_case(Case(case)))
     diff = [k for k in sorted(old.keys() | new.keys()) if old.get(k) != new.get(k)]
-    text = [f"{k} {_v(old.get(k, '(unset)'))} -> {_v(new.get(k, '(unset)'))}" for k in diff[:limit]]
+    old_all, new_all = _flat(stored_case), _flat(case)
+    text = [f"{k} {_v(old_all.get(k, '(unset)'))} -> {_v(new_all.get(k, '(unset)'))}" for k in diff[:limit]]
     if len(diff) > limit:
         text.append(f"and {len(diff) - limit} more")
     return text

@@ -66,6 +66,7 @@ class Campaign:
         mirror: Path | None = None,
         retry_timeouts: bool = False,
         command: str | None = None,
+        shared_folder: bool = False,
     ):
         """``walltime_s``: start no run whose estimate would end after that many seconds,
         counted from ``walltime_from`` (epoch s; default: when :meth:`run` starts);
@@ -74,7 +75,9 @@ class Campaign:
         every finished run (:func:`calib.campaign.copy.copy_campaign`); a folder without
         a store first takes the mirror's. ``retry_timeouts``: runs that failed on their
         timeout run again (:meth:`calib.store.Store.retry_timeouts`). ``command``: the
-        command line that runs it, kept in the store for ``calib status``'s "to go on"."""
+        command line that runs it, kept in the store for ``calib status``'s "to go on".
+        ``shared_folder``: the folder's store serves several derived campaigns (a
+        diagnosis's cache of runs by key), so another name in it is no mistake."""
         self.doe = doe
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -84,6 +87,7 @@ class Campaign:
         self.store = Store(self.out / STORE_FILE)
         self.retry_timeouts = retry_timeouts
         self.command = command
+        self.shared_folder = shared_folder
         self.jobs = jobs or doe.jobs
         self.started = 0
         self.reused = 0
@@ -323,13 +327,14 @@ class Campaign:
                 f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
                 f"{self.store.finished_count()} finished runs)"
             )
+        if not self.shared_folder:  # before anything is written to another campaign's store
+            check_same_campaign(self.store.get_meta("doe"), doe, self.out)
         if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
             n = self.store.retry_timeouts()
             if not self.quiet:
                 self.progress.note(f"{n} run(s) that failed on their timeout will run again")
-        check_same_campaign(self.store.get_meta("doe"), doe, self.out)
         changed = case_changes(self.store.get_meta("case"), doe.case.data)
-        if changed and self.store.finished_count() and not self.quiet:
+        if changed and self.store.finished_count() and not self.quiet and not self.shared_folder:
             # a forgotten --params-from or --set: hours of runs made anew, silently
             self.progress.note(
                 f"campaign {doe.name}: the case differs from the one this store last ran ("

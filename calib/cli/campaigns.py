@@ -76,7 +76,6 @@ def run(
     Example: calib run smoke/doe_aor --out out/aor --jobs 2 (add --dry-run to see its cost first)
     """
 
-    import shlex
     import sys
     import time
 
@@ -144,7 +143,7 @@ def run(
                 walltime_until=deadline,
                 mirror=mirror,
                 retry_timeouts=retry_timeouts,
-                command=shlex.join(["calib", *sys.argv[1:]]),
+                command=_resume_command(sys.argv[1:]),
             )
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
@@ -168,6 +167,26 @@ def run(
             err=True,
         )
         raise typer.Exit(1)
+
+
+def _resume_command(argv: list[str]) -> str:
+    """The command that goes on with this campaign, for ``calib status``: run from this
+    folder (its paths may be relative), without this session's --walltime or --until (a
+    clock time of today would start nothing tomorrow)."""
+    import shlex
+
+    kept, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+            continue
+        if a in ("--walltime", "--until"):
+            skip = True
+            continue
+        if a.startswith(("--walltime=", "--until=")):
+            continue
+        kept.append(a)
+    return f"cd {shlex.quote(str(Path.cwd()))} && " + shlex.join(["calib", *kept])
 
 
 def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) -> None:

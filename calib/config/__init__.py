@@ -26,10 +26,12 @@ from calib.config.case import (
     case_from_dict,
     case_paths,
     expand,
+    keys_of,
     load_case,
     parameter_names,
     parse_value,
     resolve_name,
+    value_problem,
 )
 from calib.config.checks import (
     BED_PACKING,
@@ -75,6 +77,7 @@ __all__ = [
     "estimated_bed_height_m",
     "case_paths",
     "expand",
+    "keys_of",
     "fraction",
     "largest_radius_m",
     "load_case",
@@ -88,4 +91,5 @@ __all__ = [
     "resolve_name",
     "travel_window",
     "validate",
+    "value_problem",
 ]

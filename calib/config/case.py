@@ -12,6 +12,7 @@ from typing import Any
 from calib.config.checks import check_consistency, mean_particle_volume_m3
 from calib.config.located import load_yaml
 from calib.config.schema import (
+    KIND_NAMES,
     MAX_PARTICLES,
     MAX_REPLICATE,
     OFF,
@@ -24,6 +25,7 @@ from calib.config.schema import (
     plain_name,
     positive,
     travel_window,
+    type_ok,
     validate,
 )
 from calib.errors import ConfigError, did_you_mean
@@ -400,6 +402,38 @@ def parameter_names() -> list[str]:
     """Every name a parameter or override may use: aliases, group aliases, section.key
     (and deeper keys such as tool.mouldboard.top_lift_deg)."""
     return sorted(ALIASES) + sorted(GROUP_ALIASES) + sorted(DERIVED) + case_paths()
+
+
+def keys_of(name: str) -> set[str]:
+    """The case keys a parameter or override name stands for: a group alias's several,
+    a derived name's the key it is read back from (the keys it derives follow from the
+    case it is applied to)."""
+    if name in DERIVED:
+        return {DERIVED[name][0]}
+    return {ALIASES.get(k, k) for k in expand({name: None})}
+
+
+def value_problem(name: str, value: Any) -> str | None:
+    """What is wrong with ``value`` for case key (or alias) ``name`` on its own, by the
+    key's type and check; None if nothing (or a derived name, whose keys follow from the
+    case). Checks of the case as a whole (geometry, counts) are not made here."""
+    if name in DERIVED:
+        return None
+    for path in expand({name: None}):
+        node: Any = CASE_SCHEMA
+        parts = ALIASES.get(path, path).split(".")
+        for part in parts[:-1]:
+            node = node[part].kind
+        f = node[parts[-1]]
+        if isinstance(f.kind, dict):
+            return None
+        ok, v = type_ok(f.kind, value)
+        if not ok:
+            return f"{value!r} is not {KIND_NAMES[f.kind]}"
+        why = f.check(v) if f.check else None
+        if why:
+            return f"{value!r} {why}"
+    return None
 
 
 def resolve_name(name: str) -> str:

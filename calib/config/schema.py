@@ -105,7 +105,7 @@ def fraction(v: Any) -> str | None:
     return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
 
 
-def _type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
+def type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
     # .inf and .nan are YAML floats, but no physical input: reject them as numbers
     is_num = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
     if kind is float:
@@ -133,7 +133,7 @@ def _type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
     raise TypeError(kind)
 
 
-_KIND_NAMES = {
+KIND_NAMES = {
     float: "a finite number",
     int: "an integer",
     str: "a string",
@@ -185,9 +185,9 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
         if isinstance(f.kind, dict):
             out[key] = validate(v, f.kind, file, path + ".")
             continue
-        ok, v = _type_ok(f.kind, v)
+        ok, v = type_ok(f.kind, v)
         if not ok:
-            raise ConfigError(f"expected {_KIND_NAMES[f.kind]}, got {data[key]!r}", file, line, path)
+            raise ConfigError(f"expected {KIND_NAMES[f.kind]}, got {data[key]!r}", file, line, path)
         if f.choices is not None and v not in f.choices:
             raise ConfigError(f"{v!r} is not one of {', '.join(map(str, f.choices))}", file, line, path)
         if f.check is not None:

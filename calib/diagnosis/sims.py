@@ -146,7 +146,8 @@ class Simulator:
             design={"kind": "table", "table": points},
             optimiser={"kind": "none", "replicates": self.replicates, "verify_replicates": 0},
         )
-        camp = Campaign(d, self.dir, jobs=self.jobs, quiet=True)
+        # one cache folder holds every table's runs, whichever derived campaign made them
+        camp = Campaign(d, self.dir, jobs=self.jobs, quiet=True, shared_folder=True)
         camp.run()
         self.started += camp.started
         want = {point_key(p) for p in points}

@@ -12,13 +12,16 @@ from calib.config import (
     MEASURES_BY_TEST,
     Case,
     apply_overrides,
+    keys_of,
     load_case,
     load_yaml,
+    plain_name,
     resolve_name,
     validate,
+    value_problem,
 )
 from calib.doe.model import Doe
-from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path, plain_name
+from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path
 from calib.errors import ConfigError, did_you_mean
 from calib.resources import find_case
 from calib.space import Parameter, Target
@@ -133,7 +136,7 @@ def load_doe(
     _check_not_searched(
         params, raw, {} if fixed_may_be_searched else dict(fixed or {}), conditions, vconds, path
     )
-    _check_parameter_ends(params, base, raw, path)
+    _check_parameter_ends(params, raw, path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -231,23 +234,24 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
     return _err(exc.message, raw_set, "set", path)
 
 
-def _check_parameter_ends(params: list[Parameter], base: Case, raw: Any, path: Path) -> None:
-    """Each end of a parameter's bounds (each level) must be a value the case accepts:
-    said at the parameter's bounds, rather than later at a run in the box's middle."""
+def _check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None:
+    """Each end of a parameter's bounds (each level) must be a value its case key takes
+    (type and range, :func:`calib.config.value_problem`): said at the parameter's bounds,
+    rather than at a run in the box's middle. What depends on the case as a whole (a
+    derived count, the geometry) is checked with the decks (``preflight_doe``)."""
     praw = raw.get("parameters") or {}
     for p in params:
+        where = "levels" if p.discrete else "bounds"
         for v in p.levels if p.discrete else p.bounds:
-            try:
-                apply_overrides(base, {p.path: v})
-            except ConfigError as exc:
-                where = "levels" if p.discrete else "bounds"
+            why = value_problem(p.name, v)
+            if why:
                 raise _err(
-                    f"{p.name} = {v!r} at an end of its range: {exc.message}",
+                    f"{p.name} = {v!r} at an end of its range: {why}",
                     praw.get(p.name),
                     f"parameters.{p.name}.{where}",
                     path,
                     where,
-                ) from None
+                )
 
 
 def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, int | None]]:
@@ -332,13 +336,15 @@ def _check_not_searched(
     """A value fixed for a searched parameter would be overridden by the search in every
     run, silently: refuse it, naming where it was given (the command line, ``set:`` or a
     condition) and the parameter's line."""
-    searched = {resolve_name(p.path): p for p in params}
+    # a fixed name is overridden when every case key it sets is a searched one's (a
+    # group alias fixed beside one of its keys searched still fixes the others)
+    searched = {k: p for p in params for k in keys_of(p.name)}
 
     def hit(names: Any) -> tuple[str, Parameter] | None:
         for n in names or {}:
-            p = searched.get(resolve_name(str(n)))
-            if p is not None:
-                return str(n), p
+            keys = keys_of(str(n))
+            if keys and keys <= searched.keys():
+                return str(n), searched[next(iter(sorted(keys)))]
         return None
 
     def why(name: str, p: Parameter) -> str:

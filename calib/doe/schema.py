@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Any
 
@@ -12,23 +11,13 @@ from calib.config import (
     case_paths,
     nonneg,
     parameter_names,
+    plain_name,
     positive,
     resolve_name,
     travel_window,
 )
 from calib.errors import ConfigError, did_you_mean
 from calib.space import MAX_REPLICATES
-
-#: a campaign or condition name: it labels log and status lines, run listings and plots
-NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
-
-
-def plain_name(v: Any) -> str | None:
-    """A name of letters, digits and ``_ . + -`` (at most 64, not starting with a sign)."""
-    if isinstance(v, str) and v and not NAME_RE.fullmatch(v):
-        return "must be 1-64 letters, digits or _ . + - (no spaces, slashes or line breaks), e.g. wing-1"
-    return None
-
 
 PARAM_SCHEMA = {
     "bounds": F("list", None, doc="[low, high] for a continuous parameter"),

@@ -80,6 +80,15 @@ def _in_band(mean: float, sd: float | None, n: int, lo: float, hi: float, confid
     return OPEN
 
 
+def _within_pct(mean: float, sd: float | None, n: int, ref: float, tol_pct: float, confidence: float) -> str:
+    """:func:`_in_band` on ``ref`` ± ``tol_pct`` %."""
+    return _in_band(mean, sd, n, ref * (1 - tol_pct / 100), ref * (1 + tol_pct / 100), confidence)
+
+
+def _tally(verdicts: list[str]) -> str:
+    return f"{verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, {verdicts.count(OPEN)} undecided"
+
+
 def _interval(mean: float, sd: float | None, n: int, confidence: float, fmt: str, unit: str) -> str:
     if sd is None or n < 2:
         return f"{mean:{fmt}}{unit} (n = {n}: no interval)"
@@ -182,20 +191,19 @@ def katinas2025_goals(
             k: 100 * (e["sim_draught_N"] - e["exp_draught_N"]) / e["exp_draught_N"] for k, e in run.items()
         }
         verdicts = [
-            _in_band(
+            _within_pct(
                 e["sim_draught_N"],
                 e.get("sim_draught_sd_N"),
                 e.get("sim_n", 1),
-                e["exp_draught_N"] * (1 - tol / 100),
-                e["exp_draught_N"] * (1 + tol / 100),
+                e["exp_draught_N"],
+                tol,
                 s.band_confidence,
             )
             for e in run.values()
         ]
         worst = max(errs, key=lambda k: abs(errs[k]))
         value = (
-            f"{len(run)} of {n_elements} run: {verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, "
-            f"{verdicts.count(OPEN)} undecided (one seed, or an interval across the band); "
+            f"{len(run)} of {n_elements} run: {_tally(verdicts)} (one seed, or an interval across the band); "
             f"worst {worst} {errs[worst]:+.1f} % (n = {run[worst].get('sim_n', 1)})"
         )
         out.append(Goal(goal, value, _every(verdicts, n_elements)))
@@ -231,7 +239,7 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
             Goal(
                 goal,
                 value,
-                _in_band(sim, sd, n, m11 * (1 - tol / 100), m11 * (1 + tol / 100), s.band_confidence),
+                _within_pct(sim, sd, n, m11, tol, s.band_confidence),
             )
         ]
     out.append(
@@ -259,20 +267,20 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
         out.append(Goal(goal, f"0 of {len(measured)} tests at a chosen point", OPEN))
     else:
         verdicts = [
-            _in_band(
+            _within_pct(
                 x["sim_furrow_mm2"],
                 x.get("sim_furrow_sd_mm2"),
                 x.get("sim_furrow_n", 1),
-                x["measured_furrow_mm2"] * (1 - tol / 100),
-                x["measured_furrow_mm2"] * (1 + tol / 100),
+                x["measured_furrow_mm2"],
+                tol,
                 s.band_confidence,
             )
             for x in got.values()
         ]
         worst = max(got, key=lambda t: got[t]["sim_furrow_error_pct"])
         value = (
-            f"{len(got)} of {len(measured)} tests: {verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, "
-            f"{verdicts.count(OPEN)} undecided; worst test {worst} {got[worst]['sim_furrow_error_pct']:.1f} %"
+            f"{len(got)} of {len(measured)} tests: {_tally(verdicts)}; "
+            f"worst test {worst} {got[worst]['sim_furrow_error_pct']:.1f} %"
         )
         out.append(Goal(goal, value, _every(verdicts, len(measured))))
     return out

@@ -322,41 +322,7 @@ class Campaign:
             from calib.runner import liggghts_executable
 
             liggghts_executable()
-        if self.restored and not self.quiet:
-            self.progress.note(
-                f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
-                f"{self.store.finished_count()} finished runs)"
-            )
-        if not self.shared_folder:  # before anything is written to another campaign's store
-            check_same_campaign(self.store.get_meta("doe"), doe, self.out)
-        if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
-            n = self.store.retry_timeouts()
-            if not self.quiet:
-                self.progress.note(f"{n} run(s) that failed on their timeout will run again")
-        changed = case_changes(self.store.get_meta("case"), doe.case.data)
-        if changed and self.store.finished_count() and not self.quiet and not self.shared_folder:
-            # a forgotten --params-from or --set: hours of runs made anew, silently
-            self.progress.note(
-                f"campaign {doe.name}: the case differs from the one this store last ran ("
-                + "; ".join(changed)
-                + "): runs made with the old one are not reused; if that is not meant, give the "
-                "command its earlier --params-from or --set (calib status shows the last command)"
-            )
-        # what this doe is (its file and name count for no answer's digest, so they may
-        # have changed since the answer): a report and `calib status` read them
-        self.store.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
-        if self.command:
-            self.store.set_meta("command", self.command)
-        # the resolved case, so that a report rebuilt from the store alone can say what ran
-        self.store.set_meta("case", doe.case.data)
-        # what the runs are held against, for `calib status` to show beside the latest runs
-        self.store.set_meta(
-            "targets",
-            [
-                {"measure": t.measure, "condition": t.condition, "mean": t.mean, "sd": t.sd}
-                for t in (*doe.targets, *doe.validation_targets)
-            ],
-        )
+        self._open_store()
         if is_concluded(self.store, doe):
             return self._finished_already()
         clear_stop(self.out)  # `calib run` asks to run: a request left by a crashed run is void
@@ -378,6 +344,45 @@ class Campaign:
                 opt.ask(0)  # let the model state its best guess for the record
             self._record_answer(opt, best_obj)
             return self._close()
+
+    def _open_store(self) -> None:
+        """Take the folder's store for this doe: refuse another campaign's, run timeouts
+        again if asked, say what changed in the case since its runs, and record what this
+        campaign is (its doe, command, case and targets) for reports and ``calib status``."""
+        doe, st = self.doe, self.store
+        if self.restored:
+            self._note(
+                f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
+                f"{st.finished_count()} finished runs)"
+            )
+        if not self.shared_folder:  # before anything is written to another campaign's store
+            check_same_campaign(st.get_meta("doe"), doe, self.out)
+        if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
+            self._note(f"{st.retry_timeouts()} run(s) that failed on their timeout will run again")
+        changed = case_changes(st.get_meta("case"), doe.case.data)
+        if changed and st.finished_count() and not self.shared_folder:
+            # a forgotten --params-from or --set: hours of runs made anew, silently
+            self._note(
+                f"campaign {doe.name}: the case differs from the one this store last ran ("
+                + "; ".join(changed)
+                + "): runs made with the old one are not reused; if that is not meant, give the "
+                "command its earlier --params-from or --set (calib status shows the last command)"
+            )
+        # what this doe is (its file and name count for no answer's digest, so they may
+        # have changed since the answer): a report and `calib status` read them
+        st.set_meta("doe", {"name": doe.name, "source": str(doe.source)})
+        if self.command:
+            st.set_meta("command", self.command)
+        # the resolved case, so that a report rebuilt from the store alone can say what ran
+        st.set_meta("case", doe.case.data)
+        # what the runs are held against, for `calib status` to show beside the latest runs
+        st.set_meta(
+            "targets",
+            [
+                {"measure": t.measure, "condition": t.condition, "mean": t.mean, "sd": t.sd}
+                for t in (*doe.targets, *doe.validation_targets)
+            ],
+        )
 
     @contextmanager
     def _running(self) -> Iterator[None]:

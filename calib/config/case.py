@@ -12,7 +12,6 @@ from typing import Any
 from calib.config.checks import check_consistency, mean_particle_volume_m3
 from calib.config.located import load_yaml
 from calib.config.schema import (
-    KIND_NAMES,
     MAX_PARTICLES,
     MAX_REPLICATE,
     OFF,
@@ -20,12 +19,12 @@ from calib.config.schema import (
     at_least,
     between,
     coefficient,
+    field_problem,
     fraction,
     nonneg,
     plain_name,
     positive,
     travel_window,
-    type_ok,
     validate,
 )
 from calib.errors import ConfigError, did_you_mean
@@ -427,12 +426,9 @@ def value_problem(name: str, value: Any) -> str | None:
         f = node[parts[-1]]
         if isinstance(f.kind, dict):
             return None
-        ok, v = type_ok(f.kind, value)
-        if not ok:
-            return f"{value!r} is not {KIND_NAMES[f.kind]}"
-        why = f.check(v) if f.check else None
-        if why:
-            return f"{value!r} {why}"
+        problem, _ = field_problem(f, value)
+        if problem:
+            return problem
     return None
 
 

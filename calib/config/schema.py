@@ -185,17 +185,23 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
         if isinstance(f.kind, dict):
             out[key] = validate(v, f.kind, file, path + ".")
             continue
-        ok, v = type_ok(f.kind, v)
-        if not ok:
-            raise ConfigError(f"expected {KIND_NAMES[f.kind]}, got {data[key]!r}", file, line, path)
-        if f.choices is not None and v not in f.choices:
-            raise ConfigError(f"{v!r} is not one of {', '.join(map(str, f.choices))}", file, line, path)
-        if f.check is not None:
-            problem = f.check(v)
-            if problem:
-                raise ConfigError(f"{v!r} {problem}", file, line, path)
+        problem, v = field_problem(f, v)
+        if problem:
+            raise ConfigError(problem, file, line, path)
         out[key] = v
     return out
+
+
+def field_problem(f: F, v: Any) -> tuple[str | None, Any]:
+    """What is wrong with value ``v`` for field ``f`` (a leaf: its type, choices and
+    check), or None; and ``v`` as the field holds it ('off' for a switched-off model...)."""
+    ok, conv = type_ok(f.kind, v)
+    if not ok:
+        return f"expected {KIND_NAMES[f.kind]}, got {v!r}", v
+    if f.choices is not None and conv not in f.choices:
+        return f"{conv!r} is not one of {', '.join(map(str, f.choices))}", conv
+    problem = f.check(conv) if f.check is not None else None
+    return (f"{conv!r} {problem}" if problem else None), conv
 
 
 # --------------------------------------------------------------------- case schema

@@ -117,9 +117,10 @@ def load_doe(
     look before the whole validation) and ``validation_replicates`` replaces the seeds
     per validation condition. A ``fixed`` value for a searched parameter is an error
     (the search would override it) unless ``fixed_may_be_searched``: a diagnosis's
-    calibrated point, where its model stands before it searches again. What needs the decks (a mesh that does not fit, a parameter
-    end that breaks a case) is checked by :func:`calib.simulation.preflight_doe`, which
-    a campaign runs before its first simulation.
+    calibrated point, where its model stands before it searches again. What needs the
+    decks (a mesh that does not fit, a parameter end that breaks a case) is checked by
+    :func:`calib.simulation.preflight_doe`, which a campaign runs before its first
+    simulation.
     """
     path = Path(find_case(path)).resolve()  # a file, or a shipped doe such as smoke/doe_aor
     raw = load_yaml(path)

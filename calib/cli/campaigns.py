@@ -83,6 +83,7 @@ def run(
     from calib.doe import load_doe
     from calib.executors import make_executor
     from calib.report import write_report
+    from calib.space import point_text
 
     t0 = time.time()  # a walltime counts from here: loading the doe and starting Dask take time too
     try:
@@ -99,13 +100,7 @@ def run(
             )
         handed = _params_from(params_from)
         if handed:  # said, since a wrong folder here changes every run
-            typer.echo(
-                f"fixed from {params_from}: "
-                + ", ".join(
-                    f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in handed.items()
-                ),
-                err=True,
-            )
+            typer.echo(f"fixed from {params_from}: {point_text(handed)}", err=True)
         fixed = {**handed, **_overrides(set_)}
         only = _comma_list(conditions)
         vonly = _comma_list(validate)

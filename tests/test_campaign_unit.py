@@ -440,7 +440,7 @@ def test_supersede_keeps_every_key_of_the_batch_and_stored_trials_count_seeds(tm
         st.claim(
             key, trial=trial, phase="search", condition="c1", replicate=1, params={"k": key}, run_dir="r"
         )
-    camp._supersede({(7, "search"): {"B"}, (8, "search"): {"A2"}})
+    camp.batches.supersede({(7, "search"): {"B"}, (8, "search"): {"A2"}})
     assert st.get("A2").status == RunState.PENDING and st.get("C").status == RunState.SUPERSEDED
     for key, cond in (("v1", "c1"), ("v2", "c2")):
         st.claim(
@@ -717,7 +717,7 @@ def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypat
     monkeypatch.setattr(executors_mod, "execute_run", run)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
     camp = Campaign(doe, tmp_path, jobs=1, quiet=True)
-    own, calls = camp._claim, []
+    own, calls = camp.batches.claim, []
 
     def claim(*a):
         calls.append(1)
@@ -725,7 +725,7 @@ def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypat
             raise RuntimeError("the store is locked")
         return own(*a)
 
-    monkeypatch.setattr(camp, "_claim", claim)
+    monkeypatch.setattr(camp.batches, "claim", claim)
     specs = [RunSpec({"mu_r": 0.2}, "fast_lift", seed, "design", 0) for seed in (1, 2, 3)]
     with pytest.raises(RuntimeError, match="locked"):
         camp.run_specs(specs)

@@ -1,6 +1,7 @@
 """Campaigns: run a doe.yaml's design and optimiser against real LIGGGHTS.
 
-The loop is ask -> run -> tell (:mod:`calib.campaign.loop`). Every simulation is a *run*
+The loop is ask -> run -> tell (:mod:`calib.campaign.loop`); each batch of runs goes
+through :mod:`calib.campaign.batch` (claim, submit, store, mirror). Every simulation is a *run*
 with an input hash (:func:`calib.store.run_key`); a run already finished in the store is
 never started again, so a killed campaign, rerun, replays the same asks, finds their
 results and continues where it stopped. A failed run is recorded with LIGGGHTS's message

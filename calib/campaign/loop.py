@@ -4,8 +4,6 @@ then the validation at the chosen point (the package docstring says what persist
 from __future__ import annotations
 
 import math
-import sqlite3
-import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -14,6 +12,7 @@ from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
+from calib.campaign.batch import BatchRunner
 from calib.campaign.checks import (
     case_changes,
     check_campaign,
@@ -22,29 +21,20 @@ from calib.campaign.checks import (
     is_answered,
     is_concluded,
 )
-from calib.campaign.copy import copy_campaign, restore_from_mirror
+from calib.campaign.copy import restore_from_mirror
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
-from calib.campaign.walltime import Walltime, stop_error
-from calib.config import Case
+from calib.campaign.walltime import Walltime
 from calib.designs import make_design
 from calib.doe import Doe
-from calib.errors import CalibError, CampaignStopped
-from calib.executors import (
-    NOT_STARTED,
-    WALLTIME,
-    LocalExecutor,
-    RunJob,
-    clear_progress,
-    clear_stop,
-    execute_claimed,
-)
+from calib.errors import CampaignStopped
+from calib.executors import clear_stop
 from calib.objectives import objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
-from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store, run_key
+from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, Store, run_key
 
 #: the ``stopped_by`` of a campaign whose validation left runs without a result
 UNRUN = "unrun"
@@ -89,220 +79,41 @@ class Campaign:
         self.command = command
         self.shared_folder = shared_folder
         self.jobs = jobs or doe.jobs
-        self.started = 0
-        self.reused = 0
         self.quiet = quiet
-        self.executor = executor  # None: a local thread pool of `jobs` per batch
         self.progress = CampaignProgress(doe.budget)
-        self._mirror_failed = False
-        self.best_seen = math.inf
-        self.best_values: dict[str, float] | None = None
         self.walltime = None
         if walltime_until is not None:
             now = walltime_from if walltime_from is not None else time.time()
             self.walltime = Walltime(max(0.0, walltime_until - now), doe, self.out, now, deadline=True)
         elif walltime_s is not None:
             self.walltime = Walltime(walltime_s, doe, self.out, walltime_from)
-
-    # ------------------------------------------------------------- one run
-
-    def _claim(
-        self, spec: RunSpec, case: Case, key: str
-    ) -> tuple[RunRecord | None, tuple[str, RunJob] | None]:
-        """Either the stored record of a finished run, or the arguments of a new one
-        (claimed in the store first, so no key is ever submitted twice at once). ``case``
-        is the spec's and ``key`` its run key."""
-        rec = self.store.get(key)
-        if rec is not None and rec.status in FINISHED:
-            self.reused += 1
-            return rec, None
-        run_dir = self.out / "runs" / key
-        if not self.store.claim(
-            key,
-            trial=spec.trial,
-            phase=spec.phase,
-            condition=spec.condition,
-            replicate=spec.replicate,
-            params=spec.point,
-            run_dir=str(run_dir),
-        ):
-            self.reused += 1
-            return self.store.get(key), None
-        clear_progress(run_dir)
-        bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
-        job = RunJob(
-            case.data,
-            str(case.source) if case.source else None,
-            str(run_dir),
-            str(self.out / "beds"),
-            bed.data,
-            self.doe.np,
-            self.walltime.window(key, spec, run_dir) if self.walltime else None,
+        # executor None: a local thread pool of `jobs` per batch
+        self.batches = BatchRunner(
+            doe, self.out, self.store, self.progress, self.jobs, executor, self.walltime, self.mirror, quiet
         )
-        return None, (key, job)
 
-    def _supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
-        """Rows an earlier invocation claimed for these search or verification trials at
-        other points (a replay that followed the store, or a changed optimiser) are never
-        run: mark them so, lest they count as left to run. Every key this batch claimed
-        is kept, whatever trial its row was first claimed for (a claim keeps the row's
-        first trial number)."""
-        batch = set().union(*trials.values()) if trials else set()
-        n = sum(
-            self.store.supersede(trial, phase, batch)
-            for (trial, phase) in trials
-            if phase in ("search", "verify")
-        )
-        if n and not self.quiet:
-            self.progress.note(f"  {n} run(s) an earlier invocation claimed for these trials are superseded")
+    # ------------------------------------------------------------- the runs
 
-    def _finish(self, key: str, result: dict[str, Any]) -> RunRecord:
-        self.store.finish(
-            key,
-            result["status"],
-            result["measures"],
-            result["message"],
-            result["wall_s"],
-            result["loop_s"],
-            failure=result.get("failure", ""),
-        )
-        self._copy_to_mirror()
-        return self.store.get(key)  # type: ignore[return-value]
+    @property
+    def started(self) -> int:
+        """Simulations this invocation started (reused runs not counted)."""
+        return self.batches.started
 
-    def _copy_to_mirror(self) -> None:
-        """The store and beds' records into the mirror folder, if one was given. A copy
-        that fails (a full or unmounted disk) is said once and never stops the campaign."""
-        if self.mirror is None:
-            return
-        try:
-            copy_campaign(self.out, self.mirror)
-        except (OSError, sqlite3.Error, CalibError) as exc:
-            if not self._mirror_failed and not self.quiet:
-                self.progress.note(
-                    f"  could not copy the store to {self.mirror}: {exc} (the campaign goes on)"
-                )
-            self._mirror_failed = True
-
-    def _note_best(self, rec: RunRecord) -> None:
-        """Best single-replicate objective so far, for the progress display."""
-        if rec.phase == "validate":
-            return
-        same = [
-            r
-            for r in self.store.records()
-            if same_point(r.params, rec.params) and r.replicate == rec.replicate
-        ]
-        v = target_values(same, self.doe.targets)
-        if v is not None:
-            obj = objective(v, self.doe.targets)
-            if obj < self.best_seen:
-                self.best_seen, self.best_values = obj, v
+    @property
+    def reused(self) -> int:
+        """Runs found finished (or claimed by another invocation) in the store."""
+        return self.batches.reused
 
     def run_specs(self, specs: list[RunSpec]) -> list[RunRecord]:
-        """Run specs (at most ``jobs`` at once on the local executor), keeping their order.
-        Each result is stored the moment its simulation ends."""
-        out: list[RunRecord | None] = [None] * len(specs)
-        futures: dict[Any, tuple[int, str]] = {}
-        running: dict[str, tuple[str, Path]] = {}
-        own = self.executor is None
-        ex = self.executor or LocalExecutor(self.jobs)
-        stop = threading.Event()
-        ticker = None
-        if not self.quiet:
-            ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
-            ticker.start()
-        trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
-        batch: dict[str, int] = {}  # key -> the first spec of this batch that has it
-        twins: list[tuple[int, int]] = []  # (spec, its earlier twin)
-        try:
-            for i, spec in enumerate(specs):
-                case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
-                key = run_key(case)
-                trials.setdefault((spec.trial, spec.phase), set()).add(key)
-                if key in batch:
-                    # one case under two names (a validation condition equal to a fitted
-                    # one): one simulation serves both, never two in one folder
-                    twins.append((i, batch[key]))
-                    continue
-                batch[key] = i
-                rec, job = self._claim(spec, case, key)
-                if rec is not None:
-                    out[i] = rec
-                    self._note_best(rec)  # a resumed campaign's best includes its reused runs
-                    continue
-                key, run_job = job
-                self.started += 1
-                self.progress.started += 1
-                running[key] = (f"{spec.condition} s{spec.replicate}", Path(run_job.run_dir))
-                futures[ex.submit(execute_claimed, str(self.store.path), key, run_job)] = (i, key)
-            self._supersede(trials)
-            not_started, too_late = 0, 0
-            for f in ex.as_completed(list(futures)):
-                i, key = futures[f]
-                running.pop(key, None)
-                try:
-                    result = f.result()
-                except Exception as exc:  # a lost worker after its retries: data, not a crash
-                    result = {
-                        "status": RunState.LOST.value,
-                        "measures": {},
-                        "message": f"worker lost: {exc}",
-                        "wall_s": 0.0,
-                        "loop_s": 0.0,
-                    }
-                if result.get("status") == NOT_STARTED:  # a stop request: its row stays claimable
-                    not_started += 1
-                    too_late += result.get("reason") == WALLTIME
-                    self.started -= 1
-                    self.progress.started -= 1
-                    continue
-                rec = self._finish(key, result)
-                out[i] = rec
-                if self.walltime:
-                    self.walltime.observe(rec)
-                self._note_best(rec)
-                if not self.quiet:
-                    # a validation run's line shows what it gave on its own targets too
-                    shown = self.doe.targets + self.doe.validation_targets
-                    self.progress.update(
-                        self.store.finished_count(), rec, self.best_values, self.reused, shown
-                    )
-            if not_started:
-                self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
-                raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
-            for i, first in twins:
-                out[i] = out[first]
-        except BaseException as exc:
-            # an error or Ctrl-C mid-batch: the queued runs would still run, hours of them,
-            # with nobody to store their results (their rows stay claimable)
-            for f in futures:
-                f.cancel()
-            if isinstance(exc, KeyboardInterrupt) and hasattr(ex, "stop_running"):
-                # and the running ones, out of the terminal's reach (or on Dask workers),
-                # would hold the exit for as long again; stopped, they go on from their
-                # checkpoints on resume
-                n = ex.stop_running()
-                if n and not self.quiet:
-                    self.progress.note(
-                        f"  interrupted: {n} running simulation(s) stopped (their checkpoints are kept); "
-                        "the same calib run command resumes the campaign"
-                    )
-            raise
-        finally:
-            stop.set()
-            if ticker is not None:
-                ticker.join()
-            if own:
-                ex.shutdown()
-        return [r for r in out if r is not None]
+        """Run specs in order (:meth:`calib.campaign.batch.BatchRunner.run`)."""
+        return self.batches.run(specs)
+
+    def _copy_to_mirror(self) -> None:
+        self.batches.copy_to_mirror()
 
     def _note(self, text: str) -> None:
         if not self.quiet:
             self.progress.note(text)
-
-    def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
-        while not stop.wait(self.progress.tick_s):
-            self.progress.tick(dict(running))
 
     # ------------------------------------------------------------- the loop
 
@@ -317,7 +128,7 @@ class Campaign:
         result (best.yaml, best_case.yaml, the store's meta)."""
         doe = self.doe
         check_campaign(doe)  # a mesh that does not fit fails here, before any budget is spent
-        if self.executor is None:
+        if self.batches.executor is None:
             # every run would error: say so once, before any budget is spent
             from calib.runner import liggghts_executable
 

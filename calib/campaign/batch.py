@@ -1,0 +1,260 @@
+"""One batch of a campaign's runs: claim each in the store, submit the new ones to the
+executor, store every result the moment its simulation ends and copy the store to the
+mirror. A run already finished in the store is reused, never started again."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+import threading
+from pathlib import Path
+from typing import Any
+
+from calib.campaign.copy import copy_campaign
+from calib.campaign.replay import target_values
+from calib.campaign.specs import RunSpec
+from calib.campaign.walltime import Walltime, stop_error
+from calib.config import Case
+from calib.doe import Doe
+from calib.errors import CalibError
+from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, RunJob, clear_progress, execute_claimed
+from calib.objectives import objective
+from calib.progress import CampaignProgress
+from calib.space import same_point
+from calib.store import FINISHED, RunRecord, RunState, Store, run_key
+
+
+class BatchRunner:
+    """Runs a campaign's batches of :class:`RunSpec` (at most ``jobs`` at once on the
+    local executor) against its ``store``; counts what it started and reused."""
+
+    def __init__(
+        self,
+        doe: Doe,
+        out: Path,
+        store: Store,
+        progress: CampaignProgress,
+        jobs: int,
+        executor: Any = None,
+        walltime: Walltime | None = None,
+        mirror: Path | None = None,
+        quiet: bool = False,
+    ):
+        """``executor``: None for a local thread pool of ``jobs`` per batch, else one with
+        ``submit``/``as_completed`` (e.g. a DaskExecutor). ``walltime``: when each run may
+        still start. ``mirror``: the folder that gets a copy of the store after every run."""
+        self.doe, self.out, self.store, self.progress = doe, Path(out), store, progress
+        self.jobs, self.executor, self.walltime = jobs, executor, walltime
+        self.mirror, self.quiet = mirror, quiet
+        self.started = 0
+        self.reused = 0
+        self.best_seen = math.inf  # the best single-replicate objective, for the display
+        self.best_values: dict[str, float] | None = None
+        self._mirror_failed = False
+
+    def claim(
+        self, spec: RunSpec, case: Case, key: str
+    ) -> tuple[RunRecord | None, tuple[str, RunJob] | None]:
+        """Either the stored record of a finished run, or the arguments of a new one
+        (claimed in the store first, so no key is ever submitted twice at once). ``case``
+        is the spec's and ``key`` its run key."""
+        rec = self.store.get(key)
+        if rec is not None and rec.status in FINISHED:
+            self.reused += 1
+            return rec, None
+        run_dir = self.out / "runs" / key
+        if not self.store.claim(
+            key,
+            trial=spec.trial,
+            phase=spec.phase,
+            condition=spec.condition,
+            replicate=spec.replicate,
+            params=spec.point,
+            run_dir=str(run_dir),
+        ):
+            self.reused += 1
+            return self.store.get(key), None
+        clear_progress(run_dir)
+        bed = self.doe.bed_case_for(spec.condition, spec.replicate, spec.point)
+        job = RunJob(
+            case.data,
+            str(case.source) if case.source else None,
+            str(run_dir),
+            str(self.out / "beds"),
+            bed.data,
+            self.doe.np,
+            self.walltime.window(key, spec, run_dir) if self.walltime else None,
+        )
+        return None, (key, job)
+
+    def supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
+        """Rows an earlier invocation claimed for these search or verification trials at
+        other points (a replay that followed the store, or a changed optimiser) are never
+        run: mark them so, lest they count as left to run. Every key this batch claimed
+        is kept, whatever trial its row was first claimed for (a claim keeps the row's
+        first trial number)."""
+        batch = set().union(*trials.values()) if trials else set()
+        n = sum(
+            self.store.supersede(trial, phase, batch)
+            for (trial, phase) in trials
+            if phase in ("search", "verify")
+        )
+        if n and not self.quiet:
+            self.progress.note(f"  {n} run(s) an earlier invocation claimed for these trials are superseded")
+
+    def finish(self, key: str, result: dict[str, Any]) -> RunRecord:
+        """Store a run's result (an :func:`execute_claimed` answer) and mirror the store."""
+        self.store.finish(
+            key,
+            result["status"],
+            result["measures"],
+            result["message"],
+            result["wall_s"],
+            result["loop_s"],
+            failure=result.get("failure", ""),
+        )
+        self.copy_to_mirror()
+        return self.store.get(key)  # type: ignore[return-value]
+
+    def copy_to_mirror(self) -> None:
+        """The store and beds' records into the mirror folder, if one was given. A copy
+        that fails (a full or unmounted disk) is said once and never stops the campaign."""
+        if self.mirror is None:
+            return
+        try:
+            copy_campaign(self.out, self.mirror)
+        except (OSError, sqlite3.Error, CalibError) as exc:
+            if not self._mirror_failed and not self.quiet:
+                self.progress.note(
+                    f"  could not copy the store to {self.mirror}: {exc} (the campaign goes on)"
+                )
+            self._mirror_failed = True
+
+    def note_best(self, rec: RunRecord) -> None:
+        """Best single-replicate objective so far, for the progress display."""
+        if rec.phase == "validate":
+            return
+        same = [
+            r
+            for r in self.store.records()
+            if same_point(r.params, rec.params) and r.replicate == rec.replicate
+        ]
+        v = target_values(same, self.doe.targets)
+        if v is not None:
+            obj = objective(v, self.doe.targets)
+            if obj < self.best_seen:
+                self.best_seen, self.best_values = obj, v
+
+    def run(self, specs: list[RunSpec]) -> list[RunRecord]:
+        """Run ``specs``, keeping their order; each result is stored the moment its
+        simulation ends. A stop request or the walltime raises CampaignStopped once the
+        started runs have ended; an error or Ctrl-C cancels the queued ones."""
+        out: list[RunRecord | None] = [None] * len(specs)
+        futures: dict[Any, tuple[int, str]] = {}
+        running: dict[str, tuple[str, Path]] = {}
+        own = self.executor is None
+        ex = self.executor or LocalExecutor(self.jobs)
+        stop = threading.Event()
+        ticker = None
+        if not self.quiet:
+            ticker = threading.Thread(target=self._ticker, args=(running, stop), daemon=True)
+            ticker.start()
+        trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
+        batch: dict[str, int] = {}  # key -> the first spec of this batch that has it
+        twins: list[tuple[int, int]] = []  # (spec, its earlier twin)
+        try:
+            for i, spec in enumerate(specs):
+                case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
+                key = run_key(case)
+                trials.setdefault((spec.trial, spec.phase), set()).add(key)
+                if key in batch:
+                    # one case under two names (a validation condition equal to a fitted
+                    # one): one simulation serves both, never two in one folder
+                    twins.append((i, batch[key]))
+                    continue
+                batch[key] = i
+                rec, job = self.claim(spec, case, key)
+                if rec is not None:
+                    out[i] = rec
+                    self.note_best(rec)  # a resumed campaign's best includes its reused runs
+                    continue
+                key, run_job = job
+                self.started += 1
+                self.progress.started += 1
+                running[key] = (f"{spec.condition} s{spec.replicate}", Path(run_job.run_dir))
+                futures[ex.submit(execute_claimed, str(self.store.path), key, run_job)] = (i, key)
+            self.supersede(trials)
+            not_started, too_late = 0, 0
+            for f in ex.as_completed(list(futures)):
+                i, key = futures[f]
+                running.pop(key, None)
+                result = _result_of(f)
+                if result.get("status") == NOT_STARTED:  # a stop request: its row stays claimable
+                    not_started += 1
+                    too_late += result.get("reason") == WALLTIME
+                    self.started -= 1
+                    self.progress.started -= 1
+                    continue
+                out[i] = rec = self.finish(key, result)
+                self._show(rec)
+            if not_started:
+                self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
+                raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
+            for i, first in twins:
+                out[i] = out[first]
+        except BaseException as exc:
+            # an error or Ctrl-C mid-batch: the queued runs would still run, hours of them,
+            # with nobody to store their results (their rows stay claimable)
+            for f in futures:
+                f.cancel()
+            if isinstance(exc, KeyboardInterrupt):
+                self._stop_running(ex)
+            raise
+        finally:
+            stop.set()
+            if ticker is not None:
+                ticker.join()
+            if own:
+                ex.shutdown()
+        return [r for r in out if r is not None]
+
+    def _show(self, rec: RunRecord) -> None:
+        """A finished run into the walltime's ratios, the best so far and the display."""
+        if self.walltime:
+            self.walltime.observe(rec)
+        self.note_best(rec)
+        if not self.quiet:
+            # a validation run's line shows what it gave on its own targets too
+            shown = self.doe.targets + self.doe.validation_targets
+            self.progress.update(self.store.finished_count(), rec, self.best_values, self.reused, shown)
+
+    def _stop_running(self, ex: Any) -> None:
+        """After Ctrl-C: the running simulations, out of the terminal's reach (or on Dask
+        workers), would hold the exit for as long again; stopped, they go on from their
+        checkpoints on resume."""
+        if not hasattr(ex, "stop_running"):
+            return
+        n = ex.stop_running()
+        if n and not self.quiet:
+            self.progress.note(
+                f"  interrupted: {n} running simulation(s) stopped (their checkpoints are kept); "
+                "the same calib run command resumes the campaign"
+            )
+
+    def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
+        while not stop.wait(self.progress.tick_s):
+            self.progress.tick(dict(running))
+
+
+def _result_of(future: Any) -> dict[str, Any]:
+    """A future's run result; a worker lost after its retries is data, not a crash."""
+    try:
+        return future.result()
+    except Exception as exc:
+        return {
+            "status": RunState.LOST.value,
+            "measures": {},
+            "message": f"worker lost: {exc}",
+            "wall_s": 0.0,
+            "loop_s": 0.0,
+        }

@@ -54,20 +54,25 @@ def diagnose(
     Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag --held-out d09
     """
     from calib.campaign import run_campaign
+    from calib.diagnosis import check_inputs
     from calib.diagnosis import diagnose as run_diag
     from calib.doe import load_doe
 
     try:
         fixed = {**_params_from(params_from), **_overrides(set_)}
-        # the calibrated point is where the model stands, searched parameters included
-        doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=True)
+        names = _comma_list(candidates)
+        held = _comma_list(held_out)
+        # the calibrated point is where the model stands, searched parameters included;
+        # under --calibrate the search would override a value fixed for them: refused
+        doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=not calibrate)
         if calibrate and doe.parameters:
+            # the recordings and options are read first: hours of calibration must not
+            # end in a CSV's typo
+            check_inputs(doe, measured, replicates=replicates, held_out=held, candidates=names)
             res = run_campaign(doe, out / "calibration", quiet=quiet)
             doe = load_doe(
                 doe_file, case=case, fixed={**fixed, **(res.best_point or {})}, fixed_may_be_searched=True
             )
-        names = _comma_list(candidates)
-        held = _comma_list(held_out)
         result = run_diag(
             doe,
             measured,

@@ -71,10 +71,12 @@ __all__ = [
     "DiagnosisSettings",
     "Diagnoser",
     "Recordings",
+    "check_inputs",
     "diagnose",
     "gain",
     "lagged",
     "load_recordings",
+    "split_conditions",
     "offset",
 ]
 
@@ -151,21 +153,7 @@ class Diagnoser:
     # ------------------------------------------------------------------ helpers
 
     def _conditions(self) -> tuple[list[str], list[str], list[str]]:
-        order = list(self.doe.all_conditions())
-        conds = sorted(self.recordings.conditions, key=order.index)  # the doe's order
-        if self.held_out is None:
-            held = [conds[-1]] if len(conds) >= 3 else []
-        else:
-            held = list(self.held_out)
-            unknown = [c for c in held if c not in conds]
-            if unknown:
-                raise CalibError(
-                    f"--held-out {', '.join(unknown)}: not among the recorded conditions ({', '.join(conds)})"
-                )
-        fitted = [c for c in conds if c not in held]
-        if not fitted:
-            raise CalibError("every recorded condition is held out: keep at least one to fit")
-        return conds, fitted, held
+        return split_conditions(self.doe, self.recordings, self.held_out)
 
     def _context(self, conds: list[str]) -> SimContext:
         tool = self.doe.case.test in TOOL_TESTS
@@ -368,20 +356,40 @@ class Diagnoser:
         write_html(self.out, result, images)
 
 
-def diagnose(
+def split_conditions(
+    doe: Doe, recordings: Recordings, held_out: list[str] | None
+) -> tuple[list[str], list[str], list[str]]:
+    """(recorded, fitted, held-out) condition names in the doe's order. ``held_out`` None:
+    the last of three or more recorded conditions is held out."""
+    order = list(doe.all_conditions())
+    conds = sorted(recordings.conditions, key=order.index)  # the doe's order
+    if held_out is None:
+        held = [conds[-1]] if len(conds) >= 3 else []
+    else:
+        held = list(held_out)
+        unknown = [c for c in held if c not in conds]
+        if unknown:
+            raise CalibError(
+                f"--held-out {', '.join(unknown)}: not among the recorded conditions ({', '.join(conds)})"
+            )
+    fitted = [c for c in conds if c not in held]
+    if not fitted:
+        raise CalibError("every recorded condition is held out: keep at least one to fit")
+    return conds, fitted, held
+
+
+def check_inputs(
     doe: Doe,
     recordings: str | Path,
-    out: str | Path,
     *,
     replicates: int = 2,
     held_out: list[str] | None = None,
     candidates: list[str] | None = None,
-    jobs: int = 1,
-    cache: str | Path | None = None,
     settings: DiagnosisSettings | None = None,
-    quiet: bool = False,
-) -> dict[str, Any]:
-    """Library entry point of ``calib diagnose``: returns what diagnosis.json holds."""
+) -> tuple[DiagnosisSettings, Recordings]:
+    """Everything a diagnosis can refuse before any simulation: the seeds, the candidate
+    names, the doe's ``diagnosis:`` settings, the recordings file and the held-out names.
+    Returns the settings and the recordings read."""
     if replicates < 2:
         raise CalibError(f"--replicates {replicates}: a scatter needs at least 2 seeds per condition")
     unknown = [c for c in candidates or [] if c not in CATALOGUE]
@@ -399,6 +407,27 @@ def diagnose(
                 "diagnosis",
             ) from None
     rec = load_recordings(recordings, doe)
+    split_conditions(doe, rec, held_out)
+    return settings, rec
+
+
+def diagnose(
+    doe: Doe,
+    recordings: str | Path,
+    out: str | Path,
+    *,
+    replicates: int = 2,
+    held_out: list[str] | None = None,
+    candidates: list[str] | None = None,
+    jobs: int = 1,
+    cache: str | Path | None = None,
+    settings: DiagnosisSettings | None = None,
+    quiet: bool = False,
+) -> dict[str, Any]:
+    """Library entry point of ``calib diagnose``: returns what diagnosis.json holds."""
+    settings, rec = check_inputs(
+        doe, recordings, replicates=replicates, held_out=held_out, candidates=candidates, settings=settings
+    )
     return Diagnoser(
         doe,
         rec,

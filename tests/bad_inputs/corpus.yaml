@@ -1427,3 +1427,29 @@
     run.timeout_s: 1
   exit: 2
   message: killed before it ends
+- id: diagnose-calibrate-fixes-a-searched-parameter
+  # the calibration would search mu_r and override the value, silently
+  command: diagnose
+  case: smoke/aor
+  doe: smoke/doe_aor
+  recordings: "run,seed,angle_deg\n1,1,26.1\n2,2,25.8\n"
+  args: [--calibrate, --set, mu_r=0.3]
+  exit: 2
+  message: [mu_r=0.3, searches it as parameter 'mu_r', command line]
+- id: diagnose-calibrate-reads-the-recordings-first
+  # hours of calibration must not end in the CSV's error
+  command: diagnose
+  case: smoke/aor
+  doe: smoke/doe_aor
+  recordings: ''
+  args: [--calibrate]
+  exit: 2
+  message: not a readable CSV
+- id: diagnose-calibrate-held-out-unknown
+  command: diagnose
+  case: smoke/aor
+  doe: smoke/doe_aor
+  recordings: "run,seed,angle_deg\n1,1,26.1\n2,2,25.8\n"
+  args: [--calibrate, --held-out, slow_lift]
+  exit: 2
+  message: [--held-out slow_lift, not among the recorded conditions]

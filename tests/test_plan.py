@@ -119,7 +119,7 @@ def test_the_next_runs_are_what_a_resume_would_start_and_the_store_is_only_read(
 
 
 def test_once_the_search_asks_the_plan_prices_the_rest_where_it_asks(tmp_path):
-    from calib.plan import _design_runs
+    from calib.plan.estimate import _design_runs
 
     doe = _smoke()
     st = Store(tmp_path / "campaign.sqlite")
@@ -136,7 +136,7 @@ def test_once_the_search_asks_the_plan_prices_the_rest_where_it_asks(tmp_path):
 
 def test_a_changed_design_spends_no_budget_on_its_old_runs_and_liggghts_must_exist(tmp_path, monkeypatch):
     from calib.errors import LiggghtsNotFound
-    from calib.plan import _design_runs
+    from calib.plan.estimate import _design_runs
 
     doe = _smoke()
     st = Store(tmp_path / "campaign.sqlite")
@@ -160,7 +160,7 @@ def test_a_stored_declaration_stands_only_if_the_replay_asks_nothing_more(tmp_pa
 
 
 def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp_path, monkeypatch):
-    import calib.plan as plan_mod
+    import calib.plan.estimate as plan_mod
     from calib.checkpoint import Resume
 
     doe = _smoke()
@@ -184,7 +184,7 @@ def test_a_next_run_that_goes_on_from_a_checkpoint_is_priced_by_what_is_left(tmp
 
 def test_a_folder_of_another_campaign_is_refused_and_a_changed_case_is_said(tmp_path):
     from calib.errors import CalibError
-    from calib.plan import _design_runs
+    from calib.plan.estimate import _design_runs
 
     doe = _smoke()
     st = Store(tmp_path / "campaign.sqlite")

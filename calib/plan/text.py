@@ -1,0 +1,125 @@
+"""The plan as ``calib run --dry-run`` prints it."""
+
+from __future__ import annotations
+
+from calib.plan.estimate import CampaignPlan, RunCost
+from calib.space import point_text
+
+NEXT_SHOWN = 3  # next runs the dry run lists
+
+
+def _span(lo: float, hi: float) -> str:
+    return f"{lo:.0f} min" if round(lo) == round(hi) else f"{lo:.0f}-{hi:.0f} min"
+
+
+def _hours_span(lo: float, hi: float) -> str:
+    if hi >= 90:
+        return f"{lo / 60:.1f} h" if round(lo / 6) == round(hi / 6) else f"{lo / 60:.1f}-{hi / 60:.1f} h"
+    return _span(lo, hi)
+
+
+def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, float, float, str]]:
+    """(condition names, low min, high min, where) with the conditions of equal cost and
+    points on one line."""
+    groups: dict[tuple, list[str]] = {}
+    for c in costs:
+        lo, hi = round(c.low_min * scale, 1), round(c.high_min * scale, 1)
+        where = f" ({point_text(c.low_point)} to {point_text(c.high_point)})" if c.low_point else ""
+        if c.low_point and c.low_point == c.high_point:
+            where = f" (at {point_text(c.low_point)})"
+        groups.setdefault((lo, hi, where), []).append(c.condition)
+    return [(", ".join(names), lo, hi, where) for (lo, hi, where), names in groups.items()]
+
+
+def format_plan(p: CampaignPlan, jobs: int) -> str:
+    """The plan as the lines ``calib run --dry-run`` prints."""
+    scale = p.applied_scale
+    lines = [f"plan of {p.name} ({p.source}): no error found before LIGGGHTS; nothing was run"]
+    if p.case_changes:
+        lines.append(
+            "  warning: the case differs from the one the store last ran ("
+            + "; ".join(p.case_changes)
+            + "): runs made with the old one are not reused; a forgotten --params-from or --set? "
+            "(calib status shows the last command)"
+        )
+    runs = f"  simulations: up to {p.budget} in the budget ({p.design_runs} of them the design"
+    runs += ", then the search and its verification seeds)" if p.searches else ")"
+    if p.validation_runs:
+        runs += f", then {p.validation_runs} validation runs at the chosen point"
+    lines.append(runs)
+    if p.stored:
+        stale = p.stored - p.reusable - p.retried
+        other = f" ({p.retried} timed out and run again)" if p.retried else ""
+        other += (
+            f" ({stale} of them ran another case, LIGGGHTS build or calib version: not reused)"
+            if stale
+            else ""
+        )
+        left = f"{p.design_left} design, {p.search_left} search and verification"
+        left += f", {p.validation_left} validation" if p.validation_runs else ""
+        decl = "; the search has declared" if p.declared else ""
+        decl += (
+            "; it finished with this doe and engine (calib run writes its answer again)"
+            if p.concluded
+            else ""
+        )
+        lines.append(f"  the store holds {p.stored} finished runs{other}{decl}; left to run: {left}")
+    if p.scale is not None and p.scale_range is not None:
+        lines.append(
+            f"  its {p.scale_runs} completed runs took {p.scale_range[0]:.1f}-{p.scale_range[1]:.1f} "
+            f"times their deck estimate (median {p.scale:.1f}): the times below are scaled by it"
+        )
+    else:
+        lines.append(
+            f"  no completed run to scale by yet: times are deck estimates (steps x particles at an "
+            f"idle core's rate) x {scale:g}, what a walltime assumes; the reduced flows' runs here "
+            "took 1.4-3.1 times them (docs/benchmarks.md)"
+        )
+    if p.search_left:
+        lines += [
+            f"  one search run of {names}: {_span(lo, hi)}{where}"
+            for names, lo, hi, where in _cost_lines(p.fitting, scale)
+        ]
+    if p.design_left:
+        lines.append(f"  the {p.design_left} design runs left: {p.design_left_min * scale:.0f} min")
+    if p.validation_left:
+        lines += [
+            f"  one validation run of {names}: {_span(lo, hi)}{where}"
+            for names, lo, hi, where in _cost_lines(p.validation, scale)
+        ]
+    if p.beds_left:
+        lines.append(
+            f"  beds to pour (one per seed, shared by its runs): {p.beds_left}, "
+            f"about {p.beds_left_min * scale:.0f} min in all"
+        )
+    for r in p.next[:NEXT_SHOWN]:
+        at = f" at {point_text(r.point)}" if r.point else ""
+        what = "next (the store holds it as running)" if r.running else "next to start"
+        lines.append(f"  {what}: {r.phase} run of {r.condition}, seed {r.replicate}{at}")
+    if len(p.next) > NEXT_SHOWN:
+        lines.append(f"  and {len(p.next) - NEXT_SHOWN} more in the same batch")
+    if p.resumable:
+        at = ", ".join(f"{100 * s:.0f} %" for s in p.resumable)
+        # a live campaign's running pass writes checkpoints too: its share is as done
+        whose = "a killed attempt" if not any(r.running for r in p.next) else "a killed or running attempt"
+        lines.append(
+            f"  {len(p.resumable)} of them go on from a checkpoint of {whose} (at {at}): "
+            f"about {p.resumed_min * scale:.0f} min less, taken off below"
+        )
+    if not p.runs_left:
+        lines.append("  nothing is left to run")
+        return "\n".join(lines)
+    lo, hi = p.left_min
+    both = f", about {_hours_span(lo / jobs, hi / jobs)} with {jobs} at a time" if jobs > 1 else ""
+    early = "; a search that declares early uses less" if p.search_left else ""
+    likely = p.left_at_next_min
+    if likely is not None:
+        lines.append(
+            f"  all of it left, every search and validation run at the next search point: about "
+            f"{_hours_span(likely, likely)} of one core"
+            + (f", {_hours_span(likely / jobs, likely / jobs)} with {jobs} at a time" if jobs > 1 else "")
+        )
+    lines.append(
+        f"  all of it {'left ' if p.stored else ''}(at most): {_hours_span(lo, hi)} of one core{both}{early}"
+    )
+    return "\n".join(lines)

@@ -10,29 +10,14 @@ to the typo. The same machinery validates doe.yaml (:mod:`calib.doe`).
 
 - :mod:`.located`: YAML loading that remembers lines;
 - :mod:`.schema`: fields, checks and :func:`validate`;
-- :mod:`.case`: the tests and their measures, the case schema, aliases, :class:`Case`
-  and overrides;
+- :mod:`.case_schema`: the tests, their measures and the case schema;
+- :mod:`.names`: aliases, group aliases and derived names, and what each stands for;
+- :mod:`.case`: :class:`Case`, loading and ``--set`` overrides;
 - :mod:`.checks`: checks across keys (geometry, settings that need each other).
 """
 
-from calib.config.case import (
-    ALIASES,
-    CASE_SCHEMA,
-    GROUP_ALIASES,
-    MEASURES_BY_TEST,
-    TESTS,
-    Case,
-    apply_overrides,
-    case_from_dict,
-    case_paths,
-    expand,
-    keys_of,
-    load_case,
-    parameter_names,
-    parse_value,
-    resolve_name,
-    value_problem,
-)
+from calib.config.case import Case, apply_overrides, case_from_dict, load_case, parse_value
+from calib.config.case_schema import CASE_SCHEMA, MEASURES_BY_TEST, TESTS
 from calib.config.checks import (
     BED_PACKING,
     POUR_PACKING,
@@ -41,6 +26,16 @@ from calib.config.checks import (
     mean_particle_volume_m3,
 )
 from calib.config.located import OFF, Located, LocatedList, load_yaml
+from calib.config.names import (
+    ALIASES,
+    GROUP_ALIASES,
+    case_paths,
+    expand,
+    keys_of,
+    parameter_names,
+    resolve_name,
+    value_problem,
+)
 from calib.config.schema import (
     MAX_PARTICLES,
     MAX_REPLICATE,

@@ -230,7 +230,12 @@ def format_status(s: CampaignStatus) -> str:
     if s.mean_run_min is not None:
         cost += f", {s.mean_run_min:.1f} min per completed run"
         if s.waiting and not s.finished:
-            cost += f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core"
+            # the store holds only the runs already asked for: later search and
+            # validation runs are not rows yet, and a total read from them alone misleads
+            cost += (
+                f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core "
+                "(the runs asked for so far; --dry-run prices all that is left)"
+            )
     lines.append(cost)
     for j in s.running if not s.finished else live:
         at = f" at {point_text(j.point)}" if j.point else ""

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import fcntl
 import json
+import lzma
+import os
 import shutil
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -24,6 +26,11 @@ from calib.runner import Outcome, Status, run_deck
 
 Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, in its folder
+BED_DUMP = "post/final.dump"  # the settled bed's particles: a plough's furrow is measured against it
+# what a pass reads of a made bed besides its record, packed as <file>.xz for a mirror
+# (calib run --mirror-beds): about a quarter of the size (43 MB -> 10 MB for 43.5k spheres)
+BED_FILES = (BED_RESTART, BED_DUMP)
+PACKED = ".xz"
 
 
 def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
@@ -54,6 +61,71 @@ def copy_bed_records(src: Path, dst: Path, overwrite: bool = True) -> None:
             continue
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(rec, out)
+
+
+def pack_beds(src: Path, dst: Path) -> list[str]:
+    """Each made bed under ``src`` whose files ``dst`` lacks: its restart and final dump,
+    xz-compressed, into ``dst/<id>/`` beside its record, so that a campaign resumed from
+    ``dst`` on another machine need not pour it again. Returns the ids packed now (a bed
+    packed once is never packed again: its id is its fill deck's digest)."""
+    packed = []
+    for bdir in sorted(p for p in Path(src).glob("*/") if bed_made(p)):
+        out = Path(dst) / bdir.name
+        if all((out / f"{Path(f).name}{PACKED}").is_file() for f in BED_FILES):
+            continue
+        out.mkdir(parents=True, exist_ok=True)
+        for f in BED_FILES:
+            _xz(bdir / f, out / f"{Path(f).name}{PACKED}")
+        packed.append(bdir.name)
+    return packed
+
+
+def unpack_beds(src: Path, dst: Path) -> list[str]:
+    """The beds :func:`pack_beds` left under ``src`` into campaign beds folder ``dst``,
+    each where ``dst`` has its record but not the bed (:func:`bed_made`). Returns the ids
+    unpacked; a pack that does not read (cut short, corrupt) is skipped, and that bed is
+    poured again as it would be without it."""
+    done = []
+    for rec in sorted(Path(src).glob(f"*/{BED_RECORD}")):
+        bid, packs = rec.parent.name, rec.parent
+        bdir = Path(dst) / bid
+        names = [packs / f"{Path(f).name}{PACKED}" for f in BED_FILES]
+        if bed_made(bdir) or not all(n.is_file() for n in names):
+            continue
+        try:
+            for f, n in zip(BED_FILES, names, strict=True):
+                (bdir / f).parent.mkdir(parents=True, exist_ok=True)
+                _unxz(n, bdir / f)
+        except (OSError, lzma.LZMAError, EOFError):
+            for f in BED_FILES:
+                (bdir / f).unlink(missing_ok=True)
+            continue
+        if not (bdir / BED_RECORD).is_file():
+            shutil.copyfile(rec, bdir / BED_RECORD)
+        done.append(bid)
+    return done
+
+
+def _xz(src: Path, dst: Path) -> None:
+    with _atomic(dst) as tmp, src.open("rb") as raw, lzma.open(tmp, "wb", preset=6) as out:
+        shutil.copyfileobj(raw, out, 1 << 20)
+
+
+def _unxz(src: Path, dst: Path) -> None:
+    with _atomic(dst) as tmp, lzma.open(src, "rb") as packed, tmp.open("wb") as out:
+        shutil.copyfileobj(packed, out, 1 << 20)
+
+
+@contextmanager
+def _atomic(path: Path) -> Iterator[Path]:
+    """A file beside ``path`` to write, renamed over it once whole: a copy cut short (a
+    full disk, a kill) never stands as a bed."""
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 @contextmanager

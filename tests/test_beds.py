@@ -1,11 +1,21 @@
 """Beds are poured once and reused only whole: a record without its restart file (a store
-copied to a new machine with its beds' records) is poured again, not read as a bed."""
+copied to a new machine with its beds' records) is poured again, not read as a bed; one
+packed into a mirror (--mirror-beds) is unpacked there instead."""
 
 from __future__ import annotations
 
 import json
 
-from calib.beds import BED_RECORD, BED_RESTART, bed_deck, prepare_bed
+from calib.beds import (
+    BED_DUMP,
+    BED_RECORD,
+    BED_RESTART,
+    bed_deck,
+    bed_made,
+    pack_beds,
+    prepare_bed,
+    unpack_beds,
+)
 from calib.config.case import load_case
 from calib.resources import cases_dir
 from calib.runner import Outcome, Status
@@ -47,3 +57,56 @@ def test_a_whole_bed_is_reused(tmp_path, monkeypatch):
     calls = _pours(monkeypatch)
     bed = prepare_bed(case, tmp_path)
     assert not calls and bed.reused and bed.surface_m == 0.1
+
+
+def _made_bed(bdir, bid, restart=b"restart bytes " * 1000):
+    _record(bdir, bid)
+    (bdir / BED_RESTART).write_bytes(restart)
+    (bdir / BED_DUMP).parent.mkdir(parents=True)
+    (bdir / BED_DUMP).write_text("ITEM: TIMESTEP\n0\n")
+    return bdir
+
+
+def test_a_packed_bed_is_unpacked_whole_on_a_new_machine_and_not_poured_again(tmp_path, monkeypatch):
+    from calib.campaign.copy import copy_campaign, restore_beds
+    from calib.store import STORE_FILE, Store
+
+    case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    bid, _ = bed_deck(case)
+    machine1, mirror = tmp_path / "machine1", tmp_path / "results"
+    _made_bed(machine1 / "beds" / bid, bid)
+    (machine1 / "beds" / "pouring").mkdir()  # a bed still pouring: no record yet, not packed
+    Store(machine1 / STORE_FILE)
+    copy_campaign(machine1, mirror)
+    assert not list((mirror / "beds").glob("*/*.xz"))  # without --mirror-beds: records only
+    copy_campaign(machine1, mirror, beds=True)
+    packs = sorted(p.name for p in (mirror / "beds" / bid).iterdir())
+    assert packs == ["bed.json", "bed.restart.xz", "final.dump.xz"]
+    assert (mirror / "beds" / bid / "bed.restart.xz").stat().st_size < (
+        machine1 / "beds" / bid / BED_RESTART
+    ).stat().st_size
+    assert pack_beds(machine1 / "beds", mirror / "beds") == []  # packed once only
+    machine2 = tmp_path / "machine2"
+    assert restore_beds(machine2, mirror) == [bid]
+    assert bed_made(machine2 / "beds" / bid)
+    for f in (BED_RESTART, BED_DUMP, BED_RECORD):
+        assert (machine2 / "beds" / bid / f).read_bytes() == (machine1 / "beds" / bid / f).read_bytes()
+    calls = _pours(monkeypatch)
+    assert prepare_bed(case, machine2 / "beds").reused and not calls
+    assert restore_beds(machine2, mirror) == []  # a made bed is left as it is
+
+
+def test_a_pack_that_does_not_read_is_skipped_and_the_bed_poured_again(tmp_path, monkeypatch):
+    case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    bid, _ = bed_deck(case)
+    src, mirror = _made_bed(tmp_path / "src" / bid, bid), tmp_path / "mirror"
+    pack_beds(src.parent, mirror)
+    (mirror / bid / BED_RECORD).write_text((src / BED_RECORD).read_text())
+    packed = mirror / bid / "bed.restart.xz"
+    packed.write_bytes(packed.read_bytes()[:40])  # cut short
+    dst = tmp_path / "dst"
+    assert unpack_beds(mirror, dst) == []
+    assert not (dst / bid / BED_RESTART).exists() and not list((dst / bid).rglob(".*.part"))
+    calls = _pours(monkeypatch)
+    prepare_bed(case, dst)
+    assert calls  # poured, as without a pack

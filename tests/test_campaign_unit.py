@@ -846,3 +846,28 @@ def test_derived_campaigns_share_a_cache_folder_and_labels_are_no_case_change(tm
     assert case_changes({**data, "description": "edited"}, data) == []
     stated = {k: v for k, v in data.items() if k != "run"}  # as a calib before that section had stored it
     assert case_changes(stated, data) == []
+
+
+def test_mirror_beds_packs_each_made_bed_and_a_new_machine_unpacks_it(tmp_path, monkeypatch):
+    import json
+
+    import calib.campaign.checks as campaign_mod
+    from calib.beds import BED_DUMP, BED_RECORD, BED_RESTART, bed_made
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    bed = tmp_path / "machine1" / "beds" / "b1"
+    (bed / "post").mkdir(parents=True)
+    (bed / BED_RECORD).write_text(json.dumps({"surface_m": 0.1}))
+    (bed / BED_RESTART).write_bytes(b"restart")
+    (bed / BED_DUMP).write_text("dump")
+    mirror = tmp_path / "results"
+    Campaign(
+        doe, tmp_path / "machine1", quiet=True, executor=_PileModel(), mirror=mirror, mirror_beds=True
+    ).run()
+    assert (mirror / "beds" / "b1" / "bed.restart.xz").is_file()
+    again = Campaign(doe, tmp_path / "machine2", quiet=True, executor=_PileModel(), mirror=mirror)
+    assert again.restored and again.unpacked == ["b1"] and bed_made(tmp_path / "machine2" / "beds" / "b1")

@@ -46,6 +46,7 @@ class BatchRunner:
         self.doe, self.out, self.store, self.progress = doe, Path(out), store, progress
         self.jobs, self.executor, self.walltime = jobs, executor, walltime
         self.mirror, self.quiet = mirror, quiet
+        self.mirror_beds = False  # the mirror also gets each made bed, packed
         self.started = 0
         self.reused = 0
         self.best_seen = math.inf  # the best single-replicate objective, for the display
@@ -122,7 +123,7 @@ class BatchRunner:
         if self.mirror is None:
             return
         try:
-            copy_campaign(self.out, self.mirror)
+            copy_campaign(self.out, self.mirror, beds=self.mirror_beds)
         except (OSError, sqlite3.Error, CalibError) as exc:
             if not self._mirror_failed and not self.quiet:
                 self.progress.note(

@@ -6,15 +6,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from calib.beds import copy_bed_records
+from calib.beds import copy_bed_records, pack_beds, unpack_beds
 from calib.errors import CalibError
 from calib.store import STORE_FILE, Store, copy_store
 
 
-def copy_campaign(src: Path, dst: Path) -> Path:
+def copy_campaign(src: Path, dst: Path, beds: bool = False) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
-    records into ``dst``; returns the copied store's path. Run folders, bed restarts and
-    dumps stay behind. Raises CalibError, copying nothing, when ``dst`` holds finished
+    records into ``dst``; returns the copied store's path. Run folders stay behind, and
+    so do bed restarts and dumps unless ``beds``: then each made bed is packed once
+    (:func:`calib.beds.pack_beds`, about 10 MB for 43.5k spheres). Raises CalibError, copying nothing, when ``dst`` holds finished
     runs that ``src`` has no row of (a campaign started afresh beside its published
     store); a row ``src`` holds in another state (a timeout to retry) is copied over."""
     src, dst = Path(src), Path(dst)
@@ -31,6 +32,8 @@ def copy_campaign(src: Path, dst: Path) -> Path:
             )
     copy_store(src / STORE_FILE, dst / STORE_FILE)
     copy_bed_records(src / "beds", dst / "beds")
+    if beds:
+        pack_beds(src / "beds", dst / "beds")
     return dst / STORE_FILE
 
 
@@ -38,10 +41,17 @@ def restore_from_mirror(out: Path, mirror: Path) -> bool:
     """Campaign folder ``out`` without a store takes its mirror's store and beds' records
     (a new machine, a checkout with only results/): the campaign resumes instead of
     starting afresh and then overwriting the mirror. Returns whether it did. A bed whose
-    record comes without its restart is poured again (:func:`calib.beds.bed_made`)."""
+    record comes without its restart is poured again (:func:`calib.beds.bed_made`),
+    unless the mirror holds it packed (:func:`restore_beds`)."""
     out, mirror = Path(out), Path(mirror)
     if (out / STORE_FILE).is_file() or not (mirror / STORE_FILE).is_file():
         return False
     copy_store(mirror / STORE_FILE, out / STORE_FILE)
     copy_bed_records(mirror / "beds", out / "beds", overwrite=False)
     return True
+
+
+def restore_beds(out: Path, mirror: Path) -> list[str]:
+    """The beds the mirror holds packed (``--mirror-beds``) that campaign folder ``out``
+    lacks, unpacked into it: they are not poured again. Returns their ids."""
+    return unpack_beds(Path(mirror) / "beds", Path(out) / "beds")

@@ -21,7 +21,7 @@ from calib.campaign.checks import (
     is_answered,
     is_concluded,
 )
-from calib.campaign.copy import restore_from_mirror
+from calib.campaign.copy import restore_beds, restore_from_mirror
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime
@@ -54,6 +54,7 @@ class Campaign:
         walltime_from: float | None = None,
         walltime_until: float | None = None,
         mirror: Path | None = None,
+        mirror_beds: bool = False,
         retry_timeouts: bool = False,
         command: str | None = None,
         shared_folder: bool = False,
@@ -63,7 +64,9 @@ class Campaign:
         ``walltime_until`` (epoch s) instead: none that would end after that deadline.
         ``mirror``: a folder that gets a copy of the store and the beds' records after
         every finished run (:func:`calib.campaign.copy.copy_campaign`); a folder without
-        a store first takes the mirror's. ``retry_timeouts``: runs that failed on their
+        a store first takes the mirror's, and beds the mirror holds packed are unpacked,
+        not poured again. ``mirror_beds``: the mirror also gets each made bed, packed
+        (:func:`calib.beds.pack_beds`). ``retry_timeouts``: runs that failed on their
         timeout run again (:meth:`calib.store.Store.retry_timeouts`). ``command``: the
         command line that runs it, kept in the store for ``calib status``'s "to go on".
         ``shared_folder``: the folder's store serves several derived campaigns (a
@@ -74,6 +77,7 @@ class Campaign:
         self.mirror = Path(mirror) if mirror is not None else None
         # a folder without a store beside a mirror with one: resume from it
         self.restored = self.mirror is not None and restore_from_mirror(self.out, self.mirror)
+        self.unpacked = restore_beds(self.out, self.mirror) if self.mirror is not None else []
         self.store = Store(self.out / STORE_FILE)
         self.retry_timeouts = retry_timeouts
         self.command = command
@@ -91,6 +95,7 @@ class Campaign:
         self.batches = BatchRunner(
             doe, self.out, self.store, self.progress, self.jobs, executor, self.walltime, self.mirror, quiet
         )
+        self.batches.mirror_beds = mirror_beds
 
     # ------------------------------------------------------------- the runs
 
@@ -166,6 +171,8 @@ class Campaign:
                 f"{self.out} had no store: resuming from the mirror's ({self.mirror / STORE_FILE}, "
                 f"{st.finished_count()} finished runs)"
             )
+        if self.unpacked:
+            self._note(f"{len(self.unpacked)} bed(s) unpacked from {self.mirror / 'beds'}: not poured again")
         if not self.shared_folder:  # before anything is written to another campaign's store
             check_same_campaign(st.get_meta("doe"), doe, self.out)
         if self.retry_timeouts:  # after the restore: the mirror's timeouts count too

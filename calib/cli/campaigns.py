@@ -60,6 +60,12 @@ def run(
         "--mirror",
         help="after every finished run, copy the store and beds' records here (off the run folders' disk)",
     ),
+    mirror_beds: bool = typer.Option(
+        False,
+        "--mirror-beds",
+        help="with --mirror: also each bed once made, xz-packed (10 MB for 43.5k spheres), so that "
+        "a new machine resuming from the mirror does not pour it again",
+    ),
     walltime: str = typer.Option(
         None,
         "--walltime",
@@ -93,6 +99,8 @@ def run(
             raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1 (0: the doe's jobs)")
         if walltime is not None and until is not None:
             raise CalibError("--walltime and --until both given: give one (how long, or until when)")
+        if mirror_beds and mirror is None:
+            raise CalibError("--mirror-beds packs the beds into the mirror: give --mirror DIR too")
         walltime_s, deadline = _walltime_s(walltime), _until(until, t0)
         if deadline is not None and deadline <= t0:
             typer.echo(
@@ -137,6 +145,7 @@ def run(
                 walltime_from=t0,
                 walltime_until=deadline,
                 mirror=mirror,
+                mirror_beds=mirror_beds,
                 retry_timeouts=retry_timeouts,
                 command=_resume_command(sys.argv[1:]),
             )

@@ -1453,3 +1453,10 @@
   args: [--calibrate, --held-out, slow_lift]
   exit: 2
   message: [--held-out slow_lift, not among the recorded conditions]
+- id: mirror-beds-without-a-mirror
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  args: [--mirror-beds]
+  exit: 2
+  message: [--mirror-beds, give --mirror DIR]

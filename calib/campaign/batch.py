@@ -38,15 +38,16 @@ class BatchRunner:
         executor: Any = None,
         walltime: Walltime | None = None,
         mirror: Path | None = None,
+        mirror_beds: bool = False,
         quiet: bool = False,
     ):
         """``executor``: None for a local thread pool of ``jobs`` per batch, else one with
         ``submit``/``as_completed`` (e.g. a DaskExecutor). ``walltime``: when each run may
-        still start. ``mirror``: the folder that gets a copy of the store after every run."""
+        still start. ``mirror``: the folder that gets a copy of the store after every run
+        (and each made bed, packed, if ``mirror_beds``)."""
         self.doe, self.out, self.store, self.progress = doe, Path(out), store, progress
         self.jobs, self.executor, self.walltime = jobs, executor, walltime
-        self.mirror, self.quiet = mirror, quiet
-        self.mirror_beds = False  # the mirror also gets each made bed, packed
+        self.mirror, self.mirror_beds, self.quiet = mirror, mirror_beds, quiet
         self.started = 0
         self.reused = 0
         self.best_seen = math.inf  # the best single-replicate objective, for the display

@@ -93,9 +93,17 @@ class Campaign:
             self.walltime = Walltime(walltime_s, doe, self.out, walltime_from)
         # executor None: a local thread pool of `jobs` per batch
         self.batches = BatchRunner(
-            doe, self.out, self.store, self.progress, self.jobs, executor, self.walltime, self.mirror, quiet
+            doe,
+            self.out,
+            self.store,
+            self.progress,
+            self.jobs,
+            executor=executor,
+            walltime=self.walltime,
+            mirror=self.mirror,
+            mirror_beds=mirror_beds,
+            quiet=quiet,
         )
-        self.batches.mirror_beds = mirror_beds
 
     # ------------------------------------------------------------- the runs
 

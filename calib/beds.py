@@ -63,6 +63,13 @@ def copy_bed_records(src: Path, dst: Path, overwrite: bool = True) -> None:
         shutil.copyfile(rec, out)
 
 
+def bed_packed(bdir: Path) -> bool:
+    """Whether folder ``bdir`` holds a bed packed by :func:`pack_beds` with its record:
+    a campaign resumed from that mirror unpacks it instead of pouring it."""
+    names = [f"{Path(f).name}{PACKED}" for f in BED_FILES]
+    return all((Path(bdir) / f).is_file() for f in (BED_RECORD, *names))
+
+
 def pack_beds(src: Path, dst: Path) -> list[str]:
     """Each made bed under ``src`` whose files ``dst`` lacks: its restart and final dump,
     xz-compressed, into ``dst/<id>/`` beside its record, so that a campaign resumed from
@@ -90,7 +97,7 @@ def unpack_beds(src: Path, dst: Path) -> list[str]:
         bid, packs = rec.parent.name, rec.parent
         bdir = Path(dst) / bid
         names = [packs / f"{Path(f).name}{PACKED}" for f in BED_FILES]
-        if bed_made(bdir) or not all(n.is_file() for n in names):
+        if bed_made(bdir) or not bed_packed(packs):
             continue
         try:
             for f, n in zip(BED_FILES, names, strict=True):

@@ -211,3 +211,38 @@ def test_the_next_runs_leave_out_rows_an_older_invocation_claimed_for_keys_no_lo
     nxt = campaign_plan(doe, tmp_path, jobs=1).next
     assert nxt and all(r.phase == "design" for r in nxt)
     assert len(nxt) == 4  # the design's own runs, not the old row as well
+
+
+def test_a_bed_the_mirror_holds_packed_is_not_priced_as_a_pour(tmp_path):
+    import yaml
+
+    from calib.beds import BED_RECORD
+    from calib.cost import bed_estimate
+    from calib.plan.estimate import _design_runs
+
+    doe_file = tmp_path / "doe.yaml"
+    doe_file.write_text(
+        yaml.safe_dump(
+            {
+                "name": "bin-beds",
+                "case": str(cases_dir() / "smoke" / "sandbin.yaml"),
+                "conditions": {"pass": {}},
+                "targets": [{"measure": "draught_N", "condition": "pass", "mean": 40.0, "sd": 2.0, "n": 3}],
+                "design": {"kind": "table", "table": [{}]},
+                "optimiser": {"kind": "none", "replicates": 1},
+                "budget": 1,
+            }
+        )
+    )
+    doe = load_doe(doe_file)
+    assert campaign_plan(doe).beds_left == 1
+    ((point, cond, seed),) = _design_runs(doe)
+    bid, _ = bed_estimate(doe, cond, point, seed)
+    mirror = tmp_path / "results"
+    packed = mirror / "beds" / bid
+    packed.mkdir(parents=True)
+    (packed / BED_RECORD).write_text("{}")
+    (packed / "bed.restart.xz").write_bytes(b"")
+    assert campaign_plan(doe, mirror=mirror).beds_left == 1  # one file of the pack is no bed
+    (packed / "final.dump.xz").write_bytes(b"")
+    assert campaign_plan(doe, mirror=mirror).beds_left == 0

@@ -130,7 +130,9 @@ def run(
             # a run would resume from the mirror's store (a new machine): price that one
             planned = mirror if mirror and not (folder / STORE_FILE).is_file() else folder
             typer.echo(
-                format_plan(campaign_plan(doe, planned, retry_timeouts, jobs or None), jobs or doe.jobs)
+                format_plan(
+                    campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror), jobs or doe.jobs
+                )
             )
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None

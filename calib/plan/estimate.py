@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from calib.beds import bed_made, copy_bed_records
+from calib.beds import bed_made, bed_packed, copy_bed_records
 from calib.campaign import Campaign, check_campaign, is_concluded
 from calib.campaign.checks import case_changes, check_same_campaign
 from calib.checkpoint import resume_share
@@ -211,16 +211,19 @@ def _design_runs(doe: Doe) -> list[tuple[dict[str, Any], str, int]]:
     return runs
 
 
-def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], out: Path | None) -> tuple[int, float]:
-    """How many beds ``runs`` (point, condition, seed) need that ``out`` has not made,
-    and their estimate (min): a bed per seed and bed-level condition."""
+def _beds(doe: Doe, runs: list[tuple[dict[str, Any], str, int]], folders: list[Path]) -> tuple[int, float]:
+    """How many beds ``runs`` (point, condition, seed) need that no campaign folder of
+    ``folders`` has made or holds packed (a mirror's, unpacked on resume), and their
+    estimate (min): a bed per seed and bed-level condition."""
     beds: dict[str, float] = {}
     for pt, c, seed in runs:
         bed = bed_estimate(doe, c, pt, seed)
         if bed is None:
             continue
         bid, minutes = bed
-        if bid not in beds and not (out is not None and bed_made(out / "beds" / bid)):
+        if bid not in beds and not any(
+            bed_made(f / "beds" / bid) or bed_packed(f / "beds" / bid) for f in folders
+        ):
             beds[bid] = minutes
     return len(beds), sum(beds.values())
 
@@ -290,12 +293,16 @@ def next_runs(doe: Doe, out: Path, jobs: int | None = None, retry_timeouts: bool
 
 
 def campaign_plan(
-    doe: Doe, out: Path | None = None, retry_timeouts: bool = False, jobs: int | None = None
+    doe: Doe,
+    out: Path | None = None,
+    retry_timeouts: bool = False,
+    jobs: int | None = None,
+    mirror: Path | None = None,
 ) -> CampaignPlan:
     """The simulations ``doe`` can still start and their cost by deck estimate; with
     ``out`` (a campaign folder), less the runs its store would reuse, and scaled by what
     they took, and with the first runs a resume would start (:func:`next_runs`, with
-    ``jobs`` at once). Raises ConfigError where ``calib run`` would stop before its
+    ``jobs`` at once). Beds ``out`` or ``mirror`` hold (made, or packed) are not priced. Raises ConfigError where ``calib run`` would stop before its
     first simulation."""
     check_campaign(doe)
     liggghts_executable()  # as calib run: without it no run key can be made, nor any run
@@ -373,7 +380,8 @@ def campaign_plan(
                 for i in range(doe.optimiser["verify_replicates"])
                 for c in doe.conditions
             ]
-    n_beds, beds_min = _beds(doe, left, Path(out) if out is not None else None)
+    folders = [Path(f) for f in (out, mirror) if f is not None]
+    n_beds, beds_min = _beds(doe, left, folders)
     shares, resumed_min = _resumable(doe, Path(out), upcoming) if out is not None else ((), 0.0)
     ratios = wall_ratios(doe, reusable)
     at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)

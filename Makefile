@@ -17,7 +17,8 @@ RUNJOBS ?=
 RUNFLAGS ?=
 RJ = $(if $(RUNJOBS),--jobs $(RUNJOBS),) $(RUNFLAGS)
 # MIRROR=1: each campaign's store is copied into results/$(SCALE)/<paper>/<campaign>/ after
-# every finished run (calib run --mirror), where make publish puts it
+# every finished run (calib run --mirror), where make publish puts it; the sand bin's beds,
+# each shared by 14 passes, are packed there too (--mirror-beds)
 MIRROR ?=
 MR = $(if $(MIRROR),--mirror $(CURDIR)/results/$(SCALE)/$(1)/$(2),)
 P = $(CURDIR)/cases
@@ -89,7 +90,8 @@ katinas2025:
 	$(if $(KAT_NO_CHECK),,$(CALIB) run $(P)/katinas2025/doe_aor_check.yaml --out $(O)/katinas2025_aor_check \
 	    $(RJ) $(KAT_CHK) --params-from $(O)/katinas2025_aor/best.yaml $(call MR,katinas2025,katinas2025_aor_check))
 	$(CALIB) run $(P)/katinas2025/doe_sandbin.yaml --out $(O)/katinas2025_sandbin $(RJ) $(KAT_SB) \
-	    --params-from $(O)/katinas2025_aor/best.yaml $(call MR,katinas2025,katinas2025_sandbin)
+	    --params-from $(O)/katinas2025_aor/best.yaml $(call MR,katinas2025,katinas2025_sandbin) \
+	    $(if $(MIRROR),--mirror-beds,)
 	$(CALIB) paper katinas2025 $(O)/katinas2025_aor $(O)/katinas2025_sandbin $(O)/katinas2025_aor_check \
 	    --out $(O)/katinas2025_comparison.md
 

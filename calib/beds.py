@@ -28,8 +28,10 @@ Progress = Callable[[str, int, int], None]  # (stage, step, total_steps)
 BED_RECORD = "bed.json"  # a made bed's surface, packing and LIGGGHTS outcome, in its folder
 BED_DUMP = "post/final.dump"  # the settled bed's particles: a plough's furrow is measured against it
 # what a pass reads of a made bed besides its record, packed as <file>.xz for a mirror
-# (calib run --mirror-beds): about a quarter of the size (43 MB -> 10 MB for 43.5k spheres)
-BED_FILES = (BED_RESTART, BED_DUMP)
+# (calib run --mirror-beds): about a quarter of the size (43 MB -> 10 MB for 43.5k spheres).
+# The restart last: with the record it is what makes a bed count as made (bed_made), so an
+# unpack cut short between the two files leaves no bed that reads as whole.
+BED_FILES = (BED_DUMP, BED_RESTART)
 PACKED = ".xz"
 
 
@@ -66,51 +68,70 @@ def copy_bed_records(src: Path, dst: Path, overwrite: bool = True) -> None:
 def bed_packed(bdir: Path) -> bool:
     """Whether folder ``bdir`` holds a bed packed by :func:`pack_beds` with its record:
     a campaign resumed from that mirror unpacks it instead of pouring it."""
-    names = [f"{Path(f).name}{PACKED}" for f in BED_FILES]
-    return all((Path(bdir) / f).is_file() for f in (BED_RECORD, *names))
+    return all((Path(bdir) / f).is_file() for f in (BED_RECORD, *map(_packed, BED_FILES)))
+
+
+def _packed(name: str) -> str:
+    return f"{Path(name).name}{PACKED}"
 
 
 def pack_beds(src: Path, dst: Path) -> list[str]:
     """Each made bed under ``src`` whose files ``dst`` lacks: its restart and final dump,
     xz-compressed, into ``dst/<id>/`` beside its record, so that a campaign resumed from
     ``dst`` on another machine need not pour it again. Returns the ids packed now (a bed
-    packed once is never packed again: its id is its fill deck's digest)."""
+    packed once is never packed again: its id is its fill deck's digest). A bed a run is
+    pouring (its lock held) waits for a later call."""
     packed = []
-    for bdir in sorted(p for p in Path(src).glob("*/") if bed_made(p)):
+    for bdir in sorted(Path(src).glob("*/")):
         out = Path(dst) / bdir.name
-        if all((out / f"{Path(f).name}{PACKED}").is_file() for f in BED_FILES):
+        whole = bed_made(bdir) and all((bdir / f).is_file() for f in BED_FILES)
+        if not whole or all((out / _packed(f)).is_file() for f in BED_FILES):
             continue
-        out.mkdir(parents=True, exist_ok=True)
-        for f in BED_FILES:
-            _xz(bdir / f, out / f"{Path(f).name}{PACKED}")
+        with _locked(Path(src) / f".{bdir.name}.lock", wait=False) as free:
+            if not free:
+                continue
+            out.mkdir(parents=True, exist_ok=True)
+            for f in BED_FILES:
+                _xz(bdir / f, out / _packed(f))
         packed.append(bdir.name)
     return packed
 
 
-def unpack_beds(src: Path, dst: Path) -> list[str]:
+def unpack_beds(src: Path, dst: Path) -> tuple[list[str], dict[str, str]]:
     """The beds :func:`pack_beds` left under ``src`` into campaign beds folder ``dst``,
-    each where ``dst`` has its record but not the bed (:func:`bed_made`). Returns the ids
-    unpacked; a pack that does not read (cut short, corrupt) is skipped, and that bed is
-    poured again as it would be without it."""
-    done = []
+    each that ``dst`` has not made (:func:`bed_made`), with its record if ``dst`` lacks
+    it. Returns the ids unpacked, and those that failed with why: that bed is poured
+    again as it would be without a pack. A pack that does not decompress (cut short,
+    corrupt) is removed from ``src``, so that the bed is packed anew once poured."""
+    done, failed = [], {}
     for rec in sorted(Path(src).glob(f"*/{BED_RECORD}")):
-        bid, packs = rec.parent.name, rec.parent
-        bdir = Path(dst) / bid
-        names = [packs / f"{Path(f).name}{PACKED}" for f in BED_FILES]
+        packs = rec.parent
+        bid, bdir = packs.name, Path(dst) / packs.name
         if bed_made(bdir) or not bed_packed(packs):
             continue
-        try:
-            for f, n in zip(BED_FILES, names, strict=True):
-                (bdir / f).parent.mkdir(parents=True, exist_ok=True)
-                _unxz(n, bdir / f)
-        except (OSError, lzma.LZMAError, EOFError):
-            for f in BED_FILES:
-                (bdir / f).unlink(missing_ok=True)
-            continue
-        if not (bdir / BED_RECORD).is_file():
-            shutil.copyfile(rec, bdir / BED_RECORD)
-        done.append(bid)
-    return done
+        with _locked(Path(dst) / f".{bid}.lock"):  # never beside a pour of the same bed
+            ok = False
+            try:
+                bdir.mkdir(parents=True, exist_ok=True)
+                if not (bdir / BED_RECORD).is_file():
+                    shutil.copyfile(rec, bdir / BED_RECORD)
+                for f in BED_FILES:
+                    (bdir / f).parent.mkdir(parents=True, exist_ok=True)
+                    _unxz(packs / _packed(f), bdir / f)
+                ok = True
+            except (lzma.LZMAError, EOFError) as exc:
+                failed[bid] = f"its pack does not decompress ({exc}): removed"
+                for f in BED_FILES:
+                    (packs / _packed(f)).unlink(missing_ok=True)
+            except OSError as exc:
+                failed[bid] = str(exc)
+            finally:
+                if not ok:  # a Ctrl-C too: no half of a bed is left behind
+                    for f in BED_FILES:
+                        (bdir / f).unlink(missing_ok=True)
+        if ok:
+            done.append(bid)
+    return done, failed
 
 
 def _xz(src: Path, dst: Path) -> None:
@@ -136,13 +157,18 @@ def _atomic(path: Path) -> Iterator[Path]:
 
 
 @contextmanager
-def _locked(path: Path) -> Iterator[None]:
-    # two runs that need the same bed must not both pour it
+def _locked(path: Path, wait: bool = True) -> Iterator[bool]:
+    """Hold the lock file ``path``: two runs that need the same bed must not both pour
+    it. ``wait=False``: yield False at once instead of waiting where it is held."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
         try:
-            yield
+            fcntl.flock(fh, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
 
@@ -200,7 +226,7 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
         surface, packing = float("nan"), float("nan")
         if out.ok:
             try:
-                atoms = read_dump(bdir / "post" / "final.dump").atoms
+                atoms = read_dump(bdir / BED_DUMP).atoms
                 surface = bed_surface_m(atoms, case)
                 packing = bed_packing(atoms, case, surface)
             except Exception as exc:  # a bed we cannot measure is a failed bed

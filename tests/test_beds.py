@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from calib.beds import (
     BED_DUMP,
     BED_RECORD,
@@ -68,7 +70,7 @@ def _made_bed(bdir, bid, restart=b"restart bytes " * 1000):
 
 
 def test_a_packed_bed_is_unpacked_whole_on_a_new_machine_and_not_poured_again(tmp_path, monkeypatch):
-    from calib.campaign.copy import copy_campaign, restore_beds
+    from calib.campaign.copy import copy_campaign, pack_campaign_beds, restore_beds
     from calib.store import STORE_FILE, Store
 
     case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
@@ -79,7 +81,7 @@ def test_a_packed_bed_is_unpacked_whole_on_a_new_machine_and_not_poured_again(tm
     Store(machine1 / STORE_FILE)
     copy_campaign(machine1, mirror)
     assert not list((mirror / "beds").glob("*/*.xz"))  # without --mirror-beds: records only
-    copy_campaign(machine1, mirror, beds=True)
+    assert pack_campaign_beds(machine1, mirror) == [bid]
     packs = sorted(p.name for p in (mirror / "beds" / bid).iterdir())
     assert packs == ["bed.json", "bed.restart.xz", "final.dump.xz"]
     assert (mirror / "beds" / bid / "bed.restart.xz").stat().st_size < (
@@ -87,16 +89,16 @@ def test_a_packed_bed_is_unpacked_whole_on_a_new_machine_and_not_poured_again(tm
     ).stat().st_size
     assert pack_beds(machine1 / "beds", mirror / "beds") == []  # packed once only
     machine2 = tmp_path / "machine2"
-    assert restore_beds(machine2, mirror) == [bid]
+    assert restore_beds(machine2, mirror) == ([bid], {})
     assert bed_made(machine2 / "beds" / bid)
     for f in (BED_RESTART, BED_DUMP, BED_RECORD):
         assert (machine2 / "beds" / bid / f).read_bytes() == (machine1 / "beds" / bid / f).read_bytes()
     calls = _pours(monkeypatch)
     assert prepare_bed(case, machine2 / "beds").reused and not calls
-    assert restore_beds(machine2, mirror) == []  # a made bed is left as it is
+    assert restore_beds(machine2, mirror) == ([], {})  # a made bed is left as it is
 
 
-def test_a_pack_that_does_not_read_is_skipped_and_the_bed_poured_again(tmp_path, monkeypatch):
+def test_a_pack_that_does_not_read_is_removed_and_the_bed_poured_again(tmp_path, monkeypatch):
     case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
     bid, _ = bed_deck(case)
     src, mirror = _made_bed(tmp_path / "src" / bid, bid), tmp_path / "mirror"
@@ -105,8 +107,43 @@ def test_a_pack_that_does_not_read_is_skipped_and_the_bed_poured_again(tmp_path,
     packed = mirror / bid / "bed.restart.xz"
     packed.write_bytes(packed.read_bytes()[:40])  # cut short
     dst = tmp_path / "dst"
-    assert unpack_beds(mirror, dst) == []
-    assert not (dst / bid / BED_RESTART).exists() and not list((dst / bid).rglob(".*.part"))
+    done, failed = unpack_beds(mirror, dst)
+    assert done == [] and "does not decompress" in failed[bid]
+    assert not (dst / bid / BED_RESTART).exists() and not (dst / bid / BED_DUMP).exists()
+    assert not list((dst / bid).rglob(".*.part"))
+    assert not packed.exists()  # so that the bed poured again is packed anew
     calls = _pours(monkeypatch)
     prepare_bed(case, dst)
     assert calls  # poured, as without a pack
+
+
+def test_an_unpack_cut_short_leaves_no_bed_that_reads_as_made(tmp_path, monkeypatch):
+    import calib.beds as beds_mod
+
+    src, mirror = _made_bed(tmp_path / "src" / "b1", "b1"), tmp_path / "mirror"
+    pack_beds(src.parent, mirror)
+    (mirror / "b1" / BED_RECORD).write_text((src / BED_RECORD).read_text())
+    real, seen = beds_mod._unxz, []
+
+    def cut(packed, out):  # Ctrl-C once the first file is whole
+        if seen:
+            raise KeyboardInterrupt
+        seen.append(out)
+        real(packed, out)
+
+    monkeypatch.setattr(beds_mod, "_unxz", cut)
+    dst = tmp_path / "dst"
+    with pytest.raises(KeyboardInterrupt):
+        unpack_beds(mirror, dst)
+    assert not bed_made(dst / "b1")
+    monkeypatch.setattr(beds_mod, "_unxz", real)
+    assert unpack_beds(mirror, dst) == (["b1"], {}) and bed_made(dst / "b1")
+
+
+def test_a_bed_being_poured_is_not_packed_until_its_lock_is_free(tmp_path):
+    from calib.beds import _locked
+
+    src, mirror = _made_bed(tmp_path / "src" / "b1", "b1"), tmp_path / "mirror"
+    with _locked(tmp_path / "src" / ".b1.lock"):  # as prepare_bed holds it while it pours
+        assert pack_beds(src.parent, mirror) == []
+    assert pack_beds(src.parent, mirror) == ["b1"]

@@ -4,13 +4,14 @@ mirror. A run already finished in the store is reused, never started again."""
 
 from __future__ import annotations
 
+import lzma
 import math
 import sqlite3
 import threading
 from pathlib import Path
 from typing import Any
 
-from calib.campaign.copy import copy_campaign
+from calib.campaign.copy import copy_campaign, pack_campaign_beds
 from calib.campaign.replay import target_values
 from calib.campaign.specs import RunSpec
 from calib.campaign.walltime import Walltime, stop_error
@@ -52,7 +53,7 @@ class BatchRunner:
         self.reused = 0
         self.best_seen = math.inf  # the best single-replicate objective, for the display
         self.best_values: dict[str, float] | None = None
-        self._mirror_failed = False
+        self._mirror_failed: set[str] = set()  # what failed to reach the mirror, said once
 
     def claim(
         self, spec: RunSpec, case: Case, key: str
@@ -119,18 +120,25 @@ class BatchRunner:
         return self.store.get(key)  # type: ignore[return-value]
 
     def copy_to_mirror(self) -> None:
-        """The store and beds' records into the mirror folder, if one was given. A copy
-        that fails (a full or unmounted disk) is said once and never stops the campaign."""
+        """The store and beds' records into the mirror folder, if one was given, and the
+        beds packed if ``mirror_beds``. A copy that fails (a full or unmounted disk) is
+        said once and never stops the campaign."""
         if self.mirror is None:
             return
         try:
-            copy_campaign(self.out, self.mirror, beds=self.mirror_beds)
+            copy_campaign(self.out, self.mirror)
         except (OSError, sqlite3.Error, CalibError) as exc:
-            if not self._mirror_failed and not self.quiet:
-                self.progress.note(
-                    f"  could not copy the store to {self.mirror}: {exc} (the campaign goes on)"
-                )
-            self._mirror_failed = True
+            self._say_once("store", f"could not copy the store to {self.mirror}: {exc}")
+        if self.mirror_beds:
+            try:
+                pack_campaign_beds(self.out, self.mirror)
+            except (OSError, lzma.LZMAError) as exc:
+                self._say_once("beds", f"could not pack the beds into {self.mirror}: {exc}")
+
+    def _say_once(self, what: str, text: str) -> None:
+        if what not in self._mirror_failed and not self.quiet:
+            self.progress.note(f"  {text} (the campaign goes on)")
+        self._mirror_failed.add(what)
 
     def note_best(self, rec: RunRecord) -> None:
         """Best single-replicate objective so far, for the progress display."""

@@ -11,11 +11,10 @@ from calib.errors import CalibError
 from calib.store import STORE_FILE, Store, copy_store
 
 
-def copy_campaign(src: Path, dst: Path, beds: bool = False) -> Path:
+def copy_campaign(src: Path, dst: Path) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
-    records into ``dst``; returns the copied store's path. Run folders stay behind, and
-    so do bed restarts and dumps unless ``beds``: then each made bed is packed once
-    (:func:`calib.beds.pack_beds`, about 10 MB for 43.5k spheres). Raises CalibError, copying nothing, when ``dst`` holds finished
+    records into ``dst``; returns the copied store's path. Run folders, bed restarts and
+    dumps stay behind (:func:`pack_campaign_beds` packs the beds). Raises CalibError, copying nothing, when ``dst`` holds finished
     runs that ``src`` has no row of (a campaign started afresh beside its published
     store); a row ``src`` holds in another state (a timeout to retry) is copied over."""
     src, dst = Path(src), Path(dst)
@@ -32,9 +31,13 @@ def copy_campaign(src: Path, dst: Path, beds: bool = False) -> Path:
             )
     copy_store(src / STORE_FILE, dst / STORE_FILE)
     copy_bed_records(src / "beds", dst / "beds")
-    if beds:
-        pack_beds(src / "beds", dst / "beds")
     return dst / STORE_FILE
+
+
+def pack_campaign_beds(src: Path, dst: Path) -> list[str]:
+    """Each bed campaign folder ``src`` has made, packed once into ``dst``'s beds
+    (:func:`calib.beds.pack_beds`, about 10 MB for 43.5k spheres); returns their ids."""
+    return pack_beds(Path(src) / "beds", Path(dst) / "beds")
 
 
 def restore_from_mirror(out: Path, mirror: Path) -> bool:
@@ -51,7 +54,8 @@ def restore_from_mirror(out: Path, mirror: Path) -> bool:
     return True
 
 
-def restore_beds(out: Path, mirror: Path) -> list[str]:
+def restore_beds(out: Path, mirror: Path) -> tuple[list[str], dict[str, str]]:
     """The beds the mirror holds packed (``--mirror-beds``) that campaign folder ``out``
-    lacks, unpacked into it: they are not poured again. Returns their ids."""
+    lacks, unpacked into it: they are not poured again. Returns their ids, and those
+    that failed with why (:func:`calib.beds.unpack_beds`)."""
     return unpack_beds(Path(mirror) / "beds", Path(out) / "beds")

@@ -77,7 +77,7 @@ class Campaign:
         self.mirror = Path(mirror) if mirror is not None else None
         # a folder without a store beside a mirror with one: resume from it
         self.restored = self.mirror is not None and restore_from_mirror(self.out, self.mirror)
-        self.unpacked = restore_beds(self.out, self.mirror) if self.mirror is not None else []
+        self.unpacked, self.unpack_failed = restore_beds(self.out, self.mirror) if self.mirror else ([], {})
         self.store = Store(self.out / STORE_FILE)
         self.retry_timeouts = retry_timeouts
         self.command = command
@@ -181,6 +181,10 @@ class Campaign:
             )
         if self.unpacked:
             self._note(f"{len(self.unpacked)} bed(s) unpacked from {self.mirror / 'beds'}: not poured again")
+        for bid, why in self.unpack_failed.items():
+            self._note(
+                f"bed {bid} in {self.mirror / 'beds'} could not be unpacked ({why}): it is poured again"
+            )
         if not self.shared_folder:  # before anything is written to another campaign's store
             check_same_campaign(st.get_meta("doe"), doe, self.out)
         if self.retry_timeouts:  # after the restore: the mirror's timeouts count too

@@ -12,7 +12,7 @@ from typing import Any
 import pandas as pd
 
 from calib import measures, surface
-from calib.beds import BED_RESTART, Progress, compatible_bed_case, prepare_bed
+from calib.beds import BED_DUMP, BED_RESTART, Progress, compatible_bed_case, prepare_bed
 from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case
 from calib.decks import Deck, annotate_time_step, pass_deck
@@ -106,7 +106,7 @@ def simulate_bin(
         rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
         bounds = deck.meta["tool_bounds_m"]
         # the surface after the pass and the same bed's before it, read once for both
-        surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / "post" / "final.dump")
+        surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / BED_DUMP)
         if case["measure"]["furrow"] or case.test == "plough":
             res.measures.update(_furrow(surfaces.after, surfaces.before, case, rear, win, bounds))
         try:

@@ -14,9 +14,10 @@ from calib.store import STORE_FILE, Store, copy_store
 def copy_campaign(src: Path, dst: Path) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
     records into ``dst``; returns the copied store's path. Run folders, bed restarts and
-    dumps stay behind (:func:`pack_campaign_beds` packs the beds). Raises CalibError, copying nothing, when ``dst`` holds finished
-    runs that ``src`` has no row of (a campaign started afresh beside its published
-    store); a row ``src`` holds in another state (a timeout to retry) is copied over."""
+    dumps stay behind (:func:`pack_campaign_beds` packs the beds). Raises CalibError,
+    copying nothing, when ``dst`` holds finished runs that ``src`` has no row of (a
+    campaign started afresh beside its published store); a row ``src`` holds in another
+    state (a timeout to retry) is copied over."""
     src, dst = Path(src), Path(dst)
     if (dst / STORE_FILE).is_file():
         lost = (

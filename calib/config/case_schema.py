@@ -261,7 +261,7 @@ CASE_SCHEMA: dict[str, F] = {
                         doc="generatrix to the travel direction at the top (the twist from edge_angle_deg turns the slice)",
                     ),
                 },
-                doc="shape of the generated mouldboard body (tool.kind mouldboard; see calib.geometry.mouldboard)",
+                doc="shape of the generated mouldboard body (tool.kind mouldboard; see calib.geometry.tools.mouldboard)",
             ),
             "file": F(str, ""),
             "scale": F(float, 1.0, check=positive, doc="STL unit scale, 0.001 for mm files"),

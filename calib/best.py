@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
+from calib.config.located import read_text_file
 from calib.errors import CalibError
 from calib.jsonable import plain, significant
 from calib.optimisers import Declaration, out_of_reach_text
@@ -37,10 +38,16 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise CalibError(f"{path}: no such best.yaml (run the earlier campaign first)")
     try:
-        best = yaml.safe_load(path.read_text()) or {}
+        best = yaml.safe_load(read_text_file(path)) or {}
     except yaml.YAMLError as exc:
         raise CalibError(f"{path}: not a readable best.yaml ({str(exc).splitlines()[0]})") from None
-    params = best.get("parameters", {}) if isinstance(best, dict) else None
+    if isinstance(best, dict) and "campaign" in best and "parameters" not in best:
+        # written by a campaign that ended without a point: every run failed, or none ran
+        raise CalibError(
+            f"{path}: campaign {best['campaign']} reached no best point (no completed run); "
+            f"'calib status {path.parent}' shows its runs"
+        )
+    params = best.get("parameters") if isinstance(best, dict) else None
     if not isinstance(params, dict):
         raise CalibError(f"{path}: no 'parameters:' mapping; is it a best.yaml written by calib run?")
     return _handed_on(params, path)

@@ -7,7 +7,10 @@ In an installed wheel they sit inside the package (``calib/templates``,
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
+
+from calib.errors import ConfigError
 
 _PKG = Path(__file__).resolve().parent
 
@@ -37,6 +40,12 @@ def find_case(name: str | Path) -> Path:
     for cand in (cases_dir() / p, cases_dir() / f"{p}.yaml"):
         if cand.is_file():
             return cand
+    if p.suffix == "" and not p.exists():
+        # a shipped name mistyped ('smoke/aorr'): say which names there are
+        shipped = sorted(str(f.relative_to(cases_dir()).with_suffix("")) for f in cases_dir().rglob("*.yaml"))
+        close = difflib.get_close_matches(str(p), shipped, n=3)
+        hint = f"did you mean {', '.join(close)}?" if close else f"shipped: {', '.join(shipped)}"
+        raise ConfigError(f"no such file, nor a shipped case or doe of that name; {hint}", p)
     return p  # let the loader report 'file not found' with the name the user gave
 
 

@@ -40,6 +40,21 @@ def test_exponent_without_dot_is_a_number(write):
     assert case["material"]["youngs_modulus_Pa"] == 2e6
 
 
+def test_yaml_merge_keys_share_an_anchored_block(write):
+    """'<<: *anchor' copies the anchored keys; a key given beside it wins, and an error
+    in a merged value still names the line where it was written."""
+    text = BASE.replace(
+        "sand_tool: {friction: 0.4, rolling_friction: 0.1}\nsand_wall: {friction: 0.5, rolling_friction: 0.1}",
+        "sand_tool: &steel {friction: 0.4, rolling_friction: 0.1}\nsand_wall: {<<: *steel, friction: 0.5}",
+    )
+    case = load_case(write("c.yaml", text))
+    assert case["sand_wall"]["friction"] == 0.5 and case["sand_wall"]["rolling_friction"] == 0.1
+    bad = text.replace("rolling_friction: 0.1}", "rolling_friction: -1}", 1)
+    with pytest.raises(ConfigError) as e:
+        load_case(write("d.yaml", bad))
+    assert e.value.line == 7 and e.value.key.endswith("rolling_friction")
+
+
 @pytest.mark.parametrize(
     "extra, line, key, words",
     [

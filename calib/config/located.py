@@ -31,11 +31,30 @@ class LocatedList(list):
         self.line: int | None = None
 
 
+_MERGE = "tag:yaml.org,2002:merge"
+# the tags plain YAML data resolves to: anything else (!!python/object, !custom) is code or
+# an application's type, never a value calib reads
+_PLAIN_TAGS = {
+    f"tag:yaml.org,2002:{t}"
+    for t in ("str", "int", "float", "bool", "null", "timestamp", "map", "seq", "merge")
+}
+
+
 def _convert(node: yaml.Node, file: str) -> Any:
+    if node.tag not in _PLAIN_TAGS:
+        raise ConfigError(
+            f"YAML tag {node.tag!r} is not supported: write the value out plainly",
+            file,
+            node.start_mark.line + 1,
+        )
     if isinstance(node, yaml.MappingNode):
         out = Located()
         out.line = node.start_mark.line + 1
+        merged: list[yaml.Node] = []
         for knode, vnode in node.value:
+            if knode.tag == _MERGE:  # '<<: *anchor': the anchor's keys, unless given here
+                merged.extend(vnode.value if isinstance(vnode, yaml.SequenceNode) else [vnode])
+                continue
             key = _convert(knode, file)
             if not isinstance(key, (str, int, float)):
                 raise ConfigError("mapping keys must be plain names", file, knode.start_mark.line + 1)
@@ -44,6 +63,15 @@ def _convert(node: yaml.Node, file: str) -> Any:
                 raise ConfigError("duplicate key", file, knode.start_mark.line + 1, key)
             out[key] = _convert(vnode, file)
             out.lines[key] = knode.start_mark.line + 1
+        for mnode in merged:
+            base = _convert(mnode, file)
+            if not isinstance(base, Located):
+                raise ConfigError(
+                    "'<<' merges a mapping (an anchored one, &name)", file, mnode.start_mark.line + 1
+                )
+            for key, value in base.items():
+                if key not in out:
+                    out[key], out.lines[key] = value, base.lines[key]
         return out
     if isinstance(node, yaml.SequenceNode):
         out = LocatedList()
@@ -57,7 +85,12 @@ def _convert(node: yaml.Node, file: str) -> Any:
     if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:bool":
         if node.value.lower() in ("off", "no"):
             return OFF
-    return _scalar(node)
+    try:
+        return _scalar(node)
+    except (yaml.YAMLError, ValueError) as exc:  # a tag on a value it cannot hold (!!int abc)
+        raise ConfigError(
+            f"not valid YAML: {getattr(exc, 'problem', None) or exc}", file, node.start_mark.line + 1
+        ) from None
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:
@@ -75,12 +108,27 @@ def _scalar(node: yaml.ScalarNode) -> Any:
     return value
 
 
-def load_yaml(path: str | Path) -> Located:
-    """Read a YAML mapping, keeping line numbers. Raises ConfigError naming the file."""
+def read_text_file(path: str | Path) -> str:
+    """A user's text file as UTF-8 (a BOM is dropped). Raises ConfigError naming the file
+    (and the line of a byte that is not UTF-8) for a missing file, a folder, or other text."""
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError("is a folder, not a file (give the file's path)", path)
     if not path.is_file():
         raise ConfigError("file not found (check the path)", path)
-    text = path.read_text()
+    raw = path.read_bytes()
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(
+            f"not UTF-8 text (byte 0x{raw[exc.start]:02x}); save the file as UTF-8", path, line
+        ) from None
+
+
+def load_yaml(path: str | Path) -> Located:
+    """Read a YAML mapping, keeping line numbers. Raises ConfigError naming the file."""
+    text = read_text_file(path)
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from calib.config import (
@@ -50,10 +51,28 @@ def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
 
 def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
     out = []
+    seen: dict[tuple[str, str, Any], str] = {}
     for i, t in enumerate(raw or []):
         tkey = f"{key}[{i}]"
         v = validate(t, TARGET_SCHEMA, path, tkey + ".")
+        if not v["condition"] and len(conditions) > 1:
+            raise _err(
+                f"a target needs its condition where the doe has several ({', '.join(conditions)})",
+                t,
+                tkey + ".condition",
+                path,
+            )
         cond = v["condition"] or next(iter(conditions))
+        same = (v["measure"], cond, tuple(v["window_m"] or ()))
+        if same in seen:  # two means for one quantity: the fit would chase both
+            raise _err(
+                f"{seen[same]} already targets {v['measure']} in condition {cond}"
+                + (f" over window_m {list(v['window_m'])}" if v["window_m"] else ""),
+                t,
+                tkey,
+                path,
+            )
+        seen[same] = tkey
         if cond not in conditions:
             raise _err(
                 f"unknown condition '{cond}'; defined: {', '.join(conditions)}",
@@ -70,11 +89,21 @@ def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
             tp = (path.parent / v["trace"]).resolve()
             if not tp.is_file():
                 raise _err(f"trace file not found: {tp}", t, tkey + ".trace", path, "trace")
-            trace = pd.read_csv(tp)
             col = "Fx_N" if v["measure"].startswith("draught") else "Fz_N"
-            if "x_m" not in trace or col not in trace:
-                raise _err(f"trace {tp} needs columns x_m and {col}", t, tkey + ".trace", path, "trace")
+            trace = _read_trace(
+                tp, col, lambda msg, t=t, tkey=tkey: _err(msg, t, tkey + ".trace", path, "trace")
+            )
             sel = trace if win is None else trace[(trace.x_m >= win[0]) & (trace.x_m <= win[1])]
+            if len(sel) < 2:
+                lo, hi = float(trace.x_m.min()), float(trace.x_m.max())
+                raise _err(
+                    f"trace {tp} has {len(sel)} sample(s) in window_m [{win[0]:g}, {win[1]:g}]; it "
+                    f"covers x_m {lo:g}-{hi:g}: move the window inside it",
+                    t,
+                    tkey + ".window_m",
+                    path,
+                    "window_m",
+                )
             if v["mean"] is None:
                 v["mean"] = float(sel[col].mean())
             if v["sd"] is None:
@@ -96,6 +125,31 @@ def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
             )
         )
     return out
+
+
+def _read_trace(tp: Path, col: str, err) -> pd.DataFrame:
+    """A recorded trace's columns x_m and ``col`` as numbers, every one finite, at least
+    two rows; else ``err(message)`` (a ConfigError naming the doe's target) is raised
+    with the trace's file and line."""
+    try:
+        trace = pd.read_csv(tp, dtype=str, keep_default_na=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        why = "it is empty" if isinstance(exc, pd.errors.EmptyDataError) else str(exc).splitlines()[0]
+        raise err(f"trace {tp} is not a readable CSV ({why})") from None
+    if "x_m" not in trace or col not in trace:
+        raise err(f"trace {tp} needs columns x_m and {col} (it has: {', '.join(trace.columns)})")
+    for name in ("x_m", col):
+        values = pd.to_numeric(trace[name].str.strip(), errors="coerce")
+        bad = ~np.isfinite(values.to_numpy(dtype=float))
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise err(f"trace {tp}:{i + 2}: {name} {trace[name].iloc[i]!r} is not a finite number")
+        trace[name] = values
+    if len(trace) < 2:
+        raise err(f"trace {tp} has {len(trace)} row(s) of data; a trace needs at least two")
+    for name in trace.columns.difference(["x_m", col]):  # Fy_N, ...: numbers where they are
+        trace[name] = pd.to_numeric(trace[name], errors="coerce")
+    return trace
 
 
 def load_doe(
@@ -192,7 +246,12 @@ def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed:
     case_ref = Path(v["case"])
     case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
     if not case_path.is_file():
-        shipped = find_case(v["case"])
+        try:
+            shipped = find_case(v["case"])
+        except ConfigError as exc:  # a mistyped shipped name: its near names
+            raise _err(
+                f"case file not found: {case_path}; {exc.message}", raw, "case", path, "case"
+            ) from None
         if not shipped.is_file():
             raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
         case_path = shipped

@@ -69,7 +69,7 @@ DOE_SCHEMA: dict[str, F] = {
             "runs": F(int, 0, check=nonneg, doc="points for lhs/sobol (0: 2 x parameters + 2)"),
             "levels": F(int, 3, check=positive, doc="levels per continuous parameter (factorial)"),
             "table": F("list", None, doc="explicit points, a list of NAME: value mappings"),
-            "seed": F(int, 0),
+            "seed": F(int, 0, check=nonneg),
         }
     ),
     "optimiser": F(
@@ -87,7 +87,7 @@ DOE_SCHEMA: dict[str, F] = {
                 check=_replicates,
                 doc="most verification seeds an undecided test may grow to (0: 4 x verify)",
             ),
-            "seed": F(int, 0),
+            "seed": F(int, 0, check=nonneg),
             "batch": F(int, 0, check=nonneg, doc="points asked at once (0: = jobs)"),
             "settings": F("any", None, doc="overrides of optimisers.SurrogateSettings, NAME: value"),
         }

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.decks import Deck
-from calib.errors import LiggghtsError, LiggghtsNotFound
+from calib.errors import ConfigError, LiggghtsError, LiggghtsNotFound
 from calib.parsers import Log, read_log
 
 
@@ -127,6 +127,18 @@ def liggghts_version(executable: str | None = None) -> str:
             f"'{exe} -log none < /dev/null' prints 'LIGGGHTS (Version ...)'"
         )
     return banner
+
+
+def check_ranks(np: int, what: str = "run.np") -> None:
+    """More MPI ranks than this machine has cores never helps a DEM run, and thousands
+    (a typo) would swamp the machine with processes: refused before anything starts.
+    Checked where the run executes (a Dask worker counts its own cores)."""
+    cores = os.cpu_count() or 1
+    if np > cores:
+        raise ConfigError(
+            f"{what} {np}: more MPI ranks than this machine's {cores} cores; give at most {cores} "
+            "(a cluster runs more: docs/cluster.md)"
+        )
 
 
 def command(deck_file: str, np: int = 1, executable: str | None = None) -> list[str]:

@@ -24,7 +24,7 @@ from calib.executors import read_progress, stage_left_s, stage_text, stop_reques
 from calib.optimisers import out_of_reach_text
 from calib.resources import find_stored_doe
 from calib.space import point_text
-from calib.store import STORE_FILE, CampaignState, RunRecord, RunState, Store
+from calib.store import CampaignState, RunRecord, RunState, Store, store_in
 
 # not running, and run again by a resumed campaign (RunState's docstring)
 _AGAIN = (RunState.PENDING, RunState.ERRORED, RunState.LOST)
@@ -152,9 +152,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
     """Read a campaign folder's store (``folder/campaign.sqlite``); ``now`` (Unix time)
     dates the running jobs. Raises CalibError when there is no store."""
     folder = Path(folder)
-    db = folder / STORE_FILE
-    if not db.is_file():
-        raise CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml --out {folder}' first)")
+    db = store_in(folder)
     st = Store(db, readonly=True)
     try:
         recs = st.records(finished_only=False)

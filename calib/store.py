@@ -29,6 +29,7 @@ from typing import Any
 import pandas as pd
 
 from calib.config import Case
+from calib.errors import CalibError
 from calib.jsonable import json_default
 
 SCHEMA = """
@@ -196,12 +197,37 @@ class Store:
     def __init__(self, path: str | Path, readonly: bool = False):
         self.path = Path(path)
         self.readonly = readonly
+        self._check_is_store()
         if readonly:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with self._conn() as c:
             c.executescript(SCHEMA)
             _migrate(c)
+
+    def _check_is_store(self) -> None:
+        """A file there that is not calib's store (not SQLite, or another program's
+        tables) is refused before anything reads it or adds calib's tables to it."""
+        if not self.path.is_file() or self.path.stat().st_size == 0:
+            return
+        with self.path.open("rb") as f:
+            head = f.read(16)
+        if head != b"SQLite format 3\x00":
+            raise CalibError(
+                f"{self.path}: not a calib store (not an SQLite file); give the campaign's folder"
+            )
+        conn = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60)
+        try:
+            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        except sqlite3.DatabaseError as exc:
+            raise CalibError(f"{self.path}: not a readable calib store ({exc})") from None
+        finally:
+            conn.close()
+        if tables and not {"runs", "meta"} <= tables:
+            raise CalibError(
+                f"{self.path}: an SQLite file without calib's tables (it has: {', '.join(sorted(tables))}); "
+                "give the campaign's folder, or move that file away"
+            )
 
     @contextmanager
     def _conn(self) -> Iterator[sqlite3.Connection]:
@@ -461,6 +487,21 @@ def _record(row: tuple, base: Path) -> RunRecord:
         started=row[12],
         worker=row[13] or "",
     )
+
+
+def store_in(folder: str | Path, hint: str = "run 'calib run doe.yaml --out {folder}' first") -> Path:
+    """The store file of the campaign folder ``folder``; a CalibError saying what was given
+    instead (a file, the store file itself, a folder without a store). ``hint``: what
+    to do where there is no store, ``{folder}`` filled in."""
+    p = Path(folder)
+    if p.is_file():
+        if p.name == STORE_FILE:
+            raise CalibError(f"{p}: is the store file; give its folder, {p.parent}")
+        raise CalibError(f"{p}: is a file; give the campaign's folder (the one holding {STORE_FILE})")
+    db = p / STORE_FILE
+    if not db.is_file():
+        raise CalibError(f"{db}: no campaign store here ({hint.format(folder=p)})")
+    return db
 
 
 def read_campaign(path: str | Path) -> pd.DataFrame:

@@ -36,7 +36,7 @@ def _write_case(tmp: Path, entry: dict) -> Path:
     base = cases_dir() / f"{entry.get('case', 'smoke/aor')}.yaml"
     p = tmp / "case.yaml"
     if "case_text" in entry:
-        p.write_text(entry["case_text"])
+        p.write_text(entry["case_text"], encoding=entry.get("encoding", "utf-8"))
     else:
         p.write_text(yaml.safe_dump(_edit(yaml.safe_load(base.read_text()), entry.get("case_set"))))
     return p
@@ -70,6 +70,7 @@ def test_bad_input(entry, tmp_path, fake_liggghts, capsys, monkeypatch):
     for name in entry.get("touch", []):
         (tmp_path / name).write_text("")
     for name, text in (entry.get("files") or {}).items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / name).write_text(text)
     case_file = _write_case(tmp_path, entry)
     if "replace_case" in entry:
@@ -91,6 +92,8 @@ def test_bad_input(entry, tmp_path, fake_liggghts, capsys, monkeypatch):
             "--out",
             str(out),
         ]
+    elif cmd in ("status", "report", "stop", "paper"):  # their arguments are all in args
+        argv = [cmd]
     else:
         raise AssertionError(f"unknown command {cmd}")
     argv += [str(a).replace("{tmp}", str(tmp_path)) for a in entry.get("args", [])]

@@ -151,7 +151,7 @@ def test_calib_stop_asks_a_running_campaign_to_start_no_more_runs(tmp_path):
     assert (tmp_path / "STOP").is_file()
     assert "stop requested" in format_status(campaign_status(tmp_path))
     r = CliRunner().invoke(app, ["stop", str(tmp_path / "nowhere")])
-    assert r.exit_code == 2 and "no campaign.sqlite here" in r.output
+    assert r.exit_code == 2 and "campaign.sqlite: no campaign store here" in r.output
 
 
 def test_a_superseded_claim_is_neither_left_nor_running(tmp_path):

@@ -81,16 +81,22 @@ def check_campaign(doe: Doe) -> None:
         preflight_doe(doe)
 
 
-def check_same_campaign(stored_doe: dict[str, Any] | None, doe: Doe, folder: Path) -> None:
+def check_same_campaign(
+    stored_doe: dict[str, Any] | None, doe: Doe, folder: Path, remedy: str | None = None
+) -> None:
     """A folder holds one campaign: a store another doe (by name) ran would get this
     one's runs mixed into its rows and its records overwritten. ``stored_doe``: the
-    store's ``doe`` meta (None for a new store, or one older than that record)."""
+    store's ``doe`` meta (None for a new store, or one older than that record).
+    ``remedy``: what to do instead, where that is not to run elsewhere (``calib report``)."""
     old = (stored_doe or {}).get("name")
     if old and _plain(old) != _plain(doe.name):
+        remedy = remedy or (
+            f"give it a folder of its own (--out), or remove {folder} to start there anew; if it "
+            f"is that campaign renamed, give its doe name: {_plain(old)}"
+        )
         raise CalibError(
             f"{folder} holds the store of campaign {old!r} (run from {stored_doe.get('source')}); "
-            f"{doe.source} is campaign {doe.name!r}: give it a folder of its own (--out), or remove "
-            f"{folder} to start there anew; if it is that campaign renamed, give its doe name: {_plain(old)}"
+            f"{doe.source} is campaign {doe.name!r}: {remedy}"
         )
 
 

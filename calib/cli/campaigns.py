@@ -101,6 +101,8 @@ def run(
             raise CalibError("--walltime and --until both given: give one (how long, or until when)")
         if mirror_beds and mirror is None:
             raise CalibError("--mirror-beds packs the beds into the mirror: give --mirror DIR too")
+        if scheduler and executor != "dask":
+            raise CalibError(f"--scheduler {scheduler} is a Dask scheduler: give --executor dask too")
         walltime_s, deadline = _walltime_s(walltime), _until(until, t0)
         if deadline is not None and deadline <= t0:
             typer.echo(
@@ -123,6 +125,12 @@ def run(
         )
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
         from calib.store import STORE_FILE
+
+        _check_mirror(mirror, folder)
+        if executor == "local":
+            from calib.runner import check_ranks
+
+            check_ranks(doe.np, f"{doe.source}: np")
 
         if dry_run:
             from calib.plan import campaign_plan, format_plan
@@ -222,6 +230,20 @@ def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) 
                 typer.echo(f"  {r.status} {r.condition} seed {r.replicate} {r.params}: {r.message[:200]}")
 
 
+def _check_mirror(mirror: Path | None, folder: Path) -> None:
+    """--mirror is a folder of its own: a file there, the campaign folder itself or a
+    folder inside it would fail (or copy the store onto itself) only after the first run."""
+    if mirror is None:
+        return
+    if mirror.exists() and not mirror.is_dir():
+        raise CalibError(f"--mirror {mirror}: is a file; give a folder (made if missing)")
+    m, f = mirror.resolve(), folder.resolve()
+    if m == f or f in m.parents:
+        raise CalibError(
+            f"--mirror {mirror}: is the campaign folder {folder} or inside it; give a folder elsewhere"
+        )
+
+
 @app.command()
 def report(
     campaign: Path = typer.Argument(..., help="campaign folder (holds campaign.sqlite)"),
@@ -233,17 +255,17 @@ def report(
 
     Example: calib report out/aor
     """
+    from calib.campaign.checks import check_same_campaign
     from calib.doe import load_doe
     from calib.report import write_report
     from calib.resources import find_stored_doe
-    from calib.store import STORE_FILE, Store
+    from calib.store import Store, store_in
 
-    db = campaign / STORE_FILE
-    if not db.is_file():
-        _fail(CalibError(f"{db}: no campaign store here (run 'calib run doe.yaml' first)"))
     try:
+        db = store_in(campaign)
+        stored_doe = Store(db).get_meta("doe")
         if doe_file is None:
-            stored = (Store(db).get_meta("doe") or {}).get("source", "")
+            stored = (stored_doe or {}).get("source", "")
             doe_file = find_stored_doe(stored)
             if doe_file is None:
                 raise CalibError(
@@ -251,6 +273,8 @@ def report(
                     "give it with --doe cases/.../doe.yaml"
                 )
         doe = load_doe(doe_file)
+        # a report of one doe over another's runs would judge them against the wrong targets
+        check_same_campaign(stored_doe, doe, campaign, "give --doe the doe.yaml that ran it")
     except CalibError as exc:
         _fail(exc)
     page = write_report(doe, campaign)
@@ -273,10 +297,15 @@ def stop(
     Example: calib stop out/reduced/kure2021
     """
     from calib.executors import request_stop
-    from calib.store import STORE_FILE
+    from calib.store import CampaignState, Store, store_in
 
-    if not (campaign / STORE_FILE).is_file():
-        _fail(CalibError(f"{campaign}: no campaign.sqlite here; give the folder that calib run --out wrote"))
+    try:
+        state = Store(store_in(campaign, "give the folder that calib run --out wrote"), readonly=True).state()
+    except CalibError as exc:
+        _fail(exc)
+    if state is CampaignState.FINISHED:  # a STOP there would only puzzle its next resume
+        typer.echo(f"campaign {campaign} finished already: nothing runs there, so there is nothing to stop")
+        return
     path = request_stop(campaign)
     typer.echo(
         f"stop requested ({path}): the campaign starts no more simulations and exits once the "
@@ -326,7 +355,7 @@ def paper(
     target = out or Path.cwd() / f"{name}_comparison.md"
     try:
         path = write(name, campaigns, target)
-    except (FileNotFoundError, ValueError) as exc:
+    except (CalibError, FileNotFoundError, ValueError) as exc:
         _fail(exc)
     if not quiet:
         typer.echo(path.read_text())

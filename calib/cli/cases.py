@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -72,6 +73,9 @@ def simulate(
     try:
         if np < 0:
             raise CalibError(f"--np {np}: give MPI ranks >= 1 (0: the case's run.np)")
+        from calib.runner import check_ranks
+
+        check_ranks(np, "--np")
         c = load_case(find_case(case))
         if set_:
             c = apply_overrides(c, _overrides(set_))
@@ -122,6 +126,8 @@ def contact(
     from calib.contact_probe import probe, render_report
 
     try:
+        if not (math.isfinite(load_n) and load_n >= 0):
+            raise CalibError(f"--load-N {load_n:g}: give a load in newtons > 0 (or 0 for 10 weights)")
         c = load_case(find_case(case))
         if set_:
             c = apply_overrides(c, _overrides(set_))

@@ -168,9 +168,9 @@ class SurrogateOptimiser(_Base):
                 self._verifying, self._verify_start = self.point(best), self.runs
                 self._verify_target = plan
             elif self.verify == 0:
-                self.declared = Declaration(
-                    self.point(best), pred, self.runs, "model inside band", self._intervals(U, best)
-                )
+                # asked for (verify_replicates: 0), so the note says what was not checked
+                note = "model inside band; not verified on fresh seeds (optimiser.verify_replicates: 0)"
+                self.declared = Declaration(self.point(best), pred, self.runs, note, self._intervals(U, best))
 
     def _plan(self, u: np.ndarray, done: int) -> int | None:
         """How many verification seeds in all the test at unit point ``u`` needs, with

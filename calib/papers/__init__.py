@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from calib.errors import CalibError
 from calib.papers.common import paper
 from calib.papers.katinas2025 import (
     katinas2025,
@@ -33,6 +34,7 @@ from calib.papers.ucgul2020 import (
     ucgul2020_markdown,
     ucgul2020_plot,
 )
+from calib.store import STORE_FILE, Store
 
 __all__ = [
     "paper",
@@ -55,13 +57,49 @@ __all__ = [
 ]
 
 
+# each paper's campaign folders in the order its flow runs them: (what it is, its test)
+FLOW_CAMPAIGNS: dict[str, tuple[tuple[str, str], ...]] = {
+    "kure2021": (("the wing-0 calibration", "sandbin"), ("the Table 3 replay", "sandbin")),
+    "katinas2025": (
+        ("the angle-of-repose calibration", "angle_of_repose"),
+        ("the sand bin", "sandbin"),
+        ("the angle-of-repose check", "angle_of_repose"),
+    ),
+    "ucgul2020": (("the test-11 calibration and validation", "plough"), ("the body test", "plough")),
+}
+
+
+def check_flow_folders(name: str, folders: list[Path]) -> None:
+    """The folders a paper's comparison is given are its flow's campaigns, in order: a
+    store of another test (an angle-of-repose campaign given for kure2021's calibration)
+    would make a comparison of nothing. A folder without a store is left to the paper's
+    reader, which says what to run."""
+    flow = FLOW_CAMPAIGNS[name]
+    order = "; ".join(f"{i + 1}. {what}" for i, (what, _) in enumerate(flow))
+    if len(folders) > len(flow):
+        raise CalibError(f"{name} takes at most {len(flow)} campaign folders, in this order: {order}")
+    for i, (folder, (what, test)) in enumerate(zip(folders, flow, strict=False)):
+        db = Path(folder) / STORE_FILE
+        stored = (Store(db, readonly=True).get_meta("case") or {}).get("test") if db.is_file() else None
+        if stored and stored != test:
+            raise CalibError(
+                f"{folder}: holds a {stored} campaign, but {name}'s folder {i + 1} is {what} "
+                f"(a {test} campaign); the order is: {order}"
+            )
+
+
 def write(name: str, folders: list[Path], out: Path) -> Path:
     """The comparison as Markdown at ``out``, ``out`` with .json (the same numbers) and
     the PNGs the Markdown links (each named after ``out``)."""
     import json
 
-    if name not in ("kure2021", "katinas2025", "ucgul2020"):
-        raise ValueError(f"unknown paper '{name}'; known: kure2021, katinas2025, ucgul2020")
+    if name not in FLOW_CAMPAIGNS:
+        raise CalibError(f"unknown paper '{name}'; known: {', '.join(FLOW_CAMPAIGNS)}")
+    if out.is_dir():
+        raise CalibError(
+            f"--out {out}: is a folder; give the Markdown file, e.g. {out / f'{name}_comparison.md'}"
+        )
+    check_flow_folders(name, folders)
     out.parent.mkdir(parents=True, exist_ok=True)
 
     def png(suffix: str) -> Path:

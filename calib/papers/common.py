@@ -13,7 +13,7 @@ import yaml
 from calib.beds import bed_wall_s
 from calib.resources import cases_dir
 from calib.space import same_point
-from calib.store import STORE_FILE, CampaignState, RunRecord, Store
+from calib.store import CampaignState, RunRecord, Store, store_in
 
 
 def paper(name: str) -> dict[str, Any]:
@@ -21,9 +21,7 @@ def paper(name: str) -> dict[str, Any]:
 
 
 def _store(folder: Path) -> Store:
-    db = Path(folder) / STORE_FILE
-    if not db.is_file():
-        raise FileNotFoundError(f"{db}: no campaign here (run its make target first)")
+    db = store_in(folder, "run its make target first")
     return Store(db, readonly=True)  # a comparison built from results/ leaves its stores as committed
 
 

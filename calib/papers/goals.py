@@ -60,7 +60,7 @@ def _every(verdicts: list[str], total: int) -> str:
     otherwise (some not run, or a mean too noisy to tell, e.g. one seed)."""
     if MISSED in verdicts:
         return MISSED
-    return MET if len(verdicts) == total and all(v == MET for v in verdicts) else OPEN
+    return MET if verdicts and len(verdicts) == total and all(v == MET for v in verdicts) else OPEN
 
 
 def _z(confidence: float) -> float:
@@ -156,7 +156,8 @@ def _kure_signs(d: dict[str, Any], s: GoalSettings) -> Goal:
     )
     if wrong:
         return Goal(goal, value, MISSED)
-    return Goal(goal, value, MET if len(resolved) == len(asked) else OPEN)
+    # no trend asked (the Table 3 replay not run): nothing is shown, so the goal is open
+    return Goal(goal, value, MET if asked and len(resolved) == len(asked) else OPEN)
 
 
 def katinas2025_goals(

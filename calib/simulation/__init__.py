@@ -23,6 +23,7 @@ from calib.config import Case, estimated_bed_height_m
 from calib.contact_law import timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
+from calib.runner import check_ranks
 from calib.simulation.aor import simulate_aor
 from calib.simulation.bin import read_trace, simulate_bin, steady_window
 from calib.simulation.output import SimResult, write_result
@@ -87,6 +88,7 @@ def simulate(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     np_ranks = np_ranks or case["run"]["np"]
+    check_ranks(np_ranks)
     if case.test == "angle_of_repose":
         result = simulate_aor(case, out_dir, np_ranks, progress)
     else:

@@ -1460,3 +1460,133 @@
   args: [--mirror-beds]
   exit: 2
   message: [--mirror-beds, give --mirror DIR]
+- id: case-not-utf8
+  command: simulate
+  case_text: "test: angle_of_repose\n# caf\u00e9 sand\nname: a\n"
+  encoding: latin-1
+  exit: 2
+  message: ["case.yaml:2", "not UTF-8", "save the file as UTF-8"]
+- id: case-python-tag
+  command: simulate
+  case_text: "test: angle_of_repose\nname: !!python/object:os.system smoke\n"
+  exit: 2
+  message: ["case.yaml:2", "is not supported"]
+- id: case-custom-tag
+  command: simulate
+  case_text: "test: angle_of_repose\nparticles:\n  count: !custom 1200\n"
+  exit: 2
+  message: ["case.yaml:3", "'!custom' is not supported"]
+- id: case-shipped-name-typo
+  command: simulate
+  replace_case: smoke/aorr
+  exit: 2
+  message: ["nor a shipped case", "did you mean smoke/aor"]
+- id: case-is-a-folder
+  command: simulate
+  replace_case: "{tmp}"
+  exit: 2
+  message: is a folder, not a file
+- id: doe-case-shipped-name-typo
+  command: run
+  doe_text: "case: smoke/sandbinn\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, mean: 10, sd: 1}]\n"
+  exit: 2
+  message: ["key 'case'", "did you mean smoke/sandbin"]
+- id: design-seed-negative
+  command: run
+  doe_set:
+    design.seed: -1
+  exit: 2
+  message: design.seed
+- id: trace-empty
+  command: run
+  case: smoke/sandbin
+  files: {trace.csv: ""}
+  doe_text: "case: case.yaml\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, trace: trace.csv}]\n"
+  exit: 2
+  message: ["targets[0].trace", "not a readable CSV (it is empty)"]
+- id: trace-non-numeric
+  command: run
+  case: smoke/sandbin
+  files: {trace.csv: "x_m,Fx_N\n0.1,2\n0.2,abc\n"}
+  doe_text: "case: case.yaml\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, trace: trace.csv}]\n"
+  exit: 2
+  message: ["trace.csv:3", "'abc' is not a finite number"]
+- id: trace-window-outside
+  command: run
+  case: smoke/sandbin
+  files: {trace.csv: "x_m,Fx_N\n0.01,1\n0.1,2\n0.19,3\n"}
+  doe_text: "case: case.yaml\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, trace: trace.csv, window_m: [1.0, 2.0]}]\n"
+  exit: 2
+  message: ["targets[0].window_m", "covers x_m 0.01-0.19"]
+- id: target-without-condition-among-several
+  command: run
+  doe_set:
+    conditions: {fast: {}, slow: {cylinder.lift_speed_m_s: 0.02}}
+    targets: [{measure: angle_deg, mean: 26.0, sd: 0.5}]
+  exit: 2
+  message: ["targets[0].condition", "fast, slow"]
+- id: target-twice
+  command: run
+  doe_set:
+    targets: [{measure: angle_deg, condition: fast_lift, mean: 26.0, sd: 0.5}, {measure: angle_deg, condition: fast_lift, mean: 30.0, sd: 0.5}]
+  exit: 2
+  message: ["targets[1]", "targets[0] already targets angle_deg in condition fast_lift"]
+- id: contact-load-nan
+  command: contact
+  args: ["--load-N", "nan"]
+  exit: 2
+  message: --load-N nan
+- id: simulate-np-beyond-cores
+  command: simulate
+  args: ["--np", "5000"]
+  exit: 2
+  message: ["--np 5000", "more MPI ranks than this machine"]
+- id: run-scheduler-without-dask
+  command: run
+  args: ["--scheduler", "tcp://127.0.0.1:8786"]
+  exit: 2
+  message: give --executor dask too
+- id: run-mirror-is-a-file
+  command: run
+  touch: [mirrorfile]
+  args: ["--mirror", "{tmp}/mirrorfile"]
+  exit: 2
+  message: ["--mirror", "is a file"]
+- id: run-mirror-inside-out
+  command: run
+  args: ["--mirror", "{tmp}/out/mirror"]
+  exit: 2
+  message: ["--mirror", "inside it"]
+- id: params-from-a-campaign-without-a-point
+  command: run
+  files: {earlier/best.yaml: "campaign: smoke-aor-mu_r\ndeclared: false\n"}
+  args: ["--params-from", "{tmp}/earlier/best.yaml"]
+  exit: 2
+  message: ["reached no best point", "calib status"]
+- id: status-store-not-sqlite
+  command: status
+  files: {camp/campaign.sqlite: "hello"}
+  args: ["{tmp}/camp"]
+  exit: 2
+  message: not a calib store (not an SQLite file)
+- id: status-given-a-file
+  command: status
+  args: ["{tmp}/case.yaml"]
+  exit: 2
+  message: ["case.yaml: is a file", "give the campaign's folder"]
+- id: report-store-not-sqlite
+  command: report
+  files: {camp/campaign.sqlite: "hello"}
+  args: ["{tmp}/camp"]
+  exit: 2
+  message: not a calib store
+- id: stop-no-store
+  command: stop
+  args: ["{tmp}/nowhere"]
+  exit: 2
+  message: no campaign store here
+- id: paper-out-is-a-folder
+  command: paper
+  args: ["kure2021", "{tmp}/nowhere", "--out", "{tmp}"]
+  exit: 2
+  message: ["--out", "is a folder; give the Markdown file"]

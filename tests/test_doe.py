@@ -34,6 +34,34 @@ def test_good_doe_loads(write):
     assert p.from_unit(p.to_unit(3e6)) == pytest.approx(3e6)
 
 
+@pytest.mark.parametrize(
+    "doe_file", sorted(CASES.rglob("doe*.yaml")), ids=lambda p: str(p.relative_to(CASES))
+)
+def test_every_shipped_doe_passes_the_checks_made_before_liggghts(doe_file):
+    """What `calib run` checks before its first simulation (the decks render at each
+    parameter's ends, meshes fit, each parameter changes the decks) holds for every
+    shipped doe; a diagnosis model (design and optimiser 'none') only loads."""
+    from calib.campaign.checks import check_campaign
+
+    doe = load_doe(doe_file)
+    if not (doe.design["kind"] == "none" and doe.optimiser["kind"] == "none"):
+        check_campaign(doe)
+
+
+def test_a_parameter_that_changes_no_deck_is_refused(write):
+    """Y is the EDEM law's yield strength: under the smoke pile's Rocky law every value
+    renders the same decks, and a search over it would fit noise."""
+    from calib.campaign.checks import check_campaign
+
+    doe = load_doe(
+        write("doe.yaml", GOOD.replace("  E: {bounds: [1e6, 1e7], scale: log}", "  Y: {bounds: [1e6, 5e6]}"))
+    )
+    with pytest.raises(ConfigError) as err:
+        check_campaign(doe)
+    assert err.value.key == "parameters.Y" and err.value.line == 5
+    assert "renders the same LIGGGHTS decks" in str(err.value)
+
+
 def test_shipped_example_loads():
     doe = load_doe(CASES / "smoke" / "doe_aor.yaml")
     assert doe.optimiser["kind"] == "surrogate" and doe.jobs == 2
@@ -65,6 +93,22 @@ BAD = [
     ("bad scale", "scale: log", "scale: logarithmic", 5, "parameters.E.scale", "not one of"),
     ("missing case file", f"case: {CASE}", "case: nosuch.yaml", 2, "case", "not found"),
     ("target key", "    sd: 0.5", "    sdev: 0.5", 9, "targets[0].sdev", "did you mean 'sd'"),
+    (
+        "one key searched twice",
+        "  E: {",
+        "  sand_sand.rolling_friction: {bounds: [0.1, 0.2]}\n  E: {",
+        5,
+        "parameters.sand_sand.rolling_friction",
+        "which parameter 'mu_r' searches already",
+    ),
+    (
+        "a group over a searched key",
+        "  E: {",
+        "  rolling_resistance: {bounds: [0.1, 0.2]}\n  E: {",
+        5,
+        "parameters.rolling_resistance",
+        "which parameter 'mu_r' searches already",
+    ),
     (
         "target condition",
         "    sd: 0.5",

@@ -200,6 +200,26 @@ def load_doe(
     _check_fill_weighed(targets, raw_t, base, path)
     if v["optimiser"]["kind"] != "none" and not targets:
         raise _err("an optimiser needs at least one target", raw, "targets", path)
+    if v["optimiser"]["kind"] != "none" and not params:
+        raise _err(
+            f"optimiser {v['optimiser']['kind']} searches parameters, and none is given: add one, or "
+            "use optimiser kind none with a table design to run the case as it is",
+            raw,
+            "parameters",
+            path,
+        )
+    per_point = len(conditions) * v["optimiser"]["replicates"]
+    runs_any = not (
+        v["design"]["kind"] == "none" and v["optimiser"]["kind"] == "none"
+    )  # else a diagnosis model
+    if runs_any and v["budget"] < per_point:  # a point runs in every condition at once, or not at all
+        raise ConfigError(
+            f"budget {v['budget']} cannot run one point: each runs {per_point} simulations "
+            f"({len(conditions)} condition(s) x {v['optimiser']['replicates']} replicate(s)); give at least {per_point}",
+            path,
+            raw.lines.get("budget") if budget is None else None,
+            "budget",
+        )
     vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
     raw_vt = vraw.get("targets")
     if validate_only:
@@ -318,6 +338,28 @@ def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str,
     """The searched parameters and the line each is defined on."""
     praw = _mapping(raw.get("parameters"), path, "parameters")
     params = [_parameter(name, spec, praw, path) for name, spec in praw.items()]
+    owner: dict[str, str] = {}  # case key -> the parameter searching it
+    for prm in params:
+        for key in sorted(keys_of(prm.name)):
+            # one key under two names (mu_r and sand_sand.rolling_friction, a group and one
+            # of its keys, tool.mouldboard and a key inside it): two searches of one value
+            clash = next(
+                (
+                    o
+                    for k, o in owner.items()
+                    if k == key or key.startswith(k + ".") or k.startswith(key + ".")
+                ),
+                None,
+            )
+            if clash:
+                raise _err(
+                    f"{prm.name} sets {key}, which parameter {clash!r} searches already: search each value once",
+                    praw,
+                    f"parameters.{prm.name}",
+                    path,
+                    prm.name,
+                )
+            owner[key] = prm.name
     return params, {name: praw.lines.get(name) for name in praw}
 
 

@@ -154,10 +154,13 @@ def preflight_doe(doe: Doe) -> None:
     except CalibError as exc:
         raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
     for p in doe.parameters:
+        digests: dict[str, set[str]] = {c: set() for c in doe.all_conditions()}
         for value in p.levels if p.discrete else list(p.bounds):
             try:
                 for cname in doe.all_conditions():
-                    preflight(doe.case_for(cname, {**mid, p.name: value}, 1))
+                    case = doe.case_for(cname, {**mid, p.name: value}, 1)
+                    preflight(case)
+                    digests[cname].add(input_digest(case))
             except CalibError as exc:
                 what = exc.message if isinstance(exc, ConfigError) else str(exc)
                 raise ConfigError(
@@ -166,6 +169,33 @@ def preflight_doe(doe: Doe) -> None:
                     doe.parameter_lines.get(p.name),
                     f"parameters.{p.name}",
                 ) from None
+        _check_changes_decks(doe, p, digests)
+
+
+# case keys that decide what is read from a run, not what LIGGGHTS runs
+_NOT_IN_DECKS = ("measure.", "run.timeout_s")
+
+
+def _check_changes_decks(doe: Doe, p, digests: dict[str, set[str]]) -> None:
+    """A searched parameter whose every value renders the same decks in every condition
+    (Y under a law without a yield strength, a tool depth in a pile test) changes
+    nothing: the search would fit noise. ``digests``: condition -> the input digests of
+    the parameter's ends there."""
+    from calib.config import keys_of
+
+    if len(p.levels if p.discrete else p.bounds) < 2 or any(len(d) > 1 for d in digests.values()):
+        return
+    keys = keys_of(p.name)
+    if all(k.startswith(_NOT_IN_DECKS) for k in keys):
+        return
+    raise ConfigError(
+        f"{p.name} ({', '.join(sorted(keys))}) renders the same LIGGGHTS decks at every value of its "
+        f"range in every condition, so the search would fit noise; check that this case's "
+        f"{doe.case.test} test and contact law use it, or remove it from the parameters",
+        doe.source,
+        doe.parameter_lines.get(p.name),
+        f"parameters.{p.name}",
+    )
 
 
 def input_digest(case: Case) -> str:

@@ -7,10 +7,27 @@ wrong kind are refused with the key named.
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 from typing import Any, TypeVar
 
+from calib.errors import did_you_mean
+
 T = TypeVar("T")
+
+
+def _check_number(name: str, v: float, default: float, bounds: tuple[float, float] | None) -> None:
+    """A tuning number keeps its default's sign (a count, a margin, a fraction: none of
+    them is negative where its default is not) and stays within ``bounds`` (a class's
+    ``RANGES``: a probability in (0, 1)); TypeError naming it otherwise."""
+    if not math.isfinite(v):
+        raise TypeError(f"{name}: {v!r} is not a finite number")
+    if default > 0 and v <= 0 or default == 0 and v < 0:
+        raise TypeError(
+            f"{name}: {v!r} must be {'> 0' if default > 0 else '>= 0'} (its default is {default!r})"
+        )
+    if bounds and not bounds[0] <= v <= bounds[1]:
+        raise TypeError(f"{name}: {v!r} is not within [{bounds[0]:g}, {bounds[1]:g}]")
 
 
 def from_mapping(cls: type[T], values: dict[str, Any] | None) -> T:
@@ -20,13 +37,18 @@ def from_mapping(cls: type[T], values: dict[str, Any] | None) -> T:
     if values is not None and not isinstance(values, dict):
         raise TypeError(f"expected a mapping NAME: value, got {values!r}")
     defaults, values = cls(), dict(values or {})
-    bad = sorted(set(values) - {f.name for f in fields(cls)})
+    names = [f.name for f in fields(cls)]
+    bad = sorted(set(values) - set(names))
     if bad:
-        raise KeyError(", ".join(bad))
+        raise KeyError(", ".join(bad) + did_you_mean(bad[0], names))
+    ranges = getattr(cls, "RANGES", {})
     out = {}
     for k, v in values.items():
         d = getattr(defaults, k)
-        if isinstance(d, tuple):
+        if isinstance(d, bool):
+            if not isinstance(v, bool):
+                raise TypeError(f"{k}: {v!r} is not true or false")
+        elif isinstance(d, tuple):
             ok = isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v)
             if not ok or not 0 < v[0] < v[1]:
                 raise TypeError(f"{k}: {v!r} is not a pair [low, high] with 0 < low < high")
@@ -37,5 +59,7 @@ def from_mapping(cls: type[T], values: dict[str, Any] | None) -> T:
                 raise TypeError(f"{k}: {v!r} is not one of {', '.join(choices or ('a text',))}")
         elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
             raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
+        else:
+            _check_number(k, v, d, ranges.get(k))
         out[k] = v
     return cls(**out)

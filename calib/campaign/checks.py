@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import re
@@ -73,7 +74,7 @@ def check_campaign(doe: Doe) -> None:
         try:
             SurrogateSettings.from_mapping(doe.optimiser.get("settings"))
         except (KeyError, TypeError, ValueError) as exc:
-            known = ", ".join(SurrogateSettings.__dataclass_fields__)
+            known = ", ".join(f.name for f in dataclasses.fields(SurrogateSettings))
             raise ConfigError(
                 f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
             ) from None

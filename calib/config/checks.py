@@ -27,6 +27,8 @@ def mean_particle_volume_m3(p: dict) -> float:
 
 
 BED_PACKING = 0.6  # solid fraction of a settled bed, for estimates before it exists
+#: fewest force samples a steady window may hold (a mean and its batch-means error need some)
+MIN_WINDOW_SAMPLES = 10
 
 
 def largest_radius_m(p: dict) -> float:
@@ -63,6 +65,23 @@ def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
             file,
             None,
             "particles.radius_m",
+        )
+    if cyl["fill_height_m"] > cyl["height_m"]:
+        raise ConfigError(
+            f"the pour region's top, {cyl['fill_height_m']:g} m, is above the cylinder's "
+            f"{cyl['height_m']:g} m (cylinder.height_m): lower it, or make the cylinder taller",
+            file,
+            None,
+            "cylinder.fill_height_m",
+        )
+    if cyl["plate_radius_m"] < cyl["inner_diameter_m"] / 2 + d_max:
+        raise ConfigError(
+            f"a plate of radius {cyl['plate_radius_m']:g} m (the box's half width) does not hold the "
+            f"{cyl['inner_diameter_m']:g} m cylinder; give at least its radius plus a particle "
+            "diameter, and room for the pile to spread",
+            file,
+            None,
+            "cylinder.plate_radius_m",
         )
     top = min(cyl["fill_height_m"], cyl["height_m"] - d_max / 2)
     if top < 2 * d_max:
@@ -143,3 +162,44 @@ def check_consistency(data: dict, file: Any) -> None:
             raise ConfigError("expected [rx, ry, rz] in degrees", file, None, "tool.rotate_deg")
         if data["tool"]["kind"] == "stl" and not data["tool"]["file"]:
             raise ConfigError("tool.kind is stl but tool.file is empty", file, None, "tool.file")
+        _check_measure_window(data, file)
+
+
+def _check_measure_window(data: dict, file: Any) -> None:
+    """The steady window lies within the tool's travel and holds force samples."""
+    t, m = data["tool"], data["measure"]
+    travel, win, last = t["travel_m"], m["window_m"], m["active_length_m"]
+    if win is not None and last is not None:
+        raise ConfigError(
+            "measure.window_m and measure.active_length_m both given: give one",
+            file,
+            None,
+            "measure.window_m",
+        )
+    if win is not None and not (0 <= win[0] and win[1] <= travel):
+        raise ConfigError(
+            f"measure.window_m [{win[0]:g}, {win[1]:g}] m is not within the tool's travel, 0-{travel:g} m "
+            "(tool.travel_m): move it inside, or lengthen the travel",
+            file,
+            None,
+            "measure.window_m",
+        )
+    if last is not None and not 0 < last <= travel:
+        raise ConfigError(
+            f"measure.active_length_m {last:g} m: the last part of the travel is measured, so give "
+            f"more than 0 and at most the travel, {travel:g} m",
+            file,
+            None,
+            "measure.active_length_m",
+        )
+    span = (win[1] - win[0]) if win is not None else (last if last is not None else 0.55 * travel)
+    samples = span / t["speed_m_s"] / t["sample_every_s"]
+    if samples < MIN_WINDOW_SAMPLES:
+        raise ConfigError(
+            f"tool.sample_every_s {t['sample_every_s']:g} s gives {samples:.1f} force samples over the "
+            f"{span:g} m measured at {t['speed_m_s']:g} m/s; a steady mean needs at least "
+            f"{MIN_WINDOW_SAMPLES}: sample more often",
+            file,
+            None,
+            "tool.sample_every_s",
+        )

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -399,9 +399,14 @@ def check_inputs(
         try:
             settings = DiagnosisSettings.from_mapping(doe.diagnosis)
         except (KeyError, TypeError) as exc:
-            known = ", ".join(DiagnosisSettings.__dataclass_fields__)
+            known = ", ".join(f.name for f in fields(DiagnosisSettings))
+            what = (
+                f"unknown diagnosis setting(s) {exc}; known: {known}"
+                if isinstance(exc, KeyError)
+                else f"diagnosis setting {exc}"
+            )
             raise ConfigError(
-                f"unknown diagnosis setting(s) {exc}; known: {known}",
+                what,
                 doe.source,
                 doe.diagnosis_line,
                 "diagnosis",

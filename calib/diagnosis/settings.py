@@ -7,7 +7,7 @@ defaults are what the proof bench (bench/diagnosis_proof.py) was measured with.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from calib.settings import from_mapping
 
@@ -74,6 +74,16 @@ class DiagnosisSettings:
     refit_search_points: int = 3
     refit_verify_replicates: int = 2
     refit_tolerance: float = 2.0
+
+    # probabilities and fractions of a length
+    RANGES: ClassVar[dict[str, tuple[float, float]]] = {
+        "alpha": (1e-6, 0.5),
+        "entry_start_fraction": (0.0, 1.0),
+        "exit_min_fraction": (0.0, 1.0),
+        "correlation_shrinkage": (0.0, 1.0),
+        "probe_fraction": (0.0, 1.0),
+        "at_bound_fraction": (0.0, 0.5),
+    }
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any] | None) -> DiagnosisSettings:

@@ -71,6 +71,7 @@ class SurrogateSettings:
     local_noise_confidence: float = 0.9
 
     CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {"equivalence": ("seeds", "model")}
+    RANGES: ClassVar[dict[str, tuple[float, float]]] = {"verify_power": (0.01, 0.99)}
 
     def __post_init__(self) -> None:
         if not 0 <= self.local_noise_confidence < 1:

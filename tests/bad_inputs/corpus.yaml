@@ -1590,3 +1590,83 @@
   args: ["kure2021", "{tmp}/nowhere", "--out", "{tmp}"]
   exit: 2
   message: ["--out", "is a folder; give the Markdown file"]
+- id: surrogate-setting-negative
+  command: run
+  doe_set:
+    optimiser.settings: {declare_band_fraction: -3}
+  exit: 2
+  message: ["optimiser.settings", "declare_band_fraction: -3 must be > 0"]
+- id: surrogate-setting-misspelt
+  command: run
+  doe_set:
+    optimiser.settings: {declare_band_fractoin: 0.5}
+  exit: 2
+  message: did you mean 'declare_band_fraction'
+- id: surrogate-probability-above-one
+  command: run
+  doe_set:
+    optimiser.settings: {verify_power: 2.0}
+  exit: 2
+  message: verify_power
+- id: budget-below-one-point
+  command: run
+  doe_set:
+    conditions: {fast_lift: {}, slow: {cylinder.lift_speed_m_s: 0.02}}
+    targets: [{measure: angle_deg, condition: fast_lift, mean: 26.0, sd: 0.5}]
+    budget: 1
+  exit: 2
+  message: ["key 'budget'", "cannot run one point", "give at least 2"]
+- id: optimiser-without-parameters
+  command: run
+  doe_set:
+    parameters: {}
+  exit: 2
+  message: ["key 'parameters'", "searches parameters, and none is given"]
+- id: parameter-changes-no-deck
+  command: run
+  doe_set:
+    parameters: {Y: {bounds: [1.0e+6, 5.0e+6]}}
+  exit: 2
+  message: ["parameters.Y", "renders the same LIGGGHTS decks"]
+- id: window-past-travel
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    measure.window_m: [0.08, 5.0]
+  exit: 2
+  message: ["measure.window_m", "not within the tool's travel"]
+- id: window-and-active-length
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    measure.window_m: [0.08, 0.15]
+    measure.active_length_m: 0.1
+  exit: 2
+  message: both given
+- id: active-length-negative
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    measure.active_length_m: -0.1
+  exit: 2
+  message: measure.active_length_m
+- id: samples-too-sparse
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    tool.sample_every_s: 100
+  exit: 2
+  message: ["tool.sample_every_s", "force samples"]
+- id: aor-plate-smaller-than-cylinder
+  command: simulate
+  case_set:
+    cylinder.plate_radius_m: 0.01
+  exit: 2
+  message: ["cylinder.plate_radius_m", "does not hold"]
+- id: aor-pour-above-cylinder
+  command: simulate
+  case_set:
+    cylinder.fill_height_m: 0.5
+    cylinder.height_m: 0.2
+  exit: 2
+  message: ["cylinder.fill_height_m", "above the cylinder"]

@@ -43,11 +43,17 @@ class CampaignStopped(CalibError):
     store; ``calib run`` with the same doe resumes it."""
 
     def __init__(
-        self, message: str, not_started: int = 0, by_walltime: bool = False, never_fits: bool = False
+        self,
+        message: str,
+        not_started: int = 0,
+        by_walltime: bool = False,
+        never_fits: bool = False,
+        failing: bool = False,
     ):
         self.not_started = not_started
         self.by_walltime = by_walltime
         self.never_fits = never_fits  # a run left is longer than the whole walltime
+        self.failing = failing  # every run it started failed alike: what is left would too
         super().__init__(message)
 
 

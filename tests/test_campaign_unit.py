@@ -308,6 +308,58 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     assert res.started >= design - 2 and len(model.seeds) == 2 + res.started
 
 
+class _AlwaysFails(_PileModel):
+    """Every run fails alike (``message``), or differently where ``message`` is None."""
+
+    def __init__(self, message: str | None):
+        super().__init__()
+        self.message = message
+
+    def submit(self, fn, store_path, key, job):
+        from concurrent.futures import Future
+
+        self.seeds.append((0.0, job.case_data["particles"]["seed"]))
+        f = Future()
+        text = self.message or f"ERROR: atom {len(self.seeds)} out of range"
+        f.set_result(
+            {
+                "status": "failed",
+                "failure": "liggghts_error",
+                "measures": {},
+                "message": text,
+                "wall_s": 1.0,
+                "loop_s": 1.0,
+            }
+        )
+        return f
+
+
+def test_a_campaign_whose_every_run_fails_alike_stops_and_says_so(tmp_path, monkeypatch):
+    """Failed runs are data, but a budget of runs failing the same way is hours lost: the
+    campaign stops after SAME_FAILURE_STOP of them, with the failure named; runs that
+    fail in different ways go on."""
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.campaign.batch import SAME_FAILURE_STOP
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.resources import cases_dir
+    from calib.status import campaign_status, format_status
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    model = _AlwaysFails("ERROR: Unknown pair style")
+    with pytest.raises(
+        CampaignStopped, match="failed the same way .liggghts_error: ERROR: Unknown pair style"
+    ) as e:
+        Campaign(doe, tmp_path / "alike", quiet=True, executor=model).run()
+    assert e.value.failing and SAME_FAILURE_STOP <= len(model.seeds) < doe.budget
+    assert "every run it started failed the same way" in format_status(campaign_status(tmp_path / "alike"))
+    varied = _AlwaysFails(None)
+    Campaign(doe, tmp_path / "varied", quiet=True, executor=varied).run()
+    assert len(varied.seeds) == doe.budget
+
+
 def test_the_campaign_tells_the_surrogate_what_a_run_costs(tmp_path):
     """ucgul2020's low restitution stiffens the unloading spring and shortens the time step:
     the cost the surrogate weighs (doe optimiser.settings.cost_loss_slack) says so."""

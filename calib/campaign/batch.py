@@ -17,12 +17,17 @@ from calib.campaign.specs import RunSpec
 from calib.campaign.walltime import Walltime, stop_error
 from calib.config import Case
 from calib.doe import Doe
-from calib.errors import CalibError
+from calib.errors import CalibError, CampaignStopped
 from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, RunJob, clear_progress, execute_claimed
 from calib.objectives import objective
 from calib.progress import CampaignProgress
 from calib.space import same_point
 from calib.store import FINISHED, RunRecord, RunState, Store, run_key
+
+#: a campaign stops once this many runs it started have all failed the same way, none completed
+SAME_FAILURE_STOP = 4
+#: the ``stopped_by`` of a campaign stopped so
+FAILING = "failing"
 
 
 class BatchRunner:
@@ -54,6 +59,8 @@ class BatchRunner:
         self.best_seen = math.inf  # the best single-replicate objective, for the display
         self.best_values: dict[str, float] | None = None
         self._mirror_failed: set[str] = set()  # what failed to reach the mirror, said once
+        self.completed_here = 0  # runs this invocation started that completed
+        self.failures_here: list[tuple[str, str]] = []  # (failure, first message line) of its failed ones
 
     def claim(
         self, spec: RunSpec, case: Case, key: str
@@ -207,11 +214,13 @@ class BatchRunner:
                     continue
                 out[i] = rec = self.finish(key, result)
                 self._show(rec)
+                self._count(rec)
             if not_started:
                 self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
                 raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
             for i, first in twins:
                 out[i] = out[first]
+            self._check_failing_alike()
         except BaseException as exc:
             # an error or Ctrl-C mid-batch: the queued runs would still run, hours of them,
             # with nobody to store their results (their rows stay claimable)
@@ -227,6 +236,31 @@ class BatchRunner:
             if own:
                 ex.shutdown()
         return [r for r in out if r is not None]
+
+    def _count(self, rec: RunRecord) -> None:
+        if rec.status == RunState.COMPLETED:
+            self.completed_here += 1
+        elif rec.status == RunState.FAILED:
+            self.failures_here.append(
+                (rec.failure, (rec.message or "").strip().splitlines()[0] if rec.message else "")
+            )
+
+    def _check_failing_alike(self) -> None:
+        """Every run this invocation started failed, the same way, ``SAME_FAILURE_STOP``
+        times or more (a LIGGGHTS that cannot start, a deck it refuses): the rest of the
+        budget would fail alike, hours of it. Stop, and say what to fix. The failed runs
+        stay in the store as data; a fixed case makes new runs, and the same command resumes."""
+        kinds = set(self.failures_here)
+        if self.completed_here or len(self.failures_here) < SAME_FAILURE_STOP or len(kinds) != 1:
+            return
+        failure, message = kinds.pop()
+        self.store.set_meta("stopped_by", FAILING)
+        raise CampaignStopped(
+            f"campaign {self.doe.name}: all {len(self.failures_here)} simulations it started failed the same "
+            f"way ({failure}: {message}); the rest would too. Fix that (calib status {self.out} lists the runs, "
+            "each run folder holds LIGGGHTS's log), then run the same command: it resumes",
+            failing=True,
+        )
 
     def _show(self, rec: RunRecord) -> None:
         """A finished run into the walltime's ratios, the best so far and the display."""

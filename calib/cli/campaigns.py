@@ -112,8 +112,8 @@ def run(
         if handed:  # said, since a wrong folder here changes every run
             typer.echo(f"fixed from {params_from}: {point_text(handed)}", err=True)
         fixed = {**handed, **_overrides(set_)}
-        only = _comma_list(conditions)
-        vonly = _comma_list(validate)
+        only = _comma_list(conditions, "--conditions")
+        vonly = _comma_list(validate, "--validate")
         doe = load_doe(
             doe_file,
             case=case,
@@ -162,7 +162,7 @@ def run(
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
             typer.echo(f"report: {write_report(doe, folder)}")
-            if exc.never_fits:  # resubmitted as it is, it would stop here again
+            if exc.never_fits or exc.failing:  # resubmitted as it is, it would stop here again
                 raise typer.Exit(1) from None
             if exc.by_walltime:  # not finished: a batch script resubmits on this code
                 raise typer.Exit(WALLTIME_EXIT) from None

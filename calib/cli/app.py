@@ -66,9 +66,15 @@ def _params_from(path: Path | None) -> dict:
     return {} if path is None else calibrated_parameters(path)
 
 
-def _comma_list(text: str | None) -> list[str] | None:
-    """A comma-separated option as names (None when not given)."""
-    return [c.strip() for c in text.split(",")] if text else None
+def _comma_list(text: str | None, option: str = "the option") -> list[str] | None:
+    """A comma-separated option as names (None when not given). An empty name (',,', or
+    '' given on purpose) is a CalibError naming ``option``, not 'all' or a name ''."""
+    if text is None:
+        return None
+    names = [c.strip() for c in text.split(",")]
+    if not all(names):
+        raise CalibError(f"{option} {text!r}: give names separated by commas (a,b), none of them empty")
+    return names
 
 
 _DURATION = re.compile(r"(?:(\d+(?:\.\d+)?)h)?(?:(\d+(?:\.\d+)?)m)?(?:(\d+(?:\.\d+)?)s)?")

@@ -10,12 +10,24 @@ from typing import TYPE_CHECKING
 import typer
 
 from calib.cli.app import _fail, _overrides, app
-from calib.config import apply_overrides, load_case
-from calib.errors import CalibError
+from calib.config import Case, apply_overrides, load_case, resolve_name
+from calib.errors import CalibError, ConfigError
 from calib.resources import find_case
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
     pass
+
+
+def _with_set(case: Case, set_: list[str]) -> Case:
+    """``case`` with the --set values; a bad one is named as given on the command line,
+    not blamed on the case file."""
+    values = _overrides(set_)
+    try:
+        return apply_overrides(case, values)
+    except ConfigError as exc:
+        bad = next((n for n in values if exc.key and resolve_name(n) == exc.key), None)
+        shown = f"{bad}={values[bad]!r}" if bad is not None else " ".join(set_)
+        raise CalibError(f"--set {shown}, given on the command line for {case.source}: {exc.message}") from None
 
 
 @app.command()
@@ -35,7 +47,7 @@ def render(
     try:
         c = load_case(find_case(case))
         if set_:
-            c = apply_overrides(c, _overrides(set_))
+            c = _with_set(c, set_)
         preflight(c)  # what calib simulate would refuse before LIGGGHTS (a short timeout...)
         paths = render_case(c, out)
         summary = render_summary(c)
@@ -78,7 +90,7 @@ def simulate(
         check_ranks(np, "--np")
         c = load_case(find_case(case))
         if set_:
-            c = apply_overrides(c, _overrides(set_))
+            c = _with_set(c, set_)
         if vtk:
             c = apply_overrides(c, {"run.vtk_every_s": vtk})
         from calib.progress import StepProgress
@@ -130,7 +142,7 @@ def contact(
             raise CalibError(f"--load-N {load_n:g}: give a load in newtons > 0 (or 0 for 10 weights)")
         c = load_case(find_case(case))
         if set_:
-            c = apply_overrides(c, _overrides(set_))
+            c = _with_set(c, set_)
         report = probe(c, out, load_N=load_n or None)
     except (CalibError, RuntimeError) as exc:
         _fail(exc, 2 if isinstance(exc, CalibError) else 1)

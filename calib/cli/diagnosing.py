@@ -60,8 +60,10 @@ def diagnose(
 
     try:
         fixed = {**_params_from(params_from), **_overrides(set_)}
-        names = _comma_list(candidates)
-        held = _comma_list(held_out)
+        if jobs < 1:
+            raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1")
+        names = _comma_list(candidates, "--candidates")
+        held = _comma_list(held_out, "--held-out")
         # the calibrated point is where the model stands, searched parameters included;
         # under --calibrate the search would override a value fixed for them: refused
         doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=not calibrate)

@@ -1670,3 +1670,23 @@
     cylinder.height_m: 0.2
   exit: 2
   message: ["cylinder.fill_height_m", "above the cylinder"]
+- id: conditions-empty-name
+  command: run
+  args: ["--conditions", ",,"]
+  exit: 2
+  message: ["--conditions", "none of them empty"]
+- id: diagnose-jobs-zero
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  args: ["--jobs", "0"]
+  recordings: |
+    condition,observable,mean,sd,n
+    d05,draught_N,20,1,3
+  exit: 2
+  message: --jobs 0
+- id: simulate-set-named-as-given
+  command: simulate
+  args: ["--set", "mu_r=-1"]
+  exit: 2
+  message: ["--set mu_r=-1, given on the command line", "must be >= 0"]

@@ -27,7 +27,9 @@ def _with_set(case: Case, set_: list[str]) -> Case:
     except ConfigError as exc:
         bad = next((n for n in values if exc.key and resolve_name(n) == exc.key), None)
         shown = f"{bad}={values[bad]!r}" if bad is not None else " ".join(set_)
-        raise CalibError(f"--set {shown}, given on the command line for {case.source}: {exc.message}") from None
+        raise CalibError(
+            f"--set {shown}, given on the command line for {case.source}: {exc.message}"
+        ) from None
 
 
 @app.command()

@@ -163,7 +163,10 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
     done = [r for r in recs if r.status in (RunState.COMPLETED, RunState.FAILED)]
     walls = [r.wall_s for r in recs if r.status == RunState.COMPLETED and r.wall_s]
     failed = [
-        (_label(r), f"{r.failure or 'failed'}: {(r.message.splitlines() or [''])[0]}".rstrip(": "))
+        (
+            _label(r) + (f" at {point_text(r.params)}" if r.params else ""),  # runs at two points apart
+            f"{r.failure or 'failed'}: {(r.message.splitlines() or [''])[0]}".rstrip(": "),
+        )
         for r in recs
         if r.status == RunState.FAILED
     ]

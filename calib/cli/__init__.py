@@ -7,6 +7,7 @@ user needs; errors become one clear line and exit code 2 (bad input) or 1 (faile
 from __future__ import annotations
 
 import time
+import warnings
 from importlib import import_module
 from pathlib import Path
 
@@ -17,14 +18,29 @@ from calib.errors import CalibError
 
 __all__ = ["app", "main"]
 
+_PYTHON_SHOWWARNING = warnings.showwarning
+
 # each module registers its commands on ``app``; --help lists them in this order
 for _module in ("cases", "campaigns", "diagnosing"):
     import_module(f"calib.cli.{_module}")
 
 
+_PACKAGE = str(Path(__file__).resolve().parent.parent)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """calib's own warnings (dropped STL triangles) as the user's line, 'warning: ...',
+    not Python's file, line number and source line; others as Python shows them."""
+    if str(filename).startswith(_PACKAGE):
+        typer.echo(f"warning: {message}", err=True)
+    else:
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> None:
     """The ``calib`` command: user errors become one line and exit code 2, a bug a short
     message pointing to a log file that holds the traceback (exit code 1)."""
+    warnings.showwarning = _one_line_warning
     try:
         app(args=argv, standalone_mode=True)
     except CalibError as exc:

@@ -192,6 +192,7 @@ def load_doe(
         params, raw, {} if fixed_may_be_searched else dict(fixed or {}), conditions, vconds, path
     )
     _check_parameter_ends(params, raw, path)
+    _check_fixed_not_overridden(dict(fixed or {}), {**conditions, **vconds}, path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -479,6 +480,26 @@ def _check_not_searched(
                     path,
                     n,
                 )
+
+
+def _check_fixed_not_overridden(cli: dict[str, Any], conditions: dict, path: Path) -> None:
+    """A value from the command line that every condition sets itself (conditions win
+    over --set) would change no run: refuse it rather than let it look applied."""
+    for name, value in cli.items():
+        keys = keys_of(str(name))
+        if (
+            conditions
+            and keys
+            and all(keys <= {k for n in spec for k in keys_of(str(n))} for spec in conditions.values())
+        ):
+            raise ConfigError(
+                f"{name}={value!r}, given on the command line (--set or --params-from) for {path}: every "
+                f"condition sets {', '.join(sorted(keys))} itself, and a condition's value wins, so it "
+                "would change no run; drop it, or change the conditions",
+                None,
+                None,
+                name,
+            )
 
 
 def _only(only: list[str], conditions: dict, raw_t: Any, raw: Any, path: Path) -> tuple[dict, Any]:

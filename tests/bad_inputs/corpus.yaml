@@ -1690,3 +1690,10 @@
   args: ["--set", "mu_r=-1"]
   exit: 2
   message: ["--set mu_r=-1, given on the command line", "must be >= 0"]
+- id: set-overridden-by-every-condition
+  command: run
+  doe_set:
+    conditions: {fast_lift: {cylinder.lift_speed_m_s: 0.05}}
+  args: ["--set", "cylinder.lift_speed_m_s=0.02"]
+  exit: 2
+  message: ["every condition sets cylinder.lift_speed_m_s itself", "would change no run"]

@@ -168,8 +168,12 @@ def test_a_bad_value_from_the_command_line_is_named_as_such(write):
 
 
 def test_a_condition_may_set_a_key_below_a_section(write):
-    """tool.mouldboard.top_lift_deg is a case key two levels down; a condition sets it."""
-    text = GOOD + "conditions:\n  low: {tool.mouldboard.top_lift_deg: 60}\n"
+    """tool.mouldboard.top_lift_deg is a case key two levels down; a condition sets it
+    (in a plough case: a pile test has no tool)."""
+    plough = GOOD.replace(str(CASE), str((CASES / "smoke" / "plough.yaml").resolve())).replace(
+        "angle_deg", "draught_N"
+    )
+    text = plough + "conditions:\n  low: {tool.mouldboard.top_lift_deg: 60}\n"
     doe = load_doe(write("doe.yaml", text.replace("    sd: 0.5", "    sd: 0.5\n    condition: low")))
     assert doe.case_for("low", {"mu_r": 0.1, "E": 2e6}, 1)["tool"]["mouldboard"]["top_lift_deg"] == 60
 

@@ -128,7 +128,7 @@ def test_run_key_ignores_values_at_their_defaults():
     c = load_case(CASES / "smoke" / "aor.yaml")
     key = run_key(c)
     # stating a default explicitly is the same run
-    assert run_key(c.with_values({"bin.fill_friction": "off"})) == key
+    assert run_key(c.with_values({"cylinder.weigh_fill": False})) == key
     # a new key added to the schema with a default does not change old keys
     data = {k: dict(v) if isinstance(v, dict) else v for k, v in c.data.items()}
     data["run"]["some_future_key"] = 1

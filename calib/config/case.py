@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from calib.config.case_schema import CASE_SCHEMA
+from calib.config.case_schema import CASE_SCHEMA, UNUSED_SECTIONS
 from calib.config.checks import check_consistency
 from calib.config.located import load_yaml
 from calib.config.names import DERIVED, expand, parameter_names, resolve_name
@@ -54,8 +54,15 @@ def load_case(path: str | Path) -> Case:
     path = find_case(path)
     raw = load_yaml(path)
     data = validate(raw, CASE_SCHEMA, path)
+    for section in UNUSED_SECTIONS.get(data["test"], ()):
+        if section in raw:
+            raise ConfigError(_unused(section, data["test"]), path, raw.lines.get(section), section)
     check_consistency(data, path)
     return Case(data=data, source=path.resolve())
+
+
+def _unused(section: str, test: str) -> str:
+    return f"a {test} test does not use the {section} section: remove it (or is the test wrong?)"
 
 
 def case_from_dict(raw: dict, source: Path | None = None) -> Case:
@@ -95,6 +102,8 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
     for name, value in expand(direct).items():
         path = resolve_name(name)
         parts = path.split(".")
+        if parts[0] in UNUSED_SECTIONS.get(data["test"], ()):  # a condition or --set for another test
+            raise ConfigError(_unused(parts[0], data["test"]), None, None, name)
         node: Any = data
         schema: Any = CASE_SCHEMA
         for i, part in enumerate(parts):

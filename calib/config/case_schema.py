@@ -21,6 +21,12 @@ from calib.config.schema import (
 )
 
 TESTS = ("angle_of_repose", "sandbin", "plough")
+# the sections a test never reads: a value stated there changes no deck, only the run key
+UNUSED_SECTIONS: dict[str, tuple[str, ...]] = {
+    "angle_of_repose": ("bin", "tool", "measure"),
+    "sandbin": ("cylinder",),
+    "plough": ("cylinder",),
+}
 
 # the scalar measures each test writes to result.json (calib.simulation), for targets
 _TOOL_MEASURES = (

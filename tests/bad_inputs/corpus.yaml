@@ -1697,3 +1697,15 @@
   args: ["--set", "cylinder.lift_speed_m_s=0.02"]
   exit: 2
   message: ["every condition sets cylinder.lift_speed_m_s itself", "would change no run"]
+- id: aor-case-with-a-tool
+  command: simulate
+  case_set:
+    tool: {depth_m: 0.1}
+  exit: 2
+  message: ["key 'tool'", "angle_of_repose test does not use the tool section"]
+- id: sandbin-set-on-the-cylinder
+  command: simulate
+  case: smoke/sandbin
+  args: ["--set", "cylinder.lift_speed_m_s=0.02"]
+  exit: 2
+  message: sandbin test does not use the cylinder section

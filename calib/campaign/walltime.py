@@ -68,7 +68,7 @@ class Walltime:
         # longer than a whole walltime, it would never start: said once stopped
         if not self.deadline and (est_s + bed_s) * ratio > self.seconds:
             self.too_long.append(
-                f"{spec.condition} seed {spec.replicate}, {(est_s + bed_s) * ratio / 3600:.1f} h"
+                f"{spec.condition} seed {spec.replicate}, {duration_text((est_s + bed_s) * ratio)}"
             )
         return StartWindow(
             self.ends_at, est_s, bed_s, str(bed_dir) if bed_s else "", ratio, str(self.ratio_file)
@@ -88,6 +88,13 @@ class Walltime:
             pass
 
 
+def duration_text(seconds: float) -> str:
+    """A duration as people read it: '40 s', '25 min', '2.5 h'."""
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 3600 else f"{seconds / 3600:.1f} h"
+
+
 def stop_error(
     name: str, store_path: Path, not_started: int, too_late: int, walltime: Walltime | None
 ) -> CampaignStopped:
@@ -98,7 +105,14 @@ def stop_error(
     requested = not_started - too_late
     why, detail = [], []
     if too_late:
-        why.append(f"reached its walltime ({(walltime.seconds if walltime else 0) / 3600:.2f} h, to {end})")
+        if walltime and walltime.deadline:  # --until: the clock time given, not a length
+            why.append(
+                "reached its --until deadline" + (f" ({end})" if walltime.seconds > 0 else ", passed already")
+            )
+        else:
+            why.append(
+                f"reached its walltime ({duration_text(walltime.seconds if walltime else 0)}, to {end})"
+            )
         detail.append(f"{too_late} queued simulation(s) would have ended after {end} by their estimate")
     if walltime and walltime.too_long:
         detail.append(

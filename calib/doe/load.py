@@ -6,11 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-
 from calib.config import (
-    MEASURES_BY_TEST,
     Case,
     apply_overrides,
     keys_of,
@@ -22,16 +18,11 @@ from calib.config import (
     value_problem,
 )
 from calib.doe.model import Doe
-from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, TARGET_SCHEMA, check_case_path
-from calib.errors import ConfigError, did_you_mean
+from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, check_case_path, doe_error
+from calib.doe.targets import check_fill_weighed, check_measures, load_targets
+from calib.errors import ConfigError
 from calib.resources import find_case
-from calib.space import Parameter, Target
-
-
-def _err(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) -> ConfigError:
-    lines = getattr(raw, "lines", {})
-    line = lines.get(subkey) if subkey is not None else getattr(raw, "line", None)
-    return ConfigError(msg, path, line or getattr(raw, "line", None), key)
+from calib.space import Parameter
 
 
 def _mapping(raw: Any, path: Path, key: str) -> dict:
@@ -47,109 +38,6 @@ def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
     for name in m:
         check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
     return dict(m)
-
-
-def _targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
-    out = []
-    seen: dict[tuple[str, str, Any], str] = {}
-    for i, t in enumerate(raw or []):
-        tkey = f"{key}[{i}]"
-        v = validate(t, TARGET_SCHEMA, path, tkey + ".")
-        if not v["condition"] and len(conditions) > 1:
-            raise _err(
-                f"a target needs its condition where the doe has several ({', '.join(conditions)})",
-                t,
-                tkey + ".condition",
-                path,
-            )
-        cond = v["condition"] or next(iter(conditions))
-        same = (v["measure"], cond, tuple(v["window_m"] or ()))
-        if same in seen:  # two means for one quantity: the fit would chase both
-            raise _err(
-                f"{seen[same]} already targets {v['measure']} in condition {cond}"
-                + (f" over window_m {list(v['window_m'])}" if v["window_m"] else ""),
-                t,
-                tkey,
-                path,
-            )
-        seen[same] = tkey
-        if cond not in conditions:
-            raise _err(
-                f"unknown condition '{cond}'; defined: {', '.join(conditions)}",
-                t,
-                tkey + ".condition",
-                path,
-                "condition",
-            )
-        trace = None
-        win = None
-        if v["window_m"] is not None:  # checked by travel_window
-            win = (float(v["window_m"][0]), float(v["window_m"][1]))
-        if v["trace"]:
-            tp = (path.parent / v["trace"]).resolve()
-            if not tp.is_file():
-                raise _err(f"trace file not found: {tp}", t, tkey + ".trace", path, "trace")
-            col = "Fx_N" if v["measure"].startswith("draught") else "Fz_N"
-            trace = _read_trace(
-                tp, col, lambda msg, t=t, tkey=tkey: _err(msg, t, tkey + ".trace", path, "trace")
-            )
-            sel = trace if win is None else trace[(trace.x_m >= win[0]) & (trace.x_m <= win[1])]
-            if len(sel) < 2:
-                lo, hi = float(trace.x_m.min()), float(trace.x_m.max())
-                raise _err(
-                    f"trace {tp} has {len(sel)} sample(s) in window_m [{win[0]:g}, {win[1]:g}]; it "
-                    f"covers x_m {lo:g}-{hi:g}: move the window inside it",
-                    t,
-                    tkey + ".window_m",
-                    path,
-                    "window_m",
-                )
-            if v["mean"] is None:
-                v["mean"] = float(sel[col].mean())
-            if v["sd"] is None:
-                v["sd"] = float(sel[col].std(ddof=1))
-        if v["mean"] is None or v["sd"] is None:
-            raise _err("a target needs mean and sd (or a trace to take them from)", t, tkey, path)
-        out.append(
-            Target(
-                v["name"] or f"{v['measure']}@{cond}",
-                v["measure"],
-                cond,
-                v["mean"],
-                v["sd"],
-                v["n"],
-                v["weight"],
-                trace,
-                win,
-                v["tolerance"],
-            )
-        )
-    return out
-
-
-def _read_trace(tp: Path, col: str, err) -> pd.DataFrame:
-    """A recorded trace's columns x_m and ``col`` as numbers, every one finite, at least
-    two rows; else ``err(message)`` (a ConfigError naming the doe's target) is raised
-    with the trace's file and line."""
-    try:
-        trace = pd.read_csv(tp, dtype=str, keep_default_na=False)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        why = "it is empty" if isinstance(exc, pd.errors.EmptyDataError) else str(exc).splitlines()[0]
-        raise err(f"trace {tp} is not a readable CSV ({why})") from None
-    if "x_m" not in trace or col not in trace:
-        raise err(f"trace {tp} needs columns x_m and {col} (it has: {', '.join(trace.columns)})")
-    for name in ("x_m", col):
-        values = pd.to_numeric(trace[name].str.strip(), errors="coerce")
-        bad = ~np.isfinite(values.to_numpy(dtype=float))
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise err(f"trace {tp}:{i + 2}: {name} {trace[name].iloc[i]!r} is not a finite number")
-        trace[name] = values
-    if len(trace) < 2:
-        raise err(f"trace {tp} has {len(trace)} row(s) of data; a trace needs at least two")
-    for name in trace.columns.difference(["x_m", col]):  # Fy_N, ...: numbers where they are
-        trace[name] = pd.to_numeric(trace[name], errors="coerce")
-    return trace
 
 
 def load_doe(
@@ -196,36 +84,17 @@ def load_doe(
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
-    targets = _targets(raw_t, path, "targets", conditions)
-    _check_measures(targets, raw_t, base.test, path)
-    _check_fill_weighed(targets, raw_t, base, path)
+    targets = load_targets(raw_t, path, "targets", conditions)
+    check_measures(targets, raw_t, base.test, path)
+    check_fill_weighed(targets, raw_t, base, path)
     if v["optimiser"]["kind"] != "none" and not targets:
-        raise _err("an optimiser needs at least one target", raw, "targets", path)
-    if v["optimiser"]["kind"] != "none" and not params:
-        raise _err(
-            f"optimiser {v['optimiser']['kind']} searches parameters, and none is given: add one, or "
-            "use optimiser kind none with a table design to run the case as it is",
-            raw,
-            "parameters",
-            path,
-        )
-    per_point = len(conditions) * v["optimiser"]["replicates"]
-    runs_any = not (
-        v["design"]["kind"] == "none" and v["optimiser"]["kind"] == "none"
-    )  # else a diagnosis model
-    if runs_any and v["budget"] < per_point:  # a point runs in every condition at once, or not at all
-        raise ConfigError(
-            f"budget {v['budget']} cannot run one point: each runs {per_point} simulations "
-            f"({len(conditions)} condition(s) x {v['optimiser']['replicates']} replicate(s)); give at least {per_point}",
-            path,
-            raw.lines.get("budget") if budget is None else None,
-            "budget",
-        )
+        raise doe_error("an optimiser needs at least one target", raw, "targets", path)
+    _check_search_and_budget(v, params, conditions, raw, path, budget is not None)
     vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
     raw_vt = vraw.get("targets")
     if validate_only:
         vconds, raw_vt = _validate_only(validate_only, vconds, conditions, raw_vt, raw, path)
-    vtargets = _targets(
+    vtargets = load_targets(
         raw_vt, path, "validation.targets", {**conditions, **vconds} if vconds else conditions
     )
     if validation_replicates is not None:
@@ -260,6 +129,35 @@ def load_doe(
     )
 
 
+def _check_search_and_budget(
+    v: dict, params: list[Parameter], conditions: dict, raw: Any, path: Path, budget_given: bool
+) -> None:
+    """An optimiser has a parameter to search, and the budget holds one point: a point
+    runs in every condition at once (each with its replicates), or not at all. A
+    diagnosis model (design and optimiser 'none') runs nothing itself."""
+    kind = v["optimiser"]["kind"]
+    if kind != "none" and not params:
+        raise doe_error(
+            f"optimiser {kind} searches parameters, and none is given: add one, or use optimiser "
+            "kind none with a table design to run the case as it is",
+            raw,
+            "parameters",
+            path,
+        )
+    if v["design"]["kind"] == "none" and kind == "none":
+        return
+    per_point = len(conditions) * v["optimiser"]["replicates"]
+    if v["budget"] < per_point:
+        raise ConfigError(
+            f"budget {v['budget']} cannot run one point: each runs {per_point} simulations "
+            f"({len(conditions)} condition(s) x {v['optimiser']['replicates']} replicate(s)); "
+            f"give at least {per_point}",
+            path,
+            None if budget_given else raw.lines.get("budget"),
+            "budget",
+        )
+
+
 def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed: dict | None) -> Case:
     """The doe's case (or ``case`` instead), with ``set:`` and ``fixed`` applied."""
     if case is not None:
@@ -270,11 +168,11 @@ def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed:
         try:
             shipped = find_case(v["case"])
         except ConfigError as exc:  # a mistyped shipped name: its near names
-            raise _err(
+            raise doe_error(
                 f"case file not found: {case_path}; {exc.message}", raw, "case", path, "case"
             ) from None
         if not shipped.is_file():
-            raise _err(f"case file not found: {case_path}", raw, "case", path, "case")
+            raise doe_error(f"case file not found: {case_path}", raw, "case", path, "case")
         case_path = shipped
     base = load_case(case_path)
     doe_set, cli = _overrides(raw.get("set"), path, "set"), dict(fixed or {})
@@ -301,7 +199,7 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
             bad,
         )
     if bad is not None:
-        return _err(exc.message, raw_set, f"set.{bad}", path, bad)
+        return doe_error(exc.message, raw_set, f"set.{bad}", path, bad)
     # an error on a key no override names (a deck check the values together fail)
     given = ", ".join(f"{k}={v!r}" for k, v in cli.items())
     if cli and not doe_set:
@@ -309,10 +207,10 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
             f"{path} with {given} from the command line (--set or --params-from): {exc.message}"
         )
     if cli:
-        return _err(
+        return doe_error(
             f"with the doe's set: and {given} from the command line: {exc.message}", raw_set, "set", path
         )
-    return _err(exc.message, raw_set, "set", path)
+    return doe_error(exc.message, raw_set, "set", path)
 
 
 def _check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None:
@@ -326,7 +224,7 @@ def _check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None
         for v in p.levels if p.discrete else p.bounds:
             why = value_problem(p.name, v)
             if why:
-                raise _err(
+                raise doe_error(
                     f"{p.name} = {v!r} at an end of its range: {why}",
                     praw.get(p.name),
                     f"parameters.{p.name}.{where}",
@@ -353,7 +251,7 @@ def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str,
                 None,
             )
             if clash:
-                raise _err(
+                raise doe_error(
                     f"{prm.name} sets {key}, which parameter {clash!r} searches already: search each value once",
                     praw,
                     f"parameters.{prm.name}",
@@ -369,14 +267,14 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
     check_case_path(name, path, praw, key, praw.lines.get(name))
     p = validate(spec, PARAM_SCHEMA, path, key + ".")
     if (p["bounds"] is None) == (p["levels"] is None):
-        raise _err("give either bounds: [low, high] or levels: [...]", spec, key, path)
+        raise doe_error("give either bounds: [low, high] or levels: [...]", spec, key, path)
     bounds = None
     if p["bounds"] is not None:
         b = p["bounds"]
         if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
-            raise _err("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
+            raise doe_error("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
         if b[0] >= b[1]:
-            raise _err(
+            raise doe_error(
                 f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",
                 spec,
                 key + ".bounds",
@@ -384,14 +282,14 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
                 "bounds",
             )
         if p["scale"] == "log" and b[0] <= 0:
-            raise _err("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
+            raise doe_error("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
         bounds = (float(b[0]), float(b[1]))
     elif len(p["levels"]) < 1:
-        raise _err("levels must not be empty", spec, key + ".levels", path, "levels")
+        raise doe_error("levels must not be empty", spec, key + ".levels", path, "levels")
     start = p["start"]
     if start is not None:
         if bounds is not None and not (isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]):
-            raise _err(
+            raise doe_error(
                 f"start {start!r} is outside the bounds [{bounds[0]:g}, {bounds[1]:g}]",
                 spec,
                 key + ".start",
@@ -399,7 +297,7 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
                 "start",
             )
         if bounds is None and start not in p["levels"]:
-            raise _err(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
+            raise doe_error(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
     return Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, p["step"])
 
 
@@ -415,7 +313,7 @@ def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
     for cname, cspec in vc.items():
         _check_name(cname, vc, f"validation.conditions.{cname}", path)
         if cname in conditions:
-            raise _err(
+            raise doe_error(
                 f"validation condition '{cname}' is also a fitting condition",
                 vc,
                 f"validation.conditions.{cname}",
@@ -430,7 +328,7 @@ def _check_name(name: Any, raw: Any, key: str, path: Path) -> None:
     """A condition name labels log lines, listings and plots: plain characters only."""
     why = plain_name(str(name))
     if why:
-        raise _err(f"condition name {str(name)!r} {why}", raw, key, path, name)
+        raise doe_error(f"condition name {str(name)!r} {why}", raw, key, path, name)
 
 
 def _check_not_searched(
@@ -464,7 +362,7 @@ def _check_not_searched(
         )
     if found := hit(raw.get("set")):
         n, p = found
-        raise _err(f"{why(n, p)}; remove one of the two", raw.get("set"), f"set.{n}", path, n)
+        raise doe_error(f"{why(n, p)}; remove one of the two", raw.get("set"), f"set.{n}", path, n)
     vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
     for section, conds, craw in (
         ("conditions", conditions, raw.get("conditions")),
@@ -473,7 +371,7 @@ def _check_not_searched(
         for c, spec in conds.items():
             if found := hit(spec):
                 n, p = found
-                raise _err(
+                raise doe_error(
                     f"{why(n, p)} (a condition may set what the search leaves fixed, not what it searches)",
                     (craw or {}).get(c),
                     f"{section}.{c}.{n}",
@@ -539,55 +437,26 @@ def _validate_only(
     return kept, raw_vt
 
 
-def _check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) -> None:
-    known = MEASURES_BY_TEST[test]
-    for i, t in enumerate(targets):
-        if t.measure not in known:
-            raise _err(
-                f"'{t.measure}' is not a measure of a {test} test"
-                + did_you_mean(t.measure, known)
-                + f"; measures: {', '.join(known)}",
-                raw_t[i],
-                f"targets[{i}].measure",
-                path,
-                "measure",
-            )
-
-
-def _check_fill_weighed(targets: list[Target], raw_t: Any, case: Case, path: Path) -> None:
-    """A target on the fill's bulk density needs the deck that weighs it."""
-    if case.test != "angle_of_repose" or case["cylinder"]["weigh_fill"]:
-        return
-    for i, t in enumerate(targets):
-        if t.measure.startswith("fill_"):
-            raise _err(
-                f"'{t.measure}' is only measured with cylinder.weigh_fill: true in the case "
-                "(or --set cylinder.weigh_fill=true)",
-                raw_t[i],
-                f"targets[{i}].measure",
-                path,
-                "measure",
-            )
-
-
 def _check_table(design: dict, params: list[Parameter], raw: Any, path: Path) -> None:
     """A table design: every row a mapping that sets every parameter (and case keys)."""
     if design["kind"] != "table":
         return
     if not design["table"]:
-        raise _err(
+        raise doe_error(
             "design kind 'table' needs a table: list of points", raw.get("design"), "design.table", path
         )
     names = {p.name for p in params} | {p.path for p in params}
     for i, row in enumerate(design["table"]):
         if not isinstance(row, dict):
-            raise _err("each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path)
+            raise doe_error(
+                "each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path
+            )
         for k in row:
             if k not in names:
                 check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
         missing = [p.name for p in params if p.name not in row and p.path not in row]
         if missing:
-            raise _err(
+            raise doe_error(
                 f"this row gives no value for {', '.join(missing)} (every row sets every parameter)",
                 design["table"],
                 f"design.table[{i}]",

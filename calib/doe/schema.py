@@ -122,3 +122,11 @@ def check_case_path(name: str, path: Path, raw: Any, key: str, line_of: Any) -> 
             line_of,
             key,
         )
+
+
+def doe_error(msg: str, raw: Any, key: str, path: Path, subkey: str | None = None) -> ConfigError:
+    """A ConfigError at ``key`` of the doe ``path``: on the line of ``subkey`` within the
+    located mapping ``raw`` where it has one, else on ``raw``'s own line."""
+    lines = getattr(raw, "lines", {})
+    line = lines.get(subkey) if subkey is not None else getattr(raw, "line", None)
+    return ConfigError(msg, path, line or getattr(raw, "line", None), key)

@@ -67,6 +67,7 @@ def fake_liggghts(tmp_path, monkeypatch):
 @pytest.mark.parametrize("entry", CORPUS, ids=[e["id"] for e in CORPUS])
 def test_bad_input(entry, tmp_path, fake_liggghts, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("COLUMNS", "300")  # typer's usage errors unwrapped, so a fragment stays on one line
     for name in entry.get("touch", []):
         (tmp_path / name).write_text("")
     for name, text in (entry.get("files") or {}).items():

@@ -25,6 +25,7 @@ def run(
     out: Path = typer.Option(
         None,
         "--out",
+        file_okay=False,
         help="campaign folder (default: ./<doe file name>.campaign in the current folder, e.g. ./doe_aor.campaign)",
     ),
     jobs: int = typer.Option(0, "--jobs", help="simulations at once (default: the doe's jobs)"),
@@ -58,6 +59,7 @@ def run(
     mirror: Path = typer.Option(
         None,
         "--mirror",
+        file_okay=False,
         help="after every finished run, copy the store and beds' records here (off the run folders' disk)",
     ),
     mirror_beds: bool = typer.Option(
@@ -342,7 +344,9 @@ def paper(
     campaigns: list[Path] = typer.Argument(
         ..., help="campaign folders, in the order the paper's flow runs them"
     ),
-    out: Path = typer.Option(None, "--out", help="Markdown file (default: ./<name>_comparison.md)"),
+    out: Path = typer.Option(
+        None, "--out", dir_okay=False, help="Markdown file (default: ./<name>_comparison.md)"
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only where the comparison went"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also list the files written beside it"),
 ):

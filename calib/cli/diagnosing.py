@@ -23,7 +23,9 @@ def diagnose(
         help="recordings CSV: force traces (condition, x_m or t_s, Fx_N[, Fz_N, bed]), a scalar table "
         "(condition, observable, mean, sd, n) or a per-run table (run, seed, angle_deg, ...)",
     ),
-    out: Path = typer.Option(..., "--out", help="diagnosis folder (diagnosis.json, diagnosis.html)"),
+    out: Path = typer.Option(
+        ..., "--out", file_okay=False, help="diagnosis folder (diagnosis.json, diagnosis.html)"
+    ),
     params_from: Path = typer.Option(
         None, "--params-from", help="calibrated best.yaml (or its campaign folder) to start from"
     ),
@@ -40,6 +42,7 @@ def diagnose(
     cache: Path = typer.Option(
         None,
         "--cache",
+        file_okay=False,
         help="where the model's simulations are kept and shared (default: ~/.cache/calib/diagnosis)",
     ),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),

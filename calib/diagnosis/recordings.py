@@ -66,6 +66,8 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
     """Read and check a recordings CSV against ``doe`` (its conditions and its test's
     measures). Every problem is a ConfigError naming the file, row and column."""
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError("is a folder; give the recordings CSV file", path)
     if not path.is_file():
         raise ConfigError("recordings file not found", path)
     try:

@@ -1589,7 +1589,7 @@
   command: paper
   args: ["kure2021", "{tmp}/nowhere", "--out", "{tmp}"]
   exit: 2
-  message: ["--out", "is a folder; give the Markdown file"]
+  message: ["--out", "is a directory"]
 - id: surrogate-setting-negative
   command: run
   doe_set:
@@ -1709,3 +1709,17 @@
   args: ["--set", "cylinder.lift_speed_m_s=0.02"]
   exit: 2
   message: sandbin test does not use the cylinder section
+- id: run-out-is-a-file
+  command: run
+  touch: [taken]
+  args: ["--out", "{tmp}/taken"]
+  exit: 2
+  message: ["--out", "is a file"]
+- id: diagnose-recordings-a-folder
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: ""
+  args: ["--measured", "{tmp}"]
+  exit: 2
+  message: is a folder; give the recordings CSV file

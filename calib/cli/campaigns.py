@@ -233,12 +233,10 @@ def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) 
 
 
 def _check_mirror(mirror: Path | None, folder: Path) -> None:
-    """--mirror is a folder of its own: a file there, the campaign folder itself or a
-    folder inside it would fail (or copy the store onto itself) only after the first run."""
+    """--mirror is a folder apart: the campaign folder itself or one inside it would copy
+    the store onto itself (a file there typer refuses: file_okay=False)."""
     if mirror is None:
         return
-    if mirror.exists() and not mirror.is_dir():
-        raise CalibError(f"--mirror {mirror}: is a file; give a folder (made if missing)")
     m, f = mirror.resolve(), folder.resolve()
     if m == f or f in m.parents:
         raise CalibError(

@@ -197,7 +197,9 @@ def field_problem(f: F, v: Any) -> tuple[str | None, Any]:
     check), or None; and ``v`` as the field holds it ('off' for a switched-off model...)."""
     ok, conv = type_ok(f.kind, v)
     if not ok:
-        return f"expected {KIND_NAMES[f.kind]}, got {v!r}", v
+        # YAML reads on/yes/true as a boolean: name it as written rather than Python's True
+        shown = "a yes/no value (YAML reads on, yes and true as one)" if isinstance(v, bool) else repr(v)
+        return f"expected {KIND_NAMES[f.kind]}, got {shown}", v
     if f.choices is not None and conv not in f.choices:
         return f"{conv!r} is not one of {', '.join(map(str, f.choices))}", conv
     problem = f.check(conv) if f.check is not None else None

@@ -241,9 +241,8 @@ class BatchRunner:
         if rec.status == RunState.COMPLETED:
             self.completed_here += 1
         elif rec.status == RunState.FAILED:
-            self.failures_here.append(
-                (rec.failure, (rec.message or "").strip().splitlines()[0] if rec.message else "")
-            )
+            first = next(iter((rec.message or "").strip().splitlines()), "")
+            self.failures_here.append((rec.failure, first))
 
     def _check_failing_alike(self) -> None:
         """Every run this invocation started failed, the same way, ``SAME_FAILURE_STOP``

@@ -97,7 +97,7 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
         raise CalibError(f"unknown paper '{name}'; known: {', '.join(FLOW_CAMPAIGNS)}")
     if out.is_dir():
         raise CalibError(
-            f"--out {out}: is a folder; give the Markdown file, e.g. {out / f'{name}_comparison.md'}"
+            f"{out}: is a folder; give the Markdown file's path, e.g. {out / f'{name}_comparison.md'}"
         )
     check_flow_folders(name, folders)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
-from calib.config import Case, estimated_bed_height_m
+from calib.config import Case, estimated_bed_height_m, keys_of
 from calib.contact_law import timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
@@ -30,6 +30,7 @@ from calib.simulation.output import SimResult, write_result
 
 if TYPE_CHECKING:
     from calib.doe import Doe
+    from calib.space import Parameter
 
 
 def render_case(case: Case, out_dir: Path, bed_surface_m: float | None = None) -> list[Path]:
@@ -122,12 +123,14 @@ def relative_cost(case: Case) -> float:
     return case["particles"]["count"] / timestep_s(case)
 
 
-def preflight(case: Case) -> None:
+def preflight(case: Case) -> str:
     """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
     its travel (with the bed height estimated), and a timeout set below a deck's estimate
-    would kill it. Raises ConfigError / TemplateError."""
+    would kill it. Raises ConfigError / TemplateError. Returns the decks' digest
+    (:func:`input_digest`), from the same rendering."""
     limit = case["run"]["timeout_s"]
-    for label, deck in case_decks(case):
+    decks = case_decks(case)
+    for label, deck in decks:
         est = estimated_s(deck) / case["run"]["np"]  # as if the ranks shared it perfectly
         if limit != "auto" and float(limit) < TIMEOUT_MARGIN * est:
             raise ConfigError(
@@ -139,6 +142,7 @@ def preflight(case: Case) -> None:
                 None,
                 "run.timeout_s",
             )
+    return _digest(decks)
 
 
 def preflight_doe(doe: Doe) -> None:
@@ -158,9 +162,7 @@ def preflight_doe(doe: Doe) -> None:
         for value in p.levels if p.discrete else list(p.bounds):
             try:
                 for cname in doe.all_conditions():
-                    case = doe.case_for(cname, {**mid, p.name: value}, 1)
-                    preflight(case)
-                    digests[cname].add(input_digest(case))
+                    digests[cname].add(preflight(doe.case_for(cname, {**mid, p.name: value}, 1)))
             except CalibError as exc:
                 what = exc.message if isinstance(exc, ConfigError) else str(exc)
                 raise ConfigError(
@@ -176,13 +178,11 @@ def preflight_doe(doe: Doe) -> None:
 _NOT_IN_DECKS = ("measure.", "run.timeout_s")
 
 
-def _check_changes_decks(doe: Doe, p, digests: dict[str, set[str]]) -> None:
+def _check_changes_decks(doe: Doe, p: Parameter, digests: dict[str, set[str]]) -> None:
     """A searched parameter whose every value renders the same decks in every condition
     (Y under a law without a yield strength, a tool depth in a pile test) changes
     nothing: the search would fit noise. ``digests``: condition -> the input digests of
     the parameter's ends there."""
-    from calib.config import keys_of
-
     if len(p.levels if p.discrete else p.bounds) < 2 or any(len(d) > 1 for d in digests.values()):
         return
     keys = keys_of(p.name)
@@ -200,8 +200,12 @@ def _check_changes_decks(doe: Doe, p, digests: dict[str, set[str]]) -> None:
 
 def input_digest(case: Case) -> str:
     """sha256 of every deck and mesh that ``case`` renders (:func:`case_decks`)."""
+    return _digest(case_decks(case))
+
+
+def _digest(decks: list[tuple[str, Deck]]) -> str:
     h = hashlib.sha256()
-    for _, d in case_decks(case):
+    for _, d in decks:
         h.update(d.digest().encode())
     return h.hexdigest()
 

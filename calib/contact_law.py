@@ -310,6 +310,11 @@ class TimestepSettings:
 
     fraction_of_sqrt_m_over_k: float = 0.35
     max_rayleigh_fraction: float = 0.15
+    # an explicit run.timestep_s beyond either bound is refused before any run: velocity
+    # Verlet diverges on a spring at 2 sqrt(m/k) and loses the restitution well before;
+    # past 0.3 of the Rayleigh time LIGGGHTS loses particles (the runner's diagnosis)
+    refuse_fraction_of_sqrt_m_over_k: float = 1.0
+    refuse_rayleigh_fraction: float = 0.3
 
 
 TIMESTEP = TimestepSettings()
@@ -339,13 +344,40 @@ def oscillation_time_s(case: Case) -> float:
     return out
 
 
-def auto_timestep_s(case: Case, settings: TimestepSettings = TIMESTEP) -> float:
+def smallest_rayleigh_time_s(case: Case) -> float:
+    """The Rayleigh time (s) of the case's smallest particle."""
     p, m = case["particles"], case["material"]
-    t_r = rayleigh_time_s(
+    return rayleigh_time_s(
         smallest_radius_m(case), p["density_kg_m3"], m["youngs_modulus_Pa"], m["poisson_ratio"]
     )
+
+
+def auto_timestep_s(case: Case, settings: TimestepSettings = TIMESTEP) -> float:
     return min(
-        settings.fraction_of_sqrt_m_over_k * oscillation_time_s(case), settings.max_rayleigh_fraction * t_r
+        settings.fraction_of_sqrt_m_over_k * oscillation_time_s(case),
+        settings.max_rayleigh_fraction * smallest_rayleigh_time_s(case),
+    )
+
+
+def timestep_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
+    """Why the case's explicit ``run.timestep_s`` is too large to integrate its contacts,
+    or None (``auto`` never is): a sentence naming the bound it breaks and the largest
+    step that passes."""
+    dt = case["run"]["timestep_s"]
+    if dt == "auto":
+        return None
+    dt = float(dt)
+    t_osc, t_r = oscillation_time_s(case), smallest_rayleigh_time_s(case)
+    limit = min(settings.refuse_fraction_of_sqrt_m_over_k * t_osc, settings.refuse_rayleigh_fraction * t_r)
+    if dt <= limit:
+        return None
+    return (
+        f"run.timestep_s is {dt:.3g} s: {dt / t_osc:.2f} x sqrt(m*/k_unload) of the stiffest "
+        f"interaction ({t_osc:.3g} s) and {100 * dt / t_r:.0f} % of the smallest particle's Rayleigh "
+        f"time ({t_r:.3g} s). Beyond {settings.refuse_fraction_of_sqrt_m_over_k:g} x sqrt(m*/k_unload) or "
+        f"{100 * settings.refuse_rayleigh_fraction:.0f} % of the Rayleigh time the contacts are not "
+        f"integrated (the restitution is lost, particles are thrown out). Set run.timestep_s to auto ({auto_timestep_s(case, settings):.3g} s "
+        f"here) or to at most {limit:.3g} s"
     )
 
 

@@ -30,6 +30,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
+from calib.contact_law import TIMESTEP
 from calib.decks import Deck
 from calib.errors import ConfigError, LiggghtsError, LiggghtsNotFound
 from calib.parsers import Log, read_log
@@ -427,7 +428,7 @@ def _from_atoms(
         msg = f"{reference - end} of {reference} particles left the box"
         dt_warn = [w for w in log.warnings if "rayleigh" in w.lower() or "hertz" in w.lower()]
         dt_frac = deck.meta.get("dt_fraction_rayleigh") if deck else None
-        if dt_warn or (dt_frac is not None and dt_frac > 0.3):
+        if dt_warn or (dt_frac is not None and dt_frac > TIMESTEP.refuse_rayleigh_fraction):
             why = dt_warn[0] if dt_warn else f"dt is {100 * dt_frac:.0f} % of the Rayleigh time"
             return Outcome(Status.TIMESTEP_TOO_LARGE, f"{msg}; time step too large: {why}", **base)
         return Outcome(Status.PARTICLES_LOST, msg + " (no pile or bed? rolling resistance off?)", **base)

@@ -170,6 +170,21 @@ def test_auto_timestep_resolves_the_unloading_branch():
     assert math.isfinite(dt)
 
 
+def test_an_explicit_timestep_is_refused_only_beyond_the_contact_bounds():
+    """auto passes; a step just inside the bound passes; just beyond it, the sentence names
+    the step, the bound and the largest step that passes."""
+    c = smoke("sandbin")
+    s = contact_law.TIMESTEP
+    limit = min(
+        s.refuse_fraction_of_sqrt_m_over_k * contact_law.oscillation_time_s(c),
+        s.refuse_rayleigh_fraction * contact_law.smallest_rayleigh_time_s(c),
+    )
+    assert contact_law.timestep_problem(c) is None
+    assert contact_law.timestep_problem(c.with_values({"run.timestep_s": 0.99 * limit})) is None
+    why = contact_law.timestep_problem(c.with_values({"run.timestep_s": 1.01 * limit}))
+    assert why is not None and f"at most {limit:.3g} s" in why and "sqrt(m*/k_unload)" in why
+
+
 def test_an_auto_timeout_follows_the_decks_size():
     """'auto' allows TIMEOUT_FACTOR times the estimate, never under the floor; a number
     is used as set."""

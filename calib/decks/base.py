@@ -15,7 +15,7 @@ from typing import Any
 
 from calib import __version__, geometry
 from calib.config import Case, largest_radius_m
-from calib.contact_law import FLOOR_TYPE, WALL_TYPE, contact_setup, rayleigh_time_s, timestep_s
+from calib.contact_law import FLOOR_TYPE, WALL_TYPE, contact_setup, smallest_rayleigh_time_s, timestep_s
 from calib.errors import TemplateError
 from calib.resources import template_dir
 
@@ -303,12 +303,5 @@ def _steps(duration_s: float, dt: float) -> int:
 def annotate_time_step(deck: Deck, case: Case) -> Deck:
     """``deck`` with ``meta['dt_fraction_rayleigh']``: its time step over the Rayleigh time
     of the case's smallest particle (for the run's report; not part of the digest)."""
-    p, m = case["particles"], case["material"]
-    t_r = rayleigh_time_s(
-        p["radius_m"] * (1 - p["radius_spread"]),
-        p["density_kg_m3"],
-        m["youngs_modulus_Pa"],
-        m["poisson_ratio"],
-    )
-    deck.meta["dt_fraction_rayleigh"] = deck.meta["dt_s"] / t_r
+    deck.meta["dt_fraction_rayleigh"] = deck.meta["dt_s"] / smallest_rayleigh_time_s(case)
     return deck

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
 from calib.config import Case, estimated_bed_height_m, keys_of
-from calib.contact_law import timestep_s
+from calib.contact_law import timestep_problem, timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
 from calib.runner import check_ranks
@@ -126,8 +126,11 @@ def relative_cost(case: Case) -> float:
 def preflight(case: Case) -> str:
     """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
     its travel (with the bed height estimated), and a timeout set below a deck's estimate
-    would kill it. Raises ConfigError / TemplateError. Returns the decks' digest
-    (:func:`input_digest`), from the same rendering."""
+    would kill it, and an explicit time step too large for its contacts. Raises
+    ConfigError / TemplateError. Returns the decks' digest (:func:`input_digest`), from the
+    same rendering."""
+    if problem := timestep_problem(case):
+        raise ConfigError(problem, case.source, None, "run.timestep_s")
     limit = case["run"]["timeout_s"]
     decks = case_decks(case)
     for label, deck in decks:

@@ -380,6 +380,27 @@
   message:
   - a number or 'auto'
   - timestep_s
+- id: timestep-too-large-for-contact
+  command: simulate
+  case: smoke/aor
+  case_set:
+    run.timestep_s: 1.0e-04
+  exit: 2
+  message:
+  - run.timestep_s is 0.0001 s
+  - sqrt(m*/k_unload)
+  - Set run.timestep_s to auto
+- id: timestep-too-large-in-doe-range
+  command: run
+  case: smoke/aor
+  case_set:
+    run.timestep_s: 2.5e-05
+  doe_set:
+    parameters.E: {bounds: [1.0e+06, 1.0e+08], scale: log}
+  exit: 2
+  message:
+  - at E = 
+  - run.timestep_s is 2.5e-05 s
 - id: np-zero
   command: simulate
   case: smoke/aor

@@ -286,6 +286,14 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
         bounds = (float(b[0]), float(b[1]))
     elif len(p["levels"]) < 1:
         raise doe_error("levels must not be empty", spec, key + ".levels", path, "levels")
+    elif repeated := sorted({repr(v) for i, v in enumerate(p["levels"]) if v in p["levels"][:i]}):
+        raise doe_error(
+            f"levels repeat {', '.join(repeated)}: each level is one point of the search, give it once",
+            spec,
+            key + ".levels",
+            path,
+            "levels",
+        )
     start = p["start"]
     if start is not None:
         if bounds is not None and not (isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]):
@@ -462,3 +470,18 @@ def _check_table(design: dict, params: list[Parameter], raw: Any, path: Path) ->
                 f"design.table[{i}]",
                 path,
             )
+        for p in params:
+            k = p.name if p.name in row else p.path
+            if why := _off_range(p, row[k]):
+                raise doe_error(f"{k} = {row[k]!r} {why}", row, f"design.table[{i}].{k}", path, k)
+
+
+def _off_range(p: Parameter, value: Any) -> str | None:
+    """Why a table row's value lies outside parameter ``p``'s levels or bounds, or None."""
+    if p.discrete:
+        return None if value in p.levels else f"is not one of its levels {p.levels}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"is not a number (its parameter has bounds [{p.bounds[0]:g}, {p.bounds[1]:g}])"
+    if not p.bounds[0] <= value <= p.bounds[1]:
+        return f"is outside its bounds [{p.bounds[0]:g}, {p.bounds[1]:g}]: widen them or change the row"
+    return None

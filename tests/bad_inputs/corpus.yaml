@@ -1131,6 +1131,44 @@
       - E: 2000000.0
   exit: 2
   message: gives no value for mu_r
+- id: table-row-outside-bounds
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    design:
+      kind: table
+      table:
+      - mu_r: 0.1
+      - mu_r: 0.9
+  exit: 2
+  message:
+  - design.table[1].mu_r
+  - mu_r = 0.9 is outside its bounds [0.02, 0.6]
+- id: table-row-not-a-level
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    parameters.mu_r: {levels: [0.1, 0.2]}
+    design:
+      kind: table
+      table:
+      - mu_r: 0.15
+  exit: 2
+  message:
+  - design.table[0].mu_r
+  - is not one of its levels
+- id: levels-repeated
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    parameters.mu_r: {levels: [0.1, 0.2, 0.1]}
+  exit: 2
+  message:
+  - parameters.mu_r.levels
+  - levels repeat 0.1
 - id: table-without-rows
   command: run
   case: smoke/aor

@@ -2,7 +2,8 @@
 
 :func:`from_mapping` is the one rule for reading such overrides (the surrogate's
 ``optimiser.settings``, the diagnosis's ``diagnosis:``): unknown names and values of the
-wrong kind are refused with the key named.
+wrong kind are refused with the key named, also as the exception's ``setting`` (so a
+caller can point at its line).
 """
 
 from __future__ import annotations
@@ -40,26 +41,36 @@ def from_mapping(cls: type[T], values: dict[str, Any] | None) -> T:
     names = [f.name for f in fields(cls)]
     bad = sorted(set(values) - set(names))
     if bad:
-        raise KeyError(", ".join(bad) + did_you_mean(bad[0], names))
-    ranges = getattr(cls, "RANGES", {})
+        exc = KeyError(", ".join(bad) + did_you_mean(bad[0], names))
+        exc.setting = bad[0]  # type: ignore[attr-defined]
+        raise exc
+    ranges, choices = getattr(cls, "RANGES", {}), getattr(cls, "CHOICES", {})
     out = {}
     for k, v in values.items():
-        d = getattr(defaults, k)
-        if isinstance(d, bool):
-            if not isinstance(v, bool):
-                raise TypeError(f"{k}: {v!r} is not true or false")
-        elif isinstance(d, tuple):
-            ok = isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v)
-            if not ok or not 0 < v[0] < v[1]:
-                raise TypeError(f"{k}: {v!r} is not a pair [low, high] with 0 < low < high")
-            v = (float(v[0]), float(v[1]))
-        elif isinstance(d, str):
-            choices = getattr(cls, "CHOICES", {}).get(k)
-            if not isinstance(v, str) or (choices and v not in choices):
-                raise TypeError(f"{k}: {v!r} is not one of {', '.join(choices or ('a text',))}")
-        elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
-            raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
-        else:
-            _check_number(k, v, d, ranges.get(k))
-        out[k] = v
+        try:
+            out[k] = _value(k, v, getattr(defaults, k), choices.get(k), ranges.get(k))
+        except TypeError as exc:
+            exc.setting = k  # type: ignore[attr-defined]
+            raise
     return cls(**out)
+
+
+def _value(k: str, v: Any, d: Any, choices: Any, bounds: tuple[float, float] | None) -> Any:
+    """Setting ``k``'s value ``v`` checked against the kind of its default ``d``;
+    TypeError naming it otherwise."""
+    if isinstance(d, bool):
+        if not isinstance(v, bool):
+            raise TypeError(f"{k}: {v!r} is not true or false")
+    elif isinstance(d, tuple):
+        ok = isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v)
+        if not ok or not 0 < v[0] < v[1]:
+            raise TypeError(f"{k}: {v!r} is not a pair [low, high] with 0 < low < high")
+        v = (float(v[0]), float(v[1]))
+    elif isinstance(d, str):
+        if not isinstance(v, str) or (choices and v not in choices):
+            raise TypeError(f"{k}: {v!r} is not one of {', '.join(choices or ('a text',))}")
+    elif isinstance(v, bool) or not isinstance(v, int if isinstance(d, int) else (int, float)):
+        raise TypeError(f"{k}: {v!r} is not a{'n integer' if isinstance(d, int) else ' number'}")
+    else:
+        _check_number(k, v, d, bounds)
+    return v

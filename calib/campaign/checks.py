@@ -75,8 +75,13 @@ def check_campaign(doe: Doe) -> None:
             SurrogateSettings.from_mapping(doe.optimiser.get("settings"))
         except (KeyError, TypeError, ValueError) as exc:
             known = ", ".join(f.name for f in dataclasses.fields(SurrogateSettings))
+            name = getattr(exc, "setting", None)
+            what = f"unknown {exc.args[0]}" if isinstance(exc, KeyError) else str(exc)
             raise ConfigError(
-                f"optimiser settings: {exc} (known: {known})", doe.source, None, "optimiser.settings"
+                f"optimiser settings: {what} (known: {known})",
+                doe.source,
+                doe.setting_line("optimiser.settings", name),
+                f"optimiser.settings.{name}" if name else "optimiser.settings",
             ) from None
     if not doe.preflighted:
         preflight_doe(doe)

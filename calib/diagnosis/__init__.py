@@ -405,11 +405,12 @@ def check_inputs(
                 if isinstance(exc, KeyError)
                 else f"diagnosis setting {exc}"
             )
+            name = getattr(exc, "setting", None)
             raise ConfigError(
                 what,
                 doe.source,
-                doe.diagnosis_line,
-                "diagnosis",
+                doe.setting_line("diagnosis", name),
+                f"diagnosis.{name}" if name else "diagnosis",
             ) from None
     rec = load_recordings(recordings, doe)
     split_conditions(doe, rec, held_out)

@@ -124,9 +124,19 @@ def load_doe(
         vtargets,
         v["validation"]["replicates"],
         dict(_mapping(raw.get("diagnosis"), path, "diagnosis")),
-        getattr(raw.get("diagnosis"), "line", None),
+        {
+            **_setting_lines(raw.get("diagnosis"), "diagnosis"),
+            **_setting_lines(opt_raw.get("settings"), "optimiser.settings"),
+        },
         lines,
     )
+
+
+def _setting_lines(section: Any, key: str) -> dict[str, int]:
+    """The lines of a settings section (``key``) and of each of its names."""
+    out = {f"{key}.{k}": n for k, n in getattr(section, "lines", {}).items()}
+    line = getattr(section, "line", None)
+    return {key: line, **out} if line else out
 
 
 def _check_search_and_budget(

@@ -42,9 +42,16 @@ class Doe:
     validation_targets: list[Target] = field(default_factory=list)
     validation_replicates: int = 3
     diagnosis: dict[str, Any] = field(default_factory=dict)  # DiagnosisSettings overrides
-    diagnosis_line: int | None = None
+    # doe.yaml lines of the settings sections and their keys: "diagnosis", "diagnosis.NAME",
+    # "optimiser.settings", "optimiser.settings.NAME"
+    setting_lines: dict[str, int] = field(default_factory=dict)
     parameter_lines: dict[str, int | None] = field(default_factory=dict)  # doe.yaml line of each
     preflighted: bool = False  # its decks were checked (simulation.preflight_doe); subsets inherit it
+
+    def setting_line(self, section: str, name: str | None) -> int | None:
+        """The doe.yaml line of setting ``name`` in ``section`` ("diagnosis" or
+        "optimiser.settings"), else of the section itself."""
+        return self.setting_lines.get(f"{section}.{name}") or self.setting_lines.get(section)
 
     def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
         """The case of one run: base case + condition + parameters + replicate seed."""

@@ -1456,7 +1456,7 @@
     condition,observable,mean,sd,n
     d05,draught_N,20,1,3
   exit: 2
-  message: ["unknown diagnosis setting", "bic_margn"]
+  message: ["unknown diagnosis setting", "key 'diagnosis.bic_margn'"]
 - id: noise-confidence-out-of-range
   command: run
   case: smoke/aor
@@ -1654,13 +1654,13 @@
   doe_set:
     optimiser.settings: {declare_band_fraction: -3}
   exit: 2
-  message: ["optimiser.settings", "declare_band_fraction: -3 must be > 0"]
+  message: ["key 'optimiser.settings.declare_band_fraction'", "declare_band_fraction: -3 must be > 0"]
 - id: surrogate-setting-misspelt
   command: run
   doe_set:
     optimiser.settings: {declare_band_fractoin: 0.5}
   exit: 2
-  message: did you mean 'declare_band_fraction'
+  message: ["key 'optimiser.settings.declare_band_fractoin'", "did you mean 'declare_band_fraction'"]
 - id: surrogate-probability-above-one
   command: run
   doe_set:

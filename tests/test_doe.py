@@ -34,6 +34,24 @@ def test_good_doe_loads(write):
     assert p.from_unit(p.to_unit(3e6)) == pytest.approx(3e6)
 
 
+def test_unnamed_does_in_two_folders_are_two_campaigns(tmp_path):
+    """An unnamed doe is named by its folder and file: a store one of them started refuses
+    the other (both default to ./doe.campaign without --out)."""
+    from calib.campaign.checks import check_same_campaign
+
+    unnamed = GOOD.replace("name: t\n", "")
+    does = []
+    for folder in ("sand trials", "loam"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "doe.yaml").write_text(unnamed)
+        does.append(load_doe(tmp_path / folder / "doe.yaml"))
+    assert [d.name for d in does] == ["sand-trials-doe", "loam-doe"]
+    from calib.errors import CalibError
+
+    with pytest.raises(CalibError, match="holds the store of campaign 'sand-trials-doe'"):
+        check_same_campaign({"name": does[0].name}, does[1], tmp_path / "doe.campaign")
+
+
 @pytest.mark.parametrize(
     "doe_file", sorted(CASES.rglob("doe*.yaml")), ids=lambda p: str(p.relative_to(CASES))
 )

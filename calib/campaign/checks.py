@@ -5,11 +5,10 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import re
 from pathlib import Path
 from typing import Any
 
-from calib.config import Case
+from calib.config import Case, plainly
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
 from calib.optimisers import SurrogateSettings
@@ -109,7 +108,7 @@ def check_same_campaign(
 def _plain(name: str) -> str:
     """A name as names must now be spelt: a store named before that rule ('my sand')
     is the campaign its renamed doe ('my-sand') resumes."""
-    return re.sub(r"[^A-Za-z0-9_.\-]", "-", name)
+    return plainly(name)
 
 
 def _flat(d: Any, prefix: str = "") -> dict[str, Any]:

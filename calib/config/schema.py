@@ -43,6 +43,11 @@ def nonneg(v: Any) -> str | None:
 _PLAIN = re.compile(r"[A-Za-z0-9_.\-]*")
 
 
+def plainly(text: str) -> str:
+    """``text`` with every character a name may not hold (:func:`plain_name`) made '-'."""
+    return re.sub(r"[^A-Za-z0-9_.\-]", "-", text)
+
+
 def plain_name(v: Any) -> str | None:
     """Names that reach a deck (its header comment) or a file name: letters, digits, _ - .
     A newline in a name would otherwise end the comment and start a LIGGGHTS command."""

@@ -13,6 +13,7 @@ from calib.config import (
     load_case,
     load_yaml,
     plain_name,
+    plainly,
     resolve_name,
     validate,
     value_problem,
@@ -109,7 +110,7 @@ def load_doe(
     _check_table(v["design"], params, raw, path)
     return Doe(
         path,
-        v["name"] or path.stem,
+        v["name"] or default_name(path),
         base,
         params,
         conditions,
@@ -130,6 +131,13 @@ def load_doe(
         },
         lines,
     )
+
+
+def default_name(path: Path) -> str:
+    """An unnamed doe's campaign name: its folder's and its own (``trials-doe`` for
+    trials/doe.yaml), so unnamed doe.yaml files in two folders are two campaigns and one
+    store refuses the other's runs."""
+    return plainly(f"{path.parent.name}-{path.stem}")
 
 
 def _setting_lines(section: Any, key: str) -> dict[str, int]:

@@ -16,26 +16,18 @@ from calib.config import (
     plainly,
     resolve_name,
     validate,
-    value_problem,
 )
 from calib.doe.model import Doe
-from calib.doe.schema import DOE_SCHEMA, PARAM_SCHEMA, check_case_path, doe_error
+from calib.doe.parameters import check_parameter_ends, check_table, load_parameters
+from calib.doe.schema import DOE_SCHEMA, check_case_path, doe_error, mapping_at
 from calib.doe.targets import check_fill_weighed, check_measures, load_targets
 from calib.errors import ConfigError
 from calib.resources import find_case
 from calib.space import Parameter
 
 
-def _mapping(raw: Any, path: Path, key: str) -> dict:
-    if raw is None:
-        return {}
-    if not isinstance(raw, dict):
-        raise ConfigError("expected a mapping of NAME: value", path, getattr(raw, "line", None), key)
-    return raw
-
-
 def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
-    m = _mapping(raw, path, key)
+    m = mapping_at(raw, path, key)
     for name in m:
         check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
     return dict(m)
@@ -69,18 +61,18 @@ def load_doe(
     raw = load_yaml(path)
     v = validate(raw, DOE_SCHEMA, path)
     opt_raw = raw.get("optimiser") if isinstance(raw.get("optimiser"), dict) else {}
-    v["optimiser"]["settings"] = dict(_mapping(opt_raw.get("settings"), path, "optimiser.settings"))
+    v["optimiser"]["settings"] = dict(mapping_at(opt_raw.get("settings"), path, "optimiser.settings"))
     if budget is not None:
         if budget < 1:
             raise ConfigError(f"--budget {budget}: at least 1 simulation", path, None, "budget")
         v["budget"] = budget
     base = _case_section(raw, v, path, case, fixed)
-    params, lines = _parameter_section(raw, path)
+    params, lines = load_parameters(raw, path)
     conditions, vconds = _condition_sections(raw, path)
     _check_not_searched(
         params, raw, {} if fixed_may_be_searched else dict(fixed or {}), conditions, vconds, path
     )
-    _check_parameter_ends(params, raw, path)
+    check_parameter_ends(params, raw, path)
     _check_fixed_not_overridden(dict(fixed or {}), {**conditions, **vconds}, path)
     raw_t = raw.get("targets")
     if only:
@@ -107,7 +99,7 @@ def load_doe(
                 "validation.replicates",
             )
         v["validation"]["replicates"] = validation_replicates
-    _check_table(v["design"], params, raw, path)
+    check_table(v["design"], params, raw, path)
     return Doe(
         path,
         v["name"] or default_name(path),
@@ -124,7 +116,7 @@ def load_doe(
         vconds,
         vtargets,
         v["validation"]["replicates"],
-        dict(_mapping(raw.get("diagnosis"), path, "diagnosis")),
+        dict(mapping_at(raw.get("diagnosis"), path, "diagnosis")),
         {
             **_setting_lines(raw.get("diagnosis"), "diagnosis"),
             **_setting_lines(opt_raw.get("settings"), "optimiser.settings"),
@@ -231,110 +223,14 @@ def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, pa
     return doe_error(exc.message, raw_set, "set", path)
 
 
-def _check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None:
-    """Each end of a parameter's bounds (each level) must be a value its case key takes
-    (type and range, :func:`calib.config.value_problem`): said at the parameter's bounds,
-    rather than at a run in the box's middle. What depends on the case as a whole (a
-    derived count, the geometry) is checked with the decks (``preflight_doe``)."""
-    praw = raw.get("parameters") or {}
-    for p in params:
-        where = "levels" if p.discrete else "bounds"
-        for v in p.levels if p.discrete else p.bounds:
-            why = value_problem(p.name, v)
-            if why:
-                raise doe_error(
-                    f"{p.name} = {v!r} at an end of its range: {why}",
-                    praw.get(p.name),
-                    f"parameters.{p.name}.{where}",
-                    path,
-                    where,
-                )
-
-
-def _parameter_section(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, int | None]]:
-    """The searched parameters and the line each is defined on."""
-    praw = _mapping(raw.get("parameters"), path, "parameters")
-    params = [_parameter(name, spec, praw, path) for name, spec in praw.items()]
-    owner: dict[str, str] = {}  # case key -> the parameter searching it
-    for prm in params:
-        for key in sorted(keys_of(prm.name)):
-            # one key under two names (mu_r and sand_sand.rolling_friction, a group and one
-            # of its keys, tool.mouldboard and a key inside it): two searches of one value
-            clash = next(
-                (
-                    o
-                    for k, o in owner.items()
-                    if k == key or key.startswith(k + ".") or k.startswith(key + ".")
-                ),
-                None,
-            )
-            if clash:
-                raise doe_error(
-                    f"{prm.name} sets {key}, which parameter {clash!r} searches already: search each value once",
-                    praw,
-                    f"parameters.{prm.name}",
-                    path,
-                    prm.name,
-                )
-            owner[key] = prm.name
-    return params, {name: praw.lines.get(name) for name in praw}
-
-
-def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
-    key = f"parameters.{name}"
-    check_case_path(name, path, praw, key, praw.lines.get(name))
-    p = validate(spec, PARAM_SCHEMA, path, key + ".")
-    if (p["bounds"] is None) == (p["levels"] is None):
-        raise doe_error("give either bounds: [low, high] or levels: [...]", spec, key, path)
-    bounds = None
-    if p["bounds"] is not None:
-        b = p["bounds"]
-        if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
-            raise doe_error("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
-        if b[0] >= b[1]:
-            raise doe_error(
-                f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",
-                spec,
-                key + ".bounds",
-                path,
-                "bounds",
-            )
-        if p["scale"] == "log" and b[0] <= 0:
-            raise doe_error("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
-        bounds = (float(b[0]), float(b[1]))
-    elif len(p["levels"]) < 1:
-        raise doe_error("levels must not be empty", spec, key + ".levels", path, "levels")
-    elif repeated := sorted({repr(v) for i, v in enumerate(p["levels"]) if v in p["levels"][:i]}):
-        raise doe_error(
-            f"levels repeat {', '.join(repeated)}: each level is one point of the search, give it once",
-            spec,
-            key + ".levels",
-            path,
-            "levels",
-        )
-    start = p["start"]
-    if start is not None:
-        if bounds is not None and not (isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]):
-            raise doe_error(
-                f"start {start!r} is outside the bounds [{bounds[0]:g}, {bounds[1]:g}]",
-                spec,
-                key + ".start",
-                path,
-                "start",
-            )
-        if bounds is None and start not in p["levels"]:
-            raise doe_error(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
-    return Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, p["step"])
-
-
 def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
     """Fitting conditions (default: one named 'default') and validation conditions."""
-    craw = _mapping(raw.get("conditions"), path, "conditions")
+    craw = mapping_at(raw.get("conditions"), path, "conditions")
     for c in craw:
         _check_name(c, craw, f"conditions.{c}", path)
     conditions = {c: _overrides(spec, path, f"conditions.{c}") for c, spec in craw.items()} or {"default": {}}
     vraw = raw.get("validation") or {}
-    vc = _mapping(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
+    vc = mapping_at(vraw.get("conditions") if isinstance(vraw, dict) else None, path, "validation.conditions")
     vconds = {}
     for cname, cspec in vc.items():
         _check_name(cname, vc, f"validation.conditions.{cname}", path)
@@ -461,45 +357,3 @@ def _validate_only(
     scored = {**conditions, **kept}
     raw_vt = [t for t in (raw_vt or []) if isinstance(t, dict) and (t.get("condition") or first) in scored]
     return kept, raw_vt
-
-
-def _check_table(design: dict, params: list[Parameter], raw: Any, path: Path) -> None:
-    """A table design: every row a mapping that sets every parameter (and case keys)."""
-    if design["kind"] != "table":
-        return
-    if not design["table"]:
-        raise doe_error(
-            "design kind 'table' needs a table: list of points", raw.get("design"), "design.table", path
-        )
-    names = {p.name for p in params} | {p.path for p in params}
-    for i, row in enumerate(design["table"]):
-        if not isinstance(row, dict):
-            raise doe_error(
-                "each table row is a mapping NAME: value", design["table"], f"design.table[{i}]", path
-            )
-        for k in row:
-            if k not in names:
-                check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
-        missing = [p.name for p in params if p.name not in row and p.path not in row]
-        if missing:
-            raise doe_error(
-                f"this row gives no value for {', '.join(missing)} (every row sets every parameter)",
-                design["table"],
-                f"design.table[{i}]",
-                path,
-            )
-        for p in params:
-            k = p.name if p.name in row else p.path
-            if why := _off_range(p, row[k]):
-                raise doe_error(f"{k} = {row[k]!r} {why}", row, f"design.table[{i}].{k}", path, k)
-
-
-def _off_range(p: Parameter, value: Any) -> str | None:
-    """Why a table row's value lies outside parameter ``p``'s levels or bounds, or None."""
-    if p.discrete:
-        return None if value in p.levels else f"is not one of its levels {p.levels}"
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return f"is not a number (its parameter has bounds [{p.bounds[0]:g}, {p.bounds[1]:g}])"
-    if not p.bounds[0] <= value <= p.bounds[1]:
-        return f"is outside its bounds [{p.bounds[0]:g}, {p.bounds[1]:g}]: widen them or change the row"
-    return None

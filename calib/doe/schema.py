@@ -130,3 +130,13 @@ def doe_error(msg: str, raw: Any, key: str, path: Path, subkey: str | None = Non
     lines = getattr(raw, "lines", {})
     line = lines.get(subkey) if subkey is not None else getattr(raw, "line", None)
     return ConfigError(msg, path, line or getattr(raw, "line", None), key)
+
+
+def mapping_at(raw: Any, path: Path, key: str) -> dict:
+    """``raw`` as a mapping NAME: value (empty where absent); ConfigError at ``key`` of
+    ``path`` where it is something else."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise ConfigError("expected a mapping of NAME: value", path, getattr(raw, "line", None), key)
+    return raw

@@ -18,10 +18,11 @@ from calib.beds import bed_deck, compatible_bed_case
 from calib.decks.base import estimated_s
 from calib.doe import Doe
 from calib.errors import CalibError
+from calib.identity import run_key
 from calib.runner import Status
 from calib.simulation import case_decks
 from calib.space import SEARCH_SEED0
-from calib.store import RunRecord, RunState, run_key
+from calib.store import RunRecord, RunState
 
 #: decks priced once per bed, not once per run
 SHARED_DECKS = ("bed fill",)

@@ -22,7 +22,7 @@ from calib.parsers import require_columns
 
 _BATCHES = 10  # batch-means batches for the standard error of a steady mean
 
-# Part of every run's identity (calib.store.run_key): raise it when a measure changes
+# Part of every run's identity (calib.identity.run_key): raise it when a measure changes
 # what it returns, so that stored results are not reused as if current. A change that
 # only one lab test measures raises that test's entry instead, so the other tests' stored
 # runs (hours of them) keep their keys.

@@ -1,8 +1,7 @@
 """The campaign store: one SQLite file that holds every run of a campaign.
 
-A run's identity (``key``) is the hash of its inputs: the fully validated case with
-every override applied, the replicate seed included (signac's idea). A finished key
-is never run again; a campaign killed at any moment resumes from what is here.
+A run's identity (``key``, :func:`calib.identity.run_key`) is the hash of its inputs. A
+finished key is never run again; a campaign killed at any moment resumes from what is here.
 Each result is committed in its own transaction as the run completes (WAL mode), so
 SIGKILL loses at most the runs that were still in flight.
 
@@ -14,7 +13,6 @@ measures (JSON), message (LIGGGHTS's own on failure), timings, run_dir.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import sqlite3
@@ -28,7 +26,6 @@ from typing import Any
 
 import pandas as pd
 
-from calib.config import Case
 from calib.errors import CalibError
 from calib.jsonable import json_default
 
@@ -93,17 +90,6 @@ class CampaignState(str, Enum):
 STORE_FILE = "campaign.sqlite"  # a campaign folder's store
 
 
-def stated_case(case: Case) -> dict:
-    """The case's values that differ from the schema defaults, without its labels (name,
-    description): what decides a run, stable when the schema gains a defaulted key."""
-    from calib.config import CASE_SCHEMA
-
-    stated = _stated(case.data, CASE_SCHEMA)
-    for label in ("name", "description"):
-        stated.pop(label, None)
-    return stated
-
-
 def copy_store(src: Path, dst: Path) -> None:
     """A consistent copy of a live SQLite store (its WAL included), as one self-contained
     file: what is published under results/, or a scratch copy to replay."""
@@ -117,53 +103,6 @@ def copy_store(src: Path, dst: Path) -> None:
     with sqlite3.connect(tmp) as b:
         b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
     os.replace(tmp, dst)
-
-
-def run_key(case: Case) -> str:
-    """The identity of a run: sha256 of everything that decides its result: the case's
-    values that differ from the defaults, the rendered decks and meshes (a template or STL
-    change reruns), the LIGGGHTS build and the version of calib's measures (a docs change
-    does not rerun). A changed default that decides a measure must raise MEASURES_VERSION
-    (or its test's entry in MEASURES_VERSION_BY_TEST); one that decides a deck shows in
-    the deck digest."""
-    from calib.measures import measures_version
-    from calib.runner import liggghts_version
-    from calib.simulation import input_digest
-
-    # a case's name and description label it and decide nothing; values at their defaults
-    # are left out, so a new case key (with a default) does not change old runs' keys
-    stated = stated_case(case)
-    blob = json.dumps(
-        {
-            "case": stated,
-            "decks": input_digest(case),
-            "liggghts": liggghts_version(),
-            "measures": measures_version(case.test),
-        },
-        sort_keys=True,
-        default=str,
-    )
-    return hashlib.sha256(blob.encode()).hexdigest()[:20]
-
-
-def _stated(data: dict, schema: dict) -> dict:
-    """``data`` without the values that equal their schema defaults (recursively)."""
-    out = {}
-    for k, v in data.items():
-        f = schema.get(k)
-        if f is not None and isinstance(f.kind, dict) and isinstance(v, dict):
-            sub = _stated(v, f.kind)
-            if sub:
-                out[k] = sub
-        elif f is None or v != _key_reference(f) or (f.required and f.key_default is None):
-            out[k] = v
-    return out
-
-
-def _key_reference(f) -> object:
-    """The value of a field that a run key leaves out: its default, or for a field that
-    became required its former default (``F.key_default``)."""
-    return f.key_default if f.key_default is not None else f.default
 
 
 @dataclass

@@ -557,7 +557,7 @@ def test_a_run_queued_again_does_not_show_its_killed_attempts_progress(tmp_path,
     from calib.campaign import Campaign
     from calib.doe import load_doe
     from calib.resources import cases_dir
-    from calib.store import run_key
+    from calib.identity import run_key
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")

@@ -5,8 +5,9 @@ import threading
 import pytest
 
 from calib.config import load_case
+from calib.identity import run_key
 from calib.resources import cases_dir
-from calib.store import SCHEMA, CampaignState, RunState, Store, run_key
+from calib.store import SCHEMA, CampaignState, RunState, Store
 
 CASES = cases_dir()
 
@@ -134,7 +135,7 @@ def test_run_key_ignores_values_at_their_defaults():
     data["run"]["some_future_key"] = 1
     schema = dict(config.CASE_SCHEMA)
     schema["run"] = config.F({**config.CASE_SCHEMA["run"].kind, "some_future_key": config.F(int, 1)})
-    from calib.store import _stated
+    from calib.identity import _stated
 
     assert _stated(data, schema) == _stated(c.data, config.CASE_SCHEMA)
 
@@ -157,7 +158,7 @@ def test_fields_that_became_required_keep_old_run_keys():
     # E, friction and rolling resistance have no default any more, but a run key still
     # leaves out the values they had as defaults, so stores made before stay valid
     from calib.config import CASE_SCHEMA
-    from calib.store import _stated
+    from calib.identity import _stated
 
     c = load_case(CASES / "smoke" / "aor.yaml")
     stated = _stated(c.with_values({"E": 1.7e6, "sand_sand.friction": 0.7}).data, CASE_SCHEMA)

@@ -2,7 +2,7 @@
 
 The loop is ask -> run -> tell (:mod:`calib.campaign.loop`); each batch of runs goes
 through :mod:`calib.campaign.batch` (claim, submit, store, mirror). Every simulation is a *run*
-with an input hash (:func:`calib.store.run_key`); a run already finished in the store is
+with an input hash (:func:`calib.identity.run_key`); a run already finished in the store is
 never started again, so a killed campaign, rerun, replays the same asks, finds their
 results and continues where it stopped. A failed run is recorded with LIGGGHTS's message
 and told to the optimiser as a failure; the campaign goes on. A campaign that finished

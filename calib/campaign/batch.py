@@ -19,10 +19,11 @@ from calib.config import Case
 from calib.doe import Doe
 from calib.errors import CalibError, CampaignStopped
 from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, RunJob, clear_progress, execute_claimed
+from calib.identity import run_key
 from calib.objectives import objective
 from calib.progress import CampaignProgress
 from calib.space import same_point
-from calib.store import FINISHED, RunRecord, RunState, Store, run_key
+from calib.store import FINISHED, RunRecord, RunState, Store
 
 #: a campaign stops once this many runs it started have all failed the same way, none completed
 SAME_FAILURE_STOP = 4

@@ -11,9 +11,10 @@ from typing import Any
 from calib.config import Case, plainly
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
+from calib.identity import run_key, stated_case
 from calib.optimisers import SurrogateSettings
 from calib.simulation import preflight_doe
-from calib.store import CampaignState, Store, run_key, stated_case
+from calib.store import CampaignState, Store
 
 
 def doe_digest(doe: Doe) -> str:

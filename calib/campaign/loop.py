@@ -29,12 +29,13 @@ from calib.designs import make_design
 from calib.doe import Doe
 from calib.errors import CampaignStopped
 from calib.executors import clear_stop
+from calib.identity import run_key
 from calib.objectives import objective
 from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
-from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, Store, run_key
+from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, Store
 
 #: the ``stopped_by`` of a campaign whose validation left runs without a result
 UNRUN = "unrun"

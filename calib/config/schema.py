@@ -27,7 +27,7 @@ class F:
     check: Callable[[Any], str | None] | None = None
     doc: str = ""
     # the value a run key leaves out for a field that has no default (any more), so that
-    # runs stored before it became required keep their keys (calib.store.run_key)
+    # runs stored before it became required keep their keys (calib.identity.run_key)
     key_default: Any = None
 
 

@@ -23,9 +23,10 @@ from calib.diagnosis import chain
 from calib.diagnosis.features import FeatureTable, measure_features, trace_features
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
+from calib.identity import stated_case
 from calib.jsonable import json_default
 from calib.space import point_key, same_point
-from calib.store import RunRecord, stated_case
+from calib.store import RunRecord
 
 
 def default_cache() -> Path:

@@ -1,0 +1,68 @@
+"""A run's identity: the hash of everything that decides its result (signac's idea).
+
+The fully validated case with every override applied (the replicate seed included), its
+rendered decks and meshes, the LIGGGHTS build and the version of calib's measures. Two runs
+with one key are one run: a campaign skips a key its store has finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+from calib import runner
+from calib.config import CASE_SCHEMA, Case
+from calib.measures import measures_version
+from calib.simulation import input_digest
+
+
+def run_key(case: Case) -> str:
+    """The identity of a run: sha256 of everything that decides its result: the case's
+    values that differ from the defaults, the rendered decks and meshes (a template or STL
+    change reruns), the LIGGGHTS build and the version of calib's measures (a docs change
+    does not rerun). A changed default that decides a measure must raise MEASURES_VERSION
+    (or its test's entry in MEASURES_VERSION_BY_TEST); one that decides a deck shows in
+    the deck digest."""
+    # a case's name and description label it and decide nothing; values at their defaults
+    # are left out, so a new case key (with a default) does not change old runs' keys
+    stated = stated_case(case)
+    blob = json.dumps(
+        {
+            "case": stated,
+            "decks": input_digest(case),
+            "liggghts": runner.liggghts_version(),  # looked up per call: a test swaps the build
+            "measures": measures_version(case.test),
+        },
+        sort_keys=True,
+        default=str,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def stated_case(case: Case) -> dict:
+    """The case's values that differ from the schema defaults, without its labels (name,
+    description): what decides a run, stable when the schema gains a defaulted key."""
+    stated = _stated(case.data, CASE_SCHEMA)
+    for label in ("name", "description"):
+        stated.pop(label, None)
+    return stated
+
+
+def _stated(data: dict, schema: dict) -> dict:
+    """``data`` without the values that equal their schema defaults (recursively)."""
+    out = {}
+    for k, v in data.items():
+        f = schema.get(k)
+        if f is not None and isinstance(f.kind, dict) and isinstance(v, dict):
+            sub = _stated(v, f.kind)
+            if sub:
+                out[k] = sub
+        elif f is None or v != _key_reference(f) or (f.required and f.key_default is None):
+            out[k] = v
+    return out
+
+
+def _key_reference(f) -> object:
+    """The value of a field that a run key leaves out: its default, or for a field that
+    became required its former default (``F.key_default``)."""
+    return f.key_default if f.key_default is not None else f.default

@@ -556,8 +556,8 @@ def test_a_run_queued_again_does_not_show_its_killed_attempts_progress(tmp_path,
     import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
-    from calib.resources import cases_dir
     from calib.identity import run_key
+    from calib.resources import cases_dir
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")

@@ -170,8 +170,8 @@ def test_the_wall_ratio_reads_only_runs_of_the_case_as_it_is_now():
     # a run of an older case (other decks, other steps) would skew what runs are priced at
     from calib.cost import run_estimate_min, wall_ratios
     from calib.doe import load_doe
-    from calib.resources import cases_dir
     from calib.identity import run_key
+    from calib.resources import cases_dir
     from calib.store import RunRecord
 
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")

@@ -376,8 +376,8 @@ def timestep_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str |
         f"interaction ({t_osc:.3g} s) and {100 * dt / t_r:.0f} % of the smallest particle's Rayleigh "
         f"time ({t_r:.3g} s). Beyond {settings.refuse_fraction_of_sqrt_m_over_k:g} x sqrt(m*/k_unload) or "
         f"{100 * settings.refuse_rayleigh_fraction:.0f} % of the Rayleigh time the contacts are not "
-        f"integrated (the restitution is lost, particles are thrown out). Set run.timestep_s to auto ({auto_timestep_s(case, settings):.3g} s "
-        f"here) or to at most {limit:.3g} s"
+        f"integrated (the restitution is lost, particles are thrown out). Set run.timestep_s to "
+        f"auto ({auto_timestep_s(case, settings):.3g} s here) or to at most {limit:.3g} s"
     )
 
 

@@ -40,12 +40,13 @@ def nonneg(v: Any) -> str | None:
     return None if v is None or v == OFF or (isinstance(v, (int, float)) and v >= 0) else "must be >= 0"
 
 
-_PLAIN = re.compile(r"[A-Za-z0-9_.\-]*")
+_NAME_CHARS = r"A-Za-z0-9_.\-"  # what a name may hold: letters, digits, _ . -
+_PLAIN = re.compile(f"[{_NAME_CHARS}]*")
 
 
 def plainly(text: str) -> str:
     """``text`` with every character a name may not hold (:func:`plain_name`) made '-'."""
-    return re.sub(r"[^A-Za-z0-9_.\-]", "-", text)
+    return re.sub(f"[^{_NAME_CHARS}]", "-", text)
 
 
 def plain_name(v: Any) -> str | None:

@@ -49,11 +49,13 @@ class CampaignStopped(CalibError):
         by_walltime: bool = False,
         never_fits: bool = False,
         failing: bool = False,
+        unrun: bool = False,
     ):
         self.not_started = not_started
         self.by_walltime = by_walltime
         self.never_fits = never_fits  # a run left is longer than the whole walltime
         self.failing = failing  # every run it started failed alike: what is left would too
+        self.unrun = unrun  # runs of its search ended without a result: not concluded on them
         super().__init__(message)
 
 

@@ -214,7 +214,7 @@ def format_status(s: CampaignStatus) -> str:
     elif state == "not finished" and s.stopped:
         why = {
             "walltime": "at its walltime (calib run --walltime)",
-            "unrun": "with validation runs left without a result (calib run again runs them)",
+            "unrun": "with runs left without a result (calib run again runs them)",
             "failing": "because every run it started failed the same way (fix that, then calib run resumes)",
         }.get(s.stopped_by or "", "on request (calib stop)")
         state = f"stopped {why}, not finished"

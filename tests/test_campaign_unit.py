@@ -334,6 +334,60 @@ class _AlwaysFails(_PileModel):
         return f
 
 
+def test_a_search_run_without_a_result_stops_the_campaign_and_runs_again(tmp_path, monkeypatch):
+    """An errored design run (a LIGGGHTS killed from outside) is no answer of the model:
+    the campaign does not conclude on it as a failed point; the next call runs it again
+    and the search goes on to its conclusion. Errored runs alike stop it as failed ones do."""
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.campaign.batch import SAME_FAILURE_STOP
+    from calib.doe import load_doe
+    from calib.errors import CampaignStopped
+    from calib.resources import cases_dir
+    from calib.status import campaign_status, format_status
+    from calib.store import CampaignState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+
+    class _FirstErrors(_PileModel):
+        def __init__(self, how_many):
+            super().__init__()
+            self.left = how_many
+
+        def submit(self, fn, store_path, key, job):
+            f = super().submit(fn, store_path, key, job)
+            if self.left:
+                self.left -= 1
+                f = type(f)()
+                f.set_result(
+                    {
+                        "status": "errored",
+                        "measures": {},
+                        "message": "killed\nby signal 9",
+                        "wall_s": 0.0,
+                        "loop_s": 0.0,
+                    }
+                )
+            return f
+
+    with pytest.raises(
+        CampaignStopped, match=r"1 run\(s\) of its search ended without a result .* errored: killed"
+    ) as e:
+        Campaign(doe, tmp_path / "one", quiet=True, executor=_FirstErrors(1)).run()
+    assert e.value.unrun and not e.value.failing
+    first = Campaign(doe, tmp_path / "one", quiet=True, executor=_PileModel())
+    assert "runs left without a result" in format_status(campaign_status(tmp_path / "one"))
+    first.run()
+    assert first.store.state() is CampaignState.FINISHED and first.store.get_meta("concluded")
+    assert first.store.table()["status"].eq("completed").all()
+    # every run of the budget erroring alike (a full disk) stops after SAME_FAILURE_STOP
+    alike = _FirstErrors(10**6)
+    with pytest.raises(CampaignStopped, match="failed the same way .errored: killed") as e:
+        Campaign(doe, tmp_path / "alike", quiet=True, executor=alike).run()
+    assert e.value.failing and SAME_FAILURE_STOP <= len(alike.seeds) < doe.budget
+
+
 def test_a_campaign_whose_every_run_fails_alike_stops_and_says_so(tmp_path, monkeypatch):
     """Failed runs are data, but a budget of runs failing the same way is hours lost: the
     campaign stops after SAME_FAILURE_STOP of them, with the failure named; runs that
@@ -719,7 +773,7 @@ def test_a_validation_run_without_a_result_runs_again_on_the_next_call(tmp_path,
     first.run()
     assert _OneErrors.errored == 1 and first.store.get_meta("concluded") is None
     assert first.store.state() is CampaignState.STOPPED
-    assert "validation runs left without a result" in format_status(campaign_status(tmp_path))
+    assert "runs left without a result" in format_status(campaign_status(tmp_path))
     ex = _PileModel()
     again = Campaign(doe, tmp_path, quiet=True, executor=ex)
     monkeypatch.setattr(again, "_optimiser", lambda: pytest.fail("the search was replayed"))

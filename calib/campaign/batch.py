@@ -61,7 +61,10 @@ class BatchRunner:
         self.best_values: dict[str, float] | None = None
         self._mirror_failed: set[str] = set()  # what failed to reach the mirror, said once
         self.completed_here = 0  # runs this invocation started that completed
-        self.failures_here: list[tuple[str, str]] = []  # (failure, first message line) of its failed ones
+        # (failure or state, first message line) of its runs that failed, errored or were lost
+        self.failures_here: list[tuple[str, str]] = []
+        # its fitting runs (design, search, verify) that ended without a result (errored, lost)
+        self.unresulted: list[RunRecord] = []
 
     def claim(
         self, spec: RunSpec, case: Case, key: str
@@ -241,14 +244,21 @@ class BatchRunner:
     def _count(self, rec: RunRecord) -> None:
         if rec.status == RunState.COMPLETED:
             self.completed_here += 1
-        elif rec.status == RunState.FAILED:
-            first = next(iter((rec.message or "").strip().splitlines()), "")
+            return
+        first = next(iter((rec.message or "").strip().splitlines()), "")
+        if rec.status == RunState.FAILED:
             self.failures_here.append((rec.failure, first))
+        elif rec.status in (RunState.ERRORED, RunState.LOST):
+            # a full disk or a killed LIGGGHTS: no answer of the model, yet it ends a
+            # run as surely, and would end every one of the budget alike
+            self.failures_here.append((RunState(rec.status).value, first))
+            if rec.phase != "validate":
+                self.unresulted.append(rec)
 
     def _check_failing_alike(self) -> None:
-        """Every run this invocation started failed, the same way, ``SAME_FAILURE_STOP``
-        times or more (a LIGGGHTS that cannot start, a deck it refuses): the rest of the
-        budget would fail alike, hours of it. Stop, and say what to fix. The failed runs
+        """Every run this invocation started failed (or errored, or was lost) the same way,
+        ``SAME_FAILURE_STOP`` times or more (a LIGGGHTS that cannot start, a deck it
+        refuses, a full disk): the rest of the budget would fail alike, hours of it. Stop, and say what to fix. The failed runs
         stay in the store as data; a fixed case makes new runs, and the same command resumes."""
         kinds = set(self.failures_here)
         if self.completed_here or len(self.failures_here) < SAME_FAILURE_STOP or len(kinds) != 1:

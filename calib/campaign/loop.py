@@ -35,9 +35,9 @@ from calib.optimisers import Declaration, make_optimiser
 from calib.progress import CampaignProgress
 from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
-from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, Store
+from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store
 
-#: the ``stopped_by`` of a campaign whose validation left runs without a result
+#: the ``stopped_by`` of a campaign whose search or validation left runs without a result
 UNRUN = "unrun"
 
 
@@ -165,6 +165,7 @@ class Campaign:
         plan = SeedPlan(doe.budget, len(doe.conditions))
         with self._running():
             best_obj = min(self._design_phase(opt, plan), self._search_phase(opt, plan))
+            self._check_search_resulted()
             if opt.declared is None and doe.optimiser["kind"] == "surrogate":
                 opt.ask(0)  # let the model state its best guess for the record
             self._record_answer(opt, best_obj)
@@ -323,6 +324,27 @@ class Campaign:
             best = min([best, *(self._tell(opt, pt, recs, rs) for pt, rs in batch)])
         return best
 
+    def _check_search_resulted(self) -> None:
+        """A design, search or verification run of this invocation that errored or was
+        lost (a LIGGGHTS killed from outside, a full disk, a dead worker) is no answer of
+        the model, though the optimiser took it as a failed point: the campaign stops
+        instead of concluding on it, and the same command runs it again and searches on
+        from its result."""
+        unrun = list({r.key: r for r in self.batches.unresulted}.values())
+        if not unrun:
+            return
+        self.store.set_meta("stopped_by", UNRUN)
+        raise CampaignStopped(
+            f"campaign {self.doe.name}: {len(unrun)} run(s) of its search ended without a result ("
+            + "; ".join(
+                f"{r.condition} s{r.replicate}: {RunState(r.status).value}: {_first_line(r.message)}"
+                for r in unrun[:3]
+            )
+            + "), so it is not concluded on them. Run the same command again: it runs them and "
+            f"searches on from their results (calib status {self.out} lists them)",
+            unrun=True,
+        )
+
     def _record_answer(self, opt: Any, best_obj: float) -> None:
         """The search's answer into the store's meta, before any validation run: what
         :meth:`_close` reads, now or in a resumed campaign (``answered``)."""
@@ -425,3 +447,7 @@ def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
     run. With a walltime, no run starts whose estimate would end after it: the campaign
     then stops (CampaignStopped) and resumes on the next call."""
     return Campaign(doe, out_dir, **options).run()
+
+
+def _first_line(text: str | None) -> str:
+    return next(iter((text or "").strip().splitlines()), "no message")

@@ -164,7 +164,7 @@ def run(
         except CampaignStopped as exc:  # asked for: the report shows what is done
             typer.echo(str(exc), err=True)
             typer.echo(f"report: {write_report(doe, folder)}")
-            if exc.never_fits or exc.failing:  # resubmitted as it is, it would stop here again
+            if exc.never_fits or exc.failing or exc.unrun:  # not finished, and not by the clock
                 raise typer.Exit(1) from None
             if exc.by_walltime:  # not finished: a batch script resubmits on this code
                 raise typer.Exit(WALLTIME_EXIT) from None

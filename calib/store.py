@@ -367,11 +367,12 @@ class Store:
         with self._conn() as c:
             return {k for (k,) in c.execute("SELECT key FROM runs")}
 
-    def finished_keys(self) -> set[str]:
-        """The keys of the runs with a result (completed or failed)."""
+    def finished_keys(self, but_failures: Collection[str] = ()) -> set[str]:
+        """The keys of the runs with a result (completed or failed), but those that failed
+        with one of ``but_failures`` (a ``failure`` value such as ``timeout``)."""
         with self._conn() as c:
-            q = f"SELECT key FROM runs WHERE status IN ({', '.join('?' * len(FINISHED))})"
-            return {k for (k,) in c.execute(q, FINISHED)}
+            q = f"SELECT key, failure FROM runs WHERE status IN ({', '.join('?' * len(FINISHED))})"
+            return {k for k, failure in c.execute(q, FINISHED) if failure not in but_failures}
 
     def finished_count(self) -> int:
         """Runs with a result (completed or failed)."""

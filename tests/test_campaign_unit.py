@@ -732,8 +732,18 @@ def test_a_folder_without_a_store_resumes_from_its_mirror_and_never_overwrites_i
     fresh = tmp_path / "fresh"
     Store(fresh / "campaign.sqlite")  # an empty store
     before = (mirror / "campaign.sqlite").read_bytes()
-    with pytest.raises(CalibError, match=r"holds \d+ finished run\(s\) that .* lacks: not overwritten"):
+    with pytest.raises(
+        CalibError, match=r"holds \d+ finished run\(s\) that .* has no result of: not overwritten"
+    ):
         copy_campaign(fresh, mirror)
+    assert (mirror / "campaign.sqlite").read_bytes() == before
+    # an old folder whose row of a run still reads running, while another machine finished
+    # it into the mirror: refused before anything runs, not overwritten at the first copy
+    stale = tmp_path / "machine1"
+    with Store(stale / "campaign.sqlite")._conn() as c:
+        c.execute("UPDATE runs SET status='running' WHERE key=?", (key,))
+    with pytest.raises(CalibError, match="move .* aside and run the same command"):
+        Campaign(doe, stale, quiet=True, executor=_Refuses(), mirror=mirror).run()
     assert (mirror / "campaign.sqlite").read_bytes() == before
 
 

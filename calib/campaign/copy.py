@@ -8,6 +8,7 @@ from pathlib import Path
 
 from calib.beds import copy_bed_records, pack_beds, unpack_beds
 from calib.errors import CalibError
+from calib.runner import Status
 from calib.store import STORE_FILE, Store, copy_store
 
 
@@ -15,24 +16,31 @@ def copy_campaign(src: Path, dst: Path) -> Path:
     """Copy campaign folder ``src``'s store (consistent while it runs) and its beds'
     records into ``dst``; returns the copied store's path. Run folders, bed restarts and
     dumps stay behind (:func:`pack_campaign_beds` packs the beds). Raises CalibError,
-    copying nothing, when ``dst`` holds finished runs that ``src`` has no row of (a
-    campaign started afresh beside its published store); a row ``src`` holds in another
-    state (a timeout to retry) is copied over."""
+    copying nothing, when ``dst`` holds results that ``src`` lacks (:func:`check_not_behind`)."""
     src, dst = Path(src), Path(dst)
-    if (dst / STORE_FILE).is_file():
-        lost = (
-            Store(dst / STORE_FILE, readonly=True).finished_keys()
-            - Store(src / STORE_FILE, readonly=True).keys()
-        )
-        if lost:
-            raise CalibError(
-                f"{dst / STORE_FILE} holds {len(lost)} finished run(s) that {src / STORE_FILE} lacks: "
-                f"not overwritten. To resume from it, copy it into {src} first "
-                "(calib run --mirror does so when the campaign folder has no store yet)"
-            )
+    check_not_behind(src, dst)
     copy_store(src / STORE_FILE, dst / STORE_FILE)
     copy_bed_records(src / "beds", dst / "beds")
     return dst / STORE_FILE
+
+
+def check_not_behind(src: Path, dst: Path) -> None:
+    """CalibError unless campaign folder ``src``'s store holds every result that the copy
+    in ``dst`` holds: a campaign started afresh beside its published store, or an old
+    folder resumed on a machine while another had gone on and published more (its row
+    of such a run still reads running). A run that failed on its timeout is left out: a
+    ``--retry-timeouts`` campaign runs it again on purpose. Nothing to check where
+    ``dst`` has no store."""
+    if not (dst / STORE_FILE).is_file():
+        return
+    ahead = Store(dst / STORE_FILE, readonly=True).finished_keys(but_failures=(Status.TIMEOUT.value,))
+    lost = ahead - Store(src / STORE_FILE, readonly=True).finished_keys()
+    if lost:
+        raise CalibError(
+            f"{dst / STORE_FILE} holds {len(lost)} finished run(s) that {src / STORE_FILE} has no result "
+            f"of: not overwritten. To resume from it, move {src / STORE_FILE} aside and run the same "
+            f"command: a campaign folder without a store takes its --mirror's"
+        )
 
 
 def pack_campaign_beds(src: Path, dst: Path) -> list[str]:

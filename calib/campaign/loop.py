@@ -21,7 +21,7 @@ from calib.campaign.checks import (
     is_answered,
     is_concluded,
 )
-from calib.campaign.copy import restore_beds, restore_from_mirror
+from calib.campaign.copy import check_not_behind, restore_beds, restore_from_mirror
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime
@@ -189,6 +189,9 @@ class Campaign:
             )
         if not self.shared_folder:  # before anything is written to another campaign's store
             check_same_campaign(st.get_meta("doe"), doe, self.out)
+        if self.mirror is not None and not self.restored:
+            # said now, not at the first copy hours later: the mirror went on elsewhere
+            check_not_behind(self.out, self.mirror)
         if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
             self._note(f"{st.retry_timeouts()} run(s) that failed on their timeout will run again")
         changed = case_changes(st.get_meta("case"), doe.case.data)

@@ -41,11 +41,21 @@ def run_key(case: Case) -> str:
 
 def stated_case(case: Case) -> dict:
     """The case's values that differ from the schema defaults, without its labels (name,
-    description): what decides a run, stable when the schema gains a defaulted key."""
+    description) and the keys that decide no result (``_NOT_DECIDING``): what decides a
+    run, stable when the schema gains a defaulted key."""
     stated = _stated(case.data, CASE_SCHEMA)
     for label in ("name", "description"):
         stated.pop(label, None)
+    for section, key in _NOT_DECIDING:
+        stated.get(section, {}).pop(key, None)
+        if stated.get(section) == {}:
+            del stated[section]
     return stated
+
+
+#: case keys that decide no result: a timeout is the machine's limit (raised, with
+#: --retry-timeouts, the runs it cut off run again; the finished ones keep their keys)
+_NOT_DECIDING = (("run", "timeout_s"),)
 
 
 def _stated(data: dict, schema: dict) -> dict:

@@ -123,6 +123,14 @@ def test_run_key_follows_templates_and_liggghts_not_comments(monkeypatch):
     assert run_key(c) != key  # another LIGGGHTS build reruns
 
 
+def test_run_key_leaves_out_the_timeout_and_keeps_the_ranks():
+    """A raised run.timeout_s (docs/doe.md: then --retry-timeouts) reruns only the runs it
+    cut off: it is not in the key. MPI ranks change the summation order, so they are."""
+    c = load_case(CASES / "smoke" / "aor.yaml")
+    assert run_key(c.with_values({"run.timeout_s": 20000.0})) == run_key(c)
+    assert run_key(c.with_values({"run.np": 2})) != run_key(c)
+
+
 def test_run_key_ignores_values_at_their_defaults():
     from calib import config
 

@@ -987,3 +987,31 @@ def test_mirror_beds_packs_each_made_bed_and_a_new_machine_unpacks_it(tmp_path, 
     assert (mirror / "beds" / "b1" / "bed.restart.xz").is_file()
     again = Campaign(doe, tmp_path / "machine2", quiet=True, executor=_PileModel(), mirror=mirror)
     assert again.restored and again.unpacked == ["b1"] and bed_made(tmp_path / "machine2" / "beds" / "b1")
+
+
+def test_a_changed_base_value_of_a_searched_key_that_moves_the_beds_is_refused(tmp_path):
+    """Beds are poured at the base values of searched keys, and run keys hold only the run's
+    own values: a base E changed since the stored runs would put new runs on other beds
+    under the same keys. The tool's speed is not in the bed: its base may change."""
+    import dataclasses
+
+    from calib.campaign.checks import check_bed_base
+    from calib.config import load_case
+    from calib.doe import load_doe
+    from calib.errors import ConfigError
+
+    doe_file = tmp_path / "doe.yaml"
+    doe_file.write_text(
+        "name: beds\ncase: smoke/sandbin\nparameters:\n  E: {bounds: [1.0e+6, 1.0e+7], scale: log}\n"
+        "  tool.speed_m_s: {bounds: [0.05, 0.2]}\n"
+        "targets:\n  - {measure: draught_N, mean: 20, sd: 1}\nbudget: 4\n"
+    )
+    doe = load_doe(doe_file)
+    stored = load_case("smoke/sandbin").data
+    check_bed_base(stored, doe, tmp_path)  # the same base: nothing to say
+    tool = dataclasses.replace(doe, case=doe.case.with_values({"tool.speed_m_s": 0.15}))
+    check_bed_base(stored, tool, tmp_path)  # not in the fill deck: the same beds
+    moved = dataclasses.replace(doe, case=doe.case.with_values({"E": 3.0e6}))
+    with pytest.raises(ConfigError, match="base value of searched parameter E is 3e[+]06 here") as e:
+        check_bed_base(stored, moved, tmp_path)
+    assert "parameters.E" in str(e.value) and "new --out" in str(e.value)

@@ -8,7 +8,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from calib.config import Case, plainly
+from calib.beds import bed_deck
+from calib.config import Case, keys_of, plainly
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
 from calib.identity import run_key, stated_case
@@ -140,3 +141,48 @@ def case_changes(stored_case: dict[str, Any] | None, case: dict[str, Any], limit
     if len(diff) > limit:
         text.append(f"and {len(diff) - limit} more")
     return text
+
+
+def check_bed_base(stored_case: dict[str, Any] | None, doe: Doe, folder: Path) -> None:
+    """A bin test's beds are poured at the base case's values of the searched parameters
+    (one bed per condition and seed, shared by every point: ``Doe.bed_case_for``), and a
+    run's key holds its own values, not its bed's. So a base value of a searched key
+    changed since the store's runs (``stored_case``: its ``case`` meta) would put new runs
+    on other beds than the stored ones they are compared with, under the same keys.
+    ConfigError naming the parameter when that changes the bed."""
+    if not stored_case or doe.case.test == "angle_of_repose":
+        return
+    old_case = dataclasses.replace(doe.case, data=stored_case)
+    old, new = _flat(stated_case(old_case)), _flat(stated_case(doe.case))
+    for p in doe.parameters:
+        searched = keys_of(p.name)
+        moved = [
+            k
+            for k in sorted(old.keys() | new.keys())
+            if old.get(k) != new.get(k) and any(k == s or k.startswith(s + ".") for s in searched)
+        ]
+        if not moved or _same_beds(doe, old_case):
+            continue
+        was = ", ".join(f"{k} {_v(old.get(k, '(default)'))}" for k in moved)
+        now = ", ".join(f"{_v(new.get(k, '(default)'))}" for k in moved)
+        raise ConfigError(
+            f"the base value of searched parameter {p.name} is {now} here, but the store in {folder} "
+            f"ran with {was}: beds are poured at the base values (one per condition and seed, "
+            "shared by every point), so new runs would stand on other beds than the stored runs "
+            "they are compared with, under the same keys. Put the base value back (case.yaml, "
+            "--set or --params-from), or run this doe into a new --out",
+            doe.source,
+            doe.parameter_lines.get(p.name),
+            f"parameters.{p.name}",
+        )
+
+
+def _same_beds(doe: Doe, old_case: Case) -> bool:
+    """Whether the doe's first condition pours the same bed (seed 1) from ``old_case`` as
+    from its own case: a pass-level key (tool friction) is not in the fill deck."""
+    cond = next(iter(doe.all_conditions()))
+    try:
+        before = bed_deck(dataclasses.replace(doe, case=old_case).bed_case_for(cond, 1))[0]
+    except (CalibError, KeyError, TypeError, ValueError):  # a stored case this calib cannot render
+        return True
+    return before == bed_deck(doe.bed_case_for(cond, 1))[0]

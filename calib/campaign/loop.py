@@ -15,6 +15,7 @@ from calib.best import declaration_json, write_best
 from calib.campaign.batch import BatchRunner
 from calib.campaign.checks import (
     case_changes,
+    check_bed_base,
     check_campaign,
     check_same_campaign,
     doe_digest,
@@ -194,6 +195,8 @@ class Campaign:
             check_not_behind(self.out, self.mirror)
         if self.retry_timeouts:  # after the restore: the mirror's timeouts count too
             self._note(f"{st.retry_timeouts()} run(s) that failed on their timeout will run again")
+        if st.finished_count() and not self.shared_folder:
+            check_bed_base(st.get_meta("case"), doe, self.out)
         changed = case_changes(st.get_meta("case"), doe.case.data)
         if changed and st.finished_count() and not self.shared_folder:
             # a forgotten --params-from or --set: hours of runs made anew, silently

@@ -1015,3 +1015,43 @@ def test_a_changed_base_value_of_a_searched_key_that_moves_the_beds_is_refused(t
     with pytest.raises(ConfigError, match="base value of searched parameter E is 3e[+]06 here") as e:
         check_bed_base(stored, moved, tmp_path)
     assert "parameters.E" in str(e.value) and "new --out" in str(e.value)
+
+
+def test_a_second_campaign_in_a_busy_folder_is_refused(tmp_path, monkeypatch):
+    """Two calib run on one folder would claim each other's running rows and run the same
+    simulations in the same run folders: the second is refused while the first holds it."""
+    import subprocess
+    import sys
+    import time
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.errors import CalibError
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    holder = subprocess.Popen(  # another process holding the folder, as a running calib run does
+        [
+            sys.executable,
+            "-c",
+            "import sys, time; from pathlib import Path; "
+            "from calib.campaign.loop import _folder_lock\n"
+            "with _folder_lock(Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(60)",
+            str(tmp_path),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(CalibError, match=r"another calib run is working on .* \(pid \d+ on "):
+            Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    finally:
+        holder.kill()
+        holder.wait()
+    time.sleep(0.1)
+    assert (
+        Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run().started > 0
+    )  # a killed holder frees it

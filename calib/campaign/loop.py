@@ -3,7 +3,10 @@ then the validation at the chosen point (the package docstring says what persist
 
 from __future__ import annotations
 
+import fcntl
 import math
+import os
+import socket
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -28,7 +31,7 @@ from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime
 from calib.designs import make_design
 from calib.doe import Doe
-from calib.errors import CampaignStopped
+from calib.errors import CalibError, CampaignStopped
 from calib.executors import clear_stop
 from calib.identity import run_key
 from calib.objectives import objective
@@ -140,7 +143,12 @@ class Campaign:
 
     def run(self) -> CampaignResult:
         """Design, then ask/run/tell until declared or out of budget, then record the
-        result (best.yaml, best_case.yaml, the store's meta)."""
+        result (best.yaml, best_case.yaml, the store's meta). One invocation at a time
+        per folder (:func:`_folder_lock`)."""
+        with _folder_lock(self.out):
+            return self._run()
+
+    def _run(self) -> CampaignResult:
         doe = self.doe
         check_campaign(doe)  # a mesh that does not fit fails here, before any budget is spent
         if self.batches.executor is None:
@@ -457,3 +465,33 @@ def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
 
 def _first_line(text: str | None) -> str:
     return next(iter((text or "").strip().splitlines()), "no message")
+
+
+#: the file a running campaign holds locked in its folder
+LOCK_FILE = ".campaign.lock"
+
+
+@contextmanager
+def _folder_lock(out: Path) -> Iterator[None]:
+    """An exclusive lock on campaign folder ``out`` while a campaign runs in it: a second
+    ``calib run`` there (a batch job resubmitted, make run twice) would claim the first
+    one's running rows and run the same simulations in the same run folders. The lock
+    goes with the process, a killed one included; the file stays (removing it would race)."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / LOCK_FILE, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise CalibError(
+                f"another calib run is working on {out} ({holder}): wait for it to end, or stop "
+                f"it (calib stop {out}); two at once would run the same simulations twice"
+            ) from None
+        fh.truncate(0)
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
+        fh.flush()
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)

@@ -381,7 +381,7 @@ def _runs_table(table: pd.DataFrame, recs: list[RunRecord], doe: Doe, out: Path)
 def write_report(doe: Doe, out_dir: Path) -> Path:
     """Write ``report.html`` and its PNGs into ``out_dir`` from the campaign store."""
     out = Path(out_dir)
-    store = Store(out / STORE_FILE)
+    store = Store(out / STORE_FILE, readonly=True)  # a mirror under results/ stays as committed
     recs = store.records()
     table = store.table()
     declared = store.get_meta("declared")

@@ -102,6 +102,10 @@ def copy_store(src: Path, dst: Path) -> None:
         a.backup(b)
     with sqlite3.connect(tmp) as b:
         b.execute("PRAGMA journal_mode=DELETE")  # one self-contained file in git
+    # a WAL left beside the old copy (a writable open of the mirror) would be read over
+    # the new file: its pages belong to the old one
+    for side in ("-wal", "-shm"):
+        dst.with_name(dst.name + side).unlink(missing_ok=True)
     os.replace(tmp, dst)
 
 

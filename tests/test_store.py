@@ -216,3 +216,28 @@ def test_publishing_copies_each_beds_record_but_not_its_restart(tmp_path):
     mod.copy_campaign(tmp_path / "out", tmp_path / "res")  # what the script (and --mirror) copies
     assert sorted(p.name for p in (tmp_path / "res" / "beds" / "abc").iterdir()) == ["bed.json"]
     assert (tmp_path / "res" / "campaign.sqlite").is_file()
+
+
+def test_a_copy_over_a_mirror_is_not_read_through_a_stale_wal(tmp_path):
+    """A writable open of a mirror can leave its -wal beside it; the next copy must not be
+    read with those pages laid over it (a malformed or stale store)."""
+    import shutil
+    import sqlite3
+
+    from calib.store import copy_store
+
+    src, mirror = Store(tmp_path / "a.sqlite"), tmp_path / "m.sqlite"
+    src.set_meta("x", 1)
+    copy_store(src.path, mirror)
+    c = sqlite3.connect(mirror)
+    c.execute("PRAGMA journal_mode=WAL")
+    c.execute("PRAGMA wal_autocheckpoint=0")
+    c.execute("UPDATE meta SET value='\"stale\"' WHERE name='x'")
+    c.commit()
+    shutil.copy(tmp_path / "m.sqlite-wal", tmp_path / "kept")
+    c.close()
+    shutil.copy(tmp_path / "kept", tmp_path / "m.sqlite-wal")  # left behind, as by a crash
+    src.set_meta("x", 2)
+    copy_store(src.path, mirror)
+    assert Store(mirror, readonly=True).get_meta("x") == 2
+    assert not (tmp_path / "m.sqlite-wal").exists()

@@ -213,6 +213,9 @@ class RunJob:
     bed_case_data: dict
     np_ranks: int
     window: StartWindow | None = None  # None: no walltime
+    # the host whose disk holds the store: only a worker there writes to it (SQLite's WAL
+    # is not safe from other hosts over a shared filesystem); "" for any
+    store_host: str = ""
 
     def args(self) -> tuple:
         return (self.case_data, self.source, self.run_dir, self.beds_dir, self.bed_case_data, self.np_ranks)
@@ -232,13 +235,16 @@ def execute_claimed(store_path: str, key: str, job: RunJob) -> dict[str, Any]:
         return {"status": NOT_STARTED}
     if job.window is not None and not job.window.allows(time.time()):
         return {"status": NOT_STARTED, "reason": WALLTIME}
-    try:
-        from calib.store import Store
+    worker, started = f"{socket.gethostname()}:{os.getpid()}", time.time()
+    if job.store_host in ("", socket.gethostname()):
+        try:
+            from calib.store import Store
 
-        Store(store_path).start(key, f"{socket.gethostname()}:{os.getpid()}")
-    except Exception:  # noqa: BLE001 - the state is a display; the run matters more
-        pass
-    return execute_run(*job.args())
+            Store(store_path).start(key, worker)
+        except Exception:  # noqa: BLE001 - the state is a display; the run matters more
+            pass
+    # the client stores who ran it and when, where the worker could not (another host)
+    return {**execute_run(*job.args()), "worker": worker, "started": started}
 
 
 class LocalExecutor:

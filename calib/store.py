@@ -278,12 +278,16 @@ class Store:
         wall_s: float,
         loop_s: float,
         failure: str = "",
+        worker: str | None = None,
+        started: float | None = None,
     ) -> None:
+        """A run's result. ``worker`` and ``started`` (s since the epoch) fill the row
+        where :meth:`start` did not (a worker on another host leaves the store alone)."""
         RunState(status)  # one spelling: anything else is a bug, not a state
         with self._conn() as c:
             c.execute(
-                "UPDATE runs SET status=?, failure=?, measures=?, message=?, finished=?, wall_s=?, loop_s=?"
-                " WHERE key=?",
+                "UPDATE runs SET status=?, failure=?, measures=?, message=?, finished=?, wall_s=?, loop_s=?,"
+                " worker=COALESCE(worker, ?), started=COALESCE(started, ?) WHERE key=?",
                 (
                     status,
                     failure or None,
@@ -292,6 +296,8 @@ class Store:
                     time.time(),
                     wall_s,
                     loop_s,
+                    worker,
+                    started,
                     key,
                 ),
             )

@@ -241,3 +241,30 @@ def test_a_copy_over_a_mirror_is_not_read_through_a_stale_wal(tmp_path):
     copy_store(src.path, mirror)
     assert Store(mirror, readonly=True).get_meta("x") == 2
     assert not (tmp_path / "m.sqlite-wal").exists()
+
+
+def test_a_worker_on_another_host_leaves_the_store_to_the_client(tmp_path, monkeypatch):
+    """SQLite's WAL is not safe from other hosts over a shared filesystem: a worker writes
+    the running state only on the store's host; who ran the job and when comes back with
+    the result, for the client to store."""
+    import socket
+
+    from tests_support import completed
+
+    import calib.executors as ex
+    from calib.executors import RunJob, execute_claimed
+    from calib.store import Store
+
+    monkeypatch.setattr(ex, "execute_run", lambda *a: completed(1.0))
+    st = Store(tmp_path / "campaign.sqlite")
+    kw = dict(trial=0, phase="design", condition="c", replicate=1, params={}, run_dir=str(tmp_path / "r"))
+    for key, host in (("here", socket.gethostname()), ("there", "another-host")):
+        st.claim(key, **kw | {"run_dir": str(tmp_path / key)})
+        job = RunJob({}, None, str(tmp_path / key), str(tmp_path / "beds"), {}, 1, None, host)
+        res = execute_claimed(str(st.path), key, job)
+        assert res["status"] == "completed" and res["worker"].startswith(socket.gethostname())
+        assert st.get(key).status == ("running" if key == "here" else "pending")
+        st.finish(key, "completed", {}, "", 1.0, 1.0, worker=res["worker"], started=res["started"])
+    with st._conn() as c:
+        rows = dict(c.execute("SELECT key, worker FROM runs").fetchall())
+    assert rows["there"] == res["worker"] and rows["here"].startswith(socket.gethostname())

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import lzma
 import math
+import socket
 import sqlite3
 import threading
 from pathlib import Path
@@ -98,6 +99,7 @@ class BatchRunner:
             bed.data,
             self.doe.np,
             self.walltime.window(key, spec, run_dir) if self.walltime else None,
+            socket.gethostname(),
         )
         return None, (key, job)
 
@@ -126,6 +128,8 @@ class BatchRunner:
             result["wall_s"],
             result["loop_s"],
             failure=result.get("failure", ""),
+            worker=result.get("worker"),
+            started=result.get("started"),
         )
         self.copy_to_mirror()
         return self.store.get(key)  # type: ignore[return-value]

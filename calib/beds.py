@@ -62,7 +62,8 @@ def copy_bed_records(src: Path, dst: Path, overwrite: bool = True) -> None:
         if not overwrite and out.exists():
             continue
         out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(rec, out)
+        with _atomic(out) as tmp:
+            shutil.copyfile(rec, tmp)
 
 
 def bed_packed(bdir: Path) -> bool:
@@ -217,7 +218,9 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
         if made is not None and bed_made(bdir):
             return made
         # a record without its restart (a store copied to a new machine with its beds'
-        # records, for their wall time): the bed is poured again
+        # records, for their wall time): the bed is poured again, the record gone first,
+        # so a pour killed after its restart is written never stands as made
+        done.unlink(missing_ok=True)
         # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
         out = run_deck(
@@ -239,7 +242,8 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
                 "outcome": out.to_json(),
                 "bed_id": bid,
             }
-            done.write_text(json.dumps(info, indent=1))
+            with _atomic(done) as tmp:  # a kill mid-write leaves no half record
+                tmp.write_text(json.dumps(info, indent=1))
         return Bed(bdir, bid, surface, out, False, packing * case["particles"]["density_kg_m3"])
 
 

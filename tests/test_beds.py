@@ -51,6 +51,24 @@ def test_a_bed_record_without_its_restart_is_poured_again(tmp_path, monkeypatch)
     assert calls and not bed.reused
 
 
+def test_a_pour_killed_after_its_restart_leaves_no_bed_that_reads_as_made(tmp_path, monkeypatch):
+    """The record copied from a mirror is gone before the bed is poured again: a pour cut
+    off after LIGGGHTS wrote its restart (before the dump, before its end) is no bed."""
+    import calib.beds as beds_mod
+
+    case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    bid, _ = bed_deck(case)
+    _record(tmp_path / bid, bid)
+
+    def killed_after_the_restart(deck, run_dir, **kw):
+        (run_dir / BED_RESTART).write_bytes(b"part of a restart")
+        return Outcome(Status.KILLED, "killed by signal 9", run_dir=str(run_dir))
+
+    monkeypatch.setattr(beds_mod, "run_deck", killed_after_the_restart)
+    bed = prepare_bed(case, tmp_path)
+    assert not bed.outcome.ok and not bed_made(tmp_path / bid)
+
+
 def test_a_whole_bed_is_reused(tmp_path, monkeypatch):
     case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
     bid, _ = bed_deck(case)

@@ -21,6 +21,7 @@ from calib import measures, surface
 from calib.config import Case, largest_radius_m
 from calib.contact_law import contact_setup
 from calib.decks import BED_RESTART, Deck, annotate_time_step, deck_timeout_s, fill_deck
+from calib.errors import is_machine_fault
 from calib.parsers import read_dump
 from calib.runner import Outcome, Status, run_deck
 
@@ -233,6 +234,8 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
                 surface = bed_surface_m(atoms, case)
                 packing = bed_packing(atoms, case, surface)
             except Exception as exc:  # a bed we cannot measure is a failed bed
+                if is_machine_fault(exc):
+                    raise  # a full disk: the run errors, and the bed is poured on resume
                 out = Outcome(Status.INCOMPLETE, f"bed dump unreadable: {exc}", run_dir=str(bdir))
         if out.ok:
             info = {

@@ -96,3 +96,10 @@ def did_you_mean(name: str, known) -> str:
 
     hint = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
     return f" (did you mean '{hint[0]}'?)" if hint else ""
+
+
+def is_machine_fault(exc: BaseException) -> bool:
+    """Whether ``exc``, met while measuring a finished run, is the machine's rather than
+    the run's: an OSError other than a missing file (a full disk, a lost mount). Such a
+    run is no result, and must run again rather than stand as a failed measure."""
+    return isinstance(exc, OSError) and not isinstance(exc, (FileNotFoundError, IsADirectoryError))

@@ -282,3 +282,36 @@ def test_the_main_thread_can_stop_the_runs_of_its_worker_threads(tmp_path):
     worker.join(timeout=30)
     assert outs and outs[0].status == Status.KILLED and time.monotonic() - t0 < 30
     assert stop_running_simulations() == 0
+
+
+@pytest.mark.parametrize(
+    "error, stands",
+    [
+        (ValueError("no pile formed"), True),
+        (FileNotFoundError("final.dump"), True),
+        (OSError(28, "No space left on device"), False),
+    ],
+)
+def test_a_full_disk_while_measuring_is_no_result(tmp_path, monkeypatch, error, stands):
+    """A run whose measure fails for the run's own reason (no pile, no dump) stands as a
+    failed measure; a full disk is the machine's: the run errors and runs again."""
+    import calib.simulation.aor as aor_mod
+    from calib.config import load_case
+    from calib.resources import cases_dir
+    from calib.runner import Outcome, Status
+
+    monkeypatch.setattr(
+        aor_mod, "run_deck", lambda *a, **k: Outcome(Status.COMPLETED, "", run_dir=str(tmp_path))
+    )
+    monkeypatch.setattr(aor_mod, "write_paraview", lambda *a: {})
+
+    def broken(*a, **k):
+        raise error
+
+    monkeypatch.setattr(aor_mod, "read_dump", broken)
+    case = load_case(cases_dir() / "smoke" / "aor.yaml")
+    if stands:
+        assert "error" in aor_mod.simulate_aor(case, tmp_path, 1, None).measures
+    else:
+        with pytest.raises(OSError):
+            aor_mod.simulate_aor(case, tmp_path, 1, None)

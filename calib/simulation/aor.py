@@ -8,6 +8,7 @@ from calib import measures
 from calib.beds import Progress
 from calib.config import Case
 from calib.decks import annotate_time_step, aor_deck, deck_timeout_s
+from calib.errors import is_machine_fault
 from calib.parsers import read_dump, read_log
 from calib.runner import run_deck
 from calib.simulation.output import SimResult, write_paraview
@@ -27,7 +28,9 @@ def simulate_aor(case: Case, out_dir: Path, np_ranks: int, progress: Progress | 
         atoms = read_dump(out_dir / "post" / "final.dump").atoms
         # particles held up in the lifted cylinder are not part of the pile
         pa = measures.pile_angle(atoms, max_z=case["cylinder"]["height_m"])
-    except (ValueError, Exception) as exc:  # no pile formed is a result, not a crash
+    except Exception as exc:  # no pile formed is a result, not a crash
+        if is_machine_fault(exc):
+            raise  # a full disk is no result: stored as errored, it runs again
         res.measures = {"error": str(exc)}
         return res
     res.measures = {

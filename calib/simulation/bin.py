@@ -16,6 +16,7 @@ from calib.beds import BED_DUMP, BED_RESTART, Progress, compatible_bed_case, pre
 from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case
 from calib.decks import Deck, annotate_time_step, pass_deck
+from calib.errors import is_machine_fault
 from calib.parsers import read_dump, read_fix_print
 from calib.runner import Outcome
 from calib.simulation.output import SimResult, write_paraview
@@ -113,7 +114,9 @@ def simulate_bin(
             res.measures.update(_side_walls(surfaces.after, surfaces.before, case, rear, bounds))
         except Exception as exc:  # a check on the case, not a measure of it: the run still stands
             res.measures["side_wall_error"] = f"{type(exc).__name__}: {exc}"
-    except (ValueError, Exception) as exc:
+    except Exception as exc:
+        if is_machine_fault(exc):
+            raise  # the run is stored as errored and runs again
         res.measures = {"error": f"{type(exc).__name__}: {exc}"}
     return res
 

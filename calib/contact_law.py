@@ -359,6 +359,24 @@ def auto_timestep_s(case: Case, settings: TimestepSettings = TIMESTEP) -> float:
     )
 
 
+def timestep_caution(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
+    """A warning for an explicit ``run.timestep_s`` above the automatic fraction of
+    sqrt(m*/k_unload) yet within the refused bound, or None: two-body impacts there lose
+    the restitution by several per cent (``bench/timestep_sweep.py``)."""
+    dt = case["run"]["timestep_s"]
+    if dt == "auto" or timestep_problem(case, settings):
+        return None
+    fraction = float(dt) / oscillation_time_s(case)
+    if fraction <= settings.fraction_of_sqrt_m_over_k * (1 + 1e-9):
+        return None
+    return (
+        f"run.timestep_s is {float(dt):.3g} s, {fraction:.2f} x sqrt(m*/k_unload) of the stiffest "
+        f"interaction: above the automatic {settings.fraction_of_sqrt_m_over_k:g} x, two-body impacts "
+        f"lose the restitution by several per cent (docs/contact.md, 'The time step'); auto gives "
+        f"{auto_timestep_s(case, settings):.3g} s here"
+    )
+
+
 def timestep_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
     """Why the case's explicit ``run.timestep_s`` is too large to integrate its contacts,
     or None (``auto`` never is): a sentence naming the bound it breaks and the largest

@@ -99,6 +99,7 @@ def execute_run(
             beds_dir=Path(beds_dir),
             bed_case=Case(data=bed_case_data, source=src),
             progress=ProgressFile(Path(run_dir)),
+            warn=False,  # said once by the campaign's preflight_doe
         )
         measures = dict(res.measures)
         message = res.outcome.message

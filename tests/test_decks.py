@@ -183,6 +183,12 @@ def test_an_explicit_timestep_is_refused_only_beyond_the_contact_bounds():
     assert contact_law.timestep_problem(c.with_values({"run.timestep_s": 0.99 * limit})) is None
     why = contact_law.timestep_problem(c.with_values({"run.timestep_s": 1.01 * limit}))
     assert why is not None and f"at most {limit:.3g} s" in why and "sqrt(m*/k_unload)" in why
+    # between the automatic fraction and the bound: a warning, not a refusal
+    t_osc = contact_law.oscillation_time_s(c)
+    assert contact_law.timestep_caution(c) is None
+    assert contact_law.timestep_caution(c.with_values({"run.timestep_s": 0.3 * t_osc})) is None
+    assert "0.60 x sqrt" in contact_law.timestep_caution(c.with_values({"run.timestep_s": 0.6 * t_osc}))
+    assert contact_law.timestep_caution(c.with_values({"run.timestep_s": 1.01 * limit})) is None
 
 
 def test_an_auto_timeout_follows_the_decks_size():

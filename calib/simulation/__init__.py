@@ -14,13 +14,14 @@ draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
 from __future__ import annotations
 
 import hashlib
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
 from calib.config import Case, estimated_bed_height_m, keys_of
-from calib.contact_law import timestep_problem, timestep_s
+from calib.contact_law import timestep_caution, timestep_problem, timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
 from calib.runner import check_ranks
@@ -76,6 +77,7 @@ def simulate(
     bed_case: Case | None = None,
     progress: Progress | None = None,
     checkpoints: CheckpointSettings | None = None,
+    warn: bool = True,
 ) -> SimResult:
     """Run ``case`` in ``out_dir`` and measure it. Writes result.json (and force.csv).
 
@@ -83,9 +85,13 @@ def simulate(
     a campaign passes its base case so that every trial shares one bed, re-settled
     for ``bin.resettle_s`` with the trial's own parameters. A long tool pass writes
     checkpoints, and a pass killed in ``out_dir`` earlier goes on from its last one
-    (:mod:`calib.checkpoint`; ``checkpoints`` says when).
+    (:mod:`calib.checkpoint`; ``checkpoints`` says when). ``warn``: say what the case
+    may get wrong (a time step above the automatic one); a campaign says it once, in
+    :func:`preflight_doe`, not at every run.
     """
     preflight(case)  # a missing or broken STL fails here, before any LIGGGHTS starts
+    if warn and (caution := timestep_caution(case)):
+        warnings.warn(caution, stacklevel=2)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     np_ranks = np_ranks or case["run"]["np"]
@@ -158,6 +164,8 @@ def preflight_doe(doe: Doe) -> None:
     try:
         for cname in doe.all_conditions():
             preflight(doe.case_for(cname, mid, 1))
+        if caution := timestep_caution(doe.case_for(cname, mid, 1)):
+            warnings.warn(f"{doe.source}: {caution} (at the middle of the searched ranges)", stacklevel=2)
     except CalibError as exc:
         raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
     for p in doe.parameters:

@@ -249,7 +249,7 @@ class BatchRunner:
         if rec.status == RunState.COMPLETED:
             self.completed_here += 1
             return
-        first = next(iter((rec.message or "").strip().splitlines()), "")
+        first = first_line(rec.message)
         if rec.status == RunState.FAILED:
             self.failures_here.append((rec.failure, first))
         elif rec.status in (RunState.ERRORED, RunState.LOST):
@@ -262,7 +262,8 @@ class BatchRunner:
     def _check_failing_alike(self) -> None:
         """Every run this invocation started failed (or errored, or was lost) the same way,
         ``SAME_FAILURE_STOP`` times or more (a LIGGGHTS that cannot start, a deck it
-        refuses, a full disk): the rest of the budget would fail alike, hours of it. Stop, and say what to fix. The failed runs
+        refuses, a full disk): the rest of the budget would fail alike, hours of it.
+        Stop, and say what to fix. The failed runs
         stay in the store as data; a fixed case makes new runs, and the same command resumes."""
         kinds = set(self.failures_here)
         if self.completed_here or len(self.failures_here) < SAME_FAILURE_STOP or len(kinds) != 1:
@@ -302,6 +303,11 @@ class BatchRunner:
     def _ticker(self, running: dict[str, tuple[str, Path]], stop: threading.Event) -> None:
         while not stop.wait(self.progress.tick_s):
             self.progress.tick(dict(running))
+
+
+def first_line(message: str | None, default: str = "") -> str:
+    """A run's message as one line: its first (LIGGGHTS's ERROR line, a Python error)."""
+    return next(iter((message or "").strip().splitlines()), default)
 
 
 def _result_of(future: Any) -> dict[str, Any]:

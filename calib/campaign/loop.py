@@ -15,7 +15,7 @@ from typing import Any
 
 from calib.beds import bed_made
 from calib.best import declaration_json, write_best
-from calib.campaign.batch import BatchRunner
+from calib.campaign.batch import BatchRunner, first_line
 from calib.campaign.checks import (
     case_changes,
     check_bed_base,
@@ -351,7 +351,7 @@ class Campaign:
         raise CampaignStopped(
             f"campaign {self.doe.name}: {len(unrun)} run(s) of its search ended without a result ("
             + "; ".join(
-                f"{r.condition} s{r.replicate}: {RunState(r.status).value}: {_first_line(r.message)}"
+                f"{r.condition} s{r.replicate}: {RunState(r.status).value}: {first_line(r.message, 'no message')}"
                 for r in unrun[:3]
             )
             + "), so it is not concluded on them. Run the same command again: it runs them and "
@@ -461,10 +461,6 @@ def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
     run. With a walltime, no run starts whose estimate would end after it: the campaign
     then stops (CampaignStopped) and resumes on the next call."""
     return Campaign(doe, out_dir, **options).run()
-
-
-def _first_line(text: str | None) -> str:
-    return next(iter((text or "").strip().splitlines()), "no message")
 
 
 #: the file a running campaign holds locked in its folder

@@ -310,9 +310,10 @@ class TimestepSettings:
 
     fraction_of_sqrt_m_over_k: float = 0.35
     max_rayleigh_fraction: float = 0.15
-    # an explicit run.timestep_s beyond either bound is refused before any run: velocity
-    # Verlet diverges on a spring at 2 sqrt(m/k) and loses the restitution well before;
-    # past 0.3 of the Rayleigh time LIGGGHTS loses particles (the runner's diagnosis)
+    # an explicit run.timestep_s beyond either bound is refused before any run: two-body
+    # impacts lose 22 % of the restitution at 1.4 sqrt(m/k) and double it at 2, where
+    # velocity Verlet diverges (docs/contact.md); past 0.3 of the Rayleigh time LIGGGHTS
+    # loses particles (the runner's diagnosis)
     refuse_fraction_of_sqrt_m_over_k: float = 1.0
     refuse_rayleigh_fraction: float = 0.3
 
@@ -363,29 +364,30 @@ def timestep_caution(case: Case, settings: TimestepSettings = TIMESTEP) -> str |
     """A warning for an explicit ``run.timestep_s`` above the automatic fraction of
     sqrt(m*/k_unload) yet within the refused bound, or None: two-body impacts there lose
     the restitution by several per cent (``bench/timestep_sweep.py``)."""
-    dt = case["run"]["timestep_s"]
-    if dt == "auto" or timestep_problem(case, settings):
+    step = _explicit_step(case)
+    if step is None or timestep_problem(case, settings, step):
         return None
-    fraction = float(dt) / oscillation_time_s(case)
-    if fraction <= settings.fraction_of_sqrt_m_over_k * (1 + 1e-9):
+    dt, t_osc, _ = step
+    if dt / t_osc <= settings.fraction_of_sqrt_m_over_k * (1 + 1e-9):
         return None
     return (
-        f"run.timestep_s is {float(dt):.3g} s, {fraction:.2f} x sqrt(m*/k_unload) of the stiffest "
+        f"run.timestep_s is {dt:.3g} s, {dt / t_osc:.2f} x sqrt(m*/k_unload) of the stiffest "
         f"interaction: above the automatic {settings.fraction_of_sqrt_m_over_k:g} x, two-body impacts "
         f"lose the restitution by several per cent (docs/contact.md, 'The time step'); auto gives "
         f"{auto_timestep_s(case, settings):.3g} s here"
     )
 
 
-def timestep_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
+def timestep_problem(
+    case: Case, settings: TimestepSettings = TIMESTEP, step: tuple[float, float, float] | None = None
+) -> str | None:
     """Why the case's explicit ``run.timestep_s`` is too large to integrate its contacts,
     or None (``auto`` never is): a sentence naming the bound it breaks and the largest
-    step that passes."""
-    dt = case["run"]["timestep_s"]
-    if dt == "auto":
+    step that passes. ``step``: :func:`_explicit_step` of the case, where known."""
+    step = step or _explicit_step(case)
+    if step is None:
         return None
-    dt = float(dt)
-    t_osc, t_r = oscillation_time_s(case), smallest_rayleigh_time_s(case)
+    dt, t_osc, t_r = step
     limit = min(settings.refuse_fraction_of_sqrt_m_over_k * t_osc, settings.refuse_rayleigh_fraction * t_r)
     if dt <= limit:
         return None
@@ -397,6 +399,15 @@ def timestep_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str |
         f"integrated (the restitution is lost, particles are thrown out). Set run.timestep_s to "
         f"auto ({auto_timestep_s(case, settings):.3g} s here) or to at most {limit:.3g} s"
     )
+
+
+def _explicit_step(case: Case) -> tuple[float, float, float] | None:
+    """(the explicit step, sqrt(m*/k_unload) of the stiffest interaction, the smallest
+    particle's Rayleigh time), all in s; None for ``auto``."""
+    dt = case["run"]["timestep_s"]
+    if dt == "auto":
+        return None
+    return float(dt), oscillation_time_s(case), smallest_rayleigh_time_s(case)
 
 
 def timestep_s(case: Case) -> float:

@@ -161,20 +161,24 @@ def check_bed_base(stored_case: dict[str, Any] | None, doe: Doe, folder: Path) -
             for k in sorted(old.keys() | new.keys())
             if old.get(k) != new.get(k) and any(k == s or k.startswith(s + ".") for s in searched)
         ]
-        if not moved or _same_beds(doe, old_case):
-            continue
-        was = ", ".join(f"{k} {_v(old.get(k, '(default)'))}" for k in moved)
-        now = ", ".join(f"{_v(new.get(k, '(default)'))}" for k in moved)
-        raise ConfigError(
-            f"the base value of searched parameter {p.name} is {now} here, but the store in {folder} "
-            f"ran with {was}: beds are poured at the base values (one per condition and seed, "
-            "shared by every point), so new runs would stand on other beds than the stored runs "
-            "they are compared with, under the same keys. Put the base value back (case.yaml, "
-            "--set or --params-from), or run this doe into a new --out",
-            doe.source,
-            doe.parameter_lines.get(p.name),
-            f"parameters.{p.name}",
-        )
+        if moved:
+            break
+    else:
+        return
+    if _same_beds(doe, old_case):
+        return
+    was = ", ".join(f"{k} {_v(old.get(k, '(default)'))}" for k in moved)
+    now = ", ".join(f"{_v(new.get(k, '(default)'))}" for k in moved)
+    raise ConfigError(
+        f"the base value of searched parameter {p.name} is {now} here, but the store in {folder} "
+        f"ran with {was}: beds are poured at the base values (one per condition and seed, "
+        "shared by every point), so new runs would stand on other beds than the stored runs "
+        "they are compared with, under the same keys. Put the base value back (case.yaml, "
+        "--set or --params-from), or run this doe into a new --out",
+        doe.source,
+        doe.parameter_lines.get(p.name),
+        f"parameters.{p.name}",
+    )
 
 
 def _same_beds(doe: Doe, old_case: Case) -> bool:

@@ -236,7 +236,7 @@ def execute_claimed(store_path: str, key: str, job: RunJob) -> dict[str, Any]:
         return {"status": NOT_STARTED}
     if job.window is not None and not job.window.allows(time.time()):
         return {"status": NOT_STARTED, "reason": WALLTIME}
-    worker, started = f"{socket.gethostname()}:{os.getpid()}", time.time()
+    worker = f"{socket.gethostname()}:{os.getpid()}"
     if job.store_host in ("", socket.gethostname()):
         try:
             from calib.store import Store
@@ -244,8 +244,9 @@ def execute_claimed(store_path: str, key: str, job: RunJob) -> dict[str, Any]:
             Store(store_path).start(key, worker)
         except Exception:  # noqa: BLE001 - the state is a display; the run matters more
             pass
-    # the client stores who ran it and when, where the worker could not (another host)
-    return {**execute_run(*job.args()), "worker": worker, "started": started}
+    # the client stores who ran it (and when: execute_run's "started"), where the worker
+    # could not (another host)
+    return {**execute_run(*job.args()), "worker": worker}
 
 
 class LocalExecutor:

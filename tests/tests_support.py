@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 from calib.resources import cases_dir
@@ -99,4 +100,5 @@ def completed(wall_s: float, angle_deg: float = 30.0) -> dict:
         "message": "",
         "wall_s": wall_s,
         "loop_s": 0.0,
+        "started": time.time() - wall_s,  # as execute_run stamps it
     }

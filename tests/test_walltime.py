@@ -212,7 +212,10 @@ def test_until_gives_one_deadline_for_a_chain_of_campaigns():
     assert _until("2026-12-23T09:00", now) - now == pytest.approx((20 * 60 + 45) * 60)
     assert _until("11:00", now) - now == pytest.approx(-75 * 60)  # past: the chain starts nothing
     assert _until(None, now) is None
-    with pytest.raises(CalibError, match="give a clock time today"):
+    late = datetime(2026, 12, 23, 23, 6).timestamp()  # a session that runs past midnight
+    assert _until("01:45", late) - late == pytest.approx((2 * 60 + 39) * 60)
+    assert _until("22:50", late) - late == pytest.approx(-16 * 60)
+    with pytest.raises(CalibError, match="give a clock time"):
         _until("teatime", now)
 
 

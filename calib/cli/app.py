@@ -81,10 +81,12 @@ _DURATION = re.compile(r"(?:(\d+(?:\.\d+)?)h)?(?:(\d+(?:\.\d+)?)m)?(?:(\d+(?:\.\
 
 
 def _until(text: str | None, now: float) -> float | None:
-    """``--until`` as an epoch deadline (None when not given): a clock time today (14:55,
-    local time) or a date and time (2026-12-22T14:55). One deadline for a chain of
-    campaigns (a make target), where each ``--walltime`` would count anew. A time already
-    past is a deadline too (the chain's later campaigns start nothing and exit 3)."""
+    """``--until`` as an epoch deadline (None when not given): a clock time (14:55, local
+    time) or a date and time (2026-12-22T14:55). One deadline for a chain of campaigns (a
+    make target), where each ``--walltime`` would count anew. A clock time is its occurrence
+    nearest to now, so 01:45 said at 23:06 is tomorrow's, while 14:55 said at 15:10 (a chain
+    that overran) is past: a past deadline is a deadline too (the chain's later campaigns
+    start nothing and exit 3)."""
     if text is None:
         return None
     from datetime import datetime
@@ -93,11 +95,15 @@ def _until(text: str | None, now: float) -> float | None:
     try:
         if re.fullmatch(r"\d{1,2}:\d{2}", t):
             h, m = (int(x) for x in t.split(":"))
-            return datetime.fromtimestamp(now).replace(hour=h, minute=m, second=0, microsecond=0).timestamp()
+            from datetime import timedelta
+
+            today = datetime.fromtimestamp(now).replace(hour=h, minute=m, second=0, microsecond=0)
+            near = min((today + timedelta(days=d) for d in (-1, 0, 1)), key=lambda t: abs(t.timestamp() - now))
+            return near.timestamp()
         return datetime.fromisoformat(t).timestamp()
     except ValueError:
         raise CalibError(
-            f"--until {text!r}: give a clock time today (14:55) or a date and time (2026-12-22T14:55)"
+            f"--until {text!r}: give a clock time (14:55, the nearest one to now) or a date and time (2026-12-22T14:55)"
         ) from None
 
 

@@ -76,7 +76,7 @@ def run(
     until: str = typer.Option(
         None,
         "--until",
-        help="as --walltime, to a clock time (14:55 today, or 2026-12-22T14:55): one deadline for a chain of runs",
+        help="as --walltime, to a clock time (14:55, the one nearest to now, so past midnight too; or 2026-12-22T14:55): one deadline for a chain of runs",
     ),
 ):
     """Run a calibration campaign; resumes from its store, then writes the report.

@@ -98,7 +98,9 @@ def _until(text: str | None, now: float) -> float | None:
             from datetime import timedelta
 
             today = datetime.fromtimestamp(now).replace(hour=h, minute=m, second=0, microsecond=0)
-            near = min((today + timedelta(days=d) for d in (-1, 0, 1)), key=lambda t: abs(t.timestamp() - now))
+            near = min(
+                (today + timedelta(days=d) for d in (-1, 0, 1)), key=lambda t: abs(t.timestamp() - now)
+            )
             return near.timestamp()
         return datetime.fromisoformat(t).timestamp()
     except ValueError:

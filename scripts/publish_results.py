@@ -48,7 +48,8 @@ def main() -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 1
         folders.append(str(folder))
-    cmd = ["calib", "paper", a.paper, *folders, "--out", str(dest / "comparison.md")]
+    # this interpreter's calib (from the checkout when run in it), not whichever `calib` PATH finds
+    cmd = [sys.executable, "-m", "calib", "paper", a.paper, *folders, "--out", str(dest / "comparison.md")]
     print(" ".join(cmd))
     return subprocess.run(cmd, check=False).returncode
 

@@ -30,7 +30,7 @@ def test_kure_wing0_needs_the_band_and_enough_seeds():
     assert kure2021_goals(_kure(58.0, 3), 57.3, 2.9)[0].verdict == OPEN  # in band, too few seeds
     assert kure2021_goals(_kure(58.0, 5), 57.3, 2.9)[0].verdict == MET
     assert kure2021_goals(_kure(70.0, 3), 57.3, 2.9)[0].verdict == MISSED  # out of band already
-    # inside the band, but its 90 % interval (± 1.645 x 4 / sqrt 5 = ± 2.9 N) is not
+    # inside the band, but its 90 % interval (± t(4) 2.132 x 4 / sqrt 5 = ± 3.8 N) is not
     assert kure2021_goals(_kure(58.0, 5, sd=4.0), 57.3, 2.9)[0].verdict == OPEN
 
 
@@ -82,42 +82,92 @@ def test_one_seed_outside_the_band_leaves_every_element_undecided():
     one = _katinas(draughts={"Org": 117.0}, seeds=1, draught_sd=None)
     g = katinas2025_goals(one, 0.00325, 14)[1]
     assert g.verdict == OPEN and "1 undecided" in g.value and "(n = 1)" in g.value
-    # two seeds at 117 ± 1 N: 117 - 1.645 x 1 / sqrt 2 = 115.8 N, past the 115 N line
+    # two seeds at 117 ± 1 N: t with 1 degree of freedom is 6.314, so 117 - 6.314 x 1 / sqrt 2
+    # = 112.5 N reaches back into the band (a z of 1.645 would have called it missed)
     assert (
-        katinas2025_goals(_katinas(draughts={"Org": 117.0}, draught_sd=1.0), 0.00325, 14)[1].verdict == MISSED
-    )
-    # two seeds at 117 ± 4 N: the interval reaches back into the band
-    assert (
-        katinas2025_goals(_katinas(draughts={"Org": 117.0}, draught_sd=4.0), 0.00325, 14)[1].verdict == OPEN
+        katinas2025_goals(_katinas(draughts={"Org": 117.0}, draught_sd=1.0), 0.00325, 14)[1].verdict == OPEN
     )
 
 
-def _ucgul(d11=None, furrow_err=None, speed=(None,) * 3):
+def test_a_pooled_seed_scatter_decides_elements_run_at_one_seed():
+    # 14 elements at two seeds with 1 % scatter: 14 degrees of freedom, t = 1.761
+    scatter = {"draught_N": {"cv": 0.01, "dof": 14, "items": [f"e{i}" for i in range(14)]}}
+    one = _katinas(draughts={"Org": 118.0}, seeds=1, draught_sd=None) | {"seed_scatter": scatter}
+    g = katinas2025_goals(one, 0.00325, 14)[1]  # 118 - 1.761 x 1.18 = 115.9 N, past 115 N
+    assert g.verdict == MISSED and "seed scatter 1.0 % from 14 items" in g.value
+    near = _katinas(draughts={"Org": 116.0}, seeds=1, draught_sd=None) | {"seed_scatter": scatter}
+    assert katinas2025_goals(near, 0.00325, 14)[1].verdict == OPEN  # 116 - 2.0 reaches into the band
+
+
+def test_spearman_is_decided_on_its_interval_over_every_element():
+    all_run = {f"e{i}": 105.0 for i in range(14)}
+
+    def verdict(rho, ci, n=14):
+        d = _katinas(draughts=all_run) | {
+            "spearman_draught": rho,
+            "spearman_n": n,
+            "spearman_draught_ci90": ci,
+        }
+        return katinas2025_goals(d, 0.00325, 14)[2]
+
+    assert verdict(0.8, [0.65, 0.9]).verdict == MET
+    assert verdict(0.7, [0.4, 0.85]).verdict == OPEN  # its interval crosses 0.6
+    assert verdict(0.3, [0.1, 0.5]).verdict == MISSED
+    assert verdict(0.8, [0.65, 0.9], n=5).verdict == OPEN  # 5 of 14 run
+    g = verdict(0.8, None)
+    assert g.verdict == OPEN and "no interval" in g.value
+
+
+def _ucgul(d11=None, furrow_err=None, speed=(None,) * 3, scatter=True):
     tests = {
         str(t): {
             "sim_draught_N": d11 if t == 11 else None,
-            "sim_draught_sd_N": 150.0,
-            "sim_n": 2,
+            "sim_draught_sd_N": 150.0 if t == 11 else None,
+            "sim_n": 5 if t == 11 else 1,
             "measured_draught_N": 5500.0 if t == 11 else None,
             "measured_furrow_mm2": 70000,
             "sim_furrow_mm2": None if furrow_err is None else 70000 * (1 + furrow_err / 100),
-            "sim_furrow_sd_mm2": 1000.0,
-            "sim_furrow_n": 2,
+            "sim_furrow_sd_mm2": None,
+            "sim_furrow_n": 5 if t == 11 else 1,
             "sim_furrow_error_pct": furrow_err,
         }
         for t in range(1, 12)
     }
+    # test 11's five seeds: 2.7 % in draught, 3 % in furrow area, 4 degrees of freedom (t 2.132)
+    pooled = {
+        "draught_N": {"cv": 0.027, "dof": 4, "items": ["11"]},
+        "furrow_area_mm2": {"cv": 0.03, "dof": 4, "items": ["11"]},
+    }
+    se = [None if x is None else 3.0 for x in speed] if scatter else [None] * 3
     return {
         "tests": tests,
-        "speed_trend_pct": {"sim": list(speed), "measured_range": [3, 21]},
-        "depth_trend_pct": {"sim": [60.0, 70.0, 80.0], "measured_range": [56, 77]},
+        "seed_scatter": pooled if scatter else {},
+        "speed_trend_pct": {"sim": list(speed), "sim_se": se, "measured": [3, 21]},
+        "depth_trend_pct": {
+            "sim": [60.0, 70.0, 80.0],
+            "sim_se": [3.0] * 3 if scatter else [None] * 3,
+            "measured": [56, 77],
+        },
     }
 
 
 def test_ucgul_goals():
     g = ucgul2020_goals(_ucgul())
+    # depth +60, +70, +80 ± 2.132 x 3 = 6.4 points, all inside 46-87 %
     assert [x.verdict for x in g] == [OPEN, UNMEASURABLE, OPEN, MET, OPEN]
-    g = ucgul2020_goals(_ucgul(d11=5450.0, furrow_err=30.0, speed=(5.0, 35.0, 10.0)))
-    assert g[0].verdict == MET and "-0.9 %" in g[0].value  # 5450 ± 174 N inside 5225-5775
-    assert g[2].verdict == MISSED  # 35 % is past 21 + 10 points
-    assert g[4].verdict == MISSED
+    g = ucgul2020_goals(_ucgul(d11=5450.0, furrow_err=27.0, speed=(5.0, 40.0, 10.0)))
+    # 5450 ± 2.132 x 147 / sqrt 5 = ± 140 N inside 5225-5775
+    assert g[0].verdict == MET and "-0.9 %" in g[0].value
+    assert g[2].verdict == MISSED  # 40 - 6.4 % is past 21 + 10 points
+    near = ucgul2020_goals(_ucgul(speed=(5.0, 35.0, 10.0)))[2]
+    assert near.verdict == OPEN and "+35.0 ± 6.4 %" in near.value  # 35 - 6.4 reaches back to 31
+    # 88900 mm² at one seed: - 2.132 x 2667 = 83214, at test 11's five: - 2543 = 86357 mm²;
+    # neither wholly past 87500 mm², so all undecided
+    assert g[4].verdict == OPEN and "11 undecided" in g[4].value
+    assert ucgul2020_goals(_ucgul(furrow_err=40.0))[4].verdict == MISSED  # 98000 - 6270 > 87500
+
+
+def test_ucgul_trends_of_one_seed_without_a_seed_scatter_are_undecided():
+    g = ucgul2020_goals(_ucgul(speed=(5.0, 35.0, 10.0), scatter=False))
+    assert g[2].verdict == OPEN and "no interval" in g[2].value
+    assert g[3].verdict == OPEN

@@ -167,7 +167,7 @@ def test_ucgul2020_writes_tests_and_trends_as_json(tmp_path):
     d = json.loads(cmp.with_suffix(".json").read_text())
     assert d["tests"]["11"]["sim_draught_N"] == 3000.0 and d["tests"]["11"]["measured_draught_N"] == 5500.0
     assert d["tests"]["11"]["measured_furrow_mm2"] == 76487 and d["tests"]["1"]["sim_draught_N"] is None
-    assert d["depth_trend_pct"]["measured_range"] == [56, 77]
+    assert d["depth_trend_pct"]["measured"] == [56, 77]
     i = d["depth_trend_pct"]["pairs"].index([9, 11])
     assert d["depth_trend_pct"]["sim"][i] == pytest.approx(50.0)
     # the tests as a picture, linked from the Markdown; no furrow profile was kept here

@@ -78,6 +78,21 @@ def _se_of_mean(ses: list[float]) -> float | None:
     return math.sqrt(sum(x * x for x in ses)) / len(ses)
 
 
+def seed_scatter(groups: dict[str, list[float]]) -> dict[str, Any] | None:
+    """The seed-to-seed scatter of a flow, pooled over its items run at two or more seeds
+    (an element, a test): ``cv`` the pooled coefficient of variation (sd as a fraction of
+    each item's mean, so items of different force share it), ``dof`` its degrees of
+    freedom (seeds less items) and ``items`` the items it comes from; None when no item
+    has two seeds. It lets a one-seed item have an interval: the spread its seed would
+    have shown had it been run again."""
+    rows = {k: np.asarray(v, float) for k, v in groups.items() if len(v) > 1 and np.mean(v) != 0}
+    if not rows:
+        return None
+    ss = sum(float(np.sum((x / x.mean() - 1) ** 2)) for x in rows.values())
+    dof = sum(len(x) - 1 for x in rows.values())
+    return {"cv": math.sqrt(ss / dof), "dof": dof, "items": list(rows)}
+
+
 def _msn(mean: float | None, sd: float | None, n: int) -> str:
     """``mean ± sd (n=…)`` from numbers already reduced (a comparison's data dict);
     n/a without runs, no sd below two."""

@@ -11,7 +11,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from scipy.stats import norm
+from scipy.stats import t as student_t
 
 MET, MISSED, OPEN, UNMEASURABLE = "met", "missed", "open", "not measurable"
 
@@ -63,37 +63,83 @@ def _every(verdicts: list[str], total: int) -> str:
     return MET if verdicts and len(verdicts) == total and all(v == MET for v in verdicts) else OPEN
 
 
-def _z(confidence: float) -> float:
-    """The normal quantile of a two-sided interval: 1.645 for 0.90."""
-    return float(norm.ppf(0.5 + confidence / 2))
+def _t(confidence: float, dof: int) -> float:
+    """Student's t quantile of a two-sided interval with ``dof`` degrees of freedom: 1.895
+    for 0.90 and 7 (eight seeds), 6.314 for two seeds; infinite below one degree."""
+    return float(student_t.ppf(0.5 + confidence / 2, dof)) if dof >= 1 else math.inf
 
 
-def _in_band(mean: float, sd: float | None, n: int, lo: float, hi: float, confidence: float) -> str:
-    """Met when the mean's interval (± z sd / sqrt n at ``confidence``) lies inside
-    [lo, hi], missed when it lies wholly outside, open otherwise: a noisy mean inside the
-    band may not be."""
-    half = _z(confidence) * sd / math.sqrt(n) if sd is not None and n > 1 else math.inf
-    if lo <= mean - half and mean + half <= hi:
+def _spread(mean: float, sd: float | None, n: int, scatter: dict | None) -> tuple[float | None, int]:
+    """(seed-to-seed sd in the mean's unit, its degrees of freedom) of one item: the flow's
+    pooled scatter (:func:`calib.papers.common.seed_scatter`) where it has one, else the
+    item's own sd over its ``n`` seeds; (None, 0) for one seed with neither."""
+    if scatter:
+        return scatter["cv"] * abs(mean), int(scatter["dof"])
+    return (sd, n - 1) if sd is not None and n > 1 else (None, 0)
+
+
+def _half(mean: float, sd: float | None, n: int, confidence: float, scatter: dict | None = None) -> float:
+    """Half-width of the mean's two-sided interval at ``confidence``: t x sd / sqrt n,
+    from :func:`_spread`; infinite when nothing tells the seed-to-seed scatter."""
+    sd_seed, dof = _spread(mean, sd, n, scatter)
+    return _t(confidence, dof) * sd_seed / math.sqrt(n) if sd_seed is not None and n >= 1 else math.inf
+
+
+def _in_band(
+    mean: float,
+    sd: float | None,
+    n: int,
+    lo: float,
+    hi: float,
+    confidence: float,
+    scatter: dict | None = None,
+) -> str:
+    """Met when the mean's interval (:func:`_half`) lies inside [lo, hi], missed when it
+    lies wholly outside, open otherwise: a noisy mean inside the band may not be."""
+    return _interval_verdict(mean, _half(mean, sd, n, confidence, scatter), lo, hi)
+
+
+def _interval_verdict(x: float, half: float, lo: float, hi: float) -> str:
+    if lo <= x - half and x + half <= hi:
         return MET
-    if mean + half < lo or mean - half > hi:
+    if x + half < lo or x - half > hi:
         return MISSED
     return OPEN
 
 
-def _within_pct(mean: float, sd: float | None, n: int, ref: float, tol_pct: float, confidence: float) -> str:
+def _within_pct(
+    mean: float,
+    sd: float | None,
+    n: int,
+    ref: float,
+    tol_pct: float,
+    confidence: float,
+    scatter: dict | None = None,
+) -> str:
     """:func:`_in_band` on ``ref`` ± ``tol_pct`` %."""
-    return _in_band(mean, sd, n, ref * (1 - tol_pct / 100), ref * (1 + tol_pct / 100), confidence)
+    return _in_band(mean, sd, n, ref * (1 - tol_pct / 100), ref * (1 + tol_pct / 100), confidence, scatter)
 
 
 def _tally(verdicts: list[str]) -> str:
     return f"{verdicts.count(MET)} within, {verdicts.count(MISSED)} outside, {verdicts.count(OPEN)} undecided"
 
 
-def _interval(mean: float, sd: float | None, n: int, confidence: float, fmt: str, unit: str) -> str:
-    if sd is None or n < 2:
+def _interval(
+    mean: float, sd: float | None, n: int, confidence: float, fmt: str, unit: str, scatter: dict | None = None
+) -> str:
+    half = _half(mean, sd, n, confidence, scatter)
+    if not math.isfinite(half):
         return f"{mean:{fmt}}{unit} (n = {n}: no interval)"
-    half = _z(confidence) * sd / math.sqrt(n)
-    return f"{mean:{fmt}} ± {half:{fmt}}{unit} ({100 * confidence:.0f} %, n = {n})"
+    return f"{mean:{fmt}} ± {half:{fmt}}{unit} ({100 * confidence:.0f} %, n = {n}{scatter_text(scatter)})"
+
+
+def scatter_text(scatter: dict | None) -> str:
+    """', seed scatter 1.9 % from test11's 5 seeds' (empty without a pooled scatter)."""
+    if not scatter:
+        return ""
+    items = scatter["items"]
+    where = items[0] if len(items) == 1 else f"{len(items)} items"
+    return f", seed scatter {100 * scatter['cv']:.1f} % from {where} ({scatter['dof']} degrees of freedom)"
 
 
 def kure2021_goals(
@@ -191,6 +237,7 @@ def katinas2025_goals(
         errs = {
             k: 100 * (e["sim_draught_N"] - e["exp_draught_N"]) / e["exp_draught_N"] for k, e in run.items()
         }
+        scatter = (d.get("seed_scatter") or {}).get("draught_N")
         verdicts = [
             _within_pct(
                 e["sim_draught_N"],
@@ -199,24 +246,40 @@ def katinas2025_goals(
                 e["exp_draught_N"],
                 tol,
                 s.band_confidence,
+                scatter,
             )
             for e in run.values()
         ]
         worst = max(errs, key=lambda k: abs(errs[k]))
+        why = (
+            "an interval across the band" + scatter_text(scatter)
+            if scatter
+            else "one seed each, and no element yet at two to tell the seed scatter by"
+        )
         value = (
-            f"{len(run)} of {n_elements} run: {_tally(verdicts)} (one seed, or an interval across the band); "
+            f"{len(run)} of {n_elements} run: {_tally(verdicts)} ({why}); "
             f"worst {worst} {errs[worst]:+.1f} % (n = {run[worst].get('sim_n', 1)})"
         )
         out.append(Goal(goal, value, _every(verdicts, n_elements)))
-    rho = d.get("spearman_draught")
-    goal = f"Spearman's rho ≥ {s.katinas_min_spearman:g} between calib's and the measured draughts over all {n_elements}"
-    if rho is None:
-        out.append(Goal(goal, "fewer than 3 elements run", OPEN))
-    else:
-        n = d.get("spearman_n", 0)
-        ok = rho >= s.katinas_min_spearman
-        out.append(Goal(goal, f"{rho:.2f} over {n}", _verdict(ok) if n == n_elements else OPEN))
+    out.append(_spearman_goal(d, n_elements, s))
     return out
+
+
+def _spearman_goal(d: dict[str, Any], n_elements: int, s: GoalSettings) -> Goal:
+    """Spearman's rho over every element, decided on its published interval: met when
+    the interval's low end reaches the threshold, missed when its high end falls short."""
+    rho, lim = d.get("spearman_draught"), s.katinas_min_spearman
+    goal = f"Spearman's rho ≥ {lim:g} between calib's and the measured draughts over all {n_elements}"
+    if rho is None:
+        return Goal(goal, "fewer than 3 elements run", OPEN)
+    n, ci = d.get("spearman_n", 0), d.get("spearman_draught_ci90")
+    value = f"{rho:.2f} over {n}" + (
+        f" (90 % interval {ci[0]:+.2f} to {ci[1]:+.2f})" if ci else " (no interval)"
+    )
+    if n < n_elements or not ci:
+        return Goal(goal, value, OPEN)
+    verdict = MET if ci[0] >= lim else MISSED if ci[1] < lim else OPEN
+    return Goal(goal, value, verdict)
 
 
 def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
@@ -224,6 +287,7 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
     paper); the speed and depth trends within tolerance of the measured ranges (percentage
     points); every test's furrow area within tolerance of the measured one."""
     t11 = d["tests"]["11"]
+    scatter = d.get("seed_scatter") or {}
     tol = s.ucgul_test11_tolerance_pct
     goal = f"test 11's draught within {tol:g} % of the measured {t11['measured_draught_N']:.0f} N"
     if t11["sim_draught_N"] is None:
@@ -235,14 +299,12 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
             t11.get("sim_draught_sd_N"),
             t11.get("sim_n", 1),
         )
-        value = _interval(sim, sd, n, s.band_confidence, ".0f", " N") + f", {100 * (sim - m11) / m11:+.1f} %"
-        out = [
-            Goal(
-                goal,
-                value,
-                _within_pct(sim, sd, n, m11, tol, s.band_confidence),
-            )
-        ]
+        draught_scatter = scatter.get("draught_N")
+        value = (
+            _interval(sim, sd, n, s.band_confidence, ".0f", " N", draught_scatter)
+            + f", {100 * (sim - m11) / m11:+.1f} %"
+        )
+        out = [Goal(goal, value, _within_pct(sim, sd, n, m11, tol, s.band_confidence, draught_scatter))]
     out.append(
         Goal(
             f"tests 1-10: mean absolute draught error ≤ {s.ucgul_tests_mean_error_pct:g} %",
@@ -250,16 +312,8 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
             UNMEASURABLE,
         )
     )
-    pp = s.ucgul_trend_tolerance_pp
     for key, label in (("speed_trend_pct", "speed"), ("depth_trend_pct", "depth")):
-        lo, hi = d[key]["measured_range"]
-        sim = d[key]["sim"]
-        goal = f"{label} trend within ±{pp:g} points of the measured +{lo}-{hi} %"
-        if any(x is None for x in sim):
-            out.append(Goal(goal, f"{sum(x is not None for x in sim)} of {len(sim)} test pairs run", OPEN))
-        else:
-            ok = all(lo - pp <= x <= hi + pp for x in sim)
-            out.append(Goal(goal, ", ".join(f"{x:+.1f} %" for x in sim), _verdict(ok)))
+        out.append(_trend_goal(d[key], label, scatter.get("draught_N"), s))
     measured = {t: x for t, x in d["tests"].items() if x["measured_furrow_mm2"]}
     tol = s.ucgul_max_furrow_error_pct
     goal = f"every test's furrow area within {tol:g} % of the measured"
@@ -275,6 +329,7 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
                 x["measured_furrow_mm2"],
                 tol,
                 s.band_confidence,
+                scatter.get("furrow_area_mm2"),
             )
             for x in got.values()
         ]
@@ -282,9 +337,34 @@ def ucgul2020_goals(d: dict[str, Any], s: GoalSettings = GOALS) -> list[Goal]:
         value = (
             f"{len(got)} of {len(measured)} tests: {_tally(verdicts)}; "
             f"worst test {worst} {got[worst]['sim_furrow_error_pct']:.1f} %"
+            + (
+                scatter_text(scatter.get("furrow_area_mm2"))
+                or "; one seed each and no seed scatter: undecided"
+            )
         )
         out.append(Goal(goal, value, _every(verdicts, len(measured))))
     return out
+
+
+def _trend_goal(trend: dict[str, Any], label: str, scatter: dict | None, s: GoalSettings) -> Goal:
+    """A trend of the draught (% from the first test of each pair to the second) within
+    the tolerance of the measured range, each pair's interval from its standard error
+    (``sim_se``, % points, from the flow's seed scatter) at the t of that scatter."""
+    lo, hi = trend["measured"]
+    pp = s.ucgul_trend_tolerance_pp
+    sim, se = trend["sim"], trend.get("sim_se") or [None] * len(trend["sim"])
+    goal = f"{label} trend within ±{pp:g} points of the measured +{lo}-{hi} %"
+    if any(x is None for x in sim):
+        return Goal(goal, f"{sum(x is not None for x in sim)} of {len(sim)} test pairs run", OPEN)
+    t = _t(s.band_confidence, int(scatter["dof"])) if scatter else math.inf
+    halves = [t * e if e is not None else math.inf for e in se]
+    verdicts = [_interval_verdict(x, h, lo - pp, hi + pp) for x, h in zip(sim, halves, strict=True)]
+    value = ", ".join(
+        f"{x:+.1f}" + (f" ± {h:.1f}" if math.isfinite(h) else "") + " %"
+        for x, h in zip(sim, halves, strict=True)
+    )
+    value += scatter_text(scatter) if scatter else " (one seed each and no seed scatter: no interval)"
+    return Goal(goal, value, _every(verdicts, len(sim)))
 
 
 def goals_markdown(goals: list[dict[str, str]]) -> list[str]:

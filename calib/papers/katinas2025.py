@@ -27,6 +27,7 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
+    seed_scatter,
     verifications,
     verifications_note,
 )
@@ -274,8 +275,10 @@ def _elements_data(p: dict[str, Any], sb: Store) -> dict[str, Any]:
     d: dict[str, Any] = {"elements": {}, "spearman_draught": None}
     recs = sb.records()
     d["sandbin_window_m"], d["sandbin_sphere_diameter_mm"] = _sandbin_scale(sb.get_meta("case"))
+    draughts: dict[str, list[float]] = {}  # N per seed, for the flow's seed scatter
     for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
         f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")
+        draughts[el] = f
         se = _at(recs, None, el, "draught_se_N")
         d["elements"][el] = {
             "sim_draught_N": _finite(_mean(f)),
@@ -289,6 +292,7 @@ def _elements_data(p: dict[str, Any], sb: Store) -> dict[str, Any]:
             "sim_energy_n": len(e),
             "exp_energy_J": eenergy,
         }
+    d["seed_scatter"] = {"draught_N": seed_scatter(draughts)}
     ran = [x for x in d["elements"].values() if x["sim_draught_N"]]
     if len(ran) >= 3:
         from scipy.stats import spearmanr

@@ -3,6 +3,7 @@ speed and depth trends of the draught."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,7 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
+    seed_scatter,
 )
 from calib.papers.goals import goals_markdown, ucgul2020_goals
 from calib.space import same_point
@@ -172,8 +174,16 @@ def _trend_lines(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
     speeds, depths, _sp, _dp = _trend_pairs(p)
     mt = p["errors_table4"]["measured_trends_pct"]
 
+    def one(x: float | None, se: float | None) -> str:
+        return "n/a" if x is None else f"{x:+.1f}" + ("" if se is None else f" ± {se:.1f}") + " %"
+
     def sim(key: str) -> str:
-        return ", ".join(_v(x, "+.1f", " %") for x in d[key]["sim"])
+        t = d[key]
+        se = t.get("sim_se") or [None] * len(t["sim"])
+        text = ", ".join(one(x, e) for x, e in zip(t["sim"], se, strict=True))
+        return text + (
+            " (± a standard error from the seed scatter)" if any(e is not None for e in se) else ""
+        )
 
     return [
         f"- speed {speeds[0]:g} → {speeds[-1]:g} m/s (depth {', '.join(f'{x:g}' for x in depths)} m): measured "
@@ -236,8 +246,24 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
     _speeds, _depths, sp, dp = _trend_pairs(p)
     mt = p["errors_table4"]["measured_trends_pct"]
 
+    scatter = {
+        m: seed_scatter({t: _at_chosen(recs, best, f"test{t}", m) for t, *_ in p["tests_table1"]["rows"]})
+        for m in ("draught_N", "furrow_area_mm2")
+    }
+
     def pct(pairs: list[tuple[int, int]]) -> list[float | None]:
         return [_finite(100 * (draught[b] - draught[a]) / draught[a]) for a, b in pairs]
+
+    def pct_se(pairs: list[tuple[int, int]]) -> list[float | None]:
+        # 100 b/a: its relative standard error is the two means' in quadrature (delta method)
+        cv = (scatter["draught_N"] or {}).get("cv")
+        n = {t: tests[str(t)]["sim_n"] for t in draught}
+        return [
+            _finite(100 * draught[b] / draught[a] * cv * math.sqrt(1 / n[a] + 1 / n[b]))
+            if cv is not None and n[a] and n[b]
+            else None
+            for a, b in pairs
+        ]
 
     d = {
         "point": best,
@@ -250,8 +276,10 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
             key=lambda r: (r["params"].get("e", 0), r["params"].get("Y", 0)),
         ),
         "tests": tests,
-        "speed_trend_pct": {"sim": pct(sp), "measured_range": mt["speed"], "pairs": sp},
-        "depth_trend_pct": {"sim": pct(dp), "measured_range": mt["depth"], "pairs": dp},
+        "seed_scatter": scatter,
+        # measured: the paper's range over the pairs (Table 4 prints no per-pair trend)
+        "speed_trend_pct": {"sim": pct(sp), "sim_se": pct_se(sp), "measured": mt["speed"], "pairs": sp},
+        "depth_trend_pct": {"sim": pct(dp), "sim_se": pct_se(dp), "measured": mt["depth"], "pairs": dp},
     }
     if body_test is not None and (Path(body_test) / STORE_FILE).is_file():
         d["body_test"] = _body_data(body_test)

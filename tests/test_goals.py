@@ -41,7 +41,12 @@ def test_kure_wings_and_signs():
     # off -> on is excepted: its opposite sign does not miss the goal
     off_on = {"paper_pct": -74.0, "sim_pct": 123.0, "sim_se_pct": 10.0, "runs": ["4", "5"]}
     up = {"paper_pct": 18.0, "sim_pct": 10.5, "sim_se_pct": 4.9, "runs": ["5", "7"]}
-    assert kure2021_goals(_kure(trends={"a": off_on, "b": up}), 57.3, 2.9)[2].verdict == MET
+    g = kure2021_goals(_kure(trends={"a": off_on, "b": up}), 57.3, 2.9)[2]
+    assert g.verdict == MET and "excepted: a" in g.value
+    # a step the paper gives as 0 % has no sign to match: named, not counted (nor dropped silently)
+    flat = {**up, "paper_pct": 0.0}
+    g = kure2021_goals(_kure(trends={"b": up, "c": flat}), 57.3, 2.9)[2]
+    assert g.verdict == MET and "1 of 1 run" in g.value and "no sign in the paper (0 %): c" in g.value
     noisy = {**up, "sim_pct": 3.0}
     assert kure2021_goals(_kure(trends={"b": noisy}), 57.3, 2.9)[2].verdict == OPEN  # within the noise
     wrong = {**up, "sim_pct": -12.0}

@@ -85,7 +85,9 @@ def test_kure2021_with_only_the_table3_replay(tmp_path):
     assert "paper -31.8 %, calib -25.0 %" in md  # no standard errors stored: none printed
     # runs 4 -> 5 with SEs of 2 and 3 N: +1.7 +- 6.0 %, too small to tell a sign
     assert "paper -74.0 %, calib +1.7 ± 6.0 % (within 2 standard errors)" in md
-    assert "2 of the 9 one-input steps have run; 1 of them move" in md
+    # the sign count leaves out the excepted off -> on step and the paper's 0 % step (5 -> 8)
+    assert "1 of the 7 one-input steps with a sign in the paper have run" in md
+    assert "1 with the paper's change 0 % left out); 1 of them move" in md
     # the two sides overlap (60-80 N against 61 N): no word on which way rolling resistance goes
     assert "calib gives 60-80 N without and 61-61 N with it." in md and "reproduce" not in md
     assert "has not been run" in md

@@ -180,30 +180,64 @@ def kure2021_goals(
     return out
 
 
+@dataclass(frozen=True)
+class SignSteps:
+    """Table 3's one-input steps sorted for the sign goal (each list holds trend names):
+    ``excepted`` the rolling off -> on steps, ``unsigned`` those where the paper's change is
+    0 % (no sign to match), ``asked`` the rest; ``ran`` the asked ones calib has run,
+    ``resolved`` those beyond the resolution in standard errors, ``wrong`` those of them
+    against the paper's sign."""
+
+    excepted: list[str]
+    unsigned: list[str]
+    asked: list[str]
+    ran: list[str]
+    resolved: list[str]
+    wrong: list[str]
+
+
+def kure_sign_steps(d: dict[str, Any], s: GoalSettings = GOALS) -> SignSteps:
+    """Sort a kure2021 comparison's Table 3 trends for the sign goal (:class:`SignSteps`)."""
+    rows, trends = d.get("table3") or {}, d.get("trends") or {}
+
+    def off_on(t: dict) -> bool:
+        return rows[t["runs"][0]]["rolling"] == "off" and rows[t["runs"][1]]["rolling"] != "off"
+
+    excepted = [k for k, t in trends.items() if off_on(t)]
+    unsigned = [k for k, t in trends.items() if k not in excepted and (t.get("paper_pct") or 0.0) == 0.0]
+    asked = [k for k in trends if k not in excepted and k not in unsigned]
+    ran = [k for k in asked if trends[k]["sim_pct"] is not None]
+    resolved = [
+        k
+        for k in ran
+        if trends[k].get("sim_se_pct") is None
+        or abs(trends[k]["sim_pct"]) >= s.kure_sign_resolution_se * trends[k]["sim_se_pct"]
+    ]
+    wrong = [k for k in resolved if (trends[k]["sim_pct"] > 0) != (trends[k]["paper_pct"] > 0)]
+    return SignSteps(excepted, unsigned, asked, ran, resolved, wrong)
+
+
 def _kure_signs(d: dict[str, Any], s: GoalSettings) -> Goal:
     goal = "every Table 3 one-input trend with the paper's sign (rolling off → on excepted)"
-    rows, trends = d.get("table3") or {}, d.get("trends") or {}
-    asked = [
-        t
-        for t in trends.values()
-        if t.get("paper_pct")
-        and not (rows[t["runs"][0]]["rolling"] == "off" and rows[t["runs"][1]]["rolling"] != "off")
-    ]
-    ran = [t for t in asked if t["sim_pct"] is not None]
-    resolved = [
-        t
-        for t in ran
-        if t.get("sim_se_pct") is None or abs(t["sim_pct"]) >= s.kure_sign_resolution_se * t["sim_se_pct"]
-    ]
-    wrong = sum((t["sim_pct"] > 0) != (t["paper_pct"] > 0) for t in resolved)
+    st = kure_sign_steps(d, s)
     value = (
-        f"{len(ran)} of {len(asked)} run; {len(resolved)} beyond {s.kure_sign_resolution_se:g} standard errors, "
-        f"{len(resolved) - wrong} of those with the paper's sign"
+        f"{len(st.ran)} of {len(st.asked)} run; {len(st.resolved)} beyond {s.kure_sign_resolution_se:g} "
+        f"standard errors, {len(st.resolved) - len(st.wrong)} of those with the paper's sign"
     )
-    if wrong:
+    left_out = [f"excepted: {k}" for k in st.excepted] + [
+        f"no sign in the paper (0 %): {k}" for k in st.unsigned
+    ]
+    if left_out:
+        value += " (" + "; ".join(left_out) + ")"
+    if st.wrong:
         return Goal(goal, value, MISSED)
+    if st.asked and len(st.resolved) < len(st.asked):
+        value += (
+            f"; open until the other {len(st.asked) - len(st.resolved)} move beyond their noise "
+            "(more seeds of their runs)"
+        )
     # no trend asked (the Table 3 replay not run): nothing is shown, so the goal is open
-    return Goal(goal, value, MET if asked and len(resolved) == len(asked) else OPEN)
+    return Goal(goal, value, MET if st.asked and len(st.resolved) == len(st.asked) else OPEN)
 
 
 def katinas2025_goals(

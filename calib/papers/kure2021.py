@@ -30,7 +30,7 @@ from calib.papers.common import (
     pyplot,
     save_figure,
 )
-from calib.papers.goals import goals_markdown, kure2021_goals
+from calib.papers.goals import goals_markdown, kure2021_goals, kure_sign_steps
 from calib.stats import compare
 from calib.store import STORE_FILE, Store
 
@@ -262,15 +262,16 @@ def _trend_text(t: dict[str, Any]) -> str:
     return f"{pct:+.1f} ± {se:.1f} %" + (" (within 2 standard errors)" if abs(pct) < 2 * se else "")
 
 
-def _signs_line(trends: dict[str, dict[str, Any]]) -> str:
-    """How many of the trends run so far have the paper's sign, counting only calib's
-    changes beyond two standard errors (the others cannot tell a sign)."""
-    done = [t for t in trends.values() if t["sim_pct"] is not None and t["paper_pct"] is not None]
-    clear = [t for t in done if t.get("sim_se_pct") is None or abs(t["sim_pct"]) >= 2 * t["sim_se_pct"]]
-    same = sum(1 for t in clear if (t["sim_pct"] > 0) == (t["paper_pct"] > 0) and t["paper_pct"] != 0)
+def _signs_line(d: dict[str, Any]) -> str:
+    """How many of the steps the sign goal asks about have run and have the paper's sign,
+    counting only calib's changes beyond two standard errors (the others cannot tell a
+    sign); the same count as the goal's (:func:`kure_sign_steps`)."""
+    st = kure_sign_steps(d)
     return (
-        f"- Signs: {len(done)} of the {len(trends)} one-input steps have run; {len(clear)} of them move "
-        f"calib's draught by more than two standard errors, {same} of them in the paper's direction."
+        f"- Signs: {len(st.ran)} of the {len(st.asked)} one-input steps with a sign in the paper have run "
+        f"(rolling off → on excepted, {len(st.unsigned)} with the paper's change 0 % left out); "
+        f"{len(st.resolved)} of them move calib's draught by more than two standard errors, "
+        f"{len(st.resolved) - len(st.wrong)} of those in the paper's direction."
     )
 
 
@@ -300,7 +301,7 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
         out.append("")
         for name, t in d["trends"].items():
             out.append(f"- {name}: paper {_v(t['paper_pct'], '+.1f', ' %')}, calib {_trend_text(t)}.")
-        out.append(_signs_line(d["trends"]))
+        out.append(_signs_line(d))
         if d.get("rolling_off_on"):
             out.append(_rolling_line(d["rolling_off_on"], w0_mean))
         chosen = str(p["doe_table3"]["chosen_run"])

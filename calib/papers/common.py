@@ -11,6 +11,7 @@ import numpy as np
 import yaml
 
 from calib.beds import bed_wall_s
+from calib.config import resolve_name
 from calib.resources import cases_dir
 from calib.space import same_point
 from calib.store import CampaignState, RunRecord, Store, store_in
@@ -111,7 +112,21 @@ def _p(point: dict | None, name: str) -> str:
 
 
 def _pt(point: dict | None) -> str:
-    return ", ".join(f"{k} {_p(point, k)}" for k in (point or {})) or "n/a"
+    """A point as 'E 1.5 MPa, mu_r 0.14': each value with its unit, from the case key its
+    name stands for (a stress in MPa, an energy density in kJ/m³)."""
+    return ", ".join(_with_unit(k, (point or {})[k]) for k in (point or {})) or "n/a"
+
+
+#: case-key unit suffix -> (scale, unit) a comparison prints the value in
+_PRINT_UNITS = {"_Pa": (1e-6, "MPa"), "_J_m3": (1e-3, "kJ/m³")}
+
+
+def _with_unit(name: str, v: Any) -> str:
+    key = resolve_name(name)  # an unknown name stands for itself
+    for suffix, (scale, unit) in _PRINT_UNITS.items():
+        if key.endswith(suffix) and _number(v):
+            return f"{name} {v * scale:.3g} {unit}"
+    return f"{name} {_p({name: v}, name)}"
 
 
 def _mean(v: list[float]) -> float:
@@ -156,7 +171,10 @@ def beds_wall_min(store: Store, recs: list[RunRecord]) -> tuple[int, float | Non
     took (None where a bed's record is missing). A bed is poured once per campaign folder;
     its time is in its record (``beds/<id>/bed.json``), not in any run's."""
     ids = sorted({i for r in recs if (i := r.measures.get("bed_id"))})
-    walls = [bed_wall_s(store.path.parent / "beds", i) for i in ids]
+    # a flow's campaigns share beds (kure2021's Table 3 replay stands on the calibration's),
+    # and a published store may come without the records its sibling holds
+    folders = [store.path.parent / "beds", *sorted(store.path.parent.parent.glob("*/beds"))]
+    walls = [next((w for f in folders if (w := bed_wall_s(f, i)) is not None), None) for i in ids]
     if any(w is None for w in walls):
         return len(ids), None
     return len(ids), sum(w for w in walls if w is not None) / 60
@@ -193,6 +211,36 @@ def verifications_note(rows: list[dict[str, Any]], unit: str) -> str:
         for v in rows
     ]
     return "Verification points (mean ± sd over their fresh seeds): " + "; ".join(parts) + "."
+
+
+def side_walls(recs: list[RunRecord]) -> dict[str, Any] | None:
+    """How close a bin's side walls came to the soil the tool moved, over a campaign's
+    finished runs: the largest rise of the surface at a side wall (mm), the wall's gap
+    from the tool (mm), and how many of the runs carry a confinement warning; None
+    without bin runs."""
+    runs = [r for r in recs if r.ok and _number(r.measures.get("side_wall_heave_m"))]
+    if not runs:
+        return None
+    top = max(runs, key=lambda r: r.measures["side_wall_heave_m"])
+    gap = top.measures.get("side_wall_gap_m")
+    return {
+        "max_heave_mm": 1e3 * float(top.measures["side_wall_heave_m"]),
+        "gap_mm": 1e3 * float(gap) if _number(gap) else None,
+        "runs_warned": sum(1 for r in runs if r.measures.get("confinement_warning")),
+        "runs": len(runs),
+    }
+
+
+def side_walls_note(w: dict[str, Any] | None) -> str:
+    """:func:`side_walls` as a sentence (empty when no run was warned)."""
+    if not w or not w["runs_warned"]:
+        return ""
+    gap = f", {w['gap_mm']:.0f} mm from the tool" if w["gap_mm"] is not None else ""
+    return (
+        f" In {w['runs_warned']} of {w['runs']} passes the surface rose at a side wall (up to "
+        f"{w['max_heave_mm']:.0f} mm{gap}): the walls may carry part of the load, so the measures "
+        "may differ from an unconfined bed's; a pass in a wider bin (bin.width_m) tells how much."
+    )
 
 
 SCALE_NOTE = (

@@ -28,6 +28,8 @@ from calib.papers.common import (
     pyplot,
     save_figure,
     seed_scatter,
+    side_walls,
+    side_walls_note,
     verifications,
     verifications_note,
 )
@@ -172,6 +174,8 @@ def _table3_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         "## Table 3: draught and energy over {:g}-{:g} m of travel".format(*paper_window),
         "",
         *([f"calib measures {', '.join(parts)}.", ""] if parts else []),
+        f"calib: {d['sandbin_runs_note']}." + side_walls_note(d.get("side_walls")),
+        "",
         "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -203,16 +207,32 @@ def _table3_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         f"- paper simulation: {rank(sim)}",
         f"- calib: {rank(ours)}",
         "",
-        "Change from the original element:",
+        "Change from the original element (relative to Org's draught):",
         "",
         f"- experiment: {change(exp)}",
         f"- paper simulation: {change(sim)}",
         f"- calib: {change(ours)}",
         "",
-        "The paper's simulation sits 0.9-12.2 % above experiment; its authors blame the printed tool "
-        "surface. " + SCALE_NOTE + _resolution_note(d_mm),
+        f"The paper states these experiment differences relative to each element's own draught "
+        f'instead: "{_finding(p, "experiment:")}".',
+        "",
+        f"In Table 3 the paper's simulation sits {_span(sim, exp)} above experiment (its text: "
+        f'"{_finding(p, "simulation above")}"); its authors blame the printed tool surface. '
+        + SCALE_NOTE
+        + _resolution_note(d_mm),
         "",
     ]
+
+
+def _finding(p: dict[str, Any], start: str) -> str:
+    """The paper's Table 3 finding (as transcribed in paper.yaml) that begins with ``start``."""
+    return next(f for f in p["results_table3"]["findings"] if f.startswith(start))
+
+
+def _span(a: dict[str, float], b: dict[str, float]) -> str:
+    """The range of a over b over the elements, in %: '+0.9 to +13.7 %'."""
+    pct = [100 * (a[k] - b[k]) / b[k] for k in a]
+    return f"{min(pct):+.1f} to {max(pct):+.1f} %"
 
 
 def _resolution_note(d_mm: float | None) -> str:
@@ -275,6 +295,7 @@ def _elements_data(p: dict[str, Any], sb: Store) -> dict[str, Any]:
     d: dict[str, Any] = {"elements": {}, "spearman_draught": None}
     recs = sb.records()
     d["sandbin_window_m"], d["sandbin_sphere_diameter_mm"] = _sandbin_scale(sb.get_meta("case"))
+    d["sandbin_runs_note"], d["side_walls"] = _runs_note(sb), side_walls(recs)
     draughts: dict[str, list[float]] = {}  # N per seed, for the flow's seed scatter
     for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
         f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")
@@ -372,13 +393,14 @@ def katinas2025_table3_plot(d: dict[str, Any], path: Path) -> Path | None:
 
     x = np.arange(len(els))
     fig, ax = plt.subplots(figsize=(8, 3.6))
-    ax.plot(x, column(els, "exp_draught_N"), "ko", label="experiment")
-    ax.plot(x, column(els, "paper_sim_draught_N"), "^", color="C0", label="paper (Rocky)")
-    ax.plot(x, column(els, "sim_draught_N"), "s", color="C3", label="calib (LIGGGHTS, reduced)")
+    paper_window = "{:g}-{:g} m".format(*paper("katinas2025")["sand_bin_virtual"]["steady_window_m"])
+    window = "{:g}-{:g} m".format(*d["sandbin_window_m"]) if d.get("sandbin_window_m") else paper_window
+    ax.plot(x, column(els, "exp_draught_N"), "ko", label=f"experiment ({paper_window})")
+    ax.plot(x, column(els, "paper_sim_draught_N"), "^", color="C0", label=f"paper, Rocky ({paper_window})")
+    ax.plot(x, column(els, "sim_draught_N"), "s", color="C3", label=f"calib, LIGGGHTS reduced ({window})")
     ax.set_xticks(x, list(els))
     ax.set_xlabel("element")
-    window = d.get("sandbin_window_m") or paper("katinas2025")["sand_bin_virtual"]["steady_window_m"]
-    ax.set_ylabel("draught over {:g}-{:g} m (N)".format(*window))
+    ax.set_ylabel("draught over each steady window (N)")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8, loc="lower right")
     return save_figure(fig, path)

@@ -30,6 +30,8 @@ from calib.papers.common import (
     pyplot,
     save_figure,
     seed_scatter,
+    side_walls,
+    side_walls_note,
 )
 from calib.papers.goals import goals_markdown, ucgul2020_goals
 from calib.space import same_point
@@ -62,7 +64,8 @@ def ucgul2020_markdown(d: dict[str, Any]) -> str:
             "down) are derived from "
             "Table 4; no other test's measured forces are printed, so the others are compared by their trends. "
             + SCALE_NOTE
-            + _bin_note(d["bin"]),
+            + _bin_note(d["bin"])
+            + side_walls_note(d.get("side_walls")),
             "",
             *goals_markdown(d["goals"]),
         ]
@@ -270,6 +273,7 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
         "declared": st.get_meta("declared") is not None,
         "runs_note": _runs_note(st),
         "bin": _bin(st.get_meta("case")),
+        "side_walls": side_walls(recs),
         # by restitution, then yield strength
         "search": sorted(
             _search_rows(recs, "test11", ("draught_N", "vertical_N")),

@@ -38,9 +38,12 @@ PACKED = ".xz"
 
 def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
     """LIGGGHTS wall time (s) that pouring and settling bed ``bed_id`` took, read from its
-    record under ``beds_dir``; None where the record is absent (a store copied without it)."""
+    record under ``beds_dir``: every pour of it, where it was poured again (its restart
+    gone on a new machine); None where the record is absent (a store copied without it)."""
     info = _record(Path(beds_dir) / bed_id)
-    return float(info["outcome"]["wall_s"]) if info else None
+    if not info:
+        return None
+    return float(info["outcome"]["wall_s"]) + sum(info.get("earlier_pours_wall_s", []))
 
 
 def bed_made(bdir: Path) -> bool:
@@ -221,6 +224,7 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
         # a record without its restart (a store copied to a new machine with its beds'
         # records, for their wall time): the bed is poured again, the record gone first,
         # so a pour killed after its restart is written never stands as made
+        earlier = _earlier_pours_s(bdir)
         done.unlink(missing_ok=True)
         # serial fill: insert/pack under MPI may insert fewer particles (docs/architecture.md, facts)
         cb = (lambda s, n: progress("bed", s, n)) if progress else None
@@ -244,10 +248,18 @@ def prepare_bed(case: Case, beds_dir: Path, np_ranks: int = 1, progress: Progres
                 "bulk_density_kg_m3": packing * case["particles"]["density_kg_m3"],
                 "outcome": out.to_json(),
                 "bed_id": bid,
+                "earlier_pours_wall_s": earlier,  # the time a flow spent on this bed before
             }
             with _atomic(done) as tmp:  # a kill mid-write leaves no half record
                 tmp.write_text(json.dumps(info, indent=1))
         return Bed(bdir, bid, surface, out, False, packing * case["particles"]["density_kg_m3"])
+
+
+def _earlier_pours_s(bdir: Path) -> list[float]:
+    """The LIGGGHTS wall times (s) of a bed's pours so far, from the record a re-pour
+    replaces (its own earlier pours first); [] without one."""
+    info = _record(bdir)
+    return [*info.get("earlier_pours_wall_s", []), float(info["outcome"]["wall_s"])] if info else []
 
 
 def bed_packing(atoms: pd.DataFrame, case: Case, surface_m: float) -> float:

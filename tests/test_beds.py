@@ -51,6 +51,33 @@ def test_a_bed_record_without_its_restart_is_poured_again(tmp_path, monkeypatch)
     assert calls and not bed.reused
 
 
+def test_a_bed_poured_again_keeps_the_time_of_its_earlier_pours(tmp_path, monkeypatch):
+    """A flow's wall time counts every pour of a bed: the one on the old machine too."""
+    import calib.beds as beds_mod
+    from calib.beds import bed_wall_s
+
+    case = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    bid, _ = bed_deck(case)
+    _record(tmp_path / bid, bid)
+    info = json.loads((tmp_path / bid / BED_RECORD).read_text())
+    info["outcome"]["wall_s"] = 1200.0  # the first pour, on the machine the store came from
+    (tmp_path / bid / BED_RECORD).write_text(json.dumps(info))
+
+    def poured(deck, run_dir, **kw):
+        (run_dir / BED_RESTART).write_text("restart")
+        out = Outcome(Status.COMPLETED, "", run_dir=str(run_dir))
+        out.wall_s = 600.0
+        return out
+
+    monkeypatch.setattr(beds_mod, "run_deck", poured)
+    monkeypatch.setattr(beds_mod, "read_dump", lambda path: type("D", (), {"atoms": None})())
+    monkeypatch.setattr(beds_mod, "bed_surface_m", lambda atoms, case: 0.2)
+    monkeypatch.setattr(beds_mod, "bed_packing", lambda atoms, case, surface: 0.6)
+    assert prepare_bed(case, tmp_path).outcome.ok
+    assert bed_wall_s(tmp_path, bid) == 1800.0
+    assert json.loads((tmp_path / bid / BED_RECORD).read_text())["earlier_pours_wall_s"] == [1200.0]
+
+
 def test_a_pour_killed_after_its_restart_leaves_no_bed_that_reads_as_made(tmp_path, monkeypatch):
     """The record copied from a mirror is gone before the bed is poured again: a pour cut
     off after LIGGGHTS wrote its restart (before the dump, before its end) is no bed."""

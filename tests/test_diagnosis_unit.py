@@ -87,6 +87,45 @@ def test_correlated_features_count_less():
     assert res.n_eff() < len(res.keys)
 
 
+def _draws(rho: float, shift: float = 0.0, n: int = 300, seed: int = 5) -> float:
+    """The share of ``n`` synthetic diagnoses called mismatched: 9 feature types per
+    condition, 2 conditions, 2 simulated seeds, features correlated ``rho`` within a pass
+    and residuals of unit standard error, the steady draught off by ``shift`` of them."""
+    from calib.diagnosis.locate import Residuals
+
+    rng = np.random.default_rng(seed)
+    types = [(o, p) for o in ("draught_N", "vertical_N") for p in ("entry", "steady", "exit", "slope")]
+    types.append(("vertical_over_draught", "steady"))
+    m, conds = len(types), ("d05", "d07")
+    L = np.linalg.cholesky(np.full((m, m), rho) + (1 - rho) * np.eye(m))
+    keys = [(c, *t) for c in conds for t in types]
+    off = np.array([shift if k[1:] == ("draught_N", "steady") else 0.0 for k in keys])
+    hits = 0
+    for _ in range(n):
+        sim = FeatureTable()
+        for c in conds:
+            for rep in ("1", "2"):
+                sim.add(c, rep, dict(zip(types, (L @ rng.standard_normal(m)).tolist(), strict=True)))
+        r = np.concatenate([L @ rng.standard_normal(m) for _ in conds]) + off
+        res = Residuals(keys, r, np.ones(len(keys)), np.zeros(len(keys)), r)
+        res.corr, res.corr_raw = (
+            feature_correlation(sim, ST.correlation_shrinkage),
+            feature_correlation(sim, 0.0),
+        )
+        hits += res.remainder_test().p < ST.alpha
+    return hits / n
+
+
+def test_a_model_with_nothing_missing_is_rarely_called_mismatched():
+    # the correlation of 9 features from 2 seeds is noise-ridden; inverted (a Mahalanobis
+    # sum) it called 22-90 % of these mismatched at a nominal 5 %
+    for rho in (0.0, 0.5, 0.8):
+        assert _draws(rho) <= 0.09, rho
+    # and a real one still shows: the steady draught 6 standard errors off in both conditions
+    # (the test is conservative: at 4 it is seen about half the time)
+    assert _draws(0.5, shift=6.0) >= 0.9
+
+
 def _evidence(rec, sim, sigs):
     res = res_of(rec, sim)
     sig = {k: (np.array([f(key) for key in res.keys]), np.zeros(len(res.keys))) for k, f in sigs.items()}

@@ -31,7 +31,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from calib.config import resolve_name
 from calib.diagnosis.catalogue import CATALOGUE, FAR_END, TOOL_TESTS, Candidate, for_test, probe_value
@@ -228,6 +227,7 @@ class Diagnoser:
         floor = Floors.of(rec.only(fitted), sim.only(fitted))
         res = residuals(rec, sim, floor, self.settings)
         res.corr = feature_correlation(sim.only(fitted), self.settings.correlation_shrinkage)
+        res.corr_raw = feature_correlation(sim.only(fitted), 0.0)
         fit = res.subset([i for i, k in enumerate(res.keys) if k[0] in fitted])
         if not fit.keys:
             raise CalibError(
@@ -263,22 +263,23 @@ class Diagnoser:
                         "z": math.nan,
                     }
                 )
-        d0, n_eff = res.deviance(), res.n_eff()
-        p = float(stats.chi2.sf(d0, max(n_eff, 1.0)))
+        test = res.remainder_test()
         # the global test decides; the located features only describe where: a mismatch
         # spread over many features is one even when no single feature passes Bonferroni
-        detected = p < st.alpha
+        detected = test.p < st.alpha
         self._say(
-            f"residuals: -2 ln L {d0:.1f} on {len(res.keys)} features (n_eff {n_eff:.1f}); mismatch: {detected}"
+            f"residuals: sum z^2 {test.t:.1f} on {len(res.keys)} features (against {test.scale:.2f} x "
+            f"chi2 on {test.dof:.1f} degrees of freedom, p {test.p:.3g}); mismatch: {detected}"
         )
         return {
             "detected": detected,
             "where": where,
             "trends": trends,
-            "chi2": d0,
+            "chi2": test.t,
+            "chi2_scale": test.scale,
             "features": len(res.keys),
-            "effective_features": n_eff,
-            "p": p,
+            "effective_features": test.dof,
+            "p": test.p,
         }
 
     def _name(

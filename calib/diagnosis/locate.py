@@ -120,6 +120,17 @@ def feature_correlation(sim: FeatureTable, shrinkage: float) -> dict[tuple, floa
     return out
 
 
+@dataclass(frozen=True)
+class RemainderTest:
+    """:meth:`Residuals.remainder_test`: ``t`` the sum of z^2, ``scale`` and ``dof`` of the
+    scaled chi-square it is held against, ``p`` its upper tail."""
+
+    t: float
+    scale: float
+    dof: float
+    p: float
+
+
 @dataclass
 class Residuals:
     """Recorded minus simulated feature means, with their (t-widened) standard errors
@@ -131,6 +142,7 @@ class Residuals:
     sim: np.ndarray
     rec: np.ndarray
     corr: dict[tuple, float] = field(default_factory=dict)
+    corr_raw: dict[tuple, float] = field(default_factory=dict)  # unshrunk: the tests' moments
 
     @property
     def z(self) -> np.ndarray:
@@ -144,12 +156,16 @@ class Residuals:
             self.sim[keep],
             self.rec[keep],
             self.corr,
+            self.corr_raw,
         )
 
-    def blocks(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Per condition: (indices, correlation matrix)."""
+    def blocks(self, raw: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per condition: (indices, correlation matrix): the shrunk one, with its spectrum
+        clipped so the likelihood can invert it, or with ``raw`` the estimate as it is
+        (for moments only: never inverted)."""
         out = []
         conds = sorted({k[0] for k in self.keys})
+        corr = self.corr_raw if raw else self.corr
         for c in conds:
             idx = np.array([i for i, k in enumerate(self.keys) if k[0] == c])
             types = [(self.keys[i][1], self.keys[i][2]) for i in idx]
@@ -157,13 +173,40 @@ class Residuals:
             for a in range(len(idx)):
                 for b in range(len(idx)):
                     if a != b:
-                        R[a, b] = self.corr.get((types[a], types[b]), 0.0)
+                        R[a, b] = corr.get((types[a], types[b]), 0.0)
+            if raw:
+                out.append((idx, R))
+                continue
             # a shrunk estimate can still be indefinite with many types: clip its spectrum
             w, v = np.linalg.eigh(R)
             R = (v * np.clip(w, 0.05, None)) @ v.T
             d = np.sqrt(np.diag(R))
             out.append((idx, R / np.outer(d, d)))
         return out
+
+    def remainder_test(
+        self, pred: np.ndarray | None = None, extra_var: np.ndarray | None = None, k: int = 0
+    ) -> RemainderTest:
+        """Whether what is left after ``pred`` (and its ``extra_var``) is more than the
+        scatter: T = sum of z^2 against a scaled chi-square c chi2(nu) whose first two
+        moments match T's under the features' correlation (Satterthwaite), nu less the
+        ``k`` fitted parameters. The correlation enters only through tr C and tr C^2 of
+        its unshrunk estimate, never inverted: from two or three seeds an inverted
+        correlation magnifies its noise, and a Mahalanobis sum on n_eff degrees of freedom
+        called a model with nothing missing mismatched 22-90 % of the time (synthetic
+        residuals; 0-6 % with this test, by tests/test_diagnosis_unit.py)."""
+        d = self.r - (pred if pred is not None else 0.0)
+        var = self.se**2 + (extra_var if extra_var is not None else 0.0)
+        t, tr, tr2 = float(np.sum(d * d / var)), 0.0, 0.0
+        for idx, R in self.blocks(raw=True):
+            sd = np.sqrt(var[idx])
+            S = (self.se[idx][:, None] * R * self.se[idx][None, :]) + np.diag(var[idx] - self.se[idx] ** 2)
+            C = S / np.outer(sd, sd)
+            tr, tr2 = tr + float(np.trace(C)), tr2 + float(np.sum(C * C))
+        if tr2 <= 0:
+            return RemainderTest(t, 1.0, 0.0, 1.0)
+        scale, nu = tr2 / tr, tr * tr / tr2
+        return RemainderTest(t, scale, nu, float(stats.chi2.sf(t / scale, max(nu - k, 1.0))))
 
     def deviance(self, pred: np.ndarray | None = None, extra_var: np.ndarray | None = None) -> float:
         """-2 log likelihood of the residuals under ``pred`` (relative to the baseline's

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize
 
 from calib.diagnosis.catalogue import (
     CATALOGUE,
@@ -249,10 +249,9 @@ def name(candidates: list[Candidate], ev: Evidence) -> Naming:
     tried = list(singles)
     current: Fit | None = None
     current_bic = d0
-    dof = ev.res.n_eff()
     while len(current.effects if current else []) < st.max_effects:
         have = current.effects if current else []
-        if current is not None and stats.chi2.sf(current.deviance, max(dof - current.k, 1.0)) >= st.alpha:
+        if current is not None and _left_p(ev, current) >= st.alpha:
             break  # what is left is within the scatter: a further effect would fit noise
         options = []
         for eff, m in members.items():
@@ -272,11 +271,16 @@ def name(candidates: list[Candidate], ev: Evidence) -> Naming:
         if best.bic >= current_bic - st.bic_margin:
             break
         current, current_bic = best, best.bic
-    left = current.deviance if current else d0
-    k = current.k if current else 0
-    dof = max(ev.res.n_eff() - k, 1.0)
-    p = float(stats.chi2.sf(left, dof))
+    p = _left_p(ev, current)
     return Naming(singles, current, p < st.alpha, p, tried)
+
+
+def _left_p(ev: Evidence, fit: Fit | None) -> float:
+    """p of what ``fit`` leaves (all of the residuals without one) against the scatter
+    (:meth:`Residuals.remainder_test`, less its fitted parameters)."""
+    if fit is None:
+        return ev.res.remainder_test().p
+    return ev.res.remainder_test(fit.pred, fit.extra, fit.k).p
 
 
 def residual_sits(ev: Evidence, fit: Fit | None, top: int = 3) -> list[dict[str, Any]]:

@@ -256,6 +256,34 @@ def test_recordings_in_three_shapes(tmp_path):
     assert load_recordings(p, doe).shape == "traces"
 
 
+def test_trace_passes_are_told_apart_by_a_pass_or_run_column(tmp_path):
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    p = tmp_path / "r.csv"
+    p.write_text("condition,pass,x_m,Fx_N\nd05,1,0.1,5\nd05,1,0.2,6\nd05,2,0.1,5.5\nd05,2,0.2,6.5\n")
+    assert len(load_recordings(p, doe).traces["d05"]) == 2
+
+
+def test_force_traces_for_a_pile_are_refused_as_the_file_is_read(tmp_path):
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    p = tmp_path / "r.csv"
+    p.write_text("x_m,Fx_N\n0.1,5\n0.2,6\n")
+    with pytest.raises(ConfigError, match="force traces, but the doe's case is a"):
+        load_recordings(p, doe)
+
+
+def test_a_short_recording_cuts_both_sides_window_or_is_refused():
+    from types import SimpleNamespace
+
+    from calib.diagnosis import Diagnoser
+
+    said: list[str] = []
+    me = SimpleNamespace(settings=ST, recordings=SimpleNamespace(source="lab.csv"), _say=said.append)
+    assert Diagnoser._covered_window(me, "d05", (0.4, 0.95), 1.0) == (0.4, 0.95)
+    assert Diagnoser._covered_window(me, "d05", (0.4, 0.95), 0.8) == (0.4, 0.8) and "ends at 0.8" in said[0]
+    with pytest.raises(ConfigError, match="ends at x_m 0.45 m, 9 % into the steady window"):
+        Diagnoser._covered_window(me, "d05", (0.4, 0.95), 0.45)
+
+
 def test_pile_per_run_table(tmp_path):
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
     p = tmp_path / "aor.csv"
@@ -280,6 +308,13 @@ def test_pile_per_run_table(tmp_path):
         ("condition,seed,draught_N\nd05,1,\nd05,2,\n", "no values"),
         ("seed,draught_N\n1,20\n2,21\n", "no condition column"),
         ("condition,seed,draught_N,colour\nd05,1,20,red\n", "colour"),
+        # a decimal comma splits a number and shifts the columns: named with its line
+        ("condition,seed,draught_N\nd05,1,20\nd05,2,57,3\n", "4 fields where the header has 3.*decimal comma"),
+        ("condition,x_m,Fx_N\nd05,0,01,60.0\n", "decimal comma"),
+        # two passes merged for want of a pass column, x in mm, a load cell wired backwards
+        ("condition,x_m,Fx_N\nd05,0.1,5\nd05,0.2,6\nd05,0.1,5.5\n", "appears twice in one pass"),
+        ("condition,x_m,Fx_N\nd05,100,5\nd05,200,6\n", "not millimetres"),
+        ("condition,x_m,Fx_N\nd05,0.1,-60\nd05,0.2,-62\n", "flip its sign"),
     ],
 )
 def test_bad_recordings_name_row_and_column(tmp_path, text, match):

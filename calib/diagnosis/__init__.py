@@ -154,25 +154,38 @@ class Diagnoser:
     def _conditions(self) -> tuple[list[str], list[str], list[str]]:
         return split_conditions(self.doe, self.recordings, self.held_out)
 
+    def _covered_window(self, cond: str, window: tuple[float, float], x_end: float) -> tuple[float, float]:
+        """The steady window (m) both sides' features are taken over: the case's, cut
+        where the shortest recorded pass of ``cond`` ends; refused below
+        ``min_window_coverage`` of it (a recording that misses most of it)."""
+        lo, hi = window
+        if x_end >= hi:
+            return window
+        covered = max(x_end - lo, 0.0) / (hi - lo)
+        if covered < self.settings.min_window_coverage:
+            raise ConfigError(
+                f"the recording of condition {cond} ends at x_m {x_end:.3g} m, {100 * covered:.0f} % into "
+                f"the steady window {lo:.3g}-{hi:.3g} m (at least {100 * self.settings.min_window_coverage:.0f} % "
+                "wanted): record the whole pass, or set diagnosis.min_window_coverage",
+                self.recordings.source,
+                None,
+                "x_m",
+            )
+        self._say(f"{cond}: the recording ends at {x_end:.3g} m; steady features over {lo:.3g}-{x_end:.3g} m")
+        return (lo, x_end)
+
     def _context(self, conds: list[str]) -> SimContext:
         tool = self.doe.case.test in TOOL_TESTS
-        if self.recordings.shape == "traces" and not tool:
-            raise ConfigError(
-                f"force traces, but the doe's case is a {self.doe.case.test} test: give a per-run or a "
-                "scalar table of its measures",
-                self.recordings.source,
-                1,
-            )
         cases = {c: self.doe.case_for(c, {}, 1) for c in conds}
         windows, xmax, speed, approach = {}, {}, {}, {}
         if tool:
             for c in conds:
-                windows[c] = steady_window(cases[c])
                 speed[c] = float(cases[c]["tool"]["speed_m_s"])
                 traces = self.recordings.traces.get(c, [])
                 xmax[c] = (
                     float(min(t.x_m.max() for t in traces)) if traces else float(cases[c]["tool"]["travel_m"])
                 )
+                windows[c] = self._covered_window(c, steady_window(cases[c]), xmax[c])
                 pre = [t[t.x_m < 0] for t in traces]
                 if pre and all(len(p) >= self.settings.approach_min_samples for p in pre):
                     approach[c] = Approach(

@@ -15,13 +15,17 @@
 
 from __future__ import annotations
 
+import csv
 import math
+import re
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 
 import pandas as pd
 
 from calib.config import MEASURES_BY_TEST
+from calib.diagnosis.catalogue import TOOL_TESTS
 from calib.diagnosis.features import FORCE, VALUE, FeatureTable
 from calib.doe import Doe
 from calib.errors import ConfigError, did_you_mean
@@ -71,7 +75,9 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
     if not path.is_file():
         raise ConfigError("recordings file not found", path)
     try:
-        df = pd.read_csv(path)
+        _same_width(path)
+        # index_col=False: a row with a field too many is never read as an index
+        df = pd.read_csv(path, index_col=False)
     except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise ConfigError(f"not a readable CSV table ({str(exc).splitlines()[0]})", path, 1) from None
     if df.empty:
@@ -92,6 +98,25 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
         path,
         1,
     )
+
+
+def _same_width(path: Path) -> None:
+    """Every row has as many fields as the header: a decimal comma (57,3) splits a
+    number in two and shifts the columns after it."""
+    with path.open(newline="", encoding="utf-8-sig") as f:
+        rows = csv.reader(f)
+        header = next(rows, None)
+        if not header:
+            return
+        for line, row in enumerate(rows, start=2):
+            if row and len(row) != len(header):
+                comma = any(re.fullmatch(r"-?\d+", a) and re.fullmatch(r"\d+", b) for a, b in pairwise(row))
+                hint = " (a decimal comma? write 57.3, not 57,3, or quote the field)" if comma else ""
+                raise ConfigError(
+                    f"{len(row)} fields where the header has {len(header)} ({', '.join(header)}){hint}",
+                    path,
+                    line,
+                )
 
 
 def _numbers(df: pd.DataFrame, path: Path, cols: list[str], allow_nan: bool = False) -> None:
@@ -222,10 +247,21 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
     return Recordings("runs", path, set(measures), table=table)
 
 
+#: columns that tell a trace's passes apart, the first one present counts
+PASS_COLUMNS = ("bed", "rep", "pass", "run")
+
+
 def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
+    if doe.case.test not in TOOL_TESTS:
+        raise ConfigError(
+            f"force traces, but the doe's case is a {doe.case.test} test: give a per-run or a "
+            "scalar table of its measures",
+            path,
+            1,
+        )
     _numbers(df, path, [c for c in ("x_m", "t_s", "Fx_N", "Fz_N") if c in df])
     _conditions(df, path, doe)
-    rep = "bed" if "bed" in df else "rep" if "rep" in df else None
+    rep = next((c for c in PASS_COLUMNS if c in df), None)
     df["rep"] = df[rep].astype(str) if rep else "1"
     if "x_m" not in df:
         speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
@@ -233,9 +269,46 @@ def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
     if "t_s" not in df:
         speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
         df["t_s"] = df.x_m / df.condition.map(speed)
+    _check_passes(df, path, doe, rep)
     traces = {
         c: [g.sort_values("x_m").reset_index(drop=True) for _, g in d.groupby("rep")]
         for c, d in df.groupby("condition")
     }
     obs = {"draught_N"} | ({"vertical_N"} if "Fz_N" in df else set())
     return Recordings("traces", path, obs, traces=traces)
+
+
+def _check_passes(df: pd.DataFrame, path: Path, doe: Doe, rep: str | None) -> None:
+    """Each pass of a trace file is one pass: no x_m twice in it (two passes merged for
+    want of a pass column), travel within the bin (x in mm?), and a draught that resists
+    the travel (a load cell wired the other way)."""
+    dup = df.duplicated(["condition", "rep", "x_m"])
+    if dup.any():
+        i = int(df.index[dup][0])
+        tell = f" ({rep} {df.loc[i, 'rep']})" if rep else ""
+        raise ConfigError(
+            f"x_m {df.loc[i, 'x_m']:g} appears twice in one pass of condition {df.loc[i, 'condition']}{tell}: "
+            f"two passes in one? give each its own value in a column {' or '.join(PASS_COLUMNS)}",
+            path,
+            i + 2,
+            "x_m",
+        )
+    for c, d in df.groupby("condition"):
+        length = float(doe.case_for(c, {}, 1)["bin"]["length_m"])
+        if d.x_m.max() > 2 * length:
+            raise ConfigError(
+                f"x_m reaches {d.x_m.max():g} at condition {c}, beyond the {length:g} m bin: x_m is in metres "
+                "(from where the tool touches the bed), not millimetres",
+                path,
+                None,
+                "x_m",
+            )
+        pulled = d[d.x_m >= 0].Fx_N
+        if len(pulled) and pulled.mean() < 0:
+            raise ConfigError(
+                f"the draught at condition {c} averages {pulled.mean():.3g} N: calib takes Fx_N as positive "
+                "when the soil resists the tool; flip its sign",
+                path,
+                None,
+                "Fx_N",
+            )

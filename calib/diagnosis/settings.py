@@ -23,6 +23,9 @@ class DiagnosisSettings:
       length after the window, else its few samples are no phase of their own.
     - ``approach_min_samples``: recorded samples before the tool touches the bed
       (x_m < 0) needed for an approach feature.
+    - ``min_window_coverage``: a recording that ends inside the steady window must still
+      cover this fraction of it; both sides' steady features are then taken over the
+      part it covers (a shorter stretch of the simulated trace would compare unlike).
     - ``approach_scatter_inflation``: with a single recorded pass, the approach mean's
       scatter is the sample SD / sqrt(samples) times this (load-cell noise is correlated
       in time).
@@ -59,6 +62,7 @@ class DiagnosisSettings:
     entry_start_fraction: float = 0.02
     exit_min_fraction: float = 0.3
     approach_min_samples: int = 5
+    min_window_coverage: float = 0.5
     approach_scatter_inflation: float = 3.0
     alpha: float = 0.05
     correlation_shrinkage: float = 0.5
@@ -80,6 +84,7 @@ class DiagnosisSettings:
         "alpha": (1e-6, 0.5),
         "entry_start_fraction": (0.0, 1.0),
         "exit_min_fraction": (0.0, 1.0),
+        "min_window_coverage": (0.0, 1.0),
         "correlation_shrinkage": (0.0, 1.0),
         "probe_fraction": (0.0, 1.0),
         "at_bound_fraction": (0.0, 0.5),

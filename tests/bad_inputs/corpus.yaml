@@ -1379,7 +1379,9 @@
 
     '
   exit: 2
-  message: no usable feature
+  message:
+  - ends at x_m 0.001 m
+  - record the whole pass
 - id: recordings-per-run-one-row
   command: diagnose
   case: diagnosis/case

@@ -309,7 +309,10 @@ def test_pile_per_run_table(tmp_path):
         ("seed,draught_N\n1,20\n2,21\n", "no condition column"),
         ("condition,seed,draught_N,colour\nd05,1,20,red\n", "colour"),
         # a decimal comma splits a number and shifts the columns: named with its line
-        ("condition,seed,draught_N\nd05,1,20\nd05,2,57,3\n", "4 fields where the header has 3.*decimal comma"),
+        (
+            "condition,seed,draught_N\nd05,1,20\nd05,2,57,3\n",
+            "4 fields where the header has 3.*decimal comma",
+        ),
         ("condition,x_m,Fx_N\nd05,0,01,60.0\n", "decimal comma"),
         # two passes merged for want of a pass column, x in mm, a load cell wired backwards
         ("condition,x_m,Fx_N\nd05,0.1,5\nd05,0.2,6\nd05,0.1,5.5\n", "appears twice in one pass"),
@@ -390,3 +393,31 @@ def test_a_diagnosis_runs_its_tables_in_one_cache_folder(tmp_path, monkeypatch):
     sim = Simulator(doe, tmp_path, replicates=1, jobs=1, say=lambda *_: None)
     assert sim.table("baseline", [{"mu_r": 0.2}], ["fast_lift"])
     assert sim.table("signatures", [{"mu_r": 0.3}], ["fast_lift"])
+
+
+def test_a_calibration_before_a_diagnosis_leaves_its_held_out_conditions_out(tmp_path):
+    from calib.diagnosis import calibration_doe
+    from calib.errors import CalibError
+
+    doe = load_doe(cases_dir() / "ucgul2020" / "doe.yaml")
+    p = tmp_path / "r.csv"
+    p.write_text(
+        "condition,observable,mean,sd,n\ntest3,draught_N,3000,200,3\ntest9,draught_N,3500,200,3\n"
+        "test11,draught_N,5500,330,3\n"
+    )
+    rec = load_recordings(p, doe)
+    assert calibration_doe(doe, rec, ["test9"]).targets == doe.targets  # test9 is no target of it
+    with pytest.raises(CalibError, match="every calibration target of ucgul2020 sits at a held-out"):
+        calibration_doe(doe, rec, ["test11"])
+
+
+def test_fit_summary_quotes_each_side_in_its_own_unit_and_an_unwidened_floor():
+    from calib.diagnosis.locate import Residuals
+    from calib.diagnosis.refit import summary
+
+    keys = [("test11", "draught_N", "steady"), ("test9", "furrow_area_mm2", "value")]
+    res = Residuals(keys, np.array([300.0, 5000.0]), np.array([200.0, 4000.0]), np.zeros(2), np.zeros(2))
+    res.se_plain = np.array([150.0, 3000.0])
+    s = summary(res, ["test11"], ["test9"])
+    assert (s["units"], s["held_out_units"]) == ("N", "mm2")
+    assert s["rmse"] == 300.0 and s["held_out_rmse"] == 5000.0 and s["held_out_rmse_floor"] == 3000.0

@@ -57,7 +57,7 @@ def diagnose(
     Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag --held-out d09
     """
     from calib.campaign import run_campaign
-    from calib.diagnosis import check_inputs
+    from calib.diagnosis import calibration_doe, check_inputs
     from calib.diagnosis import diagnose as run_diag
     from calib.doe import load_doe
 
@@ -73,8 +73,9 @@ def diagnose(
         if calibrate and doe.parameters:
             # the recordings and options are read first: hours of calibration must not
             # end in a CSV's typo
-            check_inputs(doe, measured, replicates=replicates, held_out=held, candidates=names)
-            res = run_campaign(doe, out / "calibration", quiet=quiet)
+            _, rec = check_inputs(doe, measured, replicates=replicates, held_out=held, candidates=names)
+            # the held-out conditions are scored, never fitted: not in the calibration either
+            res = run_campaign(calibration_doe(doe, rec, held), out / "calibration", quiet=quiet)
             doe = load_doe(
                 doe_file, case=case, fixed={**fixed, **(res.best_point or {})}, fixed_may_be_searched=True
             )
@@ -105,11 +106,12 @@ def _print_diagnosis(result: dict, out: Path, verbose: bool) -> None:
         for r in result["missing_physics"]:
             params = ", ".join(f"{k} = {v:.4g}" for k, v in r.get("parameters", {}).items())
             typer.echo(f"  {r['effect']:28} {r.get('evidence', '')} {params}")
-    f, u = result["fit"], result["fit"]["before"]["units"]
+    f = result["fit"]
+    u, uh = f["before"]["units"], f["before"].get("held_out_units", f["before"]["units"])
     typer.echo(
-        f"fit rmse ({u}): before {f['before']['rmse']:.3g} (held out {f['before']['held_out_rmse']:.3g}), "
-        f"after {f['after']['rmse']:.3g} (held out {f['after']['held_out_rmse']:.3g}; "
-        f"floor {f['before']['held_out_rmse_floor']:.3g})"
+        f"fit rmse: before {f['before']['rmse']:.3g} {u} (held out {f['before']['held_out_rmse']:.3g} {uh}), "
+        f"after {f['after']['rmse']:.3g} {u} (held out {f['after']['held_out_rmse']:.3g} {uh}; "
+        f"floor {f['before']['held_out_rmse_floor']:.3g} {uh})"
     )
     typer.echo(
         f"simulations started: {result['cost']['simulations_started']} (cache {result['cost']['cache']})"

@@ -98,6 +98,7 @@ class Diagnoser:
     settings: DiagnosisSettings = field(default_factory=DiagnosisSettings)
     quiet: bool = False
     log: list[str] = field(default_factory=list)
+    untested: dict[str, str] = field(default_factory=dict)  # deck candidate -> why it was not
 
     def _say(self, text: str) -> None:
         self.log.append(text)
@@ -133,7 +134,7 @@ class Diagnoser:
         result = {
             "mismatch": mismatch,
             "missing_physics": ranked,
-            "note": " ".join(x for x in [note, fix.note if fix else ""] if x),
+            "note": " ".join(x for x in [note, self._untested_note(), fix.note if fix else ""] if x),
             "model": model,
             "fit": {
                 "before": summary(res_all, fitted, held),
@@ -143,6 +144,7 @@ class Diagnoser:
                 "held_out_conditions": held,
             },
             "signatures": probed(ev),
+            "untested": dict(self.untested),
             "cost": {"simulations_started": self.sim.started, "cache": str(self.sim.dir)},
             "recordings": {"shape": self.recordings.shape, "file": str(self.recordings.source)},
         }
@@ -150,6 +152,11 @@ class Diagnoser:
         return result
 
     # ------------------------------------------------------------------ helpers
+
+    def _untested_note(self) -> str:
+        if not self.untested:
+            return ""
+        return "Left out of the naming, their signature runs having failed: " + ", ".join(self.untested) + "."
 
     def _conditions(self) -> tuple[list[str], list[str], list[str]]:
         return split_conditions(self.doe, self.recordings, self.held_out)
@@ -314,10 +321,23 @@ class Diagnoser:
             for c, f, pt in probes:
                 own = resolve_name(c.param).startswith(BED_LEVEL)
                 ss = sim_set(recs, pt, self.ctx)
-                if f == pf:
+                # a feature with no paired difference would read as "no effect there"
+                unpaired = [
+                    k
+                    for k in res.keys
+                    if not set(ss.table.values.get(k, {})) & set(base.table.values.get(k, {}))
+                ]
+                if f == pf and unpaired:
+                    self.untested[c.effect] = (
+                        f"not tested: {len(ss.failed)} of its signature runs failed, leaving {len(unpaired)} of "
+                        f"{len(res.keys)} features without a paired difference (first: {' '.join(unpaired[0])})"
+                    )
+                    self._say(f"{c.effect}: {self.untested[c.effect]}")
+                elif f == pf:
                     sigs[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
-                elif ss.table.values:  # a far end whose every run failed leaves the response linear
+                elif not unpaired:  # a far end with failed runs leaves the response linear
                     far[c.effect] = signature(ss.table, base.table, res.keys, floor.sim, own)
+            cands = [c for c in cands if c.effect not in self.untested]
 
         def chain_pred(params: dict[str, float]) -> np.ndarray:
             ft = base.chained(params, self.ctx)
@@ -390,6 +410,22 @@ def split_conditions(
     if not fitted:
         raise CalibError("every recorded condition is held out: keep at least one to fit")
     return conds, fitted, held
+
+
+def calibration_doe(doe: Doe, recordings: Recordings, held_out: list[str] | None) -> Doe:
+    """``doe`` for the calibration a diagnosis starts from (``--calibrate``), without its
+    held-out conditions and their targets: what a diagnosis scores as held out must not
+    have been fitted first. Refused when no target is left."""
+    _, _, held = split_conditions(doe, recordings, held_out)
+    if not held:
+        return doe
+    targets = [t for t in doe.targets if t.condition not in held]
+    if not targets:
+        raise CalibError(
+            f"every calibration target of {doe.name} sits at a held-out condition ({', '.join(held)}): "
+            "hold out another with --held-out, or calibrate first with calib run"
+        )
+    return replace(doe, conditions={c: v for c, v in doe.conditions.items() if c not in held}, targets=targets)
 
 
 def check_inputs(

@@ -143,6 +143,7 @@ class Residuals:
     rec: np.ndarray
     corr: dict[tuple, float] = field(default_factory=dict)
     corr_raw: dict[tuple, float] = field(default_factory=dict)  # unshrunk: the tests' moments
+    se_plain: np.ndarray | None = None  # the standard error before its t-widening
 
     @property
     def z(self) -> np.ndarray:
@@ -157,6 +158,7 @@ class Residuals:
             self.rec[keep],
             self.corr,
             self.corr_raw,
+            None if self.se_plain is None else self.se_plain[keep],
         )
 
     def blocks(self, raw: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -236,7 +238,7 @@ def residuals(rec: FeatureTable, sim: FeatureTable, floors: Floors, settings: Di
     freedom), not the SD of its own two or three values; a lab's own sd (a scalar
     table) is used as given, with n - 1 degrees of freedom. Approach features have an
     exactly zero simulated side."""
-    keys, r, se, sv, rv = [], [], [], [], []
+    keys, r, se, sv, rv, plain = [], [], [], [], [], []
     t975 = stats.norm.ppf(0.975)
     floor_rec, floor_sim = floors.rec, floors.sim
     for key in sorted(rec.keys() & sim.keys()):
@@ -267,9 +269,10 @@ def residuals(rec: FeatureTable, sim: FeatureTable, floors: Floors, settings: Di
         keys.append(key)
         r.append(mr - ms)
         se.append(math.sqrt(a + b) * widen)
+        plain.append(math.sqrt(a + b))
         sv.append(ms)
         rv.append(mr)
-    return Residuals(keys, np.array(r), np.array(se), np.array(sv), np.array(rv))
+    return Residuals(keys, np.array(r), np.array(se), np.array(sv), np.array(rv), se_plain=np.array(plain))
 
 
 def locate(

@@ -50,19 +50,23 @@ def _unit(obs: str) -> str:
 
 
 def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any]:
-    """RMSE of the primary features in one unit (the forces' N for a tool, else the
-    first scalar measure's, e.g. deg for a pile: numbers in different units are not
-    averaged) on fitted and held-out conditions; the floor a model with no missing
-    physics would show there (the root mean squared standard error); and chi-square per
+    """RMSE of the primary features in one unit (the forces' N where there are forces,
+    else the first scalar measure's, e.g. deg for a pile: numbers in different units are
+    not averaged), chosen for the fitted and the held-out conditions apart (``units``,
+    ``held_out_units``: a held-out test may record only furrow areas); the floor a model
+    with no missing physics would show on the held-out ones (the root mean square of
+    their standard errors, before the t-widening the tests use); and chi-square per
     feature over all features."""
-    units = [_unit(k[1]) for k in res.keys if primary(k)]
-    unit = "N" if "N" in units else (units[0] if units else "")
 
-    def sel(conds: list[str], only_primary: bool = True) -> list[int]:
+    def unit_of(conds: list[str]) -> str:
+        units = [_unit(k[1]) for k in res.keys if k[0] in conds and primary(k)]
+        return "N" if "N" in units else (units[0] if units else "")
+
+    def sel(conds: list[str], unit: str | None = None) -> list[int]:
         return [
             i
             for i, k in enumerate(res.keys)
-            if k[0] in conds and (not only_primary or (primary(k) and _unit(k[1]) == unit))
+            if k[0] in conds and (unit is None or (primary(k) and _unit(k[1]) == unit))
         ]
 
     def rmse(idx: list[int]) -> float:
@@ -71,14 +75,17 @@ def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any
     def chi(idx: list[int]) -> float:
         return float(np.mean(res.z[idx] ** 2)) if idx else math.nan
 
-    f, h = sel(fitted), sel(held)
+    unit_f, unit_h = unit_of(fitted), unit_of(held)
+    f, h = sel(fitted, unit_f), sel(held, unit_h)
+    plain = res.se_plain if res.se_plain is not None else res.se
     return {
         "rmse": rmse(f),
         "held_out_rmse": rmse(h),
-        "held_out_rmse_floor": float(np.sqrt(np.mean(res.se[h] ** 2))) if h else math.nan,
-        "chi2_per_feature": chi(sel(fitted, False)),
-        "held_out_chi2_per_feature": chi(sel(held, False)),
-        "units": unit,
+        "held_out_rmse_floor": float(np.sqrt(np.mean(plain[h] ** 2))) if h else math.nan,
+        "chi2_per_feature": chi(sel(fitted)),
+        "held_out_chi2_per_feature": chi(sel(held)),
+        "units": unit_f,
+        "held_out_units": unit_h,
     }
 
 

@@ -115,7 +115,9 @@ def write_html(out: Path, result: dict[str, Any], images: list[str]) -> Path:
         f"<p>Mismatch detected: <b>{result['mismatch']['detected']}</b>; missing physics: "
         f"<b>{html.escape(top['effect'])}</b>. {html.escape(top.get('evidence', ''))}</p>",
         f"<p>{html.escape(result['note'])}</p>",
-        f"<h2>Fit ({html.escape(f['before']['units'])}; fitted: {', '.join(f['fitted_conditions'])}; "
+        f"<h2>Fit (fitted: {html.escape(f['before']['units'])}, held out: "
+        f"{html.escape(f['before'].get('held_out_units', f['before']['units']))}; "
+        f"fitted: {', '.join(f['fitted_conditions'])}; "
         f"held out: {', '.join(f['held_out_conditions']) or 'none'})</h2>",
         table(pd.DataFrame(rows)),
         f"<p>Model: {html.escape(str(result['model']))}</p>",

@@ -421,3 +421,11 @@ def test_fit_summary_quotes_each_side_in_its_own_unit_and_an_unwidened_floor():
     s = summary(res, ["test11"], ["test9"])
     assert (s["units"], s["held_out_units"]) == ("N", "mm2")
     assert s["rmse"] == 300.0 and s["held_out_rmse"] == 5000.0 and s["held_out_rmse_floor"] == 3000.0
+
+
+def test_a_baseline_outside_the_catalogue_range_widens_it():
+    c = CATALOGUE["cohesion"]
+    assert c.range_for(2.0e5) == (0.0, 2.0e5) and c.widened(2.0e5)
+    lo, hi = amplitude_bounds(2.0e5, 1.0e5, c)
+    assert lo <= 0.0 <= hi  # "no change" is a value the fit can take
+    assert c.range_for(1.0e4) == (0.0, 3.0e4) and not c.widened(1.0e4)

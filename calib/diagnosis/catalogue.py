@@ -40,10 +40,17 @@ class Candidate:
     scale: str = "linear"
 
     def range_for(self, base: float) -> tuple[float, float]:
-        """The absolute range (low, high) around a baseline value."""
+        """The absolute range (low, high) around a baseline value. An absolute range is
+        widened to take in a baseline outside it (a soil calibrated at 60 kJ/m³ of
+        cohesion against a 0-30 kJ/m³ range), so "no change" stays a value the fit can
+        take and an end of the range is never the model's own value pushed against."""
         if self.relative:
             return self.low * base, self.high * base
-        return self.low, self.high
+        return min(self.low, base), max(self.high, base)
+
+    def widened(self, base: float) -> bool:
+        """Whether :meth:`range_for` had to widen the catalogue's range for ``base``."""
+        return not self.relative and not self.low <= base <= self.high
 
 
 def _entries() -> list[Candidate]:

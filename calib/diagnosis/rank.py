@@ -107,10 +107,15 @@ def probed(ev: Evidence) -> dict[str, dict[str, Any]]:
     for effect in ev.signatures:
         c = CATALOGUE[effect]
         fractions = [ev.settings.probe_fraction] + ([FAR_END] if effect in ev.far else [])
+        base = base_value(ev.case, c)
         out[effect] = {
             "parameter": c.param,
-            "baseline": base_value(ev.case, c),
+            "baseline": base,
             "probes": [probe_value(ev.case, c, f) for f in fractions],
+            "range": list(c.range_for(base)),
+            # the baseline lies outside the catalogue's range: it was widened to hold it,
+            # and the far side of the baseline is not probed
+            "range_widened": c.widened(base),
         }
     return out
 

@@ -429,3 +429,24 @@ def test_a_baseline_outside_the_catalogue_range_widens_it():
     lo, hi = amplitude_bounds(2.0e5, 1.0e5, c)
     assert lo <= 0.0 <= hi  # "no change" is a value the fit can take
     assert c.range_for(1.0e4) == (0.0, 3.0e4) and not c.widened(1.0e4)
+
+
+def test_a_named_lag_frees_the_refit_targets_of_what_it_reads_low():
+    from calib.diagnosis.refit import _targets, lag_ratios
+    from calib.diagnosis.sims import SimContext, SimSet
+
+    t = np.linspace(0, 4, 401)
+    x = 0.25 * t
+    trace = pd.DataFrame({"t_s": t, "x_m": x, "Fx_N": np.minimum(x / 0.5, 1.0) * 60.0})  # rises to 60 N
+    ctx = SimContext({"d05": (0.4, 0.95)}, {"d05": 1.0}, {"d05": 0.25}, {}, set(), ST)
+    feats = ctx.features("d05", trace, {})
+    table = FeatureTable()
+    table.add("d05", "1", feats)
+    base = SimSet(table, {"d05": {"1": trace}}, {"d05": {"1": {}}}, [])
+    ratio = lag_ratios(base, ctx, 0.31)[("d05", "draught_N")]
+    assert 0.6 < ratio < 0.95  # a 0.31 s lag reads the rising level low
+    assert lag_ratios(base, ctx, None) == {}
+    rec = FeatureTable(summary={("d05", "draught_N", "steady"): (44.0, 1.0, 3)})
+    floors = Floors.of(rec, table)
+    (target,) = _targets(rec, floors, ["d05"], {"tau_s": 0.31}, {("d05", "draught_N"): ratio})
+    assert target.mean == pytest.approx(44.0 / ratio)

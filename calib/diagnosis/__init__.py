@@ -425,7 +425,9 @@ def calibration_doe(doe: Doe, recordings: Recordings, held_out: list[str] | None
             f"every calibration target of {doe.name} sits at a held-out condition ({', '.join(held)}): "
             "hold out another with --held-out, or calibrate first with calib run"
         )
-    return replace(doe, conditions={c: v for c, v in doe.conditions.items() if c not in held}, targets=targets)
+    return replace(
+        doe, conditions={c: v for c, v in doe.conditions.items() if c not in held}, targets=targets
+    )
 
 
 def check_inputs(

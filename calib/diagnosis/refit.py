@@ -89,11 +89,34 @@ def summary(res: Residuals, fitted: list[str], held: list[str]) -> dict[str, Any
     }
 
 
+def lag_ratios(base: SimSet, ctx: SimContext, tau_s: float | None) -> dict[tuple[str, str], float]:
+    """(condition, force observable) -> what a sensor lag of ``tau_s`` leaves of the
+    steady level, read on the baseline's traces (lagged over unlagged); {} without a lag.
+    A lag reads a rising steady stretch low, so a target freed of the lag is the reading
+    divided by it."""
+    if not tau_s:
+        return {}
+    lagged = base.chained({"tau_s": tau_s}, ctx)
+    out = {}
+    for key in base.table.keys():
+        cond, obs, phase = key
+        if obs in FORCE and phase == "steady":
+            plain, slow = base.table.stats(key)[0], lagged.stats(key)[0]
+            if math.isfinite(plain) and math.isfinite(slow) and plain != 0:
+                out[(cond, obs)] = slow / plain
+    return out
+
+
 def _targets(
-    rec: FeatureTable, floor: Floors, conds: list[str], chain_params: dict[str, float]
+    rec: FeatureTable,
+    floor: Floors,
+    conds: list[str],
+    chain_params: dict[str, float],
+    lag: dict[tuple[str, str], float] | None = None,
 ) -> list[Target]:
     """The recorded means of the fitted conditions as campaign targets, corrected for
-    the fitted measurement chain (true = (read - offset) / gain)."""
+    the fitted measurement chain (true = (read - offset) / gain / what the lag leaves,
+    ``lag`` from :func:`lag_ratios`)."""
     out = []
     for key in sorted(rec.keys()):
         cond, obs, phase = key
@@ -105,7 +128,7 @@ def _targets(
             continue
         if obs in FORCE:
             off = chain_params.get("offset_Fx_N" if obs == "draught_N" else "offset_Fz_N", 0.0)
-            mean = (mean - off) / chain_params.get("gain", 1.0)
+            mean = (mean - off) / chain_params.get("gain", 1.0) / (lag or {}).get((cond, obs), 1.0)
         sd = max(sd if math.isfinite(sd) else 0.0, floor.recorded(key, mean), 1e-9)
         out.append(Target(f"{obs}@{cond}", obs, cond, float(mean), float(sd), int(n)))
     return out
@@ -129,7 +152,8 @@ def refit(
     deck = {k: v for k, v in params.items() if k not in CHAIN_PARAMS}
     if not deck:
         return Refit({}, chain_params, base, base.chained(chain_params, ctx), True, 0, "")
-    doe = _refit_doe(sim.doe, deck, _targets(rec, floor, fitted, chain_params), fitted, settings)
+    lag = lag_ratios(base, ctx, chain_params.get("tau_s"))
+    doe = _refit_doe(sim.doe, deck, _targets(rec, floor, fitted, chain_params, lag), fitted, settings)
     budget = doe.budget
     sim.say(f"re-calibration: {', '.join(deck)} on {len(fitted)} condition(s), at most {budget} runs")
     res = sim.campaign(doe, out / "refit")

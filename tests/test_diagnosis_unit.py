@@ -450,3 +450,25 @@ def test_a_named_lag_frees_the_refit_targets_of_what_it_reads_low():
     floors = Floors.of(rec, table)
     (target,) = _targets(rec, floors, ["d05"], {"tau_s": 0.31}, {("d05", "draught_N"): ratio})
     assert target.mean == pytest.approx(44.0 / ratio)
+
+
+def test_the_approach_scatter_of_one_pass_does_not_shrink_with_the_sampling_rate():
+    from calib.diagnosis.features import approach_scatter
+
+    def trace(rate_hz: float, seed: int = 1) -> pd.DataFrame:
+        # 0.4 s of approach; load-cell noise of 1 N correlated over 50 ms
+        rng = np.random.default_rng(seed)
+        n = int(0.4 * rate_hz)
+        a = math.exp(-1 / (0.05 * rate_hz))
+        noise = np.zeros(n)
+        for i in range(1, n):
+            noise[i] = a * noise[i - 1] + math.sqrt(1 - a * a) * rng.standard_normal()
+        t = np.arange(n) / rate_hz - 0.4
+        return pd.DataFrame({"t_s": t, "x_m": 0.25 * t, "Fx_N": noise})
+
+    se = {
+        hz: np.median([approach_scatter(trace(hz, s), ST)["draught_N"] for s in range(20)])
+        for hz in (100, 10000)
+    }
+    # the independent-sample error would fall tenfold; the mean's real scatter is ~0.4 N
+    assert 0.5 < se[10000] / se[100] < 2.0 and se[10000] > 0.15

@@ -79,15 +79,27 @@ def trace_features(
 
 
 def approach_scatter(trace: pd.DataFrame, settings: DiagnosisSettings) -> dict[str, float]:
-    """Scatter (N) of one trace's approach means, from its own samples: the sample SD
-    over sqrt(samples), inflated for the time correlation of load-cell noise."""
+    """Scatter (N) of one trace's approach means, from its own samples. Load-cell noise
+    is correlated in time, so the sample SD / sqrt(samples) shrinks with the sampling
+    rate while the mean's real scatter does not: the approach is cut into
+    ``approach_batches`` stretches and their means' spread is the mean's standard error
+    (never below the independent-sample one). Too few samples for that: the
+    independent-sample error times ``approach_scatter_inflation``."""
     out = {}
     pre = trace[trace.x_m < 0]
-    if len(pre) >= settings.approach_min_samples:
-        for obs, col in FORCE.items():
-            if col in pre:
-                sd = float(pre[col].std(ddof=1))
-                out[obs] = settings.approach_scatter_inflation * sd / math.sqrt(len(pre))
+    if len(pre) < settings.approach_min_samples:
+        return out
+    b = settings.approach_batches
+    for obs, col in FORCE.items():
+        if col not in pre:
+            continue
+        f = pre[col].to_numpy(dtype=float)
+        iid = float(np.std(f, ddof=1)) / math.sqrt(len(f))
+        if len(f) >= 2 * b:
+            means = [float(x.mean()) for x in np.array_split(f, b)]
+            out[obs] = max(float(np.std(means, ddof=1)) / math.sqrt(b), iid)
+        else:
+            out[obs] = settings.approach_scatter_inflation * iid
     return out
 
 

@@ -251,7 +251,7 @@ def residuals(rec: FeatureTable, sim: FeatureTable, floors: Floors, settings: Di
         if key[2] == "approach":
             sd_r, dof_r = floor_rec.at(key, size), floor_rec.dof.get(k, 0)
             if not dof_r:
-                sd_r, dof_r = rec.own_se.get(key, 0.0) * math.sqrt(nr), LARGE_DOF
+                sd_r, dof_r = rec.own_se.get(key, 0.0) * math.sqrt(nr), settings.approach_batches - 1
             sd_s, dof_s = 0.0, LARGE_DOF
         else:
             if key in rec.summary and math.isfinite(sr) and nr > 1:

@@ -26,9 +26,12 @@ class DiagnosisSettings:
     - ``min_window_coverage``: a recording that ends inside the steady window must still
       cover this fraction of it; both sides' steady features are then taken over the
       part it covers (a shorter stretch of the simulated trace would compare unlike).
-    - ``approach_scatter_inflation``: with a single recorded pass, the approach mean's
-      scatter is the sample SD / sqrt(samples) times this (load-cell noise is correlated
-      in time).
+    - ``approach_batches``: with a single recorded pass, the approach mean's scatter is
+      the spread of the means of this many consecutive stretches of it (batch means:
+      load-cell noise is correlated in time, so more samples per second are not more
+      information); its degrees of freedom are one fewer.
+    - ``approach_scatter_inflation``: with fewer than two samples per batch, the sample
+      SD / sqrt(samples) times this instead.
 
     Statistics
     - ``alpha``: the significance level of every test (located residuals are
@@ -63,6 +66,7 @@ class DiagnosisSettings:
     exit_min_fraction: float = 0.3
     approach_min_samples: int = 5
     min_window_coverage: float = 0.5
+    approach_batches: int = 5
     approach_scatter_inflation: float = 3.0
     alpha: float = 0.05
     correlation_shrinkage: float = 0.5
@@ -85,6 +89,7 @@ class DiagnosisSettings:
         "entry_start_fraction": (0.0, 1.0),
         "exit_min_fraction": (0.0, 1.0),
         "min_window_coverage": (0.0, 1.0),
+        "approach_batches": (2, 1000),  # a spread needs two batch means
         "correlation_shrinkage": (0.0, 1.0),
         "probe_fraction": (0.0, 1.0),
         "at_bound_fraction": (0.0, 0.5),

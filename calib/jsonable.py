@@ -25,6 +25,21 @@ def write_json_whole(path: Path, data: Any) -> None:
     tmp.replace(path)
 
 
+def strict_json(data: Any, **kw: Any) -> str:
+    """``data`` as standard JSON: numpy values as plain ones and a NaN or infinity as
+    null (Python writes a bare NaN, which JavaScript's JSON.parse and strict readers
+    refuse)."""
+
+    def walk(o: Any) -> Any:
+        if isinstance(o, dict):
+            return {k: walk(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [walk(v) for v in o]
+        return None if isinstance(o, float) and not math.isfinite(o) else o
+
+    return json.dumps(walk(json.loads(json.dumps(data, default=json_default))), allow_nan=False, **kw)
+
+
 def significant(o: Any, digits: int) -> Any:
     """Floats rounded to ``digits`` significant figures, anywhere in ``o``."""
     if isinstance(o, dict):

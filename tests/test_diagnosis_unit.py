@@ -472,3 +472,12 @@ def test_the_approach_scatter_of_one_pass_does_not_shrink_with_the_sampling_rate
     }
     # the independent-sample error would fall tenfold; the mean's real scatter is ~0.4 N
     assert 0.5 < se[10000] / se[100] < 2.0 and se[10000] > 0.15
+
+
+def test_diagnosis_json_is_standard_json():
+    import json
+
+    from calib.jsonable import strict_json
+
+    text = strict_json({"rmse": float("nan"), "z": [np.float64(1.5), float("inf")], "n": np.int64(3)})
+    assert json.loads(text) == {"rmse": None, "z": [1.5, None], "n": 3} and "NaN" not in text

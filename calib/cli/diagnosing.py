@@ -92,13 +92,16 @@ def diagnose(
         )
     except CalibError as exc:
         _fail(exc)
-    _print_diagnosis(result, out, verbose)
+    _print_diagnosis(result, out, verbose, quiet)
 
 
-def _print_diagnosis(result: dict, out: Path, verbose: bool) -> None:
-    """The verdict, the fit before and after against its floor, the cost, the files."""
+def _print_diagnosis(result: dict, out: Path, verbose: bool, quiet: bool = False) -> None:
+    """The verdict; unless ``quiet``, the fit before and after against its floor, the
+    cost, the files."""
     top = result["missing_physics"][0]
     typer.echo(f"mismatch detected: {result['mismatch']['detected']}; missing physics: {top['effect']}")
+    if quiet:
+        return
     said = [top["evidence"] if top["effect"] == "unexplained" else "", result["note"]]
     if any(said):
         typer.echo(" ".join(x for x in said if x))

@@ -24,7 +24,6 @@ diagnosis of it.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -61,7 +60,7 @@ from calib.diagnosis.sims import Approach, SimContext, SimSet, Simulator, defaul
 from calib.diagnosis.verdict import verdict
 from calib.doe import BED_LEVEL, Doe
 from calib.errors import CalibError, ConfigError
-from calib.jsonable import json_default
+from calib.jsonable import strict_json
 from calib.simulation import preflight_doe, steady_window
 
 __all__ = [
@@ -375,7 +374,7 @@ class Diagnoser:
         }, fix
 
     def _write(self, result, res_all, held, rec, base, fix) -> None:
-        (self.out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=json_default))
+        (self.out / "diagnosis.json").write_text(strict_json(result, indent=1))
         images = [residual_plot(self.out, res_all, held)]
         if self.recordings.shape == "traces":
             after = None

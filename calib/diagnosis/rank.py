@@ -336,7 +336,10 @@ def what_would_help(ev: Evidence, sits: list[dict[str, Any]], tool_test: bool) -
     if tool_test and not ev.has_vertical:
         tips.append("record the vertical force (Fz_N)")
     if len(conds) < 3:
-        tips.append("record more conditions (depths or speeds), so that trends can be told from levels")
+        tips.append(
+            f"fit three or more conditions (depths or speeds; {len(conds)} fitted here, held-out ones are only "
+            "scored), so that trends can be told from levels: record more, or hold fewer out"
+        )
     if sits:
         tips.append(f"repeat condition {sits[0]['condition']}, where the largest residual sits")
     return "; ".join(tips)

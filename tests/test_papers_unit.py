@@ -346,3 +346,12 @@ def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tm
     d = katinas2025_data(aor, None, elsewhere)
     assert d["aor_n"] == 1 and "sand_sand.friction = 0.7, not the calibrated 0.6" in d["aor_check_note"]
     assert "The check campaign: its pours are left out" in katinas2025(aor, None, elsewhere)
+    # a sand bin run at another friction does not stand on this calibration: said so
+    bin_case = {
+        "sand_sand": {"friction": 0.7, "rolling_friction": 0.1},
+        "measure": {"window_m": [0.15, 0.35]},
+    }
+    sandbin = _store(tmp_path / "bin", [("design", "Org", 1, {}, {"draught_N": 49.0})], {"case": bin_case})
+    d = katinas2025_data(aor, sandbin, None)
+    assert d["sandbin_not_at_calibration"] == "sand_sand.friction = 0.7, not the calibrated 0.6"
+    assert "The sand bin did not run at the angle's calibration" in katinas2025(aor, sandbin, None)

@@ -75,15 +75,23 @@ def _check_angles(check: Path, point: dict | None) -> tuple[list[float], str | N
     --params-from the calibration) and their summed wall time (min) when its case holds
     ``point``; else [] and why not."""
     st = _store(check)
-    case = st.get_meta("case") or {}
+    off = _not_at(st.get_meta("case") or {}, point)
+    if off:
+        return [], f"its pours are left out: they ran at {off}", 0.0
+    runs = [r for r in st.records() if r.ok and "angle_deg" in r.measures]
+    return [float(r.measures["angle_deg"]) for r in runs], None, sum(r.wall_s or 0 for r in runs) / 60
+
+
+def _not_at(case: dict, point: dict | None) -> str | None:
+    """Where the case stored with a campaign departs from the calibrated ``point``
+    ('sand_sand.friction = 0.7, not the calibrated 0.6'); None when it holds it."""
     for alias, v in expand(point or {}).items():
         key = resolve_name(alias)
         section, name = key.split(".", 1)
         x = (case.get(section) or {}).get(name)
         if not isinstance(x, (int, float)) or not math.isclose(x, v, rel_tol=1e-6):
-            return [], f"its pours are left out: they ran at {key} = {x}, not the calibrated {v:.4g}", 0.0
-    runs = [r for r in st.records() if r.ok and "angle_deg" in r.measures]
-    return [float(r.measures["angle_deg"]) for r in runs], None, sum(r.wall_s or 0 for r in runs) / 60
+            return f"{key} = {x}, not the calibrated {v:.4g}"
+    return None
 
 
 def katinas2025(aor: Path, sandbin: Path | None = None, aor_check: Path | None = None) -> str:
@@ -174,7 +182,13 @@ def _table3_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         "## Table 3: draught and energy over {:g}-{:g} m of travel".format(*paper_window),
         "",
         *([f"calib measures {', '.join(parts)}.", ""] if parts else []),
-        f"calib: {d['sandbin_runs_note']}." + side_walls_note(d.get("side_walls")),
+        f"calib: {d['sandbin_runs_note']}."
+        + side_walls_note(d.get("side_walls"))
+        + (
+            f" The sand bin did not run at the angle's calibration: {d['sandbin_not_at_calibration']}."
+            if d.get("sandbin_not_at_calibration")
+            else ""
+        ),
         "",
         "| element | exp F (N) | paper sim F | calib F | calib vs exp | paper vs exp | exp E (J) | calib E (J) |",
         "|---|---|---|---|---|---|---|---|",
@@ -282,7 +296,10 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
         "spearman_draught": None,
     }
     if sandbin is not None and (Path(sandbin) / STORE_FILE).is_file():
-        d.update(_elements_data(p, _store(sandbin)))
+        sb = _store(sandbin)
+        d.update(_elements_data(p, sb))
+        # the elements stand on the angle's calibration only if they ran at its point
+        d["sandbin_not_at_calibration"] = _not_at(sb.get_meta("case") or {}, best) if best else None
     d["goals"] = [
         g.as_json() for g in katinas2025_goals(d, a["lift_speed_m_s"], len(p["results_table3"]["rows"]))
     ]

@@ -99,7 +99,7 @@ def test_a_pooled_seed_scatter_decides_elements_run_at_one_seed():
     scatter = {"draught_N": {"cv": 0.01, "dof": 14, "items": [f"e{i}" for i in range(14)]}}
     one = _katinas(draughts={"Org": 118.0}, seeds=1, draught_sd=None) | {"seed_scatter": scatter}
     g = katinas2025_goals(one, 0.00325, 14)[1]  # 118 - 1.761 x 1.18 = 115.9 N, past 115 N
-    assert g.verdict == MISSED and "seed scatter 1.0 % from 14 items" in g.value
+    assert g.verdict == MISSED and "seed scatter 1.0 % from the seeds of 14 items" in g.value
     near = _katinas(draughts={"Org": 116.0}, seeds=1, draught_sd=None) | {"seed_scatter": scatter}
     assert katinas2025_goals(near, 0.00325, 14)[1].verdict == OPEN  # 116 - 2.0 reaches into the band
 
@@ -140,8 +140,8 @@ def _ucgul(d11=None, furrow_err=None, speed=(None,) * 3, scatter=True):
     }
     # test 11's five seeds: 2.7 % in draught, 3 % in furrow area, 4 degrees of freedom (t 2.132)
     pooled = {
-        "draught_N": {"cv": 0.027, "dof": 4, "items": ["11"]},
-        "furrow_area_mm2": {"cv": 0.03, "dof": 4, "items": ["11"]},
+        "draught_N": {"cv": 0.027, "dof": 4, "items": ["test11"]},
+        "furrow_area_mm2": {"cv": 0.03, "dof": 4, "items": ["test11"]},
     }
     se = [None if x is None else 3.0 for x in speed] if scatter else [None] * 3
     return {

@@ -250,7 +250,9 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
     mt = p["errors_table4"]["measured_trends_pct"]
 
     scatter = {
-        m: seed_scatter({t: _at_chosen(recs, best, f"test{t}", m) for t, *_ in p["tests_table1"]["rows"]})
+        m: seed_scatter(
+            {f"test{t}": _at_chosen(recs, best, f"test{t}", m) for t, *_ in p["tests_table1"]["rows"]}
+        )
         for m in ("draught_N", "furrow_area_mm2")
     }
 

@@ -196,7 +196,7 @@ class Residuals:
         its unshrunk estimate, never inverted: from two or three seeds an inverted
         correlation magnifies its noise, and a Mahalanobis sum on n_eff degrees of freedom
         called a model with nothing missing mismatched 22-90 % of the time (synthetic
-        residuals; 0-6 % with this test, by tests/test_diagnosis_unit.py)."""
+        residuals; 0-5 % with this test, by tests/test_diagnosis_unit.py)."""
         d = self.r - (pred if pred is not None else 0.0)
         var = self.se**2 + (extra_var if extra_var is not None else 0.0)
         t, tr, tr2 = float(np.sum(d * d / var)), 0.0, 0.0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from datetime import datetime, timedelta
+
 import pytest
 from typer.testing import CliRunner
 
@@ -86,6 +88,10 @@ def test_dry_run_checks_the_doe_and_runs_nothing(tmp_path):
     assert res.exit_code == 0, res.output
     assert "plan of smoke-aor-mu_r" in res.output
     assert not out.exists()  # no store, no run folder
+    # a deadline is said in full, so a clock time past midnight reads as tomorrow's
+    later = (datetime.now() + timedelta(hours=2)).strftime("%H:%M")
+    res = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--out", str(out), "--dry-run", "--until", later])
+    assert res.exit_code == 0 and f"--until {later}: " in res.output and "min from now" in res.output
     bad = CliRunner().invoke(app, ["run", "smoke/doe_aor", "--dry-run", "--set", "particles.count=0"])
     assert bad.exit_code == 2 and "particles.count=0, given on the command line" in bad.output
     # what `calib run` refuses before its first simulation, the dry run refuses too

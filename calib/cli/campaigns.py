@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -109,6 +110,11 @@ def run(
         if deadline is not None and deadline <= t0:
             typer.echo(
                 f"--until {until}: that is {(t0 - deadline) / 60:.0f} min ago; no simulation starts", err=True
+            )
+        elif deadline is not None:  # said in full: a clock time past midnight is tomorrow's
+            when = datetime.fromtimestamp(deadline).strftime("%Y-%m-%d %H:%M")
+            typer.echo(
+                f"--until {until}: {when} local time, {(deadline - t0) / 60:.0f} min from now", err=True
             )
         handed = _params_from(params_from)
         if handed:  # said, since a wrong folder here changes every run

@@ -74,6 +74,15 @@ def load_targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Targe
                 v["mean"] = float(sel[col].mean())
             if v["sd"] is None:
                 v["sd"] = float(sel[col].std(ddof=1))
+                if not v["sd"] > 0:  # a flat trace: every miss would be infinitely many sd
+                    raise doe_error(
+                        f"trace {tp} is flat in window_m (sd 0): give the target's sd, the spread between "
+                        "repeated tests, as sd",
+                        t,
+                        tkey + ".sd",
+                        path,
+                        "trace",
+                    )
         if v["mean"] is None or v["sd"] is None:
             raise doe_error("a target needs mean and sd (or a trace to take them from)", t, tkey, path)
         out.append(

@@ -1572,6 +1572,13 @@
   doe_text: "case: case.yaml\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, trace: trace.csv}]\n"
   exit: 2
   message: ["trace.csv:3", "'abc' is not a finite number"]
+- id: trace-flat
+  command: run
+  case: smoke/sandbin
+  files: {trace.csv: "x_m,Fx_N\n0.05,2\n0.1,2\n0.15,2\n"}
+  doe_text: "case: case.yaml\nparameters: {mu_s: {bounds: [0.3, 0.6]}}\ntargets: [{measure: draught_N, trace: trace.csv}]\n"
+  exit: 2
+  message: ["targets[0].sd", "flat in window_m (sd 0)"]
 - id: trace-window-outside
   command: run
   case: smoke/sandbin

@@ -88,6 +88,28 @@ def test_surrogate_stops_early_when_the_target_is_out_of_reach():
     assert opt.ask(2) == []
 
 
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_reachable_target_is_not_called_out_of_reach(seed):
+    # a response whose best point sits at the margin's edge (2 of 2), in noise as large as
+    # the lab's sd: the old edge (mean +- 2 of the trend-fixed sd, against the band)
+    # stopped seed 3 here, and 79 % of such campaigns in a campaign-loop harness; the new
+    # one 2 of 40 there
+    rng = np.random.default_rng(5000 + seed)
+    target = Target("y", "angle_deg", "default", 0.0, 1.0, 3)
+    opt = SurrogateOptimiser([MU], [target], tolerance=2.0, verify=2, seed=seed)
+    f = lambda p: 2.0 + 3 * (p["mu_r"] - 0.5) ** 2 + rng.normal(0, 1.0)  # noqa: E731
+    for p in latin_hypercube([MU], 4, seed=seed):
+        opt.tell(p, {"y": f(p)})
+    while opt.runs < 16 and opt.out_of_reach is None and opt.declared is None:
+        asks = opt.ask(1)
+        if not asks:
+            break
+        for a in asks:
+            for _ in range(a.replicates):
+                opt.tell(a.point, {"y": f(a.point)})
+    assert opt.out_of_reach is None
+
+
 def test_trial_and_error_moves_one_factor_and_stops_inside():
     target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
     p = Parameter("mu_r", "x", bounds=(0.0, 1.0), start=0.1, step=0.2)

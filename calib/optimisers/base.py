@@ -30,7 +30,9 @@ class SurrogateSettings:
 
     Stop rules: the model declares when its mean plus two of its sd lies within
     ``declare_band_fraction`` of the tolerance band; a target is out of reach after at
-    least max(``reach_min_runs``, ``reach_runs_per_parameter`` x parameters) runs; a point
+    least max(``reach_min_runs``, ``reach_runs_per_parameter`` x parameters) runs, when
+    every candidate's mean ± ``reach_sd`` of its posterior sd (the trend's uncertainty
+    included) lies beyond the target's equivalence margin; a point
     whose verification failed keeps ``failed_exclusion_radius`` of space closed.
 
     Cost: where the campaign can estimate a run's cost, candidates whose expected loss
@@ -63,6 +65,7 @@ class SurrogateSettings:
     declare_band_fraction: float = 0.6
     reach_min_runs: int = 8
     reach_runs_per_parameter: int = 4
+    reach_sd: float = 3.0
     failed_exclusion_radius: float = 0.05
     cost_loss_slack: float = 0.0
     equivalence: str = "model"

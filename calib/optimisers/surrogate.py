@@ -85,21 +85,29 @@ class SurrogateOptimiser(_Base):
         return np.clip(np.vstack([sob, local, done]), 0, 1)
 
     def _reach(self, U: np.ndarray) -> dict[str, Any] | None:
-        """A target no candidate reaches even at the model's optimistic edge (the mean
-        response +- 2 sd over the whole box), once there are enough runs to say so:
-        the bounds (or the model's physics) cannot meet it, so more runs are wasted."""
+        """A target no candidate reaches even at the model's optimistic edge: every
+        candidate's mean response, ± ``reach_sd`` of its posterior sd with the trend's own
+        uncertainty (:meth:`GaussianProcess.mean_sd`), lies beyond the target's
+        equivalence margin, once there are enough runs (and runs to spare over the
+        model's fitted terms) to say so: the bounds (or the model's physics) cannot meet
+        it, so more runs are wasted. The sd that holds the trend fixed is too confident for
+        a verdict that ends the campaign: with it, a reachable target (its best point
+        inside the band) was called out of reach in 79 % of synthetic campaigns."""
         s = self.settings
         if self.runs < max(s.reach_min_runs, s.reach_runs_per_parameter * len(self.params)):
             return None
         for t in self.targets:
-            mu, sd = self.gps[t.name].predict(U)
-            lo, hi = float((mu - 2 * sd).min()), float((mu + 2 * sd).max())
-            band = self._band(t, max(self.verify, 1))
-            if t.mean + band < lo or t.mean - band > hi:
+            gp = self.gps[t.name]
+            if gp.spare_runs < 2:
+                return None  # a model with no runs over its terms knows too little to rule out
+            mu, sd = gp.mean_sd(U)
+            lo, hi = float((mu - s.reach_sd * sd).min()), float((mu + s.reach_sd * sd).max())
+            margin = t.margin(self.k)
+            if t.mean + margin < lo or t.mean - margin > hi:
                 return {
                     "target": t.name,
                     "mean": t.mean,
-                    "band": band,
+                    "band": margin,
                     "model_range": [float(mu.min()), float(mu.max())],
                     "optimistic_range": [lo, hi],
                     "runs": self.runs,

@@ -3,6 +3,8 @@ arithmetic; real campaigns feed them in test_liggghts_papers)."""
 
 from __future__ import annotations
 
+import pytest
+
 from calib.papers import katinas2025, ucgul2020
 from calib.store import Store
 
@@ -355,3 +357,19 @@ def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tm
     d = katinas2025_data(aor, sandbin, None)
     assert d["sandbin_not_at_calibration"] == "sand_sand.friction = 0.7, not the calibrated 0.6"
     assert "The sand bin did not run at the angle's calibration" in katinas2025(aor, sandbin, None)
+
+
+def test_ucgul2020_takes_its_seed_scatter_from_a_verification_point_beside_the_chosen_one(tmp_path):
+    from calib.papers import ucgul2020_data
+
+    best, verified = {"e": 0.14, "Y": 4.8e6}, {"e": 0.142, "Y": 5.3e6}
+    rows = [("search", "test11", 1, best, {"draught_N": 5080.0, "furrow_area_mm2": 89000.0})]
+    rows += [
+        ("verify", "test11", 500 + i, verified, {"draught_N": f, "furrow_area_mm2": 80000.0 + 1000 * i})
+        for i, f in enumerate((5200.0, 5100.0, 5000.0), start=1)
+    ]
+    d = ucgul2020_data(_store(tmp_path, rows, {"best_point": best}))
+    sc = d["seed_scatter"]["draught_N"]
+    assert sc["dof"] == 2 and sc["items"] == ["3 seeds of test11 at one point"]
+    assert sc["cv"] == pytest.approx(100.0 / 5100.0)
+    assert "seed scatter 2.0 % from 3 seeds of test11 at one point" in d["goals"][0]["value"]

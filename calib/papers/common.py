@@ -79,6 +79,28 @@ def _se_of_mean(ses: list[float]) -> float | None:
     return math.sqrt(sum(x * x for x in ses)) / len(ses)
 
 
+def repeats_at_points(
+    recs: list[RunRecord], condition: str, measure: str, label: str
+) -> dict[str, list[float]]:
+    """``measure`` of ``condition`` per point run at two or more seeds (a verification's
+    seeds), keyed '5 seeds of <label> at one point' (and ', 2', ', 3' after the first) in
+    the order they ran: more groups for :func:`seed_scatter` than the chosen point alone
+    gives."""
+    groups: list[tuple[dict, list[float]]] = []
+    for r in recs:
+        if not (r.ok and r.condition == condition and _number(r.measures.get(measure))):
+            continue
+        row = next((g for g in groups if same_point(g[0], r.params)), None)
+        if row is None:
+            row = (dict(r.params), [])
+            groups.append(row)
+        row[1].append(float(r.measures[measure]))
+    many = [v for _, v in groups if len(v) > 1]
+    return {
+        f"{len(v)} seeds of {label} at one point" + (f", {i + 1}" if i else ""): v for i, v in enumerate(many)
+    }
+
+
 def seed_scatter(groups: dict[str, list[float]]) -> dict[str, Any] | None:
     """The seed-to-seed scatter of a flow, pooled over its items run at two or more seeds
     (an element, a test): ``cv`` the pooled coefficient of variation (sd as a fraction of

@@ -134,12 +134,12 @@ def _interval(
 
 
 def scatter_text(scatter: dict | None) -> str:
-    """', seed scatter 1.9 % from test11's seeds (4 degrees of freedom)' (empty without a
-    pooled scatter)."""
+    """', seed scatter 1.9 % from test11 (4 degrees of freedom)' (empty without a pooled
+    scatter)."""
     if not scatter:
         return ""
     items = scatter["items"]
-    where = f"{items[0]}'s seeds" if len(items) == 1 else f"the seeds of {len(items)} items"
+    where = items[0] if len(items) == 1 else f"the seeds of {len(items)} items"
     return f", seed scatter {100 * scatter['cv']:.1f} % from {where} ({scatter['dof']} degrees of freedom)"
 
 

@@ -28,6 +28,7 @@ from calib.papers.common import (
     column,
     paper,
     pyplot,
+    repeats_at_points,
     save_figure,
     seed_scatter,
     side_walls,
@@ -249,9 +250,13 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
     _speeds, _depths, sp, dp = _trend_pairs(p)
     mt = p["errors_table4"]["measured_trends_pct"]
 
+    # the seed scatter of every point run at several seeds: the chosen point's tests, and
+    # test 11's verification points (the chosen point may be a one-seed search run)
+    elsewhere = [r for r in recs if best is None or not same_point(r.params, best)]
     scatter = {
         m: seed_scatter(
             {f"test{t}": _at_chosen(recs, best, f"test{t}", m) for t, *_ in p["tests_table1"]["rows"]}
+            | repeats_at_points(elsewhere, "test11", m, "test11")
         )
         for m in ("draught_N", "furrow_area_mm2")
     }

@@ -356,7 +356,10 @@ def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tm
     sandbin = _store(tmp_path / "bin", [("design", "Org", 1, {}, {"draught_N": 49.0})], {"case": bin_case})
     d = katinas2025_data(aor, sandbin, None)
     assert d["sandbin_not_at_calibration"] == "sand_sand.friction = 0.7, not the calibrated 0.6"
-    assert "The sand bin did not run at the angle's calibration" in katinas2025(aor, sandbin, None)
+    md = katinas2025(aor, sandbin, None)
+    assert "The sand bin did not run at the angle's calibration" in md
+    # O1 and O2 differ in the paper only by small edges calib does not model: one mesh
+    assert "O1 and O2 share family, sizes and frontal area" in md
 
 
 def test_ucgul2020_takes_its_seed_scatter_from_a_verification_point_beside_the_chosen_one(tmp_path):

@@ -233,9 +233,27 @@ def _table3_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         f"In Table 3 the paper's simulation sits {_span(sim, exp)} above experiment (its text: "
         f'"{_finding(p, "simulation above")}"); its authors blame the printed tool surface. '
         + SCALE_NOTE
-        + _resolution_note(d_mm),
+        + _resolution_note(d_mm)
+        + _same_mesh_note(p),
         "",
     ]
+
+
+def _same_mesh_note(p: dict[str, Any]) -> str:
+    """Elements that calib builds as one mesh: the same family and Table 1 sizes, and
+    the same Table 3 frontal area (O1 and O2, whose small edges calib does not model)."""
+    area = {r[0]: r[7] for r in p["results_table3"]["rows"]}
+    shapes: dict[tuple, list[str]] = {}
+    for el, *shape in p["elements_table1"]["rows"]:
+        shapes.setdefault((*shape, area[el]), []).append(el)
+    twins = [names for names in shapes.values() if len(names) > 1]
+    if not twins:
+        return ""
+    said = "; ".join(" and ".join(n) for n in twins)
+    return (
+        f" {said} share family, sizes and frontal area, so calib builds them as one mesh (the paper's "
+        "small edges are not modelled): on one bed and seed their passes are the same simulation."
+    )
 
 
 def _finding(p: dict[str, Any], start: str) -> str:

@@ -82,6 +82,11 @@ def write_best(
     if declared is not None:
         payload["runs_to_declaration"] = declared.runs_used
         payload["note"] = declared.note
+        # said with the verdict: the test takes each target's mean as exact
+        payload["equivalent_to"] = (
+            "the targets' means as given; their own standard error (sd / sqrt(n) of the lab's tests) is "
+            "not part of the test, so this is equivalence to the reported numbers, not to the material"
+        )
         payload["predicted"] = {k: {"mean": v[0], "sd": v[1]} for k, v in declared.predicted.items()}
         if declared.uncertainty:
             payload["plausible_range"] = {k: list(v) for k, v in declared.uncertainty.items()}

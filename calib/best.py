@@ -81,11 +81,14 @@ def write_best(
         payload["out_of_reach"] = out_of_reach_text(reach)
     if declared is not None:
         payload["runs_to_declaration"] = declared.runs_used
+        payload["verified"] = declared.verified  # by an equivalence test on fresh seeds
         payload["note"] = declared.note
         # said with the verdict: the test takes each target's mean as exact
         payload["equivalent_to"] = (
             "the targets' means as given; their own standard error (sd / sqrt(n) of the lab's tests) is "
             "not part of the test, so this is equivalence to the reported numbers, not to the material"
+            if declared.verified
+            else "nothing: no equivalence test on fresh seeds was made (" + declared.note + ")"
         )
         payload["predicted"] = {k: {"mean": v[0], "sd": v[1]} for k, v in declared.predicted.items()}
         if declared.uncertainty:
@@ -131,6 +134,7 @@ def declaration_json(d: Declaration) -> dict[str, Any]:
         "runs_used": d.runs_used,
         "note": d.note,
         "uncertainty": d.uncertainty,
+        "verified": d.verified,
     }
 
 

@@ -327,7 +327,17 @@ def _calibrated(store: Store, point: dict | None, declared: dict | None) -> list
     parts = ["<h2>Calibrated parameters</h2>"]
     if point:
         state = (
-            ("declared after " + str(declared["runs_used"]) + " simulations: " + declared["note"])
+            (
+                (
+                    "declared"
+                    if declared.get("verified", True)
+                    else "a candidate, not verified on fresh seeds,"
+                )
+                + " after "
+                + str(declared["runs_used"])
+                + " simulations: "
+                + declared["note"]
+            )
             if declared
             else (
                 "not declared: " + out_of_reach_text(reach)

@@ -259,7 +259,8 @@ def format_status(s: CampaignStatus) -> str:
     lines += [_latest_line(r) for r in s.latest]
     if s.declared:
         lines.append(
-            f"  declared: {point_text(s.declared['point'])} after {s.declared.get('runs_used')} runs"
+            f"  {'declared' if s.declared.get('verified', True) else 'candidate (not verified on fresh seeds)'}: "
+            f"{point_text(s.declared['point'])} after {s.declared.get('runs_used')} runs"
         )
     elif s.out_of_reach:
         lines.append("  stopped: " + out_of_reach_text(s.out_of_reach))

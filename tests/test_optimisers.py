@@ -120,6 +120,10 @@ def test_trial_and_error_moves_one_factor_and_stops_inside():
             break
         opt.tell(asks[0].point, {"angle": 15 + 25 * asks[0].point["mu_r"]})
     assert opt.declared is not None
+    # one run inside the band is a candidate, not a verified calibration, and says so
+    from calib.best import declaration_json
+
+    assert opt.declared.verified is False and declaration_json(opt.declared)["verified"] is False
     assert abs(15 + 25 * opt.declared.point["mu_r"] - 26) <= 1.0
 
 

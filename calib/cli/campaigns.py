@@ -218,7 +218,12 @@ def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) 
     from calib.store import STORE_FILE, Store
 
     typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / STORE_FILE})")
-    if res.declared:
+    if res.declared and not res.declared.verified:
+        typer.echo(
+            f"a candidate after {res.declared.runs_used} simulations, not verified on fresh seeds "
+            f"({res.declared.note}): {res.declared.point}"
+        )
+    elif res.declared:
         typer.echo(f"calibrated after {res.declared.runs_used} simulations: {res.declared.point}")
     else:
         if res.out_of_reach:

@@ -103,6 +103,9 @@ class Declaration:
     runs_used: int
     note: str = ""
     uncertainty: dict[str, tuple[float, float]] = field(default_factory=dict)  # param -> interval
+    # passed an equivalence test on fresh seeds; False: a candidate on weaker evidence (a
+    # single run inside the band, or the model alone with verify_replicates: 0)
+    verified: bool = True
 
 
 class _Base:

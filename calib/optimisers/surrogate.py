@@ -178,7 +178,9 @@ class SurrogateOptimiser(_Base):
             elif self.verify == 0:
                 # asked for (verify_replicates: 0), so the note says what was not checked
                 note = "model inside band; not verified on fresh seeds (optimiser.verify_replicates: 0)"
-                self.declared = Declaration(self.point(best), pred, self.runs, note, self._intervals(U, best))
+                self.declared = Declaration(
+                    self.point(best), pred, self.runs, note, self._intervals(U, best), verified=False
+                )
 
     def _plan(self, u: np.ndarray, done: int) -> int | None:
         """How many verification seeds in all the test at unit point ``u`` needs, with

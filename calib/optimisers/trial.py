@@ -86,4 +86,5 @@ class TrialAndError(_Base):
                 {t.name: (values[t.name], math.nan) for t in self.targets},
                 self.runs,
                 "first single run inside the band",
+                verified=False,
             )

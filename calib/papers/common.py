@@ -160,7 +160,9 @@ def _runs_note(store: Store) -> str:
     d = store.get_meta("declared")
     wall = sum(r.wall_s or 0 for r in recs)
     if d:
-        used = f"declared after {d['runs_used']} simulations"
+        used = (
+            "declared" if d.get("verified", True) else "a candidate, unverified,"
+        ) + f" after {d['runs_used']} simulations"
     elif store.state() in (CampaignState.RUNNING, CampaignState.STOPPED):
         used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
     else:

@@ -308,6 +308,7 @@ class Diagnoser:
         deck = [c for c in cands if c.kind == "deck"]
         sigs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         far: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.untested = {}  # this naming's, not an earlier run's
         if detected and deck:
             pf = self.settings.probe_fraction
             fractions = [pf] + ([FAR_END] if self.settings.far_probe and pf < FAR_END else [])

@@ -79,6 +79,21 @@ def _se_of_mean(ses: list[float]) -> float | None:
     return math.sqrt(sum(x * x for x in ses)) / len(ses)
 
 
+def values_by_point(recs: list[RunRecord], keep: Any, measure: str) -> list[tuple[dict, list[float]]]:
+    """(point, values of ``measure``) per point of the finished runs that ``keep(run)``
+    selects, in the order the points first ran."""
+    out: list[tuple[dict, list[float]]] = []
+    for r in recs:
+        if not (r.ok and keep(r) and _number(r.measures.get(measure))):
+            continue
+        row = next((g for g in out if same_point(g[0], r.params)), None)
+        if row is None:
+            row = (dict(r.params), [])
+            out.append(row)
+        row[1].append(float(r.measures[measure]))
+    return out
+
+
 def repeats_at_points(
     recs: list[RunRecord], condition: str, measure: str, label: str
 ) -> dict[str, list[float]]:
@@ -86,16 +101,7 @@ def repeats_at_points(
     seeds), keyed '5 seeds of <label> at one point' (and ', 2', ', 3' after the first) in
     the order they ran: more groups for :func:`seed_scatter` than the chosen point alone
     gives."""
-    groups: list[tuple[dict, list[float]]] = []
-    for r in recs:
-        if not (r.ok and r.condition == condition and _number(r.measures.get(measure))):
-            continue
-        row = next((g for g in groups if same_point(g[0], r.params)), None)
-        if row is None:
-            row = (dict(r.params), [])
-            groups.append(row)
-        row[1].append(float(r.measures[measure]))
-    many = [v for _, v in groups if len(v) > 1]
+    many = [v for _, v in values_by_point(recs, lambda r: r.condition == condition, measure) if len(v) > 1]
     return {
         f"{len(v)} seeds of {label} at one point" + (f", {i + 1}" if i else ""): v for i, v in enumerate(many)
     }
@@ -209,19 +215,15 @@ def verifications(store: Store, measure: str) -> list[dict[str, Any]]:
     ran: ``point`` (parameter values), ``n`` finished seeds, ``mean`` and ``sd`` of
     ``measure`` over them (its units; sd None below 2 seeds). What an unfinished
     calibration has shown so far, and what a declared one was declared on."""
-    out: list[dict[str, Any]] = []
-    for r in store.records():
-        if r.phase != "verify" or not r.ok or measure not in r.measures:
-            continue
-        row = next((v for v in out if same_point(v["point"], r.params)), None)
-        if row is None:
-            row = {"point": dict(r.params), "values": []}
-            out.append(row)
-        row["values"].append(float(r.measures[measure]))
-    for row in out:
-        v = row.pop("values")
-        row.update(n=len(v), mean=float(np.mean(v)), sd=float(np.std(v, ddof=1)) if len(v) > 1 else None)
-    return out
+    return [
+        {
+            "point": pt,
+            "n": len(v),
+            "mean": float(np.mean(v)),
+            "sd": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+        }
+        for pt, v in values_by_point(store.records(), lambda r: r.phase == "verify", measure)
+    ]
 
 
 def verifications_note(rows: list[dict[str, Any]], unit: str) -> str:

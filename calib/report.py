@@ -22,7 +22,7 @@ import pandas as pd  # noqa: E402
 
 from calib.doe import Doe, Target  # noqa: E402
 from calib.objectives import objective  # noqa: E402
-from calib.optimisers import out_of_reach_text  # noqa: E402
+from calib.optimisers import declaration_state, out_of_reach_text  # noqa: E402
 from calib.pages import png as _png  # noqa: E402
 from calib.pages import table as _table  # noqa: E402
 from calib.pages import with_unit as _with_unit  # noqa: E402
@@ -328,11 +328,7 @@ def _calibrated(store: Store, point: dict | None, declared: dict | None) -> list
     if point:
         state = (
             (
-                (
-                    "declared"
-                    if declared.get("verified", True)
-                    else "a candidate, not verified on fresh seeds,"
-                )
+                declaration_state(declared.get("verified", True))
                 + " after "
                 + str(declared["runs_used"])
                 + " simulations: "

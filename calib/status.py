@@ -21,7 +21,7 @@ from typing import Any
 from calib.checkpoint import resume_share
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
-from calib.optimisers import out_of_reach_text
+from calib.optimisers import declaration_state, out_of_reach_text
 from calib.resources import find_stored_doe
 from calib.space import point_text
 from calib.store import CampaignState, RunRecord, RunState, Store, store_in
@@ -259,7 +259,7 @@ def format_status(s: CampaignStatus) -> str:
     lines += [_latest_line(r) for r in s.latest]
     if s.declared:
         lines.append(
-            f"  {'declared' if s.declared.get('verified', True) else 'candidate (not verified on fresh seeds)'}: "
+            f"  {declaration_state(s.declared.get('verified', True))}: "
             f"{point_text(s.declared['point'])} after {s.declared.get('runs_used')} runs"
         )
     elif s.out_of_reach:

@@ -86,6 +86,9 @@ def test_surrogate_stops_early_when_the_target_is_out_of_reach():
     assert opt.out_of_reach["target"] == "draught" and opt.out_of_reach["model_range"][1] < 4000
     assert "out of reach" in out_of_reach_text(opt.out_of_reach)
     assert opt.ask(2) == []
+    # a store written before the margin's key was renamed ("band") reads the same
+    old = {("band" if k == "margin" else k): v for k, v in opt.out_of_reach.items()}
+    assert out_of_reach_text(old) == out_of_reach_text(opt.out_of_reach)
 
 
 @pytest.mark.parametrize("seed", [0, 3])

@@ -214,13 +214,13 @@ def _resume_command(argv: list[str]) -> str:
 def _say_campaign(res: CampaignResult, folder: Path, page: Path, verbose: bool) -> None:
     """What a finished ``calib run`` prints: counts, the verdict, where everything went."""
     from calib.best import verification_text
-    from calib.optimisers import out_of_reach_text
+    from calib.optimisers import declaration_state, out_of_reach_text
     from calib.store import STORE_FILE, Store
 
     typer.echo(f"{res.started} simulations started, {res.total} in the store ({folder / STORE_FILE})")
     if res.declared and not res.declared.verified:
         typer.echo(
-            f"a candidate after {res.declared.runs_used} simulations, not verified on fresh seeds "
+            f"{declaration_state(False)} after {res.declared.runs_used} simulations "
             f"({res.declared.note}): {res.declared.point}"
         )
     elif res.declared:

@@ -25,7 +25,7 @@ from typing import Any
 
 from calib.optimisers.base import Ask, Declaration, NoOptimiser, Point, SurrogateSettings, _Base
 from calib.optimisers.gp import GaussianProcess
-from calib.optimisers.surrogate import SurrogateOptimiser, out_of_reach_text
+from calib.optimisers.surrogate import SurrogateOptimiser, declaration_state, out_of_reach_text
 from calib.optimisers.trial import TrialAndError
 from calib.space import Parameter, Target
 
@@ -39,6 +39,7 @@ __all__ = [
     "SurrogateSettings",
     "TrialAndError",
     "make_optimiser",
+    "declaration_state",
     "out_of_reach_text",
 ]
 

@@ -107,7 +107,7 @@ class SurrogateOptimiser(_Base):
                 return {
                     "target": t.name,
                     "mean": t.mean,
-                    "band": margin,
+                    "margin": margin,
                     "model_range": [float(mu.min()), float(mu.max())],
                     "optimistic_range": [lo, hi],
                     "runs": self.runs,
@@ -400,9 +400,18 @@ class SurrogateOptimiser(_Base):
 def out_of_reach_text(reach: dict[str, Any]) -> str:
     """Why the search stopped before its budget, and what to do about it."""
     lo, hi = reach["model_range"]
+    # stores written before the key was renamed hold the margin as "band"
+    margin = reach.get("margin", reach.get("band"))
     return (
-        f"target {reach['target']} = {reach['mean']:.4g} +- {reach['band']:.3g} is out of reach: after "
+        f"target {reach['target']} = {reach['mean']:.4g} +- {margin:.3g} is out of reach: after "
         f"{reach['runs']} runs the model's response spans {lo:.4g} to {hi:.4g} over the whole parameter box "
         "(its optimistic edge misses too). Widen the bounds, search another parameter, or run "
         "`calib diagnose` to find the physics the model lacks."
     )
+
+
+def declaration_state(verified: bool) -> str:
+    """How a declared point is named wherever it is shown: "declared" when an equivalence
+    test on fresh seeds verified it, else a candidate (trial and error's first run inside
+    the band, or a surrogate with no verification replicates)."""
+    return "declared" if verified else "a candidate, not verified on fresh seeds"

@@ -12,6 +12,7 @@ import yaml
 
 from calib.beds import bed_wall_s
 from calib.config import resolve_name
+from calib.optimisers import declaration_state
 from calib.resources import cases_dir
 from calib.space import same_point
 from calib.store import CampaignState, RunRecord, Store, store_in
@@ -166,9 +167,7 @@ def _runs_note(store: Store) -> str:
     d = store.get_meta("declared")
     wall = sum(r.wall_s or 0 for r in recs)
     if d:
-        used = (
-            "declared" if d.get("verified", True) else "a candidate, unverified,"
-        ) + f" after {d['runs_used']} simulations"
+        used = declaration_state(d.get("verified", True)) + f" after {d['runs_used']} simulations"
     elif store.state() in (CampaignState.RUNNING, CampaignState.STOPPED):
         used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
     else:

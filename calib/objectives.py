@@ -33,10 +33,14 @@ def objective(sim_means: Mapping[str, float], targets: Sequence[Target]) -> floa
 
 
 def tolerance_band(target: Target, k: float, sim_sd: float, n_sim: int) -> float:
-    """Half-width of the accepted band around the target: k x sqrt(sd_measured^2 +
-    sd_sim^2 / n_sim), the measured scatter combined with the simulated mean's
-    standard error (the verification rule of the calibration benchmark)."""
-    return k * math.sqrt(target.sd**2 + (sim_sd**2 / max(n_sim, 1)))
+    """Half-width of the search's band around the target, in the measure's units: the
+    target's equivalence margin (:meth:`Target.margin`: its stated ``tolerance``, else
+    k x sd_measured) combined with k times the simulated mean's standard error,
+    sqrt(margin^2 + k^2 sd_sim^2 / n_sim). Without a stated tolerance this is
+    k x sqrt(sd_measured^2 + sd_sim^2 / n_sim). A stated tolerance is the user's margin, so
+    the band that triggers a verification (and trial and error's "inside") is built on it:
+    on k x sd, a tolerance tighter than that let trial and error declare a run outside it."""
+    return math.sqrt(target.margin(k) ** 2 + k**2 * sim_sd**2 / max(n_sim, 1))
 
 
 def mean_and_se(values: Sequence[float]) -> tuple[float, float, int]:

@@ -130,6 +130,27 @@ def test_trial_and_error_moves_one_factor_and_stops_inside():
     assert abs(15 + 25 * opt.declared.point["mu_r"] - 26) <= 1.0
 
 
+@pytest.mark.parametrize("tolerance", [0.3, 2.5])
+def test_trial_and_error_declares_inside_the_targets_own_margin(tolerance):
+    # a stated tolerance is the margin: 2 x sd = 1.0 used to decide "inside" whatever it
+    # said, so a tolerance of 0.3 declared runs up to 1.0 off and 2.5 kept searching
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5, tolerance=tolerance)
+    p = Parameter("mu_r", "x", bounds=(0.0, 1.0), start=0.1, step=0.2)
+    opt = TrialAndError([p], [target], tolerance=2.0)
+    seen = []
+    for _ in range(60):
+        asks = opt.ask(1)
+        if not asks:
+            break
+        angle = 15 + 25 * asks[0].point["mu_r"]
+        seen.append(abs(angle - 26))
+        opt.tell(asks[0].point, {"angle": angle})
+    assert opt.declared is not None
+    assert seen[-1] <= tolerance
+    # no earlier run inside the margin was passed over
+    assert all(miss > tolerance for miss in seen[:-1])
+
+
 def test_failed_runs_are_data():
     target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
     opt = SurrogateOptimiser([MU], [target], seed=0)

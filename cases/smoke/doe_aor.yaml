@@ -29,6 +29,6 @@ optimiser:
   verify_replicates: 3         # fresh seeds at the declared point before it is trusted
   seed: 0
 budget: 16                     # at most this many simulations (replicates included)
-tolerance: 2.0                 # k: search band k x sqrt(sd^2 + sd_sim^2/n); margin k x sd unless a target states one
+tolerance: 2.0                 # k: margin k x sd unless a target states one; search band sqrt(margin^2 + k^2 sd_sim^2/n)
 jobs: 2                        # simulations at once (this machine has 2 cores)
 np: 1                          # MPI ranks per simulation

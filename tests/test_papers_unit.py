@@ -325,6 +325,20 @@ def test_runs_note_counts_each_bed_once_from_its_record(tmp_path):
     assert _runs_note(st).endswith("wall time 2.0 min for the passes, and 20.6 min for its 1 bed")
 
 
+def test_runs_note_sums_the_beds_with_a_record_and_says_how_many_lack_one(tmp_path):
+    import json
+
+    from calib.papers.common import _runs_note
+
+    rows = [("design", "test11", s, {"Y": 1.0}, {"draught_N": 1.0, "bed_id": f"b{s}"}) for s in (1, 2, 3)]
+    folder = _store(tmp_path, rows, {"state": "finished"})
+    for b, wall in (("b1", 600.0), ("b2", 636.0)):
+        (folder / "beds" / b).mkdir(parents=True)
+        (folder / "beds" / b / "bed.json").write_text(json.dumps({"outcome": {"wall_s": wall}}))
+    st = Store(folder / "campaign.sqlite", readonly=True)
+    assert _runs_note(st).endswith("and 20.6 min for 2 of its 3 beds (the other 1 has no record here)")
+
+
 def test_katinas2025_pools_the_fresh_pours_of_a_check_at_the_calibrated_point(tmp_path):
     best = {"mu_s": 0.6, "mu_r": 0.1}
     case = {"cylinder": {"lift_speed_m_s": 0.00325}, "particles": {"radius_m": 0.004}}

@@ -183,30 +183,37 @@ def _beds_note(store: Store, recs: list[RunRecord]) -> str:
     return f" for the passes, {text}" if text else ""
 
 
-def beds_wall_text(n: int, minutes: float | None) -> str:
-    """'and 20.6 min for its 1 bed' (or that its time is not recorded); '' without beds."""
+def beds_wall_text(n: int, minutes: float | None, recorded: int | None = None) -> str:
+    """'and 20.6 min for its 1 bed', 'and 41.2 min for 2 of its 3 beds (the other 1 has no
+    record here)' or that no bed's time is recorded; '' without beds. ``recorded``: how many
+    of the ``n`` beds ``minutes`` covers (all when None)."""
     if not n:
         return ""
     beds = f"{n} bed" + ("s" if n > 1 else "")
+    recorded = n if recorded is None else recorded
+    if minutes is None or not recorded:
+        return f"and the time of its {beds} is not recorded here"
+    if recorded == n:
+        return f"and {minutes:.1f} min for its {beds}"
+    missing = n - recorded
     return (
-        f"and {minutes:.1f} min for its {beds}"
-        if minutes is not None
-        else f"and the time of its {beds} is not recorded here"
+        f"and {minutes:.1f} min for {recorded} of its {beds} "
+        f"(the other {missing} {'has' if missing == 1 else 'have'} no record here)"
     )
 
 
-def beds_wall_min(store: Store, recs: list[RunRecord]) -> tuple[int, float | None]:
-    """How many beds ``recs`` stood on, and the LIGGGHTS wall time (min) that making them
-    took (None where a bed's record is missing). A bed is poured once per campaign folder;
-    its time is in its record (``beds/<id>/bed.json``), not in any run's."""
+def beds_wall_min(store: Store, recs: list[RunRecord]) -> tuple[int, float | None, int]:
+    """How many beds ``recs`` stood on, the LIGGGHTS wall time (min) that making those
+    with a record took (None when none has one), and how many have one. A bed is poured
+    once per campaign folder; its time is in its record (``beds/<id>/bed.json``), not in
+    any run's."""
     ids = sorted({i for r in recs if (i := r.measures.get("bed_id"))})
     # a flow's campaigns share beds (kure2021's Table 3 replay stands on the calibration's),
     # and a published store may come without the records its sibling holds
     folders = [store.path.parent / "beds", *sorted(store.path.parent.parent.glob("*/beds"))]
     walls = [next((w for f in folders if (w := bed_wall_s(f, i)) is not None), None) for i in ids]
-    if any(w is None for w in walls):
-        return len(ids), None
-    return len(ids), sum(w for w in walls if w is not None) / 60
+    known = [w for w in walls if w is not None]
+    return len(ids), (sum(known) / 60 if known else None), len(known)
 
 
 def verifications(store: Store, measure: str) -> list[dict[str, Any]]:

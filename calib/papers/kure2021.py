@@ -113,7 +113,8 @@ def _table3_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
         "rolling_off_on": _rolling_off_on(rows),
         "table3_wall_min": sum(r.wall_s or 0 for r in recs) / 60,
         "table3_beds": (beds := beds_wall_min(st, recs))[0],
-        "table3_beds_wall_min": beds[1],
+        "table3_beds_wall_min": beds[1],  # of the table3_beds_recorded beds with a record
+        "table3_beds_recorded": beds[2],
         # simulations, not table rows: runs 9 and 10 are one input and share one run
         "table3_simulations": sum(1 for r in recs if r.ok and "draught_N" in r.measures),
         "trends": {
@@ -313,7 +314,11 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
             f"{d.get('table3_simulations', 0)} simulations, one at a time"
             + (
                 f", {t}"
-                if (t := beds_wall_text(d.get("table3_beds", 0), d.get("table3_beds_wall_min")))
+                if (
+                    t := beds_wall_text(
+                        d.get("table3_beds", 0), d.get("table3_beds_wall_min"), d.get("table3_beds_recorded")
+                    )
+                )
                 else ""
             )
             + ".",

@@ -146,6 +146,15 @@ def _pt(point: dict | None) -> str:
     return ", ".join(_with_unit(k, (point or {})[k]) for k in (point or {})) or "n/a"
 
 
+def chosen_point_text(point: dict | None, declared: bool) -> str:
+    """A campaign's chosen point as a comparison names it: 'calibrated E 1.5 MPa, ...'
+    once declared, else 'best point so far, not declared: ...' (an unfinished or
+    undeclared search has an estimate, not a calibration)."""
+    if point is None:
+        return "no point chosen yet"
+    return ("calibrated " if declared else "best point so far, not declared: ") + _pt(point)
+
+
 #: case-key unit suffix -> (scale, unit) a comparison prints the value in
 _PRINT_UNITS = {"_Pa": (1e-6, "MPa"), "_J_m3": (1e-3, "kJ/m³")}
 

@@ -19,12 +19,12 @@ from calib.papers.common import (
     _mean,
     _msn,
     _p,
-    _pt,
     _runs_note,
     _sd,
     _search_rows,
     _store,
     _v,
+    chosen_point_text,
     column,
     paper,
     pyplot,
@@ -82,7 +82,8 @@ def _calibration_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         "",
         f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
         f"{float(chosen[1]) / 1e6:g} MPa; total force {chosen[4]} kN against the measured "
-        f"{p['calibration_table3']['measured_total_kN']} kN. calib: {d['runs_note']}; calibrated {_pt(d['point'])}.",
+        f"{p['calibration_table3']['measured_total_kN']} kN. calib: {d['runs_note']}; "
+        f"{chosen_point_text(d['point'], d['declared'])}.",
         "",
         "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
         "",

@@ -43,12 +43,17 @@ class CampaignProgress:
         # (job, stage) -> (time, step) of the first progress seen in that stage, for its rate
         self._stage_start: dict[tuple[str, str], tuple[float, int]] = {}
 
-    def start(self, name: str, jobs: int, stored: int, out: Path, bed: bool = False) -> None:
+    def start(
+        self, name: str, jobs: int, stored: int, out: Path, bed: bool = False, validation: int = 0
+    ) -> None:
         """One line before the first run: in a bin, a first run also fills its settled
-        bed, so minutes can pass before the first update."""
+        bed, so minutes can pass before the first update. ``validation``: the runs at the
+        chosen point that follow the budget's (a campaign whose budget is spent still has
+        them to run)."""
         extra = "; first runs also fill the shared settled bed" if bed else ""
+        then = f", then {validation} validation runs at the chosen point" if validation else ""
         self.stream.write(
-            f"campaign {name}: at most {self.budget} runs, {jobs} at a time, {stored} already "
+            f"campaign {name}: at most {self.budget} runs{then}, {jobs} at a time, {stored} already "
             f"in the store ({out}){extra}\n"
         )
         self.stream.flush()

@@ -18,6 +18,10 @@ def test_campaign_progress_says_what_it_does_before_the_first_run(tmp_path):
     p.update(6, None, None, 5)
     first, second = buf.getvalue().splitlines()
     assert "at most 12 runs, 2 at a time, 5 already in the store" in first and "settled bed" in first
+    # a campaign with a validation says the runs that follow its budget
+    buf2 = io.StringIO()
+    CampaignProgress(budget=16, stream=buf2).start("ucgul2020", 1, 16, tmp_path, validation=11)
+    assert "at most 16 runs, then 11 validation runs at the chosen point, 1 at a time" in buf2.getvalue()
     assert second.startswith("runs 6/12 (5 reused)") and "timing after the first run" in second
     assert "nan" not in second
 

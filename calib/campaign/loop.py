@@ -240,7 +240,14 @@ class Campaign:
             # a bin test's first runs pour its bed, unless an earlier invocation did
             made = (self.out / "beds").glob("*/")
             pour = self.doe.case.test != "angle_of_repose" and not any(bed_made(b) for b in made)
-            self.progress.start(self.doe.name, self.jobs, self.store.finished_count(), self.out, pour)
+            self.progress.start(
+                self.doe.name,
+                self.jobs,
+                self.store.finished_count(),
+                self.out,
+                pour,
+                self.doe.validation_runs(),
+            )
         try:
             yield
         except CampaignStopped:
@@ -442,6 +449,7 @@ class Campaign:
     def validate(self, point: Point) -> list[RunRecord]:
         """Run the calibrated point on the validation conditions (not used for fitting)."""
         # the fitted conditions too, at the same fresh seeds: a Table 4 of every condition
+        # (Doe.validation_runs counts them)
         conds = list(self.doe.conditions) + list(self.doe.validation_conditions)
         reps = list(range(VALIDATION_SEED0, VALIDATION_SEED0 + self.doe.validation_replicates))
         specs = [RunSpec(point, c, r, "validate", -1) for r in reps for c in conds]

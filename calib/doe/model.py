@@ -53,6 +53,13 @@ class Doe:
         "optimiser.settings"), else of the section itself."""
         return self.setting_lines.get(f"{section}.{name}") or self.setting_lines.get(section)
 
+    def validation_runs(self) -> int:
+        """How many runs the validation makes at the chosen point: every condition, fitted
+        and held out, at each of ``validation_replicates`` fresh seeds; 0 without one."""
+        if not (self.validation_conditions or self.validation_targets):
+            return 0
+        return (len(self.conditions) + len(self.validation_conditions)) * self.validation_replicates
+
     def case_for(self, condition: str, params: dict[str, Any], replicate: int) -> Case:
         """The case of one run: base case + condition + parameters + replicate seed."""
         values = {**self.all_conditions()[condition], **params, "particles.seed": replicate}

@@ -45,7 +45,7 @@ from calib.runner import Outcome, Status, classify, remove_forced_restarts, run_
 FOLDER = "checkpoint"
 PART1 = "stdout.part1.txt"  # the killed attempt's screen output, once a resume starts
 ATTEMPT = "attempt.json"  # the deck an attempt runs (sha256), when it started, what ran before
-_CKPT = re.compile(r"pass\.(\d+)\.restart$")
+_CKPT = re.compile(r"pass\.(\d+)\.restart")
 
 _PASS_PRINT = re.compile(r"^fix\s+pr\s+all\s+print\s", re.M)
 _RUN = re.compile(r"^run[ \t]+(\d+)[ \t]*$", re.M)
@@ -115,7 +115,9 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
     """(step, file) of each checkpoint in ``run_dir``, oldest first."""
     found = []
     for p in (Path(run_dir) / FOLDER).glob("pass.*.restart"):
-        m = _CKPT.search(p.name)
+        # the whole name: it goes into the resumed deck's read_restart line, so a file
+        # named with a newline in it must not pass as a checkpoint
+        m = _CKPT.fullmatch(p.name)
         if m:
             found.append((int(m.group(1)), p))
     return sorted(found)

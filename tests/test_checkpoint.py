@@ -191,3 +191,14 @@ def test_a_liggghts_killed_from_outside_is_not_a_result_and_runs_again_on_resume
     monkeypatch.setattr(simulation_mod, "simulate", killed)
     out = execute_run({}, None, str(tmp_path / "run"), str(tmp_path / "beds"), {}, 1)
     assert (out["status"], out["failure"]) == ("errored", "killed")  # RunState.ERRORED: not FINISHED
+
+
+def test_a_file_named_like_a_checkpoint_around_a_newline_is_no_checkpoint(tmp_path):
+    # its name goes into the resumed deck's read_restart line: the middle line would run
+    from calib.checkpoint import FOLDER, checkpoints
+
+    folder = tmp_path / FOLDER
+    folder.mkdir()
+    (folder / "pass.x\nshell touch PWNED\npass.999.restart").write_bytes(b"")
+    (folder / "pass.400.restart").write_bytes(b"")
+    assert [step for step, _ in checkpoints(tmp_path)] == [400]

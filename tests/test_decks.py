@@ -203,3 +203,26 @@ def test_an_auto_timeout_follows_the_decks_size():
     assert deck_timeout_s(small, "auto") == TIMEOUT_FLOOR_S
     assert deck_timeout_s(big, "auto") == pytest.approx(TIMEOUT_FACTOR * estimated_s(big))
     assert deck_timeout_s(big, 120.0) == 120.0
+
+
+def test_probe_decks_write_signed_numbers_whole_and_refuse_an_overlap_past_a_radius():
+    import re
+
+    import pytest
+
+    from calib.decks import probe_deck
+    from calib.errors import ConfigError
+
+    case = smoke("aor")
+    for pair in ("sand_sand", "sand_wall"):
+        for kw in ({"speed_m_s": 0.5}, {"load_N": 1e-3}):
+            text = probe_deck(case, pair, duration_s=0.001, **kw).text
+            # a '-' before a placeholder gives '--x' for a negative value: LIGGGHTS reads 0
+            assert not re.search(r"--\d", text), pair
+    sand = probe_deck(case, "sand_sand", speed_m_s=0.5, duration_s=0.001).text
+    assert "vx 0.25" in sand and "vx -0.25" in sand
+    wall = probe_deck(case, "sand_wall", speed_m_s=0.5, duration_s=0.001).text
+    assert "vz -0.5" in wall
+    soft = case.with_values({"material.youngs_modulus_Pa": 1000.0})
+    with pytest.raises(ConfigError, match="more than the particle radius"):
+        probe_deck(soft, "sand_sand", load_N=10.0, duration_s=0.0)

@@ -16,6 +16,7 @@ from calib.decks.base import (
     _walls,
     render_template,
 )
+from calib.errors import ConfigError
 
 PROBE_PAIRS = ("sand_sand", "sand_wall", "sand_tool", "sand_floor")
 
@@ -50,6 +51,15 @@ def probe_deck(
     static = load_N is not None
     # at rest: the overlap the load holds; in an impact: a hair's gap before contact
     overlap = load_N / target(case, pair).k_load_N_m if static else None
+    if overlap is not None and overlap >= case["particles"]["radius_m"]:
+        # past a radius the bodies' centres cross (or the sphere sinks through the
+        # plane): no contact law speaks of such an overlap
+        raise ConfigError(
+            f"contact probe {pair}: a load of {load_N:g} N would press the bodies {overlap:.3g} m "
+            f"together, more than the particle radius {case['particles']['radius_m']:g} m "
+            f"(material.youngs_modulus_Pa {case['material']['youngs_modulus_Pa']:g}): "
+            "give a smaller load (calib contact --load-N) or a stiffer material"
+        )
     travel = 0.0 if static else speed_m_s * duration_s
     files: dict[str, bytes] = {}
     bodies, box = _probe_bodies(case, c, pair, overlap, speed_m_s or 0.0, travel, files)
@@ -103,9 +113,13 @@ def _probe_bodies(
             {
                 "radius_m": r,
                 "diameter_m": 2 * r,
-                "centre_x_m": r - overlap / 2 if static else r + gap,
+                # signed values, written whole: a '-' in the template before a negative
+                # number reads '--x', which LIGGGHTS takes as 0
+                "centre_x_m": (x := r - overlap / 2 if static else r + gap),
+                "left_x_m": -x,
                 "density_kg_m3": rho,
-                "half_speed_m_s": 0.0 if static else speed_m_s / 2,
+                "half_speed_m_s": (v := 0.0 if static else speed_m_s / 2),
+                "back_speed_m_s": -v,
             },
         )
         return bodies, [-half, half, -4 * r, 4 * r, -4 * r, 4 * r]
@@ -125,7 +139,7 @@ def _probe_bodies(
             "diameter_m": 2 * r,
             "centre_z_m": r - overlap if static else r + gap,
             "density_kg_m3": rho,
-            "speed_m_s": 0.0 if static else speed_m_s,
+            "down_speed_m_s": -(0.0 if static else speed_m_s),
         },
     )
     return bodies, [-4 * r, 4 * r, -4 * r, 4 * r, -2 * r, half]

@@ -123,3 +123,27 @@ def test_the_stored_resume_command_drops_this_sessions_deadline_and_keeps_its_fo
     monkeypatch.chdir(tmp_path)
     argv = ["run", "doe.yaml", "--out", "out/x", "--until", "14:55", "--params-from", "a b", "--walltime=2h"]
     assert _resume_command(argv) == f"cd {tmp_path} && calib run doe.yaml --out out/x --params-from 'a b'"
+
+
+def test_a_bug_writes_its_traceback_to_a_fresh_log_of_its_own(tmp_path, monkeypatch, capsys):
+    import pytest
+
+    import calib.cli as cli
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "app", broken)
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", None)  # TMPDIR is read afresh
+    logs = []
+    for _ in range(2):  # two crashes in the same second keep both logs
+        with pytest.raises(SystemExit) as e:
+            cli.main(["render", "x"])
+        assert e.value.code == 1
+        err = capsys.readouterr().err
+        assert "Traceback" not in err and "ZeroDivisionError: a bug" in err
+        logs.append(next(w for w in err.split() if w.startswith(str(tmp_path))).rstrip(";"))
+    assert len(set(logs)) == 2 and all("ZeroDivisionError" in open(p).read() for p in logs)

@@ -54,8 +54,12 @@ def main(argv: list[str] | None = None) -> None:
         import tempfile
         import traceback
 
-        log = Path(tempfile.gettempdir()) / f"calib-crash-{int(time.time())}.log"
-        log.write_text(traceback.format_exc())
+        # a fresh file of its own (mkstemp: no overwrite by a crash in the same second, no
+        # symlink followed), named by the time for the reader
+        fd, name = tempfile.mkstemp(prefix=time.strftime("calib-crash-%Y%m%d-%H%M%S-"), suffix=".log")
+        with open(fd, "w") as f:
+            f.write(traceback.format_exc())
+        log = Path(name)
         typer.echo(
             f"calib failed unexpectedly ({type(exc).__name__}: {exc}). The traceback is in {log}; "
             "please attach it to a bug report.",

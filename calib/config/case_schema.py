@@ -13,7 +13,10 @@ from calib.config.schema import (
     at_least,
     between,
     coefficient,
+    duration,
+    duration_or_zero,
     fraction,
+    modulus,
     nonneg,
     plain_name,
     positive,
@@ -124,11 +127,11 @@ CASE_SCHEMA: dict[str, F] = {
     ),
     "material": F(
         {
-            "youngs_modulus_Pa": F(float, None, required=True, check=positive, key_default=1.7e6),
+            "youngs_modulus_Pa": F(float, None, required=True, check=modulus, key_default=1.7e6),
             "poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
-            "tool_youngs_modulus_Pa": F(float, 2.2e9, check=positive),
+            "tool_youngs_modulus_Pa": F(float, 2.2e9, check=modulus),
             "tool_poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
-            "wall_youngs_modulus_Pa": F(float, 2.2e9, check=positive),
+            "wall_youngs_modulus_Pa": F(float, 2.2e9, check=modulus),
             "wall_poisson_ratio": F(float, 0.3, check=between(0.0, 0.5)),
         }
     ),
@@ -166,7 +169,7 @@ CASE_SCHEMA: dict[str, F] = {
     ),
     "run": F(
         {
-            "timestep_s": F("float_or_auto", "auto", check=positive),
+            "timestep_s": F("float_or_auto", "auto", check=duration),
             "np": F(int, 1, check=positive, doc="MPI ranks"),
             "timeout_s": F(
                 "float_or_auto",
@@ -174,11 +177,11 @@ CASE_SCHEMA: dict[str, F] = {
                 check=positive,
                 doc="kill a LIGGGHTS run after this many s; auto = 4x the deck's estimate, at least 3600",
             ),
-            "thermo_every": F(int, 2000, check=positive),
+            "thermo_every": F(int, 2000, check=between(1, 2**31 - 1, hi_open=False)),
             "vtk_every_s": F(
                 float,
                 0.0,
-                check=nonneg,
+                check=duration_or_zero,
                 doc="ParaView output: particles (and the tool) as a .vtu series every so many s; 0 = off",
             ),
         }
@@ -195,8 +198,8 @@ CASE_SCHEMA: dict[str, F] = {
             ),
             "lift_speed_m_s": F(float, 0.05, check=positive),
             "lift_height_m": F(float, 0.10, check=positive),
-            "settle_s": F(float, 0.3, check=positive),
-            "rest_s": F(float, 0.4, check=positive),
+            "settle_s": F(float, 0.3, check=duration),
+            "rest_s": F(float, 0.4, check=duration),
             "plate_radius_m": F(float, 0.16, check=positive),
             "weigh_fill": F(
                 bool,
@@ -211,9 +214,12 @@ CASE_SCHEMA: dict[str, F] = {
             "length_m": F(float, 0.5, check=positive),
             "width_m": F(float, 0.2, check=positive),
             "fill_height_m": F(float, 0.38, check=positive, doc="height of the pour region"),
-            "fill_s": F(float, 1.0, check=positive),
+            "fill_s": F(float, 1.0, check=duration),
             "resettle_s": F(
-                float, 0.05, check=nonneg, doc="settling after the restart with this run's parameters"
+                float,
+                0.05,
+                check=duration_or_zero,
+                doc="settling after the restart with this run's parameters",
             ),
             "clearance_m": F(
                 float, 0.4, check=positive, doc="room behind x = 0 where the tool waits before it enters"
@@ -280,7 +286,7 @@ CASE_SCHEMA: dict[str, F] = {
             "speed_m_s": F(float, 0.1, check=positive),
             "travel_m": F(float, 0.3, check=positive),
             "start_gap_m": F(float, 0.002, check=nonneg, doc="gap between the tool front and x=0"),
-            "sample_every_s": F(float, 0.01, check=positive, doc="force output interval"),
+            "sample_every_s": F(float, 0.01, check=duration, doc="force output interval"),
         }
     ),
     "measure": F(

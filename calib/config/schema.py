@@ -107,6 +107,37 @@ def coefficient(v: Any) -> str | None:
     return f"must be at most {MAX_FRICTION:g} (sands lie within 0.1-1.5; is it a typo?)"
 
 
+#: the longest simulated time a case may state for one stage (s): lab tests last seconds,
+#: so more is a typo (or minutes), and the stage's step count would overflow
+MAX_DURATION_S = 1e4
+
+
+def duration(v: Any) -> str | None:
+    """A simulated time in s: > 0 and at most :data:`MAX_DURATION_S` (or auto)."""
+    if v is None or v == "auto" or (isinstance(v, (int, float)) and 0 < v <= MAX_DURATION_S):
+        return None
+    return f"must be > 0 and at most {MAX_DURATION_S:g} s of simulated time (lab tests last seconds)"
+
+
+def duration_or_zero(v: Any) -> str | None:
+    """:func:`duration`, or 0 (a stage left out)."""
+    return None if v == 0 else duration(v)
+
+
+#: the range of Young's moduli a case may state (Pa): DEM soils use about 1e5-1e10, steel
+#: 2e11; outside it is a typo or a unit slip (GPa for Pa), and near 0 the time step and the
+#: springs divide by it
+MODULUS_RANGE_PA = (1e3, 1e13)
+
+
+def modulus(v: Any) -> str | None:
+    """A Young's modulus in Pa, within :data:`MODULUS_RANGE_PA`."""
+    lo, hi = MODULUS_RANGE_PA
+    if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
+        return None
+    return f"must be in [{lo:g}, {hi:g}] Pa (DEM soils use about 1e5-1e10 Pa; is it a typo or another unit?)"
+
+
 def fraction(v: Any) -> str | None:
     return None if v is None or (isinstance(v, (int, float)) and 0 < v <= 1) else "must be in (0, 1]"
 

@@ -16,7 +16,7 @@ from typing import Any
 from calib import __version__, geometry
 from calib.config import Case, largest_radius_m
 from calib.contact_law import FLOOR_TYPE, WALL_TYPE, contact_setup, smallest_rayleigh_time_s, timestep_s
-from calib.errors import TemplateError
+from calib.errors import ConfigError, TemplateError
 from calib.resources import template_dir
 
 
@@ -296,8 +296,21 @@ def _vtk_dump(case: Case, dt: float) -> str:
     return f"dump            dvtk all custom/vtk {_steps(every, dt)} post/particles_*.vtu id type x y z radius vx vy vz"
 
 
+#: the most time steps one stage of a deck may take: about 30 years of this machine's
+#: LIGGGHTS for one particle (PARTICLE_STEPS_PER_S); past it a duration is a typo, and
+#: past 2**63 the count is not even an integer LIGGGHTS can hold
+MAX_STEPS = 10**15
+
+
 def _steps(duration_s: float, dt: float) -> int:
-    return max(1, round(duration_s / dt))
+    """Time steps of ``dt`` (s) in ``duration_s`` (s), at least 1."""
+    n = duration_s / dt
+    if not n <= MAX_STEPS:  # inf and nan too
+        raise ConfigError(
+            f"a duration of {duration_s:g} s at a time step of {dt:g} s is {n:.3g} steps: no run is "
+            "that long; check the case's durations (the keys ending in _s) and its time step"
+        )
+    return max(1, round(n))
 
 
 def annotate_time_step(deck: Deck, case: Case) -> Deck:

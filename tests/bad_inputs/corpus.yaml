@@ -179,8 +179,26 @@
     material.youngs_modulus_Pa: -1700000.0
   exit: 2
   message:
-  - must be > 0
+  - must be in [1000, 1e+13] Pa
   - youngs_modulus_Pa
+- id: E-denormal
+  command: simulate
+  case: smoke/aor
+  case_set:
+    material.youngs_modulus_Pa: 5.0e-324
+  exit: 2
+  message:
+  - must be in [1000, 1e+13] Pa
+  - youngs_modulus_Pa
+- id: settle-absurd
+  command: simulate
+  case: smoke/aor
+  case_set:
+    cylinder.settle_s: 1.0e+308
+  exit: 2
+  message:
+  - at most 10000 s of simulated time
+  - settle_s
 - id: E-infinite
   command: simulate
   case: smoke/aor
@@ -426,7 +444,7 @@
     run.thermo_every: 0
   exit: 2
   message:
-  - must be > 0
+  - must be in [1, 2.14748e+09]
   - thermo_every
 - id: particle-larger-than-cylinder
   command: simulate

@@ -55,7 +55,9 @@ def run(
         False, "--retry-timeouts", help="run again the stored runs that failed on their timeout"
     ),
     dry_run: bool = typer.Option(
-        False, "--dry-run", help="check the doe and say what it would run and cost; run nothing"
+        False,
+        "--dry-run",
+        help="check the doe and say what it would run and cost; run no simulation (liggghts is asked only for its version, part of every run key)",
     ),
     mirror: Path = typer.Option(
         None,

@@ -20,6 +20,10 @@ HOSTILE = [
     "x & \nshell touch PWNED",
     "x ${shell} $(rm)",
     'x" # "',
+    # line breaks that Python's splitlines() knows and a deck writer might split on
+    "x\u2028shell touch PWNED",
+    "x\x85shell touch PWNED",
+    "x\x0bshell touch PWNED",
 ]
 
 
@@ -34,6 +38,21 @@ def _string_fields(schema: dict[str, F], prefix: str = "") -> list[str]:
 
 
 STRING_FIELDS = _string_fields(CASE_SCHEMA)
+
+
+def _other_fields(schema: dict[str, F], prefix: str = "") -> list[str]:
+    """Every leaf field that is not a plain string: numbers, numbers-or-keywords
+    ("off", "auto"), booleans, lists."""
+    out = []
+    for key, f in schema.items():
+        if isinstance(f.kind, dict):
+            out += _other_fields(f.kind, prefix + key + ".")
+        elif f.kind is not str:
+            out.append(prefix + key)
+    return out
+
+
+OTHER_FIELDS = _other_fields(CASE_SCHEMA)
 
 
 def _decks(case) -> list[str]:
@@ -93,3 +112,16 @@ def test_comment_text_keeps_one_line():
     assert (
         "\n" not in comment_text("a\nb") and "&" not in comment_text("a&") and "$" not in comment_text("$x")
     )
+
+
+@pytest.mark.parametrize("name", ["smoke/aor", "smoke/sandbin"])
+@pytest.mark.parametrize("field", OTHER_FIELDS)
+def test_a_hostile_string_in_a_number_or_keyword_field_is_refused_by_its_key(name, field):
+    # a number given as text ("1e-3 & shell ...") must not pass as a number
+    base = load_case(cases_dir() / f"{name}.yaml")
+    for bad in ("0.5\nshell touch PWNED", "1e-3 & shell touch PWNED", "off\u2028shell touch PWNED"):
+        raw = _set(base.data, field, bad)
+        with pytest.raises(ConfigError) as exc:
+            case = case_from_dict(raw, base.source)
+            _decks(case)
+        assert field.split(".")[-1] in str(exc.value), (field, bad)

@@ -84,9 +84,16 @@ def write_best(
         payload["verified"] = declared.verified  # by an equivalence test on fresh seeds
         payload["note"] = declared.note
         # said with the verdict: the test takes each target's mean as exact
+        material = ((doe.optimiser.get("settings") or {}).get("equivalent_to")) == "material"
         payload["equivalent_to"] = (
-            "the targets' means as given; their own standard error (sd / sqrt(n) of the lab's tests) is "
-            "not part of the test, so this is equivalence to the reported numbers, not to the material"
+            (
+                "the material's mean: each target's own standard error (sd / sqrt(n) of the lab's tests) "
+                "is in the test (a Welch interval; optimiser.settings.equivalent_to: material)"
+                if material
+                else "the targets' means as given; their own standard error (sd / sqrt(n) of the lab's "
+                "tests) is not part of the test, so this is equivalence to the reported numbers, not to "
+                "the material (optimiser.settings.equivalent_to: material folds it in)"
+            )
             if declared.verified
             else "nothing: no equivalence test on fresh seeds was made (" + declared.note + ")"
         )

@@ -154,3 +154,42 @@ def test_the_model_rule_declares_on_fewer_seeds_and_still_verifies(seed):
 def test_an_unknown_rule_is_refused():
     with pytest.raises(TypeError, match="seeds, model"):
         SurrogateSettings.from_mapping({"equivalence": "vibes"})
+
+
+def test_the_labs_own_error_makes_a_welch_interval():
+    from calib.optimisers.equivalence import lab_error, seeds_for_seed_test, welch_df
+
+    ys = np.array([21.0, 22.5, 23.0, 22.0])
+    se_lab, df_lab = lab_error(0.9, 3)
+    assert se_lab == pytest.approx(0.9 / math.sqrt(3)) and df_lab == 2
+    plain, welch = seed_interval(ys, 22.0, 2.0), seed_interval(ys, 22.0, 2.0, se_lab, df_lab)
+    var = ys.var(ddof=1) / 4
+    df = (var + se_lab**2) ** 2 / (var**2 / 3 + se_lab**4 / 2)
+    assert welch_df(var, 3, se_lab**2, 2) == pytest.approx(df) and welch.df == pytest.approx(df)
+    assert welch.half == pytest.approx(stats.t.ppf(0.95, df) * math.sqrt(var + se_lab**2))
+    assert welch.half > plain.half and welch.diff == plain.diff
+    # a margin the lab's own error fills: no number of seeds will show it
+    assert seeds_for_seed_test(0.0, 1.0, 0.5, lab_se=0.5) is None
+    assert seeds_for_seed_test(0.0, 1.0, 0.5) is not None
+
+
+@pytest.mark.parametrize("material, most", [(False, 0.30), (True, 0.06)])
+def test_equivalence_to_the_material_holds_its_rate_where_the_reported_mean_does_not(material, most):
+    # the lab's mean of 3 tests scatters about the material's true mean; a simulation whose
+    # true mean sits at the margin's edge from the material's is declared equivalent at
+    # what rate? Taking the reported mean as exact: about 22 % (review of 2026-12-24), not 5
+    from calib.optimisers.equivalence import lab_error
+
+    rng = np.random.default_rng(7)
+    sd, n_lab, margin, n_sim, trials = 1.0, 3, 1.0, 10, 4000
+    declared = 0
+    for _ in range(trials):
+        lab = rng.normal(0.0, sd, n_lab)
+        se, df = lab_error(float(lab.std(ddof=1)), n_lab) if material else (0.0, math.inf)
+        sims = rng.normal(margin, sd, n_sim)
+        iv = seed_interval(sims, float(lab.mean()), margin, se, df)
+        declared += iv.verdict == "equivalent"
+    rate = declared / trials
+    assert rate <= most, rate
+    if not material:
+        assert rate > 0.10, rate  # the fault this option is for

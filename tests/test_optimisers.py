@@ -253,3 +253,26 @@ def test_a_known_cost_picks_the_cheap_one_of_equally_good_points():
     cheap, plain = run(0.5), run(0.0)
     assert cheap["e"] > 0.6 and abs(15 + 25 * cheap["mu_r"] - 30) < 2.0
     assert plain["e"] < 0.6  # the plain order: the cost does not decide
+
+
+def test_equivalence_to_the_material_folds_the_labs_error_into_every_test():
+    from calib.optimisers import SurrogateSettings
+
+    rng = np.random.default_rng(101)
+    f = noisy_pile(rng)
+    # 0.5 deg of lab sd over 5 tests: 0.22 deg of standard error against a 1 deg margin
+    target = Target("angle", "angle_deg", "default", 26.0, 0.5, 5)
+    settings = SurrogateSettings.from_mapping({"equivalent_to": "material"})
+    opt = SurrogateOptimiser(
+        [MU], [target], tolerance=2.0, verify=3, max_verify=30, seed=1, settings=settings
+    )
+    for p in latin_hypercube([MU], 4, seed=1):
+        opt.tell(p, {"angle": f(p)})
+    while opt.declared is None and opt.runs < 120:
+        for a in opt.ask(2):
+            for _ in range(a.replicates):
+                opt.tell(a.point, {"angle": f(a.point)})
+    assert opt.verifications, "no verification was started"
+    assert all(v["targets"]["angle"]["lab_se"] == pytest.approx(0.5 / 5**0.5) for v in opt.verifications)
+    with pytest.raises(TypeError, match="equivalent_to"):
+        SurrogateSettings.from_mapping({"equivalent_to": "truth"})

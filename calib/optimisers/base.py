@@ -42,7 +42,10 @@ class SurrogateSettings:
 
     Declaration: ``equivalence`` is where the equivalence test's interval comes from,
     'seeds' (the verification seeds alone) or 'model' (the GP's posterior over every
-    run, vetoed by the seeds); see :mod:`calib.optimisers.equivalence`. A verification asks
+    run, vetoed by the seeds); see :mod:`calib.optimisers.equivalence`. ``equivalent_to``
+    is what the simulated mean is shown equivalent to: 'reported' (the target's mean taken
+    as exact) or 'material' (its own standard error, sd / sqrt(n), folded in: a Welch
+    interval, the stricter test). A verification asks
     for as many seeds as its test needs to pass with probability ``verify_power`` if the
     model's predicted miss is right, and is not started (or not grown) when that is more
     than the doe's ``max_verify_replicates``; nor is it started before the model's mean
@@ -69,11 +72,15 @@ class SurrogateSettings:
     failed_exclusion_radius: float = 0.05
     cost_loss_slack: float = 0.0
     equivalence: str = "model"
+    equivalent_to: str = "reported"
     verify_power: float = 0.5
     verify_trigger_sd: float = 1.0
     local_noise_confidence: float = 0.9
 
-    CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {"equivalence": ("seeds", "model")}
+    CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {
+        "equivalence": ("seeds", "model"),
+        "equivalent_to": ("reported", "material"),
+    }
     RANGES: ClassVar[dict[str, tuple[float, float]]] = {"verify_power": (0.01, 0.99)}
 
     def __post_init__(self) -> None:

@@ -16,6 +16,13 @@ lies inside +-margin. Two sources of that interval:
   an estimate, so the interval is taken at its upper confidence bound.
 
 Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
+
+The target's own standard error (the lab's sd / sqrt(n)) enters only when asked
+(``lab_se``; ``optimiser.settings.equivalent_to: material``): the interval is then
+Welch's, the simulated mean's error and the lab's in quadrature on Welch-Satterthwaite
+degrees of freedom, and the test is for equivalence to the material's mean rather than to
+the number reported. A margin no wider than the lab's own error then cannot be shown by
+any number of seeds, and the seed plans say so (None).
 """
 
 from __future__ import annotations
@@ -41,6 +48,7 @@ class Interval:
     n: int
     df: float
     sd: float  # one run's scatter (seeds) or the mean's posterior sd (model)
+    lab_se: float = 0.0  # the target's own standard error folded in (0: taken as exact)
 
     @property
     def verdict(self) -> str:
@@ -62,30 +70,60 @@ class Interval:
         """Seeds a seed-based test at this scatter would need to pass with this mean
         (:func:`seeds_for_seed_test` at even odds; None: the mean is outside the margin,
         no seed count will do)."""
-        return seeds_for_seed_test(self.diff, self.sd, self.margin)
+        return seeds_for_seed_test(self.diff, self.sd, self.margin, lab_se=self.lab_se)
 
 
-def seed_interval(values: np.ndarray, target: float, margin: float) -> Interval | None:
-    """The interval from the verification seeds' own values (finite ones; None below 2)."""
+def lab_error(sd: float, n: int) -> tuple[float, float]:
+    """A target's own standard error sd / sqrt(n) (its units) and its degrees of freedom
+    (n - 1; infinite for n = 1, whose sd came from elsewhere)."""
+    n = max(int(n), 1)
+    return sd / math.sqrt(n), (n - 1 if n > 1 else math.inf)
+
+
+def welch_df(var_a: float, df_a: float, var_b: float, df_b: float) -> float:
+    """Welch-Satterthwaite degrees of freedom of var_a + var_b (two variances of means)."""
+    terms = [v * v / d for v, d in ((var_a, df_a), (var_b, df_b)) if v > 0 and math.isfinite(d)]
+    if not terms:
+        return min(df_a, df_b) if var_b > 0 else df_a
+    return (var_a + var_b) ** 2 / sum(terms)
+
+
+def seed_interval(
+    values: np.ndarray, target: float, margin: float, lab_se: float = 0.0, lab_df: float = math.inf
+) -> Interval | None:
+    """The interval from the verification seeds' own values (finite ones; None below 2);
+    with ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added."""
     ys = np.asarray(values, float)
     ys = ys[np.isfinite(ys)]
     n = len(ys)
     if n < 2:
         return None
     sd = float(ys.std(ddof=1))
-    half = float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) * sd / math.sqrt(n)
-    return Interval(float(ys.mean() - target), half, margin, n, n - 1, sd)
+    var = sd * sd / n
+    df = welch_df(var, n - 1, lab_se**2, lab_df) if lab_se > 0 else n - 1
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(var + lab_se**2)
+    return Interval(float(ys.mean() - target), half, margin, n, df, sd, lab_se)
 
 
 def model_interval(
-    mean: float, sd: float, target: float, margin: float, n_runs: int, n_hyper: int
+    mean: float,
+    sd: float,
+    target: float,
+    margin: float,
+    n_runs: int,
+    n_hyper: int,
+    lab_se: float = 0.0,
+    lab_df: float = math.inf,
 ) -> Interval:
     """The interval from a model's posterior mean and sd of the response at the point,
     fitted on ``n_runs`` runs with ``n_hyper`` fitted hyperparameters and trend terms
-    (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1)."""
+    (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1); with
+    ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added."""
     df = max(n_runs - n_hyper, 1)
-    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * sd
-    return Interval(float(mean - target), half, margin, n_runs, df, float(sd))
+    if lab_se > 0:
+        df = welch_df(sd * sd, df, lab_se**2, lab_df)
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(sd * sd + lab_se**2)
+    return Interval(float(mean - target), half, margin, n_runs, df, float(sd), lab_se)
 
 
 def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, confidence: float) -> float:
@@ -136,29 +174,46 @@ def combine(model: Interval, seeds: Interval | None) -> str:
     return model.verdict
 
 
-def seeds_for_seed_test(diff: float, sd: float, margin: float, power: float = 0.5) -> int | None:
+def seeds_for_seed_test(
+    diff: float, sd: float, margin: float, power: float = 0.5, lab_se: float = 0.0, lab_df: float = math.inf
+) -> int | None:
     """Seeds a seed-based test needs to pass with probability ``power`` if the mean miss is
-    ``diff`` and one run's scatter ``sd`` (None: |diff| >= margin, no count will do)."""
+    ``diff`` and one run's scatter ``sd`` (None: |diff| >= margin, or the lab's own error
+    ``lab_se`` leaves no room, so no count will do)."""
     room = margin - abs(diff)
     if room <= 0 or not math.isfinite(sd):
         return None
     zb = float(stats.norm.ppf(power))
+    if lab_se > 0 and (float(stats.norm.ppf(0.5 + LEVEL / 2)) + zb) * lab_se >= room:
+        return None  # even infinitely many seeds leave the lab's error
     for n in range(2, 10_000):
-        if (float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) + zb) * sd / math.sqrt(n) < room:
+        var = sd * sd / n
+        df = welch_df(var, n - 1, lab_se**2, lab_df) if lab_se > 0 else n - 1
+        if (float(stats.t.ppf(0.5 + LEVEL / 2, df)) + zb) * math.sqrt(var + lab_se**2) < room:
             return n
     return None
 
 
 def seeds_for_model_test(
-    diff: float, sd_mean: float, noise_sd: float, margin: float, df: float, power: float = 0.5
+    diff: float,
+    sd_mean: float,
+    noise_sd: float,
+    margin: float,
+    df: float,
+    power: float = 0.5,
+    lab_se: float = 0.0,
 ) -> int | None:
     """More seeds at the point a model-based test needs to pass with probability ``power``:
     each fresh seed there adds 1/noise_sd^2 to the precision of the mean (None: |diff| >=
-    margin). 0 when the model's interval is already narrow enough."""
+    margin, or the lab's own error ``lab_se`` leaves no room). 0 when the model's interval
+    is already narrow enough."""
     room = margin - abs(diff)
     if room <= 0 or not (math.isfinite(sd_mean) and math.isfinite(noise_sd)):
         return None
     want = room / (float(stats.t.ppf(0.5 + LEVEL / 2, max(df, 1))) + float(stats.norm.ppf(power)))
+    if lab_se >= want:
+        return None
+    want = math.sqrt(want**2 - lab_se**2)  # the model's own share of the half-width
     if sd_mean <= want:
         return 0
     return math.ceil(noise_sd**2 * (1 / want**2 - 1 / sd_mean**2))

@@ -3,6 +3,7 @@ declaration only after an equivalence test on fresh seeds."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -13,6 +14,7 @@ from calib.objectives import tolerance_band
 from calib.optimisers.base import Ask, Declaration, Point, SurrogateSettings, _Base
 from calib.optimisers.equivalence import (
     combine,
+    lab_error,
     local_noise_inflation,
     model_interval,
     seed_interval,
@@ -114,6 +116,11 @@ class SurrogateOptimiser(_Base):
                 }
         return None
 
+    def _lab(self, t: Target) -> tuple[float, float]:
+        """The target's own standard error and its degrees of freedom when the test is for
+        equivalence to the material (``settings.equivalent_to``), else (0, inf)."""
+        return lab_error(t.sd, t.n) if self.settings.equivalent_to == "material" else (0.0, math.inf)
+
     def _band(self, t: Target, n: int) -> float:
         return tolerance_band(t, self.k, self.gps[t.name].noise_sd, n)
 
@@ -192,7 +199,10 @@ class SurrogateOptimiser(_Base):
         seeds = [v for _, v in self.obs[self._verify_start :] if v is not None] if done else []
         for t in self.targets:
             gp, delta = self.gps[t.name], t.margin(self.k)
-            seen = seed_interval(np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta)
+            lab_se, lab_df = self._lab(t)
+            seen = seed_interval(
+                np.array([v.get(t.name, np.nan) for v in seeds], float), t.mean, delta, lab_se, lab_df
+            )
             if self.settings.equivalence == "model":
                 mu, sd = gp.mean_sd(u[None])
                 # the seeds run so far may say the point is noisier than the model thinks
@@ -206,12 +216,15 @@ class SurrogateOptimiser(_Base):
                     delta,
                     gp.spare_runs,
                     self.settings.verify_power,
+                    lab_se,
                 )
                 need = None if extra is None else done + extra
             else:
                 # after a look the test statistic is the seeds' own mean; before, the model's
                 diff = seen.diff if seen is not None else float(gp.predict(u[None])[0][0]) - t.mean
-                need = seeds_for_seed_test(diff, gp.noise_sd, delta, self.settings.verify_power)
+                need = seeds_for_seed_test(
+                    diff, gp.noise_sd, delta, self.settings.verify_power, lab_se, lab_df
+                )
             if need is None:
                 return None
             total = max(total, need)
@@ -251,8 +264,11 @@ class SurrogateOptimiser(_Base):
         verdicts = []
         for t in self.targets:
             delta = t.margin(self.k)
+            lab_se, lab_df = self._lab(t)
             # a run without a value is no evidence either way
-            seeds = seed_interval(np.array([v.get(t.name, np.nan) for v in vals], float), t.mean, delta)
+            seeds = seed_interval(
+                np.array([v.get(t.name, np.nan) for v in vals], float), t.mean, delta, lab_se, lab_df
+            )
             if seeds is None:
                 record["targets"][t.name] = {"n": sum(t.name in v for v in vals), "margin": delta}
                 verdicts.append("different" if not vals else "undecided")
@@ -265,7 +281,14 @@ class SurrogateOptimiser(_Base):
                     seeds, gp.noise_sd, gp.spare_runs, self.settings.local_noise_confidence
                 )
                 shown = model_interval(
-                    float(mu[0]), float(sd[0]) * widen, t.mean, delta, len(gp.y), gp.fitted_terms
+                    float(mu[0]),
+                    float(sd[0]) * widen,
+                    t.mean,
+                    delta,
+                    len(gp.y),
+                    gp.fitted_terms,
+                    lab_se,
+                    lab_df,
                 )
                 verdict = combine(shown, seeds)
             record["targets"][t.name] = {
@@ -277,6 +300,8 @@ class SurrogateOptimiser(_Base):
                 "seeds_mean_minus_target": seeds.diff,
                 "seeds_needed": seeds.seeds_needed(),
             }
+            if lab_se:
+                record["targets"][t.name]["lab_se"] = lab_se
             if fitted:
                 record["targets"][t.name]["model_noise_sd"] = self.gps[t.name].noise_sd
                 record["targets"][t.name]["noise_inflation"] = widen

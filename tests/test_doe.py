@@ -282,3 +282,44 @@ def test_a_derived_parameters_range_is_left_to_the_decks(write):
     # psd_spread derives the count at each end: only the whole case can say if it fits
     text = GOOD.replace("mu_r: {bounds: [0.02, 0.6]}", "psd_spread: {bounds: [0.0, 0.35]}")
     assert load_doe(write("doe.yaml", text)).parameters[0].name == "psd_spread"
+
+
+SANDBIN = GOOD.replace(str(CASE), str((CASES / "smoke" / "sandbin.yaml").resolve())).replace(
+    "angle_deg", "draught_N"
+)
+
+
+def test_two_targets_of_one_name_are_refused_at_the_second(write):
+    # values are kept by name: the angle would be fitted to the pile's height
+    text = GOOD.replace(
+        "  - measure: angle_deg\n",
+        "  - measure: pile_height_m\n    name: pile\n    mean: 0.05\n    sd: 0.002\n"
+        "  - measure: angle_deg\n    name: pile\n",
+    )
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text))
+    assert err.value.key == "targets[1].name" and "already targets[0]'s" in str(err.value)
+
+
+def test_a_target_window_other_than_the_cases_is_refused(write):
+    from calib.config import load_case
+
+    window = load_case((CASES / "smoke" / "sandbin.yaml").resolve())["measure"]["window_m"]
+    # the case's own window is accepted; another one would compare unlike stretches
+    same = SANDBIN.replace("    sd: 0.5", f"    sd: 0.5\n    window_m: [{window[0]}, {window[1]}]")
+    assert load_doe(write("doe.yaml", same)).targets[0].window_m == tuple(window)
+    other = SANDBIN.replace("    sd: 0.5", "    sd: 0.5\n    window_m: [0.05, 0.1]")
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", other))
+    assert err.value.key == "targets[0].window_m" and "measure.window_m" in str(err.value)
+    pile = GOOD.replace("    sd: 0.5", "    sd: 0.5\n    window_m: [0.05, 0.1]")
+    with pytest.raises(ConfigError, match="a pile has no travel"):
+        load_doe(write("doe.yaml", pile))
+
+
+def test_a_trace_gives_only_the_forces_it_records(write, tmp_path):
+    (tmp_path / "rec.csv").write_text("x_m,Fx_N,Fz_N\n0.1,50,-20\n0.2,52,-21\n")
+    text = SANDBIN.replace("draught_N", "energy_J").replace("    sd: 0.5", "    sd: 0.5\n    trace: rec.csv")
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text))
+    assert err.value.key == "targets[0].trace" and "energy_J needs its mean and sd" in str(err.value)

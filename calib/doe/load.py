@@ -20,7 +20,13 @@ from calib.config import (
 from calib.doe.model import Doe
 from calib.doe.parameters import check_parameter_ends, check_table, load_parameters
 from calib.doe.schema import DOE_SCHEMA, check_case_path, doe_error, mapping_at
-from calib.doe.targets import check_fill_weighed, check_measures, load_targets
+from calib.doe.targets import (
+    check_fill_weighed,
+    check_measures,
+    check_target_names,
+    check_target_windows,
+    load_targets,
+)
 from calib.errors import ConfigError
 from calib.resources import find_case
 from calib.space import Parameter
@@ -80,6 +86,7 @@ def load_doe(
     targets = load_targets(raw_t, path, "targets", conditions)
     check_measures(targets, raw_t, base.test, path)
     check_fill_weighed(targets, raw_t, base, path)
+    check_target_windows(targets, raw_t, base, conditions, path, "targets")
     if v["optimiser"]["kind"] != "none" and not targets:
         raise doe_error("an optimiser needs at least one target", raw, "targets", path)
     _check_search_and_budget(v, params, conditions, raw, path, budget is not None)
@@ -90,6 +97,8 @@ def load_doe(
     vtargets = load_targets(
         raw_vt, path, "validation.targets", {**conditions, **vconds} if vconds else conditions
     )
+    check_target_windows(vtargets, raw_vt, base, {**conditions, **vconds}, path, "validation.targets")
+    check_target_names([(targets, raw_t, "targets"), (vtargets, raw_vt, "validation.targets")], path)
     if validation_replicates is not None:
         if validation_replicates < 1:
             raise ConfigError(

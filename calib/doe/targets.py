@@ -9,10 +9,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from calib.config import MEASURES_BY_TEST, Case, validate
+from calib.config import MEASURES_BY_TEST, Case, apply_overrides, validate
 from calib.doe.schema import TARGET_SCHEMA, doe_error
 from calib.errors import did_you_mean
 from calib.space import Target
+
+#: the measures a recorded force trace gives, and the trace's column each one is read from
+TRACE_COLUMNS = {"draught_N": "Fx_N", "vertical_N": "Fz_N"}
 
 
 def load_targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Target]:
@@ -55,7 +58,16 @@ def load_targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Targe
             tp = (path.parent / v["trace"]).resolve()
             if not tp.is_file():
                 raise doe_error(f"trace file not found: {tp}", t, tkey + ".trace", path, "trace")
-            col = "Fx_N" if v["measure"].startswith("draught") else "Fz_N"
+            col = TRACE_COLUMNS.get(v["measure"])
+            if col is None:
+                raise doe_error(
+                    f"a recorded trace gives {' or '.join(f'{m} ({c})' for m, c in TRACE_COLUMNS.items())}; "
+                    f"{v['measure']} needs its mean and sd instead",
+                    t,
+                    tkey + ".trace",
+                    path,
+                    "trace",
+                )
             trace = _read_trace(
                 tp, col, lambda msg, t=t, tkey=tkey: doe_error(msg, t, tkey + ".trace", path, "trace")
             )
@@ -155,4 +167,51 @@ def check_fill_weighed(targets: list[Target], raw_t: Any, case: Case, path: Path
                 f"targets[{i}].measure",
                 path,
                 "measure",
+            )
+
+
+def check_target_names(groups: list[tuple[list[Target], Any, str]], path: Path) -> None:
+    """Every target of the doe (fitted and validation) has a name of its own: values are
+    kept by name, so two targets of one name would be fitted to one number. ``groups``:
+    (targets, their raw list, their doe key) for ``targets`` and ``validation.targets``."""
+    seen: dict[str, str] = {}
+    for targets, raw_t, key in groups:
+        for i, t in enumerate(targets):
+            where = f"{key}[{i}]"
+            if t.name in seen:
+                raise doe_error(
+                    f"target name '{t.name}' is already {seen[t.name]}'s: give each target a name of its own",
+                    raw_t[i],
+                    where + ".name",
+                    path,
+                    "name",
+                )
+            seen[t.name] = where
+
+
+def check_target_windows(
+    targets: list[Target], raw_t: Any, base: Case, conditions: dict, path: Path, key: str
+) -> None:
+    """A target's ``window_m`` is the window its recorded trace is read over; calib takes
+    the simulated value over the case's ``measure.window_m``. The two must agree, or the
+    target compares unlike stretches of travel."""
+    for i, t in enumerate(targets):
+        if t.window_m is None:
+            continue
+        where = f"{key}[{i}].window_m"
+        if base.test == "angle_of_repose":
+            raise doe_error("a pile has no travel: leave window_m out", raw_t[i], where, path, "window_m")
+        case = apply_overrides(base, conditions.get(t.condition) or {})
+        cw = case["measure"]["window_m"]
+        if cw is None or not np.allclose([float(x) for x in cw], t.window_m, rtol=0, atol=1e-9):
+            have = f"[{cw[0]:g}, {cw[1]:g}]" if cw is not None else "none (it takes measure.active_length_m)"
+            raise doe_error(
+                f"calib takes the simulated {t.measure} over the case's measure.window_m, {have} in "
+                f"condition {t.condition}, not over [{t.window_m[0]:g}, {t.window_m[1]:g}]: leave the "
+                f"target's window_m out, or set measure.window_m: [{t.window_m[0]:g}, {t.window_m[1]:g}] "
+                f"in condition {t.condition}",
+                raw_t[i],
+                where,
+                path,
+                "window_m",
             )

@@ -7,6 +7,7 @@ take their levels (``off`` included), continuous ones values within their bounds
 from __future__ import annotations
 
 import itertools
+import math
 from typing import Any
 
 import numpy as np
@@ -62,6 +63,28 @@ def one_factor_at_a_time(params: list[Parameter]) -> list[Point]:
             if v != base[p.name]:
                 points.append({**base, p.name: v})
     return points
+
+
+#: the most points a design may have: far past any budget, and enumerating more (a
+#: factorial of many levels) would hang before anything runs
+MAX_DESIGN_POINTS = 100_000
+
+
+def design_size(
+    kind: str, params: list[Parameter], runs: int = 0, levels: int = 3, rows: list | None = None
+) -> int:
+    """How many points :func:`make_design` gives, counted without making them."""
+    if kind == "none":
+        return 0
+    if kind == "table":
+        return len(rows or [])
+    if not params:
+        return 1
+    if kind == "factorial":
+        return math.prod(len(p.levels) if p.discrete else levels for p in params)
+    if kind == "oat":
+        return len(one_factor_at_a_time(params))
+    return runs or 2 * len(params) + 2
 
 
 def make_design(

@@ -323,3 +323,22 @@ def test_a_trace_gives_only_the_forces_it_records(write, tmp_path):
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", text))
     assert err.value.key == "targets[0].trace" and "energy_J needs its mean and sd" in str(err.value)
+
+
+def test_a_design_larger_than_its_own_budget_is_refused_before_anything_runs(write):
+    from calib.campaign.checks import check_design_fits
+
+    # 3 x 3 levels = 9 points in 2 conditions: 18 simulations where the budget holds 10
+    text = (
+        GOOD.replace("budget: 10", "budget: 10\ndesign: {kind: factorial, levels: 3}")
+        + "conditions:\n  a: {}\n  b: {cylinder.lift_speed_m_s: 0.04}\n"
+    ).replace("    sd: 0.5", "    sd: 0.5\n    condition: a")
+    doe = load_doe(write("doe.yaml", text))
+    with pytest.raises(ConfigError) as err:
+        check_design_fits(doe)
+    assert err.value.key == "budget" and err.value.line == 11 and "18 simulations" in str(err.value)
+    # a --budget below it is a deliberate cut (the smoke flows) and stands
+    check_design_fits(load_doe(write("doe.yaml", text), budget=4))
+    huge = text.replace("levels: 3", "levels: 1000")
+    with pytest.raises(ConfigError, match="more than 100000"):
+        check_design_fits(load_doe(write("doe.yaml", huge), budget=4))

@@ -10,6 +10,7 @@ from typing import Any
 
 from calib.beds import bed_deck
 from calib.config import Case, keys_of, plainly
+from calib.designs import MAX_DESIGN_POINTS, design_size
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
 from calib.identity import run_key, stated_case
@@ -84,8 +85,38 @@ def check_campaign(doe: Doe) -> None:
                 doe.setting_line("optimiser.settings", name),
                 f"optimiser.settings.{name}" if name else "optimiser.settings",
             ) from None
+    check_design_fits(doe)
     if not doe.preflighted:
         preflight_doe(doe)
+
+
+def check_design_fits(doe: Doe) -> None:
+    """A design the doe's own budget cannot run whole is refused: the campaign keeps its
+    first points in their order, so the rest (a factorial's upper levels) would never
+    run. A --budget below it is a deliberate cut (a smoke run) and stands. A design of
+    more than MAX_DESIGN_POINTS is refused before it is enumerated (that would hang)."""
+    d = doe.design
+    size = design_size(d["kind"], doe.parameters, d["runs"], d["levels"], d["table"])
+    what = f"design {d['kind']} has {size} points"
+    if size > MAX_DESIGN_POINTS:
+        raise ConfigError(
+            f"{what}, more than {MAX_DESIGN_POINTS} (each one a simulation): lower design.levels "
+            "or design.runs, or search with an optimiser",
+            doe.source,
+            None,
+            "design",
+        )
+    per_point = len(doe.conditions) * doe.optimiser["replicates"]
+    sims = size * per_point
+    if not doe.budget_given and sims > doe.budget:
+        raise ConfigError(
+            f"{what}, {sims} simulations at {per_point} a point (conditions x replicates); a budget "
+            f"of {doe.budget} runs only the first {doe.budget // per_point} of them and leaves the "
+            f"rest unrun: raise budget to at least {sims}, or lower design.levels or design.runs",
+            doe.source,
+            doe.setting_line("budget", None),
+            "budget",
+        )
 
 
 def check_same_campaign(

@@ -129,8 +129,10 @@ def load_doe(
         {
             **_setting_lines(raw.get("diagnosis"), "diagnosis"),
             **_setting_lines(opt_raw.get("settings"), "optimiser.settings"),
+            **({"budget": raw.lines["budget"]} if raw.lines.get("budget") else {}),
         },
         lines,
+        budget_given=budget is not None,
     )
 
 

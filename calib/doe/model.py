@@ -47,6 +47,7 @@ class Doe:
     setting_lines: dict[str, int] = field(default_factory=dict)
     parameter_lines: dict[str, int | None] = field(default_factory=dict)  # doe.yaml line of each
     preflighted: bool = False  # its decks were checked (simulation.preflight_doe); subsets inherit it
+    budget_given: bool = False  # the budget came from --budget, not from the doe.yaml
 
     def setting_line(self, section: str, name: str | None) -> int | None:
         """The doe.yaml line of setting ``name`` in ``section`` ("diagnosis" or

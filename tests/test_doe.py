@@ -342,3 +342,25 @@ def test_a_design_larger_than_its_own_budget_is_refused_before_anything_runs(wri
     huge = text.replace("levels: 3", "levels: 1000")
     with pytest.raises(ConfigError, match="more than 100000"):
         check_design_fits(load_doe(write("doe.yaml", huge), budget=4))
+
+
+def test_two_conditions_that_render_one_simulation_are_refused_where_a_search_fits_them(write):
+    from calib.campaign.checks import check_campaign
+
+    # the smoke bin's tool is a box: a wing number changes none of its decks
+    text = (
+        SANDBIN.replace(
+            "    sd: 0.5\n",
+            "    sd: 0.5\n    condition: w0\n  - {measure: draught_N, condition: w2, mean: 80.0, sd: 3.0}\n",
+        )
+        + "conditions:\n  w0: {tool.wing: 0}\n  w2: {tool.wing: 2}\n"
+    ).replace("budget: 10", "budget: 30")
+    with pytest.raises(ConfigError) as err:
+        check_campaign(load_doe(write("doe.yaml", text)))
+    assert err.value.key == "conditions.w2" and "render the same LIGGGHTS decks" in str(err.value)
+    assert "tool.wing: 0 / 2" in str(err.value)
+    # nothing fitted (a table of predictions): said, not refused
+    table = text.replace("budget: 30", "budget: 30\ndesign: {kind: table, table: [{mu_r: 0.1, E: 2e6}]}")
+    table += "optimiser: {kind: none}\n"
+    with pytest.warns(UserWarning, match="on one seed they are one simulation"):
+        check_campaign(load_doe(write("doe.yaml", table)))

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
-from calib.config import Case, estimated_bed_height_m, keys_of
+from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name
 from calib.contact_law import timestep_caution, timestep_problem, timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
@@ -161,13 +161,15 @@ def preflight_doe(doe: Doe) -> None:
     doe.yaml, the condition or the parameter and its line."""
     mid = {p.name: p.from_unit(0.5) for p in doe.parameters}
     cname = ""
+    by_condition: dict[str, str] = {}
     try:
         for cname in doe.all_conditions():
-            preflight(doe.case_for(cname, mid, 1))
+            by_condition[cname] = preflight(doe.case_for(cname, mid, 1))
         if caution := timestep_caution(doe.case_for(cname, mid, 1)):
             warnings.warn(f"{doe.source}: {caution} (at the middle of the searched ranges)", stacklevel=2)
     except CalibError as exc:
         raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
+    _check_conditions_differ(doe, by_condition)
     for p in doe.parameters:
         digests: dict[str, set[str]] = {c: set() for c in doe.all_conditions()}
         for value in p.levels if p.discrete else list(p.bounds):
@@ -207,6 +209,38 @@ def _check_changes_decks(doe: Doe, p: Parameter, digests: dict[str, set[str]]) -
         doe.parameter_lines.get(p.name),
         f"parameters.{p.name}",
     )
+
+
+def _check_conditions_differ(doe: Doe, digests: dict[str, str]) -> None:
+    """Two conditions whose overrides differ in keys that the decks never hold (a wing
+    number for a box tool) are one simulation on one seed. A search that fits them to
+    their two targets would fit one number to both: refused. Where nothing is fitted (a
+    table of predictions, such as katinas2025's O1 and O2, which calib builds as one
+    mesh) it is said, not refused. ``digests``: condition -> its decks' digest."""
+    conds = doe.all_conditions()
+    first: dict[str, str] = {}
+    for name, digest in digests.items():
+        other = first.setdefault(digest, name)
+        if other == name:
+            continue
+        a, b = conds[other], conds[name]
+        keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+        if all(any(resolve_name(k).startswith(n) for n in _NOT_IN_DECKS) for k in keys):
+            continue  # what is read from the run differs, not the run
+        set_ = "; ".join(f"{k}: {a.get(k, '(unset)')} / {b.get(k, '(unset)')}" for k in keys)
+        what = (
+            f"conditions '{other}' and '{name}' render the same LIGGGHTS decks: what they set "
+            f"differently ({set_ or 'nothing'}) makes no difference to this {doe.case.test} case's decks"
+        )
+        if doe.optimiser.get("kind") != "none":
+            raise ConfigError(
+                f"{what}, so the search would fit one simulation to both conditions' targets: give "
+                f"them overrides the tool or the test uses, or merge them",
+                doe.source,
+                None,
+                f"conditions.{name}",
+            )
+        warnings.warn(f"{doe.source}: {what}; on one seed they are one simulation", stacklevel=3)
 
 
 def input_digest(case: Case) -> str:

@@ -12,7 +12,7 @@ from typing import Any
 from calib.config.case_schema import CASE_SCHEMA, UNUSED_SECTIONS
 from calib.config.checks import check_consistency
 from calib.config.located import load_yaml
-from calib.config.names import DERIVED, expand, parameter_names, resolve_name
+from calib.config.names import DERIVED, expand, parameter_names, resolve_name, value_problem
 from calib.config.schema import OFF, validate
 from calib.errors import ConfigError, did_you_mean
 
@@ -98,6 +98,8 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
     derived = {k: v for k, v in values.items() if k in DERIVED}
     direct = {k: v for k, v in values.items() if k not in DERIVED}
     for name, value in derived.items():  # from the case as given, before the other values
+        if problem := value_problem(name, value):  # before it is computed with
+            raise ConfigError(problem, None, None, name)
         direct = {**DERIVED[name][1](data, value), **direct}
     for name, value in expand(direct).items():
         path = resolve_name(name)

@@ -100,10 +100,12 @@ def keys_of(name: str) -> set[str]:
 
 def value_problem(name: str, value: Any) -> str | None:
     """What is wrong with ``value`` for case key (or alias) ``name`` on its own, by the
-    key's type and check; None if nothing (or a derived name, whose keys follow from the
-    case). Checks of the case as a whole (geometry, counts) are not made here."""
+    key's type and check; None if nothing. A derived name's value is checked as the key
+    it is read back from (``psd_spread`` as ``particles.radius_spread``); the keys it
+    sets from it follow from the case. Checks of the case as a whole (geometry, counts)
+    are not made here."""
     if name in DERIVED:
-        return None
+        name = DERIVED[name][0]
     for path in expand({name: None}):
         node: Any = CASE_SCHEMA
         parts = ALIASES.get(path, path).split(".")

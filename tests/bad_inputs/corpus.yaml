@@ -1809,3 +1809,17 @@
   args: ["--measured", "{tmp}"]
   exit: 2
   message: is a folder; give the recordings CSV file
+- id: psd-spread-one
+  command: render
+  case: smoke/aor
+  case_set: {}
+  exit: 2
+  message: ["psd_spread=1", "must be in [0, 0.9)"]
+  args: [--set, psd_spread=1]
+- id: psd-spread-off
+  command: render
+  case: smoke/aor
+  case_set: {}
+  exit: 2
+  message: ["psd_spread=off", "expected a finite number"]
+  args: [--set, psd_spread=off]

@@ -90,9 +90,41 @@ class CampaignState(str, Enum):
 STORE_FILE = "campaign.sqlite"  # a campaign folder's store
 
 
+def check_store_file(path: Path) -> None:
+    """A file at ``path`` that is not calib's store (not SQLite, or another program's
+    tables) is refused before anything reads it or adds calib's tables to it; so is an
+    empty file (a copy cut short), which would read as a store without a campaign.
+    Raises CalibError naming ``path``."""
+    if not path.is_file():
+        return
+    if path.stat().st_size == 0:
+        raise CalibError(
+            f"{path}: an empty file, not a calib store (a copy cut short?); give the campaign's "
+            "folder, or move that file away"
+        )
+    with path.open("rb") as f:
+        head = f.read(16)
+    if head != b"SQLite format 3\x00":
+        raise CalibError(f"{path}: not a calib store (not an SQLite file); give the campaign's folder")
+    conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=60)
+    try:
+        tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+    except sqlite3.DatabaseError as exc:
+        raise CalibError(f"{path}: not a readable calib store ({exc})") from None
+    finally:
+        conn.close()
+    if tables and not {"runs", "meta"} <= tables:
+        raise CalibError(
+            f"{path}: an SQLite file without calib's tables (it has: {', '.join(sorted(tables))}); "
+            "give the campaign's folder, or move that file away"
+        )
+
+
 def copy_store(src: Path, dst: Path) -> None:
     """A consistent copy of a live SQLite store (its WAL included), as one self-contained
-    file: what is published under results/, or a scratch copy to replay."""
+    file: what is published under results/, or a scratch copy to replay. A ``src`` that
+    is not calib's store is refused by its own name (:func:`check_store_file`)."""
+    check_store_file(Path(src))
     dst.parent.mkdir(parents=True, exist_ok=True)
     # written beside dst and moved over it: a kill or a `git add` mid-copy never sees a
     # missing or half-written store
@@ -140,37 +172,13 @@ class Store:
     def __init__(self, path: str | Path, readonly: bool = False):
         self.path = Path(path)
         self.readonly = readonly
-        self._check_is_store()
+        check_store_file(self.path)
         if readonly:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with self._conn() as c:
             c.executescript(SCHEMA)
             _migrate(c)
-
-    def _check_is_store(self) -> None:
-        """A file there that is not calib's store (not SQLite, or another program's
-        tables) is refused before anything reads it or adds calib's tables to it."""
-        if not self.path.is_file() or self.path.stat().st_size == 0:
-            return
-        with self.path.open("rb") as f:
-            head = f.read(16)
-        if head != b"SQLite format 3\x00":
-            raise CalibError(
-                f"{self.path}: not a calib store (not an SQLite file); give the campaign's folder"
-            )
-        conn = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60)
-        try:
-            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        except sqlite3.DatabaseError as exc:
-            raise CalibError(f"{self.path}: not a readable calib store ({exc})") from None
-        finally:
-            conn.close()
-        if tables and not {"runs", "meta"} <= tables:
-            raise CalibError(
-                f"{self.path}: an SQLite file without calib's tables (it has: {', '.join(sorted(tables))}); "
-                "give the campaign's folder, or move that file away"
-            )
 
     @contextmanager
     def _conn(self) -> Iterator[sqlite3.Connection]:

@@ -268,3 +268,30 @@ def test_a_worker_on_another_host_leaves_the_store_to_the_client(tmp_path, monke
     with st._conn() as c:
         rows = dict(c.execute("SELECT key, worker FROM runs").fetchall())
     assert rows["there"] == res["worker"] and rows["here"].startswith(socket.gethostname())
+
+
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        (b"", "an empty file, not a calib store"),
+        (bytes(range(256)) * 16, "not a calib store (not an SQLite file)"),
+    ],
+    ids=["empty", "random bytes"],
+)
+def test_a_file_that_is_no_store_is_refused_by_its_own_name_for_reading_writing_and_copying(
+    tmp_path, content, words
+):
+    from calib.errors import CalibError
+    from calib.store import copy_store
+
+    bad = tmp_path / "campaign.sqlite"
+    bad.write_bytes(content)
+    for open_it in (
+        lambda: Store(bad, readonly=True),
+        lambda: Store(bad),  # an empty file is not made into an empty store either
+        lambda: copy_store(bad, tmp_path / "copy" / "campaign.sqlite"),  # the dry run's scratch copy
+    ):
+        with pytest.raises(CalibError) as err:
+            open_it()
+        assert str(bad) in str(err.value) and words in str(err.value)
+    assert bad.read_bytes() == content

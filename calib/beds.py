@@ -80,14 +80,17 @@ def _packed(name: str) -> str:
     return f"{Path(name).name}{PACKED}"
 
 
-def pack_beds(src: Path, dst: Path) -> list[str]:
-    """Each made bed under ``src`` whose files ``dst`` lacks: its restart and final dump,
-    xz-compressed, into ``dst/<id>/`` beside its record, so that a campaign resumed from
-    ``dst`` on another machine need not pour it again. Returns the ids packed now (a bed
-    packed once is never packed again: its id is its fill deck's digest). A bed a run is
-    pouring (its lock held) waits for a later call."""
+def pack_beds(src: Path, dst: Path, ids: set[str] | None = None) -> list[str]:
+    """Each made bed under ``src`` (of ``ids`` only, when given) whose files ``dst``
+    lacks: its restart and final dump, xz-compressed, into ``dst/<id>/`` beside its
+    record, so that a campaign resumed from ``dst`` on another machine need not pour it
+    again. Returns the ids packed now (a bed packed once is never packed again: its id
+    is its fill deck's digest). A bed a run is pouring (its lock held) waits for a later
+    call."""
     packed = []
     for bdir in sorted(Path(src).glob("*/")):
+        if ids is not None and bdir.name not in ids:
+            continue
         out = Path(dst) / bdir.name
         whole = bed_made(bdir) and all((bdir / f).is_file() for f in BED_FILES)
         if not whole or all((out / _packed(f)).is_file() for f in BED_FILES):

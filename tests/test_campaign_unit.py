@@ -968,7 +968,18 @@ def test_derived_campaigns_share_a_cache_folder_and_labels_are_no_case_change(tm
     assert case_changes(stated, data) == []
 
 
-def test_mirror_beds_packs_each_made_bed_and_a_new_machine_unpacks_it(tmp_path, monkeypatch):
+class _BinModel(_PileModel):
+    """_PileModel whose runs stand on beds: seed 1's runs on b1, every other seed on a
+    bed of its own (a verification seed's)."""
+
+    def submit(self, fn, store_path, key, job):
+        f = super().submit(fn, store_path, key, job)
+        seed = job.case_data["particles"]["seed"]
+        f.result()["measures"]["bed_id"] = "b1" if seed == 1 else f"b{seed}"
+        return f
+
+
+def test_mirror_beds_packs_each_shared_bed_and_a_new_machine_unpacks_it(tmp_path, monkeypatch):
     import json
 
     import calib.campaign.checks as campaign_mod
@@ -979,16 +990,25 @@ def test_mirror_beds_packs_each_made_bed_and_a_new_machine_unpacks_it(tmp_path, 
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
-    bed = tmp_path / "machine1" / "beds" / "b1"
-    (bed / "post").mkdir(parents=True)
-    (bed / BED_RECORD).write_text(json.dumps({"surface_m": 0.1}))
-    (bed / BED_RESTART).write_bytes(b"restart")
-    (bed / BED_DUMP).write_text("dump")
+    for name in ("b1", "b501"):
+        bed = tmp_path / "machine1" / "beds" / name
+        (bed / "post").mkdir(parents=True)
+        (bed / BED_RECORD).write_text(json.dumps({"surface_m": 0.1}))
+        (bed / BED_RESTART).write_bytes(b"restart")
+        (bed / BED_DUMP).write_text("dump")
     mirror = tmp_path / "results"
     Campaign(
-        doe, tmp_path / "machine1", quiet=True, executor=_PileModel(), mirror=mirror, mirror_beds=True
+        doe, tmp_path / "machine1", quiet=True, executor=_BinModel(), mirror=mirror, mirror_beds=True
     ).run()
+    # the search's bed, which its runs share, is packed; a verification seed's own is not
     assert (mirror / "beds" / "b1" / "bed.restart.xz").is_file()
+    from calib.store import STORE_FILE, Store
+
+    on = [
+        r.measures.get("bed_id") for r in Store(tmp_path / "machine1" / STORE_FILE, readonly=True).records()
+    ]
+    assert on.count("b1") >= 2 and on.count("b501") == 1
+    assert not (mirror / "beds" / "b501" / "bed.restart.xz").exists()
     again = Campaign(doe, tmp_path / "machine2", quiet=True, executor=_PileModel(), mirror=mirror)
     assert again.restored and again.unpacked == ["b1"] and bed_made(tmp_path / "machine2" / "beds" / "b1")
 

@@ -131,22 +131,34 @@ class BatchRunner:
             worker=result.get("worker"),
             started=result.get("started"),
         )
-        self.copy_to_mirror()
-        return self.store.get(key)  # type: ignore[return-value]
+        rec = self.store.get(key)
+        self.copy_to_mirror(self._shared_bed(rec))
+        return rec  # type: ignore[return-value]
 
-    def copy_to_mirror(self) -> None:
-        """The store and beds' records into the mirror folder, if one was given, and the
-        beds packed if ``mirror_beds``. A copy that fails (a full or unmounted disk) is
-        said once and never stops the campaign."""
+    def _shared_bed(self, rec: RunRecord | None) -> set[str]:
+        """The bed ``rec`` ran on, once a second finished run of the store stands on it:
+        a bed that runs share (the sand bin's per seed, ucgul2020's validation bed) is
+        worth its 10 MB in the mirror; a verification seed's own bed is never needed again."""
+        bed = rec.measures.get("bed_id") if rec else None
+        if not bed:
+            return set()
+        on_it = sum(1 for r in self.store.records() if r.measures.get("bed_id") == bed)
+        return {bed} if on_it >= 2 else set()
+
+    def copy_to_mirror(self, beds: set[str] | None = None) -> None:
+        """The store and beds' records into the mirror folder, if one was given, and, if
+        ``mirror_beds``, the ``beds`` packed (:meth:`_shared_bed`; None packs none). A
+        copy that fails (a full or unmounted disk) is said once and never stops the
+        campaign."""
         if self.mirror is None:
             return
         try:
             copy_campaign(self.out, self.mirror)
         except (OSError, sqlite3.Error, CalibError) as exc:
             self._say_once("store", f"could not copy the store to {self.mirror}: {exc}")
-        if self.mirror_beds:
+        if self.mirror_beds and beds:
             try:
-                pack_campaign_beds(self.out, self.mirror)
+                pack_campaign_beds(self.out, self.mirror, beds)
             except (OSError, lzma.LZMAError) as exc:
                 self._say_once("beds", f"could not pack the beds into {self.mirror}: {exc}")
 

@@ -43,10 +43,11 @@ def check_not_behind(src: Path, dst: Path) -> None:
         )
 
 
-def pack_campaign_beds(src: Path, dst: Path) -> list[str]:
-    """Each bed campaign folder ``src`` has made, packed once into ``dst``'s beds
-    (:func:`calib.beds.pack_beds`, about 10 MB for 43.5k spheres); returns their ids."""
-    return pack_beds(Path(src) / "beds", Path(dst) / "beds")
+def pack_campaign_beds(src: Path, dst: Path, ids: set[str] | None = None) -> list[str]:
+    """Each bed campaign folder ``src`` has made (of ``ids`` only, when given), packed
+    once into ``dst``'s beds (:func:`calib.beds.pack_beds`, about 10 MB for 43.5k
+    spheres); returns their ids."""
+    return pack_beds(Path(src) / "beds", Path(dst) / "beds", ids)
 
 
 def restore_from_mirror(out: Path, mirror: Path) -> bool:

@@ -68,8 +68,8 @@ def run(
     mirror_beds: bool = typer.Option(
         False,
         "--mirror-beds",
-        help="with --mirror: also each bed once made, xz-packed (10 MB for 43.5k spheres), so that "
-        "a new machine resuming from the mirror does not pour it again",
+        help="with --mirror: also each bed that two finished runs share, xz-packed (10 MB for 43.5k "
+        "spheres), so that a new machine resuming from the mirror does not pour it again",
     ),
     walltime: str = typer.Option(
         None,

@@ -40,6 +40,19 @@ def test_exponent_without_dot_is_a_number(write):
     assert case["material"]["youngs_modulus_Pa"] == 2e6
 
 
+def test_a_whole_number_in_exponent_form_is_an_integer_and_a_leading_zero_is_refused(write):
+    case = load_case(write("c.yaml", BASE.replace("count: 4900", "count: 4.9e3")))
+    assert case["particles"]["count"] == 4900 and isinstance(case["particles"]["count"], int)
+    with pytest.raises(ConfigError, match="expected an integer"):
+        load_case(write("c.yaml", BASE.replace("count: 4900", "count: 4900.5")))
+    # YAML 1.1 reads 0600 as octal: 384 particles, silently
+    with pytest.raises(ConfigError) as err:
+        load_case(write("c.yaml", BASE.replace("count: 4900", "count: 0600")))
+    assert err.value.line == 4 and "write 600" in str(err.value)
+    with pytest.raises(ConfigError, match="base 60"):
+        load_case(write("c.yaml", BASE.replace("count: 4900", "count: 1:30")))
+
+
 def test_yaml_merge_keys_share_an_anchored_block(write):
     """'<<: *anchor' copies the anchored keys; a key given beside it wins, and an error
     in a merged value still names the line where it was written."""

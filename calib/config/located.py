@@ -3,6 +3,7 @@ error can name the file, the line and the key."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -85,12 +86,28 @@ def _convert(node: yaml.Node, file: str) -> Any:
     if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:bool":
         if node.value.lower() in ("off", "no"):
             return OFF
+    if isinstance(node, yaml.ScalarNode) and node.style is None:
+        if problem := _yaml11_number(node.value):
+            raise ConfigError(problem, file, node.start_mark.line + 1)
     try:
         return _scalar(node)
     except (yaml.YAMLError, ValueError) as exc:  # a tag on a value it cannot hold (!!int abc)
         raise ConfigError(
             f"not valid YAML: {getattr(exc, 'problem', None) or exc}", file, node.start_mark.line + 1
         ) from None
+
+
+def _yaml11_number(text: str) -> str | None:
+    """What YAML 1.1 would silently make of a plain number written with a leading zero
+    (0600 is octal, 384) or with colons (1:30 is base 60, 90), said as an error."""
+    if re.fullmatch(r"[-+]?0[0-9_]+", text):
+        plain = text.replace("_", "").lstrip("+")
+        sign = "-" if plain.startswith("-") else ""
+        digits = plain.lstrip("-").lstrip("0") or "0"
+        return f"{text}: YAML reads a number with a leading 0 as octal (0600 is 384): write {sign}{digits}"
+    if re.fullmatch(r"[-+]?[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?", text):
+        return f"{text}: YAML reads numbers with colons in base 60 (1:30 is 90): write the number itself"
+    return None
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:

@@ -148,6 +148,10 @@ def type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
     if kind is float:
         return is_num, float(v) if is_num else v
     if kind is int:
+        # 2e4 is how engineers write 20000 (and YAML reads it as a float): a whole float is
+        # the integer; 2.5 is not
+        if is_num and isinstance(v, float) and v.is_integer() and abs(v) < 2**53:
+            return True, int(v)
         return isinstance(v, int) and not isinstance(v, bool), v
     if kind is str:
         return isinstance(v, str), v

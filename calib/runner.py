@@ -142,6 +142,21 @@ def check_ranks(np: int, what: str = "run.np") -> None:
         )
 
 
+def local_concurrency(jobs: int, np: int) -> tuple[int, str | None]:
+    """How many runs of ``np`` ranks this machine runs at once with ``jobs`` asked for:
+    as many as its cores hold (at least 1), and a note when ``jobs`` asks for more (they
+    would share the cores, each taking longer, and no sooner in all)."""
+    cores = os.cpu_count() or 1
+    fits = max(1, min(jobs, cores // max(np, 1)))
+    if jobs * np <= cores:
+        return fits, None
+    return fits, (
+        f"{jobs} jobs x {np} rank(s) = {jobs * np} LIGGGHTS processes on this machine's {cores} cores: "
+        f"they would share the cores, each run taking longer; times are priced at {fits} at a time "
+        f"(--jobs {fits} runs as fast)"
+    )
+
+
 def command(deck_file: str, np: int = 1, executable: str | None = None) -> list[str]:
     """The argv for a run (no shell)."""
     exe = executable or liggghts_executable()

@@ -147,3 +147,16 @@ def test_a_bug_writes_its_traceback_to_a_fresh_log_of_its_own(tmp_path, monkeypa
         assert "Traceback" not in err and "ZeroDivisionError: a bug" in err
         logs.append(next(w for w in err.split() if w.startswith(str(tmp_path))).rstrip(";"))
     assert len(set(logs)) == 2 and all("ZeroDivisionError" in open(p).read() for p in logs)
+
+
+def test_more_jobs_than_cores_are_said_and_priced_at_what_the_cores_hold(monkeypatch):
+    import os
+
+    from calib.runner import local_concurrency
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    assert local_concurrency(2, 1) == (2, None)
+    fits, note = local_concurrency(16, 1)
+    assert fits == 2 and "16 LIGGGHTS processes on this machine's 2 cores" in note
+    fits, note = local_concurrency(2, 2)  # 4 ranks on 2 cores: one run at a time
+    assert fits == 1 and "--jobs 1" in note

@@ -137,10 +137,14 @@ def run(
         from calib.store import STORE_FILE
 
         _check_mirror(mirror, folder)
+        at_once = jobs or doe.jobs
         if executor == "local":
-            from calib.runner import check_ranks
+            from calib.runner import check_ranks, local_concurrency
 
             check_ranks(doe.np, f"{doe.source}: np")
+            at_once, crowded = local_concurrency(at_once, doe.np)
+            if crowded and not quiet:
+                typer.echo(f"note: {crowded}")
 
         if dry_run:
             from calib.plan import campaign_plan, format_plan
@@ -148,9 +152,7 @@ def run(
             # a run would resume from the mirror's store (a new machine): price that one
             planned = mirror if mirror and not (folder / STORE_FILE).is_file() else folder
             typer.echo(
-                format_plan(
-                    campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror), jobs or doe.jobs
-                )
+                format_plan(campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror), at_once)
             )
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None

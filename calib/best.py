@@ -8,6 +8,7 @@ carries the second, so the next step can start from it without rerunning the cam
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -16,7 +17,7 @@ import yaml
 from calib.config.located import read_text_file
 from calib.errors import CalibError
 from calib.jsonable import plain, significant
-from calib.optimisers import Declaration, out_of_reach_text
+from calib.optimisers import Declaration, declaration_state, out_of_reach_text
 from calib.store import STORE_FILE, Store
 
 if TYPE_CHECKING:
@@ -27,12 +28,17 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     """The calibrated parameters (case names or aliases → values) of an earlier campaign.
 
     ``path``: a best.yaml, or a campaign folder (its best.yaml, else the point its store
-    concluded with). Raises CalibError naming the file when there is nothing to read."""
+    concluded with). Raises CalibError naming the file when there is nothing to read; a
+    point that was not declared, or declared without a test on fresh seeds, is handed on
+    with a warning that says so (an estimate, not a calibration)."""
     path = Path(path)
     if path.is_dir() and not (path / "best.yaml").is_file() and (path / STORE_FILE).is_file():
-        point = Store(path / STORE_FILE, readonly=True).get_meta("best_point")
+        st = Store(path / STORE_FILE, readonly=True)
+        point = st.get_meta("best_point")
         if not isinstance(point, dict):
             raise CalibError(f"{path}: its campaign has not concluded (no best point in its store yet)")
+        d = st.get_meta("declared")
+        _warn_if_unverified(path, d is not None, (d or {}).get("verified", True), None)
         return _handed_on(point, path)
     path = path / "best.yaml" if path.is_dir() else path
     if not path.is_file():
@@ -50,7 +56,27 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     params = best.get("parameters") if isinstance(best, dict) else None
     if not isinstance(params, dict):
         raise CalibError(f"{path}: no 'parameters:' mapping; is it a best.yaml written by calib run?")
+    if "declared" in best:  # a best.yaml written by hand states nothing of it
+        _warn_if_unverified(
+            path, bool(best["declared"]), bool(best.get("verified", True)), best.get("out_of_reach")
+        )
     return _handed_on(params, path)
+
+
+def _warn_if_unverified(path: Path, declared: bool, verified: bool, reach: str | None) -> None:
+    """A warning for a point handed on that no equivalence test on fresh seeds backs."""
+    if declared and verified:
+        return
+    why = (
+        declaration_state(False)
+        if declared
+        else "not declared" + (f" ({reach})" if reach else " within its campaign's budget")
+    )
+    warnings.warn(
+        f"{path}: its point is {why}: an estimate, not a calibration; verify it (a doe with fresh "
+        "seeds at it) before building on it",
+        stacklevel=3,
+    )
 
 
 def _handed_on(params: dict[str, Any], path: Path) -> dict[str, Any]:

@@ -113,12 +113,27 @@ def test_params_from_takes_a_best_yaml_or_a_campaign_folder(tmp_path):
     with pytest.raises(CalibError, match="has not concluded"):
         _params_from(tmp_path / "aor")
     st.set_meta("best_point", {"mu_s": 0.629, "mu_r": 0.099})
-    assert _params_from(tmp_path / "aor") == {"mu_s": 0.629, "mu_r": 0.099}  # a store alone
+    with pytest.warns(UserWarning, match="not declared within its campaign's budget: an estimate"):
+        assert _params_from(tmp_path / "aor") == {"mu_s": 0.629, "mu_r": 0.099}  # a store alone
     (tmp_path / "aor" / "best.yaml").write_text("parameters: {mu_s: 0.7, mu_r: 0.14}\n")
     assert _params_from(tmp_path / "aor") == {"mu_s": 0.7, "mu_r": 0.14}  # its best.yaml first
     assert _params_from(tmp_path / "aor" / "best.yaml") == {"mu_s": 0.7, "mu_r": 0.14}
     with pytest.raises(CalibError, match="no such best.yaml"):
         _params_from(tmp_path / "elsewhere")
+    # a point no test on fresh seeds backs is handed on with a warning that says so
+    best = tmp_path / "aor" / "best.yaml"
+    best.write_text("declared: true\nverified: false\nparameters: {mu_s: 0.7}\n")
+    with pytest.warns(UserWarning, match="a candidate, not verified on fresh seeds"):
+        _params_from(best)
+    best.write_text("declared: false\nout_of_reach: target x is out of reach\nparameters: {mu_s: 0.7}\n")
+    with pytest.warns(UserWarning, match=r"not declared \(target x is out of reach\)"):
+        _params_from(best)
+    import warnings
+
+    best.write_text("declared: true\nverified: true\nparameters: {mu_s: 0.7}\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _params_from(best) == {"mu_s": 0.7}
 
 
 def test_the_latest_runs_are_shown_against_their_targets(tmp_path):

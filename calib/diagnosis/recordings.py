@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from calib.config import MEASURES_BY_TEST
@@ -112,6 +113,8 @@ def _same_width(path: Path) -> None:
             if row and len(row) != len(header):
                 comma = any(re.fullmatch(r"-?\d+", a) and re.fullmatch(r"\d+", b) for a, b in pairwise(row))
                 hint = " (a decimal comma? write 57.3, not 57,3, or quote the field)" if comma else ""
+                if len(header) == 1 and ";" in header[0]:  # a spreadsheet's 'CSV' in a comma locale
+                    hint = " (fields separated by ';'? calib reads commas: save the file as comma-separated)"
                 raise ConfigError(
                     f"{len(row)} fields where the header has {len(header)} ({', '.join(header)}){hint}",
                     path,
@@ -128,6 +131,10 @@ def _numbers(df: pd.DataFrame, path: Path, cols: list[str], allow_nan: bool = Fa
             raw = df.loc[bad[0], col]
             hint = " (a decimal comma? write 57.3, not 57,3)" if "," in str(raw) else ""
             raise ConfigError(f"{raw!r} is not a number{hint}", path, int(bad[0]) + 2, col)
+        infinite = df.index[np.isinf(values.to_numpy(dtype=float))]
+        if len(infinite):
+            raw = df.loc[infinite[0], col]
+            raise ConfigError(f"{raw} is not a finite number", path, int(infinite[0]) + 2, col)
         if values.isna().all():
             raise ConfigError("the column holds no values (every one is empty or NaN)", path, 1, col)
         if not allow_nan and values.isna().any():

@@ -364,3 +364,12 @@ def test_two_conditions_that_render_one_simulation_are_refused_where_a_search_fi
     table += "optimiser: {kind: none}\n"
     with pytest.warns(UserWarning, match="on one seed they are one simulation"):
         check_campaign(load_doe(write("doe.yaml", table)))
+
+
+def test_a_case_given_as_a_doe_and_a_doe_given_as_a_case_are_named_as_such():
+    from calib.config import load_case
+
+    with pytest.raises(ConfigError, match="this is a case .*not a doe.yaml"):
+        load_doe(CASES / "smoke" / "aor.yaml")
+    with pytest.raises(ConfigError, match="this is a doe.yaml .*not a case"):
+        load_case(CASES / "smoke" / "doe_aor.yaml")

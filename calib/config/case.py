@@ -53,6 +53,14 @@ def load_case(path: str | Path) -> Case:
 
     path = find_case(path)
     raw = load_yaml(path)
+    if "test" not in raw and any(k in raw for k in ("case", "parameters", "targets")):
+        # a doe.yaml given where a case is asked for: its keys would read as unknown
+        raise ConfigError(
+            "this is a doe.yaml (it has case:, parameters: or targets:), not a case: calib run "
+            "takes a doe; calib simulate and calib render take the case it names in case:",
+            path,
+            raw.lines.get("case") or 1,
+        )
     data = validate(raw, CASE_SCHEMA, path)
     for section in UNUSED_SECTIONS.get(data["test"], ()):
         if section in raw:

@@ -65,6 +65,14 @@ def load_doe(
     """
     path = Path(find_case(path)).resolve()  # a file, or a shipped doe such as smoke/doe_aor
     raw = load_yaml(path)
+    if "test" in raw and "case" not in raw:
+        # a case given where a doe is asked for: its sections would read as unknown keys
+        raise ConfigError(
+            f"this is a case (it has test: {raw['test']}), not a doe.yaml: calib simulate and calib "
+            "render take a case; calib run takes a doe.yaml whose case: names it (docs/doe.md)",
+            path,
+            raw.lines.get("test"),
+        )
     v = validate(raw, DOE_SCHEMA, path)
     opt_raw = raw.get("optimiser") if isinstance(raw.get("optimiser"), dict) else {}
     v["optimiser"]["settings"] = dict(mapping_at(opt_raw.get("settings"), path, "optimiser.settings"))

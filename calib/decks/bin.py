@@ -133,14 +133,42 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
     t, b = case["tool"], case["bin"]
     lo, hi = mesh.bounds()
     d_max = 2 * largest_radius_m(case["particles"])
-    half = max(abs(lo[1]), abs(hi[1]))
-    if half > b["width_m"] / 2 - d_max:
+    stl = t["kind"] == "stl"
+    size = max(h - lo_ for lo_, h in zip(lo, hi, strict=True))
+    if size < d_max:
         raise ConfigError(
-            f"the tool mesh '{mesh.name}' is {2 * half:.3g} m wide: with a particle diameter either side "
-            f"it needs a bin wider than {2 * half + 2 * d_max:.3g} m",
+            f"the tool mesh '{mesh.name}' is {size:.3g} m across at most, smaller than one particle "
+            f"({d_max:.3g} m): "
+            + (
+                "is tool.scale right? (an STL in metres takes 1, one in millimetres 0.001)"
+                if stl
+                else "enlarge it"
+            ),
             case.source,
             None,
-            "bin.width_m",
+            "tool.scale" if stl else "tool.kind",
+        )
+    height = hi[2] - lo[2]
+    if height <= t["depth_m"]:
+        raise ConfigError(
+            f"the tool mesh '{mesh.name}' is {height:.3g} m tall and goes {t['depth_m']:.3g} m deep: its "
+            "top would be under the bed surface and the tool buried; lower tool.depth_m"
+            + (" or check tool.scale" if stl else ", or make the tool taller"),
+            case.source,
+            None,
+            "tool.depth_m",
+        )
+    half = max(abs(lo[1]), abs(hi[1]))
+    if half > b["width_m"] / 2 - d_max:
+        mm = (
+            " (an STL in millimetres? give tool.scale: 0.001)" if stl and 2 * half > 20 * b["width_m"] else ""
+        )
+        raise ConfigError(
+            f"the tool mesh '{mesh.name}' is {2 * half:.3g} m wide: with a particle diameter either side "
+            f"it needs a bin wider than {2 * half + 2 * d_max:.3g} m{mm}",
+            case.source,
+            None,
+            "tool.scale" if mm else "bin.width_m",
         )
     box = bin_box(case)
     for dx, key, label in (

@@ -1823,3 +1823,21 @@
   exit: 2
   message: ["psd_spread=off", "expected a finite number"]
   args: [--set, psd_spread=off]
+- id: tool-buried
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.height_m: 0.05
+    tool.depth_m: 0.08
+  exit: 2
+  message: ["0.05 m tall and goes 0.08 m deep", "tool buried", "tool.depth_m"]
+- id: tool-smaller-than-a-particle
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.width_m: 0.001
+    tool.thickness_m: 0.001
+    tool.height_m: 0.0012
+    tool.depth_m: 0.001
+  exit: 2
+  message: ["smaller than one particle"]

@@ -373,3 +373,16 @@ def test_a_case_given_as_a_doe_and_a_doe_given_as_a_case_are_named_as_such():
         load_doe(CASES / "smoke" / "aor.yaml")
     with pytest.raises(ConfigError, match="this is a doe.yaml .*not a case"):
         load_case(CASES / "smoke" / "doe_aor.yaml")
+
+
+def test_a_parameter_of_one_level_is_refused(write):
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD.replace("{bounds: [0.02, 0.6]}", "{levels: [0.2]}")))
+    assert err.value.key == "parameters.mu_r.levels" and "at least two values" in str(err.value)
+
+
+def test_a_declare_band_fraction_past_the_band_is_refused():
+    from calib.optimisers import SurrogateSettings
+
+    with pytest.raises(TypeError, match="declare_band_fraction"):
+        SurrogateSettings.from_mapping({"declare_band_fraction": 2.0})

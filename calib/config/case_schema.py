@@ -20,6 +20,7 @@ from calib.config.schema import (
     nonneg,
     plain_name,
     positive,
+    solid_density,
     travel_window,
 )
 
@@ -115,7 +116,7 @@ CASE_SCHEMA: dict[str, F] = {
                 check=between(0.0, 0.9),
                 doc="PSD: radii r(1-s), r, r(1+s) in equal volume; 0 = monodisperse",
             ),
-            "density_kg_m3": F(float, 2650.0, check=positive),
+            "density_kg_m3": F(float, 2650.0, check=solid_density),
             "count": F(int, required=True, check=between(1, MAX_PARTICLES, hi_open=False)),
             "seed": F(
                 int,
@@ -248,7 +249,9 @@ CASE_SCHEMA: dict[str, F] = {
             "width_m": F(float, 0.03, check=positive),
             "thickness_m": F(float, 0.01, check=positive),
             "height_m": F(float, 0.25, check=positive),
-            "rake_deg": F(float, 45.0, check=positive),
+            "rake_deg": F(
+                float, 45.0, check=between(0.0, 90.0), doc="the blade's angle to the horizontal, 0-90 deg"
+            ),
             "mouldboard": F(
                 {
                     "share_angle_deg": F(

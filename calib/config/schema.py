@@ -124,6 +124,18 @@ def duration_or_zero(v: Any) -> str | None:
     return None if v == 0 else duration(v)
 
 
+#: the solid densities a particle may have (kg/m3): cork to tungsten; 2.65 is sand in g/cm3
+SOLID_DENSITY_RANGE_KG_M3 = (100.0, 20000.0)
+
+
+def solid_density(v: Any) -> str | None:
+    """A particle's solid density in kg/m3, within :data:`SOLID_DENSITY_RANGE_KG_M3`."""
+    lo, hi = SOLID_DENSITY_RANGE_KG_M3
+    if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
+        return None
+    return f"must be in [{lo:g}, {hi:g}] kg/m3 (quartz sand is 2650; is it in g/cm3?)"
+
+
 #: the range of Young's moduli a case may state (Pa): DEM soils use about 1e5-1e10, steel
 #: 2e11; outside it is a typo or a unit slip (GPa for Pa), and near 0 the time step and the
 #: springs divide by it

@@ -63,8 +63,15 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
         if p["scale"] == "log" and b[0] <= 0:
             raise doe_error("log scale needs bounds > 0", spec, key + ".bounds", path, "bounds")
         bounds = (float(b[0]), float(b[1]))
-    elif len(p["levels"]) < 1:
-        raise doe_error("levels must not be empty", spec, key + ".levels", path, "levels")
+    elif len(p["levels"]) < 2:
+        raise doe_error(
+            "levels must hold at least two values: a parameter of one level is searched over nothing "
+            "(fix it with set: instead)",
+            spec,
+            key + ".levels",
+            path,
+            "levels",
+        )
     elif repeated := sorted({repr(v) for i, v in enumerate(p["levels"]) if v in p["levels"][:i]}):
         raise doe_error(
             f"levels repeat {', '.join(repeated)}: each level is one point of the search, give it once",

@@ -81,7 +81,10 @@ class SurrogateSettings:
         "equivalence": ("seeds", "model"),
         "equivalent_to": ("reported", "material"),
     }
-    RANGES: ClassVar[dict[str, tuple[float, float]]] = {"verify_power": (0.01, 0.99)}
+    RANGES: ClassVar[dict[str, tuple[float, float]]] = {
+        "verify_power": (0.01, 0.99),
+        "declare_band_fraction": (0.01, 1.0),  # a fraction of the band: more would declare outside it
+    }
 
     def __post_init__(self) -> None:
         if not 0 <= self.local_noise_confidence < 1:

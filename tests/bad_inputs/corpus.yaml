@@ -170,8 +170,17 @@
     particles.density_kg_m3: -2650
   exit: 2
   message:
-  - must be > 0
+  - must be in [100, 20000] kg/m3
   - density
+- id: density-in-g-cm3
+  command: simulate
+  case: smoke/aor
+  case_set:
+    particles.density_kg_m3: 2.65
+  exit: 2
+  message:
+  - is it in g/cm3?
+  - density_kg_m3
 - id: E-negative
   command: simulate
   case: smoke/aor
@@ -642,7 +651,7 @@
     tool.rake_deg: -45.0
   exit: 2
   message:
-  - must be > 0
+  - must be in [0, 90)
   - rake_deg
 - id: speed-zero
   command: simulate

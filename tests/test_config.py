@@ -148,3 +148,10 @@ def test_a_list_can_be_set_from_the_command_line():
         0.1,
         0.18,
     ]
+
+
+def test_two_names_for_one_key_with_two_values_are_refused():
+    case = load_case(CASES / "smoke" / "aor.yaml")
+    with pytest.raises(ConfigError, match="mu_s and sand_sand.friction both set sand_sand.friction"):
+        apply_overrides(case, {"mu_s": 0.5, "sand_sand.friction": 0.6})
+    assert apply_overrides(case, {"mu_s": 0.5, "sand_sand.friction": 0.5})["sand_sand"]["friction"] == 0.5

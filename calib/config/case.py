@@ -109,8 +109,19 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
         if problem := value_problem(name, value):  # before it is computed with
             raise ConfigError(problem, None, None, name)
         direct = {**DERIVED[name][1](data, value), **direct}
+    named: dict[str, tuple[str, Any]] = {}  # case key -> (the name that set it, its value)
     for name, value in expand(direct).items():
         path = resolve_name(name)
+        if path in named and named[path][1] != value:
+            # two names for one key (mu_s and sand_sand.friction): one would silently win
+            first, was = named[path]
+            raise ConfigError(
+                f"{first} and {name} both set {path}, to {was!r} and {value!r}: give it once",
+                None,
+                None,
+                name,
+            )
+        named[path] = (name, value)
         parts = path.split(".")
         if parts[0] in UNUSED_SECTIONS.get(data["test"], ()):  # a condition or --set for another test
             raise ConfigError(_unused(parts[0], data["test"]), None, None, name)

@@ -386,3 +386,12 @@ def test_a_declare_band_fraction_past_the_band_is_refused():
 
     with pytest.raises(TypeError, match="declare_band_fraction"):
         SurrogateSettings.from_mapping({"declare_band_fraction": 2.0})
+
+
+def test_optimiser_settings_under_an_optimiser_that_reads_none_are_refused(write):
+    from calib.campaign.checks import check_campaign
+
+    text = GOOD + "optimiser: {kind: trial_and_error, settings: {declare_band_fraktion: 0.5}}\n"
+    with pytest.raises(ConfigError) as err:
+        check_campaign(load_doe(write("doe.yaml", text)))
+    assert err.value.key == "optimiser.settings" and "kind trial_and_error reads none" in str(err.value)

@@ -72,6 +72,15 @@ def check_campaign(doe: Doe) -> None:
             None,
             "design.kind",
         )
+    if doe.optimiser["kind"] != "surrogate" and doe.optimiser.get("settings"):
+        # only the surrogate reads them: a misspelt or misplaced setting would do nothing
+        raise ConfigError(
+            f"optimiser settings ({', '.join(doe.optimiser['settings'])}) are the surrogate's; optimiser "
+            f"kind {doe.optimiser['kind']} reads none: remove them, or use kind surrogate",
+            doe.source,
+            doe.setting_line("optimiser.settings", None),
+            "optimiser.settings",
+        )
     if doe.optimiser["kind"] == "surrogate":
         try:
             SurrogateSettings.from_mapping(doe.optimiser.get("settings"))

@@ -22,11 +22,12 @@ SMALL = DiagnosisSettings(refit_design_runs=2, refit_search_points=1, refit_veri
 
 
 def test_pile_per_run_table_end_to_end(tmp_path):
-    # a truth with far more rolling resistance than the model (0.4 against 0.14): three pours
+    # a truth with far more rolling resistance than the model (0.4 against 0.14): two pours
+    # (a per-run table's least; a third costs CI four more runs: its truth, baseline and probes)
     doe = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
     truth = load_doe(cases_dir() / "diagnosis" / "doe_aor.yaml")
     truth.case = truth.case.with_values({"rolling_resistance": 0.4})
-    rec = make_recordings(truth, "none", tmp_path / "truth", beds=(7001, 7002, 7003))
+    rec = make_recordings(truth, "none", tmp_path / "truth", beds=(7001, 7002))
     assert list(pd.read_csv(rec).columns[:4]) == ["condition", "run", "seed", "angle_deg"]
     res = diagnose(
         doe,

@@ -124,30 +124,27 @@ def duration_or_zero(v: Any) -> str | None:
     return None if v == 0 else duration(v)
 
 
+def plausible(lo: float, hi: float, unit: str, hint: str) -> Callable[[Any], str | None]:
+    """A check for a physical value in [lo, hi] ``unit``: outside it is a typo or another
+    unit, said with ``hint``."""
+
+    def check(v: Any) -> str | None:
+        if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
+            return None
+        return f"must be in [{lo:g}, {hi:g}] {unit} ({hint})"
+
+    return check
+
+
 #: the solid densities a particle may have (kg/m3): cork to tungsten; 2.65 is sand in g/cm3
 SOLID_DENSITY_RANGE_KG_M3 = (100.0, 20000.0)
-
-
-def solid_density(v: Any) -> str | None:
-    """A particle's solid density in kg/m3, within :data:`SOLID_DENSITY_RANGE_KG_M3`."""
-    lo, hi = SOLID_DENSITY_RANGE_KG_M3
-    if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
-        return None
-    return f"must be in [{lo:g}, {hi:g}] kg/m3 (quartz sand is 2650; is it in g/cm3?)"
-
+solid_density = plausible(*SOLID_DENSITY_RANGE_KG_M3, "kg/m3", "quartz sand is 2650; is it in g/cm3?")
 
 #: the range of Young's moduli a case may state (Pa): DEM soils use about 1e5-1e10, steel
 #: 2e11; outside it is a typo or a unit slip (GPa for Pa), and near 0 the time step and the
 #: springs divide by it
 MODULUS_RANGE_PA = (1e3, 1e13)
-
-
-def modulus(v: Any) -> str | None:
-    """A Young's modulus in Pa, within :data:`MODULUS_RANGE_PA`."""
-    lo, hi = MODULUS_RANGE_PA
-    if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
-        return None
-    return f"must be in [{lo:g}, {hi:g}] Pa (DEM soils use about 1e5-1e10 Pa; is it a typo or another unit?)"
+modulus = plausible(*MODULUS_RANGE_PA, "Pa", "DEM soils use about 1e5-1e10 Pa; is it a typo or another unit?")
 
 
 def fraction(v: Any) -> str | None:

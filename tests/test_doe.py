@@ -395,3 +395,17 @@ def test_optimiser_settings_under_an_optimiser_that_reads_none_are_refused(write
     with pytest.raises(ConfigError) as err:
         check_campaign(load_doe(write("doe.yaml", text)))
     assert err.value.key == "optimiser.settings" and "kind trial_and_error reads none" in str(err.value)
+
+
+def test_a_bad_value_in_a_table_row_or_a_condition_is_refused_at_the_does_own_line(write):
+    table = GOOD.replace(
+        "budget: 10", "budget: 10\ndesign:\n  kind: table\n  table:\n    - {mu_r: 0.1, E: 2.0e+6, mu_s: 60}\n"
+    )
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", table))
+    assert err.value.file.endswith("doe.yaml") and err.value.line == 14
+    assert err.value.key == "design.table[0].mu_s" and "at most 5" in str(err.value)
+    cond = GOOD + "conditions:\n  slow: {cylinder.lift_speed_m_s: -0.05}\n"
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", cond.replace("    sd: 0.5", "    sd: 0.5\n    condition: slow")))
+    assert err.value.file.endswith("doe.yaml") and err.value.key == "conditions.slow.cylinder.lift_speed_m_s"

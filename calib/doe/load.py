@@ -16,6 +16,7 @@ from calib.config import (
     plainly,
     resolve_name,
     validate,
+    value_problem,
 )
 from calib.doe.model import Doe
 from calib.doe.parameters import check_parameter_ends, check_table, load_parameters
@@ -33,9 +34,15 @@ from calib.space import Parameter
 
 
 def _overrides(raw: Any, path: Path, key: str) -> dict[str, Any]:
+    """A condition's overrides, each name a case key and each value one its key takes,
+    refused at the doe's own line (applied to the case, a bad value would be reported
+    against the case file, which does not hold it)."""
     m = mapping_at(raw, path, key)
     for name in m:
-        check_case_path(name, path, m, f"{key}.{name}", m.lines.get(name) if hasattr(m, "lines") else None)
+        line = m.lines.get(name) if hasattr(m, "lines") else None
+        check_case_path(name, path, m, f"{key}.{name}", line)
+        if problem := value_problem(name, m[name]):
+            raise ConfigError(problem, path, line, f"{key}.{name}")
     return dict(m)
 
 

@@ -132,6 +132,10 @@ def check_table(design: dict, params: list[Parameter], raw: Any, path: Path) -> 
         for k in row:
             if k not in names:
                 check_case_path(k, path, row, f"design.table[{i}].{k}", row.lines.get(k))
+            # checked here, at the row's own line: applied to the case it would be reported
+            # against the case file, which does not hold it
+            if problem := value_problem(k, row[k]):
+                raise doe_error(problem, row, f"design.table[{i}].{k}", path, k)
         missing = [p.name for p in params if p.name not in row and p.path not in row]
         if missing:
             raise doe_error(

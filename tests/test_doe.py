@@ -409,3 +409,11 @@ def test_a_bad_value_in_a_table_row_or_a_condition_is_refused_at_the_does_own_li
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", cond.replace("    sd: 0.5", "    sd: 0.5\n    condition: slow")))
     assert err.value.file.endswith("doe.yaml") and err.value.key == "conditions.slow.cylinder.lift_speed_m_s"
+
+
+@pytest.mark.parametrize("start, words", [('"0.3"', "'0.3', text, not a number"), ("yes", "a yes/no value")])
+def test_a_start_that_is_no_number_is_named_as_such(write, start, words):
+    text = GOOD.replace("{bounds: [0.02, 0.6]}", f"{{bounds: [0.02, 0.6], start: {start}}}")
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", text))
+    assert err.value.key == "parameters.mu_r.start" and words in str(err.value)

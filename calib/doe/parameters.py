@@ -82,7 +82,17 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
         )
     start = p["start"]
     if start is not None:
-        if bounds is not None and not (isinstance(start, (int, float)) and bounds[0] <= start <= bounds[1]):
+        if bounds is not None and (isinstance(start, bool) or not isinstance(start, (int, float))):
+            # "0.3" in quotes is text, and yes/no read as booleans: not "outside the bounds"
+            shown = "a yes/no value" if isinstance(start, bool) else f"{start!r}, text"
+            raise doe_error(
+                f"start is {shown}, not a number: write it unquoted, e.g. start: {bounds[0]:g}",
+                spec,
+                key + ".start",
+                path,
+                "start",
+            )
+        if bounds is not None and not (bounds[0] <= start <= bounds[1]):
             raise doe_error(
                 f"start {start!r} is outside the bounds [{bounds[0]:g}, {bounds[1]:g}]",
                 spec,

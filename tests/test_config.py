@@ -155,3 +155,15 @@ def test_two_names_for_one_key_with_two_values_are_refused():
     with pytest.raises(ConfigError, match="mu_s and sand_sand.friction both set sand_sand.friction"):
         apply_overrides(case, {"mu_s": 0.5, "sand_sand.friction": 0.6})
     assert apply_overrides(case, {"mu_s": 0.5, "sand_sand.friction": 0.5})["sand_sand"]["friction"] == 0.5
+
+
+def test_a_section_given_a_value_is_named_at_its_line(write):
+    with pytest.raises(ConfigError) as err:
+        load_case(
+            write("c.yaml", BASE.replace("particles:\n  radius_m: 0.008\n  count: 4900\n", "particles: 5\n"))
+        )
+    assert (
+        err.value.key == "particles"
+        and err.value.line == 2
+        and "expected a section of keys" in str(err.value)
+    )

@@ -233,6 +233,15 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
             continue
         v = data[key]
         if isinstance(f.kind, dict):
+            if not isinstance(v, dict):  # named at its own line, as a section of keys
+                keys = list(f.kind)
+                raise ConfigError(
+                    f"expected a section of keys ({', '.join(keys[:4])}{', ...' if len(keys) > 4 else ''}), "
+                    f"got {v!r}",
+                    file,
+                    line,
+                    path,
+                )
             out[key] = validate(v, f.kind, file, path + ".")
             continue
         problem, v = field_problem(f, v)

@@ -417,3 +417,10 @@ def test_a_start_that_is_no_number_is_named_as_such(write, start, words):
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", text))
     assert err.value.key == "parameters.mu_r.start" and words in str(err.value)
+
+
+def test_a_case_path_from_the_home_folder_is_expanded(write, monkeypatch, tmp_path):
+    monkeypatch.setenv("HOME", str(tmp_path))
+    (tmp_path / "aor.yaml").write_text(CASE.read_text())
+    doe = load_doe(write("sub/doe.yaml", GOOD.replace(f"case: {CASE}", "case: ~/aor.yaml")))
+    assert doe.case.source == (tmp_path / "aor.yaml").resolve()

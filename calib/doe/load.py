@@ -198,7 +198,7 @@ def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed:
     """The doe's case (or ``case`` instead), with ``set:`` and ``fixed`` applied."""
     if case is not None:
         v["case"] = str(Path(find_case(case)).resolve())
-    case_ref = Path(v["case"])
+    case_ref = Path(v["case"]).expanduser()  # ~/cases/x.yaml as a shell would read it
     case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
     if not case_path.is_file():
         try:

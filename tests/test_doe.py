@@ -424,3 +424,9 @@ def test_a_case_path_from_the_home_folder_is_expanded(write, monkeypatch, tmp_pa
     (tmp_path / "aor.yaml").write_text(CASE.read_text())
     doe = load_doe(write("sub/doe.yaml", GOOD.replace(f"case: {CASE}", "case: ~/aor.yaml")))
     assert doe.case.source == (tmp_path / "aor.yaml").resolve()
+
+
+def test_a_log_scale_on_levels_is_refused(write):
+    with pytest.raises(ConfigError) as err:
+        load_doe(write("doe.yaml", GOOD.replace("{bounds: [0.02, 0.6]}", "{levels: [0.1, 0.2], scale: log}")))
+    assert err.value.key == "parameters.mu_r.scale" and "levels are run as listed" in str(err.value)

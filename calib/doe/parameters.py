@@ -47,6 +47,15 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
     p = validate(spec, PARAM_SCHEMA, path, key + ".")
     if (p["bounds"] is None) == (p["levels"] is None):
         raise doe_error("give either bounds: [low, high] or levels: [...]", spec, key, path)
+    if p["levels"] is not None and p["scale"] == "log":
+        # levels are run as listed: a scale would change nothing, silently
+        raise doe_error(
+            "scale: log applies to bounds; levels are run as listed: remove scale",
+            spec,
+            key + ".scale",
+            path,
+            "scale",
+        )
     bounds = None
     if p["bounds"] is not None:
         b = p["bounds"]

@@ -81,10 +81,11 @@ def lab_error(sd: float, n: int) -> tuple[float, float]:
 
 
 def welch_df(var_a: float, df_a: float, var_b: float, df_b: float) -> float:
-    """Welch-Satterthwaite degrees of freedom of var_a + var_b (two variances of means)."""
+    """Welch-Satterthwaite degrees of freedom of var_a + var_b (two variances of means);
+    ``df_a`` itself when var_b is 0 (nothing added) or neither term has finite degrees."""
     terms = [v * v / d for v, d in ((var_a, df_a), (var_b, df_b)) if v > 0 and math.isfinite(d)]
-    if not terms:
-        return min(df_a, df_b) if var_b > 0 else df_a
+    if var_b <= 0 or not terms:
+        return df_a
     return (var_a + var_b) ** 2 / sum(terms)
 
 
@@ -100,7 +101,7 @@ def seed_interval(
         return None
     sd = float(ys.std(ddof=1))
     var = sd * sd / n
-    df = welch_df(var, n - 1, lab_se**2, lab_df) if lab_se > 0 else n - 1
+    df = welch_df(var, n - 1, lab_se**2, lab_df)
     half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(var + lab_se**2)
     return Interval(float(ys.mean() - target), half, margin, n, df, sd, lab_se)
 
@@ -119,9 +120,7 @@ def model_interval(
     fitted on ``n_runs`` runs with ``n_hyper`` fitted hyperparameters and trend terms
     (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1); with
     ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added."""
-    df = max(n_runs - n_hyper, 1)
-    if lab_se > 0:
-        df = welch_df(sd * sd, df, lab_se**2, lab_df)
+    df = welch_df(sd * sd, max(n_runs - n_hyper, 1), lab_se**2, lab_df)
     half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(sd * sd + lab_se**2)
     return Interval(float(mean - target), half, margin, n_runs, df, float(sd), lab_se)
 
@@ -188,7 +187,7 @@ def seeds_for_seed_test(
         return None  # even infinitely many seeds leave the lab's error
     for n in range(2, 10_000):
         var = sd * sd / n
-        df = welch_df(var, n - 1, lab_se**2, lab_df) if lab_se > 0 else n - 1
+        df = welch_df(var, n - 1, lab_se**2, lab_df)
         if (float(stats.t.ppf(0.5 + LEVEL / 2, df)) + zb) * math.sqrt(var + lab_se**2) < room:
             return n
     return None

@@ -390,3 +390,29 @@ def test_ucgul2020_takes_its_seed_scatter_from_a_verification_point_beside_the_c
     assert sc["dof"] == 2 and sc["items"] == ["3 seeds of test11 at one point"]
     assert sc["cv"] == pytest.approx(100.0 / 5100.0)
     assert "seed scatter 2.0 % from 3 seeds of test11 at one point" in d["goals"][0]["value"]
+
+
+@pytest.mark.parametrize(
+    ("declared", "says", "verified"),
+    [
+        ({"point": {"e": 0.1}, "runs_used": 3, "verified": True}, "calibrated e 0.1", True),
+        (
+            {"point": {"e": 0.1}, "runs_used": 3, "verified": False},
+            "candidate, not verified on fresh seeds: e 0.1",
+            False,
+        ),
+        ({"point": {"e": 0.1}, "runs_used": 3}, "calibrated e 0.1", True),  # stored before `verified`
+        (None, "best point so far, not declared: e 0.1", False),
+    ],
+)
+def test_a_candidate_is_not_called_calibrated(tmp_path, declared, says, verified):
+    import json
+
+    from calib.papers import write
+
+    rows = [("validate", "test11", 1001, {"e": 0.1}, {"draught_N": 5000.0})]
+    meta = {"best_point": {"e": 0.1}, "declared": declared}
+    cmp = write("ucgul2020", [_store(tmp_path / "c", rows, meta)], tmp_path / "o" / "comparison.md")
+    assert says + "." in cmp.read_text()
+    d = json.loads(cmp.with_suffix(".json").read_text())
+    assert d["verified"] is verified and d["declared"] is (declared is not None)

@@ -146,13 +146,26 @@ def _pt(point: dict | None) -> str:
     return ", ".join(_with_unit(k, (point or {})[k]) for k in (point or {})) or "n/a"
 
 
-def chosen_point_text(point: dict | None, declared: bool) -> str:
+def chosen_point_text(point: dict | None, declared: bool, verified: bool = True) -> str:
     """A campaign's chosen point as a comparison names it: 'calibrated E 1.5 MPa, ...'
-    once declared, else 'best point so far, not declared: ...' (an unfinished or
-    undeclared search has an estimate, not a calibration)."""
+    once declared and verified on fresh seeds, 'candidate, not verified on fresh seeds:
+    ...' when declared unverified (trial and error, or no verification replicates), else
+    'best point so far, not declared: ...' (an unfinished or undeclared search has an
+    estimate, not a calibration)."""
     if point is None:
         return "no point chosen yet"
-    return ("calibrated " if declared else "best point so far, not declared: ") + _pt(point)
+    if not declared:
+        return "best point so far, not declared: " + _pt(point)
+    return ("calibrated " if verified else "candidate, not verified on fresh seeds: ") + _pt(point)
+
+
+def declaration_flags(store: Store) -> dict[str, bool]:
+    """``declared`` (the search declared a point) and ``verified`` (an equivalence test
+    on fresh seeds passed it; False for a candidate and for an undeclared search), as a
+    comparison.json holds them. Stores declared before ``verified`` was kept count as
+    verified: only verifying optimisers wrote them."""
+    d = store.get_meta("declared")
+    return {"declared": d is not None, "verified": bool(d) and bool(d.get("verified", True))}
 
 
 #: case-key unit suffix -> (scale, unit) a comparison prints the value in

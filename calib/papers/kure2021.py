@@ -26,6 +26,7 @@ from calib.papers.common import (
     beds_wall_text,
     chosen_point_text,
     column,
+    declaration_flags,
     paper,
     pyplot,
     save_figure,
@@ -207,7 +208,7 @@ def _calibration_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
     w0 = _at_chosen(recs, best, "wing0", "draught_N")
     out: dict[str, Any] = {
         "calibrated": best,
-        "declared": st.get_meta("declared") is not None,
+        **declaration_flags(st),
         "runs_note": _runs_note(st),
         "search": _search_rows(recs, "wing0", ("draught_N", "draught_se_N")),
         "wing0_sim_N": _finite(_mean(w0)),
@@ -333,7 +334,7 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
         "",
         f"The paper: {len(rows3)} manual runs, chosen run {row_c[0]} (E {row_c[1]} MPa, rolling "
         f"{row_c[2] if row_c[2] is not None else 'off'}, sand-tool {row_c[3]}). "
-        f"calib: {d['runs_note']}; {chosen_point_text(d['calibrated'], d.get('declared', True))}; wing 0 "
+        f"calib: {d['runs_note']}; {chosen_point_text(d['calibrated'], d.get('declared', True), d.get('verified', True))}; wing 0 "
         f"{_v(d['wing0_sim_N'], '.1f', ' N')} over {d['wing0_verified_seeds']} seeds.",
         "",
         *_search_table(d.get("search") or [], w0_mean),

@@ -26,6 +26,7 @@ from calib.papers.common import (
     _v,
     chosen_point_text,
     column,
+    declaration_flags,
     paper,
     pyplot,
     repeats_at_points,
@@ -83,7 +84,7 @@ def _calibration_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
         f"{float(chosen[1]) / 1e6:g} MPa; total force {chosen[4]} kN against the measured "
         f"{p['calibration_table3']['measured_total_kN']} kN. calib: {d['runs_note']}; "
-        f"{chosen_point_text(d['point'], d['declared'])}.",
+        f"{chosen_point_text(d['point'], d['declared'], d.get('verified', True))}.",
         "",
         "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
         "",
@@ -278,7 +279,7 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
 
     d = {
         "point": best,
-        "declared": st.get_meta("declared") is not None,
+        **declaration_flags(st),
         "runs_note": _runs_note(st),
         "bin": _bin(st.get_meta("case")),
         "side_walls": side_walls(recs),

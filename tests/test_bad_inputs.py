@@ -107,3 +107,15 @@ def test_bad_input(entry, tmp_path, fake_liggghts, capsys, monkeypatch):
         assert fragment.lower() in err.lower(), err
     assert not fake_liggghts.exists(), f"LIGGGHTS was started: {err}"
     assert os.environ["CALIB_LIGGGHTS"]
+
+
+def test_a_case_of_another_test_is_named_as_such(tmp_path):
+    """A plough doe given a sand bin's case failed on the tool's depth, which hid the cause."""
+    from calib.doe import load_doe
+    from calib.errors import ConfigError
+
+    with pytest.raises(ConfigError) as e:
+        load_doe(cases_dir() / "ucgul2020" / "doe.yaml", case=cases_dir() / "smoke" / "sandbin.yaml")
+    msg = str(e.value)
+    assert "is a sandbin test, but this doe was written for a plough test" in msg
+    assert "doe.yaml:10" in msg and "'case'" in msg

@@ -196,21 +196,12 @@ def _check_search_and_budget(
 
 def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed: dict | None) -> Case:
     """The doe's case (or ``case`` instead), with ``set:`` and ``fixed`` applied."""
+    own = v["case"]
     if case is not None:
         v["case"] = str(Path(find_case(case)).resolve())
-    case_ref = Path(v["case"]).expanduser()  # ~/cases/x.yaml as a shell would read it
-    case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
-    if not case_path.is_file():
-        try:
-            shipped = find_case(v["case"])
-        except ConfigError as exc:  # a mistyped shipped name: its near names
-            raise doe_error(
-                f"case file not found: {case_path}; {exc.message}", raw, "case", path, "case"
-            ) from None
-        if not shipped.is_file():
-            raise doe_error(f"case file not found: {case_path}", raw, "case", path, "case")
-        case_path = shipped
-    base = load_case(case_path)
+    base = load_case(_case_path(v["case"], raw, path))
+    if case is not None:
+        _check_same_test(own, base, raw, path)
     doe_set, cli = _overrides(raw.get("set"), path, "set"), dict(fixed or {})
     merged = {**doe_set, **cli}
     if merged:
@@ -219,6 +210,45 @@ def _case_section(raw: Any, v: dict, path: Path, case: str | Path | None, fixed:
         except ConfigError as exc:
             raise _override_error(exc, doe_set, cli, raw.get("set"), path) from None
     return base
+
+
+def _case_path(ref: str, raw: Any, path: Path) -> Path:
+    """The case file a doe's ``case:`` (``ref``) names: beside the doe, absolute, under
+    ~, or a shipped case's name."""
+    case_ref = Path(ref).expanduser()  # ~/cases/x.yaml as a shell would read it
+    case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
+    if case_path.is_file():
+        return case_path
+    try:
+        shipped = find_case(ref)
+    except ConfigError as exc:  # a mistyped shipped name: its near names
+        raise doe_error(
+            f"case file not found: {case_path}; {exc.message}", raw, "case", path, "case"
+        ) from None
+    if not shipped.is_file():
+        raise doe_error(f"case file not found: {case_path}", raw, "case", path, "case")
+    return shipped
+
+
+def _check_same_test(own_ref: str, given: Case, raw: Any, path: Path) -> None:
+    """A --case must be a case of the doe's own lab test: its targets and conditions were
+    written for that test, and another one fails later on a key that hides the cause (a
+    plough doe's depth on a sand bin's thin bed)."""
+    try:
+        own = load_yaml(_case_path(own_ref, raw, path))
+    except ConfigError:
+        return  # the doe's own case is missing or broken: --case stands in for it
+    own_test = own.get("test") if isinstance(own, dict) else None
+    if isinstance(own_test, str) and own_test != given.test:
+        raise doe_error(
+            f"--case {given.source} is a {given.test} test, but this doe was written for a {own_test} "
+            f"test (its case: {own_ref}); give a {own_test} case (e.g. a smoke or paper-scale variant "
+            "of its own), or write a doe for the other test",
+            raw,
+            "case",
+            path,
+            "case",
+        )
 
 
 def _override_error(exc: ConfigError, doe_set: dict, cli: dict, raw_set: Any, path: Path) -> ConfigError:

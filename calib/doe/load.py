@@ -95,6 +95,7 @@ def load_doe(
     )
     check_parameter_ends(params, raw, path)
     _check_fixed_not_overridden(dict(fixed or {}), {**conditions, **vconds}, path)
+    _check_set_not_overridden(raw, {**conditions, **vconds}, path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -358,16 +359,41 @@ def _check_not_searched(
                 )
 
 
+def _set_by_every_condition(name: str, conditions: dict) -> set[str]:
+    """The case keys ``name`` stands for when every condition sets all of them itself (a
+    condition's value wins over ``set:`` and --set, so ``name``'s value changes no run);
+    else an empty set."""
+    keys = keys_of(str(name))
+    if (
+        conditions
+        and keys
+        and all(keys <= {k for n in spec for k in keys_of(str(n))} for spec in conditions.values())
+    ):
+        return keys
+    return set()
+
+
+def _check_set_not_overridden(raw: Any, conditions: dict, path: Path) -> None:
+    """A doe's ``set:`` value that every condition sets itself changes no run: refuse it
+    at its line rather than let it look applied."""
+    raw_set = raw.get("set")
+    for name in mapping_at(raw_set, path, "set"):
+        if keys := _set_by_every_condition(name, conditions):
+            raise doe_error(
+                f"set.{name} changes no run: every condition sets {', '.join(sorted(keys))} itself, and a "
+                "condition's value wins; drop it from set:, or from the conditions",
+                raw_set,
+                f"set.{name}",
+                path,
+                name,
+            )
+
+
 def _check_fixed_not_overridden(cli: dict[str, Any], conditions: dict, path: Path) -> None:
     """A value from the command line that every condition sets itself (conditions win
     over --set) would change no run: refuse it rather than let it look applied."""
     for name, value in cli.items():
-        keys = keys_of(str(name))
-        if (
-            conditions
-            and keys
-            and all(keys <= {k for n in spec for k in keys_of(str(n))} for spec in conditions.values())
-        ):
+        if keys := _set_by_every_condition(name, conditions):
             raise ConfigError(
                 f"{name}={value!r}, given on the command line (--set or --params-from) for {path}: every "
                 f"condition sets {', '.join(sorted(keys))} itself, and a condition's value wins, so it "

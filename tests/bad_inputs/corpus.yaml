@@ -1850,3 +1850,10 @@
     tool.depth_m: 0.001
   exit: 2
   message: ["smaller than one particle"]
+- id: doe-set-overridden-by-every-condition
+  command: run
+  doe_set:
+    set: {particles.count: 1200, cylinder.lift_speed_m_s: 0.02}
+    conditions: {fast_lift: {cylinder.lift_speed_m_s: 0.05}}
+  exit: 2
+  message: ["key 'set.cylinder.lift_speed_m_s'", "changes no run", "every condition sets cylinder.lift_speed_m_s itself"]

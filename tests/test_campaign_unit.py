@@ -850,7 +850,10 @@ def test_an_error_mid_batch_leaves_the_queued_runs_unstarted(tmp_path, monkeypat
     with pytest.raises(RuntimeError, match="locked"):
         camp.run_specs(specs)
     time.sleep(0.6)
-    assert ran == [1]  # the queued second run was cancelled, the running first one ended
+    # a batch is submitted once all of it is claimed (checkpointed passes first): the
+    # two claimed runs never started, and their rows stay claimable
+    assert ran == []
+    assert {r.replicate for r in camp.batches.store.records(finished_only=False)} == {1, 2}
 
 
 def test_a_campaign_stopped_in_its_validation_resumes_there_without_replaying_its_search(
@@ -1079,3 +1082,25 @@ def test_a_second_campaign_in_a_busy_folder_is_refused(tmp_path, monkeypatch):
     assert (
         Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run().started > 0
     )  # a killed holder frees it
+
+
+def test_a_pass_that_goes_on_from_its_checkpoint_runs_first(tmp_path, monkeypatch):
+    """A resumed campaign submits the killed pass with a checkpoint before the untouched
+    ones: cut again, it would otherwise leave two passes half done."""
+    import calib.campaign.batch as batch_mod
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.campaign.specs import RunSpec
+    from calib.doe import load_doe
+    from calib.identity import run_key
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    camp = Campaign(doe, tmp_path, quiet=True, executor=_PileModel())
+    camp._open_store()
+    specs = [RunSpec({"mu_r": m}, "fast_lift", 1, "design", i) for i, m in enumerate((0.1, 0.2, 0.3))]
+    third = run_key(doe.case_for("fast_lift", specs[2].point, 1))
+    monkeypatch.setattr(batch_mod, "resume_share", lambda run_dir: 0.4 if run_dir.name == third else None)
+    camp.run_specs(specs)
+    assert [m for m, _ in camp.batches.executor.seeds] == [0.3, 0.1, 0.2]

@@ -16,6 +16,7 @@ from calib.campaign.copy import copy_campaign, pack_campaign_beds
 from calib.campaign.replay import target_values
 from calib.campaign.specs import RunSpec
 from calib.campaign.walltime import Walltime, stop_error
+from calib.checkpoint import resume_share
 from calib.config import Case
 from calib.doe import Doe
 from calib.errors import CalibError, CampaignStopped
@@ -199,6 +200,7 @@ class BatchRunner:
         trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
         batch: dict[str, int] = {}  # key -> the first spec of this batch that has it
         twins: list[tuple[int, int]] = []  # (spec, its earlier twin)
+        claimed: list[tuple[int, str, Any]] = []  # (spec, key, its job), to submit
         try:
             for i, spec in enumerate(specs):
                 case = self.doe.case_for(spec.condition, spec.point, spec.replicate)
@@ -219,6 +221,10 @@ class BatchRunner:
                 self.started += 1
                 self.progress.started += 1
                 running[key] = (f"{spec.condition} s{spec.replicate}", Path(run_job.run_dir))
+                claimed.append((i, key, run_job))
+            # a killed pass that goes on from its checkpoint first: its bed and half its
+            # work are there, and a campaign cut again should not leave two half-done
+            for i, key, run_job in sorted(claimed, key=lambda c: resume_share(Path(c[2].run_dir)) is None):
                 futures[ex.submit(execute_claimed, str(self.store.path), key, run_job)] = (i, key)
             self.supersede(trials)
             not_started, too_late = 0, 0

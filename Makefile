@@ -3,7 +3,7 @@ PY ?= python3
 JOBS ?= 2
 OUT ?= out
 
-.PHONY: setup demo test unit lint bench bench-calibration bench-diagnosis kure2021 katinas2025 ucgul2020 papers-smoke publish contact
+.PHONY: setup demo test unit lint bench bench-calibration bench-diagnosis kure2021 katinas2025 ucgul2020 publish contact
 
 # paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes: a few runs,
 # 2 validation seeds on kure2021, ucgul2020 validated on the tests 3, 5 and 9 that both of

@@ -43,7 +43,7 @@ def diagnose(
         None,
         "--cache",
         file_okay=False,
-        help="where the model's simulations are kept and shared (default: ~/.cache/calib/diagnosis)",
+        help="where the model's simulations are kept and shared (default: $CALIB_CACHE, else $XDG_CACHE_HOME/calib/diagnosis, else ~/.cache/calib/diagnosis)",
     ),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the verdict"),

@@ -94,7 +94,7 @@ DOE_SCHEMA: dict[str, F] = {
     ),
     "budget": F(int, 30, check=positive, doc="most simulations to start (replicates included)"),
     "tolerance": F(
-        float, 2.0, check=positive, doc="declare when |sim - target| <= tolerance x combined scatter"
+        float, 2.0, check=positive, doc="k: a target's margin is k x sd unless it states its own tolerance"
     ),
     "jobs": F(int, 1, check=positive, doc="simulations at once"),
     "np": F(int, 1, check=positive, doc="MPI ranks per simulation"),

@@ -1,5 +1,5 @@
-# Smoke case: lifting-cylinder angle of repose at reduced particle count (about a minute
-# on one core). Fast lift (0.05 m/s) gives a lower angle than the paper's 0.00325 m/s.
+# Smoke case: lifting-cylinder angle of repose at reduced particle count (`calib render`
+# estimates 0.7 min on one core). Fast lift (0.05 m/s) gives a lower angle than the paper's 0.00325 m/s.
 test: angle_of_repose
 name: smoke-aor
 particles:

@@ -73,7 +73,9 @@ def simulate(
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
     np: int = typer.Option(0, "--np", help="MPI ranks (default: the case's run.np)"),
     vtk: float = typer.Option(
-        0.0, "--vtk", help="ParaView frames every so many seconds (post/particles.pvd, post/tool.pvd)"
+        0.0,
+        "--vtk",
+        help="ParaView frames every so many seconds (post/particles.pvd, and post/tool.pvd or a pile's post/cylinder.pvd)",
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also print LIGGGHTS's warnings"),

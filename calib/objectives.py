@@ -1,7 +1,7 @@
 """Distances between simulated and measured values.
 
-The campaign objective scales each target's miss by its measured scatter, so an angle
-in degrees and a draught in newtons can be summed; the papers' own measures (relative
+The campaign objective scales each target's miss by its measured scatter (or by its stated
+tolerance over k), so an angle in degrees and a draught in newtons can be summed; the papers' own measures (relative
 error; ucgul2020's E_d and E_v) are in :mod:`calib.measures`.
 """
 
@@ -16,8 +16,9 @@ from calib.space import Target
 
 
 def z_score(sim_mean: float, target: Target) -> float:
-    """(sim - measured mean) / measured sd."""
-    return (sim_mean - target.mean) / target.sd
+    """(sim - measured mean) / the target's :attr:`~calib.space.Target.miss_scale` (its
+    measured sd unless it states a tolerance)."""
+    return (sim_mean - target.mean) / target.miss_scale
 
 
 def objective(sim_means: Mapping[str, float], targets: Sequence[Target]) -> float:

@@ -84,11 +84,23 @@ class Target:
     trace: pd.DataFrame | None = None
     window_m: tuple[float, float] | None = None
     tolerance: float | None = None  # equivalence margin, in the measure's units
+    k: float | None = None  # the doe's tolerance factor, set by load_doe (None: sd scales misses)
 
     def margin(self, k: float) -> float:
         """The equivalence margin a calibration must show the simulated mean within:
         the stated ``tolerance``, else k times the measured sd."""
         return self.tolerance if self.tolerance is not None else k * self.sd
+
+    @property
+    def miss_scale(self) -> float:
+        """What a miss is divided by in the objective and the surrogate's loss, in the
+        measure's units: the margin over k, which is the measured sd unless the target
+        states its own tolerance. A stated tolerance is how close this target must come,
+        so two targets weigh by what each must reach, not by how tightly the lab measured
+        one of them (a tolerance 5x the lab's sd no longer pulls 25x harder than it needs)."""
+        if self.tolerance is None or not self.k:
+            return self.sd
+        return self.tolerance / self.k
 
 
 def stored_point(point: dict[str, Any]) -> dict[str, Any]:

@@ -276,3 +276,27 @@ def test_equivalence_to_the_material_folds_the_labs_error_into_every_test():
     assert all(v["targets"]["angle"]["lab_se"] == pytest.approx(0.5 / 5**0.5) for v in opt.verifications)
     with pytest.raises(TypeError, match="equivalent_to"):
         SurrogateSettings.from_mapping({"equivalent_to": "truth"})
+
+
+def test_a_stated_tolerance_scales_a_targets_misses_not_the_labs_sd():
+    """Two targets missed by their own margins weigh alike: a 1 deg tolerance on a 0.18 deg
+    lab sd no longer makes a 0.5 deg miss count 7.7 z (59 in the squared loss)."""
+    from calib.objectives import objective
+    from calib.space import Target
+
+    tight = Target("a", "angle_deg", "lift", 30.0, 0.18, 5, tolerance=1.0, k=2.0)
+    plain = Target("b", "draught_N", "lift", 40.0, 2.0, 3, k=2.0)
+    assert tight.miss_scale == 0.5 and plain.miss_scale == 2.0  # tolerance/k; sd without one
+    # each missed by half its margin: z 1 apiece
+    assert objective({"a": 30.5, "b": 42.0}, [tight, plain]) == pytest.approx(1.0)
+    # a target built outside a doe (no k) keeps the lab's sd
+    assert Target("c", "angle_deg", "lift", 30.0, 0.18, 5, tolerance=1.0).miss_scale == 0.18
+
+
+def test_load_doe_gives_each_target_the_does_k():
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    doe = load_doe(cases_dir() / "katinas2025" / "doe_aor.yaml")
+    (t,) = doe.targets
+    assert t.k == doe.tolerance and t.miss_scale == pytest.approx(1.0 / doe.tolerance)

@@ -115,6 +115,8 @@ def load_doe(
     )
     check_target_windows(vtargets, raw_vt, base, {**conditions, **vconds}, path, "validation.targets")
     check_target_names([(targets, raw_t, "targets"), (vtargets, raw_vt, "validation.targets")], path)
+    for t in (*targets, *vtargets):
+        t.k = v["tolerance"]  # a stated tolerance over k scales the target's misses (Target.miss_scale)
     if validation_replicates is not None:
         if validation_replicates < 1:
             raise ConfigError(

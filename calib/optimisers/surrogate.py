@@ -69,7 +69,7 @@ class SurrogateOptimiser(_Base):
         loss = np.zeros(len(U))
         for t in self.targets:
             mu, sd = self.gps[t.name].predict(U)
-            loss += t.weight * ((mu - t.mean) ** 2 + sd**2) / t.sd**2
+            loss += t.weight * ((mu - t.mean) ** 2 + sd**2) / t.miss_scale**2
         return loss
 
     def _candidates(self) -> np.ndarray:

@@ -430,3 +430,21 @@ def test_a_log_scale_on_levels_is_refused(write):
     with pytest.raises(ConfigError) as err:
         load_doe(write("doe.yaml", GOOD.replace("{bounds: [0.02, 0.6]}", "{levels: [0.1, 0.2], scale: log}")))
     assert err.value.key == "parameters.mu_r.scale" and "levels are run as listed" in str(err.value)
+
+
+def test_a_traces_own_fluctuation_as_sd_is_said(write, tmp_path):
+    """The sd a trace gives is the force's wobble along one pass, not the repeats' spread:
+    said where the target gives neither sd nor tolerance, silent where it gives one."""
+    import warnings
+
+    (tmp_path / "rec.csv").write_text("x_m,Fx_N,Fz_N\n0.1,50,-20\n0.2,52,-21\n0.3,49,-20\n")
+    text = SANDBIN.replace("    mean: 26.0\n    sd: 0.5", "    trace: rec.csv")
+    with pytest.warns(
+        UserWarning, match=r"draught_N@default: its sd 1\.528 is the recorded trace's fluctuation"
+    ):
+        doe = load_doe(write("doe.yaml", text))
+    assert doe.targets[0].mean == pytest.approx(50.333, abs=1e-3)
+    for given in ("    trace: rec.csv\n    sd: 3.0", "    trace: rec.csv\n    tolerance: 5.0"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            load_doe(write("doe.yaml", SANDBIN.replace("    mean: 26.0\n    sd: 0.5", given)))

@@ -3,6 +3,7 @@ read into its mean and scatter (``targets:`` and ``validation.targets``)."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -86,6 +87,16 @@ def load_targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Targe
                 v["mean"] = float(sel[col].mean())
             if v["sd"] is None:
                 v["sd"] = float(sel[col].std(ddof=1))
+                if v["tolerance"] is None and v["sd"] > 0:
+                    # the force's wobble along one pass, not the spread of the mean between
+                    # repeated tests: a margin of k x it may be far wider than the lab's
+                    warnings.warn(
+                        f"{path}: target {v['name'] or v['measure'] + '@' + cond}: its sd "
+                        f"{v['sd']:.4g} is the recorded trace's fluctuation in the window, not the "
+                        "spread between repeated tests, and its margin is the doe's tolerance k x that; give "
+                        "sd (the repeats' spread) or tolerance to say how close it must come",
+                        stacklevel=2,
+                    )
                 if not v["sd"] > 0:  # a flat trace: every miss would be infinitely many sd
                     raise doe_error(
                         f"trace {tp} is flat in window_m (sd 0): give the target's sd, the spread between "

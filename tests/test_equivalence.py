@@ -58,6 +58,11 @@ def test_the_seeds_veto_a_model_that_smooths_over_a_miss():
     assert combine(model, far) == "different"
     assert combine(model, near) == "equivalent"
     assert combine(model, None) == "undecided"
+    # seeds whose mean is outside the margin but whose interval reaches in: more seeds,
+    # not the model's word
+    split = seed_interval(np.array([22.2, 24.4, 23.1]), 22.0, 1.0)
+    assert split is not None and split.diff > 1.0 > split.lower
+    assert combine(model, split) == "undecided"
 
 
 def test_seeds_noisier_than_the_model_widen_its_interval_and_never_narrow_it():

@@ -165,11 +165,16 @@ def local_noise_inflation(
 def combine(model: Interval, seeds: Interval | None) -> str:
     """The model-based verdict, vetoed by the seeds: 'different' when the seeds' own
     interval lies wholly outside the margin or the model's mean is outside it;
-    'undecided' while the seeds are too few to say anything (fewer than 2)."""
+    'undecided' while the seeds are too few to say anything (fewer than 2), and while
+    their mean lies outside the margin though their interval reaches inside it: the fresh
+    seeds contradict the model, so more of them settle it rather than the model alone
+    (the model near a point can carry the offset of the one bed its search runs shared)."""
     if seeds is None:
         return "undecided" if model.verdict != "different" else "different"
     if seeds.lower >= seeds.margin or seeds.upper <= -seeds.margin:
         return "different"
+    if model.verdict == "equivalent" and abs(seeds.diff) >= seeds.margin:
+        return "undecided"
     return model.verdict
 
 

@@ -1,8 +1,8 @@
 """Distances between simulated and measured values.
 
 The campaign objective scales each target's miss by its measured scatter (or by its stated
-tolerance over k), so an angle in degrees and a draught in newtons can be summed; the papers' own measures (relative
-error; ucgul2020's E_d and E_v) are in :mod:`calib.measures`.
+tolerance over k), so an angle in degrees and a draught in newtons can be summed; the
+papers' own measures (relative error; ucgul2020's E_d and E_v) are in :mod:`calib.measures`.
 """
 
 from __future__ import annotations

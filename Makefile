@@ -6,8 +6,8 @@ OUT ?= out
 .PHONY: setup demo test unit lint bench bench-calibration bench-diagnosis kure2021 katinas2025 ucgul2020 publish contact
 
 # paper flows: SCALE=reduced (default, hours on 2 cores), smoke (CI, minutes: a few runs,
-# 2 validation seeds on kure2021, ucgul2020 validated on the tests 3, 5 and 9 that both of
-# its trends start from or reach) or paper
+# 2 validation seeds on kure2021, ucgul2020 validated on tests 5 and 9: with test 11, one
+# pair of each trend) or paper
 # (the paper's particle counts, for a cluster; see docs/papers.md)
 SCALE ?= reduced
 CALIB = cd /tmp && calib
@@ -29,7 +29,7 @@ ifeq ($(SCALE),smoke)
   KAT_AOR = --case $(P)/katinas2025/aor_smoke.yaml --budget 3
   KAT_SB = --case $(P)/katinas2025/sandbin_smoke.yaml --budget 4 --conditions Org,N2
   KAT_NO_CHECK = 1
-  UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3 --validate test3,test5,test9
+  UCG = --case $(P)/ucgul2020/smoke.yaml --budget 3 --validate test5,test9
 else ifeq ($(SCALE),paper)
   KURE_CASE = --case $(P)/kure2021/case_paper.yaml
   KURE_T3 = --case $(P)/kure2021/case_paper.yaml

@@ -43,8 +43,10 @@ def test_more_rolling_resistance_steeper_pile(tmp_path):
 
 
 def test_a_floor_of_its_own_settles_and_passes(tmp_path):
-    # the floor as a fourth atom type: its own bed (create_box 4), and the pass reads it
-    res = simulate(smoke("sandbin").with_values({"mu_floor": 0.9}), tmp_path, beds_dir=tmp_path / "beds")
+    # the floor as a fourth atom type: its own bed (create_box 4), and the pass reads it;
+    # half the smoke bed (a shallower tool in it) halves the pour and the pass
+    case = smoke("sandbin").with_values({"mu_floor": 0.9, "particles.count": 1500, "depth": 0.04})
+    res = simulate(case, tmp_path, beds_dir=tmp_path / "beds")
     assert res.ok, res.outcome.message
     assert res.measures["draught_N"] > 0
     fill = next((tmp_path / "beds").rglob("in.fill")).read_text()

@@ -148,7 +148,7 @@ def _pt(point: dict | None) -> str:
 
 def chosen_point_text(point: dict | None, declared: bool, verified: bool = True) -> str:
     """A campaign's chosen point as a comparison names it: 'calibrated E 1.5 MPa, ...'
-    once declared and verified on fresh seeds, 'candidate, not verified on fresh seeds:
+    once declared and verified on fresh seeds, 'a candidate, not verified on fresh seeds:
     ...' when declared unverified (trial and error, or no verification replicates), else
     'best point so far, not declared: ...' (an unfinished or undeclared search has an
     estimate, not a calibration)."""
@@ -156,7 +156,7 @@ def chosen_point_text(point: dict | None, declared: bool, verified: bool = True)
         return "no point chosen yet"
     if not declared:
         return "best point so far, not declared: " + _pt(point)
-    return ("calibrated " if verified else "candidate, not verified on fresh seeds: ") + _pt(point)
+    return ("calibrated " if verified else declaration_state(False) + ": ") + _pt(point)
 
 
 def declaration_flags(store: Store) -> dict[str, bool]:

@@ -14,7 +14,6 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from calib import measures, surface
@@ -284,8 +283,7 @@ def bed_surface_m(atoms: pd.DataFrame, case: Case) -> float:
     d = 2 * case["particles"]["radius_m"]
     x = (2 * d, b["length_m"] - 2 * d)
     y = (-b["width_m"] / 2 + 2 * d, b["width_m"] / 2 - 2 * d)
-    _, z = surface.furrow_profile(atoms, x, y)
-    return float(np.nanmean(z))
+    return surface.mean_surface_m(atoms, x, y)
 
 
 def compatible_bed_case(case: Case, bed_case: Case) -> Case:

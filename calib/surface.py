@@ -63,6 +63,19 @@ def furrow_profile(
     return yc, np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
+def mean_surface_m(
+    atoms: pd.DataFrame,
+    x_range_m: tuple[float, float],
+    y_range_m: tuple[float, float],
+    cell_m: float | None = None,
+) -> float:
+    """Mean surface height (m) over a rectangle of the bed: the mean of
+    :func:`furrow_profile` over its y cells (each the mean of its columns' tops,
+    max(z + radius)). NaN if no particle lies in the rectangle."""
+    _, z = furrow_profile(atoms, x_range_m, y_range_m, cell_m=cell_m)
+    return float(np.nanmean(z)) if np.isfinite(z).any() else float("nan")
+
+
 def furrow_area_m2(y_m: np.ndarray, z_m: np.ndarray, z_ref_m: float | np.ndarray) -> float:
     """Furrow profile area (ucgul2020): area below the undisturbed surface, m^2.
 

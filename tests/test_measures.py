@@ -270,3 +270,47 @@ def test_side_heave_sees_the_surface_rise_at_the_walls():
     lo, hi = side_heave_m(raised, flat, (0.0, 0.1), (-0.046, 0.046), 0.004)
     assert lo == pytest.approx(0.006) and hi == pytest.approx(0.006)
     assert side_heave_m(flat, flat, (0.0, 0.1), (-0.046, 0.046), 0.004) == (0.0, 0.0)
+
+
+def _domed_bed(case, centre_m: float, wall_m: float) -> pd.DataFrame:
+    """One layer of a case's spheres whose tops rise from ``wall_m`` at the side walls to
+    ``centre_m`` on the bin's axis (a poured bed sinks at its walls)."""
+    b, r = case["bin"], case["particles"]["radius_m"]
+    gx = np.arange(r, b["length_m"], 2 * r)
+    gy = np.arange(-b["width_m"] / 2 + r, b["width_m"] / 2, 2 * r)
+    x, y = (a.ravel() for a in np.meshgrid(gx, gy, indexing="ij"))
+    top = wall_m + (centre_m - wall_m) * (1 - (2 * y / b["width_m"]) ** 2)
+    return pd.DataFrame({"x": x, "y": y, "z": top - r, "radius": r})
+
+
+def test_the_tool_depth_is_taken_from_the_surface_in_its_path():
+    # ucgul2020's beds stand 27 mm higher under the tool than on average (their surface
+    # sinks at the walls and ends): from the whole bed's mean, test 6 cut a fifth deeper
+    from calib.beds import bed_surface_m
+    from calib.config import load_case
+    from calib.decks import tool_mesh
+    from calib.resources import cases_dir
+    from calib.simulation.bin import tool_path_surface_m
+
+    case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
+    bed = _domed_bed(case, 0.30, 0.20)
+    lo, hi = tool_mesh(case).bounds()
+    half_w = case["bin"]["width_m"] / 2
+    # the mean of the dome's height over the tool's own y span
+    y = np.linspace(lo[1], hi[1], 2001)
+    expect = float(np.mean(0.20 + 0.10 * (1 - (y / half_w) ** 2)))
+    path = tool_path_surface_m(bed, case)
+    assert path == pytest.approx(expect, abs=0.01)
+    assert path > bed_surface_m(bed, case) + 0.003  # the mean over the whole bed sits lower
+
+
+def test_depth_from_defaults_to_the_path_and_bed_keeps_the_old_keys():
+    from calib.config import load_case
+    from calib.identity import stated_case
+    from calib.resources import cases_dir
+
+    case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
+    assert case["tool"]["depth_from"] == "path"
+    assert stated_case(case)["tool"]["depth_from"] == "path"  # a new key: such runs rerun
+    old = case.with_values({"tool.depth_from": "bed"})
+    assert "depth_from" not in stated_case(old)["tool"]  # runs stored before it keep theirs

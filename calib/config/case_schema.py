@@ -286,6 +286,18 @@ CASE_SCHEMA: dict[str, F] = {
                 doc="STL rotation [about x, about y, about z] in degrees, applied in that order before placing",
             ),
             "depth_m": F(float, 0.1, check=positive),
+            # runs stored before this key placed the tool from the whole bed's mean surface:
+            # key_default keeps their keys, so a case that says 'bed' finds them again
+            "depth_from": F(
+                str,
+                "path",
+                choices=("path", "bed"),
+                key_default="bed",
+                doc="the surface depth_m is taken from: 'path', the bed's mean surface under the "
+                "stretch the tool crosses while steady (what a depth gauge on the soil reads); "
+                "'bed', the mean over the whole bed, which a surface lower at the walls and "
+                "the ends pulls down, so the tool cuts deeper than depth_m",
+            ),
             "speed_m_s": F(float, 0.1, check=positive),
             "travel_m": F(float, 0.3, check=positive),
             "start_gap_m": F(float, 0.002, check=nonneg, doc="gap between the tool front and x=0"),

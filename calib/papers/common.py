@@ -332,6 +332,7 @@ def _bin(case: dict | None) -> dict[str, Any] | None:
         "length_m": case["bin"]["length_m"],
         "width_m": case["bin"]["width_m"],
         "window_m": list(w) if w else None,
+        "depth_from": depth_from(case),
     }
 
 
@@ -341,7 +342,28 @@ def _bin_note(b: dict[str, Any] | None) -> str:
         return ""
     text = f" The simulated bin is {b['length_m']:g} m long and {b['width_m']:g} m wide"
     w = b["window_m"]
-    return text + (f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else ".")
+    text += f"; draught is averaged over {w[0]:g}-{w[1]:g} m of travel." if w else "."
+    return text + depth_from_note(b.get("depth_from"))
+
+
+def depth_from(case: dict | None) -> str | None:
+    """How a stored campaign's case placed the tool (``tool.depth_from``); 'bed' for a
+    store written before the key existed; None without a tool."""
+    if not case or "tool" not in case:
+        return None
+    return case["tool"].get("depth_from", "bed")
+
+
+def depth_from_note(how: str | None) -> str:
+    """A sentence for a comparison whose runs took the tool's depth from the whole bed's
+    mean surface; empty for the default (the surface in the tool's path)."""
+    if how != "bed":
+        return ""
+    return (
+        " The tool's depth was taken from the whole bed's mean surface (`tool.depth_from: bed`), "
+        "which sits lower than the soil in its path, so the tool cut deeper than the test's "
+        "depth (docs/cases.md, Conventions)."
+    )
 
 
 def pyplot() -> Any:

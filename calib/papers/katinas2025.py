@@ -25,6 +25,8 @@ from calib.papers.common import (
     _store,
     column,
     declaration_flags,
+    depth_from,
+    depth_from_note,
     paper,
     pyplot,
     save_figure,
@@ -185,6 +187,7 @@ def _table3_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         *([f"calib measures {', '.join(parts)}.", ""] if parts else []),
         f"calib: {d['sandbin_runs_note']}."
         + side_walls_note(d.get("side_walls"))
+        + depth_from_note(d.get("sandbin_depth_from"))
         + (
             f" The sand bin did not run at the angle's calibration: {d['sandbin_not_at_calibration']}."
             if d.get("sandbin_not_at_calibration")
@@ -332,6 +335,7 @@ def _elements_data(p: dict[str, Any], sb: Store) -> dict[str, Any]:
     recs = sb.records()
     d["sandbin_window_m"], d["sandbin_sphere_diameter_mm"] = _sandbin_scale(sb.get_meta("case"))
     d["sandbin_runs_note"], d["side_walls"] = _runs_note(sb), side_walls(recs)
+    d["sandbin_depth_from"] = depth_from(sb.get_meta("case"))
     draughts: dict[str, list[float]] = {}  # N per seed, for the flow's seed scatter
     for el, sf, _sse, ef, _ese, _senergy, eenergy, _area in p["results_table3"]["rows"]:
         f, e = _at(recs, None, el, "draught_N"), _at(recs, None, el, "energy_J")

@@ -27,6 +27,8 @@ from calib.papers.common import (
     chosen_point_text,
     column,
     declaration_flags,
+    depth_from,
+    depth_from_note,
     paper,
     pyplot,
     save_figure,
@@ -58,7 +60,9 @@ def kure2021_data(calibration: Path, table3: Path | None = None) -> dict[str, An
     if table3 is not None and (Path(table3) / STORE_FILE).is_file():
         out.update(_table3_data(p, _store(table3)))
     if (Path(calibration) / STORE_FILE).is_file():
-        out.update(_calibration_data(p, _store(calibration)))
+        st = _store(calibration)
+        out.update(_calibration_data(p, st))
+        out["depth_from"] = depth_from(st.get_meta("case"))
     elif out["table3"] is None:
         _store(calibration)  # neither campaign exists: say which to run
     _w, measured, measured_sd, *_ = p["validation_table4"]["rows"][0]
@@ -355,7 +359,9 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
     n_assumed = p["validation_table4"]["assumed_n"]
     out += [
         "",
-        f"Measured scatter n = {n_assumed} is assumed (the paper does not print it). " + SCALE_NOTE,
+        f"Measured scatter n = {n_assumed} is assumed (the paper does not print it). "
+        + SCALE_NOTE
+        + depth_from_note(d.get("depth_from")),
         "",
         *goals_markdown(d["goals"]),
     ]

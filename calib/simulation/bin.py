@@ -15,7 +15,7 @@ from calib import measures, surface
 from calib.beds import BED_DUMP, BED_RESTART, Progress, compatible_bed_case, prepare_bed
 from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case
-from calib.decks import Deck, annotate_time_step, pass_deck
+from calib.decks import Deck, annotate_time_step, pass_deck, tool_mesh
 from calib.errors import is_machine_fault
 from calib.parsers import read_dump, read_fix_print
 from calib.runner import Outcome
@@ -72,7 +72,13 @@ def simulate_bin(
             **{k: v for k, v in bed.outcome.to_json().items() if k not in ("status", "message")},
         )
         return SimResult(bad, run_dir=out_dir)
-    deck = annotate_time_step(pass_deck(case, bed.dir / BED_RESTART, bed.surface_m, bed.id), case)
+    # the surface after the pass and the same bed's before it, each read once
+    surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / BED_DUMP)
+    if case["tool"]["depth_from"] == "path":
+        path_surface = tool_path_surface_m(surfaces.before, case)
+    else:
+        path_surface = bed.surface_m
+    deck = annotate_time_step(pass_deck(case, bed.dir / BED_RESTART, path_surface, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
     out = run_pass(deck, out_dir, np_ranks, case["run"]["timeout_s"], cb, checkpoints)
     res = SimResult(out, run_dir=out_dir, bed_reused=bed.reused)
@@ -97,6 +103,8 @@ def simulate_bin(
             "window_m": list(win),
             "samples": sf.n_samples,
             "bed_surface_m": bed.surface_m,
+            "tool_surface_m": path_surface,
+            "depth_from": case["tool"]["depth_from"],
             "bed_bulk_density_kg_m3": bed.bulk_density_kg_m3,
             "tool_bottom_z_m": deck.meta["tool_z_m"],
             "bed_id": bed.id,
@@ -106,8 +114,6 @@ def simulate_bin(
         }
         rear = case["tool"]["travel_m"] - case["tool"]["start_gap_m"] + deck.meta["tool_bounds_m"][0][0]
         bounds = deck.meta["tool_bounds_m"]
-        # the surface after the pass and the same bed's before it, read once for both
-        surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / BED_DUMP)
         if case["measure"]["furrow"] or case.test == "plough":
             res.measures.update(_furrow(surfaces.after, surfaces.before, case, rear, win, bounds))
         try:
@@ -119,6 +125,31 @@ def simulate_bin(
             raise  # the run is stored as errored and runs again
         res.measures = {"error": f"{type(exc).__name__}: {exc}"}
     return res
+
+
+def tool_path_surface_m(before: pd.DataFrame, case: Case) -> float:
+    """Mean surface height (m) of the bed under the stretch the tool crosses while steady:
+    the tool's width (its mesh's y extent) by the x it sweeps while its front travels the
+    steady window, kept two particle diameters from the end walls. The tool's depth is
+    taken from it (``tool.depth_from: path``), as a depth gauge set on the soil in the
+    tool's path would read it. A poured bed's surface sinks at the walls and ends, so the
+    whole bed's mean sits lower than the soil the tool cuts (ucgul2020's seed-1001 bed: 27 mm,
+    a fifth of test 6's depth). ``before``: the bed's particles (atom table)."""
+    t, b = case["tool"], case["bin"]
+    d = 2 * case["particles"]["radius_m"]
+    lo, hi = tool_mesh(case).bounds()
+    w0, w1 = steady_window(case)
+    x0 = max(2 * d, w0 - t["start_gap_m"] + float(lo[0]))
+    x1 = min(b["length_m"] - 2 * d, w1 - t["start_gap_m"] + float(hi[0]))
+    if x1 - x0 < d:
+        raise ValueError(
+            f"the tool's steady stretch (x {x0:.3f}-{x1:.3f} m) leaves no bed to take its depth from: "
+            "check measure.window_m against bin.length_m"
+        )
+    z = surface.mean_surface_m(before, (x0, x1), (float(lo[1]), float(hi[1])), cell_m=d)
+    if z != z:  # NaN: no particle under the tool's path
+        raise ValueError(f"no particle of the bed lies under the tool's path (x {x0:.3f}-{x1:.3f} m)")
+    return z
 
 
 @dataclass

@@ -9,9 +9,11 @@ packed bed of a campaign mirror and, for each condition of its doe, the surface 
 (``calib.beds.bed_surface_m`` and ``calib.simulation.bin.tool_path_surface_m``).
 
 Usage: python bench/depth_reference.py DOE BEDS_DIR [DOE BEDS_DIR ...]
-       [--out results/bench/depth_reference]
+       [--pour] [--out results/bench/depth_reference]
   DOE: a doe file (its case and conditions); BEDS_DIR: a folder of beds (``<id>/final.dump``
-  or ``final.dump.xz``, as ``calib run --mirror-beds`` packs them).
+  or ``final.dump.xz``, as ``calib run --mirror-beds`` packs them). With ``--pour``, a
+  BEDS_DIR without a bed gets the one the doe's campaign pours first (its first condition,
+  seed 1, the parameters' start values: real LIGGGHTS, one core, 6-25 min).
 Writes rows.jsonl (one bed and condition a row) and summary.md there.
 """
 
@@ -24,7 +26,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from calib.beds import bed_surface_m
+from calib.beds import bed_surface_m, compatible_bed_case, prepare_bed
 from calib.doe import load_doe
 from calib.parsers import read_dump
 from calib.simulation.bin import tool_path_surface_m
@@ -43,11 +45,25 @@ def bed_atoms(bed_dir: Path):
         return read_dump(out).atoms
 
 
+def has_bed(bed_dir: Path) -> bool:
+    return any((bed_dir / f).exists() for f in ("final.dump", "final.dump.xz", "post/final.dump"))
+
+
+def pour_first_bed(doe_path: Path, beds: Path) -> None:
+    """Pour the bed a campaign of ``doe_path`` starts from into ``beds`` (once)."""
+    doe = load_doe(doe_path)
+    cond = next(iter(doe.conditions))
+    params = {p.name: p.start if p.start is not None else p.from_unit(0.5) for p in doe.parameters}
+    case = doe.case_for(cond, params, 1)
+    bed = prepare_bed(compatible_bed_case(case, doe.bed_case_for(cond, 1, params)), beds)
+    print(f"{doe_path}: bed {bed.id} ({bed.outcome.status.value}, {bed.outcome.wall_s:.0f} s)")
+
+
 def rows_for(doe_path: Path, beds: Path) -> list[dict]:
     doe = load_doe(doe_path)
     rows = []
     for bed_dir in sorted(p for p in beds.iterdir() if p.is_dir()):
-        if not any((bed_dir / f).exists() for f in ("final.dump", "final.dump.xz", "post/final.dump")):
+        if not has_bed(bed_dir):
             continue
         atoms = bed_atoms(bed_dir)
         for cond in doe.all_conditions():
@@ -95,13 +111,18 @@ def summary(rows: list[dict]) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("pairs", nargs="+", help="DOE BEDS_DIR pairs")
+    ap.add_argument("--pour", action="store_true", help="pour a missing bed (real LIGGGHTS)")
     ap.add_argument("--out", type=Path, default=Path("results/bench/depth_reference"))
     a = ap.parse_args()
     if len(a.pairs) % 2:
         ap.error("give DOE BEDS_DIR pairs")
     rows = []
     for doe, beds in zip(a.pairs[0::2], a.pairs[1::2], strict=True):
-        rows += rows_for(Path(doe), Path(beds))
+        beds = Path(beds)
+        if a.pour and not (beds.is_dir() and any(has_bed(p) for p in beds.iterdir())):
+            beds.mkdir(parents=True, exist_ok=True)
+            pour_first_bed(Path(doe), beds)
+        rows += rows_for(Path(doe), beds)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "rows.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (a.out / "summary.md").write_text(summary(rows))

@@ -416,3 +416,14 @@ def test_a_candidate_is_not_called_calibrated(tmp_path, declared, says, verified
     assert says + "." in cmp.read_text()
     d = json.loads(cmp.with_suffix(".json").read_text())
     assert d["verified"] is verified and d["declared"] is (declared is not None)
+
+
+def test_a_comparison_says_when_its_tool_was_placed_from_the_whole_bed():
+    from calib.papers.common import _bin, _bin_note, depth_from
+
+    case = {"bin": {"length_m": 3.0, "width_m": 1.5}, "measure": {"window_m": [1.15, 2.6]}, "tool": {}}
+    assert depth_from(case) == "bed"  # a store from before tool.depth_from
+    assert "whole bed's mean surface" in _bin_note(_bin(case))
+    case["tool"]["depth_from"] = "path"
+    assert "whole bed" not in _bin_note(_bin(case))
+    assert depth_from({"bin": {}}) is None

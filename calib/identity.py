@@ -12,8 +12,10 @@ import json
 
 from calib import runner
 from calib.config import CASE_SCHEMA, Case
+from calib.config.case_schema import UNUSED_SECTIONS
 from calib.measures import measures_version
 from calib.simulation import input_digest
+from calib.simulation.bin import PLACEMENT_VERSION
 
 
 def run_key(case: Case) -> str:
@@ -22,20 +24,22 @@ def run_key(case: Case) -> str:
     change reruns), the LIGGGHTS build and the version of calib's measures (a docs change
     does not rerun). A changed default that decides a measure must raise MEASURES_VERSION
     (or its test's entry in MEASURES_VERSION_BY_TEST); one that decides a deck shows in
-    the deck digest."""
+    the deck digest; a change in how a pass places its tool on the bed raises
+    PLACEMENT_VERSION."""
     # a case's name and description label it and decide nothing; values at their defaults
     # are left out, so a new case key (with a default) does not change old runs' keys
     stated = stated_case(case)
-    blob = json.dumps(
-        {
-            "case": stated,
-            "decks": input_digest(case),
-            "liggghts": runner.liggghts_version(),  # looked up per call: a test swaps the build
-            "measures": measures_version(case.test),
-        },
-        sort_keys=True,
-        default=str,
-    )
+    parts = {
+        "case": stated,
+        "decks": input_digest(case),
+        "liggghts": runner.liggghts_version(),  # looked up per call: a test swaps the build
+        "measures": measures_version(case.test),
+    }
+    if stated.get("tool", {}).get("depth_from") == "path":
+        # the decks' digest renders on an estimated bed: how the tool is placed on the real
+        # one is not in it (runs placed from the whole bed, 'bed', keep their old keys)
+        parts["placement"] = PLACEMENT_VERSION
+    blob = json.dumps(parts, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -44,7 +48,9 @@ def stated_case(case: Case) -> dict:
     description) and the keys that decide no result (``_NOT_DECIDING``): what decides a
     run, stable when the schema gains a defaulted key."""
     stated = _stated(case.data, CASE_SCHEMA)
-    for label in ("name", "description"):
+    # a section the test never reads holds only defaults (load_case refuses it stated), and
+    # a default new since (tool.depth_from) must not change a pile's key
+    for label in ("name", "description", *UNUSED_SECTIONS.get(case.test, ())):
         stated.pop(label, None)
     for section, key in _NOT_DECIDING:
         stated.get(section, {}).pop(key, None)

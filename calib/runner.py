@@ -45,6 +45,7 @@ class Status(str, Enum):
     KILLED = "killed"
     INCOMPLETE = "incomplete"  # exited 0 without reaching the end of the deck
     UNDER_INSERTED = "under_inserted"  # the pour placed too few particles
+    BED_UNREADABLE = "bed_unreadable"  # calib could not read the settled bed to place the tool
 
 
 @dataclass

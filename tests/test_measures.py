@@ -288,16 +288,23 @@ def test_the_tool_depth_is_taken_from_the_surface_in_its_path():
     # sinks at the walls and ends): from the whole bed's mean, test 6 cut a fifth deeper
     from calib.beds import bed_surface_m
     from calib.config import load_case
-    from calib.decks import tool_mesh
+    from calib.decks import tool_footprint_m
     from calib.resources import cases_dir
     from calib.simulation.bin import tool_path_surface_m
 
     case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
     bed = _domed_bed(case, 0.30, 0.20)
-    lo, hi = tool_mesh(case).bounds()
+    (x0, x1), (y0, y1) = tool_footprint_m(case)
+    # the share's width (the mouldboard's wing reaches wider, higher up), and the stretch
+    # the front crosses while steady
+    assert (y0, y1) == pytest.approx((-case["tool"]["width_m"] / 2, case["tool"]["width_m"] / 2))
+    gap = case["tool"]["start_gap_m"]
+    assert (x0, x1) == pytest.approx(
+        (case["measure"]["window_m"][0] - gap, case["measure"]["window_m"][1] - gap)
+    )
     half_w = case["bin"]["width_m"] / 2
-    # the mean of the dome's height over the tool's own y span
-    y = np.linspace(lo[1], hi[1], 2001)
+    # the mean of the dome's height over the share's span
+    y = np.linspace(y0, y1, 2001)
     expect = float(np.mean(0.20 + 0.10 * (1 - (y / half_w) ** 2)))
     path = tool_path_surface_m(bed, case)
     assert path == pytest.approx(expect, abs=0.01)
@@ -306,7 +313,7 @@ def test_the_tool_depth_is_taken_from_the_surface_in_its_path():
 
 def test_depth_from_defaults_to_the_path_and_bed_keeps_the_old_keys():
     from calib.config import load_case
-    from calib.identity import stated_case
+    from calib.identity import run_key, stated_case
     from calib.resources import cases_dir
 
     case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
@@ -314,3 +321,18 @@ def test_depth_from_defaults_to_the_path_and_bed_keeps_the_old_keys():
     assert stated_case(case)["tool"]["depth_from"] == "path"  # a new key: such runs rerun
     old = case.with_values({"tool.depth_from": "bed"})
     assert "depth_from" not in stated_case(old)["tool"]  # runs stored before it keep theirs
+    assert run_key(case) != run_key(old)
+    # a pile reads no tool section: the new default must not change its key
+    assert "tool" not in stated_case(load_case(cases_dir() / "smoke" / "aor.yaml"))
+
+
+def test_a_window_outside_the_bin_is_refused_before_liggghts():
+    from calib.config import load_case
+    from calib.decks import tool_footprint_m
+    from calib.errors import ConfigError
+    from calib.resources import cases_dir
+
+    case = load_case(cases_dir() / "ucgul2020" / "smoke.yaml")
+    far = case.with_values({"measure.window_m": [5.0, 6.0], "tool.travel_m": 6.0})
+    with pytest.raises(ConfigError, match="measure.window_m"):
+        tool_footprint_m(far)

@@ -287,6 +287,8 @@ class Campaign:
         )
         if hasattr(opt, "cost"):
             opt.cost = self._cost
+        if hasattr(opt, "search_beds"):
+            opt.search_beds = doe.search_beds()
         return opt
 
     def _cost(self, point: Point) -> float:

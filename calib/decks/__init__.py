@@ -23,7 +23,15 @@ from calib.decks.base import (
     prime_seeds,
     render_template,
 )
-from calib.decks.bin import BED_RESTART, bin_box, fill_deck, pass_deck, tool_mesh
+from calib.decks.bin import (
+    BED_RESTART,
+    bin_box,
+    fill_deck,
+    pass_deck,
+    steady_window,
+    tool_footprint_m,
+    tool_mesh,
+)
 from calib.decks.probe import PROBE_PAIRS, probe_deck, probe_pairs
 
 __all__ = [
@@ -44,5 +52,7 @@ __all__ = [
     "probe_deck",
     "probe_pairs",
     "render_template",
+    "steady_window",
+    "tool_footprint_m",
     "tool_mesh",
 ]

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from calib import geometry
 from calib.config import Case, largest_radius_m
 from calib.contact_law import floor_set
@@ -90,6 +92,50 @@ def fill_deck(case: Case) -> Deck:
         expected_atoms=p["count"],
         meta={"dt_s": dt, "steps": values["n_fill"], "particles": p["count"]},
     )
+
+
+def steady_window(case: Case) -> tuple[float, float]:
+    """The steady window (m of travel) from ``measure``: window_m, the last
+    active_length_m, or by default 40-95 % of the travel."""
+    m, travel = case["measure"], case["tool"]["travel_m"]
+    if m["window_m"]:
+        return float(m["window_m"][0]), float(m["window_m"][1])
+    if m["active_length_m"]:
+        return max(0.0, travel - m["active_length_m"]), travel
+    return 0.4 * travel, 0.95 * travel
+
+
+def tool_footprint_m(case: Case) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Where the tool's bottom meets the undisturbed bed while steady, in the bin's
+    coordinates (m): ((x0, x1), (y0, y1)). x: the stretch its front crosses in the steady
+    window (the tool's origin starts at x = -start_gap_m, its front at the mesh's largest
+    x), kept two particle diameters from the end walls. y: the span of the mesh's points
+    within one particle diameter of its lowest point (a plough's share, not the wing above
+    it), at least one diameter wide. The tool's depth is taken from the bed's surface
+    there. A ConfigError (measure.window_m) if the stretch is shorter than a diameter."""
+    t, b = case["tool"], case["bin"]
+    d = 2 * case["particles"]["radius_m"]
+    mesh = tool_mesh(case)
+    lo, hi = mesh.bounds()
+    w0, w1 = steady_window(case)
+    front = float(hi[0]) - t["start_gap_m"]
+    x0, x1 = max(2 * d, w0 + front), min(b["length_m"] - 2 * d, w1 + front)
+    if x1 - x0 < d:
+        raise ConfigError(
+            f"the tool's front crosses x {w0 + front:.3f}-{w1 + front:.3f} m while steady, which leaves "
+            f"{max(x1 - x0, 0.0):.3f} m of bed clear of the end walls to take its depth from: move "
+            "measure.window_m inside the bin",
+            case.source,
+            None,
+            "measure.window_m",
+        )
+    pts = mesh.points[np.unique(mesh.triangles)]
+    foot = pts[pts[:, 2] <= float(lo[2]) + d, 1]
+    y0, y1 = float(foot.min()), float(foot.max())
+    if y1 - y0 < d:  # a pointed tip: one cell across it
+        mid = 0.5 * (y0 + y1)
+        y0, y1 = mid - d / 2, mid + d / 2
+    return (x0, x1), (y0, y1)
 
 
 def tool_mesh(case: Case) -> geometry.Mesh:
@@ -200,6 +246,7 @@ def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str =
     x0 = -t["start_gap_m"]
     lo, hi = mesh.bounds()
     _check_tool_fits(case, mesh, x0, z_tool)
+    tool_footprint_m(case)  # its depth has bed to be taken from (said before LIGGGHTS)
     print_every = max(1, round(t["sample_every_s"] / dt))
     values = {
         **c,

@@ -76,6 +76,18 @@ class Doe:
             self.case, {**self.all_conditions()[condition], **bed_level, "particles.seed": replicate}
         )
 
+    def search_beds(self) -> int:
+        """How many settled beds the search runs share: a bin test's runs at one seed
+        start from one bed (:meth:`bed_case_for`), so one per search replicate; 0 for a
+        pile (each run pours its own), or when a searched parameter is bed-level (each
+        point makes its own bed)."""
+        if self.case.test == "angle_of_repose":
+            return 0
+        for p in self.parameters:
+            if any(resolve_name(k).startswith(BED_LEVEL) for k in expand({p.name: p.from_unit(0.5)})):
+                return 0
+        return int(self.optimiser["replicates"])
+
     def all_conditions(self) -> dict[str, dict[str, Any]]:
         return {**self.conditions, **self.validation_conditions}
 

@@ -13,7 +13,9 @@ lies inside +-margin. Two sources of that interval:
   where they scatter more than the model's single noise level says, the model's interval
   widens in proportion (:func:`local_noise_inflation`): one noise level for the whole
   box is too confident where the response is locally noisier, and the level itself is
-  an estimate, so the interval is taken at its upper confidence bound.
+  an estimate, so the interval is taken at its upper confidence bound. On a bin test the
+  search runs share their seeds' beds, and the model's mean carries those beds' offset:
+  :func:`shared_bed_variance` adds it to the interval.
 
 Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
 
@@ -80,13 +82,16 @@ def lab_error(sd: float, n: int) -> tuple[float, float]:
     return sd / math.sqrt(n), (n - 1 if n > 1 else math.inf)
 
 
-def welch_df(var_a: float, df_a: float, var_b: float, df_b: float) -> float:
-    """Welch-Satterthwaite degrees of freedom of var_a + var_b (two variances of means);
-    ``df_a`` itself when var_b is 0 (nothing added) or neither term has finite degrees."""
-    terms = [v * v / d for v, d in ((var_a, df_a), (var_b, df_b)) if v > 0 and math.isfinite(d)]
-    if var_b <= 0 or not terms:
+def welch_df(var_a: float, df_a: float, var_b: float, df_b: float, *more: float) -> float:
+    """Welch-Satterthwaite degrees of freedom of var_a + var_b (+ further variance,
+    degrees pairs in ``more``: variances of means); ``df_a`` itself when nothing is added
+    (the others 0) or no term has finite degrees."""
+    pairs = [(var_a, df_a), (var_b, df_b), *zip(more[0::2], more[1::2], strict=True)]
+    added = sum(v for v, _ in pairs[1:] if v > 0)
+    terms = [v * v / d for v, d in pairs if v > 0 and math.isfinite(d)]
+    if added <= 0 or not terms:
         return df_a
-    return (var_a + var_b) ** 2 / sum(terms)
+    return sum(v for v, _ in pairs if v > 0) ** 2 / sum(terms)
 
 
 def seed_interval(
@@ -115,14 +120,50 @@ def model_interval(
     n_hyper: int,
     lab_se: float = 0.0,
     lab_df: float = math.inf,
+    bed_var: float = 0.0,
+    bed_df: float = math.inf,
 ) -> Interval:
     """The interval from a model's posterior mean and sd of the response at the point,
     fitted on ``n_runs`` runs with ``n_hyper`` fitted hyperparameters and trend terms
     (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1); with
-    ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added."""
-    df = welch_df(sd * sd, max(n_runs - n_hyper, 1), lab_se**2, lab_df)
-    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(sd * sd + lab_se**2)
-    return Interval(float(mean - target), half, margin, n_runs, df, float(sd), lab_se)
+    ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added, and with
+    ``bed_var`` the variance the mean carries from beds its runs shared
+    (:func:`shared_bed_variance`, ``bed_df`` degrees)."""
+    df = welch_df(sd * sd, max(n_runs - n_hyper, 1), lab_se**2, lab_df, bed_var, bed_df)
+    total = math.sqrt(sd * sd + bed_var)
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(total * total + lab_se**2)
+    return Interval(float(mean - target), half, margin, n_runs, df, total, lab_se)
+
+
+def shared_bed_variance(
+    sd_post: float,
+    noise_sd: float,
+    seeds: Interval | None,
+    search_beds: int,
+    run_sd: float | None = None,
+) -> float:
+    """The variance (the measure's units squared) a model's mean at the point carries from
+    the settled beds its search runs shared: 0 when they share none (``search_beds`` 0).
+
+    A bin test's search runs stand on ``search_beds`` beds (one per search seed), so they
+    all carry those beds' offsets, and the model's noise level (their scatter about the
+    fit) leaves them out. Each verification seed stands on a fresh bed, so the seeds
+    scatter as bed and run together: the beds' own variance is (seeds' sd^2 - run_sd^2)+,
+    ``run_sd`` one run's scatter on a shared bed (the search runs' own noise level; the
+    model's ``noise_sd`` if not given). The posterior mean weighs the seeds by their
+    precision (1/noise_sd^2 each, of the posterior's 1/sd_post^2) and the search runs by
+    the rest, so its bed variance is that variance times (w_search^2 / search_beds +
+    n w_seed^2): the search's offset dominates while the seeds are few, and fades as they
+    add up."""
+    if search_beds <= 0 or seeds is None or not (noise_sd > 0 and sd_post > 0):
+        return 0.0
+    run = noise_sd if run_sd is None or not math.isfinite(run_sd) else run_sd
+    between = max(seeds.sd**2 - run**2, 0.0)
+    if not math.isfinite(between) or between == 0.0:
+        return 0.0
+    w_seed = min(sd_post**2 / noise_sd**2, 1.0 / seeds.n)  # one seed's share of the mean
+    w_search = max(1.0 - seeds.n * w_seed, 0.0)
+    return between * (w_search**2 / search_beds + seeds.n * w_seed**2)
 
 
 def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, confidence: float) -> float:

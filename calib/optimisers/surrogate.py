@@ -20,6 +20,7 @@ from calib.optimisers.equivalence import (
     seed_interval,
     seeds_for_model_test,
     seeds_for_seed_test,
+    shared_bed_variance,
 )
 from calib.optimisers.gp import GaussianProcess
 from calib.space import Target, point_key
@@ -45,6 +46,37 @@ class SurrogateOptimiser(_Base):
         # settings.cost_loss_slack > 0 the cheapest of the near-best candidates is run
         self.cost: Callable[[Point], float] | None = None
         self._fitted_runs = -1  # len(obs) at the last successful fit
+        # the settled beds the search runs stand on when they share them (a bin test: one
+        # per search replicate; the campaign sets it), 0 when each run makes its own (a
+        # pile): 'model' evidence then counts the beds' offset (shared_bed_variance)
+        self.search_beds = 0
+        self._fresh_bed: list[bool] = []  # per run told: a verification seed (its own bed)
+        self._run_noise: tuple[int, dict[str, float]] = (-1, {})  # (len(obs), per target)
+
+    def tell(self, point: Point, values: dict[str, float] | None) -> None:
+        super().tell(point, values)
+        self._fresh_bed.append(self._verifying is not None)
+
+    def _shared_bed_noise_sd(self, t: Target) -> float:
+        """One run's scatter about the model among the runs on the search's shared beds
+        (a GP on the search runs alone, the verification seeds left out): the run noise
+        without the bed-to-bed part. The GP on every run takes the seeds' bed scatter for
+        noise, which would hide the beds' own variance. Its noise level if too few."""
+        if self._run_noise[0] != len(self.obs):
+            self._run_noise = (len(self.obs), {})
+        cache = self._run_noise[1]
+        if t.name not in cache:
+            rows = [
+                (self.u(p), v[t.name])
+                for (p, v), fresh in zip(self.obs, self._fresh_bed, strict=True)
+                if not fresh and v is not None and np.isfinite(v.get(t.name, np.nan))
+            ]
+            if len(rows) < self.settings.min_observations:
+                cache[t.name] = self.gps[t.name].noise_sd
+            else:
+                X, y = np.array([r[0] for r in rows]), np.array([r[1] for r in rows], float)
+                cache[t.name] = GaussianProcess(X, y, seed=self.seed, settings=self.settings).noise_sd
+        return cache[t.name]
 
     def _fit(self) -> bool:
         """Fit a GP per target on every successful run; False while too few. The fit is
@@ -280,6 +312,13 @@ class SurrogateOptimiser(_Base):
                 widen = local_noise_inflation(
                     seeds, gp.noise_sd, gp.spare_runs, self.settings.local_noise_confidence
                 )
+                bed_var = (
+                    shared_bed_variance(
+                        float(sd[0]), gp.noise_sd, seeds, self.search_beds, self._shared_bed_noise_sd(t)
+                    )
+                    if self.search_beds
+                    else 0.0
+                )
                 shown = model_interval(
                     float(mu[0]),
                     float(sd[0]) * widen,
@@ -289,6 +328,8 @@ class SurrogateOptimiser(_Base):
                     gp.fitted_terms,
                     lab_se,
                     lab_df,
+                    bed_var,
+                    seeds.df,
                 )
                 verdict = combine(shown, seeds)
             record["targets"][t.name] = {
@@ -305,6 +346,8 @@ class SurrogateOptimiser(_Base):
             if fitted:
                 record["targets"][t.name]["model_noise_sd"] = self.gps[t.name].noise_sd
                 record["targets"][t.name]["noise_inflation"] = widen
+                if self.search_beds:
+                    record["targets"][t.name]["shared_bed_sd"] = math.sqrt(bed_var)
             verdicts.append(verdict)
         verdict = (
             "different"

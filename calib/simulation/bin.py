@@ -15,22 +15,11 @@ from calib import measures, surface
 from calib.beds import BED_DUMP, BED_RESTART, Progress, compatible_bed_case, prepare_bed
 from calib.checkpoint import CheckpointSettings, run_pass
 from calib.config import Case
-from calib.decks import Deck, annotate_time_step, pass_deck, tool_mesh
+from calib.decks import Deck, annotate_time_step, pass_deck, steady_window, tool_footprint_m
 from calib.errors import is_machine_fault
 from calib.parsers import read_dump, read_fix_print
-from calib.runner import Outcome
+from calib.runner import Outcome, Status
 from calib.simulation.output import SimResult, write_paraview
-
-
-def steady_window(case: Case) -> tuple[float, float]:
-    """The steady window (m of travel) from ``measure``: window_m, the last
-    active_length_m, or by default 40-95 % of the travel."""
-    m, travel = case["measure"], case["tool"]["travel_m"]
-    if m["window_m"]:
-        return float(m["window_m"][0]), float(m["window_m"][1])
-    if m["active_length_m"]:
-        return max(0.0, travel - m["active_length_m"]), travel
-    return 0.4 * travel, 0.95 * travel
 
 
 def read_trace(run_dir: Path, deck: Deck, case: Case) -> pd.DataFrame:
@@ -74,10 +63,13 @@ def simulate_bin(
         return SimResult(bad, run_dir=out_dir)
     # the surface after the pass and the same bed's before it, each read once
     surfaces = _Surfaces(Path(out_dir) / "post" / "final.dump", Path(bed.dir) / BED_DUMP)
+    path_surface = bed.surface_m
     if case["tool"]["depth_from"] == "path":
-        path_surface = tool_path_surface_m(surfaces.before, case)
-    else:
-        path_surface = bed.surface_m
+        try:
+            path_surface = tool_path_surface_m(surfaces.before, case)
+        except (OSError, ValueError) as exc:  # the bed's dump is gone or holds no soil there
+            msg = f"the tool's depth could not be taken from its bed ({bed.dir}): {exc}; delete that bed folder to pour it again"
+            return SimResult(Outcome(Status.BED_UNREADABLE, msg), run_dir=out_dir)
     deck = annotate_time_step(pass_deck(case, bed.dir / BED_RESTART, path_surface, bed.id), case)
     cb = (lambda s, n: progress("pass", s, n)) if progress else None
     out = run_pass(deck, out_dir, np_ranks, case["run"]["timeout_s"], cb, checkpoints)
@@ -127,28 +119,26 @@ def simulate_bin(
     return res
 
 
+#: how a pass places its tool (``tool.depth_from: path``), part of such a run's key: raise
+#: it when the placement changes, so runs placed the old way are not taken for new ones
+#: (the decks' digest renders with an estimated bed, so it does not show the tool's height)
+PLACEMENT_VERSION = 2  # 2: the front's stretch and the tool's bottom (1 swept its whole length)
+
+
 def tool_path_surface_m(before: pd.DataFrame, case: Case) -> float:
-    """Mean surface height (m) of the bed under the stretch the tool crosses while steady:
-    the tool's width (its mesh's y extent) by the x it sweeps while its front travels the
-    steady window, kept two particle diameters from the end walls. The tool's depth is
-    taken from it (``tool.depth_from: path``), as a depth gauge set on the soil in the
-    tool's path would read it. A poured bed's surface sinks at the walls and ends, so the
-    whole bed's mean sits lower than the soil the tool cuts (ucgul2020's seed-1001 bed: 27 mm,
-    a fifth of test 6's depth). ``before``: the bed's particles (atom table)."""
-    t, b = case["tool"], case["bin"]
+    """Mean surface height (m) of the bed before the pass where the tool's bottom meets it
+    while steady (:func:`calib.decks.tool_footprint_m`: the x its front crosses in the
+    steady window, the y span of its bottom). The tool's depth is taken from it
+    (``tool.depth_from: path``), as a depth gauge set on the soil in the tool's path would
+    read it. A poured bed's surface sinks at the walls and ends, so the whole bed's mean
+    sits lower than the soil the tool cuts (ucgul2020's beds: about 30 mm,
+    results/bench/depth_reference/). ``before``: the bed's particles (atom table).
+    Raises ValueError if no particle lies there."""
     d = 2 * case["particles"]["radius_m"]
-    lo, hi = tool_mesh(case).bounds()
-    w0, w1 = steady_window(case)
-    x0 = max(2 * d, w0 - t["start_gap_m"] + float(lo[0]))
-    x1 = min(b["length_m"] - 2 * d, w1 - t["start_gap_m"] + float(hi[0]))
-    if x1 - x0 < d:
-        raise ValueError(
-            f"the tool's steady stretch (x {x0:.3f}-{x1:.3f} m) leaves no bed to take its depth from: "
-            "check measure.window_m against bin.length_m"
-        )
-    z = surface.mean_surface_m(before, (x0, x1), (float(lo[1]), float(hi[1])), cell_m=d)
+    xs, ys = tool_footprint_m(case)
+    z = surface.mean_surface_m(before, xs, ys, cell_m=d)
     if z != z:  # NaN: no particle under the tool's path
-        raise ValueError(f"no particle of the bed lies under the tool's path (x {x0:.3f}-{x1:.3f} m)")
+        raise ValueError(f"no particle of the bed lies where the tool meets it (x {xs[0]:.3f}-{xs[1]:.3f} m)")
     return z
 
 

@@ -131,7 +131,7 @@ def tool_path_surface_m(before: pd.DataFrame, case: Case) -> float:
     steady window, the y span of its bottom). The tool's depth is taken from it
     (``tool.depth_from: path``), as a depth gauge set on the soil in the tool's path would
     read it. A poured bed's surface sinks at the walls and ends, so the whole bed's mean
-    sits lower than the soil the tool cuts (ucgul2020's beds: about 30 mm,
+    sits lower than the soil the tool cuts (ucgul2020's beds: 32 mm,
     results/bench/depth_reference/). ``before``: the bed's particles (atom table).
     Raises ValueError if no particle lies there."""
     d = 2 * case["particles"]["radius_m"]

@@ -9,6 +9,9 @@
 #   0.3-0.5 m 59.9 N: the trace is level from 0.15 m, and the shorter bin is what makes
 #   8 mm affordable (43.5k spheres, about 1 h a pass on one core; 1.0 m would be 72k).
 # - A bin twice as wide gave -3.6 %, within the noise (doe_width.yaml).
+# - Those passes placed the tool from the whole bed's mean surface, 4-6 mm under the sand in
+#   its path: they cut 4-6 % deeper than 0.1 m. Since 2026-12-24 the depth is taken from the
+#   path (tool.depth_from: path; results/bench/depth_reference/).
 test: sandbin
 name: katinas2025-sandbin
 particles: {radius_m: 0.004, count: 43500, density_kg_m3: 2650}

@@ -3,6 +3,9 @@
 # Here: 0.6 x 0.5 m bin with a bed about 0.27 m deep (about 23k spheres of 16 mm): the side
 # walls are 0.25 m from the tine's centre and about 0.17 m of bed stays under the tool
 # (the earlier 0.3 m wide bin had its walls 0.10 m from the wing and 70 mm under it).
+# Its finished flow (results/reduced/kure2021/) placed the tool from the whole bed's mean
+# surface, 9.6 mm under the soil in the wing's path: 10 % deeper than 0.1 m. Runs since
+# 2026-12-24 take the depth from the path (tool.depth_from: path), so they have new keys.
 test: sandbin
 name: kure2021-reduced
 particles:

@@ -18,6 +18,10 @@
 # 2026-12-21): -1.05 kN vertical and 80k mm2 of furrow (measured -1.12 kN, 76k), against
 # -0.31 kN and 107k with the default body, but 14 % less draught (4.72 kN against 5.50).
 # The old body's calibration is in results/reduced/ucgul2020/ucgul2020_body75/.
+# Every pass quoted above placed the tool from the whole bed's mean surface, which sits 32 mm
+# under the soil in the share's path on these beds: they cut 32 mm deeper than asked (14 % at
+# 0.225 m). Passes since 2026-12-24 take the depth from the path (tool.depth_from: path;
+# results/bench/depth_reference/).
 test: plough
 name: ucgul2020-reduced
 particles:

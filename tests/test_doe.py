@@ -448,3 +448,23 @@ def test_a_traces_own_fluctuation_as_sd_is_said(write, tmp_path):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             load_doe(write("doe.yaml", SANDBIN.replace("    mean: 26.0\n    sd: 0.5", given)))
+
+
+def test_a_bin_tests_search_runs_share_one_bed_per_search_seed(write):
+    # ucgul2020 searches e and Y on seed 1: every search run starts from seed 1's bed
+    assert load_doe(CASES / "ucgul2020" / "doe.yaml").search_beds() == 1
+    # a pile pours its own for every run
+    assert load_doe(CASES / "katinas2025" / "doe_aor.yaml").search_beds() == 0
+    # a searched bed-level key (the particles' size) makes each point its own bed
+    bin_case = (CASES / "ucgul2020" / "smoke.yaml").resolve()
+    doe = f"""\
+case: {bin_case}
+parameters:
+  particles.radius_m: {{bounds: [0.025, 0.035]}}
+conditions:
+  test11: {{tool.depth_m: 0.225}}
+targets:
+  - {{measure: draught_N, condition: test11, mean: 5500, sd: 330}}
+budget: 4
+"""
+    assert load_doe(write("doe.yaml", doe)).search_beds() == 0

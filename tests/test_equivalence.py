@@ -13,11 +13,14 @@ from calib.doe import Parameter, Target
 from calib.optimisers import GaussianProcess, SurrogateOptimiser, SurrogateSettings
 from calib.optimisers.equivalence import (
     Interval,
+    between_bed_variance,
     combine,
     local_noise_inflation,
     model_interval,
     noise_upper_bound,
     seed_interval,
+    shared_bed_interval,
+    welch_df,
 )
 
 
@@ -48,6 +51,57 @@ def test_the_model_interval_pays_for_its_fitted_terms():
     b = model_interval(22.3, 0.3, 22.0, 1.0, n_runs=7, n_hyper=5)
     assert a.half == pytest.approx(stats.t.ppf(0.95, 15) * 0.3)
     assert b.half > a.half and b.df == 2
+
+
+def test_beds_that_scatter_weigh_the_search_model_against_the_seeds_level():
+    # seeds scatter 1.0 (bed and run), one run on one bed 0.5: the beds' own variance 0.75
+    seeds = seed_interval(np.array([24.0, 25.0, 26.0]), 26.0, 1.0)
+    assert seeds is not None and seeds.sd == pytest.approx(1.0)
+    assert between_bed_variance(seeds, 0.5) == pytest.approx(0.75)
+    assert between_bed_variance(seeds, 1.2) == 0.0  # seeds no noisier than one bed's runs
+    assert between_bed_variance(None, 0.5) == 0.0
+    # the search model says 26.2 +- 0.1 on its one bed; the seeds' level is 25.0
+    iv = shared_bed_interval(26.2, 0.1, 1, seeds, 26.0, 0.75)
+    var_s, var_k = 0.01 + 0.75, 1.0 / 3
+    w = (1 / var_s) / (1 / var_s + 1 / var_k)
+    assert iv.diff == pytest.approx(w * 0.2 + (1 - w) * -1.0)
+    assert iv.sd == pytest.approx(math.sqrt(1 / (1 / var_s + 1 / var_k)))
+    # the seeds' level pulls the mean off the shared bed's reading, and the interval is
+    # wider than the search model's own
+    assert iv.diff < 0 and iv.half > 0.1
+    # two search beds halve the offset's variance: the model counts for more
+    two = shared_bed_interval(26.2, 0.1, 2, seeds, 26.0, 0.75)
+    assert two.diff > iv.diff
+    # more seeds at the same level: their word wins
+    many = seed_interval(np.array([24.0, 25.0, 26.0] * 4), 26.0, 1.0)
+    assert abs(shared_bed_interval(26.2, 0.1, 1, many, 26.0, 0.75).diff - many.diff) < abs(
+        iv.diff - seeds.diff
+    )
+
+
+def test_the_campaign_tells_the_bed_of_each_run():
+    # a search on seed 1's bed whose offset (+1.5) the seeds (fresh beds) do not share
+    rng = np.random.default_rng(0)
+    t = Target("y", "angle_deg", "default", 26.0, 0.5, 5, tolerance=1.0)
+    opt = SurrogateOptimiser([Parameter("x", "x", bounds=(0.0, 1.0))], [t], verify=3, seed=0)
+    opt.search_beds = 1
+    for x in np.linspace(0.05, 0.95, 10):
+        opt.tell({"x": float(x)}, {"y": 15 + 25 * x + 1.5 + rng.normal(0, 0.3)}, bed=1)
+    opt._verifying = {"x": 0.44}
+    for seed in (501, 502, 503):
+        opt.tell({"x": 0.44}, {"y": 26 + rng.normal(0, 1.5)}, bed=seed)
+    assert opt._fit()
+    seeds = seed_interval(np.array([v["y"] for _, v in opt.obs[-3:]]), 26.0, 1.0)
+    assert opt._beds[-3:] == [501, 502, 503] and opt._beds[0] == 1
+    gp, run_sd, n_beds = opt._search_model(t)
+    # the run noise comes from the search bed's runs alone: well under the seeds' scatter
+    assert len(gp.y) == 10 and n_beds == 1 and run_sd < 0.6 < seeds.sd
+    iv, between_sd = opt._shared_bed_evidence(t, seeds, 0.0, math.inf)
+    assert between_sd > 0.5
+    # the search bed reads 1.5 high at the point; the interval leans to the seeds' level
+    assert iv.diff < float(gp.predict(np.array([[0.44]]))[0][0]) - 26.0
+    opt.search_beds = 0  # a pile: nothing shared, the model over every run stands
+    assert opt._shared_bed_evidence(t, seeds, 0.0, math.inf) is None
 
 
 def test_the_seeds_veto_a_model_that_smooths_over_a_miss():
@@ -162,7 +216,7 @@ def test_an_unknown_rule_is_refused():
 
 
 def test_the_labs_own_error_makes_a_welch_interval():
-    from calib.optimisers.equivalence import lab_error, seeds_for_seed_test, welch_df
+    from calib.optimisers.equivalence import lab_error, seeds_for_seed_test
 
     ys = np.array([21.0, 22.5, 23.0, 22.0])
     se_lab, df_lab = lab_error(0.9, 3)

@@ -59,14 +59,19 @@ def test_deeper_tool_more_draught(tmp_path, beds):
     shallow = simulate(base.with_values({"depth": 0.05}), tmp_path / "s", beds_dir=beds, bed_case=base)
     deep = simulate(base.with_values({"depth": 0.09}), tmp_path / "d", beds_dir=beds, bed_case=base)
     assert shallow.ok and deep.ok and deep.bed_reused, shallow.outcome.message + deep.outcome.message
-    for res, run_dir in ((shallow, tmp_path / "s"), (deep, tmp_path / "d")):
+    for res, run_dir, depth in ((shallow, tmp_path / "s", 0.05), (deep, tmp_path / "d", 0.09)):
         m = res.measures
+        # the depth is taken from the bed's surface in the tool's path, not its mean
+        assert m["depth_from"] == "path"
+        assert m["tool_bottom_z_m"] == pytest.approx(m["tool_surface_m"] - depth)
         assert 5 < m["draught_N"] < 80 and m["draught_se_N"] > 0 and m["energy_J"] > 0
         assert m["window_m"] == [0.08, 0.19]
         # the bin's side walls, 85 mm from the 30 mm tine, and how far the surface rose there
         assert m["side_wall_gap_m"] == pytest.approx(0.085) and abs(m["side_wall_heave_m"]) < 0.05
         head = (run_dir / "force.csv").read_text().splitlines()[0]
         assert head == "t_s,x_m,Fx_N,Fy_N,Fz_N"
+    # one bed, one tool, one window: one surface to measure both depths from
+    assert shallow.measures["tool_surface_m"] == deep.measures["tool_surface_m"]
     # seen here: 15.8 vs 38.3 N from one bed
     assert deep.measures["draught_N"] > 1.6 * shallow.measures["draught_N"]
 

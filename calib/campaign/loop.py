@@ -306,7 +306,7 @@ class Campaign:
                 [x for x in recs if x.replicate == r and same_point(x.params, point)], self.doe.targets
             )
             if feed:
-                opt.tell(point, v)
+                opt.tell(point, v, bed=r)  # on a bin test a seed is a bed
             if v is not None:
                 best = min(best, objective(v, self.doe.targets))
         return best

@@ -144,8 +144,9 @@ class _Base:
     def point(self, u: np.ndarray) -> Point:
         return {p.name: p.from_unit(x) for p, x in zip(self.params, u, strict=True)}
 
-    def tell(self, point: Point, values: dict[str, float] | None) -> None:
-        """One simulation's target values at ``point`` (None: the run failed)."""
+    def tell(self, point: Point, values: dict[str, float] | None, bed: int | None = None) -> None:
+        """One simulation's target values at ``point`` (None: the run failed). ``bed``: the
+        settled bed it stood on, where runs share beds (a bin test: its seed)."""
         self.obs.append((dict(point), values))
 
     def best_guess(self) -> Point | None:

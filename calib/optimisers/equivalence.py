@@ -14,8 +14,9 @@ lies inside +-margin. Two sources of that interval:
   widens in proportion (:func:`local_noise_inflation`): one noise level for the whole
   box is too confident where the response is locally noisier, and the level itself is
   an estimate, so the interval is taken at its upper confidence bound. On a bin test the
-  search runs share their seeds' beds, and the model's mean carries those beds' offset:
-  :func:`shared_bed_variance` adds it to the interval.
+  search runs share their seeds' beds, and a model of them carries those beds' offset:
+  where the seeds show beds scatter (:func:`between_bed_variance`), the interval weighs
+  the search runs' model against the seeds' own level (:func:`shared_bed_interval`).
 
 Either way a noisier model gives a wider interval, so it needs more seeds, never fewer.
 
@@ -120,50 +121,53 @@ def model_interval(
     n_hyper: int,
     lab_se: float = 0.0,
     lab_df: float = math.inf,
-    bed_var: float = 0.0,
-    bed_df: float = math.inf,
 ) -> Interval:
     """The interval from a model's posterior mean and sd of the response at the point,
     fitted on ``n_runs`` runs with ``n_hyper`` fitted hyperparameters and trend terms
     (they cost degrees of freedom: Student's t on n_runs - n_hyper, at least 1); with
-    ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added, and with
-    ``bed_var`` the variance the mean carries from beds its runs shared
-    (:func:`shared_bed_variance`, ``bed_df`` degrees)."""
-    df = welch_df(sd * sd, max(n_runs - n_hyper, 1), lab_se**2, lab_df, bed_var, bed_df)
-    total = math.sqrt(sd * sd + bed_var)
-    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(total * total + lab_se**2)
-    return Interval(float(mean - target), half, margin, n_runs, df, total, lab_se)
+    ``lab_se`` Welch's, the target's standard error (``lab_df`` degrees) added."""
+    df = welch_df(sd * sd, max(n_runs - n_hyper, 1), lab_se**2, lab_df)
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(sd * sd + lab_se**2)
+    return Interval(float(mean - target), half, margin, n_runs, df, float(sd), lab_se)
 
 
-def shared_bed_variance(
-    sd_post: float,
-    noise_sd: float,
-    seeds: Interval | None,
+def between_bed_variance(seeds: Interval | None, run_sd: float) -> float:
+    """The variance (the measure's units squared) of a settled bed's offset: fresh seeds,
+    each on its own bed, scatter as bed and run together; ``run_sd`` is one run's scatter
+    on one bed. (seeds' sd^2 - run_sd^2)+; 0 without seeds or a finite run scatter."""
+    if seeds is None or not (math.isfinite(seeds.sd) and math.isfinite(run_sd)):
+        return 0.0
+    return max(seeds.sd**2 - run_sd**2, 0.0)
+
+
+def shared_bed_interval(
+    search_mean: float,
+    search_sd: float,
     search_beds: int,
-    run_sd: float | None = None,
-) -> float:
-    """The variance (the measure's units squared) a model's mean at the point carries from
-    the settled beds its search runs shared: 0 when they share none (``search_beds`` 0).
-
-    A bin test's search runs stand on ``search_beds`` beds (one per search seed), so they
-    all carry those beds' offsets, and the model's noise level (their scatter about the
-    fit) leaves them out. Each verification seed stands on a fresh bed, so the seeds
-    scatter as bed and run together: the beds' own variance is (seeds' sd^2 - run_sd^2)+,
-    ``run_sd`` one run's scatter on a shared bed (the search runs' own noise level; the
-    model's ``noise_sd`` if not given). The posterior mean weighs the seeds by their
-    precision (1/noise_sd^2 each, of the posterior's 1/sd_post^2) and the search runs by
-    the rest, so its bed variance is that variance times (w_search^2 / search_beds +
-    n w_seed^2): the search's offset dominates while the seeds are few, and fades as they
-    add up."""
-    if search_beds <= 0 or seeds is None or not (noise_sd > 0 and sd_post > 0):
-        return 0.0
-    run = noise_sd if run_sd is None or not math.isfinite(run_sd) else run_sd
-    between = max(seeds.sd**2 - run**2, 0.0)
-    if not math.isfinite(between) or between == 0.0:
-        return 0.0
-    w_seed = min(sd_post**2 / noise_sd**2, 1.0 / seeds.n)  # one seed's share of the mean
-    w_search = max(1.0 - seeds.n * w_seed, 0.0)
-    return between * (w_search**2 / search_beds + seeds.n * w_seed**2)
+    seeds: Interval,
+    target: float,
+    between: float,
+    lab_se: float = 0.0,
+    lab_df: float = math.inf,
+) -> Interval:
+    """The interval of (bed-averaged mean - target) when the search runs shared their beds
+    (a bin test: one bed per search seed) and the verification seeds each stood on a bed
+    of their own. The search runs' model gives the response at the point on its
+    ``search_beds`` beds (``search_mean`` +- ``search_sd``, its posterior): their offset is
+    in it, of variance ``between`` / search_beds. The seeds give the bed-averaged mean
+    directly, at their own scatter. The two are weighed by their precisions: while the
+    seeds are few the model carries the shape near the point, and as they add up their
+    level wins. Student's t on the seeds' degrees (the beds' variance is theirs), Welch's
+    with the lab's error (``lab_se``, ``lab_df``)."""
+    var_s = search_sd**2 + between / max(search_beds, 1)
+    var_k = seeds.sd**2 / seeds.n
+    w_s = (1 / var_s) / (1 / var_s + 1 / var_k)
+    mean = w_s * search_mean + (1 - w_s) * (seeds.diff + target)
+    var = 1 / (1 / var_s + 1 / var_k)
+    df_k = max(seeds.n - 1, 1)
+    df = welch_df(w_s**2 * var_s, df_k, (1 - w_s) ** 2 * var_k, df_k, lab_se**2, lab_df)
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, df)) * math.sqrt(var + lab_se**2)
+    return Interval(float(mean - target), half, seeds.margin, seeds.n, df, math.sqrt(var), lab_se)
 
 
 def noise_upper_bound(seeds: Interval | None, noise_sd: float, noise_df: float, confidence: float) -> float:

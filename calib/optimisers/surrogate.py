@@ -13,6 +13,8 @@ from scipy.stats import qmc
 from calib.objectives import tolerance_band
 from calib.optimisers.base import Ask, Declaration, Point, SurrogateSettings, _Base
 from calib.optimisers.equivalence import (
+    Interval,
+    between_bed_variance,
     combine,
     lab_error,
     local_noise_inflation,
@@ -20,10 +22,10 @@ from calib.optimisers.equivalence import (
     seed_interval,
     seeds_for_model_test,
     seeds_for_seed_test,
-    shared_bed_variance,
+    shared_bed_interval,
 )
 from calib.optimisers.gp import GaussianProcess
-from calib.space import Target, point_key
+from calib.space import VERIFY_SEED0, Target, point_key
 
 
 class SurrogateOptimiser(_Base):
@@ -48,35 +50,81 @@ class SurrogateOptimiser(_Base):
         self._fitted_runs = -1  # len(obs) at the last successful fit
         # the settled beds the search runs stand on when they share them (a bin test: one
         # per search replicate; the campaign sets it), 0 when each run makes its own (a
-        # pile): 'model' evidence then counts the beds' offset (shared_bed_variance)
+        # pile): 'model' evidence then counts the beds' offset (shared_bed_interval)
         self.search_beds = 0
-        self._fresh_bed: list[bool] = []  # per run told: a verification seed (its own bed)
-        self._run_noise: tuple[int, dict[str, float]] = (-1, {})  # (len(obs), per target)
+        # per run told, the bed it stood on: its seed as the campaign tells it, or, untold,
+        # one bed for the search runs and one of its own for each verification seed
+        self._beds: list[Any] = []
+        self._search_models: tuple[int, dict[str, Any]] = (-1, {})  # (len(obs), per target)
 
-    def tell(self, point: Point, values: dict[str, float] | None) -> None:
-        super().tell(point, values)
-        self._fresh_bed.append(self._verifying is not None)
+    def tell(self, point: Point, values: dict[str, float] | None, bed: int | None = None) -> None:
+        super().tell(point, values, bed)
+        if bed is None:
+            bed = f"fresh-{len(self.obs)}" if self._verifying is not None else "search"
+        self._beds.append(bed)
 
-    def _shared_bed_noise_sd(self, t: Target) -> float:
-        """One run's scatter about the model among the runs on the search's shared beds
-        (a GP on the search runs alone, the verification seeds left out): the run noise
-        without the bed-to-bed part. The GP on every run takes the seeds' bed scatter for
-        noise, which would hide the beds' own variance. Its noise level if too few."""
-        if self._run_noise[0] != len(self.obs):
-            self._run_noise = (len(self.obs), {})
-        cache = self._run_noise[1]
+    def _rows(self, t: Target, search_only: bool = False) -> list[int]:
+        """The runs a target's GP is fitted on (:meth:`_fit`'s filter), as indices of obs;
+        with ``search_only`` those on the search's beds alone."""
+        return [
+            i
+            for i, (_, v) in enumerate(self.obs)
+            if v is not None
+            and np.isfinite(v.get(t.name, np.nan))
+            and (not search_only or self._on_search_bed(i))
+        ]
+
+    def _on_search_bed(self, i: int) -> bool:
+        b = self._beds[i]
+        return b == "search" or (isinstance(b, int) and b < VERIFY_SEED0)
+
+    def _search_model(self, t: Target) -> tuple[GaussianProcess, float, int] | None:
+        """A GP on the runs on the search's beds alone (the verification seeds left out),
+        one run's scatter on one bed (a GP on the bed most of them stood on: without the
+        bed-to-bed part, which a GP over several beds takes for noise) and the number of
+        search beds; None while too few. Cached per run told."""
+        if self._search_models[0] != len(self.obs):
+            self._search_models = (len(self.obs), {})
+        cache = self._search_models[1]
         if t.name not in cache:
-            rows = [
-                (self.u(p), v[t.name])
-                for (p, v), fresh in zip(self.obs, self._fresh_bed, strict=True)
-                if not fresh and v is not None and np.isfinite(v.get(t.name, np.nan))
-            ]
-            if len(rows) < self.settings.min_observations:
-                cache[t.name] = self.gps[t.name].noise_sd
-            else:
-                X, y = np.array([r[0] for r in rows]), np.array([r[1] for r in rows], float)
-                cache[t.name] = GaussianProcess(X, y, seed=self.seed, settings=self.settings).noise_sd
+            cache[t.name] = None
+            rows = self._rows(t, search_only=True)
+            labels = [self._beds[i] for i in rows]
+            if len(rows) >= self.settings.min_observations:
+                gp = self._gp_on(t, rows)
+                common = max(set(labels), key=labels.count)
+                mine = [i for i in rows if self._beds[i] == common]
+                one_bed = gp if len(mine) == len(rows) else None
+                if one_bed is None and len(mine) >= self.settings.min_observations:
+                    one_bed = self._gp_on(t, mine)
+                run_sd = (one_bed or gp).noise_sd
+                cache[t.name] = (gp, run_sd, len(set(labels)))
         return cache[t.name]
+
+    def _gp_on(self, t: Target, rows: list[int]) -> GaussianProcess:
+        X = np.array([self.u(self.obs[i][0]) for i in rows])
+        y = np.array([self.obs[i][1][t.name] for i in rows], float)
+        return GaussianProcess(X, y, seed=self.seed, settings=self.settings)
+
+    def _shared_bed_evidence(
+        self, t: Target, seeds: Interval, lab_se: float, lab_df: float
+    ) -> tuple[Interval, float] | None:
+        """The equivalence interval when the search runs shared beds and the seeds show
+        the beds scatter (:func:`shared_bed_interval`), and the beds' sd; None otherwise
+        (no shared beds: a pile; the seeds no noisier than one bed's runs; too few runs),
+        when the model over every run stands."""
+        if not self.search_beds:
+            return None
+        model = self._search_model(t)
+        if model is None:
+            return None
+        gp, run_sd, n_beds = model
+        between = between_bed_variance(seeds, run_sd)
+        if between == 0.0:
+            return None
+        mu, sd = gp.mean_sd(self.u(self._verifying)[None])
+        iv = shared_bed_interval(float(mu[0]), float(sd[0]), n_beds, seeds, t.mean, between, lab_se, lab_df)
+        return iv, math.sqrt(between)
 
     def _fit(self) -> bool:
         """Fit a GP per target on every successful run; False while too few. The fit is
@@ -312,13 +360,6 @@ class SurrogateOptimiser(_Base):
                 widen = local_noise_inflation(
                     seeds, gp.noise_sd, gp.spare_runs, self.settings.local_noise_confidence
                 )
-                bed_var = (
-                    shared_bed_variance(
-                        float(sd[0]), gp.noise_sd, seeds, self.search_beds, self._shared_bed_noise_sd(t)
-                    )
-                    if self.search_beds
-                    else 0.0
-                )
                 shown = model_interval(
                     float(mu[0]),
                     float(sd[0]) * widen,
@@ -328,9 +369,10 @@ class SurrogateOptimiser(_Base):
                     gp.fitted_terms,
                     lab_se,
                     lab_df,
-                    bed_var,
-                    seeds.df,
                 )
+                beds = self._shared_bed_evidence(t, seeds, lab_se, lab_df)
+                if beds is not None:
+                    shown = beds[0]
                 verdict = combine(shown, seeds)
             record["targets"][t.name] = {
                 "n": seeds.n,
@@ -346,8 +388,8 @@ class SurrogateOptimiser(_Base):
             if fitted:
                 record["targets"][t.name]["model_noise_sd"] = self.gps[t.name].noise_sd
                 record["targets"][t.name]["noise_inflation"] = widen
-                if self.search_beds:
-                    record["targets"][t.name]["shared_bed_sd"] = math.sqrt(bed_var)
+                if beds is not None:
+                    record["targets"][t.name]["between_beds_sd"] = beds[1]
             verdicts.append(verdict)
         verdict = (
             "different"

@@ -58,8 +58,8 @@ class TrialAndError(_Base):
         self._pending = dict(point)
         return Ask(self._pending, 1)
 
-    def tell(self, point: Point, values: dict[str, float] | None) -> None:
-        super().tell(point, values)
+    def tell(self, point: Point, values: dict[str, float] | None, bed: int | None = None) -> None:
+        super().tell(point, values, bed)
         loss = objective(values or {}, self.targets)
         inside = values is not None and all(
             t.name in values and abs(values[t.name] - t.mean) <= tolerance_band(t, self.k, 0.0, 1)

@@ -187,7 +187,9 @@ def preflight_doe(doe: Doe) -> None:
         _check_changes_decks(doe, p, digests)
 
 
-# case keys that decide what is read from a run, not what LIGGGHTS runs
+# case keys that decide what is read from a run, not what the rendered decks hold (the
+# steady window also sets where a pass takes its tool's depth from, on the real bed, which
+# the digest's estimated bed does not show: such conditions are not refused as twins)
 _NOT_IN_DECKS = ("measure.", "run.timeout_s")
 
 

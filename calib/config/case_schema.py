@@ -293,10 +293,11 @@ CASE_SCHEMA: dict[str, F] = {
                 "path",
                 choices=("path", "bed"),
                 key_default="bed",
-                doc="the surface depth_m is taken from: 'path', the bed's mean surface under the "
-                "stretch the tool crosses while steady (what a depth gauge on the soil reads); "
-                "'bed', the mean over the whole bed, which a surface lower at the walls and "
-                "the ends pulls down, so the tool cuts deeper than depth_m",
+                doc="the surface depth_m is taken from: 'path', the bed's mean surface where the "
+                "tool's bottom meets it while steady (the stretch its front crosses, the span of "
+                "its bottom: what a depth gauge on the soil reads); 'bed', the mean over the "
+                "whole bed, which a surface lower at the walls and the ends pulls down, so the "
+                "tool cuts deeper than depth_m",
             ),
             "speed_m_s": F(float, 0.1, check=positive),
             "travel_m": F(float, 0.3, check=positive),

@@ -237,7 +237,8 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
 
 def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:
     """Move the tool through the bed from ``bed_restart``. ``bed_surface_m`` (m) is the
-    settled surface height; the tool bottom goes to bed_surface_m - depth."""
+    surface its depth is taken from (``tool.depth_from``: the bed's where the tool meets it,
+    or the whole bed's mean); the tool bottom goes to bed_surface_m - depth."""
     t, b, p = case["tool"], case["bin"], case["particles"]
     c = _common(case, f"tool pass, {case['name'] or 'case'}", "f_tool[1] f_tool[3] f_tool[7]", 1000)
     dt = c["dt_s"]

@@ -100,6 +100,15 @@ def test_the_campaign_tells_the_bed_of_each_run():
     assert between_sd > 0.5
     # the search bed reads 1.5 high at the point; the interval leans to the seeds' level
     assert iv.diff < float(gp.predict(np.array([[0.44]]))[0][0]) - 26.0
+    # the seeds' level decides how many more a look asks for: one near the target needs
+    # fewer than one near the margin, which may need more than max_verify (None)
+    u = opt.u(opt._verifying)
+    near = seed_interval(np.array([25.0, 26.0, 27.0]), 26.0, 1.0)
+    edge = seed_interval(np.array([25.6, 26.6, 27.6]), 26.0, 1.0)
+    n_near = opt._shared_bed_plan(t, u, near, 3, 1.0, 0.0, math.inf)
+    n_edge = opt._shared_bed_plan(t, u, edge, 3, 1.0, 0.0, math.inf)
+    assert n_near is not None and 3 < n_near <= opt.max_verify
+    assert n_edge is None or n_edge > n_near
     opt.search_beds = 0  # a pile: nothing shared, the model over every run stands
     assert opt._shared_bed_evidence(t, seeds, 0.0, math.inf) is None
 

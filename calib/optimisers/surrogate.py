@@ -8,11 +8,13 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from scipy import stats
 from scipy.stats import qmc
 
 from calib.objectives import tolerance_band
 from calib.optimisers.base import Ask, Declaration, Point, SurrogateSettings, _Base
 from calib.optimisers.equivalence import (
+    LEVEL,
     Interval,
     between_bed_variance,
     combine,
@@ -125,6 +127,26 @@ class SurrogateOptimiser(_Base):
         mu, sd = gp.mean_sd(self.u(self._verifying)[None])
         iv = shared_bed_interval(float(mu[0]), float(sd[0]), n_beds, seeds, t.mean, between, lab_se, lab_df)
         return iv, math.sqrt(between)
+
+    def _shared_bed_plan(
+        self, t: Target, u: np.ndarray, seen: Interval, done: int, delta: float, lab_se: float, lab_df: float
+    ) -> int | None:
+        """Seeds in all that a shared-bed test (:func:`shared_bed_interval`) at unit point
+        ``u`` needs to pass with probability ``settings.verify_power`` if the seeds so far
+        (``seen``) have their mean and scatter right; None past ``max_verify``."""
+        gp, run_sd, n_beds = self._search_model(t)
+        mu, sd = gp.mean_sd(u[None])
+        between = between_bed_variance(seen, run_sd)
+        z = float(stats.norm.ppf(self.settings.verify_power))
+        for n in range(max(done + 1, self.verify), self.max_verify + 1):
+            future = Interval(seen.diff, 0.0, delta, n, n - 1, seen.sd, lab_se)
+            iv = shared_bed_interval(
+                float(mu[0]), float(sd[0]), n_beds, future, t.mean, between, lab_se, lab_df
+            )
+            t_q = float(stats.t.ppf(0.5 + LEVEL / 2, iv.df))
+            if abs(iv.diff) + (t_q + z) * math.sqrt(iv.sd**2 + lab_se**2) < delta:
+                return n
+        return None
 
     def _fit(self) -> bool:
         """Fit a GP per target on every successful run; False while too few. The fit is
@@ -299,6 +321,9 @@ class SurrogateOptimiser(_Base):
                     lab_se,
                 )
                 need = None if extra is None else done + extra
+                if seen is not None and self._shared_bed_evidence(t, seen, lab_se, lab_df) is not None:
+                    # the beds scatter: the test weighs the seeds' own level, so plan on it
+                    need = self._shared_bed_plan(t, u, seen, done, delta, lab_se, lab_df)
             else:
                 # after a look the test statistic is the seeds' own mean; before, the model's
                 diff = seen.diff if seen is not None else float(gp.predict(u[None])[0][0]) - t.mean

@@ -27,6 +27,8 @@ from calib.papers.common import (
     chosen_point_text,
     column,
     declaration_flags,
+    depth_from,
+    depth_from_note,
     paper,
     pyplot,
     repeats_at_points,
@@ -116,7 +118,8 @@ def _body_section(p: dict[str, Any], body: dict[str, Any] | None) -> list[str]:
         "Each condition of `cases/ucgul2020/doe_body.yaml` is a body shape, run on one bed at "
         f"restitution {_v(body['restitution'], 'g')} and yield strength "
         f"{_v(body['yield_strength_MPa'], 'g')} MPa; ± is each pass's batch-means standard error. "
-        f"Measured: {1e3 * m11['draught']:.0f} N, {-1e3 * m11['vertical_down']:+.0f} N, {f11:,} mm².",
+        f"Measured: {1e3 * m11['draught']:.0f} N, {-1e3 * m11['vertical_down']:+.0f} N, {f11:,} mm²."
+        + depth_from_note(body.get("depth_from")),
         "",
         "| body (condition) | draught (N) | vertical (N, + up) | furrow (mm²) |",
         "|---|---|---|---|",
@@ -137,6 +140,7 @@ def _body_data(folder: Path) -> dict[str, Any]:
     keys = ("draught_N", "draught_se_N", "vertical_N", "vertical_se_N", "furrow_area_mm2")
     y = (case.get("contact") or {}).get("yield_strength_Pa")
     return {
+        "depth_from": depth_from(case),
         "restitution": (case.get("sand_sand") or {}).get("restitution"),
         "yield_strength_MPa": y / 1e6 if isinstance(y, (int, float)) else None,
         "runs": [

@@ -153,17 +153,14 @@ class SurrogateOptimiser(_Base):
         deterministic given the runs, so it is redone only when a run was told since."""
         if self._fitted_runs == len(self.obs):
             return True
-        good = [(self.u(p), v) for p, v in self.obs if v is not None]
-        if len(good) < self.settings.min_observations:
+        if sum(v is not None for _, v in self.obs) < self.settings.min_observations:
             return False
-        X = np.array([g[0] for g in good])
         self.gps = {}
         for t in self.targets:
-            ys = np.array([g[1].get(t.name, np.nan) for g in good], float)
-            m = np.isfinite(ys)
-            if m.sum() < self.settings.min_observations:
+            rows = self._rows(t)
+            if len(rows) < self.settings.min_observations:
                 return False
-            self.gps[t.name] = GaussianProcess(X[m], ys[m], seed=self.seed, settings=self.settings)
+            self.gps[t.name] = self._gp_on(t, rows)
         self._fitted_runs = len(self.obs)
         return True
 

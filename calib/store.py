@@ -288,14 +288,17 @@ class Store:
         failure: str = "",
         worker: str | None = None,
         started: float | None = None,
+        run_dir: str | None = None,
     ) -> None:
         """A run's result. ``worker`` and ``started`` (s since the epoch) fill the row
-        where :meth:`start` did not (a worker on another host leaves the store alone)."""
+        where :meth:`start` did not (a worker on another host leaves the store alone);
+        ``run_dir`` replaces its folder (a result shared from another run's)."""
         RunState(status)  # one spelling: anything else is a bug, not a state
         with self._conn() as c:
             c.execute(
                 "UPDATE runs SET status=?, failure=?, measures=?, message=?, finished=?, wall_s=?, loop_s=?,"
-                " worker=COALESCE(worker, ?), started=COALESCE(started, ?) WHERE key=?",
+                " worker=COALESCE(worker, ?), started=COALESCE(started, ?), run_dir=COALESCE(?, run_dir)"
+                " WHERE key=?",
                 (
                     status,
                     failure or None,
@@ -306,6 +309,7 @@ class Store:
                     loop_s,
                     worker,
                     started,
+                    run_dir,
                     key,
                 ),
             )

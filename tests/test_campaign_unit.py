@@ -1104,3 +1104,53 @@ def test_a_pass_that_goes_on_from_its_checkpoint_runs_first(tmp_path, monkeypatc
     monkeypatch.setattr(batch_mod, "resume_share", lambda run_dir: 0.4 if run_dir.name == third else None)
     camp.run_specs(specs)
     assert [m for m, _ in camp.batches.executor.seeds] == [0.3, 0.1, 0.2]
+
+
+class _DraughtModel(_PileModel):
+    """Answers every bin run at once with a draught (N) from its seed; counts the runs."""
+
+    def submit(self, fn, store_path, key, job):
+        from concurrent.futures import Future
+
+        seed = job.case_data["particles"]["seed"]
+        self.seeds.append((0.0, seed))
+        f = Future()
+        f.set_result(completed(600.0) | {"measures": {"draught_N": 40.0 + seed}})
+        return f
+
+    def shutdown(self):
+        pass
+
+
+def test_conditions_with_one_set_of_decks_are_one_simulation_per_seed(tmp_path, monkeypatch):
+    # a table of predictions whose two conditions differ in a key the box tool never reads
+    # (katinas2025's O1 and O2 are one mesh): one run per seed, its result given to both
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    case = (cases_dir() / "smoke" / "sandbin.yaml").resolve()
+    doe_file = tmp_path / "doe.yaml"
+    doe_file.write_text(
+        f"name: twins\ncase: {case}\n"
+        "conditions:\n  w0: {tool.wing: 0}\n  w2: {tool.wing: 2}\n"
+        "targets:\n  - {measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}\n"
+        "  - {measure: draught_N, condition: w2, mean: 42.0, sd: 1.0}\n"
+        "design: {kind: table, table: [{}]}\noptimiser: {kind: none, replicates: 2}\nbudget: 4\n"
+    )
+    model = _DraughtModel()
+    Campaign(load_doe(doe_file), tmp_path / "c", quiet=True, executor=model).run()
+    assert sorted(s for _, s in model.seeds) == [1, 2]  # one simulation per seed
+    recs = {
+        (r.condition, r.replicate): r for r in Campaign(load_doe(doe_file), tmp_path / "c").store.records()
+    }
+    for seed in (1, 2):
+        src, twin = recs[("w0", seed)], recs[("w2", seed)]
+        assert twin.key != src.key and twin.measures["draught_N"] == src.measures["draught_N"]
+        assert twin.measures["simulated_by"] == src.key and twin.run_dir == src.run_dir
+        assert "one simulation with w0" in twin.message and not twin.wall_s
+    # resumed, nothing runs again
+    again = Campaign(load_doe(doe_file), tmp_path / "c", quiet=True, executor=model).run()
+    assert again.started == 0 and len(model.seeds) == 2

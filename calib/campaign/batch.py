@@ -24,6 +24,7 @@ from calib.executors import NOT_STARTED, WALLTIME, LocalExecutor, RunJob, clear_
 from calib.identity import run_key
 from calib.objectives import objective
 from calib.progress import CampaignProgress
+from calib.simulation import deck_twins, input_digest
 from calib.space import same_point
 from calib.store import FINISHED, RunRecord, RunState, Store
 
@@ -67,6 +68,8 @@ class BatchRunner:
         self.failures_here: list[tuple[str, str]] = []
         # its fitting runs (design, search, verify) that ended without a result (errored, lost)
         self.unresulted: list[RunRecord] = []
+        # condition -> the earlier one it is one simulation with (katinas2025's O1 and O2)
+        self.twins = deck_twins(doe)
 
     def claim(
         self, spec: RunSpec, case: Case, key: str
@@ -103,6 +106,43 @@ class BatchRunner:
             socket.gethostname(),
         )
         return None, (key, job)
+
+    def _deck_twin(self, spec: RunSpec, case: Case) -> str | None:
+        """The key of the run that is one simulation with this spec's (its
+        condition's deck twin at the same point and seed, :func:`deck_twins`), or None.
+        The decks are compared again at this point and seed, lest a twin at the middle of
+        the ranges differ elsewhere."""
+        other = self.twins.get(spec.condition)
+        if other is None:
+            return None
+        twin = self.doe.case_for(other, spec.point, spec.replicate)
+        if input_digest(twin) != input_digest(case):
+            return None
+        return run_key(twin)
+
+    def share(self, spec: RunSpec, key: str, src: RunRecord) -> RunRecord:
+        """Store ``src``'s result (a finished run of this spec's deck twin) as this spec's
+        run, pointing at its folder; no LIGGGHTS time is counted twice (its wall time is 0,
+        its measures say ``simulated_by``: the run that made them)."""
+        self.store.claim(
+            key,
+            trial=spec.trial,
+            phase=spec.phase,
+            condition=spec.condition,
+            replicate=spec.replicate,
+            params=spec.point,
+            run_dir=src.run_dir,
+        )
+        note = f"one simulation with {src.condition} (the same LIGGGHTS decks on this seed): run {src.key}'s result"
+        message = f"{note}; {src.message}" if src.message else note
+        measures = {**src.measures, "simulated_by": src.measures.get("simulated_by", src.key)}
+        self.store.finish(
+            key, src.status, measures, message, 0.0, 0.0, failure=src.failure or "", run_dir=src.run_dir
+        )
+        self.reused += 1
+        rec = self.store.get(key)
+        self.copy_to_mirror()
+        return rec  # type: ignore[return-value]
 
     def supersede(self, trials: dict[tuple[int, str], set[str]]) -> None:
         """Rows an earlier invocation claimed for these search or verification trials at
@@ -200,6 +240,7 @@ class BatchRunner:
         trials: dict[tuple[int, str], set[str]] = {}  # (trial, phase) -> the keys run for it
         batch: dict[str, int] = {}  # key -> the first spec of this batch that has it
         twins: list[tuple[int, int]] = []  # (spec, its earlier twin)
+        shared: list[tuple[int, str, int]] = []  # (spec, its key, the spec of its deck twin)
         claimed: list[tuple[int, str, Any]] = []  # (spec, key, its job), to submit
         try:
             for i, spec in enumerate(specs):
@@ -212,6 +253,15 @@ class BatchRunner:
                     twins.append((i, batch[key]))
                     continue
                 batch[key] = i
+                src_key = self._deck_twin(spec, case)
+                if src_key is not None:
+                    src = self.store.get(src_key)
+                    if src is not None and src.status in FINISHED:
+                        out[i] = self.share(spec, key, src)
+                        continue
+                    if src_key in batch:  # its twin runs in this batch: given its result after
+                        shared.append((i, key, batch[src_key]))
+                        continue
                 rec, job = self.claim(spec, case, key)
                 if rec is not None:
                     out[i] = rec
@@ -244,6 +294,11 @@ class BatchRunner:
             if not_started:
                 self.store.set_meta("stopped_by", "request" if not_started > too_late else "walltime")
                 raise stop_error(self.doe.name, self.store.path, not_started, too_late, self.walltime)
+            for i, key, first in shared:
+                src = out[first]
+                if src is not None and src.status in FINISHED:
+                    out[i] = self.share(specs[i], key, src)
+                # else its twin errored or was lost: it runs again on resume, and this with it
             for i, first in twins:
                 out[i] = out[first]
             self._check_failing_alike()

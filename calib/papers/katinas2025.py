@@ -256,7 +256,8 @@ def _same_mesh_note(p: dict[str, Any]) -> str:
     said = "; ".join(" and ".join(n) for n in twins)
     return (
         f" {said} share family, sizes and frontal area, so calib builds them as one mesh (the paper's "
-        "small edges are not modelled): on one bed and seed their passes are the same simulation."
+        "small edges are not modelled): on one bed and seed their passes are one simulation, which the "
+        "campaign runs once and gives to both."
     )
 
 

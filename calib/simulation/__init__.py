@@ -187,10 +187,11 @@ def preflight_doe(doe: Doe) -> None:
         _check_changes_decks(doe, p, digests)
 
 
-# case keys that decide what is read from a run, not what the rendered decks hold (the
-# steady window also sets where a pass takes its tool's depth from, on the real bed, which
-# the digest's estimated bed does not show: such conditions are not refused as twins)
-_NOT_IN_DECKS = ("measure.", "run.timeout_s")
+# case keys that decide what is read from a run, or where its tool sits on the real bed,
+# not what the rendered decks hold: the digest renders on an estimated bed, so neither the
+# steady window (where a pass takes its tool's depth from) nor ``tool.depth_from`` shows
+# there. Conditions apart in such keys are not twins
+_NOT_IN_DECKS = ("measure.", "run.timeout_s", "tool.depth_from")
 
 
 def _check_changes_decks(doe: Doe, p: Parameter, digests: dict[str, set[str]]) -> None:
@@ -213,14 +214,14 @@ def _check_changes_decks(doe: Doe, p: Parameter, digests: dict[str, set[str]]) -
     )
 
 
-def _check_conditions_differ(doe: Doe, digests: dict[str, str]) -> None:
-    """Two conditions whose overrides differ in keys that the decks never hold (a wing
-    number for a box tool) are one simulation on one seed. A search that fits them to
-    their two targets would fit one number to both: refused. Where nothing is fitted (a
-    table of predictions, such as katinas2025's O1 and O2, which calib builds as one
-    mesh) it is said, not refused. ``digests``: condition -> its decks' digest."""
+def _twin_pairs(doe: Doe, digests: dict[str, str]) -> list[tuple[str, str, list[str]]]:
+    """(earlier condition, later condition, the keys they set differently) for each later
+    condition whose decks equal an earlier one's and whose differences are all keys that
+    reach neither the decks nor the reading of the run (a wing number for a box tool): on
+    one seed the two are one simulation. ``digests``: condition -> its decks' digest."""
     conds = doe.all_conditions()
     first: dict[str, str] = {}
+    out = []
     for name, digest in digests.items():
         other = first.setdefault(digest, name)
         if other == name:
@@ -229,6 +230,33 @@ def _check_conditions_differ(doe: Doe, digests: dict[str, str]) -> None:
         keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
         if all(any(resolve_name(k).startswith(n) for n in _NOT_IN_DECKS) for k in keys):
             continue  # what is read from the run differs, not the run
+        out.append((other, name, keys))
+    return out
+
+
+def deck_twins(doe: Doe) -> dict[str, str]:
+    """Condition -> the earlier condition it is one simulation with on every seed (the
+    same decks at the middle of the searched ranges, the differences in keys nothing
+    reads; :func:`_twin_pairs`). A campaign runs the earlier one and gives its result to
+    both. Empty where a condition's decks do not render (preflight says why)."""
+    mid = {p.name: p.from_unit(0.5) for p in doe.parameters}
+    try:
+        digests = {c: input_digest(doe.case_for(c, mid, 1)) for c in doe.all_conditions()}
+    except CalibError:
+        return {}
+    return {name: other for other, name, _ in _twin_pairs(doe, digests)}
+
+
+def _check_conditions_differ(doe: Doe, digests: dict[str, str]) -> None:
+    """Two conditions whose overrides differ in keys that the decks never hold (a wing
+    number for a box tool) are one simulation on one seed. A search that fits them to
+    their two targets would fit one number to both: refused. Where nothing is fitted (a
+    table of predictions, such as katinas2025's O1 and O2, which calib builds as one
+    mesh) it is said, not refused: the campaign runs one simulation for both
+    (:func:`deck_twins`). ``digests``: condition -> its decks' digest."""
+    conds = doe.all_conditions()
+    for other, name, keys in _twin_pairs(doe, digests):
+        a, b = conds[other], conds[name]
         set_ = "; ".join(f"{k}: {a.get(k, '(unset)')} / {b.get(k, '(unset)')}" for k in keys)
         what = (
             f"conditions '{other}' and '{name}' render the same LIGGGHTS decks: what they set "
@@ -242,7 +270,7 @@ def _check_conditions_differ(doe: Doe, digests: dict[str, str]) -> None:
                 None,
                 f"conditions.{name}",
             )
-        warnings.warn(f"{doe.source}: {what}; on one seed they are one simulation", stacklevel=3)
+        warnings.warn(f"{doe.source}: {what}; on one seed they are one simulation, run once", stacklevel=3)
 
 
 def input_digest(case: Case) -> str:
@@ -267,6 +295,7 @@ __all__ = [
     "preflight_doe",
     "relative_cost",
     "input_digest",
+    "deck_twins",
     "read_trace",
     "steady_window",
     "write_result",

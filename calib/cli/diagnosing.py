@@ -116,6 +116,13 @@ def _print_diagnosis(result: dict, out: Path, verbose: bool, quiet: bool = False
         f"after {f['after']['rmse']:.3g} {u} (held out {f['after']['held_out_rmse']:.3g} {uh}; "
         f"floor {f['before']['held_out_rmse_floor']:.3g} {uh})"
     )
+    if f["held_out_conditions"]:
+        # an RMSE weighs a noisy level like a sharp one; chi^2 weighs each by its scatter
+        b, a = f["before"]["held_out_chi2_per_feature"], f["after"]["held_out_chi2_per_feature"]
+        typer.echo(
+            f"held out, each feature in units of its scatter: chi2 per feature before {b:.3g}, "
+            f"after {a:.3g} (about 1 where nothing is missing)"
+        )
     typer.echo(
         f"simulations started: {result['cost']['simulations_started']} (cache {result['cost']['cache']})"
     )

@@ -90,7 +90,13 @@ def write_html(out: Path, result: dict[str, Any], images: list[str]) -> Path:
             "": name,
             **{
                 k: f[name].get(k)
-                for k in ("rmse", "held_out_rmse", "held_out_rmse_floor", "chi2_per_feature")
+                for k in (
+                    "rmse",
+                    "held_out_rmse",
+                    "held_out_rmse_floor",
+                    "chi2_per_feature",
+                    "held_out_chi2_per_feature",
+                )
             },
         }
         for name in ("before", "after")

@@ -50,7 +50,7 @@ demo: setup
 # real-LIGGGHTS tests (two at a time: this machine has two cores)
 test: setup
 	cd /tmp && $(PY) -m pytest $(CURDIR)/tests -p no:cacheprovider -n $(JOBS) --dist loadfile --no-loadscope-reorder -q \
-	    --rootdir=$(CURDIR) -o addopts="" -W ignore::DeprecationWarning
+	    --rootdir=$(CURDIR) -o addopts="" -W ignore::DeprecationWarning --durations=15
 
 unit:
 	$(PY) -m pytest tests -q -m "not liggghts"

@@ -82,15 +82,7 @@ class BatchRunner:
             self.reused += 1
             return rec, None
         run_dir = self.out / "runs" / key
-        if not self.store.claim(
-            key,
-            trial=spec.trial,
-            phase=spec.phase,
-            condition=spec.condition,
-            replicate=spec.replicate,
-            params=spec.point,
-            run_dir=str(run_dir),
-        ):
+        if not self._claim_row(spec, key, str(run_dir)):
             self.reused += 1
             return self.store.get(key), None
         clear_progress(run_dir)
@@ -106,6 +98,18 @@ class BatchRunner:
             socket.gethostname(),
         )
         return None, (key, job)
+
+    def _claim_row(self, spec: RunSpec, key: str, run_dir: str) -> bool:
+        """:meth:`Store.claim` for ``spec`` under ``key``: False if it has a result."""
+        return self.store.claim(
+            key,
+            trial=spec.trial,
+            phase=spec.phase,
+            condition=spec.condition,
+            replicate=spec.replicate,
+            params=spec.point,
+            run_dir=run_dir,
+        )
 
     def _deck_twin(self, spec: RunSpec, case: Case) -> str | None:
         """The key of the run that is one simulation with this spec's (its
@@ -124,15 +128,7 @@ class BatchRunner:
         """Store ``src``'s result (a finished run of this spec's deck twin) as this spec's
         run, pointing at its folder; no LIGGGHTS time is counted twice (its wall time is 0,
         its measures say ``simulated_by``: the run that made them)."""
-        self.store.claim(
-            key,
-            trial=spec.trial,
-            phase=spec.phase,
-            condition=spec.condition,
-            replicate=spec.replicate,
-            params=spec.point,
-            run_dir=src.run_dir,
-        )
+        self._claim_row(spec, key, src.run_dir)
         note = f"one simulation with {src.condition} (the same LIGGGHTS decks on this seed): run {src.key}'s result"
         message = f"{note}; {src.message}" if src.message else note
         measures = {**src.measures, "simulated_by": src.measures.get("simulated_by", src.key)}

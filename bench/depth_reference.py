@@ -6,7 +6,9 @@ Until 2026-12-24 the tool's bottom went to (whole-bed mean surface - depth_m). A
 bed's surface sinks by the side walls and at the ends, so the soil in the tool's path
 stands higher than that mean, and the tool cut deeper than its test asks. This reads each
 packed bed of a campaign mirror and, for each condition of its doe, the surface both ways
-(``calib.beds.bed_surface_m`` and ``calib.simulation.bin.tool_path_surface_m``).
+(``calib.beds.bed_surface_m`` and ``calib.simulation.bin.tool_path_surface_m``), and how
+steady the path's reading is: its sd over the footprint shifted across the travel by up to
+two sphere diameters each way (``SHIFTS_D``), a depth gauge set a little to one side.
 
 Usage: python bench/depth_reference.py DOE BEDS_DIR [DOE BEDS_DIR ...]
        [--pour] [--out results/bench/depth_reference]
@@ -26,10 +28,17 @@ import statistics
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from calib.beds import bed_surface_m, compatible_bed_case, prepare_bed
+from calib.decks import tool_footprint_m
 from calib.doe import load_doe
 from calib.parsers import read_dump
 from calib.simulation.bin import tool_path_surface_m
+from calib.surface import mean_surface_m
+
+#: footprint shifts across the travel (y), in sphere diameters, for the reading's steadiness
+SHIFTS_D = np.arange(-2.0, 2.01, 0.5)
 
 
 def bed_atoms(bed_dir: Path):
@@ -59,6 +68,14 @@ def pour_first_bed(doe_path: Path, beds: Path) -> None:
     print(f"{doe_path}: bed {bed.id} ({bed.outcome.status.value}, {bed.outcome.wall_s:.0f} s)")
 
 
+def shifted_sd_m(atoms, case) -> float:
+    """sd (m) of the path's surface over the footprint shifted by ``SHIFTS_D`` diameters in y."""
+    d = 2 * case["particles"]["radius_m"]
+    xs, (y0, y1) = tool_footprint_m(case)
+    z = [mean_surface_m(atoms, xs, (y0 + k * d, y1 + k * d), cell_m=d) for k in SHIFTS_D]
+    return float(np.std(z, ddof=1))
+
+
 def rows_for(doe_path: Path, beds: Path) -> list[dict]:
     doe = load_doe(doe_path)
     rows = []
@@ -70,6 +87,7 @@ def rows_for(doe_path: Path, beds: Path) -> list[dict]:
             case = doe.case_for(cond, {}, 1)
             whole, path = bed_surface_m(atoms, case), tool_path_surface_m(atoms, case)
             depth = case["tool"]["depth_m"]
+            (y0, y1), d = tool_footprint_m(case)[1], 2 * case["particles"]["radius_m"]
             rows.append(
                 {
                     "doe": str(doe_path),
@@ -80,6 +98,8 @@ def rows_for(doe_path: Path, beds: Path) -> list[dict]:
                     "path_surface_m": path,
                     "extra_depth_m": path - whole,
                     "extra_depth_pct": 100 * (path - whole) / depth,
+                    "footprint_width_d": (y1 - y0) / d,
+                    "path_shift_sd_m": shifted_sd_m(atoms, case),
                 }
             )
     return rows
@@ -91,10 +111,13 @@ def summary(rows: list[dict]) -> str:
         "",
         "`extra depth`: how much deeper than `depth_m` the tool cut when placed from the whole "
         "bed's mean surface (before 2026-12-24), the path's surface less that mean. Medians over "
-        "the beds (one bed per seed).",
+        "the beds (one bed per seed). `shifted sd`: how far the path's reading moves when the "
+        "footprint shifts across the travel by up to two sphere diameters each way (its sd over "
+        "nine shifts, median over the beds), against the footprint's width in sphere diameters.",
         "",
-        "| doe | condition | depth (m) | beds | extra depth (mm), median (min-max) | extra depth, % of depth_m |",
-        "|---|---|---|---|---|---|",
+        "| doe | condition | depth (m) | beds | extra depth (mm), median (min-max) | extra depth, % of depth_m "
+        "| footprint width (d) | shifted sd (mm) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted({(r["doe"], r["condition"]) for r in rows}, key=lambda k: (k[0], k[1]))
     for doe, cond in keys:
@@ -103,7 +126,8 @@ def summary(rows: list[dict]) -> str:
         pct = statistics.median(r["extra_depth_pct"] for r in rs)
         lines.append(
             f"| {doe} | {cond} | {rs[0]['depth_m']:.3f} | {len(rs)} | "
-            f"{statistics.median(mm):.1f} ({min(mm):.1f} to {max(mm):.1f}) | {pct:+.1f} % |"
+            f"{statistics.median(mm):.1f} ({min(mm):.1f} to {max(mm):.1f}) | {pct:+.1f} % | "
+            f"{rs[0]['footprint_width_d']:.1f} | {statistics.median(1e3 * r['path_shift_sd_m'] for r in rs):.2f} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -29,7 +29,7 @@ from calib.doe import Doe
 from calib.errors import CampaignStopped
 from calib.executors import NOT_STARTED
 from calib.runner import liggghts_executable
-from calib.simulation import relative_cost
+from calib.simulation import deck_twins, relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key
 from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store
 
@@ -83,6 +83,9 @@ class CampaignPlan:
     resumed_min: float = 0.0
     # how the doe's case differs from the one the store last ran (campaign.checks.case_changes)
     case_changes: tuple[str, ...] = ()
+    # runs left whose condition has an earlier one's decks (simulation.deck_twins): they
+    # get that run's result and are not among the runs left, nor priced
+    shared_left: int = 0
 
     @property
     def budget_left(self) -> int:
@@ -343,6 +346,10 @@ def campaign_plan(
         validation_left = [(_mid(doe), c, s) for s in vseeds for c in vconds][stored_val:]
     if concluded:  # the same doe again starts nothing (docs/runs.md)
         design_left, validation_left = [], []
+    twins = deck_twins(doe)
+    shared_left = sum(run[1] in twins for run in (*design_left, *validation_left))
+    design_left = [run for run in design_left if run[1] not in twins]
+    validation_left = [run for run in validation_left if run[1] not in twins]
     corners = _corners(doe) or [{}]
     fitting = tuple(_run_cost(doe, c, corners) for c in doe.conditions)
     validation = tuple(_run_cost(doe, c, [chosen] if chosen else corners) for c in vconds)
@@ -367,6 +374,7 @@ def campaign_plan(
         concluded=concluded,
         beds_left=0,
         beds_left_min=0.0,
+        shared_left=shared_left,
     )
     # the beds of the runs left: the design's, a search seed and the verification's at
     # the box's middle, the validation's

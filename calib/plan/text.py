@@ -82,6 +82,11 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
         ]
     if p.design_left:
         lines.append(f"  the {p.design_left} design runs left: {p.design_left_min * scale:.0f} min")
+    if p.shared_left:
+        lines.append(
+            f"  {p.shared_left} more run(s) of conditions with an earlier one's decks take that run's "
+            "result (one simulation): not counted above"
+        )
     if p.validation_left:
         lines += [
             f"  one validation run of {names}: {_span(lo, hi)}{where}"

@@ -83,13 +83,16 @@ class CampaignStatus:
     )
     doe_file: str | None = None  # the doe.yaml it last ran from, as the store records it
     command: str | None = None  # the calib run command it last ran with, as the store records it
+    # rows left (pending, errored, lost) of conditions whose decks are an earlier one's: a
+    # resume gives them that run's result (docs/runs.md), so they are not among ``waiting``
+    shared: int = 0
 
     @property
     def waiting(self) -> int:
         """Runs a resumed campaign would run (pending, errored, lost; running ones whose
-        process is gone too)."""
+        process is gone too), less those a deck twin gives its result to."""
         gone = sum(1 for j in self.running if j.alive is False)
-        return sum(self.counts.get(s.value, 0) for s in _AGAIN) + gone
+        return sum(self.counts.get(s.value, 0) for s in _AGAIN) + gone - self.shared
 
 
 def _label(r: RunRecord) -> str:
@@ -161,6 +164,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
             f"{db}: cannot read this store ({exc}); 'calib report {folder}' brings an older one up to date"
         ) from exc
     done = [r for r in recs if r.status in (RunState.COMPLETED, RunState.FAILED)]
+    twins = st.get_meta("deck_twins") or {}
     walls = [r.wall_s for r in recs if r.status == RunState.COMPLETED and r.wall_s]
     failed = [
         (
@@ -188,6 +192,7 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         stopped_by=st.get_meta("stopped_by"),
         doe_file=(st.get_meta("doe") or {}).get("source"),
         command=st.get_meta("command"),
+        shared=sum(r.status in _AGAIN and r.condition in twins for r in recs),
     )
 
 
@@ -223,6 +228,8 @@ def format_status(s: CampaignStatus) -> str:
     counts += f"{c.get('failed', 0)} failed, {len(live)} running"
     if not s.finished:
         counts += f", {s.waiting} to run on resume"
+        if s.shared:
+            counts += f" (and {s.shared} that take an earlier condition's run: the same decks)"
     elif s.waiting:
         counts += f", {s.waiting} claimed and never run (the finished search did not need them)"
     if c.get(RunState.SUPERSEDED.value):

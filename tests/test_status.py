@@ -204,3 +204,15 @@ def test_to_go_on_repeats_the_last_command_with_its_flags(tmp_path):
     cmd = "calib run doe_sandbin.yaml --out out/x --params-from results/aor --until 18:00"
     Store(tmp_path / "campaign.sqlite").set_meta("command", cmd)
     assert f"to go on: {cmd} (its last command" in format_status(campaign_status(tmp_path))
+
+
+def test_rows_left_that_a_deck_twin_answers_are_not_priced(tmp_path):
+    # katinas2025's O2 takes O1's run on each seed: its pending rows cost no core time
+    st = _campaign(tmp_path, live=True)
+    st.set_meta("deck_twins", {"O2": "test11"})
+    _claim(st, "twin", cond="O2", rep=4)
+    s = campaign_status(tmp_path)
+    assert s.counts["pending"] == 2 and s.shared == 1 and s.waiting == 1
+    text = format_status(s)
+    assert "1 to run on resume (and 1 that take an earlier condition's run: the same decks)" in text
+    assert "the 1 to run: about 10 min of one core" in text

@@ -70,6 +70,8 @@ class BatchRunner:
         self.unresulted: list[RunRecord] = []
         # condition -> the earlier one it is one simulation with (katinas2025's O1 and O2)
         self.twins = deck_twins(doe)
+        if self.twins:  # for calib status: their rows left take a twin's result, not a core's time
+            store.set_meta("deck_twins", self.twins)
 
     def claim(
         self, spec: RunSpec, case: Case, key: str

@@ -394,12 +394,14 @@ def write_report(doe: Doe, out_dir: Path) -> Path:
     point = declared["point"] if declared else store.get_meta("best_point")
     figs = out / "plots"
     figs.mkdir(exist_ok=True)
-    started = len(recs)
-    failed = sum(1 for r in recs if not r.ok)
+    shared = sum(1 for r in recs if "simulated_by" in r.measures)  # a deck twin's run (batch.share)
+    started = len(recs) - shared
+    failed = sum(1 for r in recs if not r.ok and "simulated_by" not in r.measures)
+    also = f", and {shared} run(s) that took a deck twin's simulation" if shared else ""
     parts = [
         f"<h1>Calibration report: {html.escape(doe.name)}</h1>",
         f"<p>Case <code>{html.escape(str(doe.case.source))}</code>, test "
-        f"{html.escape(doe.case.test)}; {started} simulations in the store ({failed} failed), "
+        f"{html.escape(doe.case.test)}; {started} simulations in the store ({failed} failed){also}, "
         f"optimiser {doe.optimiser['kind']}, design {doe.design['kind']}.</p>",
     ]
     parts += _calibrated(store, point, declared)

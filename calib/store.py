@@ -309,7 +309,7 @@ class Store:
                     loop_s,
                     worker,
                     started,
-                    run_dir,
+                    self._relative(run_dir) if run_dir else None,
                     key,
                 ),
             )

@@ -1151,6 +1151,41 @@ def test_conditions_with_one_set_of_decks_are_one_simulation_per_seed(tmp_path, 
         assert twin.key != src.key and twin.measures["draught_N"] == src.measures["draught_N"]
         assert twin.measures["simulated_by"] == src.key and twin.run_dir == src.run_dir
         assert "one simulation with w0" in twin.message and not twin.wall_s
+        assert twin.measures["wall_s"] == 0.0 and twin.started == src.started  # not counted twice
+    # the store keeps run folders relative to the campaign folder, a shared one too
+    import sqlite3
+
+    with sqlite3.connect(tmp_path / "c" / "campaign.sqlite") as db:
+        assert all(not d.startswith("/") for (d,) in db.execute("SELECT run_dir FROM runs"))
     # resumed, nothing runs again
     again = Campaign(load_doe(doe_file), tmp_path / "c", quiet=True, executor=model).run()
     assert again.started == 0 and len(model.seeds) == 2
+    # a run that has its own result keeps it: both ran where the twins were not known
+    import calib.campaign.batch as batch_mod
+
+    monkeypatch.setattr(batch_mod, "deck_twins", lambda doe: {})
+    Campaign(load_doe(doe_file), tmp_path / "own", quiet=True, executor=_DraughtModel()).run()
+    monkeypatch.undo()
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    Campaign(load_doe(doe_file), tmp_path / "own", quiet=True, executor=model).run()
+    own = [r for r in Campaign(load_doe(doe_file), tmp_path / "own").store.records() if r.condition == "w2"]
+    assert len(own) == 2 and all("simulated_by" not in r.measures and r.wall_s == 600.0 for r in own)
+
+
+def test_conditions_apart_in_what_is_read_or_where_the_tool_sits_are_never_twins(tmp_path):
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.simulation import deck_twins
+
+    case = (cases_dir() / "smoke" / "sandbin.yaml").resolve()
+    for extra in ("tool.depth_from: bed", "measure.window_m: [0.06, 0.12]"):
+        key, value = extra.split(": ")
+        other = "path" if key == "tool.depth_from" else "[0.05, 0.12]"
+        doe_file = tmp_path / "doe.yaml"
+        doe_file.write_text(
+            f"name: apart\ncase: {case}\n"
+            f"conditions:\n  w0: {{tool.wing: 0, {key}: {value}}}\n  w2: {{tool.wing: 2, {key}: {other}}}\n"
+            "targets:\n  - {measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}\n"
+            "design: {kind: table, table: [{}]}\noptimiser: {kind: none}\nbudget: 2\n"
+        )
+        assert deck_twins(load_doe(doe_file)) == {}, extra

@@ -70,8 +70,6 @@ class BatchRunner:
         self.unresulted: list[RunRecord] = []
         # condition -> the earlier one it is one simulation with (katinas2025's O1 and O2)
         self.twins = deck_twins(doe)
-        if self.twins:  # for calib status: their rows left take a twin's result, not a core's time
-            store.set_meta("deck_twins", self.twins)
 
     def claim(
         self, spec: RunSpec, case: Case, key: str
@@ -100,6 +98,10 @@ class BatchRunner:
             socket.gethostname(),
         )
         return None, (key, job)
+
+    def _has_result(self, key: str) -> bool:
+        rec = self.store.get(key)
+        return rec is not None and rec.status in FINISHED
 
     def _claim_row(self, spec: RunSpec, key: str, run_dir: str) -> bool:
         """:meth:`Store.claim` for ``spec`` under ``key``: False if it has a result."""
@@ -133,9 +135,23 @@ class BatchRunner:
         self._claim_row(spec, key, src.run_dir)
         note = f"one simulation with {src.condition} (the same LIGGGHTS decks on this seed): run {src.key}'s result"
         message = f"{note}; {src.message}" if src.message else note
-        measures = {**src.measures, "simulated_by": src.measures.get("simulated_by", src.key)}
+        # the row's wall time is 0; its measures' own (a result.json's) must not count twice
+        measures = {
+            **src.measures,
+            "wall_s": 0.0,
+            "loop_s": 0.0,
+            "simulated_by": src.measures.get("simulated_by", src.key),
+        }
         self.store.finish(
-            key, src.status, measures, message, 0.0, 0.0, failure=src.failure or "", run_dir=src.run_dir
+            key,
+            src.status,
+            measures,
+            message,
+            0.0,
+            0.0,
+            failure=src.failure or "",
+            started=src.started,  # a replay orders its trials by start: beside its source
+            run_dir=src.run_dir,
         )
         self.reused += 1
         rec = self.store.get(key)
@@ -251,7 +267,8 @@ class BatchRunner:
                     twins.append((i, batch[key]))
                     continue
                 batch[key] = i
-                src_key = self._deck_twin(spec, case)
+                # a run with a result of its own keeps it; else its deck twin's may serve
+                src_key = None if self._has_result(key) else self._deck_twin(spec, case)
                 if src_key is not None:
                     src = self.store.get(src_key)
                     if src is not None and src.status in FINISHED:

@@ -221,6 +221,9 @@ class Campaign:
             st.set_meta("command", self.command)
         # the resolved case, so that a report rebuilt from the store alone can say what ran
         st.set_meta("case", doe.case.data)
+        # conditions that take an earlier one's run (BatchRunner.share): `calib status`
+        # does not price their rows left
+        st.set_meta("deck_twins", self.batches.twins)
         # what the runs are held against, for `calib status` to show beside the latest runs
         st.set_meta(
             "targets",

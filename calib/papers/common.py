@@ -194,9 +194,11 @@ def _runs_note(store: Store) -> str:
         used = "the campaign is unfinished (stopped or still running; it resumes from this store)"
     else:
         used = "not declared within the budget"
+    shared = sum(1 for r in recs if "simulated_by" in r.measures)  # took a deck twin's run
+    also = f" (and {shared} run(s) that took a deck twin's simulation)" if shared else ""
     return (
-        f"{len(recs)} simulations in the store, {used}; summed LIGGGHTS wall time {wall / 60:.1f} min"
-        + _beds_note(store, recs)
+        f"{len(recs) - shared} simulations in the store{also}, {used}; summed LIGGGHTS wall time "
+        f"{wall / 60:.1f} min" + _beds_note(store, recs)
     )
 
 

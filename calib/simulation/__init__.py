@@ -228,8 +228,10 @@ def _twin_pairs(doe: Doe, digests: dict[str, str]) -> list[tuple[str, str, list[
             continue
         a, b = conds[other], conds[name]
         keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
-        if all(any(resolve_name(k).startswith(n) for n in _NOT_IN_DECKS) for k in keys):
-            continue  # what is read from the run differs, not the run
+        if not keys or any(resolve_name(k).startswith(_NOT_IN_DECKS) for k in keys):
+            # one case (one run key), or what is read from the run or where its tool sits
+            # on the real bed differs: not one simulation
+            continue
         out.append((other, name, keys))
     return out
 

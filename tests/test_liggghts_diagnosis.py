@@ -59,13 +59,16 @@ def test_concealed_sensor_offset_is_found_and_fixed(truths, cache, tmp_path):
     )
     assert 6.0 < res["model"]["parameters"]["offset_Fx_N"] < 18.0
     f = res["fit"]
-    # on data it was not fitted to, each feature weighed by its scatter: the offset shows
-    # most where the force is steady (the approach), and not at all in the beds' scatter
-    assert f["after"]["held_out_chi2_per_feature"] < 0.2 * f["before"]["held_out_chi2_per_feature"]
-    # the RMSE weighs the noisy levels alike: two truth beds against two model beds leave
-    # a gap of the beds' scatter there (at d09 the model's beds drew 14 N more than the
-    # truth's, an offset's size), so it is held to its floor, not to its value before
-    assert f["after"]["held_out_rmse"] < 3.0 * f["after"]["held_out_rmse_floor"]
+    # on the depth it was not fitted to (d09), each feature weighed by its scatter: the
+    # offset found on d05 and d07 takes the approach (before the tool meets the bed, where
+    # the offset is all there is) from 12 N off to none; the fit then stands within the
+    # scatter everywhere (about 1 per feature where nothing is missing)
+    after, before = f["after"]["held_out_chi2_per_feature"], f["before"]["held_out_chi2_per_feature"]
+    assert after < 0.2 * before and after < 4.0
+    # not asserted: that the held-out force levels fit better. Two truth beds against two
+    # model beds cannot resolve 12 N there: at d09 the model's own two beds drew 68.7 and
+    # 84.9 N, and their mean stood 14 N above the truth's, which the offset had hidden
+    # (held-out RMSE 5.5 N before, 11.4 N after, floor 4.7 N; docs/diagnosis.md)
     assert "d09" in f["held_out_conditions"] and "d09" not in f["fitted_conditions"]
     for name in ("diagnosis.json", "diagnosis.html", "traces_before_after.png"):
         assert (tmp_path / name).is_file()

@@ -357,3 +357,56 @@ def test_mouldboard_shape_from_the_case(tmp_path):
         (tmp_path / "narrow.yaml").write_text(yaml.safe_dump(data))
         tool_mesh(load_case(tmp_path / "narrow.yaml"))
     assert e.value.key == "tool.width_m"
+
+
+# Every shipped condition's decks and meshes, digested in a fresh interpreter: run once as
+# numpy would on this CPU and once with its AVX-512 paths turned off (the paths an older
+# machine takes). A store taken to a new machine must find its finished runs under the
+# same keys (seen: numpy's vector tan and power on AVX-512 changed the last bits of the
+# ripper and mouldboard meshes, so a resumed campaign ran its finished passes again).
+_DIGEST_ALL = """
+import sys
+from calib.doe.load import load_doe
+from calib.resources import cases_dir
+from calib.simulation import input_digest
+for path in sorted(cases_dir().glob('*/doe*.yaml')):
+    try:
+        doe = load_doe(path)
+    except Exception as e:  # a doe that needs --params-from: its conditions still render below
+        print(path.name, 'not loaded', type(e).__name__)
+        continue
+    point = {p.name: p.start if p.start is not None else (p.levels or p.bounds)[0] for p in doe.parameters}
+    for c in doe.all_conditions():
+        print(path.parent.name, path.name, c, input_digest(doe.case_for(c, point, 1)))
+"""
+
+
+def _avx512_features() -> list[str]:
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as found
+    except ImportError:  # numpy 1.x
+        from numpy.core._multiarray_umath import __cpu_features__ as found
+    return [f for f, on in found.items() if on and (f.startswith("AVX512") or f == "X86_V4")]
+
+
+def test_meshes_and_decks_render_the_same_bytes_whichever_vector_path_numpy_takes():
+    import os
+    import subprocess
+    import sys
+
+    features = _avx512_features()
+    if not features:
+        pytest.skip("this CPU has no AVX-512: numpy takes one path only")
+    runs = []
+    for env in ({}, {"NPY_DISABLE_CPU_FEATURES": " ".join(features)}):
+        out = subprocess.run(
+            [sys.executable, "-c", _DIGEST_ALL],
+            capture_output=True,
+            text=True,
+            env={**os.environ, **env},
+            check=True,
+        ).stdout
+        runs.append(out.splitlines())
+    assert len(runs[0]) > 20
+    differ = [a for a, b in zip(*runs, strict=True) if a != b]
+    assert not differ, differ

@@ -159,6 +159,14 @@ RIPPER_FAMILIES: dict[str, tuple[float, float, float]] = {
 }
 
 
+def _libm(f, *args) -> np.ndarray:
+    """``f`` (a function of :mod:`math`) element by element, as float. numpy's own tan and
+    power take CPU-dependent vector paths (AVX-512 on some machines) whose last bits
+    differ from those elsewhere, and a mesh's bytes are in its runs' keys: the same case
+    must render the same mesh on every machine, or a store taken to a new one reruns."""
+    return np.vectorize(f, otypes=[float])(*args)
+
+
 def _fill(p: float) -> float:
     """Area of the superellipse |y|^p + |z|^p <= 1 over that of its bounding box."""
     return math.gamma(1 + 1 / p) ** 2 / math.gamma(1 + 2 / p)
@@ -217,7 +225,8 @@ def ripper(
     n = 4 * math.ceil(2 * segments / 4)  # multiple of 4: the extreme points are vertices
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     c, s = np.cos(t), np.sin(t)
-    rad = (np.abs(c) ** p + np.abs(s) ** p) ** (-1 / p)  # polar form: even spacing at corners
+    # polar form: even spacing at corners
+    rad = _libm(math.pow, _libm(math.pow, np.abs(c), p) + _libm(math.pow, np.abs(s), p), -1 / p)
     y, u = 0.5 * width_m * rad * c, rad * s
     zm = zeta * height_m
     z = np.where(u < 0, zm * (1 + u), zm + u * (height_m - zm))
@@ -303,7 +312,7 @@ def mouldboard(
     along = uu[None, :] * span[:, None]
     surf = np.stack(
         [
-            dx[:, None] - along / np.tan(gam)[:, None],
+            dx[:, None] - along / _libm(math.tan, gam)[:, None],
             -w / 2 + along,
             np.broadcast_to(dz[:, None], along.shape),
         ],

@@ -949,6 +949,32 @@ def test_a_campaign_keeps_out_of_another_campaigns_folder_and_says_a_changed_cas
     )
 
 
+def test_finished_runs_a_same_case_no_longer_keys_are_said_not_reused(tmp_path, monkeypatch):
+    # a store resumed where the same case renders other bytes (another CPU's floating
+    # point was seen to) would run every finished pass again without a word
+    import io
+
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    Campaign(doe, tmp_path, quiet=True, executor=_PileModel()).run()
+    same = Campaign(doe, tmp_path, executor=_PileModel())
+    same.progress.stream = io.StringIO()
+    same.run()
+    assert "are not reused" not in same.progress.stream.getvalue()
+    monkeypatch.setattr(campaign_mod, "run_key", lambda case: "rendered-elsewhere")
+    moved = Campaign(doe, tmp_path, executor=_PileModel())
+    moved.progress.stream = io.StringIO()
+    moved._open_store()
+    said = moved.progress.stream.getvalue()
+    assert f"the store's finished runs of {', '.join(doe.conditions)} are not reused" in said, said
+    assert "the case is the same" in said
+
+
 def test_derived_campaigns_share_a_cache_folder_and_labels_are_no_case_change(tmp_path, monkeypatch):
     import dataclasses
 

@@ -230,3 +230,24 @@ def _same_beds(doe: Doe, old_case: Case) -> bool:
     except (CalibError, KeyError, TypeError, ValueError):  # a stored case this calib cannot render
         return True
     return before == bed_deck(doe.bed_case_for(cond, 1))[0]
+
+
+def unreproduced_conditions(store: Store, doe: Doe) -> list[str]:
+    """The conditions whose latest finished run in ``store`` this doe renders under another
+    key (at the run's own point and seed), sorted: their finished runs will not be reused.
+    One run per condition is rendered again, so a store of hundreds costs seconds at most.
+
+    A changed case, template, mesh, contact law, LIGGGHTS build or measures version does
+    this on purpose; on an unchanged case it means the decks render differently here (a
+    machine whose floating point gave other bytes was seen: ``docs/runs.md``)."""
+    conditions = doe.all_conditions()
+    latest = {r.condition: r for r in store.records() if r.condition in conditions}
+    unmatched = []
+    for c, r in latest.items():
+        try:
+            key = run_key(doe.case_for(c, r.params, r.replicate))
+        except CalibError:  # a point the doe no longer takes: the case-change note says why
+            continue
+        if key != r.key:
+            unmatched.append(c)
+    return sorted(unmatched)

@@ -24,6 +24,7 @@ from calib.campaign.checks import (
     doe_digest,
     is_answered,
     is_concluded,
+    unreproduced_conditions,
 )
 from calib.campaign.copy import check_not_behind, restore_beds, restore_from_mirror
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
@@ -214,6 +215,16 @@ class Campaign:
                 + "): runs made with the old one are not reused; if that is not meant, give the "
                 "command its earlier --params-from or --set (calib status shows the last command)"
             )
+        if not changed and st.finished_count() and not self.shared_folder:
+            # hours of finished passes would run again without a word (seen on a new machine)
+            lost = unreproduced_conditions(st, doe)
+            if lost:
+                self._note(
+                    f"campaign {doe.name}: the store's finished runs of {', '.join(lost)} are not "
+                    "reused: the case is the same, but their point and seed now render under another "
+                    "key (other decks or meshes: another calib, LIGGGHTS build or machine; "
+                    "docs/runs.md); calib run --dry-run says what is left"
+                )
         # what this doe is (its file and name count for no answer's digest, so they may
         # have changed since the answer): a report and `calib status` read them
         st.set_meta("doe", {"name": doe.name, "source": str(doe.source)})

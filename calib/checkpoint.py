@@ -339,7 +339,15 @@ def _resume(
     dt = float(deck.meta["dt_s"])
     trim_trace(run_dir / "post" / "force.txt", (resume.step - resume.first_step) * dt + 0.5 * dt)
     _mark_started(run_dir, deck, resume.earlier_wall_s, resume.deck_steps or int(deck.meta.get("steps", 0)))
-    out = run_deck(rdeck, run_dir, np=np, timeout_s=deck_timeout_s(rdeck, timeout_setting), progress=progress)
+    done = resume.step - resume.first_step
+
+    def whole_pass(step: int, total: int) -> None:
+        # the share of the whole pass, not of what is left (a pass 14 % in read 0 % again)
+        progress(done + step, done + total)
+
+    out = run_deck(
+        rdeck, run_dir, np=np, timeout_s=deck_timeout_s(rdeck, timeout_setting), progress=whole_pass
+    )
     if out.status in KEEPS_CHECKPOINTS:  # stdout.txt stays this attempt's: the next resume adds it
         return out
     share = 100 * (resume.step - resume.first_step) / max(1, int(deck.meta.get("steps", 0)))

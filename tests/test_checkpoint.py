@@ -179,6 +179,26 @@ def test_after_a_resume_the_pass_reruns_only_when_liggghts_refused_it(
         assert out.warnings[-1].endswith("the pass ran again whole")
 
 
+def test_a_resumed_pass_reports_its_share_of_the_whole_pass(tmp_path, monkeypatch):
+    from calib.runner import Outcome, Status
+
+    settings = CheckpointSettings(every_min=0.05, min_pass_min=0.0)
+    deck = _deck()
+    _killed_attempt(tmp_path, checkpoint.with_checkpoints(deck, checkpoint.every_steps(deck, settings)))
+    left = deck.meta["steps"] - (8320 - 1000)  # the resume runs from the checkpoint at 8320 on
+
+    def fake_run_deck(d, run_dir, np, timeout_s, progress):
+        progress(0, left)  # the runner counts this run's own steps
+        progress(left, left)
+        (run_dir / "stdout.txt").write_text(_thermo([8320, 9000]))
+        return Outcome(Status.COMPLETED, "", returncode=0, wall_s=50.0)
+
+    seen = []
+    monkeypatch.setattr(checkpoint, "run_deck", fake_run_deck)
+    checkpoint.run_pass(deck, tmp_path, 1, "auto", lambda s, n: seen.append((s, n)), settings)
+    assert seen == [(7320, deck.meta["steps"]), (deck.meta["steps"], deck.meta["steps"])]
+
+
 def test_a_liggghts_killed_from_outside_is_not_a_result_and_runs_again_on_resume(tmp_path, monkeypatch):
     import calib.simulation as simulation_mod
     from calib.executors import execute_run

@@ -1090,8 +1090,8 @@ def test_a_second_campaign_in_a_busy_folder_is_refused(tmp_path, monkeypatch):
             sys.executable,
             "-c",
             "import sys, time; from pathlib import Path; "
-            "from calib.campaign.loop import _folder_lock\n"
-            "with _folder_lock(Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(60)",
+            "from calib.campaign.lock import folder_lock\n"
+            "with folder_lock(Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(60)",
             str(tmp_path),
         ],
         stdout=subprocess.PIPE,

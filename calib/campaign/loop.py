@@ -3,10 +3,7 @@ then the validation at the chosen point (the package docstring says what persist
 
 from __future__ import annotations
 
-import fcntl
 import math
-import os
-import socket
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -27,12 +24,13 @@ from calib.campaign.checks import (
     unreproduced_conditions,
 )
 from calib.campaign.copy import check_not_behind, restore_beds, restore_from_mirror
+from calib.campaign.lock import folder_lock
 from calib.campaign.replay import best_observed, replayed, stored_trials, target_values
 from calib.campaign.specs import CampaignResult, Point, RunSpec, SeedPlan
 from calib.campaign.walltime import Walltime
 from calib.designs import make_design
 from calib.doe import Doe
-from calib.errors import CalibError, CampaignStopped
+from calib.errors import CampaignStopped
 from calib.executors import clear_stop
 from calib.identity import run_key
 from calib.objectives import objective
@@ -145,8 +143,8 @@ class Campaign:
     def run(self) -> CampaignResult:
         """Design, then ask/run/tell until declared or out of budget, then record the
         result (best.yaml, best_case.yaml, the store's meta). One invocation at a time
-        per folder (:func:`_folder_lock`)."""
-        with _folder_lock(self.out):
+        per folder (:func:`calib.campaign.lock.folder_lock`)."""
+        with folder_lock(self.out):
             return self._run()
 
     def _run(self) -> CampaignResult:
@@ -485,33 +483,3 @@ def run_campaign(doe: Doe, out_dir: Path, **options: Any) -> CampaignResult:
     run. With a walltime, no run starts whose estimate would end after it: the campaign
     then stops (CampaignStopped) and resumes on the next call."""
     return Campaign(doe, out_dir, **options).run()
-
-
-#: the file a running campaign holds locked in its folder
-LOCK_FILE = ".campaign.lock"
-
-
-@contextmanager
-def _folder_lock(out: Path) -> Iterator[None]:
-    """An exclusive lock on campaign folder ``out`` while a campaign runs in it: a second
-    ``calib run`` there (a batch job resubmitted, make run twice) would claim the first
-    one's running rows and run the same simulations in the same run folders. The lock
-    goes with the process, a killed one included; the file stays (removing it would race)."""
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / LOCK_FILE, "a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            holder = fh.read().strip() or "another process"
-            raise CalibError(
-                f"another calib run is working on {out} ({holder}): wait for it to end, or stop "
-                f"it (calib stop {out}); two at once would run the same simulations twice"
-            ) from None
-        fh.truncate(0)
-        fh.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
-        fh.flush()
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)

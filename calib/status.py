@@ -221,6 +221,7 @@ def format_status(s: CampaignStatus) -> str:
             "walltime": "at its walltime (calib run --walltime)",
             "unrun": "with runs left without a result (calib run again runs them)",
             "failing": "because every run it started failed the same way (fix that, then calib run resumes)",
+            "interrupt": "by an interrupt (Ctrl-C, or calib stop --now; a pass with checkpoints goes on from its newest)",
         }.get(s.stopped_by or "", "on request (calib stop)")
         state = f"stopped {why}, not finished"
     # rows a finished search claimed but never needed (a resumed replay asks anew)

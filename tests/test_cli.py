@@ -160,3 +160,50 @@ def test_more_jobs_than_cores_are_said_and_priced_at_what_the_cores_hold(monkeyp
     assert fits == 2 and "16 LIGGGHTS processes on this machine's 2 cores" in note
     fits, note = local_concurrency(2, 2)  # 4 ranks on 2 cores: one run at a time
     assert fits == 1 and "--jobs 1" in note
+
+
+def test_calib_stop_now_stops_the_running_simulation_and_leaves_the_store_stopped(tmp_path):
+    # a stand-in LIGGGHTS that tells its version and then runs 'for hours': stopped at
+    # once, not at its end, and the campaign exits with the store saying so
+    import os
+    import stat
+    import subprocess
+    import sys
+    import time
+
+    from tests_support import tiny_doe
+
+    from calib.store import CampaignState, Store
+
+    exe = tmp_path / "fake_liggghts"
+    exe.write_text(
+        f"#!{sys.executable}\nimport sys, time\n"
+        "print('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, a stand-in)', flush=True)\n"
+        "if '-in' in sys.argv:\n    print('Step Time Atoms', flush=True)\n    time.sleep(300)\n"
+    )
+    exe.chmod(exe.stat().st_mode | stat.S_IEXEC)
+    out = tmp_path / "campaign"
+    env = {**os.environ, "CALIB_LIGGGHTS": str(exe)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "calib", "run", str(tiny_doe(tmp_path)), "--out", str(out), "--jobs", "1"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        t0 = time.monotonic()
+        while not list(out.glob("runs/*/stdout.txt")) and time.monotonic() - t0 < 60:
+            time.sleep(0.2)
+        assert list(out.glob("runs/*/stdout.txt")), "the campaign started no simulation"
+        res = CliRunner().invoke(app, ["stop", str(out), "--now"])
+        assert res.exit_code == 0 and f"(pid {proc.pid})" in res.output, res.output
+        said, _ = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, said
+    assert "interrupted: its running simulations were stopped" in said, said
+    st = Store(out / "campaign.sqlite", readonly=True)
+    assert st.state() is CampaignState.STOPPED and st.get_meta("stopped_by") == "interrupt"
+    assert "no calib run is working" in CliRunner().invoke(app, ["stop", str(out), "--now"]).output
+    assert "stopped by an interrupt" in CliRunner().invoke(app, ["status", str(out)]).output

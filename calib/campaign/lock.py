@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import fcntl
 import os
+import re
+import signal
 import socket
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -39,3 +41,41 @@ def folder_lock(out: Path) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def lock_holder(out: Path) -> tuple[int, str] | None:
+    """(pid, host) of the calib run that holds campaign folder ``out`` now (as its lock
+    file says), or None when none does. (0, "") if the file cannot be read as written."""
+    path = Path(out) / LOCK_FILE
+    if not path.is_file():
+        return None
+    with open(path) as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            m = re.fullmatch(r"pid (\d+) on (\S+)", fh.read().strip())
+            return (int(m[1]), m[2]) if m else (0, "")
+        fcntl.flock(fh, fcntl.LOCK_UN)
+    return None
+
+
+def interrupt_holder(out: Path) -> int:
+    """SIGTERM to the calib run working on ``out`` (``calib stop --now``): it stops its
+    running simulations, which keep their checkpoints, and exits. Returns its pid, or 0
+    when no calib run works there. A run on another host is a CalibError: a pid names
+    a process on its own host only."""
+    holder = lock_holder(out)
+    if holder is None:
+        return 0
+    pid, host = holder
+    if host != socket.gethostname() or pid <= 0:
+        raise CalibError(
+            f"the calib run working on {out} runs on {host or 'a host its lock file does not name'}, "
+            f"not here ({socket.gethostname()}): stop it there, or without --now (calib stop {out}: "
+            "it exits once its running simulations end)"
+        )
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return 0
+    return pid

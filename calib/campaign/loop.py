@@ -40,6 +40,8 @@ from calib.simulation import relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, point_text, same_point
 from calib.store import FINISHED, STORE_FILE, CampaignState, RunRecord, RunState, Store
 
+#: the ``stopped_by`` of a campaign interrupted (Ctrl-C, or SIGTERM: calib stop --now)
+INTERRUPTED = "interrupt"
 #: the ``stopped_by`` of a campaign whose search or validation left runs without a result
 UNRUN = "unrun"
 
@@ -264,6 +266,13 @@ class Campaign:
             yield
         except CampaignStopped:
             self.store.set_state(CampaignState.STOPPED)
+            self._copy_to_mirror()
+            raise
+        except KeyboardInterrupt:
+            # Ctrl-C, or SIGTERM under calib run (calib stop --now, a batch system's end):
+            # the running simulations were stopped with their checkpoints kept
+            self.store.set_state(CampaignState.STOPPED)
+            self.store.set_meta("stopped_by", INTERRUPTED)
             self._copy_to_mirror()
             raise
         finally:

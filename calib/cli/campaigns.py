@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -16,6 +17,11 @@ if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fa
 
 
 WALLTIME_EXIT = 3  # `calib run --walltime` stopped before the campaign's end: run it again
+INTERRUPTED_EXIT = 130  # Ctrl-C or SIGTERM (calib stop --now): stopped, resumes from the store
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 @app.command()
@@ -156,6 +162,9 @@ def run(
             )
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
+        # SIGTERM (calib stop --now, a batch system at its time limit) as Ctrl-C: the
+        # running simulations are stopped with their checkpoints and the store is left stopped
+        before = signal.signal(signal.SIGTERM, _interrupt)
         try:
             res = run_campaign(
                 doe,
@@ -179,7 +188,15 @@ def run(
             if exc.by_walltime:  # not finished: a batch script resubmits on this code
                 raise typer.Exit(WALLTIME_EXIT) from None
             return
+        except KeyboardInterrupt:
+            typer.echo(
+                f"campaign {doe.name} interrupted: its running simulations were stopped; the same "
+                f"command resumes it (calib status {folder} says what is left)",
+                err=True,
+            )
+            raise typer.Exit(INTERRUPTED_EXIT) from None
         finally:
+            signal.signal(signal.SIGTERM, before)
             if ex is not None:
                 ex.shutdown()
         page = write_report(doe, folder)
@@ -303,29 +320,51 @@ def report(
 @app.command()
 def stop(
     campaign: Path = typer.Argument(..., help="campaign folder (holds campaign.sqlite)"),
+    now: bool = typer.Option(
+        False,
+        "--now",
+        help="stop the running simulations too: each pass keeps its checkpoints and, on this "
+        "machine, goes on from the newest when the campaign resumes",
+    ),
 ):
-    """Stop a running campaign once its running simulations end.
+    """Stop a running campaign once its running simulations end (--now: at once).
 
     They finish and are stored, none starts after them, and `calib run` with the same
-    doe resumes it.
+    doe resumes it. With --now the campaign stops them (as Ctrl-C would) and exits: a
+    pass longer than 10 minutes goes on from its newest checkpoint, a shorter one
+    starts again.
 
     Example: calib stop out/reduced/kure2021
     """
+    from calib.campaign.lock import interrupt_holder
     from calib.executors import request_stop
     from calib.store import CampaignState, Store, store_in
 
     try:
         state = Store(store_in(campaign, "give the folder that calib run --out wrote"), readonly=True).state()
+        if state is CampaignState.FINISHED:  # a STOP there would only puzzle its next resume
+            typer.echo(
+                f"campaign {campaign} finished already: nothing runs there, so there is nothing to stop"
+            )
+            return
+        path = request_stop(campaign)
+        pid = interrupt_holder(campaign) if now else 0
     except CalibError as exc:
         _fail(exc)
-    if state is CampaignState.FINISHED:  # a STOP there would only puzzle its next resume
-        typer.echo(f"campaign {campaign} finished already: nothing runs there, so there is nothing to stop")
-        return
-    path = request_stop(campaign)
-    typer.echo(
-        f"stop requested ({path}): the campaign starts no more simulations and exits once the "
-        f"running ones end; calib status {campaign} shows them"
-    )
+    if now and pid:
+        typer.echo(
+            f"stopping now ({path}): the calib run working there (pid {pid}) stops its running "
+            f"simulations, keeps their checkpoints and exits; calib status {campaign} shows it"
+        )
+    elif now:
+        typer.echo(
+            f"no calib run is working on {campaign} now; a stop is requested ({path}) for one that starts"
+        )
+    else:
+        typer.echo(
+            f"stop requested ({path}): the campaign starts no more simulations and exits once the "
+            f"running ones end; calib status {campaign} shows them"
+        )
 
 
 @app.command()

@@ -4,12 +4,34 @@
 from __future__ import annotations
 
 import re
+import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
 
 from calib.config import parse_value
 from calib.errors import CalibError
+
+INTERRUPTED_EXIT = 130  # Ctrl-C or SIGTERM (calib stop --now): stopped, resumes from the store
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM (calib stop --now, a batch system at its time limit) raised as Ctrl-C while
+    the block runs: the running LIGGGHTS are stopped with their checkpoints kept, and the
+    store is left stopped, where Python's own SIGTERM would end calib on the spot."""
+    before = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, before)
+
 
 app = typer.Typer(
     add_completion=True,

@@ -2,14 +2,24 @@
 
 from __future__ import annotations
 
-import signal
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import EXECUTORS, _comma_list, _fail, _overrides, _params_from, _until, _walltime_s, app
+from calib.cli.app import (
+    EXECUTORS,
+    INTERRUPTED_EXIT,
+    _comma_list,
+    _fail,
+    _overrides,
+    _params_from,
+    _until,
+    _walltime_s,
+    app,
+    sigterm_as_interrupt,
+)
 from calib.errors import CalibError, CampaignStopped
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
@@ -17,11 +27,6 @@ if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fa
 
 
 WALLTIME_EXIT = 3  # `calib run --walltime` stopped before the campaign's end: run it again
-INTERRUPTED_EXIT = 130  # Ctrl-C or SIGTERM (calib stop --now): stopped, resumes from the store
-
-
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
 
 
 @app.command()
@@ -162,43 +167,40 @@ def run(
             )
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
-        # SIGTERM (calib stop --now, a batch system at its time limit) as Ctrl-C: the
-        # running simulations are stopped with their checkpoints and the store is left stopped
-        before = signal.signal(signal.SIGTERM, _interrupt)
-        try:
-            res = run_campaign(
-                doe,
-                folder,
-                jobs=jobs or None,
-                quiet=quiet,
-                executor=ex,
-                walltime_s=walltime_s,
-                walltime_from=t0,
-                walltime_until=deadline,
-                mirror=mirror,
-                mirror_beds=mirror_beds,
-                retry_timeouts=retry_timeouts,
-                command=_resume_command(sys.argv[1:]),
-            )
-        except CampaignStopped as exc:  # asked for: the report shows what is done
-            typer.echo(str(exc), err=True)
-            typer.echo(f"report: {write_report(doe, folder)}")
-            if exc.never_fits or exc.failing or exc.unrun:  # not finished, and not by the clock
-                raise typer.Exit(1) from None
-            if exc.by_walltime:  # not finished: a batch script resubmits on this code
-                raise typer.Exit(WALLTIME_EXIT) from None
-            return
-        except KeyboardInterrupt:
-            typer.echo(
-                f"campaign {doe.name} interrupted: its running simulations were stopped; the same "
-                f"command resumes it (calib status {folder} says what is left)",
-                err=True,
-            )
-            raise typer.Exit(INTERRUPTED_EXIT) from None
-        finally:
-            signal.signal(signal.SIGTERM, before)
-            if ex is not None:
-                ex.shutdown()
+        with sigterm_as_interrupt():  # calib stop --now: the running passes stop, checkpoints kept
+            try:
+                res = run_campaign(
+                    doe,
+                    folder,
+                    jobs=jobs or None,
+                    quiet=quiet,
+                    executor=ex,
+                    walltime_s=walltime_s,
+                    walltime_from=t0,
+                    walltime_until=deadline,
+                    mirror=mirror,
+                    mirror_beds=mirror_beds,
+                    retry_timeouts=retry_timeouts,
+                    command=_resume_command(sys.argv[1:]),
+                )
+            except CampaignStopped as exc:  # asked for: the report shows what is done
+                typer.echo(str(exc), err=True)
+                typer.echo(f"report: {write_report(doe, folder)}")
+                if exc.never_fits or exc.failing or exc.unrun:  # not finished, and not by the clock
+                    raise typer.Exit(1) from None
+                if exc.by_walltime:  # not finished: a batch script resubmits on this code
+                    raise typer.Exit(WALLTIME_EXIT) from None
+                return
+            except KeyboardInterrupt:
+                typer.echo(
+                    f"campaign {doe.name} interrupted: its running simulations were stopped; the same "
+                    f"command resumes it (calib status {folder} says what is left)",
+                    err=True,
+                )
+                raise typer.Exit(INTERRUPTED_EXIT) from None
+            finally:
+                if ex is not None:
+                    ex.shutdown()
         page = write_report(doe, folder)
     except CalibError as exc:
         _fail(exc)

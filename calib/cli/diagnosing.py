@@ -7,7 +7,15 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import _comma_list, _fail, _overrides, _params_from, app
+from calib.cli.app import (
+    INTERRUPTED_EXIT,
+    _comma_list,
+    _fail,
+    _overrides,
+    _params_from,
+    app,
+    sigterm_as_interrupt,
+)
 from calib.errors import CalibError
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
@@ -61,37 +69,45 @@ def diagnose(
     from calib.diagnosis import diagnose as run_diag
     from calib.doe import load_doe
 
-    try:
-        fixed = {**_params_from(params_from), **_overrides(set_)}
-        if jobs < 1:
-            raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1")
-        names = _comma_list(candidates, "--candidates")
-        held = _comma_list(held_out, "--held-out")
-        # the calibrated point is where the model stands, searched parameters included;
-        # under --calibrate the search would override a value fixed for them: refused
-        doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=not calibrate)
-        if calibrate and doe.parameters:
-            # the recordings and options are read first: hours of calibration must not
-            # end in a CSV's typo
-            _, rec = check_inputs(doe, measured, replicates=replicates, held_out=held, candidates=names)
-            # the held-out conditions are scored, never fitted: not in the calibration either
-            res = run_campaign(calibration_doe(doe, rec, held), out / "calibration", quiet=quiet)
-            doe = load_doe(
-                doe_file, case=case, fixed={**fixed, **(res.best_point or {})}, fixed_may_be_searched=True
+    with sigterm_as_interrupt():  # SIGTERM stops the running passes as Ctrl-C does
+        try:
+            fixed = {**_params_from(params_from), **_overrides(set_)}
+            if jobs < 1:
+                raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1")
+            names = _comma_list(candidates, "--candidates")
+            held = _comma_list(held_out, "--held-out")
+            # the calibrated point is where the model stands, searched parameters included;
+            # under --calibrate the search would override a value fixed for them: refused
+            doe = load_doe(doe_file, case=case, fixed=fixed, fixed_may_be_searched=not calibrate)
+            if calibrate and doe.parameters:
+                # the recordings and options are read first: hours of calibration must not
+                # end in a CSV's typo
+                _, rec = check_inputs(doe, measured, replicates=replicates, held_out=held, candidates=names)
+                # the held-out conditions are scored, never fitted: not in the calibration either
+                res = run_campaign(calibration_doe(doe, rec, held), out / "calibration", quiet=quiet)
+                doe = load_doe(
+                    doe_file, case=case, fixed={**fixed, **(res.best_point or {})}, fixed_may_be_searched=True
+                )
+            result = run_diag(
+                doe,
+                measured,
+                out,
+                replicates=replicates,
+                held_out=held,
+                candidates=names,
+                jobs=jobs,
+                cache=cache,
+                quiet=quiet,
             )
-        result = run_diag(
-            doe,
-            measured,
-            out,
-            replicates=replicates,
-            held_out=held,
-            candidates=names,
-            jobs=jobs,
-            cache=cache,
-            quiet=quiet,
-        )
-    except CalibError as exc:
-        _fail(exc)
+        except CalibError as exc:
+            _fail(exc)
+        except KeyboardInterrupt:
+            typer.echo(
+                "diagnosis interrupted: its running simulations were stopped; the same command "
+                "reuses the simulations it finished (kept in its cache, --cache)",
+                err=True,
+            )
+            raise typer.Exit(INTERRUPTED_EXIT) from None
     _print_diagnosis(result, out, verbose, quiet)
 
 

@@ -254,11 +254,18 @@ class LocalExecutor:
 
     name = "local"
 
+    #: how often a stopped pool's shutdown stops again the LIGGGHTS that started late
+    STRAGGLER_POLL_S = 0.5
+
     def __init__(self, jobs: int = 1):
         self.pool = ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="calib-run")
+        self.futures: list[Future] = []
+        self.stopped = False
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
-        return self.pool.submit(fn, *args)
+        f = self.pool.submit(fn, *args)
+        self.futures.append(f)
+        return f
 
     def as_completed(self, futures: Iterable[Any]) -> Iterator[Any]:
         pending = set(futures)
@@ -268,9 +275,17 @@ class LocalExecutor:
 
     def stop_running(self) -> int:
         """Stop the LIGGGHTS runs of this process's pool (:func:`stop_running_simulations`)."""
+        self.stopped = True
         return stop_running_simulations()
 
     def shutdown(self) -> None:
+        """Wait for the pool's runs. After :meth:`stop_running`, a run whose LIGGGHTS started
+        just as the stop came (a task past its cancel, not yet registered) is stopped too:
+        else the exit would wait for it, hours of a pass."""
+        if self.stopped:
+            while not all(f.done() for f in self.futures):
+                stop_running_simulations()
+                wait(self.futures, timeout=self.STRAGGLER_POLL_S)
         self.pool.shutdown(wait=True)
 
 

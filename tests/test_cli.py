@@ -193,9 +193,15 @@ def test_calib_stop_now_stops_the_running_simulation_and_leaves_the_store_stoppe
     )
     try:
         t0 = time.monotonic()
-        while not list(out.glob("runs/*/stdout.txt")) and time.monotonic() - t0 < 60:
+
+        def started() -> bool:
+            return any("Step" in p.read_text() for p in out.glob("runs/*/stdout.txt"))
+
+        while not started() and time.monotonic() - t0 < 120 and proc.poll() is None:
             time.sleep(0.2)
-        assert list(out.glob("runs/*/stdout.txt")), "the campaign started no simulation"
+        assert started(), (
+            proc.communicate(timeout=60)[0] if proc.poll() is not None else "no simulation started"
+        )
         res = CliRunner().invoke(app, ["stop", str(out), "--now"])
         assert res.exit_code == 0 and f"(pid {proc.pid})" in res.output, res.output
         said, _ = proc.communicate(timeout=60)

@@ -284,6 +284,20 @@ def test_the_main_thread_can_stop_the_runs_of_its_worker_threads(tmp_path):
     assert stop_running_simulations() == 0
 
 
+def test_a_run_that_starts_just_after_the_stop_is_stopped_too(tmp_path):
+    # a task past its cancel whose LIGGGHTS registers after the stop: the pool's shutdown
+    # would wait for it, hours of a pass (seen once in calib stop --now's test)
+    from calib.executors import LocalExecutor
+
+    exe = fake(tmp_path, "print('Step Atom', flush=True); time.sleep(300)")
+    ex = LocalExecutor(1)
+    late = ex.submit(lambda: time.sleep(1.0) or run_deck(deck(), tmp_path / "run", executable=exe))
+    t0 = time.monotonic()
+    assert ex.stop_running() == 0  # nothing is running yet
+    ex.shutdown()
+    assert late.result().status == Status.KILLED and time.monotonic() - t0 < 30
+
+
 @pytest.mark.parametrize(
     "error, stands",
     [

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -26,6 +27,9 @@ def sigterm_as_interrupt() -> Iterator[None]:
     """SIGTERM (calib stop --now, a batch system at its time limit) raised as Ctrl-C while
     the block runs: the running LIGGGHTS are stopped with their checkpoints kept, and the
     store is left stopped, where Python's own SIGTERM would end calib on the spot."""
+    if threading.current_thread() is not threading.main_thread():  # only the main thread may
+        yield
+        return
     before = signal.signal(signal.SIGTERM, _interrupt)
     try:
         yield

@@ -949,6 +949,31 @@ def test_a_campaign_keeps_out_of_another_campaigns_folder_and_says_a_changed_cas
     )
 
 
+def test_ctrl_c_stores_the_runs_that_finished_but_were_not_yet_stored(tmp_path, monkeypatch):
+    # interrupted while the first result is shown, the second (done too) would be run
+    # again whole on resume: a pass of an hour or more, its checkpoints already gone
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+    from calib.store import CampaignState
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    c = Campaign(doe, tmp_path, quiet=True, executor=_PileModel(), jobs=2)
+    shown = []
+
+    def interrupted(rec):
+        shown.append(rec.key)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(c.batches, "_show", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        c.run()
+    assert len(shown) == 1 and c.store.finished_count() >= 2
+    assert c.store.state() is CampaignState.STOPPED and c.store.get_meta("stopped_by") == "interrupt"
+
+
 def test_finished_runs_a_same_case_no_longer_keys_are_said_not_reused(tmp_path, monkeypatch):
     # a store resumed where the same case renders other bytes (another CPU's floating
     # point was seen to) would run every finished pass again without a word
@@ -972,7 +997,7 @@ def test_finished_runs_a_same_case_no_longer_keys_are_said_not_reused(tmp_path, 
     moved._open_store()
     said = moved.progress.stream.getvalue()
     assert f"the store's finished runs of {', '.join(doe.conditions)} are not reused" in said, said
-    assert "the case is the same" in said
+    assert "the base case is the same" in said
 
 
 def test_derived_campaigns_share_a_cache_folder_and_labels_are_no_case_change(tmp_path, monkeypatch):

@@ -324,6 +324,7 @@ class BatchRunner:
                 f.cancel()
             if isinstance(exc, KeyboardInterrupt):
                 self._stop_running(ex)
+                self._keep_finished(futures, out, ex if own else None)
             raise
         finally:
             stop.set()
@@ -374,6 +375,21 @@ class BatchRunner:
             # a validation run's line shows what it gave on its own targets too
             shown = self.doe.targets + self.doe.validation_targets
             self.progress.update(self.store.finished_count(), rec, self.best_values, self.reused, shown)
+
+    def _keep_finished(
+        self, futures: dict[Any, tuple[int, str]], out: list[RunRecord | None], own: LocalExecutor | None
+    ) -> None:
+        """After Ctrl-C: the runs that finished but were not yet stored (one still measuring
+        its dumps as the stop came, or one next in line) are stored, not run again whole
+        on resume; the stopped ones (errored) stay claimable. ``own``: this batch's pool,
+        waited for first (it stops what started late)."""
+        if own is not None:
+            own.shutdown()
+        for f, (i, key) in futures.items():
+            if out[i] is None and f.done() and not f.cancelled():
+                result = _result_of(f)
+                if result.get("status") in FINISHED:
+                    out[i] = self.finish(key, result)
 
     def _stop_running(self, ex: Any) -> None:
         """After Ctrl-C: the running simulations, out of the terminal's reach (or on Dask

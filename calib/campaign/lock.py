@@ -7,6 +7,7 @@ import os
 import re
 import signal
 import socket
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -45,7 +46,7 @@ def folder_lock(out: Path) -> Iterator[None]:
 
 def lock_holder(out: Path) -> tuple[int, str] | None:
     """(pid, host) of the calib run that holds campaign folder ``out`` now (as its lock
-    file says), or None when none does. (0, "") if the file cannot be read as written."""
+    file says), or None when none does; (0, "") if the file does not say (yet)."""
     path = Path(out) / LOCK_FILE
     if not path.is_file():
         return None
@@ -59,23 +60,46 @@ def lock_holder(out: Path) -> tuple[int, str] | None:
     return None
 
 
+#: how often, and how far apart, a lock file just taken is read again for its new holder
+HOLDER_READS, HOLDER_READ_GAP_S = 10, 0.1
+
+
 def interrupt_holder(out: Path) -> int:
     """SIGTERM to the calib run working on ``out`` (``calib stop --now``): it stops its
     running simulations, which keep their checkpoints, and exits. Returns its pid, or 0
-    when no calib run works there. A run on another host is a CalibError: a pid names
-    a process on its own host only."""
-    holder = lock_holder(out)
-    if holder is None:
-        return 0
-    pid, host = holder
-    if host != socket.gethostname() or pid <= 0:
-        raise CalibError(
-            f"the calib run working on {out} runs on {host or 'a host its lock file does not name'}, "
-            f"not here ({socket.gethostname()}): stop it there, or without --now (calib stop {out}: "
-            "it exits once its running simulations end)"
-        )
+    when no calib run works there. A CalibError when the holder is on another host (a
+    pid names a process on its own host only) or cannot be told: a lock just taken still
+    names its previous holder for a moment, whose pid may be another program's by now."""
+    for _ in range(HOLDER_READS):
+        holder = lock_holder(out)
+        if holder is None:
+            return 0
+        pid, host = holder
+        if host and host != socket.gethostname():
+            raise CalibError(
+                f"the calib run working on {out} runs on {host}, not here ({socket.gethostname()}): "
+                f"stop it there, or without --now (calib stop {out}: it exits once its running "
+                "simulations end)"
+            )
+        if pid > 0 and _is_calib(pid):
+            try:
+                os.kill(pid, signal.SIGTERM)
+            except ProcessLookupError:
+                return 0
+            return pid
+        time.sleep(HOLDER_READ_GAP_S)
+    raise CalibError(
+        f"{out / LOCK_FILE} is held, but by no calib process it names: stop the campaign without "
+        f"--now (calib stop {out}), or find its process (ps) and send it SIGTERM"
+    )
+
+
+def _is_calib(pid: int) -> bool:
+    """Whether process ``pid`` runs calib (its command line says so; True where /proc
+    cannot tell)."""
     try:
-        os.kill(pid, signal.SIGTERM)
-    except ProcessLookupError:
-        return 0
-    return pid
+        return b"calib" in Path(f"/proc/{pid}/cmdline").read_bytes()
+    except FileNotFoundError:
+        return not Path("/proc/self").exists()
+    except OSError:
+        return True

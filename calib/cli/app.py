@@ -19,6 +19,9 @@ INTERRUPTED_EXIT = 130  # Ctrl-C or SIGTERM (calib stop --now): stopped, resumes
 
 
 def _interrupt(signum: int, frame: object) -> None:
+    # one is enough: a second (calib stop --now twice) would cut short the stopping of
+    # the running LIGGGHTS and the store's last writes
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import socket
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -338,7 +339,7 @@ def stop(
 
     Example: calib stop out/reduced/kure2021
     """
-    from calib.campaign.lock import interrupt_holder
+    from calib.campaign.lock import interrupt_holder, lock_holder
     from calib.executors import request_stop
     from calib.store import CampaignState, Store, store_in
 
@@ -349,24 +350,28 @@ def stop(
                 f"campaign {campaign} finished already: nothing runs there, so there is nothing to stop"
             )
             return
+        holder = lock_holder(campaign) if now else None
+        if now and holder is None:  # a STOP left behind is cleared by the next calib run anyway
+            typer.echo(f"no calib run is working on {campaign} now: there is nothing to stop")
+            return
         path = request_stop(campaign)
-        pid = interrupt_holder(campaign) if now else 0
+        pid = interrupt_holder(campaign) if now and holder and holder[1] == socket.gethostname() else 0
     except CalibError as exc:
         _fail(exc)
-    if now and pid:
+    if pid:
         typer.echo(
             f"stopping now ({path}): the calib run working there (pid {pid}) stops its running "
             f"simulations, keeps their checkpoints and exits; calib status {campaign} shows it"
         )
-    elif now:
+        return
+    if now:  # another host's process: a pid names a process on its own host only
         typer.echo(
-            f"no calib run is working on {campaign} now; a stop is requested ({path}) for one that starts"
+            f"the calib run working on {campaign} runs on {holder[1] or 'another host'}, not here: ", nl=False
         )
-    else:
-        typer.echo(
-            f"stop requested ({path}): the campaign starts no more simulations and exits once the "
-            f"running ones end; calib status {campaign} shows them"
-        )
+    typer.echo(
+        f"stop requested ({path}): the campaign starts no more simulations and exits once the "
+        f"running ones end; calib status {campaign} shows them"
+    )
 
 
 @app.command()

@@ -246,7 +246,7 @@ def unreproduced_conditions(store: Store, doe: Doe) -> list[str]:
     for c, r in latest.items():
         try:
             key = run_key(doe.case_for(c, r.params, r.replicate))
-        except CalibError:  # a point the doe no longer takes: the case-change note says why
+        except (CalibError, KeyError, TypeError, ValueError):  # a point the doe no longer takes
             continue
         if key != r.key:
             unmatched.append(c)

@@ -221,9 +221,9 @@ class Campaign:
             if lost:
                 self._note(
                     f"campaign {doe.name}: the store's finished runs of {', '.join(lost)} are not "
-                    "reused: the case is the same, but their point and seed now render under another "
-                    "key (other decks or meshes: another calib, LIGGGHTS build or machine; "
-                    "docs/runs.md); calib run --dry-run says what is left"
+                    "reused: the base case is the same, but their condition, point and seed now render "
+                    "under another key (other decks or meshes: a changed condition, another calib, "
+                    "LIGGGHTS build or machine; docs/runs.md); calib run --dry-run says what is left"
                 )
         # what this doe is (its file and name count for no answer's digest, so they may
         # have changed since the answer): a report and `calib status` read them

@@ -361,7 +361,7 @@ def test_mouldboard_shape_from_the_case(tmp_path):
 
 # Every shipped condition's decks and meshes, digested in a fresh interpreter: run once as
 # numpy would on this CPU and once with its AVX-512 paths turned off (the paths an older
-# machine takes). A store taken to a new machine must find its finished runs under the
+# machine takes; glibc's own libm is taken to be the same on both). A store taken to a new machine must find its finished runs under the
 # same keys (seen: numpy's vector tan and power on AVX-512 changed the last bits of the
 # ripper and mouldboard meshes, so a resumed campaign ran its finished passes again).
 _DIGEST_ALL = """
@@ -370,11 +370,7 @@ from calib.doe.load import load_doe
 from calib.resources import cases_dir
 from calib.simulation import input_digest
 for path in sorted(cases_dir().glob('*/doe*.yaml')):
-    try:
-        doe = load_doe(path)
-    except Exception as e:  # a doe that needs --params-from: its conditions still render below
-        print(path.name, 'not loaded', type(e).__name__)
-        continue
+    doe = load_doe(path)  # every shipped doe loads without --params-from
     point = {p.name: p.start if p.start is not None else (p.levels or p.bounds)[0] for p in doe.parameters}
     for c in doe.all_conditions():
         print(path.parent.name, path.name, c, input_digest(doe.case_for(c, point, 1)))
@@ -407,6 +403,9 @@ def test_meshes_and_decks_render_the_same_bytes_whichever_vector_path_numpy_take
             check=True,
         ).stdout
         runs.append(out.splitlines())
+    digested = {" ".join(line.split()[:2]) for line in runs[0]}
+    # the generated tools among them: ripper elements, mouldboards, tines, the cylinder
+    assert {"katinas2025 doe_sandbin.yaml", "ucgul2020 doe.yaml", "kure2021 doe.yaml"} <= digested
     assert len(runs[0]) > 20
     differ = [a for a, b in zip(*runs, strict=True) if a != b]
     assert not differ, differ

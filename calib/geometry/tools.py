@@ -19,6 +19,15 @@ from calib.geometry.mesh import Mesh, _grid, _loft, box, placed_as_tool
 from calib.resources import cases_dir
 
 
+def _libm(f, *args) -> np.ndarray:
+    """``f`` (a function of :mod:`math`) element by element, as float. numpy's own
+    transcendental functions may take CPU-dependent vector paths whose last bits differ
+    from those elsewhere (seen here: tan and power under AVX-512; float64 sin and cos did
+    in some numpy releases), and a mesh's bytes are in its runs' keys: the same case must
+    render the same mesh on a new machine, or a store taken there reruns."""
+    return np.vectorize(f, otypes=[float])(*args)
+
+
 @cache
 def katinas_elements() -> dict[str, tuple[str, float, float, float]]:
     """katinas2025 Table 1: element name -> (family, width_m, height_m, depth_m)."""
@@ -50,7 +59,9 @@ def lifting_cylinder(
     if inner_diameter_m <= 0 or height_m <= 0 or segments < 3:
         raise GeometryError("lifting_cylinder needs diameter > 0, height > 0, segments >= 3")
     t = np.linspace(0, 2 * np.pi, segments, endpoint=False)
-    ring = np.column_stack([np.cos(t), np.sin(t), np.zeros(segments)]) * inner_diameter_m / 2
+    ring = (
+        np.column_stack([_libm(math.cos, t), _libm(math.sin, t), np.zeros(segments)]) * inner_diameter_m / 2
+    )
     rings = np.stack([ring + [0, 0, bottom_gap_m], ring + [0, 0, bottom_gap_m + height_m]])
     return _loft(rings, name="cylinder")
 
@@ -66,7 +77,7 @@ def inclined_blade(width_m: float = 0.10, length_m: float = 0.35, rake_deg: floa
     rising backwards (-x) at ``rake_deg`` to the horizontal over ``length_m`` along
     its slope. An open surface of two triangles, normal facing the soil; tool-placed."""
     a = np.radians(rake_deg)
-    xt, zt = -length_m * np.cos(a), length_m * np.sin(a)
+    xt, zt = -length_m * _libm(math.cos, a), length_m * _libm(math.sin, a)
     w = width_m / 2
     pts = np.array([[0, -w, 0], [0, w, 0], [xt, w, zt], [xt, -w, zt]], float)
     tri = np.array([[0, 1, 2], [0, 2, 3]])
@@ -125,8 +136,10 @@ def tine(
         if straight:
             base = size * sig[:, None] * np.array([-math.cos(a0), math.sin(a0)])
         else:
-            base = size * np.column_stack([math.sin(a0) - np.sin(phi), math.cos(a0) - np.cos(phi)])
-        return base + off * np.column_stack([np.sin(phi), np.cos(phi)])
+            base = size * np.column_stack(
+                [math.sin(a0) - _libm(math.sin, phi), math.cos(a0) - _libm(math.cos, phi)]
+            )
+        return base + off * np.column_stack([_libm(math.sin, phi), _libm(math.cos, phi)])
 
     sig = np.linspace(0, 1, 2 if straight else segments + 1)
     fine = np.linspace(0, 1, 4001)
@@ -157,14 +170,6 @@ RIPPER_FAMILIES: dict[str, tuple[float, float, float]] = {
     "oval": (2.0, 0.50, 0.80),  # ellipse: fill 0.785
     "nabla": (2.6, 0.65, 0.80),  # upside-down drop, widest high: fill 0.854
 }
-
-
-def _libm(f, *args) -> np.ndarray:
-    """``f`` (a function of :mod:`math`) element by element, as float. numpy's own tan and
-    power take CPU-dependent vector paths (AVX-512 on some machines) whose last bits
-    differ from those elsewhere, and a mesh's bytes are in its runs' keys: the same case
-    must render the same mesh on every machine, or a store taken to a new one reruns."""
-    return np.vectorize(f, otypes=[float])(*args)
 
 
 def _fill(p: float) -> float:
@@ -224,7 +229,7 @@ def ripper(
         p = _exponent_for_fill(frontal_area_m2 / (width_m * height_m))
     n = 4 * math.ceil(2 * segments / 4)  # multiple of 4: the extreme points are vertices
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    c, s = np.cos(t), np.sin(t)
+    c, s = _libm(math.cos, t), _libm(math.sin, t)
     # polar form: even spacing at corners
     rad = _libm(math.pow, _libm(math.pow, np.abs(c), p) + _libm(math.pow, np.abs(s), p), -1 / p)
     y, u = 0.5 * width_m * rad * c, rad * s
@@ -232,7 +237,7 @@ def ripper(
     z = np.where(u < 0, zm * (1 + u), zm + u * (height_m - zm))
     k = max(4, segments // 2)
     theta = 0.5 * np.pi * np.arange(1, k + 1) / k  # cosine spacing: fine near the nose
-    xi, scale = list(nose * (1 - np.cos(theta))), list(np.sin(theta))
+    xi, scale = list(nose * (1 - _libm(math.cos, theta))), list(_libm(math.sin, theta))
     if nose < 1:
         xi, scale = xi + [1.0], scale + [1.0]
     fs = np.array(scale)[:, None]
@@ -303,8 +308,12 @@ def mouldboard(
     s = np.linspace(0, chord, n_share + 1)
     phi = np.linspace(b0, b1, segments + 1)[1:]
     tau = np.concatenate([np.zeros(n_share + 1), (phi - b0) / (b1 - b0)])  # 0 on the share
-    dx = np.concatenate([-s * math.cos(b0), -s[-1] * math.cos(b0) - radius * (np.sin(phi) - math.sin(b0))])
-    dz = np.concatenate([s * math.sin(b0), s[-1] * math.sin(b0) + radius * (math.cos(b0) - np.cos(phi))])
+    dx = np.concatenate(
+        [-s * math.cos(b0), -s[-1] * math.cos(b0) - radius * (_libm(math.sin, phi) - math.sin(b0))]
+    )
+    dz = np.concatenate(
+        [s * math.sin(b0), s[-1] * math.sin(b0) + radius * (math.cos(b0) - _libm(math.cos, phi))]
+    )
     gam = g0 + (g1 - g0) * tau**2
     span = w * (1 + 0.3 * tau**2)
     uu = np.linspace(0, 1, segments + 1)

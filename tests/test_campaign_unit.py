@@ -701,6 +701,28 @@ def test_a_mirror_gets_the_store_after_every_run_and_a_failing_one_stops_nothing
     assert again.run().total == res.total
 
 
+def test_the_mirror_gets_the_answer_before_any_validation_run(tmp_path, monkeypatch):
+    # an out-of-reach verdict took a 15 min validation pass to reach the mirror: a machine
+    # lost meanwhile would have taken the answer with it
+    import calib.campaign.checks as campaign_mod
+    from calib.campaign import Campaign
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    c = Campaign(doe, tmp_path / "run", quiet=True, executor=_PileModel(), mirror=tmp_path / "copy")
+    copies = []
+    own = c.batches.copy_to_mirror
+    monkeypatch.setattr(
+        c.batches,
+        "copy_to_mirror",
+        lambda *a: copies.append((c.store.get_meta("answered"), c.store.get_meta("concluded"))) or own(*a),
+    )
+    c.run()
+    assert any(answered is not None and concluded is None for answered, concluded in copies)
+
+
 def test_a_folder_without_a_store_resumes_from_its_mirror_and_never_overwrites_it(tmp_path, monkeypatch):
     # a new machine: out/ is gone, the mirror under results/ holds the finished runs
     import calib.campaign.checks as campaign_mod

@@ -406,6 +406,9 @@ class Campaign:
         self.store.set_meta("optimiser_history", getattr(opt, "history", []))
         self.store.set_meta("verifications", getattr(opt, "verifications", []))
         self.store.set_meta("answered", {"doe": doe_digest(self.doe), "best_obj": best_obj})
+        # now, not after the first validation run: a machine lost meanwhile would take the
+        # answer with it (the search would replay, and a report would show none)
+        self._copy_to_mirror()
 
     def _close(self) -> CampaignResult:
         """Validate the stored answer, write best.yaml and conclude the campaign."""

@@ -269,3 +269,13 @@ def test_a_condition_with_an_earlier_ones_decks_is_not_priced(tmp_path):
         p = campaign_plan(load_doe(doe_file))
     assert (p.design_runs, p.design_left, p.shared_left, p.runs_left) == (4, 2, 2, 2)
     assert "2 more run(s) of conditions with an earlier one's decks" in format_plan(p, 1)
+
+
+def test_a_search_that_answered_without_declaring_leaves_only_its_validation():
+    # ucgul2020's search ended out of reach: the plan priced 7 more search runs
+    import dataclasses
+
+    p = campaign_plan(_smoke(), jobs=1)
+    assert p.search_left > 0
+    answered = dataclasses.replace(p, answered=True)
+    assert answered.search_left == 0 and answered.runs_left == p.design_left + p.validation_left

@@ -12,7 +12,7 @@ nothing. :mod:`~calib.campaign.checks` holds what is checked before any run,
 :mod:`~calib.campaign.replay` what a resumed campaign reads back from its store.
 """
 
-from calib.campaign.checks import check_campaign, doe_digest, is_concluded
+from calib.campaign.checks import check_campaign, doe_digest, is_answered, is_concluded
 from calib.campaign.loop import Campaign, run_campaign
 from calib.campaign.specs import CampaignResult, RunSpec
 
@@ -22,6 +22,7 @@ __all__ = [
     "RunSpec",
     "check_campaign",
     "doe_digest",
+    "is_answered",
     "is_concluded",
     "run_campaign",
 ]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from calib.beds import bed_made, bed_packed, copy_bed_records
-from calib.campaign import Campaign, check_campaign, is_concluded
+from calib.campaign import Campaign, check_campaign, is_answered, is_concluded
 from calib.campaign.checks import case_changes, check_same_campaign
 from calib.checkpoint import resume_share
 from calib.cost import (
@@ -86,6 +86,9 @@ class CampaignPlan:
     # runs left whose condition has an earlier one's decks (simulation.deck_twins): they
     # get that run's result and are not among the runs left, nor priced
     shared_left: int = 0
+    # the store's search answered this doe (declared, out of reach or its budget spent):
+    # what is left is its validation
+    answered: bool = False
 
     @property
     def budget_left(self) -> int:
@@ -97,7 +100,7 @@ class CampaignPlan:
     def search_left(self) -> int:
         """Search and verification runs the budget still holds, in whole seeds (each
         seed runs every fitting condition)."""
-        if not self.searches or self.declared or self.concluded:
+        if not self.searches or self.declared or self.answered or self.concluded:
             return 0
         n = max(0, self.budget_left - self.design_left)
         # a store with rows off the replay's path (earlier rules) undercounts what is left:
@@ -169,6 +172,7 @@ class _StoreRead:
     declared: dict[str, Any] | None  # the declared point
     concluded: bool  # it finished with this doe and engine
     case_changes: tuple[str, ...]  # how the doe's case differs from the one it last ran
+    answered: bool = False  # its search answered this doe (campaign.checks.is_answered)
 
 
 def _read_store(db: Path, doe: Doe) -> _StoreRead:
@@ -182,7 +186,11 @@ def _read_store(db: Path, doe: Doe) -> _StoreRead:
         recs = st.records()
         changes = case_changes(st.get_meta("case"), doe.case.data) if recs else []
         return _StoreRead(
-            recs, (st.get_meta("declared") or {}).get("point"), is_concluded(st, doe), tuple(changes)
+            recs,
+            (st.get_meta("declared") or {}).get("point"),
+            is_concluded(st, doe),
+            tuple(changes),
+            is_answered(st, doe),
         )
 
 
@@ -310,18 +318,19 @@ def campaign_plan(
     check_campaign(doe)
     liggghts_executable()  # as calib run: without it no run key can be made, nor any run
     recs: list[RunRecord] = []
-    declared, concluded = None, False
+    declared, concluded, answered = None, False, False
     db = Path(out) / STORE_FILE if out is not None else None
     upcoming: tuple[NextRun, ...] = ()
     changes: tuple[str, ...] = ()
     if db is not None and db.is_file():
         read = _read_store(db, doe)
         recs, declared, concluded, changes = read.records, read.declared, read.concluded, read.case_changes
+        answered = read.answered
         upcoming = tuple(next_runs(doe, Path(out), jobs, retry_timeouts))
     # a stored declaration is worked out again on resume (the doe may have changed since):
     # it stands only where the replay asks nothing more before the validation
     if any(r.phase != "validate" for r in upcoming):
-        declared = None
+        declared, answered = None, False
     reusable = reusable_records(doe, recs, retry_timeouts)
     retried = sum(timed_out(r) for r in recs) if retry_timeouts else 0
     done = {r.key for r in reusable}
@@ -372,6 +381,7 @@ def campaign_plan(
         design_left_min=sum(run_estimate_min(doe, c, pt) for pt, c, _ in design_left),
         validation_left=len(validation_left),
         concluded=concluded,
+        answered=answered,
         beds_left=0,
         beds_left_min=0.0,
         shared_left=shared_left,
@@ -393,6 +403,8 @@ def campaign_plan(
     shares, resumed_min = _resumable(doe, Path(out), upcoming) if out is not None else ((), 0.0)
     ratios = wall_ratios(doe, reusable)
     at = next((r.point for r in upcoming if r.phase in ("search", "verify")), None)
+    if at is None and not plan.search_left:  # the search answered: its validation's point
+        at = next((r.point for r in upcoming if r.phase == "validate"), None)
     at_next = ()
     if at is not None:
         at_next = tuple(_run_cost(doe, c, [at]) for c in doe.conditions)

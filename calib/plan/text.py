@@ -119,9 +119,13 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
     early = "; a search that declares early uses less" if p.search_left else ""
     likely = p.left_at_next_min
     if likely is not None:
+        where = (
+            "every search and validation run at the next search point"
+            if p.search_left
+            else "every validation run at the chosen point"
+        )
         lines.append(
-            f"  all of it left, every search and validation run at the next search point: about "
-            f"{_hours_span(likely, likely)} of one core"
+            f"  all of it left, {where}: about {_hours_span(likely, likely)} of one core"
             + (f", {_hours_span(likely / jobs, likely / jobs)} with {jobs} at a time" if jobs > 1 else "")
         )
     lines.append(

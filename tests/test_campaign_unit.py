@@ -1201,18 +1201,11 @@ def test_conditions_with_one_set_of_decks_are_one_simulation_per_seed(tmp_path, 
     import calib.campaign.checks as campaign_mod
     from calib.campaign import Campaign
     from calib.doe import load_doe
-    from calib.resources import cases_dir
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
-    case = (cases_dir() / "smoke" / "sandbin.yaml").resolve()
-    doe_file = tmp_path / "doe.yaml"
-    doe_file.write_text(
-        f"name: twins\ncase: {case}\n"
-        "conditions:\n  w0: {tool.wing: 0}\n  w2: {tool.wing: 2}\n"
-        "targets:\n  - {measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}\n"
-        "  - {measure: draught_N, condition: w2, mean: 42.0, sd: 1.0}\n"
-        "design: {kind: table, table: [{}]}\noptimiser: {kind: none, replicates: 2}\nbudget: 4\n"
-    )
+    from tests_support import twin_doe
+
+    doe_file = twin_doe(tmp_path)
     model = _DraughtModel()
     Campaign(load_doe(doe_file), tmp_path / "c", quiet=True, executor=model).run()
     assert sorted(s for _, s in model.seeds) == [1, 2]  # one simulation per seed

@@ -256,15 +256,9 @@ def test_a_bed_the_mirror_holds_packed_is_not_priced_as_a_pour(tmp_path):
 
 def test_a_condition_with_an_earlier_ones_decks_is_not_priced(tmp_path):
     # katinas2025's O1 and O2 are one mesh: O2's runs take O1's results (docs/runs.md)
-    case = (cases_dir() / "smoke" / "sandbin.yaml").resolve()
-    doe_file = tmp_path / "doe.yaml"
-    doe_file.write_text(
-        f"name: twins\ncase: {case}\n"
-        "conditions:\n  w0: {tool.wing: 0}\n  w2: {tool.wing: 2}\n"
-        "targets:\n  - {measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}\n"
-        "  - {measure: draught_N, condition: w2, mean: 42.0, sd: 1.0}\n"
-        "design: {kind: table, table: [{}]}\noptimiser: {kind: none, replicates: 2}\nbudget: 4\n"
-    )
+    from tests_support import twin_doe
+
+    doe_file = twin_doe(tmp_path)
     with pytest.warns(UserWarning, match="one simulation, run once"):
         p = campaign_plan(load_doe(doe_file))
     assert (p.design_runs, p.design_left, p.shared_left, p.runs_left) == (4, 2, 2, 2)

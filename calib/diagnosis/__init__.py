@@ -19,14 +19,15 @@
 Held-out conditions never enter steps 1-3: they are simulated for the baseline and the
 re-calibrated model and scored at the end. Simulations of the model (baseline and
 signatures) are cached by the model's hash (:mod:`.sims`) and shared by every
-diagnosis of it.
+diagnosis of it. What can be refused before any simulation (seeds, candidate names,
+settings, recordings, the held-out split) is checked by :mod:`.inputs`.
 """
 
 from __future__ import annotations
 
 import math
 import shutil
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,7 @@ from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, entry, f
 from calib.diagnosis.chain import apply as apply_chain
 from calib.diagnosis.chain import gain, lagged, offset
 from calib.diagnosis.features import FORCE, FeatureTable
+from calib.diagnosis.inputs import calibration_doe, check_inputs, split_conditions
 from calib.diagnosis.locate import (
     Floors,
     Residuals,
@@ -79,6 +81,7 @@ __all__ = [
     "DiagnosisSettings",
     "Diagnoser",
     "Recordings",
+    "calibration_doe",
     "check_inputs",
     "diagnose",
     "gain",
@@ -414,85 +417,6 @@ class Diagnoser:
                 shutil.copy2(f, self.mirror.root / f.name)
         except OSError as exc:
             self._say(f"warning: the diagnosis was not copied to the mirror {self.mirror.root}: {exc}")
-
-
-def split_conditions(
-    doe: Doe, recordings: Recordings, held_out: list[str] | None
-) -> tuple[list[str], list[str], list[str]]:
-    """(recorded, fitted, held-out) condition names in the doe's order. ``held_out`` None:
-    the last of three or more recorded conditions is held out."""
-    order = list(doe.all_conditions())
-    conds = sorted(recordings.conditions, key=order.index)  # the doe's order
-    if held_out is None:
-        held = [conds[-1]] if len(conds) >= 3 else []
-    else:
-        held = list(held_out)
-        unknown = [c for c in held if c not in conds]
-        if unknown:
-            raise CalibError(
-                f"--held-out {', '.join(unknown)}: not among the recorded conditions ({', '.join(conds)})"
-            )
-    fitted = [c for c in conds if c not in held]
-    if not fitted:
-        raise CalibError("every recorded condition is held out: keep at least one to fit")
-    return conds, fitted, held
-
-
-def calibration_doe(doe: Doe, recordings: Recordings, held_out: list[str] | None) -> Doe:
-    """``doe`` for the calibration a diagnosis starts from (``--calibrate``), without its
-    held-out conditions and their targets: what a diagnosis scores as held out must not
-    have been fitted first. Refused when no target is left."""
-    _, _, held = split_conditions(doe, recordings, held_out)
-    if not held:
-        return doe
-    targets = [t for t in doe.targets if t.condition not in held]
-    if not targets:
-        raise CalibError(
-            f"every calibration target of {doe.name} sits at a held-out condition ({', '.join(held)}): "
-            "hold out another with --held-out, or calibrate first with calib run"
-        )
-    return replace(
-        doe, conditions={c: v for c, v in doe.conditions.items() if c not in held}, targets=targets
-    )
-
-
-def check_inputs(
-    doe: Doe,
-    recordings: str | Path,
-    *,
-    replicates: int = 2,
-    held_out: list[str] | None = None,
-    candidates: list[str] | None = None,
-    settings: DiagnosisSettings | None = None,
-) -> tuple[DiagnosisSettings, Recordings]:
-    """Everything a diagnosis can refuse before any simulation: the seeds, the candidate
-    names, the doe's ``diagnosis:`` settings, the recordings file and the held-out names.
-    Returns the settings and the recordings read."""
-    if replicates < 2:
-        raise CalibError(f"--replicates {replicates}: a scatter needs at least 2 seeds per condition")
-    unknown = [c for c in candidates or [] if c not in CATALOGUE]
-    if unknown:
-        raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")
-    if settings is None:
-        try:
-            settings = DiagnosisSettings.from_mapping(doe.diagnosis)
-        except (KeyError, TypeError) as exc:
-            known = ", ".join(f.name for f in fields(DiagnosisSettings))
-            what = (
-                f"unknown diagnosis setting(s) {exc}; known: {known}"
-                if isinstance(exc, KeyError)
-                else f"diagnosis setting {exc}"
-            )
-            name = getattr(exc, "setting", None)
-            raise ConfigError(
-                what,
-                doe.source,
-                doe.setting_line("diagnosis", name),
-                f"diagnosis.{name}" if name else "diagnosis",
-            ) from None
-    rec = load_recordings(recordings, doe)
-    split_conditions(doe, rec, held_out)
-    return settings, rec
 
 
 def diagnose(

@@ -325,6 +325,7 @@ class BatchRunner:
             if isinstance(exc, KeyboardInterrupt):
                 self._stop_running(ex)
                 self._keep_finished(futures, out, ex if own else None)
+                own = False  # _keep_finished shut the pool down already
             raise
         finally:
             stop.set()

@@ -273,3 +273,23 @@ def test_a_search_that_answered_without_declaring_leaves_only_its_validation():
     assert p.search_left > 0
     answered = dataclasses.replace(p, answered=True)
     assert answered.search_left == 0 and answered.runs_left == p.design_left + p.validation_left
+
+
+def test_a_walltime_says_whether_the_plan_fits_and_which_run_never_would(tmp_path):
+    p = campaign_plan(_smoke())
+    _, hi = p.left_min
+    (c,) = p.fitting
+    text = format_plan(p, jobs=2, walltime_min=hi)  # the whole plan, twice over at 2 at a time
+    assert "--walltime (" in text and "all of it fits" in text
+    short = format_plan(p, jobs=2, walltime_min=hi / 4)
+    assert "not all of it fits" in short and "exit 3" in short
+    # a run longer than the whole walltime never starts: exit 1, not 3 (resubmitting would not help)
+    never = format_plan(p, jobs=2, walltime_min=c.high_min * p.applied_scale / 2)
+    assert "a run of fast_lift is priced at up to" in never and "exit 1" in never and "exit 3" not in never
+    # what is left of a deadline is no job's length: no run is called too long for it
+    late = format_plan(p, jobs=2, walltime_min=c.high_min * p.applied_scale / 2, deadline=True)
+    assert "until the --until deadline" in late and "exit 1" not in late
+    res = CliRunner().invoke(
+        app, ["run", "smoke/doe_aor", "--out", str(tmp_path / "c"), "--dry-run", "--walltime", "1m"]
+    )
+    assert res.exit_code == 0 and "--walltime (1 min)" in res.output, res.output

@@ -160,9 +160,13 @@ def run(
             from calib.plan import campaign_plan, format_plan, planned_folder
 
             planned = planned_folder(folder, mirror)
-            typer.echo(
-                format_plan(campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror), at_once)
-            )
+            plan = campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror)
+            if walltime_s is not None:
+                typer.echo(format_plan(plan, at_once, walltime_s / 60))
+            elif deadline is not None:
+                typer.echo(format_plan(plan, at_once, max(0.0, deadline - t0) / 60, deadline=True))
+            else:
+                typer.echo(format_plan(plan, at_once))
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         with sigterm_as_interrupt():  # calib stop --now: the running passes stop, checkpoints kept

@@ -79,7 +79,8 @@ def diagnose(
     It locates where the model misses the recordings and writes diagnosis.json and
     diagnosis.html.
 
-    Example: calib diagnose kure2021/doe_diagnose --measured rec.csv --out diag --held-out d09
+    Example: calib diagnose kure2021/doe_diagnose --measured cases/kure2021/recordings_table4.csv
+    --out diag --held-out wing3
     """
     from calib.campaign import run_campaign
     from calib.diagnosis import DiagnosisMirror, calibration_doe, check_inputs

@@ -31,8 +31,48 @@ def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, flo
     return [(", ".join(names), lo, hi, where) for (lo, hi, where), names in groups.items()]
 
 
-def format_plan(p: CampaignPlan, jobs: int) -> str:
-    """The plan as the lines ``calib run --dry-run`` prints."""
+def walltime_lines(p: CampaignPlan, jobs: int, walltime_min: float, deadline: bool = False) -> list[str]:
+    """What a ``--walltime`` (``deadline`` False) or what is left until an ``--until``
+    (True) of ``walltime_min`` minutes lets the plan's runs do: whether all of it fits at
+    ``jobs`` at a time, and whether the dearest run left is longer than the whole walltime
+    (such a run never starts: the campaign stops with exit 1, not 3)."""
+    what = "until the --until deadline" if deadline else "--walltime"
+    given = f"{what} ({_hours_span(walltime_min, walltime_min)})"
+    if not p.runs_left:
+        return []
+    scale = p.applied_scale
+    costs = (list(p.fitting) if p.design_left or p.search_left else []) + (
+        list(p.validation) if p.validation_left else []
+    )
+    dearest = max(costs, key=lambda c: c.high_min, default=None)
+    lines: list[str] = []
+    # a bed not yet poured is priced with the first run on it
+    bed_min = p.beds_left_min / p.beds_left * scale if p.beds_left else 0.0
+    if dearest is not None and not deadline and dearest.high_min * scale + bed_min > walltime_min:
+        run_min = dearest.high_min * scale + bed_min
+        lines.append(
+            f"  {given}: a run of {dearest.condition} is priced at up to {_hours_span(run_min, run_min)}"
+            + (" with its bed" if bed_min else "")
+            + ", longer than the whole walltime: it would never start and the campaign would stop "
+            "with exit 1. Give a longer --walltime, or none"
+        )
+        return lines
+    _, hi = p.left_min
+    if hi / jobs <= walltime_min:
+        lines.append(
+            f"  {given}: all of it fits, at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time"
+        )
+    else:
+        lines.append(
+            f"  {given}: not all of it fits (at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time); "
+            "the campaign stops at its walltime with exit 3 and the same command resumes it"
+        )
+    return lines
+
+
+def format_plan(p: CampaignPlan, jobs: int, walltime_min: float | None = None, deadline: bool = False) -> str:
+    """The plan as the lines ``calib run --dry-run`` prints; with ``walltime_min``, what
+    that walltime lets it do (:func:`walltime_lines`)."""
     scale = p.applied_scale
     lines = [f"plan of {p.name} ({p.source}): no error found before LIGGGHTS; nothing was run"]
     if p.case_changes:
@@ -131,4 +171,6 @@ def format_plan(p: CampaignPlan, jobs: int) -> str:
     lines.append(
         f"  all of it {'left ' if p.stored else ''}(at most): {_hours_span(lo, hi)} of one core{both}{early}"
     )
+    if walltime_min is not None:
+        lines += walltime_lines(p, jobs, walltime_min, deadline)
     return "\n".join(lines)

@@ -234,3 +234,23 @@ def test_calib_stop_now_on_a_campaign_run_by_another_host_writes_the_stop_and_sa
     assert res.exit_code == 0, res.output
     assert "runs on node-17, not here" in res.output and "stop requested" in res.output
     assert stop_requested(out)
+
+
+def test_report_leaves_a_committed_store_as_it_is(tmp_path):
+    # a mirror under results/ is committed: report only reads it (no WAL switch, no -wal file)
+    import hashlib
+
+    from calib.resources import cases_dir
+    from calib.store import Store, copy_store
+
+    live = tmp_path / "live.sqlite"
+    doe = {"name": "smoke-aor-mu_r", "source": str(cases_dir() / "smoke" / "doe_aor.yaml")}
+    Store(live).set_meta("doe", doe)
+    store = tmp_path / "pub"
+    copy_store(live, store / "campaign.sqlite")  # as a mirror or calib publish writes it
+    db = store / "campaign.sqlite"
+    before = hashlib.sha1(db.read_bytes()).hexdigest()
+    res = CliRunner().invoke(app, ["report", str(store), "-v"])
+    assert res.exit_code == 0, res.output
+    assert hashlib.sha1(db.read_bytes()).hexdigest() == before
+    assert sorted(p.name for p in store.iterdir() if p.name.startswith("campaign")) == ["campaign.sqlite"]

@@ -287,7 +287,7 @@ def report(
 
     try:
         db = store_in(campaign)
-        stored_doe = Store(db).get_meta("doe")
+        stored_doe = Store(db, readonly=True).get_meta("doe")
         if doe_file is None:
             stored = (stored_doe or {}).get("source", "")
             doe_file = find_stored_doe(stored)
@@ -303,7 +303,7 @@ def report(
         _fail(exc)
     page = write_report(doe, campaign)
     if verbose:
-        st = Store(db)
+        st = Store(db, readonly=True)
         typer.echo(f"{st.count()} runs in {db} ({st.finished_count()} finished); doe {doe.source}")
     if not quiet:
         typer.echo(str(page))

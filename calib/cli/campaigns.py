@@ -143,6 +143,10 @@ def run(
             validate_only=vonly,
             validation_replicates=validation_replicates,
         )
+        if doe.diagnosis:  # a typo there is found now, not when a diagnosis starts from this campaign
+            from calib.diagnosis.inputs import diagnosis_settings
+
+            diagnosis_settings(doe)
         folder = out or Path.cwd() / f"{doe_file.stem}.campaign"
         from calib.store import STORE_FILE
 

@@ -13,7 +13,7 @@ from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.errors import CalibError, ConfigError
 
-__all__ = ["calibration_doe", "check_inputs", "split_conditions"]
+__all__ = ["calibration_doe", "check_inputs", "diagnosis_settings", "split_conditions"]
 
 
 def split_conditions(
@@ -56,6 +56,28 @@ def calibration_doe(doe: Doe, recordings: Recordings, held_out: list[str] | None
     )
 
 
+def diagnosis_settings(doe: Doe) -> DiagnosisSettings:
+    """The doe's ``diagnosis:`` settings; a ConfigError naming the file, line and key for
+    an unknown or ill-typed one. ``calib run`` checks them too, so a typo is found before
+    a campaign's hours, not when a diagnosis starts from it."""
+    try:
+        return DiagnosisSettings.from_mapping(doe.diagnosis)
+    except (KeyError, TypeError) as exc:
+        known = ", ".join(f.name for f in fields(DiagnosisSettings))
+        what = (
+            f"unknown diagnosis setting(s) {exc}; known: {known}"
+            if isinstance(exc, KeyError)
+            else f"diagnosis setting {exc}"
+        )
+        name = getattr(exc, "setting", None)
+        raise ConfigError(
+            what,
+            doe.source,
+            doe.setting_line("diagnosis", name),
+            f"diagnosis.{name}" if name else "diagnosis",
+        ) from None
+
+
 def check_inputs(
     doe: Doe,
     recordings: str | Path,
@@ -74,22 +96,7 @@ def check_inputs(
     if unknown:
         raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")
     if settings is None:
-        try:
-            settings = DiagnosisSettings.from_mapping(doe.diagnosis)
-        except (KeyError, TypeError) as exc:
-            known = ", ".join(f.name for f in fields(DiagnosisSettings))
-            what = (
-                f"unknown diagnosis setting(s) {exc}; known: {known}"
-                if isinstance(exc, KeyError)
-                else f"diagnosis setting {exc}"
-            )
-            name = getattr(exc, "setting", None)
-            raise ConfigError(
-                what,
-                doe.source,
-                doe.setting_line("diagnosis", name),
-                f"diagnosis.{name}" if name else "diagnosis",
-            ) from None
+        settings = diagnosis_settings(doe)
     rec = load_recordings(recordings, doe)
     split_conditions(doe, rec, held_out)
     return settings, rec

@@ -1697,6 +1697,12 @@
     optimiser.settings: {declare_band_fractoin: 0.5}
   exit: 2
   message: ["key 'optimiser.settings.declare_band_fractoin'", "did you mean 'declare_band_fraction'"]
+- id: run-diagnosis-setting-misspelt
+  command: run
+  doe_set:
+    diagnosis: {bic_margn: 6}
+  exit: 2
+  message: ["diagnosis.bic_margn", "did you mean 'bic_margin'"]
 - id: surrogate-probability-above-one
   command: run
   doe_set:

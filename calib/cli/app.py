@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import os
 import re
 import signal
+import tempfile
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -110,6 +112,18 @@ def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> Non
             raise CalibError(
                 f"--mirror {mirror}: is the folder {folder} or inside it; give a folder elsewhere"
             )
+    # a mirror that cannot be written is only said once the first run ends, and the
+    # campaign goes on without its copy: found here, before the hours of runs
+    if mirror.exists() and not mirror.is_dir():
+        raise CalibError(f"--mirror {mirror}: is a file; give a folder")
+    nearest = next(p for p in (mirror, *mirror.absolute().parents) if p.exists())
+    try:  # tried, not asked (os.access): root passes every permission, yet not /proc or a read-only mount
+        os.rmdir(tempfile.mkdtemp(prefix=".calib-mirror-check-", dir=nearest))
+    except OSError as exc:
+        raise CalibError(
+            f"--mirror {mirror}: nothing can be written under {nearest} ({exc.strerror}); "
+            "give a folder you can write"
+        ) from None
 
 
 def _comma_list(text: str | None, option: str = "the option") -> list[str] | None:

@@ -1652,6 +1652,17 @@
   args: ["--mirror", "{tmp}/out/mirror"]
   exit: 2
   message: ["--mirror", "inside it"]
+- id: run-mirror-not-writable
+  command: run
+  args: ["--mirror", "/proc/calib-mirror"]
+  exit: 2
+  message: ["--mirror /proc/calib-mirror", "nothing can be written under /proc", "a folder you can write"]
+- id: run-mirror-under-a-file
+  command: run
+  touch: [mirrorfile]
+  args: ["--mirror", "{tmp}/mirrorfile/sub"]
+  exit: 2
+  message: ["--mirror", "nothing can be written under"]
 - id: params-from-a-campaign-without-a-point
   command: run
   files: {earlier/best.yaml: "campaign: smoke-aor-mu_r\ndeclared: false\n"}

@@ -167,3 +167,27 @@ def test_a_section_given_a_value_is_named_at_its_line(write):
         and err.value.line == 2
         and "expected a section of keys" in str(err.value)
     )
+
+
+def test_a_check_after_loading_names_the_keys_line_or_the_value_set_over_the_file(tmp_path):
+    # geometry and time-step checks run on the loaded case; the error still names the line
+    from calib.config import load_case
+    from calib.config.located import key_line
+    from calib.resources import cases_dir
+
+    text = (
+        (cases_dir() / "smoke" / "sandbin.yaml")
+        .read_text()
+        .replace("box_height_m: 0.45", "box_height_m: 0.12")
+    )
+    path = tmp_path / "sb.yaml"
+    path.write_text(text)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "box_height_m" in t)
+    assert key_line(path, "bin.box_height_m") == line
+    assert key_line(path, "bin.no_such_key") == key_line(path, "bin")  # a default: its section
+    assert key_line(tmp_path / "gone.yaml", "bin") is None
+    case = load_case(path)
+    assert str(case.error("too low", "bin.box_height_m")).startswith(f"{path}:{line}, key 'bin.box_height_m'")
+    # a value a condition or --set gave is not on the file's line: it is named instead
+    err = str(case.with_values({"bin.box_height_m": 0.13}).error("too low", "bin.box_height_m"))
+    assert f"{path}, key" in err and "bin.box_height_m is 0.13 here, from --set or a condition" in err

@@ -317,6 +317,8 @@ def test_pile_per_run_table(tmp_path):
         # two passes merged for want of a pass column, x in mm, a load cell wired backwards
         ("condition,x_m,Fx_N\nd05,0.1,5\nd05,0.2,6\nd05,0.1,5.5\n", "appears twice in one pass"),
         ("condition,x_m,Fx_N\nd05,100,5\nd05,200,6\n", "not millimetres"),
+        # a recording in time longer than the simulated bin: t_s named, not an x_m it lacks
+        ("condition,t_s,Fx_N\nd05,0.1,5\nd05,500,6\n", "t_s reaches 500 s.*lengthen bin.length_m"),
         ("condition,x_m,Fx_N\nd05,0.1,-60\nd05,0.2,-62\n", "flip its sign"),
         # numbers too large to be measured, and a spreadsheet's ';' separator
         ("condition,observable,mean,sd,n\nd05,draught_N,20,1,inf\n", "inf is not a finite number"),

@@ -11,7 +11,7 @@ from typing import Any
 
 from calib.config.case_schema import CASE_SCHEMA, UNUSED_SECTIONS
 from calib.config.checks import check_consistency
-from calib.config.located import load_yaml
+from calib.config.located import key_line, load_yaml
 from calib.config.names import DERIVED, expand, parameter_names, resolve_name, value_problem
 from calib.config.schema import OFF, validate
 from calib.errors import ConfigError, did_you_mean
@@ -45,6 +45,19 @@ class Case:
     @property
     def base_dir(self) -> Path:
         return self.source.parent if self.source else Path.cwd()
+
+    def error(self, message: str, key: str) -> ConfigError:
+        """A ConfigError about ``key`` (dotted) of this case, for checks made after loading
+        (geometry, time step): the file and the key's line in it, or, where a condition or
+        ``--set`` gave the value, that value instead of a line that does not hold it."""
+        if key in self.overrides:
+            return ConfigError(
+                f"{message} ({key} is {self.overrides[key]!r} here, from --set or a condition, not the file)",
+                self.source,
+                None,
+                key,
+            )
+        return ConfigError(message, self.source, key_line(self.source, key), key)
 
 
 def load_case(path: str | Path) -> Case:

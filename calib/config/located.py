@@ -155,3 +155,22 @@ def load_yaml(path: str | Path) -> Located:
     if node is None or not isinstance(node, yaml.MappingNode):
         raise ConfigError("expected a mapping of keys at the top level", path, 1)
     return _convert(node, str(path))
+
+
+def key_line(path: str | Path | None, dotted: str) -> int | None:
+    """The line of ``dotted`` (``bin.box_height_m``) in the YAML file ``path``, or of the
+    nearest section of it the file has (a key left at its default has none of its own);
+    None when the file cannot be read or has neither. For the checks made after loading
+    (geometry, time step), which know the key but no longer the file's lines."""
+    if path is None:
+        return None
+    try:
+        node: Any = load_yaml(path)
+    except (ConfigError, OSError):
+        return None
+    line = None
+    for part in dotted.split("."):
+        if not isinstance(node, Located) or part not in node:
+            break
+        line, node = node.lines[part], node[part]
+    return line

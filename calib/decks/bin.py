@@ -20,7 +20,7 @@ from calib.decks.base import (
     _walls,
     render_template,
 )
-from calib.errors import ConfigError, GeometryError
+from calib.errors import GeometryError
 
 BED_RESTART = "bed.restart"  # the settled bed: bin_fill.in writes it, the pass deck reads it
 
@@ -121,12 +121,10 @@ def tool_footprint_m(case: Case) -> tuple[tuple[float, float], tuple[float, floa
     front = float(hi[0]) - t["start_gap_m"]
     x0, x1 = max(2 * d, w0 + front), min(b["length_m"] - 2 * d, w1 + front)
     if x1 - x0 < d:
-        raise ConfigError(
+        raise case.error(
             f"the tool's front crosses x {w0 + front:.3f}-{w1 + front:.3f} m while steady, which leaves "
             f"{max(x1 - x0, 0.0):.3f} m of bed clear of the end walls to take its depth from: move "
             "measure.window_m inside the bin",
-            case.source,
-            None,
             "measure.window_m",
         )
     pts = mesh.points[np.unique(mesh.triangles)]
@@ -149,7 +147,7 @@ def tool_mesh(case: Case) -> geometry.Mesh:
             key = "tool.width_m" if exc.key == "width_m" else "tool.mouldboard"
         else:
             key = {"ripper": "tool.element", "stl": "tool.file"}.get(kind, "tool.kind")
-        raise ConfigError(str(exc), case.source, None, key) from None
+        raise case.error(str(exc), key) from None
 
 
 def _tool_mesh(case: Case) -> geometry.Mesh:
@@ -172,6 +170,18 @@ def _tool_mesh(case: Case) -> geometry.Mesh:
     return geometry.placed_as_tool(geometry.load_stl(path, scale=t["scale"]).rotated(*t["rotate_deg"]))
 
 
+def _box_key(placed: geometry.Mesh, box: list[float], at_end: bool) -> tuple[str, str]:
+    """The case key that makes room for a placed tool mesh leaving the bin's box (m:
+    [xlo, xhi, ylo, yhi, zlo, zhi]), and what to do with it: the height first (a tall STL
+    leaves at the top wherever it is), then the end its travel takes it past."""
+    lo, hi = placed.bounds()
+    if hi[2] > box[5]:
+        return "bin.box_height_m", f"raise bin.box_height_m above {hi[2]:.3g} m, or lower the tool"
+    if at_end:
+        return "tool.travel_m", "shorten tool.travel_m or lengthen the bin"
+    return "bin.clearance_m", f"raise bin.clearance_m (room behind x = 0) above {-lo[0]:.3g} m"
+
+
 def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) -> None:
     """The tool mesh, placed at ``x0`` (m) with its bottom at ``z_tool`` (m), must fit the
     bin's width (a particle diameter either side) and its box at both ends of the travel;
@@ -182,7 +192,7 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
     stl = t["kind"] == "stl"
     size = max(h - lo_ for lo_, h in zip(lo, hi, strict=True))
     if size < d_max:
-        raise ConfigError(
+        raise case.error(
             f"the tool mesh '{mesh.name}' is {size:.3g} m across at most, smaller than one particle "
             f"({d_max:.3g} m): "
             + (
@@ -190,18 +200,14 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
                 if stl
                 else "enlarge it"
             ),
-            case.source,
-            None,
             "tool.scale" if stl else "tool.kind",
         )
     height = hi[2] - lo[2]
     if height <= t["depth_m"]:
-        raise ConfigError(
+        raise case.error(
             f"the tool mesh '{mesh.name}' is {height:.3g} m tall and goes {t['depth_m']:.3g} m deep: its "
             "top would be under the bed surface and the tool buried; lower tool.depth_m"
             + (" or check tool.scale" if stl else ", or make the tool taller"),
-            case.source,
-            None,
             "tool.depth_m",
         )
     half = max(abs(lo[1]), abs(hi[1]))
@@ -209,30 +215,21 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
         mm = (
             " (an STL in millimetres? give tool.scale: 0.001)" if stl and 2 * half > 20 * b["width_m"] else ""
         )
-        raise ConfigError(
+        raise case.error(
             f"the tool mesh '{mesh.name}' is {2 * half:.3g} m wide: with a particle diameter either side "
             f"it needs a bin wider than {2 * half + 2 * d_max:.3g} m{mm}",
-            case.source,
-            None,
             "tool.scale" if mm else "bin.width_m",
         )
     box = bin_box(case)
-    for dx, key, label in (
-        (
-            0.0,
-            "bin.clearance_m",
-            "the tool at its start: raise bin.clearance_m (room behind x = 0) or bin.box_height_m",
-        ),
-        (
-            t["travel_m"],
-            "tool.travel_m",
-            "the tool at the end of its travel: shorten tool.travel_m or lengthen the bin",
-        ),
-    ):
+    for dx, where in ((0.0, "at its start"), (t["travel_m"], "at the end of its travel")):
+        placed = mesh.translated(x0 + dx, 0.0, z_tool)
         try:
-            geometry.check_fits(mesh.translated(x0 + dx, 0.0, z_tool), box[0::2], box[1::2], label)
+            geometry.check_fits(placed, box[0::2], box[1::2], f"the tool {where}")
         except GeometryError as exc:
-            raise ConfigError(str(exc), case.source, None, key) from None
+            key, fix = _box_key(placed, box, dx > 0)
+            raise case.error(
+                f"{str(exc).removesuffix('; enlarge the box or move the tool')}: {fix}", key
+            ) from None
 
 
 def pass_deck(case: Case, bed_restart: Path, bed_surface_m: float, bed_id: str = "") -> Deck:

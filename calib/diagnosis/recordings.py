@@ -270,13 +270,13 @@ def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
     _conditions(df, path, doe)
     rep = next((c for c in PASS_COLUMNS if c in df), None)
     df["rep"] = df[rep].astype(str) if rep else "1"
-    if "x_m" not in df:
-        speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
+    in_time = "x_m" not in df  # the travel comes from t_s x the condition's tool speed
+    speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
+    if in_time:
         df["x_m"] = df.t_s * df.condition.map(speed)
     if "t_s" not in df:
-        speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
         df["t_s"] = df.x_m / df.condition.map(speed)
-    _check_passes(df, path, doe, rep)
+    _check_passes(df, path, doe, rep, speed if in_time else None)
     traces = {
         c: [g.sort_values("x_m").reset_index(drop=True) for _, g in d.groupby("rep")]
         for c, d in df.groupby("condition")
@@ -285,10 +285,13 @@ def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
     return Recordings("traces", path, obs, traces=traces)
 
 
-def _check_passes(df: pd.DataFrame, path: Path, doe: Doe, rep: str | None) -> None:
+def _check_passes(
+    df: pd.DataFrame, path: Path, doe: Doe, rep: str | None, speed: dict[str, float] | None = None
+) -> None:
     """Each pass of a trace file is one pass: no x_m twice in it (two passes merged for
     want of a pass column), travel within the bin (x in mm?), and a draught that resists
-    the travel (a load cell wired the other way)."""
+    the travel (a load cell wired the other way). ``speed``: each condition's tool speed
+    (m/s) when x_m was made from t_s, so an error names the column the file has."""
     dup = df.duplicated(["condition", "rep", "x_m"])
     if dup.any():
         i = int(df.index[dup][0])
@@ -302,6 +305,16 @@ def _check_passes(df: pd.DataFrame, path: Path, doe: Doe, rep: str | None) -> No
         )
     for c, d in df.groupby("condition"):
         length = float(doe.case_for(c, {}, 1)["bin"]["length_m"])
+        if d.x_m.max() > 2 * length and speed is not None:
+            raise ConfigError(
+                f"t_s reaches {d.t_s.max():g} s at condition {c}: at its tool speed of {speed[c]:g} m/s that is "
+                f"{d.x_m.max():g} m of travel, beyond the simulated {length:g} m bin. Keep the rows of the "
+                "stretch the bin simulates (t_s in seconds from where the tool touches the bed), or "
+                "lengthen bin.length_m",
+                path,
+                None,
+                "t_s",
+            )
         if d.x_m.max() > 2 * length:
             raise ConfigError(
                 f"x_m reaches {d.x_m.max():g} at condition {c}, beyond the {length:g} m bin: x_m is in metres "

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
 from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name
+from calib.config.located import key_line
 from calib.contact_law import timestep_caution, timestep_problem, timestep_s
 from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
 from calib.errors import CalibError, ConfigError
@@ -136,19 +137,17 @@ def preflight(case: Case) -> str:
     ConfigError / TemplateError. Returns the decks' digest (:func:`input_digest`), from the
     same rendering."""
     if problem := timestep_problem(case):
-        raise ConfigError(problem, case.source, None, "run.timestep_s")
+        raise case.error(problem, "run.timestep_s")
     limit = case["run"]["timeout_s"]
     decks = case_decks(case)
     for label, deck in decks:
         est = estimated_s(deck) / case["run"]["np"]  # as if the ranks shared it perfectly
         if limit != "auto" and float(limit) < TIMEOUT_MARGIN * est:
-            raise ConfigError(
+            raise case.error(
                 f"run.timeout_s is {float(limit):.0f} s, but the {label} deck ({deck.meta['steps']} steps "
                 f"of {deck.meta['particles']} particles) is estimated at {est:.0f} s on {case['run']['np']} core(s), and "
                 f"measured runs take up to twice that: LIGGGHTS may be killed before it ends. Set "
                 f"run.timeout_s to auto ({TIMEOUT_FACTOR:g}x the estimate) or to at least {TIMEOUT_MARGIN * est:.0f} s",
-                case.source,
-                None,
                 "run.timeout_s",
             )
     return _digest(decks)
@@ -168,7 +167,8 @@ def preflight_doe(doe: Doe) -> None:
         if caution := timestep_caution(doe.case_for(cname, mid, 1)):
             warnings.warn(f"{doe.source}: {caution} (at the middle of the searched ranges)", stacklevel=2)
     except CalibError as exc:
-        raise ConfigError(f"condition '{cname}': {exc}", doe.source, None, f"conditions.{cname}") from None
+        key = f"conditions.{cname}" if cname in doe.conditions else f"validation.conditions.{cname}"
+        raise ConfigError(f"condition '{cname}': {exc}", doe.source, key_line(doe.source, key), key) from None
     _check_conditions_differ(doe, by_condition)
     for p in doe.parameters:
         digests: dict[str, set[str]] = {c: set() for c in doe.all_conditions()}

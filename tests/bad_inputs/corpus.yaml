@@ -563,6 +563,20 @@
   message:
   - end of its travel
   - travel_m
+- id: tool-taller-than-the-box
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    bin.box_height_m: 0.12
+  exit: 2
+  message: ["case.yaml:", "key 'bin.box_height_m'", "raise bin.box_height_m above 0.304 m"]
+- id: tool-behind-the-box
+  command: simulate
+  case: smoke/sandbin
+  case_set:
+    bin.clearance_m: 0.01
+  exit: 2
+  message: ["key 'bin.clearance_m'", "raise bin.clearance_m (room behind x = 0) above"]
 - id: stl-without-file
   command: simulate
   case: smoke/sandbin

@@ -41,9 +41,15 @@ def run(
         file_okay=False,
         help="campaign folder (default: ./<doe file name>.campaign in the current folder, e.g. ./doe_aor.campaign)",
     ),
-    jobs: int = typer.Option(0, "--jobs", help="simulations at once (default: the doe's jobs)"),
+    jobs: int = typer.Option(
+        0, "--jobs", help="simulations at once (0, the default: the doe's jobs)", show_default=False
+    ),
     case: Path = typer.Option(None, "--case", help="use this case file instead of the doe's (scale)"),
-    budget: int = typer.Option(None, "--budget", help="replace the doe's budget"),
+    budget: int = typer.Option(
+        None,
+        "--budget",
+        help="replace the doe's budget (simulations, replicates and verification seeds included)",
+    ),
     set_: list[str] = typer.Option([], "--set", help="fixed NAME=VALUE for every run, repeatable"),
     params_from: Path = typer.Option(
         None, "--params-from", help="fix the parameters of an earlier campaign (its best.yaml, or its folder)"

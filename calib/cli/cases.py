@@ -71,11 +71,13 @@ def simulate(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
     out: Path = typer.Option(..., "--out", file_okay=False, help="run folder"),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
-    np: int = typer.Option(0, "--np", help="MPI ranks (default: the case's run.np)"),
+    np: int = typer.Option(
+        0, "--np", help="MPI ranks (0, the default: the case's run.np)", show_default=False
+    ),
     vtk: float = typer.Option(
         0.0,
         "--vtk",
-        help="ParaView frames every so many seconds (post/particles.pvd, and post/tool.pvd or a pile's post/cylinder.pvd)",
+        help="ParaView frames every so many simulated seconds (post/particles.pvd, and post/tool.pvd or a pile's post/cylinder.pvd)",
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also print LIGGGHTS's warnings"),
@@ -129,7 +131,7 @@ def contact(
         None, "--out", file_okay=False, help="keep the probe runs in this folder"
     ),
     load_n: float = typer.Option(
-        0.0, "--load-N", help="static load for torque and cohesion (N); 0 = 10 weights"
+        0.0, "--load-N", help="static load for torque and cohesion (N); 0 = 10 times the particle's weight"
     ),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
     quiet: bool = typer.Option(
@@ -145,7 +147,9 @@ def contact(
 
     try:
         if not (math.isfinite(load_n) and load_n >= 0):
-            raise CalibError(f"--load-N {load_n:g}: give a load in newtons > 0 (or 0 for 10 weights)")
+            raise CalibError(
+                f"--load-N {load_n:g}: give a load in newtons > 0 (or 0 for 10 times the particle's weight)"
+            )
         c = load_case(find_case(case))
         if set_:
             c = _with_set(c, set_)

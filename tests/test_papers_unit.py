@@ -150,6 +150,22 @@ def test_kure2021_writes_json_and_png_beside_the_markdown(tmp_path):
     assert data["table3"]["2"]["sim_N"] is None and data["wings"] is None
     assert (tmp_path / "cmp" / "comparison_table3.png").is_file()
     assert "comparison_table3.png" in out.read_text()
+    # the closing section traces every number to its store, its seeds and the command
+    assert data["sources"] == [
+        {"folder": str(tmp_path / "missing"), "campaign": None, "runs": 0, "completed": 0, "seeds": {}},
+        {"folder": str(t3), "campaign": None, "runs": 1, "completed": 1, "seeds": {"design": "1"}},
+    ]
+    text = out.read_text()
+    assert f"`calib paper kure2021 {tmp_path / 'missing'} {t3} --out {out}`" in text
+    assert f"| `{t3}` | no store | 1 (1) | design: 1 |" not in text  # a store without a doe name is a store
+    assert f"| `{t3}` | unnamed | 1 (1) | design: 1 |" in text
+
+
+def test_seed_ranges_are_compact():
+    from calib.papers.common import seed_ranges
+
+    assert seed_ranges([1002, 1, 2, 3, 501, 1001, 503, 2]) == "1-3, 501, 503, 1001-1002"
+    assert seed_ranges([]) == ""
 
 
 def test_katinas2025_writes_its_numbers_as_json(tmp_path):

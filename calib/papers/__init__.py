@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.errors import CalibError
-from calib.papers.common import paper
+from calib.papers.common import paper, sources, sources_markdown
 from calib.papers.katinas2025 import (
     katinas2025,
     katinas2025_data,
@@ -127,6 +127,8 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
             (ucgul2020_furrow_plot(folders[0], png("furrow11")), "The furrow of test 11"),
         ]
     text += "".join(f"\n![{caption}]({p.name})\n" for p, caption in pngs if p is not None)
+    data["sources"] = rows = sources(folders)
+    text += sources_markdown(name, rows, out)
     out.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str))
     out.write_text(text)
     return out

@@ -398,3 +398,65 @@ def save_figure(fig: Any, path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def seed_ranges(seeds: list[int]) -> str:
+    """Seeds as compact ranges: [1, 2, 3, 501, 503] -> '1-3, 501, 503'."""
+    runs: list[list[int]] = []
+    for s in sorted(set(seeds)):
+        if runs and s == runs[-1][1] + 1:
+            runs[-1][1] = s
+        else:
+            runs.append([s, s])
+    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
+
+
+def sources(folders: list[Path]) -> list[dict[str, Any]]:
+    """What each of a comparison's stores holds: its folder as given, its campaign's name,
+    its finished and completed runs, and the seeds of the completed runs by phase (design,
+    search, verify, validate). A folder without a store is listed with ``runs`` 0."""
+    rows = []
+    for folder in folders:
+        db = Path(folder) / "campaign.sqlite"
+        if not db.is_file():
+            rows.append({"folder": str(folder), "campaign": None, "runs": 0, "completed": 0, "seeds": {}})
+            continue
+        st = Store(db, readonly=True)
+        recs = st.records()
+        by_phase: dict[str, list[int]] = {}
+        for r in recs:
+            if r.ok:
+                by_phase.setdefault(r.phase, []).append(r.replicate)
+        rows.append(
+            {
+                "folder": str(folder),
+                "campaign": (st.get_meta("doe") or {}).get("name"),
+                "runs": len(recs),
+                "completed": sum(r.ok for r in recs),
+                "seeds": {phase: seed_ranges(s) for phase, s in sorted(by_phase.items())},
+            }
+        )
+    return rows
+
+
+def sources_markdown(name: str, rows: list[dict[str, Any]], out: Path) -> str:
+    """The comparison's closing section: the command that rebuilds it and, per store, its
+    campaign, runs and seeds, so each number above can be traced to its rows."""
+    folders = " ".join(r["folder"] for r in rows)
+    lines = [
+        "",
+        "## Where these numbers come from",
+        "",
+        f"Rebuilt from the stores alone with `calib paper {name} {folders} --out {out}`. Each store's"
+        " rows (`calib status <folder>`, or `calib.read_campaign`) hold every run above: its point,"
+        " seed, condition and measures. In a bin test the runs at one seed share its bed; the numbers above say how"
+        " many seeds each mean has (n).",
+        "",
+        "| store | campaign | finished runs (completed) | seeds of the completed runs, by phase |",
+        "|---|---|---|---|",
+    ]
+    for r in rows:
+        seeds = "; ".join(f"{p}: {s}" for p, s in r["seeds"].items()) or "none"
+        name = r["campaign"] or ("unnamed" if r["runs"] else "no store")
+        lines.append(f"| `{r['folder']}` | {name} | {r['runs']} ({r['completed']}) | {seeds} |")
+    return "\n".join(lines) + "\n"

@@ -478,3 +478,20 @@ def test_a_comparison_says_when_its_tool_was_placed_from_the_whole_bed():
     case["tool"]["depth_from"] = "path"
     assert "whole bed" not in _bin_note(_bin(case))
     assert depth_from({"bin": {}}) is None
+
+
+def test_a_chosen_value_at_an_end_of_its_range_is_said():
+    from calib.papers.common import at_bounds, at_bounds_text
+    from calib.space import Parameter
+
+    params = [
+        Parameter("E", "material.youngs_modulus_Pa", bounds=(1.5e6, 8e6), scale="log"),
+        Parameter("mu_r", "sand_sand.rolling_friction", bounds=(0.0, 0.5)),
+        Parameter("rolling", "x.y", levels=["off", 0.1]),
+    ]
+    rows = at_bounds({"E": 1.500000000000001e6, "mu_r": 0.25, "rolling": "off"}, params)
+    assert rows == [{"name": "E", "end": "lower", "value": 1.500000000000001e6, "bounds": [1.5e6, 8e6]}]
+    text = at_bounds_text(rows)
+    assert "E 1.5 MPa sits at the lower end of its searched range (1.5 MPa to 8 MPa)" in text
+    assert at_bounds({"mu_r": 0.499}, params)[0]["end"] == "upper"
+    assert at_bounds(None, params) == [] and at_bounds_text([]) == ""

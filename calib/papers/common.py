@@ -460,3 +460,59 @@ def sources_markdown(name: str, rows: list[dict[str, Any]], out: Path) -> str:
         name = r["campaign"] or ("unnamed" if r["runs"] else "no store")
         lines.append(f"| `{r['folder']}` | {name} | {r['runs']} ({r['completed']}) | {seeds} |")
     return "\n".join(lines) + "\n"
+
+
+#: how near an end of its searched range (a share of the range, in the search's own scale)
+#: a chosen value is said to sit at that end
+AT_BOUND_SHARE = 0.01
+
+
+def searched_ranges(store: Store) -> list[Any]:
+    """The searched parameters (:class:`calib.space.Parameter`) of the doe that ran
+    ``store``, found again as ``calib report`` finds it; [] when that doe is gone or is
+    now another campaign's (its name differs), since then its ranges may not be the ones
+    searched."""
+    from calib.doe import load_doe
+    from calib.errors import CalibError
+    from calib.resources import find_stored_doe
+
+    meta = store.get_meta("doe") or {}
+    path = find_stored_doe(meta.get("source", ""))
+    if path is None:
+        return []
+    try:
+        doe = load_doe(path)
+    except CalibError:
+        return []
+    return list(doe.parameters) if doe.name == meta.get("name") else []
+
+
+def at_bounds(point: dict[str, Any] | None, params: list[Any]) -> list[dict[str, Any]]:
+    """The continuous parameters of ``point`` that sit at an end of their searched range
+    (within ``AT_BOUND_SHARE`` of it): ``{name, end ('lower'/'upper'), value, bounds}``.
+    A calibration there may have its best beyond the range."""
+    out = []
+    for p in params:
+        if p.discrete or not point or p.name not in point or not _number(point[p.name]):
+            continue
+        u = p.to_unit(point[p.name])
+        if u <= AT_BOUND_SHARE or u >= 1 - AT_BOUND_SHARE:
+            end = "lower" if u <= AT_BOUND_SHARE else "upper"
+            out.append({"name": p.name, "end": end, "value": point[p.name], "bounds": list(p.bounds)})
+    return out
+
+
+def at_bounds_text(rows: list[dict[str, Any]]) -> str:
+    """' E sits at the lower end of its searched range (1.5 to 8 MPa): ...', or ''."""
+    if not rows:
+        return ""
+
+    def bare(name: str, v: Any) -> str:  # the value and its unit, without the name
+        return _with_unit(name, v)[len(name) + 1 :]
+
+    parts = [
+        f"{_with_unit(r['name'], r['value'])} sits at the {r['end']} end of its searched range "
+        f"({bare(r['name'], r['bounds'][0])} to {bare(r['name'], r['bounds'][1])})"
+        for r in rows
+    ]
+    return " " + "; ".join(parts) + ": the best point may lie beyond it, so widen the range to tell."

@@ -23,6 +23,8 @@ from calib.papers.common import (
     _sd,
     _se_of_mean,
     _store,
+    at_bounds,
+    at_bounds_text,
     column,
     declaration_flags,
     depth_from,
@@ -30,6 +32,7 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
+    searched_ranges,
     seed_scatter,
     side_walls,
     side_walls_note,
@@ -120,7 +123,7 @@ def katinas2025_markdown(d: dict[str, Any], sandbin: Path | str | None = None) -
         f"| static friction | | {a['calibrated']['static_friction']} | {_p(best, 'mu_s')} |",
         f"| rolling resistance | | {a['calibrated']['rolling_resistance']} | {_p(best, 'mu_r')} |",
         "",
-        f"calib: {d['aor_runs_note']}. {_lift_note(a, d)}",
+        f"calib: {d['aor_runs_note']}.{at_bounds_text(d.get('aor_at_bounds') or [])} {_lift_note(a, d)}",
         "",
     ]
     if d.get("aor_n_check"):
@@ -309,6 +312,7 @@ def katinas2025_data(aor: Path, sandbin: Path | None = None, aor_check: Path | N
         "aor_check_wall_min": check_min,
         **{f"aor_{k}": v for k, v in declaration_flags(st).items()},
         "aor_point": best,
+        "aor_at_bounds": at_bounds(best, searched_ranges(st)),
         "aor_runs_note": _runs_note(st),
         "aor_lift_speed_m_s": (case.get("cylinder") or {}).get("lift_speed_m_s"),
         "aor_sphere_diameter_mm": _sphere_mm(case),

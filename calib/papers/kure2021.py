@@ -22,6 +22,8 @@ from calib.papers.common import (
     _search_rows,
     _store,
     _v,
+    at_bounds,
+    at_bounds_text,
     beds_wall_min,
     beds_wall_text,
     chosen_point_text,
@@ -32,6 +34,7 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
+    searched_ranges,
 )
 from calib.papers.goals import goals_markdown, kure2021_goals, kure_sign_steps
 from calib.stats import compare
@@ -212,6 +215,7 @@ def _calibration_data(p: dict[str, Any], st: Store) -> dict[str, Any]:
     w0 = _at_chosen(recs, best, "wing0", "draught_N")
     out: dict[str, Any] = {
         "calibrated": best,
+        "at_bounds": at_bounds(best, searched_ranges(st)),
         **declaration_flags(st),
         "runs_note": _runs_note(st),
         "search": _search_rows(recs, "wing0", ("draught_N", "draught_se_N")),
@@ -338,8 +342,9 @@ def kure2021_markdown(d: dict[str, Any], calibration: Path | str = "") -> str:
         "",
         f"The paper: {len(rows3)} manual runs, chosen run {row_c[0]} (E {row_c[1]} MPa, rolling "
         f"{row_c[2] if row_c[2] is not None else 'off'}, sand-tool {row_c[3]}). "
-        f"calib: {d['runs_note']}; {chosen_point_text(d['calibrated'], d.get('declared', True), d.get('verified', True))}; wing 0 "
-        f"{_v(d['wing0_sim_N'], '.1f', ' N')} over {d['wing0_verified_seeds']} seeds.",
+        f"calib: {d['runs_note']}; {chosen_point_text(d['calibrated'], d.get('declared', True), d.get('verified', True))};"
+        f" wing 0 {_v(d['wing0_sim_N'], '.1f', ' N')} over {d['wing0_verified_seeds']} seeds."
+        f"{at_bounds_text(d.get('at_bounds') or [])}",
         "",
         *_search_table(d.get("search") or [], w0_mean),
         "## Table 4: validation on all wings",

@@ -25,6 +25,8 @@ from calib.papers.common import (
     _search_rows,
     _store,
     _v,
+    at_bounds,
+    at_bounds_text,
     chosen_point_text,
     column,
     declaration_flags,
@@ -34,6 +36,7 @@ from calib.papers.common import (
     pyplot,
     repeats_at_points,
     save_figure,
+    searched_ranges,
     seed_scatter,
     side_walls,
     side_walls_note,
@@ -87,7 +90,8 @@ def _calibration_section(p: dict[str, Any], d: dict[str, Any]) -> list[str]:
         f"The paper (Table 3): {len(cal_rows)} trial-and-error runs; restitution {chosen[0]}, yield strength "
         f"{float(chosen[1]) / 1e6:g} MPa; total force {chosen[4]} kN against the measured "
         f"{p['calibration_table3']['measured_total_kN']} kN. calib: {d['runs_note']}; "
-        f"{chosen_point_text(d['point'], d['declared'], d.get('verified', True))}.",
+        f"{chosen_point_text(d['point'], d['declared'], d.get('verified', True))}."
+        f"{at_bounds_text(d.get('at_bounds') or [])}",
         "",
         "Test 11 runs of the search beside the paper's trial-and-error runs (Table 3):",
         "",
@@ -307,6 +311,7 @@ def ucgul2020_data(campaign: Path, body_test: Path | None = None) -> dict[str, A
 
     d = {
         "point": best,
+        "at_bounds": at_bounds(best, searched_ranges(st)),
         **declaration_flags(st),
         "runs_note": _runs_note(st),
         "bin": _bin(st.get_meta("case")),

@@ -15,6 +15,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from calib.executors import read_progress, stage_left_s, stage_text
 from calib.space import Target, point_text
 from calib.store import RunRecord
@@ -31,6 +33,10 @@ class CampaignProgress:
         self.t0 = time.monotonic()
         self.started = 0
         self.finished = 0  # finished by this process: the time per run is measured on these
+        self.jobs = 1
+        # their whole LIGGGHTS wall times (s): a pass that went on from a checkpoint took
+        # minutes here but an hour in all, which the next passes will take again
+        self._walls: list[float] = []
         self.line = ""  # the last summary line
         self.tick_s = 2.0
         self.heartbeat_s = 300.0  # off a terminal: a line on the running jobs this often
@@ -50,6 +56,7 @@ class CampaignProgress:
         bed, so minutes can pass before the first update. ``validation``: the runs at the
         chosen point that follow the budget's (a campaign whose budget is spent still has
         them to run)."""
+        self.jobs = max(1, jobs)
         extra = "; first runs also fill the shared settled bed" if bed else ""
         then = f", then {validation} validation runs at the chosen point" if validation else ""
         self.stream.write(
@@ -94,8 +101,12 @@ class CampaignProgress:
                 for t in targets
                 if t.name in best
             )
+        if rec is not None and rec.wall_s:  # a run that took a twin's result took none
+            self._walls.append(float(rec.wall_s))
         if self.finished:
             per = el / self.finished
+            if self._walls:  # never less than the passes' own length shared by the jobs
+                per = max(per, float(np.median(self._walls)) / self.jobs)
             timing = f"{per:.0f} s/run, about {per * left / 60:.0f} min left"
         else:
             timing = "timing after the first run"

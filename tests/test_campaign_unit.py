@@ -1268,3 +1268,18 @@ def test_conditions_apart_in_what_is_read_or_where_the_tool_sits_are_never_twins
             "design: {kind: table, table: [{}]}\noptimiser: {kind: none}\nbudget: 2\n"
         )
         assert deck_twins(load_doe(doe_file)) == {}, extra
+
+
+def test_time_left_counts_a_resumed_pass_at_its_whole_length(tmp_path):
+    # a pass that went on from a checkpoint at 65 % ends minutes after the start; the
+    # passes still to run take its whole wall time, not those minutes
+    from calib.progress import CampaignProgress
+    from calib.store import RunRecord
+
+    buf = io.StringIO()
+    p = CampaignProgress(budget=10, stream=buf)
+    p.start("sandbin", 1, 0, tmp_path)
+    p.t0 -= 1800.0  # 30 min in
+    rec = RunRecord("k", 0, "design", "O3", 1, {}, "completed", {"draught_N": 42.2}, "", 5600.0, "r")
+    p.update(1, rec, None, 0)
+    assert "5600 s/run, about 840 min left" in buf.getvalue()

@@ -254,3 +254,17 @@ def test_report_leaves_a_committed_store_as_it_is(tmp_path):
     assert res.exit_code == 0, res.output
     assert hashlib.sha1(db.read_bytes()).hexdigest() == before
     assert sorted(p.name for p in store.iterdir() if p.name.startswith("campaign")) == ["campaign.sqlite"]
+
+
+def test_a_mirror_that_is_a_dangling_link_is_refused_before_any_run(tmp_path):
+    import pytest
+
+    from calib.cli.app import _check_mirror
+    from calib.errors import CalibError
+
+    link = tmp_path / "m"
+    link.symlink_to(tmp_path / "gone" / "x")
+    with pytest.raises(CalibError, match="is a link to .*which does not exist"):
+        _check_mirror(link, False)
+    _check_mirror(tmp_path / "new" / "mirror", False)  # a folder still to make is fine
+    assert not (tmp_path / "new").exists()  # and the check leaves nothing behind

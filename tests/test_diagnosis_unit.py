@@ -319,6 +319,7 @@ def test_pile_per_run_table(tmp_path):
         ("condition,x_m,Fx_N\nd05,100,5\nd05,200,6\n", "not millimetres"),
         # a recording in time longer than the simulated bin: t_s named, not an x_m it lacks
         ("condition,t_s,Fx_N\nd05,0.1,5\nd05,500,6\n", "t_s reaches 500 s.*lengthen bin.length_m"),
+        ("condition,t_s,Fx_N\nd05,0.1,5\nd05,0.1,6\n", "t_s 0.1 appears twice"),
         ("condition,x_m,Fx_N\nd05,0.1,-60\nd05,0.2,-62\n", "flip its sign"),
         # numbers too large to be measured, and a spreadsheet's ';' separator
         ("condition,observable,mean,sd,n\nd05,draught_N,20,1,inf\n", "inf is not a finite number"),

@@ -116,6 +116,8 @@ def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> Non
     # campaign goes on without its copy: found here, before the hours of runs
     if mirror.exists() and not mirror.is_dir():
         raise CalibError(f"--mirror {mirror}: is a file; give a folder")
+    if mirror.is_symlink() and not mirror.exists():  # mkdir would meet the link, not make a folder
+        raise CalibError(f"--mirror {mirror}: is a link to {os.readlink(mirror)}, which does not exist")
     nearest = next(p for p in (mirror, *mirror.absolute().parents) if p.exists())
     try:  # tried, not asked (os.access): root passes every permission, yet not /proc or a read-only mount
         os.rmdir(tempfile.mkdtemp(prefix=".calib-mirror-check-", dir=nearest))

@@ -177,6 +177,11 @@ def _box_key(placed: geometry.Mesh, box: list[float], at_end: bool) -> tuple[str
     lo, hi = placed.bounds()
     if hi[2] > box[5]:
         return "bin.box_height_m", f"raise bin.box_height_m above {hi[2]:.3g} m, or lower the tool"
+    if lo[2] < box[4]:  # under the floor: deeper than the bed (settled shallower than asked?)
+        return (
+            "tool.depth_m",
+            f"the tool's bottom is {lo[2]:.3g} m, under the bin's floor: lower tool.depth_m",
+        )
     if at_end:
         return "tool.travel_m", "shorten tool.travel_m or lengthen the bin"
     return "bin.clearance_m", f"raise bin.clearance_m (room behind x = 0) above {-lo[0]:.3g} m"

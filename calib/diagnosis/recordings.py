@@ -296,12 +296,13 @@ def _check_passes(
     if dup.any():
         i = int(df.index[dup][0])
         tell = f" ({rep} {df.loc[i, 'rep']})" if rep else ""
+        col = "t_s" if speed is not None else "x_m"  # the column the file has
         raise ConfigError(
-            f"x_m {df.loc[i, 'x_m']:g} appears twice in one pass of condition {df.loc[i, 'condition']}{tell}: "
+            f"{col} {df.loc[i, col]:g} appears twice in one pass of condition {df.loc[i, 'condition']}{tell}: "
             f"two passes in one? give each its own value in a column {' or '.join(PASS_COLUMNS)}",
             path,
             i + 2,
-            "x_m",
+            col,
         )
     for c, d in df.groupby("condition"):
         length = float(doe.case_for(c, {}, 1)["bin"]["length_m"])

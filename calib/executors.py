@@ -20,7 +20,7 @@ import json
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -78,7 +78,13 @@ def clear_stop(folder: Path) -> None:
 
 
 def execute_run(
-    case_data: dict, source: str | None, run_dir: str, beds_dir: str, bed_case_data: dict, np_ranks: int
+    case_data: dict,
+    source: str | None,
+    run_dir: str,
+    beds_dir: str,
+    bed_case_data: dict,
+    np_ranks: int,
+    overrides: dict | None = None,
 ) -> dict[str, Any]:
     """One simulation, from plain data to plain data (safe to ship to a Dask worker).
 
@@ -93,7 +99,7 @@ def execute_run(
     t0 = time.time()
     try:
         res = simulate(
-            Case(data=case_data, source=src),
+            Case(data=case_data, source=src, overrides=dict(overrides or {})),  # errors name the run's values
             Path(run_dir),
             np_ranks=np_ranks,
             beds_dir=Path(beds_dir),
@@ -217,9 +223,19 @@ class RunJob:
     # the host whose disk holds the store: only a worker there writes to it (SQLite's WAL
     # is not safe from other hosts over a shared filesystem); "" for any
     store_host: str = ""
+    # the case values this run sets over its file's (Case.overrides), for its errors
+    overrides: dict = field(default_factory=dict)
 
     def args(self) -> tuple:
-        return (self.case_data, self.source, self.run_dir, self.beds_dir, self.bed_case_data, self.np_ranks)
+        return (
+            self.case_data,
+            self.source,
+            self.run_dir,
+            self.beds_dir,
+            self.bed_case_data,
+            self.np_ranks,
+            self.overrides,
+        )
 
 
 def execute_claimed(store_path: str, key: str, job: RunJob) -> dict[str, Any]:

@@ -303,7 +303,7 @@ def test_a_stop_request_lets_the_running_runs_finish_and_the_rest_resume(tmp_pat
     def pile(*args):  # execute_run's arguments
         from calib.executors import RunJob
 
-        return model.submit(None, None, None, RunJob(*args)).result()
+        return model.submit(None, None, None, RunJob(*args[:6], overrides=args[6])).result()
 
     monkeypatch.setattr(campaign_mod, "preflight_doe", lambda doe: None)
     monkeypatch.setattr(executors_mod, "execute_run", pile)

@@ -96,6 +96,7 @@ class BatchRunner:
             self.doe.np,
             self.walltime.window(key, spec, run_dir) if self.walltime else None,
             socket.gethostname(),
+            dict(case.overrides),
         )
         return None, (key, job)
 

@@ -48,14 +48,14 @@ class Case:
 
     def error(self, message: str, key: str) -> ConfigError:
         """A ConfigError about ``key`` (dotted) of this case, for checks made after loading
-        (geometry, time step): the file and the key's line in it, or, where a condition or
-        ``--set`` gave the value, that value instead of a line that does not hold it."""
-        if key in self.overrides:
+        (geometry, time step): the file and the key's line in it; where the run's value
+        (or one under it) is not the file's (a condition, the doe's ``set``, a searched
+        parameter, ``--set``), that value instead of a line that does not hold it."""
+        given = {k: v for k, v in self.overrides.items() if k == key or k.startswith(key + ".")}
+        if given:
+            values = ", ".join(f"{k} {v!r}" for k, v in given.items())
             return ConfigError(
-                f"{message} ({key} is {self.overrides[key]!r} here, from --set or a condition, not the file)",
-                self.source,
-                None,
-                key,
+                f"{message} (in this run {values}, not the file's value)", self.source, None, key
             )
         return ConfigError(message, self.source, key_line(self.source, key), key)
 

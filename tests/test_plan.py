@@ -279,16 +279,24 @@ def test_a_walltime_says_whether_the_plan_fits_and_which_run_never_would(tmp_pat
     p = campaign_plan(_smoke())
     _, hi = p.left_min
     (c,) = p.fitting
-    text = format_plan(p, jobs=2, walltime_min=hi)  # the whole plan, twice over at 2 at a time
+    run = c.high_min * p.applied_scale
+    # fits even packed worst: the runs' sum over the jobs plus the dearest run
+    text = format_plan(p, jobs=2, walltime_min=hi / 2 + run)
     assert "--walltime (" in text and "all of it fits" in text
+    # the sum fits, the worst packing may not: said as a may
+    maybe = format_plan(p, jobs=2, walltime_min=hi / 2 + run / 4)
+    assert "all of it may fit" in maybe and "exit 3" in maybe
     short = format_plan(p, jobs=2, walltime_min=hi / 4)
     assert "not all of it fits" in short and "exit 3" in short
     # a run longer than the whole walltime never starts: exit 1, not 3 (resubmitting would not help)
-    never = format_plan(p, jobs=2, walltime_min=c.high_min * p.applied_scale / 2)
-    assert "a run of fast_lift is priced at up to" in never and "exit 1" in never and "exit 3" not in never
-    # what is left of a deadline is no job's length: no run is called too long for it
-    late = format_plan(p, jobs=2, walltime_min=c.high_min * p.applied_scale / 2, deadline=True)
-    assert "until the --until deadline" in late and "exit 1" not in late
+    never = format_plan(p, jobs=2, walltime_min=run / 2)
+    assert "a run of fast_lift may take up to" in never and "exit 1" in never and "exit 3" not in never
+    # under a deadline such a run only waits for the next session: exit 3
+    late = format_plan(p, jobs=2, walltime_min=run / 2, deadline=True)
+    assert "until the --until deadline" in late and "exit 3" in late and "exit 1" not in late
+    # many jobs do not make a run shorter than itself
+    wide = format_plan(p, jobs=64, walltime_min=run / 2, deadline=True)
+    assert "all of it fits" not in wide
     res = CliRunner().invoke(
         app, ["run", "smoke/doe_aor", "--out", str(tmp_path / "c"), "--dry-run", "--walltime", "1m"]
     )

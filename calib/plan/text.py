@@ -33,41 +33,50 @@ def _cost_lines(costs: tuple[RunCost, ...], scale: float) -> list[tuple[str, flo
 
 def walltime_lines(p: CampaignPlan, jobs: int, walltime_min: float, deadline: bool = False) -> list[str]:
     """What a ``--walltime`` (``deadline`` False) or what is left until an ``--until``
-    (True) of ``walltime_min`` minutes lets the plan's runs do: whether all of it fits at
-    ``jobs`` at a time, and whether the dearest run left is longer than the whole walltime
-    (such a run never starts: the campaign stops with exit 1, not 3)."""
-    what = "until the --until deadline" if deadline else "--walltime"
-    given = f"{what} ({_hours_span(walltime_min, walltime_min)})"
+    (True) of ``walltime_min`` minutes lets the plan's runs do, ``jobs`` at a time. Runs
+    are priced at the box's dearest corner (a bed to pour with the first run on it),
+    so the answer is an upper bound: all of it fits when even the worst packing of the
+    runs onto the jobs (their sum over ``jobs`` plus the dearest one, Graham's bound for
+    runs started as slots free) ends in time; none of it is started by a walltime shorter
+    than the dearest run, which stops the campaign with exit 1 (under ``--until``, exit 3)."""
     if not p.runs_left:
         return []
+    what = "until the --until deadline" if deadline else "--walltime"
+    given = f"{what} ({_hours_span(walltime_min, walltime_min)})"
     scale = p.applied_scale
     costs = (list(p.fitting) if p.design_left or p.search_left else []) + (
         list(p.validation) if p.validation_left else []
     )
     dearest = max(costs, key=lambda c: c.high_min, default=None)
-    lines: list[str] = []
-    # a bed not yet poured is priced with the first run on it
     bed_min = p.beds_left_min / p.beds_left * scale if p.beds_left else 0.0
-    if dearest is not None and not deadline and dearest.high_min * scale + bed_min > walltime_min:
-        run_min = dearest.high_min * scale + bed_min
-        lines.append(
-            f"  {given}: a run of {dearest.condition} is priced at up to {_hours_span(run_min, run_min)}"
-            + (" with its bed" if bed_min else "")
-            + ", longer than the whole walltime: it would never start and the campaign would stop "
-            "with exit 1. Give a longer --walltime, or none"
-        )
-        return lines
+    run_min = dearest.high_min * scale + bed_min if dearest is not None else 0.0
+    with_bed = " with a bed to pour" if bed_min else ""
     _, hi = p.left_min
+    if dearest is not None and run_min > walltime_min:
+        start = (
+            "it would not start before the deadline, and the campaign would stop there with exit 3"
+            if deadline
+            else "were it that long it would never start, and the campaign would stop with exit 1. "
+            "Give a longer --walltime, or none"
+        )
+        return [
+            f"  {given}: a run of {dearest.condition} may take up to {_hours_span(run_min, run_min)}"
+            f"{with_bed} (the box's dearest corner), longer than that: {start}"
+        ]
+    worst = hi / jobs + (1 - 1 / jobs) * run_min  # the sum shared by the jobs, plus the dearest run
+    at_most = f"at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time"
+    if worst <= walltime_min:
+        return [f"  {given}: all of it fits ({at_most}, the dearest run {_hours_span(run_min, run_min)})"]
     if hi / jobs <= walltime_min:
-        lines.append(
-            f"  {given}: all of it fits, at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time"
-        )
-    else:
-        lines.append(
-            f"  {given}: not all of it fits (at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time); "
-            "the campaign stops at its walltime with exit 3 and the same command resumes it"
-        )
-    return lines
+        return [
+            f"  {given}: all of it may fit ({at_most}), but runs of up to {_hours_span(run_min, run_min)}"
+            f"{with_bed} may leave the last unstarted; then the campaign stops at its walltime with "
+            "exit 3 and the same command resumes it"
+        ]
+    return [
+        f"  {given}: not all of it fits ({at_most}); the campaign stops at its walltime with exit 3 "
+        "and the same command resumes it"
+    ]
 
 
 def format_plan(p: CampaignPlan, jobs: int, walltime_min: float | None = None, deadline: bool = False) -> str:

@@ -495,3 +495,31 @@ def test_a_chosen_value_at_an_end_of_its_range_is_said():
     assert "E 1.5 MPa sits at the lower end of its searched range (1.5 MPa to 8 MPa)" in text
     assert at_bounds({"mu_r": 0.499}, params)[0]["end"] == "upper"
     assert at_bounds(None, params) == [] and at_bounds_text([]) == ""
+    # rolling friction 0 is a limit of the value, no range to widen
+    assert at_bounds({"mu_r": 0.0}, params) == []
+    # a value outside the range was not searched in it (a doe edited since): nothing said
+    assert at_bounds({"E": 1.0e6}, params) == []
+
+
+def test_the_searched_ranges_come_from_the_store_or_a_doe_of_its_name(tmp_path):
+    from calib.papers.common import searched_ranges
+    from calib.resources import cases_dir
+
+    kept = {
+        "name": "x",
+        "path": "material.youngs_modulus_Pa",
+        "bounds": [1e6, 2e6],
+        "scale": "log",
+        "levels": None,
+    }
+    st = Store(tmp_path / "a.sqlite")
+    st.set_meta("doe", {"name": "c", "source": "/gone/doe.yaml", "parameters": [kept]})
+    (q,) = searched_ranges(st)
+    assert (q.name, q.bounds, q.scale) == ("x", (1e6, 2e6), "log")
+    # a store from before: the doe of its name beside the one it names (renamed since)
+    old = Store(tmp_path / "b.sqlite")
+    src = cases_dir() / "ucgul2020" / "doe.yaml"
+    old.set_meta("doe", {"name": "ucgul2020", "source": str(src)})
+    assert [q.name for q in searched_ranges(old)] == ["e", "Y"]  # doe_e_Y.yaml's
+    old.set_meta("doe", {"name": "no-such-campaign", "source": str(src)})
+    assert searched_ranges(old) == []

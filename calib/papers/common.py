@@ -12,6 +12,7 @@ import yaml
 
 from calib.beds import bed_wall_s
 from calib.config import resolve_name
+from calib.config.names import value_problem
 from calib.optimisers import declaration_state, out_of_reach_reason
 from calib.resources import cases_dir
 from calib.space import same_point
@@ -468,23 +469,40 @@ AT_BOUND_SHARE = 0.01
 
 
 def searched_ranges(store: Store) -> list[Any]:
-    """The searched parameters (:class:`calib.space.Parameter`) of the doe that ran
-    ``store``, found again as ``calib report`` finds it; [] when that doe is gone or is
-    now another campaign's (its name differs), since then its ranges may not be the ones
-    searched."""
+    """The searched parameters (:class:`calib.space.Parameter`) of the campaign in
+    ``store``: as its store kept them, or, for a store from before that, from a doe file
+    of the campaign's name in the folder of the doe it ran (a doe renamed there, such as
+    ucgul2020's ``doe_e_Y.yaml``, is found too). [] when none is found."""
+    from calib.space import Parameter
+
+    meta = store.get_meta("doe") or {}
+    kept = meta.get("parameters")
+    if kept is not None:
+        return [
+            Parameter(
+                q["name"], q["path"], tuple(q["bounds"]) if q["bounds"] else None, q["scale"], q["levels"]
+            )
+            for q in kept
+        ]
+    return _ranges_from_doe_files(meta)
+
+
+def _ranges_from_doe_files(meta: dict[str, Any]) -> list[Any]:
     from calib.doe import load_doe
     from calib.errors import CalibError
     from calib.resources import find_stored_doe
 
-    meta = store.get_meta("doe") or {}
     path = find_stored_doe(meta.get("source", ""))
     if path is None:
         return []
-    try:
-        doe = load_doe(path)
-    except CalibError:
-        return []
-    return list(doe.parameters) if doe.name == meta.get("name") else []
+    for candidate in [path, *sorted(p for p in path.parent.glob("*.yaml") if p != path)]:
+        try:
+            doe = load_doe(candidate)
+        except CalibError:
+            continue
+        if doe.name == meta.get("name"):
+            return list(doe.parameters)
+    return []
 
 
 def at_bounds(point: dict[str, Any] | None, params: list[Any]) -> list[dict[str, Any]]:
@@ -496,9 +514,18 @@ def at_bounds(point: dict[str, Any] | None, params: list[Any]) -> list[dict[str,
         if p.discrete or not point or p.name not in point or not _number(point[p.name]):
             continue
         u = p.to_unit(point[p.name])
-        if u <= AT_BOUND_SHARE or u >= 1 - AT_BOUND_SHARE:
-            end = "lower" if u <= AT_BOUND_SHARE else "upper"
-            out.append({"name": p.name, "end": end, "value": point[p.name], "bounds": list(p.bounds)})
+        if not -AT_BOUND_SHARE <= u <= 1 + AT_BOUND_SHARE:
+            continue  # outside the range: not the range it was searched in (a doe edited since)
+        if AT_BOUND_SHARE < u < 1 - AT_BOUND_SHARE:
+            continue
+        lower = u <= AT_BOUND_SHARE
+        end_value = p.bounds[0] if lower else p.bounds[1]
+        # a limit of the value itself (friction 0, restitution 1) is no range to widen
+        step = 1e-6 * max(abs(end_value), 1e-9)
+        if value_problem(p.name, end_value - step if lower else end_value + step):
+            continue
+        end = "lower" if lower else "upper"
+        out.append({"name": p.name, "end": end, "value": point[p.name], "bounds": list(p.bounds)})
     return out
 
 

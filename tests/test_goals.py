@@ -119,6 +119,8 @@ def test_spearman_is_decided_on_its_interval_over_every_element():
     assert verdict(0.7, [0.4, 0.85]).verdict == OPEN  # its interval crosses 0.6
     assert verdict(0.3, [0.1, 0.5]).verdict == MISSED
     assert verdict(0.8, [0.65, 0.9], n=5).verdict == OPEN  # 5 of 14 run
+    behind = verdict(-0.29, [-0.5, 0.04], n=7)  # open, and says it is below the goal so far
+    assert behind.verdict == OPEN and "below the goal so far, 7 element(s) still to run" in behind.value
     g = verdict(0.8, None)
     assert g.verdict == OPEN and "no interval" in g.value
 

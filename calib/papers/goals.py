@@ -312,6 +312,8 @@ def _spearman_goal(d: dict[str, Any], n_elements: int, s: GoalSettings) -> Goal:
         f" (90 % interval {ci[0]:+.2f} to {ci[1]:+.2f})" if ci else " (no interval)"
     )
     if n < n_elements or not ci:
+        if ci and ci[1] < lim:  # open, yet not on its way: said, so "open" is not read as "likely"
+            value += f"; below the goal so far, {n_elements - n} element(s) still to run"
         return Goal(goal, value, OPEN)
     verdict = MET if ci[0] >= lim else MISSED if ci[1] < lim else OPEN
     return Goal(goal, value, verdict)

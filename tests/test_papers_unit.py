@@ -162,7 +162,7 @@ def test_kure2021_writes_json_and_png_beside_the_markdown(tmp_path):
 
 
 def test_seed_ranges_are_compact():
-    from calib.papers.common import seed_ranges
+    from calib.papers.provenance import seed_ranges
 
     assert seed_ranges([1002, 1, 2, 3, 501, 1001, 503, 2]) == "1-3, 501, 503, 1001-1002"
     assert seed_ranges([]) == ""
@@ -481,7 +481,7 @@ def test_a_comparison_says_when_its_tool_was_placed_from_the_whole_bed():
 
 
 def test_a_chosen_value_at_an_end_of_its_range_is_said():
-    from calib.papers.common import at_bounds, at_bounds_text
+    from calib.papers.provenance import at_bounds, at_bounds_text
     from calib.space import Parameter
 
     params = [
@@ -502,7 +502,7 @@ def test_a_chosen_value_at_an_end_of_its_range_is_said():
 
 
 def test_the_searched_ranges_come_from_the_store_or_a_doe_of_its_name(tmp_path):
-    from calib.papers.common import searched_ranges
+    from calib.papers.provenance import searched_ranges
     from calib.resources import cases_dir
 
     kept = {

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from calib.errors import CalibError
-from calib.papers.common import paper, sources, sources_markdown
+from calib.papers.common import paper
 from calib.papers.katinas2025 import (
     katinas2025,
     katinas2025_data,
@@ -27,6 +27,7 @@ from calib.papers.kure2021 import (
     kure2021_plot,
     kure2021_table4_plot,
 )
+from calib.papers.provenance import sources, sources_markdown
 from calib.papers.ucgul2020 import (
     ucgul2020,
     ucgul2020_data,

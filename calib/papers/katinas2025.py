@@ -23,8 +23,6 @@ from calib.papers.common import (
     _sd,
     _se_of_mean,
     _store,
-    at_bounds,
-    at_bounds_text,
     column,
     declaration_flags,
     depth_from,
@@ -32,7 +30,6 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
-    searched_ranges,
     seed_scatter,
     side_walls,
     side_walls_note,
@@ -40,6 +37,7 @@ from calib.papers.common import (
     verifications_note,
 )
 from calib.papers.goals import goals_markdown, katinas2025_goals
+from calib.papers.provenance import at_bounds, at_bounds_text, searched_ranges
 from calib.space import same_point
 from calib.store import STORE_FILE, Store
 

@@ -22,8 +22,6 @@ from calib.papers.common import (
     _search_rows,
     _store,
     _v,
-    at_bounds,
-    at_bounds_text,
     beds_wall_min,
     beds_wall_text,
     chosen_point_text,
@@ -34,9 +32,9 @@ from calib.papers.common import (
     paper,
     pyplot,
     save_figure,
-    searched_ranges,
 )
 from calib.papers.goals import goals_markdown, kure2021_goals, kure_sign_steps
+from calib.papers.provenance import at_bounds, at_bounds_text, searched_ranges
 from calib.stats import compare
 from calib.store import STORE_FILE, Store
 

@@ -25,8 +25,6 @@ from calib.papers.common import (
     _search_rows,
     _store,
     _v,
-    at_bounds,
-    at_bounds_text,
     chosen_point_text,
     column,
     declaration_flags,
@@ -36,12 +34,12 @@ from calib.papers.common import (
     pyplot,
     repeats_at_points,
     save_figure,
-    searched_ranges,
     seed_scatter,
     side_walls,
     side_walls_note,
 )
 from calib.papers.goals import goals_markdown, ucgul2020_goals
+from calib.papers.provenance import at_bounds, at_bounds_text, searched_ranges
 from calib.space import same_point
 from calib.store import STORE_FILE
 

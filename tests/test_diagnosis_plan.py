@@ -43,6 +43,9 @@ def test_the_steps_are_counted_as_the_diagnosis_runs_them_and_priced_by_their_de
     assert check.runs == 6 and check.low_minutes <= check.minutes
     # each candidate's re-calibration is priced as the campaign it would get
     assert one.low_minutes <= one.minutes and "the cheapest" in one.note
+    # a set is priced as its own campaign: the dearest candidates named together
+    assert "the 2 dearest named together (" in two.note and two.low_minutes <= two.minutes
+    assert two.minutes >= one.minutes  # more runs, and its box reaches both dearest corners
     # no cached run yet: the deck estimates x the ratio a walltime assumes
     scale = CostSettings().unmeasured_ratio
     runs_min = sum(run_estimate_min(doe, c, {}) for c in conds[0])

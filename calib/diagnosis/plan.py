@@ -8,8 +8,8 @@ only when a deck effect is named. Each is a derived campaign, priced the way ``c
 folder (or its mirror) already holds, with the beds still to pour. Which effect gets
 named is known only once the signatures have run, so the re-calibration of one named
 effect is priced as the campaign each candidate would get, cheapest to dearest, and a
-set of more effects (up to ``max_effects``) by its budget at the dearest candidate's
-cost per run. Every step is scaled by one ratio: what the model's cached runs took
+set of more effects (up to ``max_effects``) as the campaign of the dearest candidates
+named together. Every step is scaled by one ratio: what the model's cached runs took
 against their deck estimates, else the ratio a walltime assumes. No simulation runs.
 """
 
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from calib.config import MEASURES_BY_TEST
 from calib.diagnosis.catalogue import Candidate, base_value, for_case, probe_value, signature_probes
-from calib.diagnosis.refit import refit_doe, refit_runs_per_condition
+from calib.diagnosis.refit import refit_doe
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.diagnosis.sims import DiagnosisMirror, Simulator, default_cache
 from calib.doe import Doe
@@ -98,12 +98,17 @@ def _placeholder_targets(doe: Doe, fitted: list[str]) -> list[Target]:
     return [Target(f"{measure}@{c}", measure, c, 1.0, 1.0, 1) for c in fitted]
 
 
-def _one_refit(
-    doe: Doe, c: Candidate, fitted: list[str], settings: DiagnosisSettings, folder: Path, mirror: Path | None
+def _refit_plan(
+    doe: Doe,
+    cands: list[Candidate],
+    fitted: list[str],
+    settings: DiagnosisSettings,
+    folder: Path,
+    mirror: Path | None,
 ) -> CampaignPlan:
-    refit = refit_doe(
-        doe, {c.param: base_value(doe.case, c)}, _placeholder_targets(doe, fitted), fitted, settings
-    )
+    """The plan of the re-calibration campaign of ``cands`` named together."""
+    start = {c.param: base_value(doe.case, c) for c in cands}
+    refit = refit_doe(doe, start, _placeholder_targets(doe, fitted), fitted, settings)
     return campaign_plan(refit, planned_folder(folder, mirror), mirror=mirror)
 
 
@@ -117,12 +122,12 @@ def _refit_steps(
     scale: float,
 ) -> list[StepCost]:
     """The re-calibration of one named effect (each candidate's own campaign, cheapest
-    to dearest), of sets of up to ``max_effects`` (their budget at the dearest
-    candidate's cost per run), and the re-calibrated model at every condition (each
-    candidate's probe standing in for the point it would find)."""
+    to dearest), of sets of up to ``max_effects`` (the campaign of the dearest ones named
+    together), and the re-calibrated model at every condition (each candidate's probe
+    standing in for the point it would find)."""
     folder = Path(out) / "refit"
     kept = sim.mirror.campaign_for(folder) if sim.mirror else None
-    plans = {c.effect: _one_refit(sim.doe, c, fitted, settings, folder, kept) for c in deck}
+    plans = {c.effect: _refit_plan(sim.doe, [c], fitted, settings, folder, kept) for c in deck}
     cost = {e: _left(p, scale)[1] for e, p in plans.items()}
     cheap, dear = min(cost, key=cost.get), max(cost, key=cost.get)
     one = plans[dear]
@@ -138,18 +143,22 @@ def _refit_steps(
             f"{cheap} the cheapest, {dear} the dearest" if cheap != dear else "",
         )
     ]
-    per_run = cost[dear] / max(1, one.runs_left)
+    by_cost = sorted(deck, key=lambda c: cost[c.effect], reverse=True)
     for k in range(2, min(settings.max_effects, len(deck)) + 1):
-        runs = refit_runs_per_condition(settings, k) * len(fitted)
+        # the k dearest named together: their own campaign, its box's dearest corner
+        dearest = by_cost[:k]
+        joint = _refit_plan(sim.doe, dearest, fitted, settings, folder, kept)
+        lo, hi = _left(joint, scale)
         steps.append(
             StepCost(
                 f"re-calibration of {k} named effects",
                 "if a set is named",
-                runs,
+                joint.runs_left,
                 0,
-                0,
-                runs * per_run,
-                note=f"about: its budget at {dear}'s cost per run",
+                joint.beds_left,
+                hi,
+                lo,
+                note=f"at most: the {k} dearest named together ({', '.join(c.effect for c in dearest)})",
                 alternative=True,
             )
         )

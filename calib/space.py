@@ -43,6 +43,23 @@ class Parameter:
     def discrete(self) -> bool:
         return self.levels is not None
 
+    def range_record(self) -> dict[str, Any]:
+        """Its name and searched range as plain data (a store's ``doe`` meta keeps them);
+        :meth:`from_range_record` reads it back."""
+        bounds = list(self.bounds) if self.bounds is not None else None
+        return {
+            "name": self.name,
+            "path": self.path,
+            "bounds": bounds,
+            "scale": self.scale,
+            "levels": self.levels,
+        }
+
+    @classmethod
+    def from_range_record(cls, r: dict[str, Any]) -> Parameter:
+        bounds = tuple(r["bounds"]) if r["bounds"] is not None else None
+        return cls(r["name"], r["path"], bounds, r["scale"], r["levels"])
+
     def to_unit(self, value: Any) -> float:
         """Map a value to [0, 1] (discrete: its level index; 'off' counts as 0)."""
         if self.discrete:

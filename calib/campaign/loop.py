@@ -230,10 +230,7 @@ class Campaign:
         # have changed since the answer): a report and `calib status` read them
         # the searched ranges too: a comparison tells a value at an end of its range from
         # the store alone, whatever became of the doe file since
-        searched = [
-            {"name": q.name, "path": q.path, "bounds": q.bounds, "scale": q.scale, "levels": q.levels}
-            for q in doe.parameters
-        ]
+        searched = [q.range_record() for q in doe.parameters]
         st.set_meta("doe", {"name": doe.name, "source": str(doe.source), "parameters": searched})
         if self.command:
             st.set_meta("command", self.command)

@@ -69,8 +69,8 @@ def sources_markdown(name: str, rows: list[dict[str, Any]], out: Path) -> str:
     ]
     for r in rows:
         seeds = "; ".join(f"{p}: {s}" for p, s in r["seeds"].items()) or "none"
-        name = r["campaign"] or ("unnamed" if r["runs"] else "no store")
-        lines.append(f"| `{r['folder']}` | {name} | {r['runs']} ({r['completed']}) | {seeds} |")
+        campaign = r["campaign"] or ("unnamed" if r["runs"] else "no store")
+        lines.append(f"| `{r['folder']}` | {campaign} | {r['runs']} ({r['completed']}) | {seeds} |")
     return "\n".join(lines) + "\n"
 
 
@@ -89,12 +89,7 @@ def searched_ranges(store: Store) -> list[Any]:
     meta = store.get_meta("doe") or {}
     kept = meta.get("parameters")
     if kept is not None:
-        return [
-            Parameter(
-                q["name"], q["path"], tuple(q["bounds"]) if q["bounds"] else None, q["scale"], q["levels"]
-            )
-            for q in kept
-        ]
+        return [Parameter.from_range_record(q) for q in kept]
     return _ranges_from_doe_files(meta)
 
 

@@ -194,3 +194,22 @@ def test_a_check_after_loading_names_the_keys_line_or_the_value_set_over_the_fil
     # a value set under the key named counts too (tool.mouldboard.top_lift_deg under tool.mouldboard)
     err = str(case.with_values({"bin.box_height_m": 0.13}).error("too low", "bin"))
     assert "in this run bin.box_height_m 0.13" in err
+
+
+def test_a_consistency_check_names_the_line_or_the_run_value_that_failed(tmp_path):
+    # the checks after validation know the key but not the file's lines: they are found
+    from calib.resources import cases_dir
+
+    text = (cases_dir() / "smoke" / "sandbin.yaml").read_text()
+    assert "rotate_deg" not in text  # the default; write one that fails
+    text = text.replace("tool:\n", "tool:\n  rotate_deg: [0, 90]\n", 1)
+    path = tmp_path / "sb.yaml"
+    path.write_text(text)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "rotate_deg" in t)
+    with pytest.raises(ConfigError) as err:
+        load_case(path)
+    assert (err.value.line, err.value.key) == (line, "tool.rotate_deg")
+    good = load_case(cases_dir() / "smoke" / "sandbin.yaml")
+    with pytest.raises(ConfigError) as err:
+        good.with_values({"tool.rotate_deg": [0, 90]})
+    assert err.value.line is None and "in this run tool.rotate_deg [0, 90]" in str(err.value)

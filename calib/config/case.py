@@ -51,13 +51,29 @@ class Case:
         (geometry, time step): the file and the key's line in it; where the run's value
         (or one under it) is not the file's (a condition, the doe's ``set``, a searched
         parameter, ``--set``), that value instead of a line that does not hold it."""
-        given = {k: v for k, v in self.overrides.items() if k == key or k.startswith(key + ".")}
-        if given:
-            values = ", ".join(f"{k} {v!r}" for k, v in given.items())
-            return ConfigError(
-                f"{message} (in this run {values}, not the file's value)", self.source, None, key
-            )
-        return ConfigError(message, self.source, key_line(self.source, key), key)
+        return located_error(message, self.source, key, self.overrides)
+
+
+def located_error(message: str, source: Path | None, key: str, overrides: dict[str, Any]) -> ConfigError:
+    """A ConfigError about ``key`` of the case file ``source``: its line there, or, where
+    ``overrides`` set it (or a key under it), those values, since the file's line does
+    not hold the value that failed."""
+    given = {k: v for k, v in overrides.items() if k == key or k.startswith(key + ".")}
+    if given:
+        values = ", ".join(f"{k} {v!r}" for k, v in given.items())
+        return ConfigError(f"{message} (in this run {values}, not the file's value)", source, None, key)
+    return ConfigError(message, source, key_line(source, key), key)
+
+
+def _checked(data: dict, source: Path | None, overrides: dict[str, Any]) -> None:
+    """check_consistency, with its errors placed: the checks see validated values, not
+    the file's lines, so the line (or the override that set the value) is found here."""
+    try:
+        check_consistency(data, source)
+    except ConfigError as e:
+        if e.line is not None or not e.key:
+            raise
+        raise located_error(e.message, source, e.key, overrides) from None
 
 
 def load_case(path: str | Path) -> Case:
@@ -78,7 +94,7 @@ def load_case(path: str | Path) -> Case:
     for section in UNUSED_SECTIONS.get(data["test"], ()):
         if section in raw:
             raise ConfigError(_unused(section, data["test"]), path, raw.lines.get(section), section)
-    check_consistency(data, path)
+    _checked(data, path, {})
     return Case(data=data, source=path.resolve())
 
 
@@ -86,9 +102,11 @@ def _unused(section: str, test: str) -> str:
     return f"a {test} test does not use the {section} section: remove it (or is the test wrong?)"
 
 
-def case_from_dict(raw: dict, source: Path | None = None) -> Case:
+def case_from_dict(raw: dict, source: Path | None = None, overrides: dict[str, Any] | None = None) -> Case:
+    """A validated Case from ``raw`` (a case's data, perhaps with ``overrides`` applied:
+    dotted name -> value, which its errors then name instead of the file's line)."""
     data = validate(raw, CASE_SCHEMA, source)
-    check_consistency(data, source)
+    _checked(data, source, overrides or {})
     return Case(data=data, source=source)
 
 
@@ -159,6 +177,7 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
                 )
             else:
                 node[part] = value
-    new = case_from_dict(data, case.source)
-    new.overrides = {**case.overrides, **{resolve_name(k): v for k, v in values.items()}}
+    overrides = {**case.overrides, **{resolve_name(k): v for k, v in values.items()}}
+    new = case_from_dict(data, case.source, overrides)
+    new.overrides = overrides
     return new

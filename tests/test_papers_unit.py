@@ -274,6 +274,15 @@ def test_katinas2025_spearman_comes_with_the_interval_of_calibs_noise(tmp_path):
     assert "+1.00 (90 % interval from calib's own noise: +1.00 to +1.00)" in katinas2025(
         aor, folder("t", 1e-6)
     )
+    # the yardsticks: the paper's simulation ranks N2 < Org < O1 < D3, one swap from the
+    # experiment; over all 14 it reaches +0.38; all 13 measured neighbours lie within their se
+    assert sharp["spearman_paper_sim_vs_exp"] == pytest.approx(0.8)
+    assert sharp["spearman_vs_paper_sim"] == pytest.approx(0.8)
+    assert sharp["spearman_paper_sim_vs_exp_all"] == pytest.approx(0.384, abs=1e-3)
+    assert tuple(sharp["exp_neighbours_within_se"]) == (13, 13)
+    md = katinas2025(aor, folder("u", 1e-6))
+    assert "the paper's own simulation (Table 3) ranks the experiment at +0.80" in md
+    assert "and at +0.38 over all 14" in md and "13 differ by less than their combined" in md
 
 
 def test_an_unfinished_calibration_shows_what_it_verified_so_far(tmp_path):

@@ -311,6 +311,9 @@ def _spearman_goal(d: dict[str, Any], n_elements: int, s: GoalSettings) -> Goal:
     value = f"{rho:.2f} over {n}" + (
         f" (90 % interval {ci[0]:+.2f} to {ci[1]:+.2f})" if ci else " (no interval)"
     )
+    paper_rho = d.get("spearman_paper_sim_vs_exp_all")
+    if paper_rho is not None:  # the yardstick: the goal asks more than the paper's own model gave
+        value += f"; the paper's own simulation reaches {paper_rho:+.2f} over {n_elements}"
     if n < n_elements or not ci:
         if ci and ci[1] < lim:  # open, yet not on its way: said, so "open" is not read as "likely"
             value += f"; below the goal so far, {n_elements - n} element(s) still to run"

@@ -151,11 +151,25 @@ def _spearman_lines(d: dict[str, Any]) -> list[str]:
         return []
     ci = d.get("spearman_draught_ci90")
     band = f" (90 % interval from calib's own noise: {ci[0]:+.2f} to {ci[1]:+.2f})" if ci else ""
-    return [
+    out = [
         f"Spearman's rank correlation of calib's draughts with the experiment's, over the "
         f"{d['spearman_n']} elements run so far: {rho:+.2f}{band}; the goal is at least +0.6.",
-        "",
     ]
+    if d.get("spearman_paper_sim_vs_exp") is not None:
+        out += [
+            f"For scale: over the same elements the paper's own simulation (Table 3) ranks the "
+            f"experiment at {d['spearman_paper_sim_vs_exp']:+.2f}, and at "
+            f"{d['spearman_paper_sim_vs_exp_all']:+.2f} over all 14; calib's draughts rank the "
+            f"paper's simulated ones at {d['spearman_vs_paper_sim']:+.2f}.",
+        ]
+    close, pairs = d.get("exp_neighbours_within_se", (None, None))
+    if close is not None:
+        out += [
+            f"Of the {pairs} pairs of elements next to each other in the measured ranking, "
+            f"{close} differ by less than their combined standard error: the ranking is a weak "
+            "test of any simulation.",
+        ]
+    return out + [""]
 
 
 def _sphere_mm(case: dict | None) -> float | None:
@@ -365,7 +379,26 @@ def _elements_data(p: dict[str, Any], sb: Store) -> dict[str, Any]:
         d["spearman_draught"] = float(spearmanr(sim, exp).statistic)
         d["spearman_n"] = len(ran)
         d["spearman_draught_ci90"] = _spearman_ci90(sim, [x["sim_draught_se_N"] for x in ran], exp)
+        # the goal's yardsticks over the same elements: how well the paper's own simulation
+        # ranks the experiment, and how well calib ranks the paper's simulation
+        rocky = [x["paper_sim_draught_N"] for x in ran]
+        d["spearman_paper_sim_vs_exp"] = float(spearmanr(rocky, exp).statistic)
+        d["spearman_vs_paper_sim"] = float(spearmanr(sim, rocky).statistic)
+        every = p["results_table3"]["rows"]
+        d["spearman_paper_sim_vs_exp_all"] = float(
+            spearmanr([r[1] for r in every], [r[3] for r in every]).statistic
+        )
+        d["exp_neighbours_within_se"] = _neighbours_within_se(every)
     return d
+
+
+def _neighbours_within_se(rows: list[list[Any]]) -> tuple[int, int]:
+    """(how many, of how many) pairs of elements adjacent in the measured draught ranking
+    differ by less than sqrt(se_a² + se_b²), their combined standard error (Table 3 rows:
+    element, sim N, sim se N, exp N, exp se N, ...)."""
+    ranked = sorted(rows, key=lambda r: r[3])
+    close = sum(1 for a, b in zip(ranked, ranked[1:]) if b[3] - a[3] < math.hypot(a[4], b[4]))
+    return close, len(ranked) - 1
 
 
 def _spearman_ci90(

@@ -3,6 +3,7 @@ elements (draught, energy, ranking and change from Org)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -397,7 +398,7 @@ def _neighbours_within_se(rows: list[list[Any]]) -> tuple[int, int]:
     differ by less than sqrt(se_a² + se_b²), their combined standard error (Table 3 rows:
     element, sim N, sim se N, exp N, exp se N, ...)."""
     ranked = sorted(rows, key=lambda r: r[3])
-    close = sum(1 for a, b in zip(ranked, ranked[1:]) if b[3] - a[3] < math.hypot(a[4], b[4]))
+    close = sum(1 for a, b in itertools.pairwise(ranked) if b[3] - a[3] < math.hypot(a[4], b[4]))
     return close, len(ranked) - 1
 
 

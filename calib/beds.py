@@ -35,14 +35,15 @@ BED_FILES = (BED_DUMP, BED_RESTART)
 PACKED = ".xz"
 
 
-def bed_wall_s(beds_dir: Path, bed_id: str) -> float | None:
+def bed_wall_s(beds_dir: Path, bed_id: str, earlier: bool = True) -> float | None:
     """LIGGGHTS wall time (s) that pouring and settling bed ``bed_id`` took, read from its
     record under ``beds_dir``: every pour of it, where it was poured again (its restart
-    gone on a new machine); None where the record is absent (a store copied without it)."""
+    gone on a new machine), or with ``earlier`` False the last pour alone (what one more
+    such bed costs); None where the record is absent (a store copied without it)."""
     info = _record(Path(beds_dir) / bed_id)
     if not info:
         return None
-    return float(info["outcome"]["wall_s"]) + sum(info.get("earlier_pours_wall_s", []))
+    return float(info["outcome"]["wall_s"]) + (sum(info.get("earlier_pours_wall_s", [])) if earlier else 0.0)
 
 
 def bed_made(bdir: Path) -> bool:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from calib.beds import bed_wall_s
 from calib.checkpoint import resume_share
 from calib.errors import CalibError
 from calib.executors import read_progress, stage_left_s, stage_text, stop_requested
@@ -86,6 +87,10 @@ class CampaignStatus:
     # rows left (pending, errored, lost) of conditions whose decks are an earlier one's: a
     # resume gives them that run's result (docs/runs.md), so they are not among ``waiting``
     shared: int = 0
+    # bin tests: seeds of the waiting runs that no finished or running run stood on, each a
+    # bed to pour first, and the mean time this folder's beds took (min; None: no record)
+    new_bed_seeds: int = 0
+    mean_bed_min: float | None = None
 
     @property
     def waiting(self) -> int:
@@ -193,7 +198,22 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         doe_file=(st.get_meta("doe") or {}).get("source"),
         command=st.get_meta("command"),
         shared=sum(r.status in _AGAIN and r.condition in twins for r in recs),
+        **_beds_ahead(recs, folder / "beds"),
     )
+
+
+def _beds_ahead(recs: list[RunRecord], beds_dir: Path) -> dict[str, Any]:
+    """In a bin test (its finished runs name their bed): how many seeds of the runs still
+    to run have no bed yet (no finished or running run stood on them), and the mean LIGGGHTS
+    time (min) of the beds this folder poured. At least: a condition that changes the bed
+    (its material, its box) pours one of its own on a seed already used."""
+    ids = {i for r in recs if r.ok and (i := r.measures.get("bed_id"))}
+    if not ids:
+        return {}
+    used = {r.replicate for r in recs if r.ok or r.status == RunState.RUNNING}
+    ahead = {r.replicate for r in recs if r.status in _AGAIN} - used
+    walls = [w for i in sorted(ids) if (w := bed_wall_s(beds_dir, i, earlier=False)) is not None]
+    return {"new_bed_seeds": len(ahead), "mean_bed_min": sum(walls) / len(walls) / 60 if walls else None}
 
 
 def _num(v: float) -> str:
@@ -242,9 +262,16 @@ def format_status(s: CampaignStatus) -> str:
         if s.waiting and not s.finished:
             # the store holds only the runs already asked for: later search and
             # validation runs are not rows yet, and a total read from them alone misleads
+            beds = s.new_bed_seeds * (s.mean_bed_min or 0.0)
             cost += (
-                f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min:.0f} min of one core "
-                "(the runs asked for so far; --dry-run prices all that is left)"
+                f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min + beds:.0f} min of one core"
+                + (
+                    f" with {s.new_bed_seeds} bed(s) to pour first ({s.mean_bed_min:.0f} min each, "
+                    "as this folder's took)"
+                    if beds
+                    else ""
+                )
+                + " (the runs asked for so far; --dry-run prices all that is left)"
             )
     lines.append(cost)
     for j in s.running if not s.finished else live:

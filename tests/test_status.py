@@ -216,3 +216,27 @@ def test_rows_left_that_a_deck_twin_answers_are_not_priced(tmp_path):
     text = format_status(s)
     assert "1 to run on resume (and 1 that take an earlier condition's run: the same decks)" in text
     assert "the 1 to run: about 10 min of one core" in text
+
+
+def test_runs_left_on_seeds_without_a_bed_are_priced_with_one(tmp_path):
+    # a bin test: the verification's fresh seeds each pour a bed before their pass
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("doe", {"name": "bin", "source": "doe.yaml"})
+    _claim(st, "done")
+    st.finish("done", "completed", {"draught_N": 1.0, "bed_id": "b1"}, "", 1200.0, 1190.0)
+    for key, rep in (("same", 1), ("fresh", 501), ("fresh2", 502)):
+        _claim(st, key, rep=rep)
+    (tmp_path / "beds" / "b1").mkdir(parents=True)
+    # poured twice (the first restart lost with a machine): one more bed costs the last pour
+    record = {"bed_id": "b1", "outcome": {"wall_s": 600.0}, "earlier_pours_wall_s": [900.0]}
+    (tmp_path / "beds" / "b1" / "bed.json").write_text(json.dumps(record))
+    s = campaign_status(tmp_path)
+    assert (s.waiting, s.new_bed_seeds, s.mean_bed_min) == (3, 2, 10.0)
+    text = format_status(s)
+    assert "the 3 to run: about 80 min of one core with 2 bed(s) to pour first (10 min each" in text
+
+
+def test_a_pile_campaign_has_no_beds_to_price(tmp_path):
+    _campaign(tmp_path, live=True)
+    s = campaign_status(tmp_path)
+    assert s.new_bed_seeds == 0 and "bed(s)" not in format_status(s)

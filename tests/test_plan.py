@@ -138,6 +138,14 @@ def test_once_the_search_asks_the_plan_prices_the_rest_where_it_asks(tmp_path):
     lo, hi = p.left_min
     assert lo <= p.left_at_next_min <= hi
     assert "every search and validation run at the next search point: about" in format_plan(p, jobs=1)
+    # a walltime the dearest corner leaves in doubt is asked again where the search is
+    likely, run = p.left_at_next_min, c.low_min * p.applied_scale
+    there = format_plan(p, jobs=1, walltime_min=likely + run / 2)
+    if p.left_min[1] > likely + run / 2:  # the bound does not fit, the next point does
+        assert "  at the next search point (about" in there and "there all of it fits" in there
+    short = format_plan(p, jobs=1, walltime_min=likely / 2)
+    assert "there not all of it fits either" in short or "even there a run may take" in short
+    assert "  at the next search point (about" not in format_plan(p, jobs=1, walltime_min=10 * p.left_min[1])
 
 
 def test_a_changed_design_spends_no_budget_on_its_old_runs_and_liggghts_must_exist(tmp_path, monkeypatch):

@@ -62,7 +62,7 @@ def walltime_lines(p: CampaignPlan, jobs: int, walltime_min: float, deadline: bo
         return [
             f"  {given}: a run of {dearest.condition} may take up to {_hours_span(run_min, run_min)}"
             f"{with_bed} (the box's dearest corner), longer than that: {start}"
-        ]
+        ] + _at_next_line(p, jobs, walltime_min, bed_min)
     worst = hi / jobs + (1 - 1 / jobs) * run_min  # the sum shared by the jobs, plus the dearest run
     at_most = f"at most {_hours_span(hi / jobs, hi / jobs)} with {jobs} at a time"
     if worst <= walltime_min:
@@ -72,10 +72,34 @@ def walltime_lines(p: CampaignPlan, jobs: int, walltime_min: float, deadline: bo
             f"  {given}: all of it may fit ({at_most}), but runs of up to {_hours_span(run_min, run_min)}"
             f"{with_bed} may leave the last unstarted; then the campaign stops at its walltime with "
             "exit 3 and the same command resumes it"
-        ]
+        ] + _at_next_line(p, jobs, walltime_min, bed_min)
     return [
         f"  {given}: not all of it fits ({at_most}); the campaign stops at its walltime with exit 3 "
         "and the same command resumes it"
+    ] + _at_next_line(p, jobs, walltime_min, bed_min)
+
+
+def _at_next_line(p: CampaignPlan, jobs: int, walltime_min: float, bed_min: float) -> list[str]:
+    """Where the bound at the box's dearest corner leaves doubt: the same question with
+    every run left at the point the search asks next (or the chosen point), which is
+    where the campaign is, though the search may move (minutes of one core, scaled)."""
+    likely = p.left_at_next_min
+    if likely is None or not p.at_next:
+        return []
+    run = max(c.low_min for c in p.at_next) * p.applied_scale + bed_min
+    where = "the next search point" if p.search_left else "the chosen point"
+    worst = likely / jobs + (1 - 1 / jobs) * run
+    if run > walltime_min:
+        verdict = f"even there a run may take {_hours_span(run, run)}, longer than that"
+    elif worst <= walltime_min:
+        verdict = "there all of it fits"
+    elif likely / jobs <= walltime_min:
+        verdict = "there all of it may fit"
+    else:
+        verdict = "there not all of it fits either"
+    return [
+        f"    at {where} (about {_hours_span(likely / jobs, likely / jobs)} with {jobs} at a time, "
+        f"runs of up to {_hours_span(run, run)}): {verdict}"
     ]
 
 

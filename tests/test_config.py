@@ -178,7 +178,8 @@ def test_a_check_after_loading_names_the_keys_line_or_the_value_set_over_the_fil
     text = (
         (cases_dir() / "smoke" / "sandbin.yaml")
         .read_text()
-        .replace("box_height_m: 0.45", "box_height_m: 0.12")
+        .replace("box_height_m: 0.45", "box_height_m: 0.3")
+        .replace("fill_height_m: 0.35", "fill_height_m: 0.3")
     )
     path = tmp_path / "sb.yaml"
     path.write_text(text)
@@ -189,11 +190,11 @@ def test_a_check_after_loading_names_the_keys_line_or_the_value_set_over_the_fil
     case = load_case(path)
     assert str(case.error("too low", "bin.box_height_m")).startswith(f"{path}:{line}, key 'bin.box_height_m'")
     # a value a condition or --set gave is not on the file's line: it is named instead
-    err = str(case.with_values({"bin.box_height_m": 0.13}).error("too low", "bin.box_height_m"))
-    assert f"{path}, key" in err and "(in this run bin.box_height_m 0.13, not the file's value)" in err
+    err = str(case.with_values({"bin.box_height_m": 0.31}).error("too low", "bin.box_height_m"))
+    assert f"{path}, key" in err and "(in this run bin.box_height_m 0.31, not the file's value)" in err
     # a value set under the key named counts too (tool.mouldboard.top_lift_deg under tool.mouldboard)
-    err = str(case.with_values({"bin.box_height_m": 0.13}).error("too low", "bin"))
-    assert "in this run bin.box_height_m 0.13" in err
+    err = str(case.with_values({"bin.box_height_m": 0.31}).error("too low", "bin"))
+    assert "in this run bin.box_height_m 0.31" in err
 
 
 def test_a_consistency_check_names_the_line_or_the_run_value_that_failed(tmp_path):

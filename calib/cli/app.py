@@ -85,7 +85,10 @@ def _overrides(pairs: list[str]) -> dict:
         k, v = p.split("=", 1)
         if not k.strip():
             raise CalibError(f"--set '{p}': no NAME before '=' (e.g. --set mu_r=0.2)")
-        out[k.strip()] = parse_value(v)
+        k, value = k.strip(), parse_value(v)
+        if k in out and out[k] != value:  # the last would win, silently
+            raise CalibError(f"--set {k} is given twice, as {out[k]!r} and {value!r}: keep the one you mean")
+        out[k] = value
     return out
 
 
@@ -136,6 +139,8 @@ def _comma_list(text: str | None, option: str = "the option") -> list[str] | Non
     names = [c.strip() for c in text.split(",")]
     if not all(names):
         raise CalibError(f"{option} {text!r}: give names separated by commas (a,b), none of them empty")
+    if twice := sorted({n for i, n in enumerate(names) if n in names[:i]}):
+        raise CalibError(f"{option} {text!r}: {', '.join(twice)} given twice; name each once")
     return names
 
 

@@ -17,7 +17,7 @@ to the typo. The same machinery validates doe.yaml (:mod:`calib.doe`).
 """
 
 from calib.config.case import Case, apply_overrides, case_from_dict, load_case, parse_value
-from calib.config.case_schema import CASE_SCHEMA, MEASURES_BY_TEST, TESTS
+from calib.config.case_schema import CASE_SCHEMA, MEASURES_BY_TEST, TESTS, measure_problem
 from calib.config.checks import (
     BED_PACKING,
     POUR_PACKING,
@@ -59,6 +59,7 @@ __all__ = [
     "MAX_PARTICLES",
     "MAX_REPLICATE",
     "MEASURES_BY_TEST",
+    "measure_problem",
     "OFF",
     "POUR_PACKING",
     "TESTS",

@@ -153,6 +153,14 @@ def apply_overrides(case: Case, values: dict[str, Any]) -> Case:
                 name,
             )
         named[path] = (name, value)
+        if path == "test" and value != data["test"]:  # a test's decks, measures and keys are its own
+            raise ConfigError(
+                f"the test cannot be changed from {data['test']} to {value!r} by a value set over "
+                "the case: give a case file of that test (--case, or the doe's case:)",
+                None,
+                None,
+                name,
+            )
         parts = path.split(".")
         if parts[0] in UNUSED_SECTIONS.get(data["test"], ()):  # a condition or --set for another test
             raise ConfigError(_unused(parts[0], data["test"]), None, None, name)

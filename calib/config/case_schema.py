@@ -3,6 +3,7 @@ fields with their defaults, checks and units (docs/cases.md)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from calib.config.schema import (
@@ -10,7 +11,6 @@ from calib.config.schema import (
     MAX_REPLICATE,
     OFF,
     F,
-    at_least,
     between,
     coefficient,
     duration,
@@ -21,6 +21,7 @@ from calib.config.schema import (
     plain_name,
     positive,
     solid_density,
+    stiffness_ratio,
     travel_window,
 )
 
@@ -44,6 +45,37 @@ _TOOL_MEASURES = (
     "total_force_N",
     "energy_J",
 )
+#: what a measured value can physically be, for the measures that have a limit (lower,
+#: upper, why): a target or recording outside it is a typo, another unit or a sign
+#: convention turned round, never a measurement
+MEASURE_LIMITS: dict[str, tuple[float, float, str]] = {
+    **{
+        m: (0.0, 90.0, "an angle of a pile's flank lies between 0 and 90 deg (in radians?)")
+        for m in ("angle_deg", "angle_all_azimuth_deg", "cone_angle_deg")
+    },
+    "draught_N": (
+        0.0,
+        math.inf,
+        "a draught resists the travel: it is positive in calib (+x against the tool)",
+    ),
+    "furrow_area_mm2": (0.0, math.inf, "an area is positive"),
+    "energy_J": (0.0, math.inf, "the work of pulling the tool is positive"),
+    "total_force_N": (0.0, math.inf, "a magnitude is positive"),
+    "pile_height_m": (0.0, math.inf, "a height is positive"),
+    "base_radius_m": (0.0, math.inf, "a radius is positive"),
+    "fill_height_m": (0.0, math.inf, "a height is positive"),
+    "fill_bulk_density_kg_m3": (0.0, math.inf, "a density is positive"),
+}
+
+
+def measure_problem(measure: str, value: float) -> str | None:
+    """Why ``value`` cannot be a measured ``measure`` (its units), or None."""
+    lo, hi, why = MEASURE_LIMITS.get(measure, (-math.inf, math.inf, ""))
+    if lo < value < hi:
+        return None
+    return f"{measure} {value:g} cannot be measured: {why}"
+
+
 MEASURES_BY_TEST: dict[str, tuple[str, ...]] = {
     "angle_of_repose": (
         "angle_deg",
@@ -153,7 +185,7 @@ CASE_SCHEMA: dict[str, F] = {
             "stiffness_ratio": F(
                 "float_or_auto",
                 "auto",
-                check=at_least(1.0),
+                check=stiffness_ratio,
                 doc="law liggghts: coefficientMaxElasticStiffness k2/k1; auto = 1 (viscous restitution only)",
             ),
             "plasticity_depth": F(float, 0.05, check=positive),
@@ -229,14 +261,14 @@ CASE_SCHEMA: dict[str, F] = {
             "fill_friction": F(
                 "float_or_off",
                 OFF,
-                check=nonneg,
+                check=coefficient,
                 doc="sand-sand and sand-wall friction while the bed is poured (lower packs denser); "
                 "off = the case's own",
             ),
             "bed_density_kg_m3": F(
                 "float_or_off",
                 OFF,
-                check=positive,
+                check=solid_density,
                 doc="particle density of the bed fill if not particles.density",
             ),
         }

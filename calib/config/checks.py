@@ -116,6 +116,14 @@ def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
             None,
             "bin.fill_height_m",
         )
+    if b["fill_height_m"] > b["box_height_m"]:
+        raise ConfigError(
+            f"the pour region's top, {b['fill_height_m']:g} m, is above the box's "
+            f"{b['box_height_m']:g} m (bin.box_height_m): lower it, or raise the box",
+            file,
+            None,
+            "bin.fill_height_m",
+        )
     room = (b["length_m"] - d_max) * (b["width_m"] - d_max) * (b["fill_height_m"] - d_max / 2)
     if need > room:
         raise ConfigError(
@@ -157,12 +165,32 @@ def check_consistency(data: dict, file: Any) -> None:
             "contact.yield_strength_Pa",
         )
     if data["test"] in ("sandbin", "plough"):
-        rot = data["tool"]["rotate_deg"]
-        if len(rot) != 3 or not all(isinstance(a, (int, float)) and math.isfinite(a) for a in rot):
+        t = data["tool"]
+        rot = t["rotate_deg"]
+        if len(rot) != 3 or not all(
+            isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a) for a in rot
+        ):
             raise ConfigError("expected [rx, ry, rz] in degrees", file, None, "tool.rotate_deg")
-        if data["tool"]["kind"] == "stl" and not data["tool"]["file"]:
+        if t["kind"] == "stl" and not t["file"]:
             raise ConfigError("tool.kind is stl but tool.file is empty", file, None, "tool.file")
+        if t["kind"] != "stl":
+            _check_no_stl_keys(t, file)
         _check_measure_window(data, file)
+
+
+def _check_no_stl_keys(t: dict, file: Any) -> None:
+    """A built-in tool ignores the STL keys: one given anyway (a mesh meant to be used,
+    with tool.kind left at its default) would silently run the built-in shape."""
+    unused = {"file": "", "scale": 1.0, "rotate_deg": [0.0, 0.0, 0.0]}
+    for key, default in unused.items():
+        if t[key] != default:
+            raise ConfigError(
+                f"tool.{key} is for a mesh of your own (tool.kind: stl), but this tool is the "
+                f"built-in {t['kind']}: set tool.kind: stl to use the mesh, or remove tool.{key}",
+                file,
+                None,
+                f"tool.{key}",
+            )
 
 
 def _check_measure_window(data: dict, file: Any) -> None:

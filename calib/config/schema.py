@@ -129,15 +129,20 @@ def plausible(lo: float, hi: float, unit: str, hint: str) -> Callable[[Any], str
     unit, said with ``hint``."""
 
     def check(v: Any) -> str | None:
-        if v is None or (isinstance(v, (int, float)) and lo <= v <= hi):
+        if v is None or v in (OFF, "auto") or (isinstance(v, (int, float)) and lo <= v <= hi):
             return None
-        return f"must be in [{lo:g}, {hi:g}] {unit} ({hint})"
+        return f"must be in [{lo:g}, {hi:g}]{' ' + unit if unit else ''} ({hint})"
 
     return check
 
 
 #: the solid densities a particle may have (kg/m3): cork to tungsten; 2.65 is sand in g/cm3
 SOLID_DENSITY_RANGE_KG_M3 = (100.0, 20000.0)
+#: the largest unloading-to-loading stiffness ratio k2/k1 a case may state: the papers'
+#: hysteretic springs have k2/k1 = 1/e², so 1e4 is a restitution of 0.01; past it the time
+#: step (set by k2) shrinks towards nothing
+MAX_STIFFNESS_RATIO = 1e4
+stiffness_ratio = plausible(1.0, MAX_STIFFNESS_RATIO, "", "k2/k1 = 1/e² for a restitution e; 1e4 is e 0.01")
 solid_density = plausible(*SOLID_DENSITY_RANGE_KG_M3, "kg/m3", "quartz sand is 2650; is it in g/cm3?")
 
 #: the range of Young's moduli a case may state (Pa): DEM soils use about 1e5-1e10, steel
@@ -216,6 +221,9 @@ def validate(data: Any, schema: dict[str, F], file: str | Path | None, prefix: s
         # None is "unset" (the default), except that a float_or_off reads it as off, unless
         # unset is its default (the floor's values: unset means the walls')
         unset_default = f.kind == "float_or_off" and f.default is None and not f.required
+        if f.required and key in data and data[key] is None:  # a required key left empty
+            choice = " (or off)" if f.kind == "float_or_off" else ""
+            raise ConfigError(f"has no value: state one{choice}", file, line, path)
         if key not in data or data[key] is None and (f.kind != "float_or_off" or unset_default):
             if isinstance(f.kind, dict):
                 sub = data.get(key) or Located()

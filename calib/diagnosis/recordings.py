@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from calib.config import MEASURES_BY_TEST
+from calib.config import MEASURES_BY_TEST, measure_problem
 from calib.diagnosis.catalogue import TOOL_TESTS
 from calib.diagnosis.features import FORCE, VALUE, FeatureTable
 from calib.doe import Doe
@@ -78,7 +78,9 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
     try:
         _same_width(path)
         # index_col=False: a row with a field too many is never read as an index
-        df = pd.read_csv(path, index_col=False)
+        # blank rows are read and dropped here, not skipped by pandas: the index then stays
+        # the row's place in the file, so an error's line (index + 2) is the file's
+        df = pd.read_csv(path, index_col=False, skip_blank_lines=False).dropna(how="all")
     except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise ConfigError(f"not a readable CSV table ({str(exc).splitlines()[0]})", path, 1) from None
     if df.empty:
@@ -198,6 +200,8 @@ def _scalar(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
         obs = _observable(str(row["observable"]).strip(), unit, test, path, line)
         if row[sd] < 0:
             raise ConfigError(f"sd {row[sd]} is negative: a scatter is >= 0", path, line, sd)
+        if problem := measure_problem(obs, float(row[mean])):
+            raise ConfigError(problem, path, line, mean)
         if row["n"] < 1 or row["n"] != int(row["n"]):
             raise ConfigError(
                 f"n {row['n']}: a mean needs at least one measurement (a whole number >= 1)", path, line, "n"
@@ -238,6 +242,9 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
                 rep,
             )
     for i, row in df.iterrows():
+        for m in measures:
+            if math.isfinite(row[m]) and (problem := measure_problem(m, float(row[m]))):
+                raise ConfigError(problem, path, int(i) + 2, m)
         feats = {
             (m, "steady" if m in FORCE else VALUE): float(row[m]) for m in measures if math.isfinite(row[m])
         }

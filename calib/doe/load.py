@@ -83,6 +83,16 @@ def load_doe(
     v = validate(raw, DOE_SCHEMA, path)
     opt_raw = raw.get("optimiser") if isinstance(raw.get("optimiser"), dict) else {}
     v["optimiser"]["settings"] = dict(mapping_at(opt_raw.get("settings"), path, "optimiser.settings"))
+    most, first = v["optimiser"]["max_verify_replicates"], v["optimiser"]["verify_replicates"]
+    if 0 < most < first:  # the growth cap under the seeds every verification starts with
+        raise doe_error(
+            f"max_verify_replicates {most} is below verify_replicates {first}: a verification starts "
+            f"with {first} seeds and may grow to the most; give at least {first} (or 0: 4 x verify)",
+            opt_raw,
+            "optimiser.max_verify_replicates",
+            path,
+            "max_verify_replicates",
+        )
     if budget is not None:
         if budget < 1:
             raise ConfigError(f"--budget {budget}: at least 1 simulation", path, None, "budget")

@@ -4,11 +4,13 @@ inside them (``parameters:`` and ``design.table``)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
 from calib.config import keys_of, resolve_name, validate, value_problem
 from calib.doe.schema import PARAM_SCHEMA, check_case_path, doe_error, mapping_at
+from calib.errors import ConfigError
 from calib.space import Parameter
 
 
@@ -44,6 +46,14 @@ def load_parameters(raw: Any, path: Path) -> tuple[list[Parameter], dict[str, in
 def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
     key = f"parameters.{name}"
     check_case_path(name, path, praw, key, praw.lines.get(name))
+    if not isinstance(spec, dict):  # mu_r: 0.3, a value where its search belongs
+        raise ConfigError(
+            f"expected its search ({{bounds: [low, high]}} or {{levels: [...]}}), got {spec!r}; "
+            "a fixed value goes under set:",
+            path,
+            praw.lines.get(name),
+            key,
+        )
     p = validate(spec, PARAM_SCHEMA, path, key + ".")
     if (p["bounds"] is None) == (p["levels"] is None):
         raise doe_error("give either bounds: [low, high] or levels: [...]", spec, key, path)
@@ -59,8 +69,12 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
     bounds = None
     if p["bounds"] is not None:
         b = p["bounds"]
-        if len(b) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b):
-            raise doe_error("bounds must be two numbers [low, high]", spec, key + ".bounds", path, "bounds")
+        if len(b) != 2 or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in b
+        ):
+            raise doe_error(
+                "bounds must be two finite numbers [low, high]", spec, key + ".bounds", path, "bounds"
+            )
         if b[0] >= b[1]:
             raise doe_error(
                 f"bounds in the wrong order: {b[0]} >= {b[1]} (write [low, high])",

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from calib.config import MEASURES_BY_TEST, Case, apply_overrides, validate
+from calib.config import MEASURES_BY_TEST, Case, apply_overrides, measure_problem, validate
 from calib.doe.schema import TARGET_SCHEMA, doe_error
 from calib.errors import did_you_mean
 from calib.space import Target
@@ -108,6 +108,8 @@ def load_targets(raw: Any, path: Path, key: str, conditions: dict) -> list[Targe
                     )
         if v["mean"] is None or v["sd"] is None:
             raise doe_error("a target needs mean and sd (or a trace to take them from)", t, tkey, path)
+        if problem := measure_problem(v["measure"], v["mean"]):
+            raise doe_error(problem, t, tkey + ".mean", path, "mean" if "mean" in t else "trace")
         out.append(
             Target(
                 v["name"] or f"{v['measure']}@{cond}",

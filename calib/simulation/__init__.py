@@ -16,7 +16,7 @@ from __future__ import annotations
 import hashlib
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
@@ -167,8 +167,7 @@ def preflight_doe(doe: Doe) -> None:
         if caution := timestep_caution(doe.case_for(cname, mid, 1)):
             warnings.warn(f"{doe.source}: {caution} (at the middle of the searched ranges)", stacklevel=2)
     except CalibError as exc:
-        key = f"conditions.{cname}" if cname in doe.conditions else f"validation.conditions.{cname}"
-        raise ConfigError(f"condition '{cname}': {exc}", doe.source, key_line(doe.source, key), key) from None
+        raise _midpoint_error(doe, cname, mid, exc) from None
     _check_conditions_differ(doe, by_condition)
     for p in doe.parameters:
         digests: dict[str, set[str]] = {c: set() for c in doe.all_conditions()}
@@ -185,6 +184,37 @@ def preflight_doe(doe: Doe) -> None:
                     f"parameters.{p.name}",
                 ) from None
         _check_changes_decks(doe, p, digests)
+
+
+def _midpoint_error(doe: Doe, cname: str, mid: dict[str, Any], exc: CalibError) -> ConfigError:
+    """Condition ``cname`` failed its checks with every parameter at the middle of its
+    range (``mid``): blamed on the searched ranges where the condition passes at the
+    case's own values, else on the condition."""
+    what = exc.message if isinstance(exc, ConfigError) else str(exc)
+    if mid and not _fails(doe, cname, {}):
+        # the condition is fine, the ranges' middle is not: which range, alone?
+        names = [n for n in mid if _fails(doe, cname, {n: mid[n]})] or list(mid)
+        s = "s" if len(names) > 1 else ""
+        at = ", ".join(f"{n} = {mid[n]:.4g}" for n in names)
+        return ConfigError(
+            f"at the middle of the searched range{s} ({at}), condition '{cname}': {what}; "
+            f"narrow the range{s}",
+            doe.source,
+            doe.parameter_lines.get(names[0]),
+            f"parameters.{names[0]}" if len(names) == 1 else "parameters",
+        )
+    key = f"conditions.{cname}" if cname in doe.conditions else f"validation.conditions.{cname}"
+    return ConfigError(f"condition '{cname}': {exc}", doe.source, key_line(doe.source, key), key)
+
+
+def _fails(doe: Doe, cname: str, params: dict[str, Any]) -> bool:
+    """Whether condition ``cname`` at ``params`` (the rest at the case's values) fails
+    its checks."""
+    try:
+        preflight(doe.case_for(cname, params, 1))
+    except CalibError:
+        return True
+    return False
 
 
 # case keys that decide what is read from a run, or where its tool sits on the real bed,

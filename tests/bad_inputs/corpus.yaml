@@ -342,7 +342,7 @@
     contact.stiffness_ratio: -2.0
   exit: 2
   message:
-  - must be >= 1
+  - must be in [1, 10000]
   - stiffness_ratio
 - id: stiffness-ratio-half
   command: simulate
@@ -352,7 +352,7 @@
     contact.stiffness_ratio: 0.5
   exit: 2
   message:
-  - must be >= 1
+  - must be in [1, 10000]
   - stiffness_ratio
 - id: law-unknown
   command: simulate
@@ -525,7 +525,7 @@
     bin.bed_density_kg_m3: -1500.0
   exit: 2
   message:
-  - must be > 0
+  - must be in [100, 20000] kg/m3
   - bed_density_kg_m3
 - id: bin-fill-below-a-diameter
   command: simulate
@@ -567,7 +567,8 @@
   command: simulate
   case: smoke/sandbin
   case_set:
-    bin.box_height_m: 0.12
+    bin.box_height_m: 0.3
+    bin.fill_height_m: 0.3
   exit: 2
   message: ["case.yaml:", "key 'bin.box_height_m'", "raise bin.box_height_m above 0.304 m"]
 - id: tool-behind-the-box
@@ -948,7 +949,7 @@
     parameters.mu_r.bounds:
     - 0.1
   exit: 2
-  message: two numbers
+  message: "two finite numbers [low, high]"
 - id: bounds-and-levels
   command: run
   case: smoke/aor
@@ -1888,3 +1889,133 @@
     conditions: {fast_lift: {cylinder.lift_speed_m_s: 0.05}}
   exit: 2
   message: ["key 'set.cylinder.lift_speed_m_s'", "changes no run", "every condition sets cylinder.lift_speed_m_s itself"]
+# found by an outside review on 2026-12-24: each said the wrong key or line, or was taken
+- id: fill-friction-out-of-range-named-as-itself
+  command: render
+  case: smoke/sandbin
+  case_set:
+    bin.fill_friction: 7.0
+  exit: 2
+  message: ["key 'bin.fill_friction'", "must be at most 5"]
+- id: rolling-friction-empty
+  command: render
+  case: smoke/aor
+  case_set:
+    sand_tool.rolling_friction: null
+  exit: 2
+  message: ["sand_tool.rolling_friction", "has no value: state one (or off)"]
+- id: stl-file-on-a-built-in-tool
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.file: my.stl
+  exit: 2
+  message: ["key 'tool.file'", "set tool.kind: stl to use the mesh"]
+- id: rotate-deg-boolean
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.kind: stl
+    tool.file: my.stl
+    tool.rotate_deg: [0, 0, true]
+  exit: 2
+  message: ["tool.rotate_deg", "expected [rx, ry, rz] in degrees"]
+- id: bin-pour-above-the-box
+  command: render
+  case: smoke/sandbin
+  case_set:
+    bin.fill_height_m: 10.0
+  exit: 2
+  message: ["bin.fill_height_m", "is above the box's"]
+- id: stiffness-ratio-huge
+  command: render
+  case: smoke/aor
+  case_set:
+    contact.law: liggghts
+    contact.stiffness_ratio: 1.0e+30
+  exit: 2
+  message: ["contact.stiffness_ratio", "must be in [1, 10000]"]
+- id: bed-density-implausible
+  command: render
+  case: smoke/sandbin
+  case_set:
+    bin.bed_density_kg_m3: 1.0
+  exit: 2
+  message: ["bin.bed_density_kg_m3", "is it in g/cm3?"]
+- id: set-twice-with-two-values
+  command: render
+  case: smoke/aor
+  args: ["--set", "mu_s=0.5", "--set", "mu_s=0.6"]
+  exit: 2
+  message: "--set mu_s is given twice, as 0.5 and 0.6"
+- id: set-the-test
+  command: render
+  case: smoke/sandbin
+  args: ["--set", "test=plough"]
+  exit: 2
+  message: "the test cannot be changed from sandbin to 'plough'"
+- id: searched-range-middle-blamed-on-its-parameter
+  command: run
+  case: smoke/aor
+  doe_set:
+    parameters: {particles.radius_m: {bounds: [0.001, 0.02]}}
+  exit: 2
+  message: ["key 'parameters.particles.radius_m'", "at the middle of the searched range (particles.radius_m = 0.0105)"]
+- id: target-angle-out-of-range
+  command: run
+  case: smoke/aor
+  doe_set:
+    targets: [{measure: angle_deg, condition: fast_lift, mean: 260.0, sd: 0.5, n: 5}]
+  exit: 2
+  message: ["targets[0].mean", "angle_deg 260 cannot be measured"]
+- id: recordings-line-after-a-blank-row
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n\nd07,draught,abc,2,3\n"
+  exit: 2
+  message: ["recordings.csv:4", "'abc' is not a number"]
+- id: recordings-negative-draught
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,-40,2,3\n"
+  exit: 2
+  message: ["recordings.csv:2", "draught_N -40 cannot be measured"]
+- id: diagnose-replicates-too-many
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
+  args: ["--replicates", "100000"]
+  exit: 2
+  message: "--replicates 100000: at most"
+- id: parameter-given-a-value
+  command: run
+  case: smoke/aor
+  doe_set:
+    parameters: {mu_r: 0.3}
+  exit: 2
+  message: ["key 'parameters.mu_r'", "a fixed value goes under set:"]
+- id: parameter-bound-nan
+  command: run
+  case: smoke/aor
+  doe_text: "case: case.yaml\nparameters: {mu_r: {bounds: [.nan, 0.6]}}\nconditions: {fast_lift: {}}\ntargets: [{measure: angle_deg, condition: fast_lift, mean: 26.0, sd: 0.5, n: 5}]\n"
+  exit: 2
+  message: ["parameters.mu_r.bounds", "two finite numbers"]
+- id: max-verify-below-verify
+  command: run
+  case: smoke/aor
+  doe_set:
+    optimiser.max_verify_replicates: 2
+    optimiser.verify_replicates: 3
+  exit: 2
+  message: ["optimiser.max_verify_replicates", "is below verify_replicates 3"]
+- id: candidates-twice
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
+  args: ["--candidates", "cohesion,cohesion"]
+  exit: 2
+  message: "cohesion given twice"

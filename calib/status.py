@@ -210,7 +210,9 @@ def _beds_ahead(recs: list[RunRecord], beds_dir: Path) -> dict[str, Any]:
     ids = {i for r in recs if r.ok and (i := r.measures.get("bed_id"))}
     if not ids:
         return {}
-    used = {r.replicate for r in recs if r.ok or r.status == RunState.RUNNING}
+    # a row that started (completed, failed, running, or errored or lost in its pass)
+    # stood on its seed's bed; only pending ones may not have
+    used = {r.replicate for r in recs if r.status != RunState.PENDING}
     ahead = {r.replicate for r in recs if r.status in _AGAIN} - used
     walls = [w for i in sorted(ids) if (w := bed_wall_s(beds_dir, i, earlier=False)) is not None]
     return {"new_bed_seeds": len(ahead), "mean_bed_min": sum(walls) / len(walls) / 60 if walls else None}

@@ -86,7 +86,7 @@ def _overrides(pairs: list[str]) -> dict:
         if not k.strip():
             raise CalibError(f"--set '{p}': no NAME before '=' (e.g. --set mu_r=0.2)")
         k, value = k.strip(), parse_value(v)
-        if k in out and out[k] != value:  # the last would win, silently
+        if k in out and repr(out[k]) != repr(value):  # the last would win, silently (nan too)
             raise CalibError(f"--set {k} is given twice, as {out[k]!r} and {value!r}: keep the one you mean")
         out[k] = value
     return out

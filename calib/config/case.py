@@ -105,7 +105,12 @@ def _unused(section: str, test: str) -> str:
 def case_from_dict(raw: dict, source: Path | None = None, overrides: dict[str, Any] | None = None) -> Case:
     """A validated Case from ``raw`` (a case's data, perhaps with ``overrides`` applied:
     dotted name -> value, which its errors then name instead of the file's line)."""
-    data = validate(raw, CASE_SCHEMA, source)
+    try:
+        data = validate(raw, CASE_SCHEMA, source)
+    except ConfigError as e:  # ``raw`` is plain data here, without the file's lines
+        if e.line is not None or not e.key:
+            raise
+        raise located_error(e.message, source, e.key, overrides or {}) from None
     _checked(data, source, overrides or {})
     return Case(data=data, source=source)
 

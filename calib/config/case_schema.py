@@ -71,7 +71,7 @@ MEASURE_LIMITS: dict[str, tuple[float, float, str]] = {
 def measure_problem(measure: str, value: float) -> str | None:
     """Why ``value`` cannot be a measured ``measure`` (its units), or None."""
     lo, hi, why = MEASURE_LIMITS.get(measure, (-math.inf, math.inf, ""))
-    if lo < value < hi:
+    if math.isnan(value) or lo < value < hi:  # a missing value is the readers' to refuse
         return None
     return f"{measure} {value:g} cannot be measured: {why}"
 

@@ -53,6 +53,20 @@ def _check_geometry(data: dict, file: Any) -> None:
         _check_bin(data, file, d_max, need)
 
 
+def _check_pour_top(
+    top_m: float, height_m: float, section: str, whose: str, file: Any, height_key: str = "height_m"
+) -> None:
+    """A pour region's top (``section``.fill_height_m) under the top of what holds it."""
+    if top_m > height_m:
+        raise ConfigError(
+            f"the pour region's top, {top_m:g} m, is above {whose} {height_m:g} m "
+            f"({section}.{height_key}): lower it, or raise {section}.{height_key}",
+            file,
+            None,
+            f"{section}.fill_height_m",
+        )
+
+
 def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
     """The lifting cylinder: wide enough for the particles, room to pour them."""
     p = data["particles"]
@@ -66,14 +80,7 @@ def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
             None,
             "particles.radius_m",
         )
-    if cyl["fill_height_m"] > cyl["height_m"]:
-        raise ConfigError(
-            f"the pour region's top, {cyl['fill_height_m']:g} m, is above the cylinder's "
-            f"{cyl['height_m']:g} m (cylinder.height_m): lower it, or make the cylinder taller",
-            file,
-            None,
-            "cylinder.fill_height_m",
-        )
+    _check_pour_top(cyl["fill_height_m"], cyl["height_m"], "cylinder", "the cylinder's", file)
     if cyl["plate_radius_m"] < cyl["inner_diameter_m"] / 2 + d_max:
         raise ConfigError(
             f"a plate of radius {cyl['plate_radius_m']:g} m (the box's half width) does not hold the "
@@ -116,14 +123,7 @@ def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
             None,
             "bin.fill_height_m",
         )
-    if b["fill_height_m"] > b["box_height_m"]:
-        raise ConfigError(
-            f"the pour region's top, {b['fill_height_m']:g} m, is above the box's "
-            f"{b['box_height_m']:g} m (bin.box_height_m): lower it, or raise the box",
-            file,
-            None,
-            "bin.fill_height_m",
-        )
+    _check_pour_top(b["fill_height_m"], b["box_height_m"], "bin", "the box's", file, "box_height_m")
     room = (b["length_m"] - d_max) * (b["width_m"] - d_max) * (b["fill_height_m"] - d_max / 2)
     if need > room:
         raise ConfigError(

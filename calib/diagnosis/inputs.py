@@ -11,8 +11,8 @@ from calib.diagnosis.catalogue import CATALOGUE
 from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
+from calib.doe.schema import seeds_problem
 from calib.errors import CalibError, ConfigError
-from calib.space import MAX_REPLICATES
 
 __all__ = ["calibration_doe", "check_inputs", "diagnosis_settings", "split_conditions"]
 
@@ -93,11 +93,8 @@ def check_inputs(
     Returns the settings and the recordings read."""
     if replicates < 2:
         raise CalibError(f"--replicates {replicates}: a scatter needs at least 2 seeds per condition")
-    if replicates >= MAX_REPLICATES:  # else refused later, under a key of the doe it builds
-        raise CalibError(
-            f"--replicates {replicates}: at most {MAX_REPLICATES - 1} seeds per condition "
-            "(the seed ranges of search and verification must not overlap)"
-        )
+    if problem := seeds_problem(replicates):  # else refused later, under a key of the doe it builds
+        raise CalibError(f"--replicates {replicates}: {problem}")
     unknown = [c for c in candidates or [] if c not in CATALOGUE]
     if unknown:
         raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")

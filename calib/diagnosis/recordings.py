@@ -76,15 +76,15 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
     if not path.is_file():
         raise ConfigError("recordings file not found", path)
     try:
-        _same_width(path)
+        lines = _same_width(path)
         # index_col=False: a row with a field too many is never read as an index
-        # blank rows are read and dropped here, not skipped by pandas: the index then stays
-        # the row's place in the file, so an error's line (index + 2) is the file's
-        df = pd.read_csv(path, index_col=False, skip_blank_lines=False).dropna(how="all")
+        df = pd.read_csv(path, index_col=False)
     except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise ConfigError(f"not a readable CSV table ({str(exc).splitlines()[0]})", path, 1) from None
     if df.empty:
         raise ConfigError("no rows: the file holds a header at most", path, 1)
+    if len(lines) == len(df):  # pandas skips blank rows: each row's index is made its line - 2,
+        df.index = pd.Index([n - 2 for n in lines])  # so that an error's line (index + 2) is the file's
     df.columns = [str(c).strip() for c in df.columns]
     test = doe.case.test
     cols = set(df.columns)
@@ -103,15 +103,20 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
     )
 
 
-def _same_width(path: Path) -> None:
+def _same_width(path: Path) -> list[int]:
     """Every row has as many fields as the header: a decimal comma (57,3) splits a
-    number in two and shifts the columns after it."""
+    number in two and shifts the columns after it. Returns the file line (1-based) of
+    each data row, leaving out blank rows as pandas does."""
+    data_lines: list[int] = []
     with path.open(newline="", encoding="utf-8-sig") as f:
         rows = csv.reader(f)
-        header = next(rows, None)
+        header = next((r for r in rows if r), None)  # blank lines before it are skipped too
         if not header:
-            return
-        for line, row in enumerate(rows, start=2):
+            return data_lines
+        for row in rows:
+            line = rows.line_num
+            if row:
+                data_lines.append(line)
             if row and len(row) != len(header):
                 comma = any(re.fullmatch(r"-?\d+", a) and re.fullmatch(r"\d+", b) for a, b in pairwise(row))
                 hint = " (a decimal comma? write 57.3, not 57,3, or quote the field)" if comma else ""
@@ -122,6 +127,7 @@ def _same_width(path: Path) -> None:
                     path,
                     line,
                 )
+    return data_lines
 
 
 def _numbers(df: pd.DataFrame, path: Path, cols: list[str], allow_nan: bool = False) -> None:

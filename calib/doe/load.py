@@ -84,7 +84,7 @@ def load_doe(
     opt_raw = raw.get("optimiser") if isinstance(raw.get("optimiser"), dict) else {}
     v["optimiser"]["settings"] = dict(mapping_at(opt_raw.get("settings"), path, "optimiser.settings"))
     most, first = v["optimiser"]["max_verify_replicates"], v["optimiser"]["verify_replicates"]
-    if 0 < most < first:  # the growth cap under the seeds every verification starts with
+    if v["optimiser"]["kind"] != "none" and 0 < most < first:  # the cap under the first seeds
         raise doe_error(
             f"max_verify_replicates {most} is below verify_replicates {first}: a verification starts "
             f"with {first} seeds and may grow to the most; give at least {first} (or 0: 4 x verify)",

@@ -47,7 +47,7 @@ TARGET_SCHEMA = {
 }
 
 
-def _replicates(v: Any) -> str | None:
+def seeds_problem(v: Any) -> str | None:
     """Seeds per point: at least one (none for verification), fewer than the gap
     between the phases' seed ranges."""
     if isinstance(v, int) and not 0 <= v < MAX_REPLICATES:
@@ -76,15 +76,15 @@ DOE_SCHEMA: dict[str, F] = {
         {
             "kind": F(str, "surrogate", choices=("none", "trial_and_error", "surrogate")),
             "replicates": F(
-                int, 1, check=lambda v: positive(v) or _replicates(v), doc="seeds per evaluated point"
+                int, 1, check=lambda v: positive(v) or seeds_problem(v), doc="seeds per evaluated point"
             ),
             "verify_replicates": F(
-                int, 3, check=_replicates, doc="fresh seeds at the declared point before it is trusted"
+                int, 3, check=seeds_problem, doc="fresh seeds at the declared point before it is trusted"
             ),
             "max_verify_replicates": F(
                 int,
                 0,
-                check=_replicates,
+                check=seeds_problem,
                 doc="most verification seeds an undecided test may grow to (0: 4 x verify)",
             ),
             "seed": F(int, 0, check=nonneg),

@@ -84,9 +84,14 @@ def _at_next_line(p: CampaignPlan, jobs: int, walltime_min: float, bed_min: floa
     every run left at the point the search asks next (or the chosen point), which is
     where the campaign is, though the search may move (minutes of one core, scaled)."""
     likely = p.left_at_next_min
-    if likely is None or not p.at_next:
+    n_fit = len(p.fitting)
+    # the fitting conditions' runs, then the validation's: only the phases still to run
+    ahead = (list(p.at_next[:n_fit]) if p.design_left or p.search_left else []) + (
+        list(p.at_next[n_fit:]) if p.validation_left else []
+    )
+    if likely is None or not ahead:
         return []
-    run = max(c.low_min for c in p.at_next) * p.applied_scale + bed_min
+    run = max(c.low_min for c in ahead) * p.applied_scale + bed_min
     where = "the next search point" if p.search_left else "the chosen point"
     worst = likely / jobs + (1 - 1 / jobs) * run
     if run > walltime_min:

@@ -29,6 +29,7 @@ from calib.runner import check_ranks
 from calib.simulation.aor import simulate_aor
 from calib.simulation.bin import read_trace, simulate_bin, steady_window
 from calib.simulation.output import SimResult, write_result
+from calib.space import point_text
 
 if TYPE_CHECKING:
     from calib.doe import Doe
@@ -194,14 +195,14 @@ def _midpoint_error(doe: Doe, cname: str, mid: dict[str, Any], exc: CalibError) 
     if mid and not _fails(doe, cname, {}):
         # the condition is fine, the ranges' middle is not: which range, alone?
         names = [n for n in mid if _fails(doe, cname, {n: mid[n]})] or list(mid)
-        s = "s" if len(names) > 1 else ""
-        at = ", ".join(f"{n} = {mid[n]:.4g}" for n in names)
+        one = len(names) == 1
+        s = "" if one else "s"
         return ConfigError(
-            f"at the middle of the searched range{s} ({at}), condition '{cname}': {what}; "
-            f"narrow the range{s}",
+            f"at the middle of the searched range{s} ({point_text({n: mid[n] for n in names})}), "
+            f"condition '{cname}': {what}; narrow the range{s}",
             doe.source,
-            doe.parameter_lines.get(names[0]),
-            f"parameters.{names[0]}" if len(names) == 1 else "parameters",
+            doe.parameter_lines.get(names[0]) if one else None,
+            f"parameters.{names[0]}" if one else "parameters",
         )
     key = f"conditions.{cname}" if cname in doe.conditions else f"validation.conditions.{cname}"
     return ConfigError(f"condition '{cname}': {exc}", doe.source, key_line(doe.source, key), key)

@@ -1960,7 +1960,7 @@
   doe_set:
     parameters: {particles.radius_m: {bounds: [0.001, 0.02]}}
   exit: 2
-  message: ["key 'parameters.particles.radius_m'", "at the middle of the searched range (particles.radius_m = 0.0105)"]
+  message: ["key 'parameters.particles.radius_m'", "at the middle of the searched range (particles.radius_m 0.0105)"]
 - id: target-angle-out-of-range
   command: run
   case: smoke/aor
@@ -1989,7 +1989,7 @@
   recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
   args: ["--replicates", "100000"]
   exit: 2
-  message: "--replicates 100000: at most"
+  message: "--replicates 100000: must be 0-499"
 - id: parameter-given-a-value
   command: run
   case: smoke/aor
@@ -2019,3 +2019,17 @@
   args: ["--candidates", "cohesion,cohesion"]
   exit: 2
   message: "cohesion given twice"
+- id: recordings-line-after-a-leading-blank-line
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "\ncondition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n\nd07,draught,abc,2,3\n"
+  exit: 2
+  message: ["recordings.csv:5", "'abc' is not a number"]
+- id: condition-empties-a-required-key
+  command: run
+  case: smoke/aor
+  doe_set:
+    conditions: {fast_lift: {sand_tool.rolling_friction: null}}
+  exit: 2
+  message: ["has no value: state one (or off)", "in this run sand_tool.rolling_friction None"]

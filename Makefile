@@ -63,7 +63,7 @@ lint:
 # calibration efficiency against ACCES and GrainLearning, the diagnosis proof, the run-time
 # estimate against the committed runs
 bench: setup
-	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py
+	cd /tmp && $(PY) $(CURDIR)/bench/pipeline_throughput.py --seeds 3
 	cd /tmp && $(PY) $(CURDIR)/bench/dask_vs_local.py
 	cd $(CURDIR) && $(PY) bench/estimate_accuracy.py
 

@@ -94,7 +94,12 @@ def check_store_file(path: Path) -> None:
     """A file at ``path`` that is not calib's store (not SQLite, or another program's
     tables) is refused before anything reads it or adds calib's tables to it; so is an
     empty file (a copy cut short), which would read as a store without a campaign.
-    Raises CalibError naming ``path``."""
+    Raises CalibError naming ``path``; a folder (or another non-file) there too."""
+    if path.exists() and not path.is_file():
+        raise CalibError(
+            f"{path}: a folder (or another thing than a file) where a campaign's store "
+            f"({path.name}) belongs; move it away, or give another --out"
+        )
     if not path.is_file():
         return
     if path.stat().st_size == 0:
@@ -461,6 +466,7 @@ def store_in(folder: str | Path, hint: str = "run 'calib run doe.yaml --out {fol
             raise CalibError(f"{p}: is the store file; give its folder, {p.parent}")
         raise CalibError(f"{p}: is a file; give the campaign's folder (the one holding {STORE_FILE})")
     db = p / STORE_FILE
+    check_store_file(db)  # a folder where the store belongs says so
     if not db.is_file():
         raise CalibError(f"{db}: no campaign store here ({hint.format(folder=p)})")
     return db

@@ -31,7 +31,7 @@ from calib.executors import NOT_STARTED
 from calib.runner import liggghts_executable
 from calib.simulation import deck_twins, relative_cost
 from calib.space import SEARCH_SEED0, VALIDATION_SEED0, VERIFY_SEED0, point_key
-from calib.store import STORE_FILE, RunRecord, RunState, Store, copy_store
+from calib.store import STORE_FILE, RunRecord, RunState, Store, check_store_file, copy_store
 
 
 @dataclass(frozen=True)
@@ -342,6 +342,8 @@ def campaign_plan(
     recs: list[RunRecord] = []
     declared, concluded, answered = None, False, False
     db = Path(out) / STORE_FILE if out is not None else None
+    if db is not None:
+        check_store_file(db)  # as the run would: a folder where the store belongs is refused
     upcoming: tuple[NextRun, ...] = ()
     changes: tuple[str, ...] = ()
     if db is not None and db.is_file():

@@ -2033,3 +2033,16 @@
     conditions: {fast_lift: {sand_tool.rolling_friction: null}}
   exit: 2
   message: ["has no value: state one (or off)", "in this run sand_tool.rolling_friction None"]
+- id: store-path-is-a-folder
+  command: run
+  case: smoke/aor
+  files: {out/campaign.sqlite/x: ""}
+  exit: 2
+  message: "a folder (or another thing than a file) where a campaign's store"
+- id: status-of-a-store-path-that-is-a-folder
+  command: status
+  case: smoke/aor
+  files: {c/campaign.sqlite/x: ""}
+  args: ["{tmp}/c"]
+  exit: 2
+  message: "a folder (or another thing than a file) where a campaign's store"

@@ -164,6 +164,9 @@ def _conditions(df: pd.DataFrame, path: Path, doe: Doe) -> None:
                 1,
             )
         df["condition"] = next(iter(known))
+    if df["condition"].isna().any():  # an empty cell would read as the name 'nan'
+        i = int(df.index[df["condition"].isna()][0])
+        raise ConfigError("empty value: name the row's condition", path, i + 2, "condition")
     df["condition"] = df["condition"].astype(str).str.strip()
     for i, c in df["condition"].items():
         if c not in known:

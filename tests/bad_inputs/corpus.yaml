@@ -2046,3 +2046,10 @@
   args: ["{tmp}/c"]
   exit: 2
   message: "a folder (or another thing than a file) where a campaign's store"
+- id: recordings-empty-condition
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n,draught,41,2,3\n"
+  exit: 2
+  message: ["recordings.csv:3", "empty value: name the row's condition"]

@@ -8,6 +8,7 @@ from typing import Any
 from calib.config import (
     GROUP_ALIASES,
     F,
+    at_least,
     case_paths,
     nonneg,
     parameter_names,
@@ -67,7 +68,8 @@ DOE_SCHEMA: dict[str, F] = {
         {
             "kind": F(str, "lhs", choices=("none", "table", "factorial", "lhs", "sobol", "oat")),
             "runs": F(int, 0, check=nonneg, doc="points for lhs/sobol (0: 2 x parameters + 2)"),
-            "levels": F(int, 3, check=positive, doc="levels per continuous parameter (factorial)"),
+            # one level would put every continuous parameter at its low end (linspace(0, 1, 1))
+            "levels": F(int, 3, check=at_least(2), doc="levels per continuous parameter (factorial)"),
             "table": F("list", None, doc="explicit points, a list of NAME: value mappings"),
             "seed": F(int, 0, check=nonneg),
         }

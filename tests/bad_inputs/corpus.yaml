@@ -2053,3 +2053,10 @@
   recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n,draught,41,2,3\n"
   exit: 2
   message: ["recordings.csv:3", "empty value: name the row's condition"]
+- id: factorial-of-one-level
+  command: run
+  case: smoke/aor
+  doe_set:
+    design: {kind: factorial, levels: 1}
+  exit: 2
+  message: ["design.levels", "must be >= 2"]

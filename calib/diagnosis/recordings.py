@@ -199,6 +199,16 @@ def _scalar(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
         raise ConfigError(
             f"a scalar table needs columns condition, observable, mean, sd, n; missing {missing}", path, 1
         )
+    allowed = {"condition", "observable", mean, sd, "n", "unit", *ID_COLUMNS}
+    if unknown := [c for c in df.columns if c not in allowed]:  # a typo'd column, silently unread
+        raise ConfigError(
+            f"column '{unknown[0]}' is not one a scalar table has"
+            f"{did_you_mean(unknown[0], sorted(allowed))}: condition, observable, {mean}, {sd}, n "
+            f"(and unit, {', '.join(sorted(ID_COLUMNS - {'condition'}))})",
+            path,
+            1,
+            unknown[0],
+        )
     _numbers(df, path, [mean, sd, "n"])
     _conditions(df, path, doe)
     table = FeatureTable()

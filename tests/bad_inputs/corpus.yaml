@@ -2060,3 +2060,10 @@
     design: {kind: factorial, levels: 1}
   exit: 2
   message: ["design.levels", "must be >= 2"]
+- id: recordings-scalar-unknown-column
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n,stdev\nd05,draught,40,2,3,1\n"
+  exit: 2
+  message: ["column 'stdev' is not one a scalar table has", "recordings.csv:1"]

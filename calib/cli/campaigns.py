@@ -172,17 +172,12 @@ def run(
             planned = planned_folder(folder, mirror)
             plan = campaign_plan(doe, planned, retry_timeouts, jobs or None, mirror=mirror)
             # a job's whole length (--walltime), or what is left until the deadline (--until)
-            left_s = (
-                walltime_s
-                if walltime_s is not None
-                else None
-                if deadline is None
-                else max(0.0, deadline - t0)
-            )
-            minutes = None if left_s is None else left_s / 60
-            typer.echo(
-                format_plan(plan, at_once, minutes, deadline=walltime_s is None and deadline is not None)
-            )
+            minutes, by_deadline = None, False
+            if walltime_s is not None:
+                minutes = walltime_s / 60
+            elif deadline is not None:
+                minutes, by_deadline = max(0.0, deadline - t0) / 60, True
+            typer.echo(format_plan(plan, at_once, minutes, deadline=by_deadline))
             return
         ex = make_executor(executor, jobs or doe.jobs, scheduler) if executor != "local" else None
         with sigterm_as_interrupt():  # calib stop --now: the running passes stop, checkpoints kept

@@ -65,15 +65,21 @@ def located_error(message: str, source: Path | None, key: str, overrides: dict[s
     return ConfigError(message, source, key_line(source, key), key)
 
 
+def _placed(e: ConfigError, source: Path | None, overrides: dict[str, Any]) -> ConfigError:
+    """``e`` with its line found, where it names a key but no line: checks made on
+    validated values, or on plain data, no longer see the file's lines, so the line (or
+    the override that set the value) is found here."""
+    if e.line is not None or not e.key:
+        return e
+    return located_error(e.message, source, e.key, overrides)
+
+
 def _checked(data: dict, source: Path | None, overrides: dict[str, Any]) -> None:
-    """check_consistency, with its errors placed: the checks see validated values, not
-    the file's lines, so the line (or the override that set the value) is found here."""
+    """check_consistency, with its errors placed (:func:`_placed`)."""
     try:
         check_consistency(data, source)
     except ConfigError as e:
-        if e.line is not None or not e.key:
-            raise
-        raise located_error(e.message, source, e.key, overrides) from None
+        raise _placed(e, source, overrides) from None
 
 
 def load_case(path: str | Path) -> Case:
@@ -108,9 +114,7 @@ def case_from_dict(raw: dict, source: Path | None = None, overrides: dict[str, A
     try:
         data = validate(raw, CASE_SCHEMA, source)
     except ConfigError as e:  # ``raw`` is plain data here, without the file's lines
-        if e.line is not None or not e.key:
-            raise
-        raise located_error(e.message, source, e.key, overrides or {}) from None
+        raise _placed(e, source, overrides or {}) from None
     _checked(data, source, overrides or {})
     return Case(data=data, source=source)
 

@@ -191,7 +191,7 @@ def test_a_check_after_loading_names_the_keys_line_or_the_value_set_over_the_fil
     assert str(case.error("too low", "bin.box_height_m")).startswith(f"{path}:{line}, key 'bin.box_height_m'")
     # a value a condition or --set gave is not on the file's line: it is named instead
     err = str(case.with_values({"bin.box_height_m": 0.31}).error("too low", "bin.box_height_m"))
-    assert f"{path}, key" in err and "(in this run bin.box_height_m 0.31, not the file's value)" in err
+    assert f"{path}, key" in err and "(in this run bin.box_height_m 0.31, not the case file's value)" in err
     # a value set under the key named counts too (tool.mouldboard.top_lift_deg under tool.mouldboard)
     err = str(case.with_values({"bin.box_height_m": 0.31}).error("too low", "bin"))
     assert "in this run bin.box_height_m 0.31" in err

@@ -92,6 +92,19 @@ def _overrides(pairs: list[str]) -> dict:
     return out
 
 
+def folder_arg(text: str | Path) -> Path:
+    """A folder option (--out, --mirror, --cache) as typed: an empty one is refused (it
+    would be the current folder, filled without being asked for), and so is a file."""
+    if isinstance(text, Path):  # a default, not typed
+        return text
+    if not text.strip():
+        raise typer.BadParameter("is empty: name a folder (e.g. out/run1), or '.' for the current one")
+    path = Path(text)
+    if path.is_file():
+        raise typer.BadParameter(f"{text} is a file: name a folder")
+    return path
+
+
 def _params_from(path: Path | None) -> dict:
     """The calibrated parameters of an earlier campaign ({} for None): see
     :func:`calib.best.calibrated_parameters`."""
@@ -103,7 +116,7 @@ def _params_from(path: Path | None) -> dict:
 def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> None:
     """--mirror-beds needs --mirror; --mirror is a folder apart from each of ``folders``
     (a campaign's, a diagnosis's and its cache): one of them or a folder inside it would
-    copy the stores onto themselves (a file there typer refuses: file_okay=False)."""
+    copy the stores onto themselves (a file there :func:`folder_arg` refuses)."""
     if mirror is None:
         if mirror_beds:
             raise CalibError("--mirror-beds packs the beds into the mirror: give --mirror DIR too")

@@ -19,6 +19,7 @@ from calib.cli.app import (
     _until,
     _walltime_s,
     app,
+    folder_arg,
     sigterm_as_interrupt,
 )
 from calib.errors import CalibError, CampaignStopped
@@ -38,7 +39,7 @@ def run(
     out: Path = typer.Option(
         None,
         "--out",
-        file_okay=False,
+        parser=folder_arg,
         help="campaign folder (default: ./<doe file name>.campaign in the current folder, e.g. ./doe_aor.campaign)",
     ),
     jobs: int = typer.Option(
@@ -80,7 +81,7 @@ def run(
     mirror: Path = typer.Option(
         None,
         "--mirror",
-        file_okay=False,
+        parser=folder_arg,
         help="after every finished run, copy the store and beds' records here (off the run folders' disk)",
     ),
     mirror_beds: bool = typer.Option(

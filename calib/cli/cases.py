@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from calib.cli.app import _fail, _overrides, app
+from calib.cli.app import _fail, _overrides, app, folder_arg
 from calib.config import Case, apply_overrides, load_case, resolve_name
 from calib.errors import CalibError, ConfigError
 from calib.resources import find_case
@@ -35,7 +35,7 @@ def _with_set(case: Case, set_: list[str]) -> Case:
 @app.command()
 def render(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
-    out: Path = typer.Option(..., "--out", file_okay=False, help="folder for the decks and meshes"),
+    out: Path = typer.Option(..., "--out", parser=folder_arg, help="folder for the decks and meshes"),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="print only the written files"),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="also print the resolved case (YAML)"),
@@ -69,7 +69,7 @@ def render(
 @app.command()
 def simulate(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as smoke/aor"),
-    out: Path = typer.Option(..., "--out", file_okay=False, help="run folder"),
+    out: Path = typer.Option(..., "--out", parser=folder_arg, help="run folder"),
     set_: list[str] = typer.Option([], "--set", help="NAME=VALUE override, repeatable"),
     np: int = typer.Option(
         0, "--np", help="MPI ranks (0, the default: the case's run.np)", show_default=False
@@ -128,7 +128,7 @@ def contact(
     case: str = typer.Argument(..., help="case YAML, or a shipped case such as kure2021/case"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object instead of tables"),
     out: Path | None = typer.Option(
-        None, "--out", file_okay=False, help="keep the probe runs in this folder"
+        None, "--out", parser=folder_arg, help="keep the probe runs in this folder"
     ),
     load_n: float = typer.Option(
         0.0, "--load-N", help="static load for torque and cohesion (N); 0 = 10 times the particle's weight"

@@ -15,6 +15,7 @@ from calib.cli.app import (
     _overrides,
     _params_from,
     app,
+    folder_arg,
     sigterm_as_interrupt,
 )
 from calib.errors import CalibError
@@ -33,7 +34,7 @@ def diagnose(
         "(condition, observable, mean, sd, n) or a per-run table (run, seed, angle_deg, ...)",
     ),
     out: Path = typer.Option(
-        ..., "--out", file_okay=False, help="diagnosis folder (diagnosis.json, diagnosis.html)"
+        ..., "--out", parser=folder_arg, help="diagnosis folder (diagnosis.json, diagnosis.html)"
     ),
     params_from: Path = typer.Option(
         None, "--params-from", help="calibrated best.yaml (or its campaign folder) to start from"
@@ -51,14 +52,14 @@ def diagnose(
     cache: Path = typer.Option(
         None,
         "--cache",
-        file_okay=False,
+        parser=folder_arg,
         help="where the model's simulations are kept and shared (default: $CALIB_CACHE, else $XDG_CACHE_HOME/calib/diagnosis, else ~/.cache/calib/diagnosis)",
     ),
     jobs: int = typer.Option(1, "--jobs", help="simulations at once"),
     mirror: Path = typer.Option(
         None,
         "--mirror",
-        file_okay=False,
+        parser=folder_arg,
         help="keep a copy of the model's cached runs (cache/<model hash>), of the re-calibration and "
         "calibration stores and of the diagnosis here, after every finished run; a new machine "
         "resumes from it (e.g. a folder under results/ that is committed)",

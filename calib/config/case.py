@@ -61,7 +61,7 @@ def located_error(message: str, source: Path | None, key: str, overrides: dict[s
     given = {k: v for k, v in overrides.items() if k == key or k.startswith(key + ".")}
     if given:
         values = ", ".join(f"{k} {v!r}" for k, v in given.items())
-        return ConfigError(f"{message} (in this run {values}, not the file's value)", source, None, key)
+        return ConfigError(f"{message} (in this run {values}, not the case file's value)", source, None, key)
     return ConfigError(message, source, key_line(source, key), key)
 
 

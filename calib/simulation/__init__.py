@@ -170,6 +170,7 @@ def preflight_doe(doe: Doe) -> None:
     except CalibError as exc:
         raise _midpoint_error(doe, cname, mid, exc) from None
     _check_conditions_differ(doe, by_condition)
+    _check_table_rows(doe, mid)
     for p in doe.parameters:
         digests: dict[str, set[str]] = {c: set() for c in doe.all_conditions()}
         for value in p.levels if p.discrete else list(p.bounds):
@@ -206,6 +207,36 @@ def _midpoint_error(doe: Doe, cname: str, mid: dict[str, Any], exc: CalibError) 
         )
     key = f"conditions.{cname}" if cname in doe.conditions else f"validation.conditions.{cname}"
     return ConfigError(f"condition '{cname}': {exc}", doe.source, key_line(doe.source, key), key)
+
+
+def _check_table_rows(doe: Doe, checked: dict[str, Any]) -> None:
+    """A table design's rows are the points it runs: each one renders in every condition
+    (a row equal to ``checked``, the point already checked, is skipped). A row that fails
+    is named at its own doe.yaml line (the key that fails, where the row sets it), not at
+    the case file, which does not hold the row's value."""
+    if doe.design.get("kind") != "table":
+        return
+    rows = doe.design.get("table") or []
+    for i, row in enumerate(rows):
+        if dict(row) == checked:
+            continue
+        cname = ""
+        try:
+            for cname in doe.all_conditions():
+                preflight(doe.case_for(cname, dict(row), 1))
+        except CalibError as exc:
+            what = exc.message if isinstance(exc, ConfigError) else str(exc)
+            bad = getattr(exc, "key", None)
+            mine = [k for k in row if bad and bad in keys_of(k)]
+            key = f"design.table[{i}]" + (f".{mine[0]}" if mine else "")
+            lines = getattr(row, "lines", {})
+            line = lines.get(mine[0]) if mine else getattr(row, "line", None)
+            raise ConfigError(
+                f"this row ({point_text(dict(row)) or 'the case as it is'}), condition '{cname}': {what}",
+                doe.source,
+                line or getattr(rows, "line", None),
+                key,
+            ) from None
 
 
 def _fails(doe: Doe, cname: str, params: dict[str, Any]) -> bool:

@@ -1187,6 +1187,22 @@
   message:
   - design.table[1].mu_r
   - mu_r = 0.9 is outside its bounds [0.02, 0.6]
+- id: table-row-fails-case-check
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    design:
+      kind: table
+      table:
+      - mu_r: 0.1
+      - mu_r: 0.2
+        cylinder.plate_radius_m: 0.03
+  exit: 2
+  message:
+  - 'doe.yaml:'
+  - design.table[1].cylinder.plate_radius_m
+  - does not hold the
 - id: table-row-not-a-level
   command: run
   case: smoke/aor
@@ -2067,3 +2083,27 @@
   recordings: "condition,observable,mean_N,sd_N,n,stdev\nd05,draught,40,2,3,1\n"
   exit: 2
   message: ["column 'stdev' is not one a scalar table has", "recordings.csv:1"]
+- id: out-empty
+  command: render
+  case: smoke/aor
+  args: [--out, '']
+  exit: 2
+  message:
+  - --out
+  - is empty
+- id: mirror-empty
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  args: [--mirror, '', --dry-run]
+  exit: 2
+  message:
+  - --mirror
+  - is empty
+- id: out-a-file
+  command: render
+  case: smoke/aor
+  touch: [afile]
+  args: [--out, '{tmp}/afile']
+  exit: 2
+  message: afile is a file

@@ -27,6 +27,10 @@ def mean_particle_volume_m3(p: dict) -> float:
 
 
 BED_PACKING = 0.6  # solid fraction of a settled bed, for estimates before it exists
+#: the widest plate (its radius, the box's half width) in cylinder diameters: a pile at 5
+#: degrees spreads about 4; LIGGGHTS bins the whole box, so a plate in km (a unit slip)
+#: would fill the memory before the first step
+MAX_PLATE_DIAMETERS = 20.0
 #: fewest force samples a steady window may hold (a mean and its batch-means error need some)
 MIN_WINDOW_SAMPLES = 10
 
@@ -86,6 +90,16 @@ def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
             f"a plate of radius {cyl['plate_radius_m']:g} m (the box's half width) does not hold the "
             f"{cyl['inner_diameter_m']:g} m cylinder; give at least its radius plus a particle "
             "diameter, and room for the pile to spread",
+            file,
+            None,
+            "cylinder.plate_radius_m",
+        )
+    if cyl["plate_radius_m"] > MAX_PLATE_DIAMETERS * cyl["inner_diameter_m"]:
+        raise ConfigError(
+            f"a plate of radius {cyl['plate_radius_m']:g} m is "
+            f"{cyl['plate_radius_m'] / cyl['inner_diameter_m']:.3g} cylinder diameters: a pile spreads "
+            f"a few (about 4 at 5 degrees), and LIGGGHTS bins the whole box; give at most "
+            f"{MAX_PLATE_DIAMETERS:g} x cylinder.inner_diameter_m ({MAX_PLATE_DIAMETERS * cyl['inner_diameter_m']:g} m)",
             file,
             None,
             "cylinder.plate_radius_m",

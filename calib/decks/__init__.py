@@ -13,6 +13,7 @@ gives byte-identical decks and meshes, so a run's identity is the hash of its in
 
 from calib.decks.aor import aor_deck
 from calib.decks.base import (
+    MAX_VTK_FRAMES,
     PARTICLE_STEPS_PER_S,
     TIMEOUT_FACTOR,
     Deck,
@@ -22,6 +23,7 @@ from calib.decks.base import (
     estimated_s,
     prime_seeds,
     render_template,
+    vtk_frames,
 )
 from calib.decks.bin import (
     BED_RESTART,
@@ -52,6 +54,8 @@ __all__ = [
     "probe_deck",
     "probe_pairs",
     "render_template",
+    "vtk_frames",
+    "MAX_VTK_FRAMES",
     "steady_window",
     "tool_footprint_m",
     "tool_mesh",

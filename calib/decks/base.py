@@ -296,6 +296,19 @@ def _vtk_dump(case: Case, dt: float) -> str:
     return f"dump            dvtk all custom/vtk {_steps(every, dt)} post/particles_*.vtu id type x y z radius vx vy vz"
 
 
+#: the most ParaView frames a deck may write (run.vtk_every_s): a series past it is more
+#: than ParaView scrolls through, and its files fill the disk (a frame holds every particle)
+MAX_VTK_FRAMES = 10_000
+
+
+def vtk_frames(deck: Deck, case: Case) -> int:
+    """How many ParaView frames ``deck`` writes at the case's ``run.vtk_every_s`` (0 off)."""
+    every = case["run"]["vtk_every_s"]
+    if every <= 0:
+        return 0
+    return deck.meta.get("steps", 0) // _steps(every, deck.meta["dt_s"])
+
+
 #: the most time steps one stage of a deck may take: about 30 years of this machine's
 #: LIGGGHTS for one particle (PARTICLE_STEPS_PER_S); past it a duration is a typo, and
 #: past 2**63 the count is not even an integer LIGGGHTS can hold

@@ -14,6 +14,7 @@ draught, positive against the travel; Fz_N the soil's force on the tool, +z up).
 from __future__ import annotations
 
 import hashlib
+import math
 import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -23,7 +24,16 @@ from calib.checkpoint import CheckpointSettings
 from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name
 from calib.config.located import key_line
 from calib.contact_law import timestep_caution, timestep_problem, timestep_s
-from calib.decks import TIMEOUT_FACTOR, Deck, aor_deck, estimated_s, fill_deck, pass_deck
+from calib.decks import (
+    MAX_VTK_FRAMES,
+    TIMEOUT_FACTOR,
+    Deck,
+    aor_deck,
+    estimated_s,
+    fill_deck,
+    pass_deck,
+    vtk_frames,
+)
 from calib.errors import CalibError, ConfigError
 from calib.runner import check_ranks
 from calib.simulation.aor import simulate_aor
@@ -133,8 +143,9 @@ def relative_cost(case: Case) -> float:
 
 def preflight(case: Case) -> str:
     """Checks that need no LIGGGHTS: the tool mesh loads and fits the box at both ends of
-    its travel (with the bed height estimated), and a timeout set below a deck's estimate
-    would kill it, and an explicit time step too large for its contacts. Raises
+    its travel (with the bed height estimated), a timeout set below a deck's estimate
+    would kill it, an explicit time step too large for its contacts, and ParaView frames
+    so dense that no one could open them (:data:`MAX_VTK_FRAMES`). Raises
     ConfigError / TemplateError. Returns the decks' digest (:func:`input_digest`), from the
     same rendering."""
     if problem := timestep_problem(case):
@@ -142,6 +153,16 @@ def preflight(case: Case) -> str:
     limit = case["run"]["timeout_s"]
     decks = case_decks(case)
     for label, deck in decks:
+        if (frames := vtk_frames(deck, case)) > MAX_VTK_FRAMES:
+            # the deck's simulated time over the most frames, rounded up to 2 digits
+            least = deck.meta["steps"] * deck.meta["dt_s"] / MAX_VTK_FRAMES
+            least = math.ceil(least / 10 ** (e := math.floor(math.log10(least)) - 1)) * 10**e
+            raise case.error(
+                f"run.vtk_every_s {case['run']['vtk_every_s']:g} s writes {frames} ParaView frames of "
+                f"{deck.meta['particles']} particles in the {label} deck (at most {MAX_VTK_FRAMES}): "
+                f"set it to at least {least:.2g} s",
+                "run.vtk_every_s",
+            )
         est = estimated_s(deck) / case["run"]["np"]  # as if the ranks shared it perfectly
         if limit != "auto" and float(limit) < TIMEOUT_MARGIN * est:
             raise case.error(

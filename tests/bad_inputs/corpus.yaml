@@ -2107,3 +2107,22 @@
   args: [--out, '{tmp}/afile']
   exit: 2
   message: afile is a file
+- id: vtk-frames-too-dense
+  command: render
+  case: smoke/aor
+  case_set:
+    run.vtk_every_s: 1.0e-06
+  exit: 2
+  message:
+  - run.vtk_every_s
+  - ParaView frames
+  - at least 0.00026 s
+- id: plate-radius-a-unit-slip
+  command: render
+  case: smoke/aor
+  case_set:
+    cylinder.plate_radius_m: 2000
+  exit: 2
+  message:
+  - cylinder.plate_radius_m
+  - cylinder diameters

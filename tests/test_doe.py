@@ -468,3 +468,21 @@ targets:
 budget: 4
 """
     assert load_doe(write("doe.yaml", doe)).search_beds() == 0
+
+
+def test_a_searched_condition_or_a_held_out_one_without_a_target_is_warned_of(write):
+    import warnings
+
+    text = GOOD.replace("    sd: 0.5\n", "    sd: 0.5\n    condition: slow\n") + (
+        "conditions:\n  slow: {cylinder.lift_speed_m_s: 0.02}\n  fast: {cylinder.lift_speed_m_s: 0.05}\n"
+    )
+    with pytest.warns(UserWarning, match="condition 'fast' has no target: it runs at every point"):
+        load_doe(write("doe.yaml", text))
+    held_out = GOOD + "validation:\n  conditions:\n    fast: {cylinder.lift_speed_m_s: 0.05}\n"
+    with pytest.warns(UserWarning, match="validation condition 'fast' has no target"):
+        load_doe(write("doe.yaml", held_out))
+    # a replay of a table runs what it is told: nothing to say
+    replay = text + "design: {kind: table, table: [{mu_r: 0.1, E: 2e6}]}\noptimiser: {kind: none}\n"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_doe(write("doe.yaml", replay))

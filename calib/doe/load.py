@@ -19,7 +19,7 @@ from calib.config import (
     value_problem,
 )
 from calib.doe.model import Doe
-from calib.doe.parameters import check_parameter_ends, check_table, load_parameters
+from calib.doe.parameters import check_design_keys, check_parameter_ends, check_table, load_parameters
 from calib.doe.schema import DOE_SCHEMA, check_case_path, doe_error, mapping_at
 from calib.doe.targets import (
     check_fill_weighed,
@@ -27,6 +27,7 @@ from calib.doe.targets import (
     check_target_names,
     check_target_windows,
     load_targets,
+    warn_untargeted,
 )
 from calib.errors import ConfigError
 from calib.resources import find_case
@@ -125,6 +126,8 @@ def load_doe(
     )
     check_target_windows(vtargets, raw_vt, base, {**conditions, **vconds}, path, "validation.targets")
     check_target_names([(targets, raw_t, "targets"), (vtargets, raw_vt, "validation.targets")], path)
+    if v["optimiser"]["kind"] != "none":  # a replay or a diagnosis model runs what it is told
+        warn_untargeted(conditions, targets, vconds, vtargets, path)
     for t in (*targets, *vtargets):
         t.k = v["tolerance"]  # a stated tolerance over k scales the target's misses (Target.miss_scale)
     if validation_replicates is not None:
@@ -136,6 +139,7 @@ def load_doe(
                 "validation.replicates",
             )
         v["validation"]["replicates"] = validation_replicates
+    check_design_keys(raw, path)
     check_table(v["design"], params, raw, path)
     return Doe(
         path,

@@ -125,7 +125,27 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
             )
         if bounds is None and start not in p["levels"]:
             raise doe_error(f"start {start!r} is not one of the levels", spec, key + ".start", path, "start")
-    return Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, p["step"])
+    step = p["step"]
+    if step is not None and bounds is None:
+        raise doe_error(
+            "step applies to bounds (trial-and-error steps by it); levels are tried one by one: remove step",
+            spec,
+            key + ".step",
+            path,
+            "step",
+        )
+    if step is not None and step >= bounds[1] - bounds[0]:
+        # the first step would land past a bound and be clipped to it: a jump, not a step
+        raise doe_error(
+            f"step {step:g} is not narrower than the range [{bounds[0]:g}, {bounds[1]:g}] "
+            f"({bounds[1] - bounds[0]:g} wide): give a step well inside it, e.g. "
+            f"{(bounds[1] - bounds[0]) / 4:.3g} (a quarter, the default without one)",
+            spec,
+            key + ".step",
+            path,
+            "step",
+        )
+    return Parameter(name, resolve_name(name), bounds, p["scale"], p["levels"], start, step)
 
 
 def check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None:
@@ -146,6 +166,38 @@ def check_parameter_ends(params: list[Parameter], raw: Any, path: Path) -> None:
                     path,
                     where,
                 )
+
+
+#: the design keys each design kind reads (besides kind): one set under another kind would
+#: do nothing, silently (a table under lhs runs the lhs)
+DESIGN_READS = {
+    "none": (),
+    "table": ("table",),
+    "factorial": ("levels",),
+    "lhs": ("runs", "seed"),
+    "sobol": ("runs", "seed"),
+    "oat": (),
+}
+
+
+def check_design_keys(raw: Any, path: Path) -> None:
+    """Every key given under ``design:`` is one its kind reads (:data:`DESIGN_READS`)."""
+    d = raw.get("design")
+    if not isinstance(d, dict):
+        return
+    kind = d.get("kind", "lhs")
+    reads = DESIGN_READS.get(kind, ())
+    for k in d:
+        if k != "kind" and k not in reads:
+            users = [kd for kd, ks in DESIGN_READS.items() if k in ks]
+            said = f"by kind {' or '.join(users)}" if users else "by no kind"
+            raise doe_error(
+                f"design kind {kind} does not read {k} (it is read {said}): remove it, or change the kind",
+                d,
+                f"design.{k}",
+                path,
+                k,
+            )
 
 
 def check_table(design: dict, params: list[Parameter], raw: Any, path: Path) -> None:

@@ -228,3 +228,28 @@ def check_target_windows(
                 path,
                 "window_m",
             )
+
+
+def warn_untargeted(
+    conditions: dict, targets: list[Target], vconditions: dict, vtargets: list[Target], path: Path
+) -> None:
+    """A searched doe's condition that no target names runs for nothing said: a fitted
+    one at every searched point, a held-out one at the chosen point. Legitimate (a
+    prediction where nothing was measured), so warned of with its cost, not refused."""
+    named = {t.condition for t in targets}
+    vnamed = named | {t.condition for t in vtargets}
+    for c in conditions:
+        if c not in named:
+            warnings.warn(
+                f"{path}: condition '{c}' has no target: it runs at every point the search asks, "
+                "and is fitted to nothing (add a target on it, or remove it)",
+                stacklevel=3,
+            )
+    for c in vconditions:
+        if c not in vnamed:
+            warnings.warn(
+                f"{path}: validation condition '{c}' has no target: its runs at the chosen point "
+                "are reported, and judged against nothing (add one under validation.targets, or "
+                "remove it)",
+                stacklevel=3,
+            )

@@ -2126,3 +2126,49 @@
   message:
   - cylinder.plate_radius_m
   - cylinder diameters
+- id: design-table-under-lhs
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    design:
+      kind: lhs
+      runs: 4
+      table:
+      - mu_r: 0.1
+  exit: 2
+  message:
+  - design.table
+  - design kind lhs does not read table (it is read by kind table)
+- id: design-runs-under-factorial
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    design:
+      kind: factorial
+      runs: 4
+  exit: 2
+  message:
+  - design.runs
+  - read by kind lhs or sobol
+- id: step-wider-than-range
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    parameters.mu_r.step: 1.0
+  exit: 2
+  message:
+  - parameters.mu_r.step
+  - not narrower than the range
+- id: step-on-levels
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    parameters.mu_r: {levels: [0.1, 0.2], step: 0.1}
+  exit: 2
+  message:
+  - parameters.mu_r.step
+  - step applies to bounds

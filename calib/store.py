@@ -334,19 +334,19 @@ class Store:
     def get_meta(self, name: str, default: Any = None) -> Any:
         with self._conn() as c:
             row = c.execute("SELECT value FROM meta WHERE name=?", (name,)).fetchone()
-        return json.loads(row[0]) if row else default
+        return _json(row[0], self.path, f"meta value {name!r}") if row else default
 
     # -------------------------------------------------------------- reading
 
     def get(self, key: str) -> RunRecord | None:
         with self._conn() as c:
             row = c.execute(_SELECT + " WHERE key=?", (key,)).fetchone()
-        return _record(row, self.path.parent) if row else None
+        return _record(row, self.path) if row else None
 
     def records(self, finished_only: bool = True) -> list[RunRecord]:
         with self._conn() as c:
             rows = c.execute(_SELECT + " ORDER BY id").fetchall()
-        recs = [_record(r, self.path.parent) for r in rows]
+        recs = [_record(r, self.path) for r in rows]
         return [r for r in recs if r.status in FINISHED] if finished_only else recs
 
     def table(self) -> pd.DataFrame:
@@ -437,16 +437,31 @@ _SELECT = (
 )
 
 
-def _record(row: tuple, base: Path) -> RunRecord:
+def _json(text: str, db: Path, what: str) -> Any:
+    """``text`` read as JSON, or a CalibError naming the store ``db`` and ``what`` (a run's
+    column, a meta value): calib writes valid JSON, so this is a hand edit or damage."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise CalibError(
+            f"{db}: the {what} is not valid JSON ({exc.msg}, at character {exc.pos}): the store was "
+            "edited by hand or damaged; restore it from its mirror or from git, or mend that value "
+            "(sqlite3 opens it)"
+        ) from None
+
+
+def _record(row: tuple, db: Path) -> RunRecord:
+    """A runs row as a RunRecord; run folders are relative to the store's folder."""
+    base = db.parent
     return RunRecord(
         key=row[0],
         trial=row[1],
         phase=row[2] or "",
         condition=row[3] or "",
         replicate=row[4] or 0,
-        params=json.loads(row[5] or "{}"),
+        params=_json(row[5] or "{}", db, f"params of run {row[0]}"),
         status=row[6],
-        measures=json.loads(row[7] or "{}"),
+        measures=_json(row[7] or "{}", db, f"measures of run {row[0]}"),
         message=row[8] or "",
         wall_s=row[9],
         run_dir=str(base / row[10]) if row[10] and not Path(row[10]).is_absolute() else row[10] or "",

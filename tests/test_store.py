@@ -295,3 +295,23 @@ def test_a_file_that_is_no_store_is_refused_by_its_own_name_for_reading_writing_
             open_it()
         assert str(bad) in str(err.value) and words in str(err.value)
     assert bad.read_bytes() == content
+
+
+def test_a_store_edited_into_invalid_json_is_named_not_a_crash(tmp_path):
+    import sqlite3
+
+    from calib.errors import CalibError
+
+    db = tmp_path / "c.sqlite"
+    s = Store(db)
+    kw = dict(trial=0, phase="design", condition="default", replicate=1, params={"mu_r": 0.1}, run_dir="r")
+    s.claim("k1", **kw)
+    s.finish("k1", "completed", {"angle_deg": 25.0}, "", 10.0, 9.5)
+    s.set_meta("declared", {"mu_r": 0.1})
+    with sqlite3.connect(db) as c:
+        c.execute("UPDATE runs SET measures='{\"angle_deg\": 25,' WHERE key='k1'")
+        c.execute("UPDATE meta SET value='{bad' WHERE name='declared'")
+    with pytest.raises(CalibError, match=r"c.sqlite: the measures of run k1 is not valid JSON"):
+        s.get("k1")
+    with pytest.raises(CalibError, match=r"the meta value 'declared' is not valid JSON .*restore it"):
+        s.get_meta("declared")

@@ -532,3 +532,24 @@ def test_the_searched_ranges_come_from_the_store_or_a_doe_of_its_name(tmp_path):
     assert [q.name for q in searched_ranges(old)] == ["e", "Y"]  # doe_e_Y.yaml's
     old.set_meta("doe", {"name": "no-such-campaign", "source": str(src)})
     assert searched_ranges(old) == []
+
+
+def test_a_papers_folders_in_the_wrong_places_or_twice_are_refused(tmp_path):
+    import pytest
+
+    from calib.errors import CalibError
+    from calib.papers import write
+
+    def named(folder, name):
+        return _store(tmp_path / folder, [], {"doe": {"name": name}, "case": {"test": "sandbin"}})
+
+    cal, replay = named("cal", "kure2021"), named("t3", "kure2021-table3")
+    out = tmp_path / "o" / "c.md"
+    with pytest.raises(CalibError, match=r"holds campaign kure2021-table3, the Table 3 replay \(folder 2\)"):
+        write("kure2021", [replay, cal], out)
+    with pytest.raises(CalibError, match="is given twice"):
+        write("kure2021", [cal, cal], out)
+    # a variant of a name the flow does not ship is taken where its test fits
+    write("kure2021", [named("mine", "my-wing0"), replay], out)
+    with pytest.raises(CalibError, match=r"give a .md file, e.g. .*c.md"):
+        write("kure2021", [cal, replay], tmp_path / "o" / "c.json")

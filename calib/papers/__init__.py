@@ -58,34 +58,65 @@ __all__ = [
 ]
 
 
-# each paper's campaign folders in the order its flow runs them: (what it is, its test)
-FLOW_CAMPAIGNS: dict[str, tuple[tuple[str, str], ...]] = {
-    "kure2021": (("the wing-0 calibration", "sandbin"), ("the Table 3 replay", "sandbin")),
-    "katinas2025": (
-        ("the angle-of-repose calibration", "angle_of_repose"),
-        ("the sand bin", "sandbin"),
-        ("the angle-of-repose check", "angle_of_repose"),
+# each paper's campaign folders in the order its flow runs them: (what it is, its test,
+# the names of the shipped campaigns that fill it, from their doe.yaml's name:)
+FLOW_CAMPAIGNS: dict[str, tuple[tuple[str, str, tuple[str, ...]], ...]] = {
+    "kure2021": (
+        ("the wing-0 calibration", "sandbin", ("kure2021",)),
+        ("the Table 3 replay", "sandbin", ("kure2021-table3",)),
     ),
-    "ucgul2020": (("the test-11 calibration and validation", "plough"), ("the body test", "plough")),
+    "katinas2025": (
+        ("the angle-of-repose calibration", "angle_of_repose", ("katinas2025-aor",)),
+        ("the sand bin", "sandbin", ("katinas2025-sandbin",)),
+        (
+            "the angle-of-repose check",
+            "angle_of_repose",
+            ("katinas2025-aor-check", "katinas2025-aor-paper-check"),
+        ),
+    ),
+    "ucgul2020": (
+        # ucgul2020 is the restitution-yield calibration (doe_e_Y.yaml), before the Y-rolling one
+        ("the test-11 calibration and validation", "plough", ("ucgul2020-y-rolling", "ucgul2020")),
+        ("the body test", "plough", ("ucgul2020-body",)),
+    ),
 }
 
 
 def check_flow_folders(name: str, folders: list[Path]) -> None:
     """The folders a paper's comparison is given are its flow's campaigns, in order: a
-    store of another test (an angle-of-repose campaign given for kure2021's calibration)
-    would make a comparison of nothing. A folder without a store is left to the paper's
-    reader, which says what to run."""
+    store of another test (an angle-of-repose campaign given for kure2021's calibration),
+    a campaign that fills another place of the flow (the Table 3 replay given first), or
+    one folder twice would make a comparison of the wrong runs. A campaign of a name the
+    flow does not ship (a user's variant) is taken where its test fits. A folder without
+    a store is left to the paper's reader, which says what to run."""
     flow = FLOW_CAMPAIGNS[name]
-    order = "; ".join(f"{i + 1}. {what}" for i, (what, _) in enumerate(flow))
+    order = "; ".join(f"{i + 1}. {what}" for i, (what, _, _) in enumerate(flow))
     if len(folders) > len(flow):
         raise CalibError(f"{name} takes at most {len(flow)} campaign folders, in this order: {order}")
-    for i, (folder, (what, test)) in enumerate(zip(folders, flow, strict=False)):
+    seen: dict[Path, int] = {}
+    for i, folder in enumerate(folders):
+        if (first := seen.setdefault(Path(folder).resolve(), i)) != i:
+            raise CalibError(
+                f"{folder}: is given twice (folders {first + 1} and {i + 1}); the order is: {order}"
+            )
+    for i, (folder, (what, test, names)) in enumerate(zip(folders, flow, strict=False)):
         db = Path(folder) / STORE_FILE
-        stored = (Store(db, readonly=True).get_meta("case") or {}).get("test") if db.is_file() else None
+        if not db.is_file():
+            continue
+        st = Store(db, readonly=True)
+        stored = (st.get_meta("case") or {}).get("test")
         if stored and stored != test:
             raise CalibError(
                 f"{folder}: holds a {stored} campaign, but {name}'s folder {i + 1} is {what} "
                 f"(a {test} campaign); the order is: {order}"
+            )
+        campaign = (st.get_meta("doe") or {}).get("name")
+        elsewhere = [j for j, (_, _, ns) in enumerate(flow) if campaign in ns and j != i]
+        if campaign not in names and elsewhere:
+            j = elsewhere[0]
+            raise CalibError(
+                f"{folder}: holds campaign {campaign}, {flow[j][0]} (folder {j + 1}), but {name}'s "
+                f"folder {i + 1} is {what} (campaign {' or '.join(names)}); the order is: {order}"
             )
 
 
@@ -99,6 +130,11 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
     if out.is_dir():
         raise CalibError(
             f"{out}: is a folder; give the Markdown file's path, e.g. {out / f'{name}_comparison.md'}"
+        )
+    if out.suffix != ".md":  # its .json and PNGs are named after it: x.json would lose one
+        raise CalibError(
+            f"{out}: the comparison is Markdown, written beside its numbers ({out.stem}.json) and "
+            f"pictures: give a .md file, e.g. {out.with_suffix('.md')}"
         )
     check_flow_folders(name, folders)
     out.parent.mkdir(parents=True, exist_ok=True)

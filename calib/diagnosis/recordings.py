@@ -292,12 +292,23 @@ def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
             path,
             1,
         )
+    allowed = {"x_m", "t_s", "Fx_N", "Fz_N", *PASS_COLUMNS, *ID_COLUMNS}
+    if unknown := [c for c in df.columns if c not in allowed]:  # Fz for Fz_N: the vertical unread
+        raise ConfigError(
+            f"column '{unknown[0]}' is not one a force trace has{did_you_mean(unknown[0], sorted(allowed))}: "
+            f"condition, x_m or t_s, Fx_N, Fz_N (forces in N), and {', '.join(PASS_COLUMNS)} to tell passes apart",
+            path,
+            1,
+            unknown[0],
+        )
     _numbers(df, path, [c for c in ("x_m", "t_s", "Fx_N", "Fz_N") if c in df])
     _conditions(df, path, doe)
     rep = next((c for c in PASS_COLUMNS if c in df), None)
     df["rep"] = df[rep].astype(str) if rep else "1"
     in_time = "x_m" not in df  # the travel comes from t_s x the condition's tool speed
     speed = {c: doe.case_for(c, {}, 1)["tool"]["speed_m_s"] for c in df.condition.unique()}
+    if "x_m" in df and "t_s" in df:
+        _check_travel_in_time(df, path, speed)
     if in_time:
         df["x_m"] = df.t_s * df.condition.map(speed)
     if "t_s" not in df:
@@ -309,6 +320,28 @@ def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
     }
     obs = {"draught_N"} | ({"vertical_N"} if "Fz_N" in df else set())
     return Recordings("traces", path, obs, traces=traces)
+
+
+#: how far a trace's x_m over t_s may run from its condition's tool speed, as a fraction
+TRAVEL_SPEED_TOLERANCE = 0.1
+
+
+def _check_travel_in_time(df: pd.DataFrame, path: Path, speed: dict[str, float]) -> None:
+    """A trace giving both x_m and t_s: x_m is read, and t_s (the sensor's lag) must be the
+    same travel in time, at the condition's tool speed (m/s) within TRAVEL_SPEED_TOLERANCE."""
+    for c, d in df.groupby("condition"):
+        if d.t_s.nunique() < 2:
+            continue
+        rate = float(np.polyfit(d.t_s, d.x_m, 1)[0])
+        if abs(rate - speed[c]) > TRAVEL_SPEED_TOLERANCE * speed[c]:
+            raise ConfigError(
+                f"x_m and t_s of condition {c} disagree: x_m over t_s runs at {rate:.3g} m/s, the "
+                f"condition's tool at {speed[c]:g} m/s; is one in other units? give one of them "
+                "(calib makes the other from the tool speed)",
+                path,
+                1,
+                "t_s",
+            )
 
 
 def _check_passes(

@@ -2172,3 +2172,27 @@
   message:
   - parameters.mu_r.step
   - step applies to bounds
+- id: recordings-trace-column-typo
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,x_m,Fx_N,Fz
+    d05,0.1,57.3,-3.0
+    d05,0.2,57.1,-3.1
+  exit: 2
+  message:
+  - column 'Fz' is not one a force trace has
+  - Fz_N
+- id: recordings-trace-x-and-t-disagree
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: |
+    condition,x_m,t_s,Fx_N
+    d05,0.1,40.0,57.3
+    d05,0.2,80.0,57.1
+    d05,0.3,120.0,57.2
+  exit: 2
+  message:
+  - x_m and t_s of condition d05 disagree

@@ -98,6 +98,14 @@ def check_inputs(
     unknown = [c for c in candidates or [] if c not in CATALOGUE]
     if unknown:
         raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")
+    test = doe.case.test
+    if foreign := [c for c in candidates or [] if test not in CATALOGUE[c].tests]:
+        # for_test would drop them silently, and a diagnosis of them all would probe nothing
+        theirs = "; ".join(f"{c} is for {' and '.join(CATALOGUE[c].tests)} tests" for c in foreign)
+        mine = [n for n, c in CATALOGUE.items() if test in c.tests]
+        raise CalibError(
+            f"--candidates: {theirs}, and this doe's case is a {test} test; for it: {', '.join(mine)}"
+        )
     if settings is None:
         settings = diagnosis_settings(doe)
     rec = load_recordings(recordings, doe)

@@ -2196,3 +2196,11 @@
   exit: 2
   message:
   - x_m and t_s of condition d05 disagree
+- id: candidates-of-another-test
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
+  args: ["--candidates", "cohesion,particle_density"]
+  exit: 2
+  message: ["particle_density is for angle_of_repose tests", "a sandbin test; for it: cohesion"]

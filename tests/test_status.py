@@ -240,3 +240,10 @@ def test_a_pile_campaign_has_no_beds_to_price(tmp_path):
     _campaign(tmp_path, live=True)
     s = campaign_status(tmp_path)
     assert s.new_bed_seeds == 0 and "bed(s)" not in format_status(s)
+
+
+def test_calib_stop_on_a_campaign_nothing_runs_says_so_and_writes_no_stop(tmp_path):
+    _campaign(tmp_path, live=False)  # its running row's process is gone
+    r = CliRunner().invoke(app, ["stop", str(tmp_path)])
+    assert r.exit_code == 0 and "there is nothing to stop" in r.output
+    assert not (tmp_path / "STOP").exists()

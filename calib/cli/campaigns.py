@@ -351,9 +351,10 @@ def stop(
                 f"campaign {campaign} finished already: nothing runs there, so there is nothing to stop"
             )
             return
-        if (
-            now and lock_holder(campaign) is None
-        ):  # a STOP left behind is cleared by the next calib run anyway
+        # a STOP left behind is cleared by the next calib run anyway: where no calib run holds
+        # the folder, and (for a plain stop) no run of the store may still be going on another
+        # host sharing it, there is nothing to stop
+        if lock_holder(campaign) is None and (now or not _may_run_elsewhere(campaign)):
             typer.echo(f"no calib run is working on {campaign} now: there is nothing to stop")
             return
         path = request_stop(campaign)
@@ -377,6 +378,14 @@ def stop(
         f"stop requested ({path}): the campaign starts no more simulations and exits once the "
         f"running ones end; calib status {campaign} shows them"
     )
+
+
+def _may_run_elsewhere(campaign: Path) -> bool:
+    """Whether a run of the campaign's store is running, or may be, on another host (its
+    worker there cannot be asked): a STOP file is how such a run learns to stop."""
+    from calib.status import campaign_status
+
+    return any(j.alive is not False for j in campaign_status(campaign).running)
 
 
 @app.command()

@@ -1263,7 +1263,9 @@ def test_conditions_apart_in_what_is_read_or_where_the_tool_sits_are_never_twins
         doe_file = tmp_path / "doe.yaml"
         doe_file.write_text(
             f"name: apart\ncase: {case}\n"
-            f"conditions:\n  w0: {{tool.wing: 0, {key}: {value}}}\n  w2: {{tool.wing: 2, {key}: {other}}}\n"
+            "conditions:\n"
+            f"  w0: {{tool.kind: ripper, tool.element: O1, {key}: {value}}}\n"
+            f"  w2: {{tool.kind: ripper, tool.element: O2, {key}: {other}}}\n"
             "targets:\n  - {measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}\n"
             "design: {kind: table, table: [{}]}\noptimiser: {kind: none}\nbudget: 2\n"
         )

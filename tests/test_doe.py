@@ -187,8 +187,8 @@ def test_a_bad_value_from_the_command_line_is_named_as_such(write):
 
 def test_a_condition_may_set_a_key_below_a_section(write):
     """tool.mouldboard.top_lift_deg is a case key two levels down; a condition sets it
-    (in a plough case: a pile test has no tool)."""
-    plough = GOOD.replace(str(CASE), str((CASES / "smoke" / "plough.yaml").resolve())).replace(
+    (in a mouldboard case: a pile test has no tool, a blade reads no mouldboard)."""
+    plough = GOOD.replace(str(CASE), str((CASES / "ucgul2020" / "smoke.yaml").resolve())).replace(
         "angle_deg", "draught_N"
     )
     text = plough + "conditions:\n  low: {tool.mouldboard.top_lift_deg: 60}\n"
@@ -347,18 +347,19 @@ def test_a_design_larger_than_its_own_budget_is_refused_before_anything_runs(wri
 def test_two_conditions_that_render_one_simulation_are_refused_where_a_search_fits_them(write):
     from calib.campaign.checks import check_campaign
 
-    # the smoke bin's tool is a box: a wing number changes none of its decks
+    # katinas2025's ripper elements O1 and O2 are one mesh here: the same decks (a key the
+    # decks do not read at all, a box's wing, is refused earlier as such)
     text = (
         SANDBIN.replace(
             "    sd: 0.5\n",
             "    sd: 0.5\n    condition: w0\n  - {measure: draught_N, condition: w2, mean: 80.0, sd: 3.0}\n",
         )
-        + "conditions:\n  w0: {tool.wing: 0}\n  w2: {tool.wing: 2}\n"
+        + "conditions:\n  w0: {tool.kind: ripper, tool.element: O1}\n  w2: {tool.kind: ripper, tool.element: O2}\n"
     ).replace("budget: 10", "budget: 30")
     with pytest.raises(ConfigError) as err:
         check_campaign(load_doe(write("doe.yaml", text)))
     assert err.value.key == "conditions.w2" and "render the same LIGGGHTS decks" in str(err.value)
-    assert "tool.wing: 0 / 2" in str(err.value)
+    assert "tool.element: O1 / O2" in str(err.value)
     # nothing fitted (a table of predictions): said, not refused
     table = text.replace("budget: 30", "budget: 30\ndesign: {kind: table, table: [{mu_r: 0.1, E: 2e6}]}")
     table += "optimiser: {kind: none}\n"

@@ -42,8 +42,8 @@ TWIN_DOE = """\
 name: twins
 case: {case}
 conditions:
-  w0: {{tool.wing: 0}}
-  w2: {{tool.wing: 2}}
+  w0: {{tool.kind: ripper, tool.element: O1}}
+  w2: {{tool.kind: ripper, tool.element: O2}}
 targets:
   - {{measure: draught_N, condition: w0, mean: 41.0, sd: 1.0}}
   - {{measure: draught_N, condition: w2, mean: 42.0, sd: 1.0}}
@@ -54,8 +54,8 @@ budget: 4
 
 
 def twin_doe(folder: Path) -> Path:
-    """A doe.yaml of two smoke sand-bin conditions with the same decks (the box tool has
-    no wings: ``tool.wing`` is read by no deck), as katinas2025's O1 and O2."""
+    """A doe.yaml of two smoke sand-bin conditions with the same decks: katinas2025's
+    ripper elements O1 and O2, one mesh here."""
     folder.mkdir(parents=True, exist_ok=True)
     p = folder / "doe.yaml"
     p.write_text(TWIN_DOE.format(case=(cases_dir() / "smoke" / "sandbin.yaml").resolve()))

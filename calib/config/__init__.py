@@ -24,6 +24,7 @@ from calib.config.checks import (
     estimated_bed_height_m,
     largest_radius_m,
     mean_particle_volume_m3,
+    unread_reason,
 )
 from calib.config.located import OFF, Located, LocatedList, load_yaml
 from calib.config.names import (
@@ -80,6 +81,7 @@ __all__ = [
     "load_case",
     "load_yaml",
     "mean_particle_volume_m3",
+    "unread_reason",
     "nonneg",
     "parameter_names",
     "parse_value",

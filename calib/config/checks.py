@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from calib.config.case_schema import CASE_SCHEMA
 from calib.config.located import OFF
 from calib.errors import ConfigError
 
@@ -171,6 +172,7 @@ def check_consistency(data: dict, file: Any) -> None:
     """Everything a schema cannot say about a validated case's ``data``: geometry that
     cannot work and settings that need each other. ConfigError names ``file`` and the key."""
     _check_geometry(data, file)
+    _check_keys_read(data, file)
     if data["contact"]["law"] == "edem" and data["contact"]["yield_strength_Pa"] == OFF:
         raise ConfigError(
             "contact.law edem needs contact.yield_strength_Pa (EDEM's Y: k1 = 5 R* Y)",
@@ -187,24 +189,69 @@ def check_consistency(data: dict, file: Any) -> None:
             raise ConfigError("expected [rx, ry, rz] in degrees", file, None, "tool.rotate_deg")
         if t["kind"] == "stl" and not t["file"]:
             raise ConfigError("tool.kind is stl but tool.file is empty", file, None, "tool.file")
-        if t["kind"] != "stl":
-            _check_no_stl_keys(t, file)
         _check_measure_window(data, file)
 
 
-def _check_no_stl_keys(t: dict, file: Any) -> None:
-    """A built-in tool ignores the STL keys: one given anyway (a mesh meant to be used,
-    with tool.kind left at its default) would silently run the built-in shape."""
-    unused = {"file": "", "scale": 1.0, "rotate_deg": [0.0, 0.0, 0.0]}
-    for key, default in unused.items():
-        if t[key] != default:
-            raise ConfigError(
-                f"tool.{key} is for a mesh of your own (tool.kind: stl), but this tool is the "
-                f"built-in {t['kind']}: set tool.kind: stl to use the mesh, or remove tool.{key}",
-                file,
-                None,
-                f"tool.{key}",
-            )
+#: the tool keys each built-in shape (and a mesh of your own) is built from: under another
+#: kind they are not read (tool_mesh), so a value there would run without a word
+TOOL_SHAPE_KEYS: dict[str, tuple[str, ...]] = {
+    "box": ("width_m", "thickness_m", "height_m"),
+    "blade": ("width_m", "height_m", "rake_deg"),
+    "tine": ("wing",),
+    "ripper": ("element",),
+    "mouldboard": ("width_m", "mouldboard"),
+    "stl": ("file", "scale", "rotate_deg"),
+}
+#: the contact keys only one law reads (calib.contact_law): Rocky's law reads none of them
+LAW_KEYS: dict[str, tuple[str, ...]] = {
+    "rocky": (),
+    "edem": ("yield_strength_Pa",),
+    "liggghts": ("stiffness_ratio", "plasticity_depth", "adhesion_stiffness", "characteristic_velocity_m_s"),
+}
+
+
+def _default(section: str, key: str) -> Any:
+    """The schema default of case key ``section.key`` (a sub-section's as a mapping)."""
+    f = CASE_SCHEMA[section].kind[key]
+    return {k: g.default for k, g in f.kind.items()} if isinstance(f.kind, dict) else f.default
+
+
+def unread_reason(data: dict, key: str) -> str | None:
+    """Why case key ``key`` (dotted, e.g. ``contact.stiffness_ratio``) is read by nothing
+    in ``data``'s decks, where it belongs to another contact law or tool kind; else None."""
+    section, _, name = key.partition(".")
+    name = name.split(".", 1)[0]
+    if section == "contact":
+        table, which, what = LAW_KEYS, data["contact"]["law"], "contact.law"
+    elif section == "tool" and data["test"] in ("sandbin", "plough"):
+        table, which, what = TOOL_SHAPE_KEYS, data["tool"]["kind"], "tool.kind"
+    else:
+        return None
+    owners = [k for k, keys in table.items() if name in keys]
+    if not owners or which in owners:
+        return None
+    return f"{section}.{name} is read by {what} {' or '.join(owners)} only, and this case's is {which}"
+
+
+def _check_keys_read(data: dict, file: Any) -> None:
+    """A key of another contact law or tool kind, given a value (not its default), is
+    refused: the decks would not read it (a mesh meant to be used with tool.kind left at
+    box, a stiffness ratio under Rocky's law), and the run would go on without it."""
+    sections = {"contact": LAW_KEYS}
+    if data["test"] in ("sandbin", "plough"):
+        sections["tool"] = TOOL_SHAPE_KEYS
+    for section, table in sections.items():
+        for name in sorted({k for keys in table.values() for k in keys}):
+            key = f"{section}.{name}"
+            if data[section][name] == _default(section, name) or not (why := unread_reason(data, key)):
+                continue
+            what = "contact.law" if section == "contact" else "tool.kind"
+            owners = " or ".join(k for k, keys in table.items() if name in keys)
+            if section == "tool" and name in TOOL_SHAPE_KEYS["stl"]:
+                fix = f"set tool.kind: stl to use the mesh, or remove {key}"
+            else:
+                fix = f"remove it, or set {what}: {owners}"
+            raise ConfigError(f"{why} (the run would go on without it): {fix}", file, None, key)
 
 
 def _check_measure_window(data: dict, file: Any) -> None:

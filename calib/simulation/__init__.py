@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
-from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name
+from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name, unread_reason
 from calib.config.located import key_line
 from calib.contact_law import timestep_caution, timestep_problem, timestep_s
 from calib.decks import (
@@ -180,6 +180,7 @@ def preflight_doe(doe: Doe) -> None:
     condition renders (its meshes load and fit the box), at every end of every
     parameter's range (the others at their midpoint). Raises ConfigError naming the
     doe.yaml, the condition or the parameter and its line."""
+    _check_searched_keys_read(doe)
     mid = {p.name: p.from_unit(0.5) for p in doe.parameters}
     cname = ""
     by_condition: dict[str, str] = {}
@@ -207,6 +208,26 @@ def preflight_doe(doe: Doe) -> None:
                     f"parameters.{p.name}",
                 ) from None
         _check_changes_decks(doe, p, digests)
+
+
+def _check_searched_keys_read(doe: Doe) -> None:
+    """A searched parameter whose every key belongs to another contact law or tool kind
+    in every condition (Y under Rocky's law) is read by no deck: refused as a search over
+    nothing, before its values are tried on the case (where they would be refused as a
+    key the case does not read, which says less about the search)."""
+    cases = [doe.case_for(c, {}, 1).data for c in doe.all_conditions()]
+    for p in doe.parameters:
+        keys = sorted(keys_of(p.name))
+        why = [unread_reason(d, k) for d in cases for k in keys]
+        if why and all(why):
+            raise ConfigError(
+                f"{p.name} ({', '.join(keys)}) renders the same LIGGGHTS decks at every value of its "
+                f"range in every condition: {why[0]}, so the search would fit noise; search a key "
+                "this case reads, or change its law or tool",
+                doe.source,
+                doe.parameter_lines.get(p.name),
+                f"parameters.{p.name}",
+            )
 
 
 def _midpoint_error(doe: Doe, cname: str, mid: dict[str, Any], exc: CalibError) -> ConfigError:

@@ -2204,3 +2204,26 @@
   args: ["--candidates", "cohesion,particle_density"]
   exit: 2
   message: ["particle_density is for angle_of_repose tests", "a sandbin test; for it: cohesion"]
+- id: contact-key-of-another-law
+  command: render
+  case: smoke/sandbin
+  case_set:
+    contact.stiffness_ratio: 3.0
+  exit: 2
+  message:
+  - key 'contact.stiffness_ratio'
+  - read by contact.law liggghts only, and this case's is rocky
+- id: yield-strength-under-rocky
+  command: render
+  case: smoke/aor
+  case_set:
+    contact.yield_strength_Pa: 2.0e6
+  exit: 2
+  message: ["contact.yield_strength_Pa is read by contact.law edem only", "set contact.law: edem"]
+- id: tool-key-of-another-kind
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.wing: 2
+  exit: 2
+  message: ["key 'tool.wing'", "read by tool.kind tine only, and this case's is box", "set tool.kind: tine"]

@@ -247,3 +247,16 @@ def test_calib_stop_on_a_campaign_nothing_runs_says_so_and_writes_no_stop(tmp_pa
     r = CliRunner().invoke(app, ["stop", str(tmp_path)])
     assert r.exit_code == 0 and "there is nothing to stop" in r.output
     assert not (tmp_path / "STOP").exists()
+
+
+def test_params_from_a_campaign_of_other_particles_is_said(tmp_path):
+    from calib.best import handed_on_mismatch
+
+    here = {"particles": {"radius_m": 0.008, "density_kg_m3": 2650}, "contact": {"law": "rocky"}}
+    st = Store(tmp_path / "aor" / "campaign.sqlite")
+    assert handed_on_mismatch(tmp_path / "aor", here) is None  # the store keeps no case: unknown
+    st.set_meta("case", {**here, "particles": {"radius_m": 0.004, "density_kg_m3": 2650}})
+    why = handed_on_mismatch(tmp_path / "aor" / "best.yaml", here)
+    assert "particles.radius_m 0.004 there, 0.008 here" in why and "right folder" in why
+    st.set_meta("case", here)  # an angle of repose handed to a bin of the same spheres: the flow
+    assert handed_on_mismatch(tmp_path / "aor", here) is None

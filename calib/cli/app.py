@@ -113,6 +113,19 @@ def _params_from(path: Path | None) -> dict:
     return {} if path is None else calibrated_parameters(path)
 
 
+def _say_handed_on(params_from: Path | None, handed: dict, case: dict) -> None:
+    """Say what --params-from fixed (a wrong folder there changes every run), and warn
+    where its campaign ran other particles or another law (:func:`calib.best.handed_on_mismatch`)."""
+    if params_from is None or not handed:
+        return
+    from calib.best import handed_on_mismatch
+    from calib.space import point_text
+
+    typer.echo(f"fixed from {params_from}: {point_text(handed)}", err=True)
+    if why := handed_on_mismatch(params_from, case):
+        typer.echo(f"warning: {why}", err=True)
+
+
 def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> None:
     """--mirror-beds needs --mirror; --mirror is a folder apart from each of ``folders``
     (a campaign's, a diagnosis's and its cache): one of them or a folder inside it would

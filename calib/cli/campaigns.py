@@ -16,6 +16,7 @@ from calib.cli.app import (
     _fail,
     _overrides,
     _params_from,
+    _say_handed_on,
     _until,
     _walltime_s,
     app,
@@ -113,7 +114,6 @@ def run(
     from calib.doe import load_doe
     from calib.executors import make_executor
     from calib.report import write_report
-    from calib.space import point_text
 
     t0 = time.time()  # a walltime counts from here: loading the doe and starting Dask take time too
     try:
@@ -136,8 +136,6 @@ def run(
                 f"--until {until}: {when} local time, {(deadline - t0) / 60:.0f} min from now", err=True
             )
         handed = _params_from(params_from)
-        if handed:  # said, since a wrong folder here changes every run
-            typer.echo(f"fixed from {params_from}: {point_text(handed)}", err=True)
         fixed = {**handed, **_overrides(set_)}
         only = _comma_list(conditions, "--conditions")
         vonly = _comma_list(validate, "--validate")
@@ -150,6 +148,7 @@ def run(
             validate_only=vonly,
             validation_replicates=validation_replicates,
         )
+        _say_handed_on(params_from, handed, doe.case.data)
         if doe.diagnosis:  # a typo there is found now, not when a diagnosis starts from this campaign
             from calib.diagnosis.inputs import diagnosis_settings
 

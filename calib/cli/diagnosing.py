@@ -14,6 +14,7 @@ from calib.cli.app import (
     _fail,
     _overrides,
     _params_from,
+    _say_handed_on,
     app,
     folder_arg,
     sigterm_as_interrupt,
@@ -91,7 +92,8 @@ def diagnose(
 
     with sigterm_as_interrupt():  # SIGTERM stops the running passes as Ctrl-C does
         try:
-            fixed = {**_params_from(params_from), **_overrides(set_)}
+            handed = _params_from(params_from)
+            fixed = {**handed, **_overrides(set_)}
             if jobs < 1:
                 raise CalibError(f"--jobs {jobs}: give a number of simulations at once >= 1")
             names = _comma_list(candidates, "--candidates")
@@ -113,6 +115,7 @@ def diagnose(
                 )
 
             doe = model({})
+            _say_handed_on(params_from, handed, doe.case.data)
             if dry_run:
                 _print_plan(doe, model, measured, out, replicates, held, names, cache, calibrate, jobs, keep)
                 return

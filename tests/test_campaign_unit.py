@@ -1285,3 +1285,21 @@ def test_time_left_counts_a_resumed_pass_at_its_whole_length(tmp_path):
     rec = RunRecord("k", 0, "design", "O3", 1, {}, "completed", {"draught_N": 42.2}, "", 5600.0, "r")
     p.update(1, rec, None, 0)
     assert "5600 s/run, about 840 min left" in buf.getvalue()
+
+
+def test_a_doe_whose_targets_changed_since_its_campaign_ran_is_named():
+    from calib.campaign.checks import changed_targets
+    from calib.doe import load_doe
+    from calib.resources import cases_dir
+
+    doe = load_doe(cases_dir() / "smoke" / "doe_aor.yaml")
+    ran = [{"measure": "angle_deg", "condition": "fast_lift", "mean": 26.0, "sd": 0.5}]
+    assert changed_targets(ran, doe) == [] and changed_targets(None, doe) == []
+    edited = [
+        {**ran[0], "mean": 30.0},
+        {"measure": "pile_height_m", "condition": "fast_lift", "mean": 0.05, "sd": 0.01},
+    ]
+    assert changed_targets(edited, doe) == [
+        "angle_deg@fast_lift: 30 ± 0.5 -> 26 ± 0.5",
+        "pile_height_m@fast_lift: 0.05 ± 0.01 -> no target",
+    ]

@@ -147,6 +147,23 @@ def check_same_campaign(
         )
 
 
+def changed_targets(stored: list[dict[str, Any]] | None, doe: Doe) -> list[str]:
+    """The targets a store's campaign ran against (its ``targets`` meta) that ``doe``
+    states otherwise, or not at all, as ``measure@condition: stored -> now`` (for a
+    report rebuilt with an edited doe: it would judge the runs by the new numbers); []
+    where they agree or the store kept none."""
+    if not stored:
+        return []
+    now = {(t.measure, t.condition): (t.mean, t.sd) for t in (*doe.targets, *doe.validation_targets)}
+    out = []
+    for t in stored:
+        was, is_ = (t.get("mean"), t.get("sd")), now.get((t.get("measure"), t.get("condition")))
+        if is_ != was:
+            shown = f"{is_[0]:g} ± {is_[1]:g}" if is_ else "no target"
+            out.append(f"{t.get('measure')}@{t.get('condition')}: {was[0]:g} ± {was[1]:g} -> {shown}")
+    return out
+
+
 def _plain(name: str) -> str:
     """A name as names must now be spelt: a store named before that rule ('my sand')
     is the campaign its renamed doe ('my-sand') resumes."""

@@ -290,7 +290,7 @@ def report(
 
     Example: calib report out/aor
     """
-    from calib.campaign.checks import check_same_campaign
+    from calib.campaign.checks import changed_targets, check_same_campaign
     from calib.doe import load_doe
     from calib.report import write_report
     from calib.resources import find_stored_doe
@@ -310,6 +310,20 @@ def report(
         doe = load_doe(doe_file)
         # a report of one doe over another's runs would judge them against the wrong targets
         check_same_campaign(stored_doe, doe, campaign, "give --doe the doe.yaml that ran it")
+        st = Store(db, readonly=True)
+        ran = (st.get_meta("case") or {}).get("test")
+        if ran and ran != doe.case.test:
+            raise CalibError(
+                f"{campaign}: its campaign ran {ran} tests, and {doe.source} is a {doe.case.test} "
+                "doe: give --doe the doe.yaml that ran it"
+            )
+        if changed := changed_targets(st.get_meta("targets"), doe):
+            typer.echo(
+                f"warning: {doe.source} states other targets than the campaign ran "
+                f"({'; '.join(changed)}): the report judges its runs by the doe's; give --doe the "
+                "doe.yaml that ran it to see them as they were judged",
+                err=True,
+            )
     except CalibError as exc:
         _fail(exc)
     page = write_report(doe, campaign)

@@ -316,6 +316,10 @@ class TimestepSettings:
     # loses particles (the runner's diagnosis)
     refuse_fraction_of_sqrt_m_over_k: float = 1.0
     refuse_rayleigh_fraction: float = 0.3
+    # the farthest the tool (or lifting cylinder) may move in one step, in smallest sphere
+    # radii: the shipped cases move 0.0006-0.008 of one; at 0.05 it overlaps a sphere by a
+    # twentieth of its radius before the contact answers (a typo: 1000 m/s for 1)
+    max_wall_step_fraction_of_radius: float = 0.05
 
 
 TIMESTEP = TimestepSettings()
@@ -398,6 +402,27 @@ def timestep_problem(
         f"{100 * settings.refuse_rayleigh_fraction:.0f} % of the Rayleigh time the contacts are not "
         f"integrated (the restitution is lost, particles are thrown out). Set run.timestep_s to "
         f"auto ({auto_timestep_s(case, settings):.3g} s here) or to at most {limit:.3g} s"
+    )
+
+
+def wall_step_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
+    """Why the case's tool (or lifting cylinder) moves too far in one time step to meet
+    the spheres by contact (more than ``max_wall_step_fraction_of_radius`` of the smallest
+    radius), or None: a sentence naming the key and the speed that passes."""
+    dt = timestep_s(case)
+    p = case["particles"]
+    r_min = p["radius_m"] * (1 - p["radius_spread"])
+    key = "cylinder.lift_speed_m_s" if case.test == "angle_of_repose" else "tool.speed_m_s"
+    section, name = key.split(".")
+    v = case[section][name]
+    frac = settings.max_wall_step_fraction_of_radius
+    if v * dt <= frac * r_min:
+        return None
+    return (
+        f"{key} {v:g} m/s moves the {section} {1e3 * v * dt:.3g} mm a time step ({dt:.3g} s), "
+        f"{v * dt / r_min:.2g} x the smallest sphere's radius: the spheres would be struck through, "
+        f"not met by contact; at most {frac:g} of a radius a step, so at most {frac * r_min / dt:.3g} m/s "
+        "at this step (is it in mm/s?)"
     )
 
 

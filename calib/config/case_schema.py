@@ -18,6 +18,7 @@ from calib.config.schema import (
     fraction,
     modulus,
     nonneg,
+    particle_radius,
     plain_name,
     positive,
     solid_density,
@@ -141,7 +142,7 @@ CASE_SCHEMA: dict[str, F] = {
     "description": F(str, ""),
     "particles": F(
         {
-            "radius_m": F(float, required=True, check=positive),
+            "radius_m": F(float, required=True, check=particle_radius),
             "radius_spread": F(
                 float,
                 0.0,

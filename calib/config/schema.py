@@ -136,6 +136,23 @@ def plausible(lo: float, hi: float, unit: str, hint: str) -> Callable[[Any], str
     return check
 
 
+#: the largest sphere radius a case may state (m): DEM soils use spheres of 0.5-60 mm, so
+#: past half a metre the case is in millimetres (radius_m: 4 for 4 mm)
+MAX_PARTICLE_RADIUS_M = 0.5
+
+
+def particle_radius(v: Any) -> str | None:
+    """A sphere radius in m: > 0, and at most :data:`MAX_PARTICLE_RADIUS_M`."""
+    if problem := positive(v):
+        return problem
+    if isinstance(v, (int, float)) and v > MAX_PARTICLE_RADIUS_M:
+        return (
+            f"must be at most {MAX_PARTICLE_RADIUS_M:g} m (DEM soils use spheres of 0.5-60 mm; "
+            "is the case in millimetres?)"
+        )
+    return None
+
+
 #: the solid densities a particle may have (kg/m3): cork to tungsten; 2.65 is sand in g/cm3
 SOLID_DENSITY_RANGE_KG_M3 = (100.0, 20000.0)
 #: the largest unloading-to-loading stiffness ratio k2/k1 a case may state: the papers'

@@ -23,7 +23,7 @@ from calib.beds import BED_RESTART, Progress, prepare_bed
 from calib.checkpoint import CheckpointSettings
 from calib.config import Case, estimated_bed_height_m, keys_of, resolve_name, unread_reason
 from calib.config.located import key_line
-from calib.contact_law import timestep_caution, timestep_problem, timestep_s
+from calib.contact_law import timestep_caution, timestep_problem, timestep_s, wall_step_problem
 from calib.decks import (
     MAX_VTK_FRAMES,
     TIMEOUT_FACTOR,
@@ -150,6 +150,10 @@ def preflight(case: Case) -> str:
     same rendering."""
     if problem := timestep_problem(case):
         raise case.error(problem, "run.timestep_s")
+    if problem := wall_step_problem(case):
+        raise case.error(
+            problem, "cylinder.lift_speed_m_s" if case.test == "angle_of_repose" else "tool.speed_m_s"
+        )
     limit = case["run"]["timeout_s"]
     decks = case_decks(case)
     for label, deck in decks:

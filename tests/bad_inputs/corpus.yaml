@@ -2227,3 +2227,25 @@
     tool.wing: 2
   exit: 2
   message: ["key 'tool.wing'", "read by tool.kind tine only, and this case's is box", "set tool.kind: tine"]
+- id: radius-in-millimetres
+  command: render
+  case: smoke/aor
+  case_set:
+    particles.radius_m: 4
+  exit: 2
+  message: ["particles.radius_m", "is the case in millimetres?"]
+- id: tool-speed-strikes-through
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.speed_m_s: 1000
+    tool.sample_every_s: 1.0e-06
+  exit: 2
+  message: ["key 'tool.speed_m_s'", "moves the tool 48 mm a time step", "at most 8.33 m/s"]
+- id: lift-speed-strikes-through
+  command: render
+  case: smoke/aor
+  case_set:
+    cylinder.lift_speed_m_s: 50
+  exit: 2
+  message: ["cylinder.lift_speed_m_s", "is it in mm/s?"]

@@ -51,7 +51,8 @@ _TOOL_MEASURES = (
 #: convention turned round, never a measurement
 MEASURE_LIMITS: dict[str, tuple[float, float, str]] = {
     **{
-        m: (0.0, 90.0, "an angle of a pile's flank lies between 0 and 90 deg (in radians?)")
+        # no granular pile stands under 2 deg: 0.52 is 30 deg in radians
+        m: (2.0, 90.0, "an angle of a pile's flank lies between 2 and 90 deg (is it in radians?)")
         for m in ("angle_deg", "angle_all_azimuth_deg", "cone_angle_deg")
     },
     "draught_N": (
@@ -62,10 +63,15 @@ MEASURE_LIMITS: dict[str, tuple[float, float, str]] = {
     "furrow_area_mm2": (0.0, math.inf, "an area is positive"),
     "energy_J": (0.0, math.inf, "the work of pulling the tool is positive"),
     "total_force_N": (0.0, math.inf, "a magnitude is positive"),
-    "pile_height_m": (0.0, math.inf, "a height is positive"),
-    "base_radius_m": (0.0, math.inf, "a radius is positive"),
-    "fill_height_m": (0.0, math.inf, "a height is positive"),
-    "fill_bulk_density_kg_m3": (0.0, math.inf, "a density is positive"),
+    # a lab pile is centimetres to a metre: 52 is 52 mm in metres
+    "pile_height_m": (0.0, 10.0, "a pile's height lies between 0 and 10 m (is it in mm?)"),
+    "base_radius_m": (0.0, 10.0, "a pile's radius lies between 0 and 10 m (is it in mm?)"),
+    "fill_height_m": (0.0, 10.0, "a fill's height lies between 0 and 10 m (is it in mm?)"),
+    "fill_bulk_density_kg_m3": (
+        100.0,
+        20000.0,
+        "a bulk density lies between 100 and 20,000 kg/m3 (is it in g/cm3?)",
+    ),
 }
 
 

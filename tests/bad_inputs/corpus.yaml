@@ -2249,3 +2249,19 @@
     cylinder.lift_speed_m_s: 50
   exit: 2
   message: ["cylinder.lift_speed_m_s", "is it in mm/s?"]
+- id: recordings-angle-in-radians
+  command: diagnose
+  case: smoke/aor
+  doe: diagnosis/doe_aor
+  recordings: "run,angle_deg\n1,0.52\n2,0.51\n"
+  exit: 2
+  message: ["angle_deg 0.52 cannot be measured", "is it in radians?"]
+- id: target-pile-height-in-mm
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    targets:
+    - {measure: pile_height_m, condition: fast_lift, mean: 52, sd: 1}
+  exit: 2
+  message: ["pile_height_m 52 cannot be measured", "is it in mm?"]

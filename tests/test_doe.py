@@ -487,3 +487,11 @@ def test_a_searched_condition_or_a_held_out_one_without_a_target_is_warned_of(wr
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         load_doe(write("doe.yaml", replay))
+
+
+def test_a_target_margin_as_wide_as_its_mean_is_warned_of(write):
+    loose = GOOD.replace("    sd: 0.5\n", "    sd: 0.5\n    tolerance: 50.0\n")
+    with pytest.warns(UserWarning, match=r"margin ± 50 is as wide as its mean"):
+        load_doe(write("doe.yaml", loose))
+    with pytest.warns(UserWarning, match=r"margin ± 52 is as wide as its mean"):
+        load_doe(write("doe.yaml", GOOD.replace("budget: 10", "budget: 10\ntolerance: 104")))

@@ -28,6 +28,7 @@ from calib.doe.targets import (
     check_target_windows,
     load_targets,
     warn_untargeted,
+    warn_wide_margins,
 )
 from calib.errors import ConfigError
 from calib.resources import find_case
@@ -130,6 +131,7 @@ def load_doe(
         warn_untargeted(conditions, targets, vconds, vtargets, path)
     for t in (*targets, *vtargets):
         t.k = v["tolerance"]  # a stated tolerance over k scales the target's misses (Target.miss_scale)
+    warn_wide_margins([*targets, *vtargets], v["tolerance"], path)
     if validation_replicates is not None:
         if validation_replicates < 1:
             raise ConfigError(

@@ -253,3 +253,18 @@ def warn_untargeted(
                 "remove it)",
                 stacklevel=3,
             )
+
+
+def warn_wide_margins(targets: list[Target], k: float, path: Path) -> None:
+    """A target whose equivalence margin (its tolerance, else k x sd) is as wide as its
+    mean declares almost any run within it: a tolerance in another unit, or a k meant for
+    another sd. Warned of, since a loose goal may be meant."""
+    for t in targets:
+        margin = t.margin(k)
+        if t.mean and margin >= abs(t.mean):
+            warnings.warn(
+                f"{path}: target {t.name or t.measure} ({t.measure} {t.mean:g}): its margin ± {margin:g} "
+                "is as wide as its mean, so almost any run would be declared within it; is the "
+                "tolerance in another unit, or k too large?",
+                stacklevel=3,
+            )

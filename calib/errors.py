@@ -103,3 +103,8 @@ def is_machine_fault(exc: BaseException) -> bool:
     the run's: an OSError other than a missing file (a full disk, a lost mount). Such a
     run is no result, and must run again rather than stand as a failed measure."""
     return isinstance(exc, OSError) and not isinstance(exc, (FileNotFoundError, IsADirectoryError))
+
+
+def with_article(word: str) -> str:
+    """``word`` with its indefinite article, for messages: 'a sandbin', 'an angle_of_repose'."""
+    return f"{'an' if word[:1].lower() in 'aeiou' else 'a'} {word}"

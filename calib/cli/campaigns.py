@@ -23,7 +23,7 @@ from calib.cli.app import (
     folder_arg,
     sigterm_as_interrupt,
 )
-from calib.errors import CalibError, CampaignStopped
+from calib.errors import CalibError, CampaignStopped, with_article
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
     from calib.campaign import CampaignResult
@@ -314,7 +314,7 @@ def report(
         ran = (st.get_meta("case") or {}).get("test")
         if ran and ran != doe.case.test:
             raise CalibError(
-                f"{campaign}: its campaign ran {ran} tests, and {doe.source} is a {doe.case.test} "
+                f"{campaign}: its campaign ran {ran} tests, and {doe.source} is {with_article(doe.case.test)} "
                 "doe: give --doe the doe.yaml that ran it"
             )
         if changed := changed_targets(st.get_meta("targets"), doe):

@@ -14,7 +14,7 @@ from calib.config.checks import check_consistency
 from calib.config.located import key_line, load_yaml
 from calib.config.names import DERIVED, expand, parameter_names, resolve_name, value_problem
 from calib.config.schema import OFF, validate
-from calib.errors import ConfigError, did_you_mean
+from calib.errors import ConfigError, did_you_mean, with_article
 
 
 @dataclass
@@ -105,7 +105,7 @@ def load_case(path: str | Path) -> Case:
 
 
 def _unused(section: str, test: str) -> str:
-    return f"a {test} test does not use the {section} section: remove it (or is the test wrong?)"
+    return f"{with_article(test)} test does not use the {section} section: remove it (or is the test wrong?)"
 
 
 def case_from_dict(raw: dict, source: Path | None = None, overrides: dict[str, Any] | None = None) -> Case:

@@ -12,7 +12,7 @@ from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.doe.schema import seeds_problem
-from calib.errors import CalibError, ConfigError
+from calib.errors import CalibError, ConfigError, with_article
 
 __all__ = ["calibration_doe", "check_inputs", "diagnosis_settings", "split_conditions"]
 
@@ -104,7 +104,7 @@ def check_inputs(
         theirs = "; ".join(f"{c} is for {' and '.join(CATALOGUE[c].tests)} tests" for c in foreign)
         mine = [n for n, c in CATALOGUE.items() if test in c.tests]
         raise CalibError(
-            f"--candidates: {theirs}, and this doe's case is a {test} test; for it: {', '.join(mine)}"
+            f"--candidates: {theirs}, and this doe's case is {with_article(test)} test; for it: {', '.join(mine)}"
         )
     if settings is None:
         settings = diagnosis_settings(doe)

@@ -29,7 +29,7 @@ from calib.config import MEASURES_BY_TEST, measure_problem
 from calib.diagnosis.catalogue import TOOL_TESTS
 from calib.diagnosis.features import FORCE, VALUE, FeatureTable
 from calib.doe import Doe
-from calib.errors import ConfigError, did_you_mean
+from calib.errors import ConfigError, did_you_mean, with_article
 
 LEGACY_OBSERVABLES = {"draught": "draught_N", "vertical": "vertical_N"}
 # per-run columns that identify a row rather than measure something
@@ -183,7 +183,7 @@ def _observable(name: str, unit: str | None, test: str, path: Path, row: int) ->
         prefix = [m for m in known if m.startswith(name)][:1]  # 'angle' -> 'angle_deg'
         more = did_you_mean(name, known) or (f" (did you mean '{prefix[0]}'?)" if prefix else "")
         raise ConfigError(
-            f"'{name}' is no measure of a {test} test{more}; name the unit in the observable "
+            f"'{name}' is no measure of {with_article(test)} test{more}; name the unit in the observable "
             f"({', '.join(known)}) or give a unit column",
             path,
             row,
@@ -241,7 +241,7 @@ def _runs(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
     if unknown:
         known = observables_of(test)
         raise ConfigError(
-            f"column '{unknown[0]}' is neither a measure of a {test} test{did_you_mean(unknown[0], known)} nor one of {sorted(ID_COLUMNS)}",
+            f"column '{unknown[0]}' is neither a measure of {with_article(test)} test{did_you_mean(unknown[0], known)} nor one of {sorted(ID_COLUMNS)}",
             path,
             1,
             unknown[0],
@@ -287,7 +287,7 @@ PASS_COLUMNS = ("bed", "rep", "pass", "run")
 def _traces(df: pd.DataFrame, path: Path, doe: Doe) -> Recordings:
     if doe.case.test not in TOOL_TESTS:
         raise ConfigError(
-            f"force traces, but the doe's case is a {doe.case.test} test: give a per-run or a "
+            f"force traces, but the doe's case is {with_article(doe.case.test)} test: give a per-run or a "
             "scalar table of its measures",
             path,
             1,

@@ -30,7 +30,7 @@ from calib.doe.targets import (
     warn_untargeted,
     warn_wide_margins,
 )
-from calib.errors import ConfigError
+from calib.errors import ConfigError, with_article
 from calib.resources import find_case
 from calib.space import Parameter
 
@@ -260,7 +260,7 @@ def _check_same_test(own_ref: str, given: Case, raw: Any, path: Path) -> None:
     own_test = own.get("test") if isinstance(own, dict) else None
     if isinstance(own_test, str) and own_test != given.test:
         raise doe_error(
-            f"--case {given.source} is a {given.test} test, but this doe was written for a {own_test} "
+            f"--case {given.source} is {with_article(given.test)} test, but this doe was written for {with_article(own_test)} "
             f"test (its case: {own_ref}); give a {own_test} case (e.g. a smoke or paper-scale variant "
             "of its own), or write a doe for the other test",
             raw,

@@ -12,7 +12,7 @@ import pandas as pd
 
 from calib.config import MEASURES_BY_TEST, Case, apply_overrides, measure_problem, validate
 from calib.doe.schema import TARGET_SCHEMA, doe_error
-from calib.errors import did_you_mean
+from calib.errors import did_you_mean, with_article
 from calib.space import Target
 
 #: the measures a recorded force trace gives, and the trace's column each one is read from
@@ -157,7 +157,7 @@ def check_measures(targets: list[Target], raw_t: Any, test: str, path: Path) -> 
     for i, t in enumerate(targets):
         if t.measure not in known:
             raise doe_error(
-                f"'{t.measure}' is not a measure of a {test} test"
+                f"'{t.measure}' is not a measure of {with_article(test)} test"
                 + did_you_mean(t.measure, known)
                 + f"; measures: {', '.join(known)}",
                 raw_t[i],

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from calib.errors import CalibError
+from calib.errors import CalibError, with_article
 from calib.papers.common import paper
 from calib.papers.katinas2025 import (
     katinas2025,
@@ -107,8 +107,8 @@ def check_flow_folders(name: str, folders: list[Path]) -> None:
         stored = (st.get_meta("case") or {}).get("test")
         if stored and stored != test:
             raise CalibError(
-                f"{folder}: holds a {stored} campaign, but {name}'s folder {i + 1} is {what} "
-                f"(a {test} campaign); the order is: {order}"
+                f"{folder}: holds {with_article(stored)} campaign, but {name}'s folder {i + 1} is {what} "
+                f"({with_article(test)} campaign); the order is: {order}"
             )
         campaign = (st.get_meta("doe") or {}).get("name")
         elsewhere = [j for j, (_, _, ns) in enumerate(flow) if campaign in ns and j != i]

@@ -1068,7 +1068,7 @@
       sd: 0.5
       n: 5
   exit: 2
-  message: not a measure of a angle_of_repose
+  message: not a measure of an angle_of_repose
 - id: fill-density-target-without-weighing
   command: run
   case: smoke/aor
@@ -1505,7 +1505,7 @@
     fast_lift,0.0,1.0
     fast_lift,0.1,1.0
   exit: 2
-  message: force traces, but the doe's case is a angle_of_repose test
+  message: force traces, but the doe's case is an angle_of_repose test
 - id: diagnosis-unknown-setting
   command: diagnose
   case: diagnosis/case

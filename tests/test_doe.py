@@ -495,3 +495,11 @@ def test_a_target_margin_as_wide_as_its_mean_is_warned_of(write):
         load_doe(write("doe.yaml", loose))
     with pytest.warns(UserWarning, match=r"margin ± 52 is as wide as its mean"):
         load_doe(write("doe.yaml", GOOD.replace("budget: 10", "budget: 10\ntolerance: 104")))
+
+
+def test_a_doe_whose_case_names_itself_is_told_so(tmp_path):
+    p = tmp_path / "doe.yaml"
+    p.write_text(GOOD.replace(f"case: {CASE}", "case: doe.yaml"))
+    with pytest.raises(ConfigError, match="case: names this doe.yaml itself") as err:
+        load_doe(p)
+    assert err.value.key == "case" and err.value.line == 2

@@ -236,8 +236,26 @@ def _case_path(ref: str, raw: Any, path: Path) -> Path:
     ~, or a shipped case's name."""
     case_ref = Path(ref).expanduser()  # ~/cases/x.yaml as a shell would read it
     case_path = case_ref if case_ref.is_absolute() else path.parent / case_ref
+    if case_path.is_file() and case_path.resolve() == path.resolve():
+        raise doe_error(
+            "case: names this doe.yaml itself; name the case file it runs (test:, particles:, ...)",
+            raw,
+            "case",
+            path,
+            "case",
+        )
     if case_path.is_file():
         return case_path
+    if case_path.is_dir():
+        cases = sorted(q.name for q in case_path.glob("*.yaml"))[:6]
+        raise doe_error(
+            f"case: {ref} is a folder ({case_path}); name the case file in it"
+            + (f" (it holds {', '.join(cases)})" if cases else ""),
+            raw,
+            "case",
+            path,
+            "case",
+        )
     try:
         shipped = find_case(ref)
     except ConfigError as exc:  # a mistyped shipped name: its near names

@@ -2265,3 +2265,13 @@
     - {measure: pile_height_m, condition: fast_lift, mean: 52, sd: 1}
   exit: 2
   message: ["pile_height_m 52 cannot be measured", "is it in mm?"]
+- id: doe-case-is-a-folder
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  files:
+    sub/aor.yaml: "test: angle_of_repose\n"
+  doe_set:
+    case: sub
+  exit: 2
+  message: ["key 'case'", "is a folder", "it holds aor.yaml"]

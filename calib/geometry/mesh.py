@@ -234,10 +234,14 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     lo, hi = mesh.bounds()
     extent = float((hi - lo).max())
     if extent > MAX_EXTENT_M:
-        raise GeometryError(
-            f"{path}: bounding box is {extent:.4g} m across (scale={scale}); the file is"
-            f" probably in millimetres: use scale: {scale * 0.001:g}"
-        )
+        raw = extent / scale  # the file's own numbers, as if in metres
+        if scale != 1 and raw <= MAX_EXTENT_M:
+            hint = f"read as metres (scale: 1) it is {raw:.4g} m across: is the scale meant?"
+        elif raw / 1000 <= MAX_EXTENT_M:
+            hint = "the file is probably in millimetres: use scale: 0.001"
+        else:
+            hint = f"even in millimetres it is {raw / 1000:.4g} m across: check the file's units"
+        raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
     return mesh
 
 

@@ -159,7 +159,8 @@ def format_plan(p: CampaignPlan, jobs: int, walltime_min: float | None = None, d
             for names, lo, hi, where in _cost_lines(p.fitting, scale)
         ]
     if p.design_left:
-        lines.append(f"  the {p.design_left} design runs left: {p.design_left_min * scale:.0f} min")
+        runs = "the design run" if p.design_left == 1 else f"the {p.design_left} design runs"
+        lines.append(f"  {runs} left: {p.design_left_min * scale:.0f} min")
     if p.shared_left:
         lines.append(
             f"  {p.shared_left} more run(s) of conditions with an earlier one's decks take that run's "

@@ -116,8 +116,15 @@ def diagnose(
 
             doe = model({})
             _say_handed_on(params_from, handed, doe.case.data)
+            from calib.runner import local_concurrency
+
+            at_once, crowded = local_concurrency(jobs, doe.np)  # as calib run: priced at what fits
+            if crowded:
+                typer.echo(f"note: {crowded}")
             if dry_run:
-                _print_plan(doe, model, measured, out, replicates, held, names, cache, calibrate, jobs, keep)
+                _print_plan(
+                    doe, model, measured, out, replicates, held, names, cache, calibrate, at_once, keep
+                )
                 return
             if calibrate and doe.parameters:
                 # the recordings and options are read first: hours of calibration must not

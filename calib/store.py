@@ -450,9 +450,19 @@ def _json(text: str, db: Path, what: str) -> Any:
         ) from None
 
 
+_STATES = {s.value for s in RunState}
+
+
 def _record(row: tuple, db: Path) -> RunRecord:
-    """A runs row as a RunRecord; run folders are relative to the store's folder."""
+    """A runs row as a RunRecord; run folders are relative to the store's folder. A state
+    calib never writes (a hand edit: 'done') is named, or it would drop out of every count."""
     base = db.parent
+    if row[6] not in _STATES:
+        raise CalibError(
+            f"{db}: run {row[0]} has state {row[6]!r}, which calib never writes (it writes "
+            f"{', '.join(sorted(_STATES))}): the store was edited by hand or damaged; restore it "
+            "from its mirror or from git, or mend that value (sqlite3 opens it)"
+        )
     return RunRecord(
         key=row[0],
         trial=row[1],

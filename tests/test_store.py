@@ -315,3 +315,7 @@ def test_a_store_edited_into_invalid_json_is_named_not_a_crash(tmp_path):
         s.get("k1")
     with pytest.raises(CalibError, match=r"the meta value 'declared' is not valid JSON .*restore it"):
         s.get_meta("declared")
+    with sqlite3.connect(db) as c:  # a state calib never writes would drop out of every count
+        c.execute("UPDATE runs SET measures='{}', status='done' WHERE key='k1'")
+    with pytest.raises(CalibError, match=r"run k1 has state 'done', which calib never writes"):
+        s.records()

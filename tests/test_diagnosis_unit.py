@@ -546,3 +546,15 @@ def test_stiffness_moves_what_sets_the_contact_stiffness_under_each_law():
     target = Target("draught_N@test11", "draught_N", "test11", 5500.0, 330.0, 3)
     (p,) = refit_doe(edem, {"Y": probe}, [target], ["test11"], DiagnosisSettings()).parameters
     assert p.name == "Y" and p.bounds == pytest.approx((0.2 * y, 5 * y))
+
+
+def test_a_scalar_recording_of_one_measurement_says_its_sd_is_not_used(tmp_path):
+    import math
+
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")
+    p = tmp_path / "r.csv"
+    p.write_text("condition,observable,mean_N,sd_N,n\nd05,draught,30,3,1\n")
+    with pytest.warns(UserWarning, match=r"r.csv:2: sd 3 with n 1 is not used"):
+        r = load_recordings(p, doe)
+    mean, sd, n = r.table.stats(("d05", "draught_N", "steady"))
+    assert (mean, n) == (30.0, 1) and math.isnan(sd)

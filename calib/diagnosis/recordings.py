@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import warnings
 from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
@@ -227,6 +228,13 @@ def _scalar(df: pd.DataFrame, path: Path, doe: Doe, test: str) -> Recordings:
             )
         if row["n"] > 1 and row[sd] == 0:
             raise ConfigError("sd 0 over several measurements: give the measured scatter", path, line, sd)
+        if row["n"] == 1 and row[sd] > 0:  # no degrees of freedom: a scatter of one is not read
+            warnings.warn(
+                f"{path}:{line}: sd {row[sd]:g} with n 1 is not used (a scatter needs 2 or more "
+                "measurements; the simulated seeds' scatter stands in); if it was measured over "
+                "repeats, give their number as n",
+                stacklevel=2,
+            )
         key = (row["condition"], obs, "steady" if obs in FORCE else VALUE)
         if key in seen:
             raise ConfigError(f"{key[0]} / {obs} is given twice", path, line, "observable")

@@ -72,6 +72,28 @@ def _check_pour_top(
         )
 
 
+#: the shortest pour a case may give, in fall times of a sphere from the pour region's top
+#: (sqrt(2 h / g)): under it the spheres are still falling when the next stage starts (the
+#: shipped cases give 0.6-3.4 of it, a pile's settle 0.6 in the smoke pour)
+MIN_POUR_FALL_TIMES = 0.5
+GRAVITY_M_S2 = 9.81
+
+
+def _check_pour_time(top_m: float, pour_s: float, key: str, file: Any) -> None:
+    """A pour (``key``, s) long enough for a sphere to fall from the pour region's top."""
+    fall = math.sqrt(2 * top_m / GRAVITY_M_S2)
+    if pour_s < MIN_POUR_FALL_TIMES * fall:
+        raise ConfigError(
+            f"{key} {pour_s:g} s is under half the {fall:.2g} s a sphere takes to fall from the pour "
+            f"region's top ({top_m:g} m): the spheres would still be in the air when the next stage "
+            f"starts; give at least {MIN_POUR_FALL_TIMES * fall:.2g} s (the shipped cases give 0.6-3.4 "
+            "times the fall)",
+            file,
+            None,
+            key,
+        )
+
+
 def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
     """The lifting cylinder: wide enough for the particles, room to pour them."""
     p = data["particles"]
@@ -86,6 +108,7 @@ def _check_cylinder(data: dict, file: Any, d_max: float, need: float) -> None:
             "particles.radius_m",
         )
     _check_pour_top(cyl["fill_height_m"], cyl["height_m"], "cylinder", "the cylinder's", file)
+    _check_pour_time(cyl["fill_height_m"], cyl["settle_s"], "cylinder.settle_s", file)
     if cyl["plate_radius_m"] < cyl["inner_diameter_m"] / 2 + d_max:
         raise ConfigError(
             f"a plate of radius {cyl['plate_radius_m']:g} m (the box's half width) does not hold the "
@@ -139,6 +162,7 @@ def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
             "bin.fill_height_m",
         )
     _check_pour_top(b["fill_height_m"], b["box_height_m"], "bin", "the box's", file, "box_height_m")
+    _check_pour_time(b["fill_height_m"], b["fill_s"], "bin.fill_s", file)
     room = (b["length_m"] - d_max) * (b["width_m"] - d_max) * (b["fill_height_m"] - d_max / 2)
     if need > room:
         raise ConfigError(

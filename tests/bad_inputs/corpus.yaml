@@ -2275,3 +2275,10 @@
     case: sub
   exit: 2
   message: ["key 'case'", "is a folder", "it holds aor.yaml"]
+- id: fill-shorter-than-the-fall
+  command: render
+  case: smoke/sandbin
+  case_set:
+    bin.fill_s: 0.01
+  exit: 2
+  message: ["key 'bin.fill_s'", "under half the 0.27 s a sphere takes to fall"]

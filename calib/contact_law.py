@@ -405,10 +405,10 @@ def timestep_problem(
     )
 
 
-def wall_step_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str | None:
+def wall_step_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> tuple[str, str] | None:
     """Why the case's tool (or lifting cylinder) moves too far in one time step to meet
     the spheres by contact (more than ``max_wall_step_fraction_of_radius`` of the smallest
-    radius), or None: a sentence naming the key and the speed that passes."""
+    radius), or None: (a sentence naming the speed that passes, the speed's key)."""
     dt = timestep_s(case)
     p = case["particles"]
     r_min = p["radius_m"] * (1 - p["radius_spread"])
@@ -422,7 +422,8 @@ def wall_step_problem(case: Case, settings: TimestepSettings = TIMESTEP) -> str 
         f"{key} {v:g} m/s moves the {section} {1e3 * v * dt:.3g} mm a time step ({dt:.3g} s), "
         f"{v * dt / r_min:.2g} x the smallest sphere's radius: the spheres would be struck through, "
         f"not met by contact; at most {frac:g} of a radius a step, so at most {frac * r_min / dt:.3g} m/s "
-        "at this step (is it in mm/s?)"
+        "at this step (is it in mm/s?)",
+        key,
     )
 
 

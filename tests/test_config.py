@@ -214,3 +214,47 @@ def test_a_consistency_check_names_the_line_or_the_run_value_that_failed(tmp_pat
     with pytest.raises(ConfigError) as err:
         good.with_values({"tool.rotate_deg": [0, 90]})
     assert err.value.line is None and "in this run tool.rotate_deg [0, 90]" in str(err.value)
+
+
+def test_the_law_keys_table_says_which_law_reads_which_key():
+    """LAW_KEYS copies calib.contact_law: a key changes the decks exactly under the laws
+    that own it (the check that refuses the others rests on it)."""
+    from calib.config.checks import LAW_KEYS
+    from calib.simulation import preflight
+
+    base = load_case(CASES / "smoke" / "sandbin.yaml")
+    other = {
+        "contact.stiffness_ratio": 3.0,
+        "contact.plasticity_depth": 0.1,
+        "contact.adhesion_stiffness": 0.5,
+        "contact.characteristic_velocity_m_s": 1.0,
+        "contact.yield_strength_Pa": 3.0e6,
+    }
+    for law in LAW_KEYS:
+        # the law set with the key: a switched law leaves the other law's keys unchecked
+        at = {"contact.law": law, "contact.yield_strength_Pa": 2.0e6}
+        digest = preflight(base.with_values(at))
+        for key, value in other.items():
+            changed = preflight(base.with_values({**at, key: value})) != digest
+            assert changed == (key.split(".")[1] in LAW_KEYS[law]), (law, key)
+
+
+def test_each_papers_flow_names_shipped_campaigns():
+    import yaml
+
+    from calib.papers import FLOW_CAMPAIGNS
+
+    names = {yaml.safe_load(p.read_text()).get("name") for p in CASES.glob("*/doe*.yaml")}
+    for paper, flow in FLOW_CAMPAIGNS.items():
+        for what, _, campaigns in flow:
+            assert set(campaigns) <= names, (paper, what, set(campaigns) - names)
+
+
+def test_a_run_that_switches_the_tool_kind_or_the_law_keeps_the_files_keys_of_the_other():
+    """The file's mouldboard keys (or EDEM's yield strength) stay in a case whose run
+    switches the kind (or the law): not refused as keys the decks do not read."""
+    plough = load_case(CASES / "ucgul2020" / "smoke.yaml")
+    assert plough.with_values({"tool.kind": "box"})["tool"]["kind"] == "box"
+    assert plough.with_values({"contact.law": "rocky"})["contact"]["law"] == "rocky"
+    with pytest.raises(ConfigError, match="tool.wing is read by tool.kind tine only"):
+        load_case(CASES / "smoke" / "sandbin.yaml").with_values({"tool.wing": 2})

@@ -19,7 +19,9 @@ def tiny() -> Deck:
     c = load_case(CASES / "smoke" / "aor.yaml").with_values(
         {
             "particles.count": 50,
-            "cylinder.settle_s": 0.01,
+            # a low pour, so that a short settle still lets the spheres land (the case check)
+            "cylinder.fill_height_m": 0.03,
+            "cylinder.settle_s": 0.04,
             "cylinder.lift_height_m": 0.001,
             "cylinder.rest_s": 0.01,
         }

@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from calib.config.case_schema import CASE_SCHEMA, UNUSED_SECTIONS
-from calib.config.checks import check_consistency
+from calib.config.checks import check_consistency, check_keys_read
 from calib.config.located import key_line, load_yaml
-from calib.config.names import DERIVED, expand, parameter_names, resolve_name, value_problem
+from calib.config.names import DERIVED, expand, keys_of, parameter_names, resolve_name, value_problem
 from calib.config.schema import OFF, validate
 from calib.errors import ConfigError, did_you_mean, with_article
 
@@ -75,9 +75,14 @@ def _placed(e: ConfigError, source: Path | None, overrides: dict[str, Any]) -> C
 
 
 def _checked(data: dict, source: Path | None, overrides: dict[str, Any]) -> None:
-    """check_consistency, with its errors placed (:func:`_placed`)."""
+    """check_consistency and check_keys_read, with their errors placed (:func:`_placed`).
+    A section whose law or kind the overrides switch (a condition ``tool.kind: tine`` on
+    a box case) keeps the file's keys of the other: its keys are not checked."""
+    given = {k for name in overrides for k in keys_of(name)}
+    switched = {s for s, sel in (("contact", "contact.law"), ("tool", "tool.kind")) if {s, sel} & given}
     try:
         check_consistency(data, source)
+        check_keys_read(data, source, tuple(s for s in ("contact", "tool") if s not in switched))
     except ConfigError as e:
         raise _placed(e, source, overrides) from None
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from calib.config.case_schema import CASE_SCHEMA
+from calib.config.case_schema import CASE_SCHEMA, UNUSED_SECTIONS
 from calib.config.located import OFF
 from calib.errors import ConfigError
 
@@ -84,7 +84,7 @@ def _check_pour_time(top_m: float, pour_s: float, key: str, file: Any) -> None:
     fall = math.sqrt(2 * top_m / GRAVITY_M_S2)
     if pour_s < MIN_POUR_FALL_TIMES * fall:
         raise ConfigError(
-            f"{key} {pour_s:g} s is under half the {fall:.2g} s a sphere takes to fall from the pour "
+            f"{key} {pour_s:g} s is under {MIN_POUR_FALL_TIMES:g} x the {fall:.2g} s a sphere takes to fall from the pour "
             f"region's top ({top_m:g} m): the spheres would still be in the air when the next stage "
             f"starts; give at least {MIN_POUR_FALL_TIMES * fall:.2g} s (the shipped cases give 0.6-3.4 "
             "times the fall)",
@@ -182,7 +182,7 @@ def _check_bin(data: dict, file: Any, d_max: float, need: float) -> None:
             None,
             "tool.depth_m",
         )
-    if t["kind"] in ("box", "blade", "mouldboard") and t["width_m"] > b["width_m"] - 2 * d_max:
+    if "width_m" in TOOL_SHAPE_KEYS[t["kind"]] and t["width_m"] > b["width_m"] - 2 * d_max:
         raise ConfigError(
             f"a tool {t['width_m']} m wide does not fit a bin {b['width_m']} m wide with a particle "
             "diameter either side: narrow the tool or widen bin.width_m",
@@ -196,7 +196,6 @@ def check_consistency(data: dict, file: Any) -> None:
     """Everything a schema cannot say about a validated case's ``data``: geometry that
     cannot work and settings that need each other. ConfigError names ``file`` and the key."""
     _check_geometry(data, file)
-    _check_keys_read(data, file)
     if data["contact"]["law"] == "edem" and data["contact"]["yield_strength_Pa"] == OFF:
         raise ConfigError(
             "contact.law edem needs contact.yield_strength_Pa (EDEM's Y: k1 = 5 R* Y)",
@@ -240,41 +239,55 @@ def _default(section: str, key: str) -> Any:
     return {k: g.default for k, g in f.kind.items()} if isinstance(f.kind, dict) else f.default
 
 
+#: the key that chooses which of a section's keys are read: (section, selector, its table)
+_SELECTORS = (("contact", "law", LAW_KEYS), ("tool", "kind", TOOL_SHAPE_KEYS))
+
+
+def _selection(data: dict, section: str) -> tuple[str, dict[str, tuple[str, ...]]] | None:
+    """(the selector's key, its table) of ``section`` in ``data``, where the section has
+    one and the test reads the section."""
+    for sec, selector, table in _SELECTORS:
+        if sec == section and section not in UNUSED_SECTIONS.get(data["test"], ()):
+            return f"{section}.{selector}", table
+    return None
+
+
 def unread_reason(data: dict, key: str) -> str | None:
     """Why case key ``key`` (dotted, e.g. ``contact.stiffness_ratio``) is read by nothing
     in ``data``'s decks, where it belongs to another contact law or tool kind; else None."""
-    section, _, name = key.partition(".")
-    name = name.split(".", 1)[0]
-    if section == "contact":
-        table, which, what = LAW_KEYS, data["contact"]["law"], "contact.law"
-    elif section == "tool" and data["test"] in ("sandbin", "plough"):
-        table, which, what = TOOL_SHAPE_KEYS, data["tool"]["kind"], "tool.kind"
-    else:
+    section, _, rest = key.partition(".")
+    name = rest.split(".", 1)[0]
+    chosen = _selection(data, section)
+    if chosen is None:
         return None
+    selector, table = chosen
+    which = data[section][selector.split(".")[1]]
     owners = [k for k, keys in table.items() if name in keys]
     if not owners or which in owners:
         return None
-    return f"{section}.{name} is read by {what} {' or '.join(owners)} only, and this case's is {which}"
+    return f"{section}.{name} is read by {selector} {' or '.join(owners)} only, and this case's is {which}"
 
 
-def _check_keys_read(data: dict, file: Any) -> None:
+def check_keys_read(data: dict, file: Any, sections: tuple[str, ...] = ("contact", "tool")) -> None:
     """A key of another contact law or tool kind, given a value (not its default), is
     refused: the decks would not read it (a mesh meant to be used with tool.kind left at
-    box, a stiffness ratio under Rocky's law), and the run would go on without it."""
-    sections = {"contact": LAW_KEYS}
-    if data["test"] in ("sandbin", "plough"):
-        sections["tool"] = TOOL_SHAPE_KEYS
-    for section, table in sections.items():
+    box, a stiffness ratio under Rocky's law), and the run would go on without it.
+    ``sections``: those to check (a case whose law or kind a condition switches keeps the
+    file's keys of the other one: they are not checked there)."""
+    for section in sections:
+        chosen = _selection(data, section)
+        if chosen is None:
+            continue
+        selector, table = chosen
         for name in sorted({k for keys in table.values() for k in keys}):
             key = f"{section}.{name}"
             if data[section][name] == _default(section, name) or not (why := unread_reason(data, key)):
                 continue
-            what = "contact.law" if section == "contact" else "tool.kind"
             owners = " or ".join(k for k, keys in table.items() if name in keys)
             if section == "tool" and name in TOOL_SHAPE_KEYS["stl"]:
                 fix = f"set tool.kind: stl to use the mesh, or remove {key}"
             else:
-                fix = f"remove it, or set {what}: {owners}"
+                fix = f"remove it, or set {selector}: {owners}"
             raise ConfigError(f"{why} (the run would go on without it): {fix}", file, None, key)
 
 

@@ -151,9 +151,7 @@ def preflight(case: Case) -> str:
     if problem := timestep_problem(case):
         raise case.error(problem, "run.timestep_s")
     if problem := wall_step_problem(case):
-        raise case.error(
-            problem, "cylinder.lift_speed_m_s" if case.test == "angle_of_repose" else "tool.speed_m_s"
-        )
+        raise case.error(*problem)
     limit = case["run"]["timeout_s"]
     decks = case_decks(case)
     for label, deck in decks:
@@ -219,7 +217,10 @@ def _check_searched_keys_read(doe: Doe) -> None:
     in every condition (Y under Rocky's law) is read by no deck: refused as a search over
     nothing, before its values are tried on the case (where they would be refused as a
     key the case does not read, which says less about the search)."""
-    cases = [doe.case_for(c, {}, 1).data for c in doe.all_conditions()]
+    try:
+        cases = [doe.case_for(c, {}, 1).data for c in doe.all_conditions()]
+    except CalibError:  # a condition that fails its checks: the midpoint's check names it
+        return
     for p in doe.parameters:
         keys = sorted(keys_of(p.name))
         why = [unread_reason(d, k) for d in cases for k in keys]
@@ -273,7 +274,7 @@ def _check_table_rows(doe: Doe, checked: dict[str, Any]) -> None:
         except CalibError as exc:
             what = exc.message if isinstance(exc, ConfigError) else str(exc)
             bad = getattr(exc, "key", None)
-            mine = [k for k in row if bad and bad in keys_of(k)]
+            mine = [k for k in row if bad and (bad == k or bad in keys_of(k))]
             key = f"design.table[{i}]" + (f".{mine[0]}" if mine else "")
             lines = getattr(row, "lines", {})
             line = lines.get(mine[0]) if mine else getattr(row, "line", None)

@@ -81,17 +81,18 @@ def _warn_if_unverified(path: Path, declared: bool, verified: bool, reach: str |
 
 def _source_case(path: Path) -> dict[str, Any] | None:
     """The case an earlier campaign ran (``path`` its folder or best.yaml): its store's,
-    else its best_case.yaml; None when neither is there."""
+    else its best_case.yaml; None when neither is there or can be read."""
     folder = path if path.is_dir() else path.parent
     if (folder / STORE_FILE).is_file():
         return Store(folder / STORE_FILE, readonly=True).get_meta("case")
-    if (folder / "best_case.yaml").is_file():
+    try:
         return yaml.safe_load(read_text_file(folder / "best_case.yaml"))
-    return None
+    except (OSError, CalibError, yaml.YAMLError):  # only a note rests on it
+        return None
 
 
 #: what a calibrated point is bound to: DEM friction and rolling resistance calibrated on
-#: one sphere size, density or contact law do not carry over to another
+#: one sphere size, density or contact law need not hold on another
 _SCALE_KEYS = (
     ("particles", "radius_m"),
     ("particles", "density_kg_m3"),
@@ -99,25 +100,25 @@ _SCALE_KEYS = (
 )
 
 
-def handed_on_mismatch(path: str | Path, case: dict[str, Any]) -> str | None:
+def handed_on_mismatch(path: str | Path, cases: list[dict[str, Any]]) -> str | None:
     """Where the campaign that ``--params-from`` reads (``path``) ran other particles or
-    another contact law than ``case`` (the case its point is handed to): what differs, to
-    warn of (an angle-of-repose calibration handed to a sand bin of the same spheres is
-    the flow; one of 8 mm spheres handed to a bed of 16 mm ones is not); None if alike or
-    unknown."""
+    another contact law than ``cases`` (the doe's, one per condition) do: a note of what
+    differs (katinas2025 hands its 8 mm pile's point to 5 mm spheres on purpose, to see
+    whether it holds; a wrong folder shows here too); None if alike or unknown."""
     source = _source_case(Path(path))
     if not isinstance(source, dict):
         return None
     differ = []
     for section, key in _SCALE_KEYS:
-        a, b = (source.get(section) or {}).get(key), (case.get(section) or {}).get(key)
-        if a is not None and b is not None and a != b:
-            differ.append(f"{section}.{key} {a} there, {b} here")
+        was = (source.get(section) or {}).get(key)
+        now = sorted({str(c[section][key]) for c in cases if c.get(section, {}).get(key) != was})
+        if was is not None and now:
+            differ.append(f"{section}.{key} {was} there, {' and '.join(now)} here")
     if not differ:
         return None
     return (
-        f"{path}: its point was calibrated on other particles or another law ({'; '.join(differ)}): "
-        "DEM parameters calibrated at one scale do not carry over to another; is it the right folder?"
+        f"{path} calibrated its point on other particles or another law ({'; '.join(differ)}): "
+        "a point calibrated at one scale need not hold at another"
     )
 
 

@@ -104,7 +104,7 @@ def _label(r: RunRecord) -> str:
     return f"{r.condition} s{r.replicate} ({r.phase})"
 
 
-def _alive(worker: str) -> bool | None:
+def worker_alive(worker: str) -> bool | None:
     """Whether a worker 'host:pid' still runs; None when it ran on another host."""
     host, _, pid = worker.rpartition(":")
     if host != socket.gethostname() or not pid.isdigit():
@@ -125,7 +125,7 @@ def _running(recs: list[RunRecord], now: float) -> list[RunningJob]:
             continue
         p = read_progress(Path(r.run_dir)) if r.run_dir else None
         stage = stage_text(p or {})
-        alive = _alive(r.worker)
+        alive = worker_alive(r.worker)
         left_s = stage_left_s(p) if p and alive is not False else None  # a gone run has no time left
         stage += f", about {left_s / 60:.0f} min left in it" if left_s is not None else ""
         minutes = (now - r.started) / 60 if r.started else None

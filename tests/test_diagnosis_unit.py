@@ -558,3 +558,15 @@ def test_a_scalar_recording_of_one_measurement_says_its_sd_is_not_used(tmp_path)
         r = load_recordings(p, doe)
     mean, sd, n = r.table.stats(("d05", "draught_N", "steady"))
     assert (mean, n) == (30.0, 1) and math.isnan(sd)
+
+
+def test_a_trace_of_two_passes_on_one_running_clock_is_one_travel_each(tmp_path):
+    doe = load_doe(cases_dir() / "diagnosis" / "doe.yaml")  # d05's tool at 0.25 m/s
+    p = tmp_path / "r.csv"
+    rows = [
+        f"d05,{rep},{x:.3f},{t0 + x / 0.25:.3f},5"
+        for rep, t0 in ((1, 0.0), (2, 50.0))
+        for x in (0.0, 0.1, 0.2)
+    ]
+    p.write_text("condition,rep,x_m,t_s,Fx_N\n" + "\n".join(rows) + "\n")
+    assert load_recordings(p, doe).shape == "traces"

@@ -253,10 +253,13 @@ def test_params_from_a_campaign_of_other_particles_is_said(tmp_path):
     from calib.best import handed_on_mismatch
 
     here = {"particles": {"radius_m": 0.008, "density_kg_m3": 2650}, "contact": {"law": "rocky"}}
+    finer = {**here, "particles": {"radius_m": 0.006, "density_kg_m3": 2650}}
     st = Store(tmp_path / "aor" / "campaign.sqlite")
-    assert handed_on_mismatch(tmp_path / "aor", here) is None  # the store keeps no case: unknown
+    assert handed_on_mismatch(tmp_path / "aor", [here]) is None  # the store keeps no case: unknown
     st.set_meta("case", {**here, "particles": {"radius_m": 0.004, "density_kg_m3": 2650}})
-    why = handed_on_mismatch(tmp_path / "aor" / "best.yaml", here)
-    assert "particles.radius_m 0.004 there, 0.008 here" in why and "right folder" in why
+    why = handed_on_mismatch(tmp_path / "aor" / "best.yaml", [here, finer])
+    assert "particles.radius_m 0.004 there, 0.006 and 0.008 here" in why and "need not hold" in why
     st.set_meta("case", here)  # an angle of repose handed to a bin of the same spheres: the flow
-    assert handed_on_mismatch(tmp_path / "aor", here) is None
+    assert handed_on_mismatch(tmp_path / "aor", [here]) is None
+    # a condition of its own spheres (katinas2025's sphere test) is said too
+    assert "0.006 here" in handed_on_mismatch(tmp_path / "aor", [here, finer])

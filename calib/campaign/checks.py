@@ -151,16 +151,18 @@ def changed_targets(stored: list[dict[str, Any]] | None, doe: Doe) -> list[str]:
     """The targets a store's campaign ran against (its ``targets`` meta) that ``doe``
     states otherwise, or not at all, as ``measure@condition: stored -> now`` (for a
     report rebuilt with an edited doe: it would judge the runs by the new numbers); []
-    where they agree or the store kept none."""
+    where they agree or the store kept none. Two targets on one measure and condition
+    (other windows) are compared as a list, not merged."""
     if not stored:
         return []
-    now = {(t.measure, t.condition): (t.mean, t.sd) for t in (*doe.targets, *doe.validation_targets)}
+    now = [(t.measure, t.condition, t.mean, t.sd) for t in (*doe.targets, *doe.validation_targets)]
+    was = [(t.get("measure"), t.get("condition"), t.get("mean"), t.get("sd")) for t in stored]
     out = []
-    for t in stored:
-        was, is_ = (t.get("mean"), t.get("sd")), now.get((t.get("measure"), t.get("condition")))
-        if is_ != was:
-            shown = f"{is_[0]:g} ± {is_[1]:g}" if is_ else "no target"
-            out.append(f"{t.get('measure')}@{t.get('condition')}: {was[0]:g} ± {was[1]:g} -> {shown}")
+    for m, c, mean, sd in was:
+        if (m, c, mean, sd) in now:
+            continue
+        same = [f"{x[2]:g} ± {x[3]:g}" for x in now if x[:2] == (m, c)]
+        out.append(f"{m}@{c}: {mean:g} ± {sd:g} -> {' or '.join(same) or 'no target'}")
     return out
 
 

@@ -11,11 +11,15 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from calib.config import parse_value
 from calib.errors import CalibError
+
+if TYPE_CHECKING:
+    from calib.doe import Doe
 
 INTERRUPTED_EXIT = 130  # Ctrl-C or SIGTERM (calib stop --now): stopped, resumes from the store
 
@@ -100,8 +104,9 @@ def folder_arg(text: str | Path) -> Path:
     if not text.strip():
         raise typer.BadParameter("is empty: name a folder (e.g. out/run1), or '.' for the current one")
     path = Path(text)
-    if path.is_file():
-        raise typer.BadParameter(f"{text} is a file: name a folder")
+    if path.exists() and not path.is_dir():  # a file, a fifo, a device
+        what = "a file" if path.is_file() else "not a folder"
+        raise typer.BadParameter(f"{text} is {what}: name a folder")
     return path
 
 
@@ -113,17 +118,19 @@ def _params_from(path: Path | None) -> dict:
     return {} if path is None else calibrated_parameters(path)
 
 
-def _say_handed_on(params_from: Path | None, handed: dict, case: dict) -> None:
-    """Say what --params-from fixed (a wrong folder there changes every run), and warn
-    where its campaign ran other particles or another law (:func:`calib.best.handed_on_mismatch`)."""
+def _say_handed_on(params_from: Path | None, handed: dict, doe: Doe) -> None:
+    """Say what --params-from fixed (a wrong folder there changes every run), and where
+    its campaign ran other particles or another law than the doe's conditions do
+    (:func:`calib.best.handed_on_mismatch`)."""
     if params_from is None or not handed:
         return
     from calib.best import handed_on_mismatch
     from calib.space import point_text
 
     typer.echo(f"fixed from {params_from}: {point_text(handed)}", err=True)
-    if why := handed_on_mismatch(params_from, case):
-        typer.echo(f"warning: {why}", err=True)
+    cases = [doe.case_for(c, {}, 1).data for c in doe.all_conditions()]
+    if why := handed_on_mismatch(params_from, cases):
+        typer.echo(f"note: {why}", err=True)
 
 
 def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> None:
@@ -143,8 +150,6 @@ def _check_mirror(mirror: Path | None, mirror_beds: bool, *folders: Path) -> Non
             )
     # a mirror that cannot be written is only said once the first run ends, and the
     # campaign goes on without its copy: found here, before the hours of runs
-    if mirror.exists() and not mirror.is_dir():
-        raise CalibError(f"--mirror {mirror}: is a file; give a folder")
     if mirror.is_symlink() and not mirror.exists():  # mkdir would meet the link, not make a folder
         raise CalibError(f"--mirror {mirror}: is a link to {os.readlink(mirror)}, which does not exist")
     nearest = next(p for p in (mirror, *mirror.absolute().parents) if p.exists())

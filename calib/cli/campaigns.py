@@ -148,7 +148,7 @@ def run(
             validate_only=vonly,
             validation_replicates=validation_replicates,
         )
-        _say_handed_on(params_from, handed, doe.case.data)
+        _say_handed_on(params_from, handed, doe)
         if doe.diagnosis:  # a typo there is found now, not when a diagnosis starts from this campaign
             from calib.diagnosis.inputs import diagnosis_settings
 
@@ -396,9 +396,11 @@ def stop(
 def _may_run_elsewhere(campaign: Path) -> bool:
     """Whether a run of the campaign's store is running, or may be, on another host (its
     worker there cannot be asked): a STOP file is how such a run learns to stop."""
-    from calib.status import campaign_status
+    from calib.status import worker_alive
+    from calib.store import RunState, Store, store_in
 
-    return any(j.alive is not False for j in campaign_status(campaign).running)
+    recs = Store(store_in(campaign), readonly=True).records(finished_only=False)
+    return any(r.status == RunState.RUNNING and worker_alive(r.worker) is not False for r in recs)
 
 
 @app.command()

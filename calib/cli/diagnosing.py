@@ -115,7 +115,7 @@ def diagnose(
                 )
 
             doe = model({})
-            _say_handed_on(params_from, handed, doe.case.data)
+            _say_handed_on(params_from, handed, doe)
             from calib.runner import local_concurrency
 
             at_once, crowded = local_concurrency(jobs, doe.np)  # as calib run: priced at what fits

@@ -217,9 +217,8 @@ def _check_tool_fits(case: Case, mesh: geometry.Mesh, x0: float, z_tool: float) 
         )
     half = max(abs(lo[1]), abs(hi[1]))
     if half > b["width_m"] / 2 - d_max:
-        mm = (
-            " (an STL in millimetres? give tool.scale: 0.001)" if stl and 2 * half > 20 * b["width_m"] else ""
-        )
+        far = stl and 2 * half > 20 * b["width_m"]  # not a bin too narrow: a unit slip
+        mm = f" ({geometry.scale_hint(2 * half, t['scale'], 20 * b['width_m'])})" if far else ""
         raise case.error(
             f"the tool mesh '{mesh.name}' is {2 * half:.3g} m wide: with a particle diameter either side "
             f"it needs a bin wider than {2 * half + 2 * d_max:.3g} m{mm}",

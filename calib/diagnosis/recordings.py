@@ -337,7 +337,7 @@ TRAVEL_SPEED_TOLERANCE = 0.1
 def _check_travel_in_time(df: pd.DataFrame, path: Path, speed: dict[str, float]) -> None:
     """A trace giving both x_m and t_s: x_m is read, and t_s (the sensor's lag) must be the
     same travel in time, at the condition's tool speed (m/s) within TRAVEL_SPEED_TOLERANCE."""
-    for c, d in df.groupby("condition"):
+    for (c, _), d in df.groupby(["condition", "rep"]):  # a logger's clock may run on between passes
         if d.t_s.nunique() < 2:
             continue
         rate = float(np.polyfit(d.t_s, d.x_m, 1)[0])

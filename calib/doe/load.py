@@ -141,7 +141,7 @@ def load_doe(
                 "validation.replicates",
             )
         v["validation"]["replicates"] = validation_replicates
-    check_design_keys(raw, path)
+    check_design_keys(raw, v["design"]["kind"], path)
     check_table(v["design"], params, raw, path)
     return Doe(
         path,
@@ -279,7 +279,7 @@ def _check_same_test(own_ref: str, given: Case, raw: Any, path: Path) -> None:
     if isinstance(own_test, str) and own_test != given.test:
         raise doe_error(
             f"--case {given.source} is {with_article(given.test)} test, but this doe was written for {with_article(own_test)} "
-            f"test (its case: {own_ref}); give a {own_test} case (e.g. a smoke or paper-scale variant "
+            f"test (its case: {own_ref}); give {with_article(own_test)} case (e.g. a smoke or paper-scale variant "
             "of its own), or write a doe for the other test",
             raw,
             "case",

@@ -139,7 +139,8 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
         raise doe_error(
             f"step {step:g} is not narrower than the range [{bounds[0]:g}, {bounds[1]:g}] "
             f"({bounds[1] - bounds[0]:g} wide): give a step well inside it, e.g. "
-            f"{(bounds[1] - bounds[0]) / 4:.3g} (a quarter, the default without one)",
+            f"{(bounds[1] - bounds[0]) / 4:.3g}, or none (a quarter of the range"
+            f"{', in log space' if p['scale'] == 'log' else ''})",
             spec,
             key + ".step",
             path,
@@ -180,12 +181,12 @@ DESIGN_READS = {
 }
 
 
-def check_design_keys(raw: Any, path: Path) -> None:
-    """Every key given under ``design:`` is one its kind reads (:data:`DESIGN_READS`)."""
+def check_design_keys(raw: Any, kind: str, path: Path) -> None:
+    """Every key given under ``design:`` is one its ``kind`` (validated) reads
+    (:data:`DESIGN_READS`)."""
     d = raw.get("design")
     if not isinstance(d, dict):
         return
-    kind = d.get("kind", "lhs")
     reads = DESIGN_READS.get(kind, ())
     for k in d:
         if k != "kind" and k not in reads:

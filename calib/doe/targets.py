@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from calib.config import MEASURES_BY_TEST, Case, apply_overrides, measure_problem, validate
+from calib.config.case_schema import MEASURE_LIMITS
 from calib.doe.schema import TARGET_SCHEMA, doe_error
 from calib.errors import did_you_mean, with_article
 from calib.space import Target
@@ -261,7 +262,8 @@ def warn_wide_margins(targets: list[Target], k: float, path: Path) -> None:
     another sd. Warned of, since a loose goal may be meant."""
     for t in targets:
         margin = t.margin(k)
-        if t.mean and margin >= abs(t.mean):
+        # a vertical or lateral force may sit near 0 and change sign: its margin may well be wider
+        if t.measure in MEASURE_LIMITS and MEASURE_LIMITS[t.measure][0] >= 0 and margin >= t.mean:
             warnings.warn(
                 f"{path}: target {t.name or t.measure} ({t.measure} {t.mean:g}): its margin ± {margin:g} "
                 "is as wide as its mean, so almost any run would be declared within it; is the "

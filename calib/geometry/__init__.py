@@ -1,7 +1,16 @@
 """Geometry: triangle meshes with STL input/output (:mod:`.mesh`) and the parametric
 tools built from the papers' dimensions (:mod:`.tools`)."""
 
-from calib.geometry.mesh import MAX_EXTENT_M, Mesh, box, check_fits, load_stl, placed_as_tool, write_stl
+from calib.geometry.mesh import (
+    MAX_EXTENT_M,
+    Mesh,
+    box,
+    check_fits,
+    load_stl,
+    placed_as_tool,
+    scale_hint,
+    write_stl,
+)
 from calib.geometry.tools import (
     RIPPER_FAMILIES,
     TINE_REF_WING_LENGTH_M,
@@ -31,6 +40,7 @@ __all__ = [
     "katinas_projected_area_m2",
     "lifting_cylinder",
     "load_stl",
+    "scale_hint",
     "mouldboard",
     "placed_as_tool",
     "ripper",

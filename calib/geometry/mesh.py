@@ -234,15 +234,20 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     lo, hi = mesh.bounds()
     extent = float((hi - lo).max())
     if extent > MAX_EXTENT_M:
-        raw = extent / scale  # the file's own numbers, as if in metres
-        if scale != 1 and raw <= MAX_EXTENT_M:
-            hint = f"read as metres (scale: 1) it is {raw:.4g} m across: is the scale meant?"
-        elif raw / 1000 <= MAX_EXTENT_M:
-            hint = "the file is probably in millimetres: use scale: 0.001"
-        else:
-            hint = f"even in millimetres it is {raw / 1000:.4g} m across: check the file's units"
+        hint = scale_hint(extent, scale, MAX_EXTENT_M)
         raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
     return mesh
+
+
+def scale_hint(extent_m: float, scale: float, limit_m: float) -> str:
+    """What to do about a mesh ``extent_m`` (m) across at ``scale``, beyond the ``limit_m``
+    it should fit: ask about a scale that made a metre file large, else suggest mm."""
+    raw = extent_m / scale  # the file's own numbers, as if in metres
+    if scale != 1 and raw <= limit_m:
+        return f"read as metres (scale: 1) it is {raw:.4g} m across: is the scale meant?"
+    if raw / 1000 <= limit_m:
+        return "the file is probably in millimetres: use scale: 0.001"
+    return f"even in millimetres it is {raw / 1000:.4g} m across: check the file's units"
 
 
 def check_fits(mesh: Mesh, box_lo, box_hi, label: str) -> None:

@@ -2281,4 +2281,4 @@
   case_set:
     bin.fill_s: 0.01
   exit: 2
-  message: ["key 'bin.fill_s'", "under half the 0.27 s a sphere takes to fall"]
+  message: ["key 'bin.fill_s'", "under 0.5 x the 0.27 s a sphere takes to fall"]

@@ -119,7 +119,7 @@ def diagnose(
             from calib.runner import local_concurrency
 
             at_once, crowded = local_concurrency(jobs, doe.np)  # as calib run: priced at what fits
-            if crowded:
+            if crowded and not quiet:
                 typer.echo(f"note: {crowded}")
             if dry_run:
                 _print_plan(

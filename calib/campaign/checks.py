@@ -12,7 +12,7 @@ from calib.beds import bed_deck
 from calib.config import Case, keys_of, plainly
 from calib.designs import MAX_DESIGN_POINTS, design_size
 from calib.doe import Doe
-from calib.errors import CalibError, ConfigError
+from calib.errors import CalibError, ConfigError, with_article
 from calib.identity import run_key, stated_case
 from calib.optimisers import SurrogateSettings
 from calib.simulation import preflight_doe
@@ -129,12 +129,23 @@ def check_design_fits(doe: Doe) -> None:
 
 
 def check_same_campaign(
-    stored_doe: dict[str, Any] | None, doe: Doe, folder: Path, remedy: str | None = None
+    stored_doe: dict[str, Any] | None,
+    doe: Doe,
+    folder: Path,
+    remedy: str | None = None,
+    stored_test: str | None = None,
 ) -> None:
     """A folder holds one campaign: a store another doe (by name) ran would get this
     one's runs mixed into its rows and its records overwritten. ``stored_doe``: the
     store's ``doe`` meta (None for a new store, or one older than that record).
-    ``remedy``: what to do instead, where that is not to run elsewhere (``calib report``)."""
+    ``remedy``: what to do instead, where that is not to run elsewhere (``calib report``).
+    ``stored_test``: the test its case ran (its ``case`` meta), where known: a store of
+    another test is refused too (one without a ``doe`` record says no name)."""
+    if stored_test and stored_test != doe.case.test:
+        raise CalibError(
+            f"{folder}: its campaign ran {stored_test} tests, and {doe.source} is "
+            f"{with_article(doe.case.test)} doe: {remedy or 'give it a folder of its own (--out)'}"
+        )
     old = (stored_doe or {}).get("name")
     if old and _plain(old) != _plain(doe.name):
         remedy = remedy or (

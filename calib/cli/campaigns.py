@@ -23,7 +23,7 @@ from calib.cli.app import (
     folder_arg,
     sigterm_as_interrupt,
 )
-from calib.errors import CalibError, CampaignStopped, with_article
+from calib.errors import CalibError, CampaignStopped
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, so that --help stays fast
     from calib.campaign import CampaignResult
@@ -298,7 +298,8 @@ def report(
 
     try:
         db = store_in(campaign)
-        stored_doe = Store(db, readonly=True).get_meta("doe")
+        st = Store(db, readonly=True)
+        stored_doe = st.get_meta("doe")
         if doe_file is None:
             stored = (stored_doe or {}).get("source", "")
             doe_file = find_stored_doe(stored)
@@ -309,14 +310,8 @@ def report(
                 )
         doe = load_doe(doe_file)
         # a report of one doe over another's runs would judge them against the wrong targets
-        check_same_campaign(stored_doe, doe, campaign, "give --doe the doe.yaml that ran it")
-        st = Store(db, readonly=True)
         ran = (st.get_meta("case") or {}).get("test")
-        if ran and ran != doe.case.test:
-            raise CalibError(
-                f"{campaign}: its campaign ran {ran} tests, and {doe.source} is {with_article(doe.case.test)} "
-                "doe: give --doe the doe.yaml that ran it"
-            )
+        check_same_campaign(stored_doe, doe, campaign, "give --doe the doe.yaml that ran it", ran)
         if changed := changed_targets(st.get_meta("targets"), doe):
             typer.echo(
                 f"warning: {doe.source} states other targets than the campaign ran "
@@ -328,7 +323,6 @@ def report(
         _fail(exc)
     page = write_report(doe, campaign)
     if verbose:
-        st = Store(db, readonly=True)
         typer.echo(f"{st.count()} runs in {db} ({st.finished_count()} finished); doe {doe.source}")
     if not quiet:
         typer.echo(str(page))

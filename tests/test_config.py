@@ -258,3 +258,26 @@ def test_a_run_that_switches_the_tool_kind_or_the_law_keeps_the_files_keys_of_th
     assert plough.with_values({"contact.law": "rocky"})["contact"]["law"] == "rocky"
     with pytest.raises(ConfigError, match="tool.wing is read by tool.kind tine only"):
         load_case(CASES / "smoke" / "sandbin.yaml").with_values({"tool.wing": 2})
+
+
+def test_the_tool_shape_table_says_which_kind_reads_which_key():
+    """TOOL_SHAPE_KEYS copies decks.bin.tool_mesh: a key changes the decks exactly under
+    the kinds that build from it (a mesh of your own is left out: it needs a file)."""
+    from calib.config.checks import TOOL_SHAPE_KEYS
+    from calib.simulation import preflight
+
+    base = load_case(CASES / "smoke" / "sandbin.yaml").with_values({"bin.clearance_m": 0.3})
+    other = {
+        "tool.width_m": 0.04,
+        "tool.thickness_m": 0.015,
+        "tool.height_m": 0.3,
+        "tool.rake_deg": 30.0,
+        "tool.wing": 2,
+        "tool.element": "D1",
+    }
+    for kind in ("box", "blade", "tine", "ripper"):
+        # the kind set with the key: a switched kind leaves the other kinds' keys unchecked
+        digest = preflight(base.with_values({"tool.kind": kind}))
+        for key, value in other.items():
+            changed = preflight(base.with_values({"tool.kind": kind, key: value})) != digest
+            assert changed == (key.split(".")[1] in TOOL_SHAPE_KEYS[kind]), (kind, key)

@@ -95,6 +95,15 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
         return _traces(df, path, doe)
     if set(observables_of(test)) & cols:
         return _runs(df, path, doe, test)
+    if len(df.columns) == 1 and (sep := next((c for c in ";\t" if c in df.columns[0]), None)):
+        # a spreadsheet's export in a comma-decimal locale: one column holding every field
+        raise ConfigError(
+            f"the header is one column, {df.columns[0]!r}: the file is separated by "
+            f"{'semicolons' if sep == ';' else 'tabs'}; calib reads commas (export as CSV with ',' "
+            "between fields and '.' for decimals)",
+            path,
+            1,
+        )
     raise ConfigError(
         f"recordings need columns of one of three shapes; found {list(df.columns)}. calib reads: "
         "traces (condition, x_m or t_s, Fx_N[, Fz_N, bed]), a scalar table (condition, observable, "

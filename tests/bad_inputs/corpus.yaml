@@ -2282,3 +2282,10 @@
     bin.fill_s: 0.01
   exit: 2
   message: ["key 'bin.fill_s'", "under 0.5 x the 0.27 s a sphere takes to fall"]
+- id: recordings-semicolon-separated
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition;observable;mean_N;sd_N;n\nd05;draught;40;2;3\n"
+  exit: 2
+  message: ["separated by semicolons", "calib reads commas"]

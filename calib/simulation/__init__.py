@@ -202,7 +202,7 @@ def preflight_doe(doe: Doe) -> None:
                 for cname in doe.all_conditions():
                     digests[cname].add(preflight(doe.case_for(cname, {**mid, p.name: value}, 1)))
             except CalibError as exc:
-                what = exc.message if isinstance(exc, ConfigError) else str(exc)
+                what = _unplaced(exc)
                 raise ConfigError(
                     f"at {p.name} = {value!r} (an end of its range): {what}",
                     doe.source,
@@ -210,6 +210,11 @@ def preflight_doe(doe: Doe) -> None:
                     f"parameters.{p.name}",
                 ) from None
         _check_changes_decks(doe, p, digests)
+
+
+def _unplaced(exc: CalibError) -> str:
+    """An error's text without its file and key, to be placed again at the doe's line."""
+    return exc.message if isinstance(exc, ConfigError) else str(exc)
 
 
 def _check_searched_keys_read(doe: Doe) -> None:
@@ -239,7 +244,7 @@ def _midpoint_error(doe: Doe, cname: str, mid: dict[str, Any], exc: CalibError) 
     """Condition ``cname`` failed its checks with every parameter at the middle of its
     range (``mid``): blamed on the searched ranges where the condition passes at the
     case's own values, else on the condition."""
-    what = exc.message if isinstance(exc, ConfigError) else str(exc)
+    what = _unplaced(exc)
     if mid and not _fails(doe, cname, {}):
         # the condition is fine, the ranges' middle is not: which range, alone?
         names = [n for n in mid if _fails(doe, cname, {n: mid[n]})] or list(mid)
@@ -272,7 +277,7 @@ def _check_table_rows(doe: Doe, checked: dict[str, Any]) -> None:
             for cname in doe.all_conditions():
                 preflight(doe.case_for(cname, dict(row), 1))
         except CalibError as exc:
-            what = exc.message if isinstance(exc, ConfigError) else str(exc)
+            what = _unplaced(exc)
             bad = getattr(exc, "key", None)
             mine = [k for k in row if bad and (bad == k or bad in keys_of(k))]
             key = f"design.table[{i}]" + (f".{mine[0]}" if mine else "")

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import copy
+
 import pytest
 
 from calib.config import OFF, apply_overrides, load_case, parse_value
@@ -231,12 +233,16 @@ def test_the_law_keys_table_says_which_law_reads_which_key():
         "contact.yield_strength_Pa": 3.0e6,
     }
     for law in LAW_KEYS:
-        # the law set with the key: a switched law leaves the other law's keys unchecked
-        at = {"contact.law": law, "contact.yield_strength_Pa": 2.0e6}
-        digest = preflight(base.with_values(at))
+        yield_at = {"contact.yield_strength_Pa": 2.0e6} if law == "edem" else {}
+        at = base.with_values({"contact.law": law, **yield_at})
+        digest = preflight(at)
         for key, value in other.items():
-            changed = preflight(base.with_values({**at, key: value})) != digest
-            assert changed == (key.split(".")[1] in LAW_KEYS[law]), (law, key)
+            owned = key.split(".")[1] in LAW_KEYS[law]
+            changed = preflight(_set_unchecked(at, {key: value})) != digest
+            assert changed == owned, (law, key)
+            if not owned:  # and refused where a run sets it with the law
+                with pytest.raises(ConfigError, match=f"{key} is read by contact.law"):
+                    base.with_values({"contact.law": law, **yield_at, key: value})
 
 
 def test_each_papers_flow_names_shipped_campaigns():
@@ -258,6 +264,9 @@ def test_a_run_that_switches_the_tool_kind_or_the_law_keeps_the_files_keys_of_th
     assert plough.with_values({"contact.law": "rocky"})["contact"]["law"] == "rocky"
     with pytest.raises(ConfigError, match="tool.wing is read by tool.kind tine only"):
         load_case(CASES / "smoke" / "sandbin.yaml").with_values({"tool.wing": 2})
+    # the keys a switching run sets itself are checked against the kind it switches to
+    with pytest.raises(ConfigError, match="tool.mouldboard is read by tool.kind mouldboard only"):
+        plough.with_values({"tool.kind": "box", "tool.mouldboard.top_lift_deg": 50})
 
 
 def test_the_tool_shape_table_says_which_kind_reads_which_key():
@@ -276,8 +285,24 @@ def test_the_tool_shape_table_says_which_kind_reads_which_key():
         "tool.element": "D1",
     }
     for kind in ("box", "blade", "tine", "ripper"):
-        # the kind set with the key: a switched kind leaves the other kinds' keys unchecked
-        digest = preflight(base.with_values({"tool.kind": kind}))
+        at = base.with_values({"tool.kind": kind})
+        digest = preflight(at)
         for key, value in other.items():
-            changed = preflight(base.with_values({"tool.kind": kind, key: value})) != digest
-            assert changed == (key.split(".")[1] in TOOL_SHAPE_KEYS[kind]), (kind, key)
+            owned = key.split(".")[1] in TOOL_SHAPE_KEYS[kind]
+            changed = preflight(_set_unchecked(at, {key: value})) != digest
+            assert changed == owned, (kind, key)
+            if not owned:  # and refused where a run sets it with the kind
+                with pytest.raises(ConfigError, match=f"{key} is read by tool.kind"):
+                    base.with_values({"tool.kind": kind, key: value})
+
+
+def _set_unchecked(case, values: dict):
+    """``case`` with dotted ``values`` set past the checks, so that the decks show what
+    a key the checks refuse would change."""
+    from calib.config.case import Case
+
+    data = copy.deepcopy(case.data)
+    for key, value in values.items():
+        section, name = key.split(".")
+        data[section][name] = value
+    return Case(data=data, source=case.source, overrides=dict(case.overrides))

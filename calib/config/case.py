@@ -77,12 +77,14 @@ def _placed(e: ConfigError, source: Path | None, overrides: dict[str, Any]) -> C
 def _checked(data: dict, source: Path | None, overrides: dict[str, Any]) -> None:
     """check_consistency and check_keys_read, with their errors placed (:func:`_placed`).
     A section whose law or kind the overrides switch (a condition ``tool.kind: tine`` on
-    a box case) keeps the file's keys of the other: its keys are not checked."""
+    a box case) keeps the file's keys of the other: there only the keys the overrides
+    set are checked."""
     given = {k for name in overrides for k in keys_of(name)}
-    switched = {s for s, sel in (("contact", "contact.law"), ("tool", "tool.kind")) if {s, sel} & given}
+    switched = tuple(s for s, sel in (("contact", "contact.law"), ("tool", "tool.kind")) if {s, sel} & given)
     try:
         check_consistency(data, source)
         check_keys_read(data, source, tuple(s for s in ("contact", "tool") if s not in switched))
+        check_keys_read(data, source, switched, only=given)
     except ConfigError as e:
         raise _placed(e, source, overrides) from None
 

@@ -268,12 +268,18 @@ def unread_reason(data: dict, key: str) -> str | None:
     return f"{section}.{name} is read by {selector} {' or '.join(owners)} only, and this case's is {which}"
 
 
-def check_keys_read(data: dict, file: Any, sections: tuple[str, ...] = ("contact", "tool")) -> None:
+def check_keys_read(
+    data: dict,
+    file: Any,
+    sections: tuple[str, ...] = ("contact", "tool"),
+    only: set[str] | None = None,
+) -> None:
     """A key of another contact law or tool kind, given a value (not its default), is
     refused: the decks would not read it (a mesh meant to be used with tool.kind left at
     box, a stiffness ratio under Rocky's law), and the run would go on without it.
-    ``sections``: those to check (a case whose law or kind a condition switches keeps the
-    file's keys of the other one: they are not checked there)."""
+    ``sections``: those to check. ``only``: the dotted keys to check, where not all
+    (a case whose law or kind a condition switches keeps the file's keys of the other
+    one, so only the keys the condition itself sets are checked there)."""
     for section in sections:
         chosen = _selection(data, section)
         if chosen is None:
@@ -281,6 +287,8 @@ def check_keys_read(data: dict, file: Any, sections: tuple[str, ...] = ("contact
         selector, table = chosen
         for name in sorted({k for keys in table.values() for k in keys}):
             key = f"{section}.{name}"
+            if only is not None and not any(k == key or k.startswith(key + ".") for k in only):
+                continue
             if data[section][name] == _default(section, name) or not (why := unread_reason(data, key)):
                 continue
             owners = " or ".join(k for k, keys in table.items() if name in keys)

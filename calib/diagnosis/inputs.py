@@ -12,6 +12,7 @@ from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.doe.schema import seeds_problem
+from calib.space import MAX_REPLICATES
 from calib.errors import CalibError, ConfigError, with_article
 
 __all__ = ["calibration_doe", "check_inputs", "diagnosis_settings", "split_conditions"]
@@ -91,10 +92,13 @@ def check_inputs(
     """Everything a diagnosis can refuse before any simulation: the seeds, the candidate
     names, the doe's ``diagnosis:`` settings, the recordings file and the held-out names.
     Returns the settings and the recordings read."""
-    if replicates < 2:
-        raise CalibError(f"--replicates {replicates}: a scatter needs at least 2 seeds per condition")
-    if problem := seeds_problem(replicates):  # else refused later, under a key of the doe it builds
-        raise CalibError(f"--replicates {replicates}: {problem}")
+    # A scatter needs two seeds; the upper bound is the doe's (its seed ranges must not overlap).
+    if replicates < 2 or seeds_problem(replicates):
+        raise CalibError(
+            f"--replicates {replicates}: must be 2-{MAX_REPLICATES - 1} "
+            "(a scatter needs at least 2 seeds per condition, and the seed ranges of "
+            "search and verification must not overlap)"
+        )
     unknown = [c for c in candidates or [] if c not in CATALOGUE]
     if unknown:
         raise CalibError(f"unknown candidate(s) {', '.join(unknown)}; the catalogue: {', '.join(CATALOGUE)}")

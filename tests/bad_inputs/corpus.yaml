@@ -2005,7 +2005,15 @@
   recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
   args: ["--replicates", "100000"]
   exit: 2
-  message: "--replicates 100000: must be 0-499"
+  message: "--replicates 100000: must be 2-499"
+- id: diagnose-replicates-one
+  command: diagnose
+  case: diagnosis/case
+  doe: diagnosis/doe
+  recordings: "condition,observable,mean_N,sd_N,n\nd05,draught,40,2,3\n"
+  args: ["--replicates", "1"]
+  exit: 2
+  message: ["--replicates 1: must be 2-499", "at least 2 seeds"]
 - id: parameter-given-a-value
   command: run
   case: smoke/aor

@@ -12,8 +12,8 @@ from calib.diagnosis.recordings import Recordings, load_recordings
 from calib.diagnosis.settings import DiagnosisSettings
 from calib.doe import Doe
 from calib.doe.schema import seeds_problem
-from calib.space import MAX_REPLICATES
 from calib.errors import CalibError, ConfigError, with_article
+from calib.space import MAX_REPLICATES
 
 __all__ = ["calibration_doe", "check_inputs", "diagnosis_settings", "split_conditions"]
 

@@ -91,6 +91,9 @@ class CampaignStatus:
     # bed to pour first, and the mean time this folder's beds took (min; None: no record)
     new_bed_seeds: int = 0
     mean_bed_min: float | None = None
+    # LIGGGHTS minutes the runs to run would take, each at its phase's mean completed run
+    # (validation passes at new conditions run longer than a search's); None: no record
+    ahead_min: float | None = None
 
     @property
     def waiting(self) -> int:
@@ -179,13 +182,14 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         for r in recs
         if r.status == RunState.FAILED
     ]
+    running = _running(recs, time.time() if now is None else now)
     return CampaignStatus(
         folder=folder,
         name=(st.get_meta("doe") or {}).get("name", folder.name),
         counts=dict(Counter(r.status for r in recs)),
         wall_min=sum(r.wall_s or 0 for r in done) / 60,
         mean_run_min=sum(walls) / len(walls) / 60 if walls else None,
-        running=_running(recs, time.time() if now is None else now),
+        running=running,
         failed=failed,
         declared=st.get_meta("declared"),
         out_of_reach=st.get_meta("out_of_reach"),
@@ -198,8 +202,31 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         doe_file=(st.get_meta("doe") or {}).get("source"),
         command=st.get_meta("command"),
         shared=sum(r.status in _AGAIN and r.condition in twins for r in recs),
+        ahead_min=_ahead_min(recs, twins, running),
         **_beds_ahead(recs, folder / "beds"),
     )
+
+
+def _ahead_min(recs: list[RunRecord], twins: dict, running: list[RunningJob]) -> float | None:
+    """LIGGGHTS minutes of one core the runs a resume would run take (those
+    :attr:`CampaignStatus.waiting` counts), each at the mean of its phase's completed runs,
+    or of all completed runs where its phase has none. None: no completed run."""
+    walls: dict[str, list[float]] = {}
+    for r in recs:
+        if r.status == RunState.COMPLETED and r.wall_s:
+            walls.setdefault(r.phase, []).append(r.wall_s)
+    if not walls:
+        return None
+    every = [w for ws in walls.values() for w in ws]
+    mean = {phase: sum(ws) / len(ws) for phase, ws in walls.items()}
+    gone = {j.label for j in running if j.alive is False}
+    ahead = [
+        r
+        for r in recs
+        if (r.status in _AGAIN and r.condition not in twins)
+        or (r.status == RunState.RUNNING and _label(r) in gone)
+    ]
+    return sum(mean.get(r.phase, sum(every) / len(every)) for r in ahead) / 60
 
 
 def _beds_ahead(recs: list[RunRecord], beds_dir: Path) -> dict[str, Any]:
@@ -266,7 +293,7 @@ def format_status(s: CampaignStatus) -> str:
             # validation runs are not rows yet, and a total read from them alone misleads
             beds = s.new_bed_seeds * (s.mean_bed_min or 0.0)
             cost += (
-                f"; the {s.waiting} to run: about {s.waiting * s.mean_run_min + beds:.0f} min of one core"
+                f"; the {s.waiting} to run: about {(s.ahead_min or 0.0) + beds:.0f} min of one core"
                 + (
                     f" with {s.new_bed_seeds} bed(s) to pour first ({s.mean_bed_min:.0f} min each, "
                     "as this folder's took)"

@@ -263,3 +263,19 @@ def test_params_from_a_campaign_of_other_particles_is_said(tmp_path):
     assert handed_on_mismatch(tmp_path / "aor", [here]) is None
     # a condition of its own spheres (katinas2025's sphere test) is said too
     assert "0.006 here" in handed_on_mismatch(tmp_path / "aor", [here, finer])
+
+
+def test_the_time_left_prices_each_run_at_its_phases_completed_runs(tmp_path):
+    """Validation passes at new conditions run longer than the search's: a run left is
+    priced at its phase's mean, not at the mean of every run."""
+    st = Store(tmp_path / "campaign.sqlite")
+    st.set_meta("doe", {"name": "demo", "source": "doe.yaml"})
+    for key, phase, wall_s in (("s1", "search", 900.0), ("s2", "search", 900.0), ("v1", "validate", 3600.0)):
+        st.claim(key, trial=0, phase=phase, condition="test1", replicate=1, params={}, run_dir=f"runs/{key}")
+        st.finish(key, "completed", {"draught_N": 1.0}, "", wall_s, wall_s)
+    st.claim("v2", trial=0, phase="validate", condition="test2", replicate=1, params={}, run_dir="runs/v2")
+    st.claim("x1", trial=0, phase="verify", condition="test1", replicate=2, params={}, run_dir="runs/x1")
+    s = campaign_status(tmp_path)
+    # v2 at the validation's 60 min, x1 (no verification yet) at the mean of all three, 30 min
+    assert s.mean_run_min == 30.0 and s.ahead_min == 90.0
+    assert "the 2 to run: about 90 min of one core" in format_status(s)

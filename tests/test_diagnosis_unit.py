@@ -325,7 +325,7 @@ def test_pile_per_run_table(tmp_path):
         ("condition,observable,mean,sd,n\nd05,draught_N,20,1,inf\n", "inf is not a finite number"),
         ("condition,observable,mean,sd,n\nd05,draught_N,1e400,1,3\n", "is not a finite number"),
         ("condition,x_m,Fx_N\nd05,0.1,inf\nd05,0.2,6\n", "not a finite number"),
-        ("condition;observable;mean;sd;n\nd05;draught_N;20,5;1;3\n", "separated by ';'"),
+        ("condition;observable;mean;sd;n\nd05;draught_N;20,5;1;3\n", "separated by semicolons"),
     ],
 )
 def test_bad_recordings_name_row_and_column(tmp_path, text, match):

@@ -95,21 +95,26 @@ def load_recordings(path: str | Path, doe: Doe) -> Recordings:
         return _traces(df, path, doe)
     if set(observables_of(test)) & cols:
         return _runs(df, path, doe, test)
-    if len(df.columns) == 1 and (sep := next((c for c in ";\t" if c in df.columns[0]), None)):
-        # a spreadsheet's export in a comma-decimal locale: one column holding every field
-        raise ConfigError(
-            f"the header is one column, {df.columns[0]!r}: the file is separated by "
-            f"{'semicolons' if sep == ';' else 'tabs'}; calib reads commas (export as CSV with ',' "
-            "between fields and '.' for decimals)",
-            path,
-            1,
-        )
+    if hint := _separator_hint(list(df.columns)):
+        raise ConfigError(f"the header is one column, {df.columns[0]!r}: {hint}", path, 1)
     raise ConfigError(
         f"recordings need columns of one of three shapes; found {list(df.columns)}. calib reads: "
         "traces (condition, x_m or t_s, Fx_N[, Fz_N, bed]), a scalar table (condition, observable, "
         f"mean, sd, n) or a per-run table with a column per measure ({', '.join(observables_of(test))})",
         path,
         1,
+    )
+
+
+def _separator_hint(header: list[str]) -> str | None:
+    """What to do about a header read as one column that holds semicolons or tabs (a
+    spreadsheet's 'CSV' in a comma-decimal locale); None for any other header."""
+    sep = next((c for c in ";\t" if c in header[0]), None) if len(header) == 1 else None
+    if sep is None:
+        return None
+    return (
+        f"the file is separated by {'semicolons' if sep == ';' else 'tabs'}; calib reads commas "
+        "(export as CSV with ',' between fields and '.' for decimals)"
     )
 
 
@@ -130,8 +135,8 @@ def _same_width(path: Path) -> list[int]:
             if row and len(row) != len(header):
                 comma = any(re.fullmatch(r"-?\d+", a) and re.fullmatch(r"\d+", b) for a, b in pairwise(row))
                 hint = " (a decimal comma? write 57.3, not 57,3, or quote the field)" if comma else ""
-                if len(header) == 1 and ";" in header[0]:  # a spreadsheet's 'CSV' in a comma locale
-                    hint = " (fields separated by ';'? calib reads commas: save the file as comma-separated)"
+                if sep := _separator_hint(header):
+                    hint = f" ({sep})"
                 raise ConfigError(
                     f"{len(row)} fields where the header has {len(header)} ({', '.join(header)}){hint}",
                     path,

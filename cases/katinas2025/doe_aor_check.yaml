@@ -1,6 +1,6 @@
 # katinas2025 step 1b: fresh pours at the calibrated point, run with --params-from the
 # angle-of-repose campaign (results/reduced/katinas2025/katinas2025_aor). Its declaration
-# rests on 15 verification pours, 29.88 +- 1.09 deg (sd), whose 90 % interval (+-0.46 deg)
+# rests on 15 verification pours, 29.88 +- 1.09 deg (sd), whose 90 % interval (+-0.50 deg, Student's t)
 # is too wide to hold the mean to the issue's +-0.5 deg; 15 more pours (seeds 1-15, none of
 # which ran at this point) make 30, about +-0.33 deg. Nothing is fitted here.
 name: katinas2025-aor-check

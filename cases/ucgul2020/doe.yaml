@@ -6,8 +6,8 @@
 # scatter 6 % is within the measured CVs (0.6-14.6 %), the vertical 25 % (16.5-55.8 %).
 # Why these two (2026-12-24; docs/papers.md):
 # - the paper's own pair, restitution and Y (doe_e_Y.yaml, results/reduced/ucgul2020/ucgul2020_e_Y),
-#   ended out of reach: over e 0.1-0.7 and Y 0.5-8 MPa the reduced model drew 3.4-4.6 kN, and e
-#   moved it least (4822 N at e 0.12, 4818 N at e 0.63, Y about 3 MPa);
+#   ended out of reach: over e 0.1-0.7 and Y 0.5-8 MPa the reduced model drew 3.4-4.6 kN (its
+#   design runs: 4242 N at e 0.12 and Y 3.07 MPa, 3954 N at e 0.64 and Y 2.61 MPa);
 # - the case's rolling friction, 0.14, is not the paper's (Table 2 gives none), and at 0.3 test 11
 #   drew 5105 N where 0.14 drew 4367 N (doe_rolling.yaml, seed 1, e 0.416, Y 7.89 MPa): rolling
 #   resistance is what coarser spheres than the soil's (30-60 mm against 15-30 mm) stand in for.

@@ -25,8 +25,8 @@ targets:
   - {measure: draught_N, condition: test11, mean: 5500, sd: 330, n: 3}
   - {measure: vertical_N, condition: test11, mean: -1120, sd: 280, n: 3}
 design: {kind: lhs, runs: 5, seed: 0}
-# e barely moves the draught (4822 N at e 0.12, 4818 N at e 0.63, Y about 3 MPa), but below
-# e 0.3 its stiff unloading spring shortens the time step in proportion to e (3-fold at
+# e moves the draught less than Y does (the design runs: 4242 N at e 0.12 and Y 3.07 MPa,
+# 3954 N at e 0.64 and Y 2.61 MPa), but below e 0.3 its stiff unloading spring shortens the time step in proportion to e (3-fold at
 # e 0.1): among the near-best points the search runs and verifies the cheapest
 # (docs/doe.md, "What a run costs").
 optimiser: {kind: surrogate, replicates: 1, verify_replicates: 2, seed: 0, settings: {cost_loss_slack: 0.1}}

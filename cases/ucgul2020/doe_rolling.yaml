@@ -1,6 +1,6 @@
 # ucgul2020: is rolling resistance the lever that the test-11 calibration lacks?
 # Over its whole e-Y box (e 0.1-0.7, Y 0.5-8 MPa) the reduced model drew 3.4-4.6 kN against
-# the measured 5.50 kN (results/reduced/ucgul2020/ucgul2020, out of reach after 9 runs).
+# the measured 5.50 kN (results/reduced/ucgul2020/ucgul2020_e_Y, out of reach after 9 runs).
 # The case's rolling friction, 0.14 on every pair, is not from the paper: its Table 2 (as
 # transcribed in paper.yaml) gives no rolling coefficient, only the model (a constant
 # directional torque). In kure2021's reduced calibration rolling resistance decided the
@@ -9,7 +9,7 @@
 # search's best point (--params-from the calibration) with rolling friction 0.3 on every
 # pair, one seed, against that point's 4367 N (seed 1) and 4419 N (seed 1001) at 0.14.
 #   calib run cases/ucgul2020/doe_rolling.yaml --out out/reduced/ucgul2020_rolling --jobs 1 \
-#     --params-from results/reduced/ucgul2020/ucgul2020 --mirror results/reduced/ucgul2020/ucgul2020_rolling
+#     --params-from results/reduced/ucgul2020/ucgul2020_e_Y --mirror results/reduced/ucgul2020/ucgul2020_rolling
 # (rolling friction enters the pour, so it settles a bed of its own: about 25 min, then a
 # pass of about 20 min on one core)
 name: ucgul2020-rolling

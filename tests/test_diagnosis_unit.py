@@ -570,3 +570,33 @@ def test_a_trace_of_two_passes_on_one_running_clock_is_one_travel_each(tmp_path)
     ]
     p.write_text("condition,rep,x_m,t_s,Fx_N\n" + "\n".join(rows) + "\n")
     assert load_recordings(p, doe).shape == "traces"
+
+
+def test_a_draught_a_unit_off_the_model_at_every_condition_stops_the_diagnosis():
+    """Recordings in kN under an N header are no missing physics: the diagnosis stops and
+    says so, rather than name the candidate that comes nearest a 1000-fold gap."""
+    from types import SimpleNamespace
+
+    from calib.diagnosis import Diagnoser
+    from calib.diagnosis.features import unit_mismatch
+    from calib.errors import CalibError
+
+    sim = FeatureTable()
+    for c, v in (("d05", 41.0), ("d09", 55.0)):
+        sim.add(c, "1", {("draught_N", "steady"): v})
+        sim.add(c, "2", {("draught_N", "steady"): v + 1})
+    kn = FeatureTable(
+        summary={
+            ("d05", "draught_N", "steady"): (0.040, 0.002, 3),
+            ("d09", "draught_N", "steady"): (0.056, 0.002, 3),
+        }
+    )
+    assert unit_mismatch(kn, sim, 30.0) == ("d09", 0.056, 55.5)
+    # one condition near the model is enough to go on: a large effect there is physics
+    mixed = FeatureTable(summary={**kn.summary, ("d05", "draught_N", "steady"): (30.0, 2.0, 3)})
+    assert unit_mismatch(mixed, sim, 30.0) is None
+    me = SimpleNamespace(settings=DiagnosisSettings(), recordings=SimpleNamespace(source="rec.csv"))
+    with pytest.raises(
+        CalibError, match=r"rec.csv: the recorded draught is 0.00101 times .*in other units \(kN, not N\)"
+    ):
+        Diagnoser._check_units(me, kn, sim)

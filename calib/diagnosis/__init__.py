@@ -37,7 +37,7 @@ from calib.config import resolve_name
 from calib.diagnosis.catalogue import CATALOGUE, TOOL_TESTS, Candidate, entry, for_case, signature_probes
 from calib.diagnosis.chain import apply as apply_chain
 from calib.diagnosis.chain import gain, lagged, offset
-from calib.diagnosis.features import FORCE, FeatureTable
+from calib.diagnosis.features import FORCE, FeatureTable, unit_mismatch
 from calib.diagnosis.inputs import calibration_doe, check_inputs, split_conditions
 from calib.diagnosis.locate import (
     Floors,
@@ -132,6 +132,7 @@ class Diagnoser:
         self.ctx = self._context(conds)
         rec = self._recorded_features()
         base = self._baseline(conds)
+        self._check_units(rec, base.table)
         res_all, res_fit, floor = self._residuals(rec, base.table, fitted)
         mismatch = self._locate(res_fit, base, fitted)
         naming, ev = self._name(res_fit, base, fitted, floor, mismatch["detected"])
@@ -253,6 +254,17 @@ class Diagnoser:
                 "recordings with: " + "; ".join(msgs[:3])
             )
         return base
+
+    def _check_units(self, rec: FeatureTable, sim: FeatureTable) -> None:
+        """Stop on recordings whose draught is off the baseline's by a unit's factor."""
+        if off := unit_mismatch(rec, sim, self.settings.unit_factor):
+            cond, r, s = off
+            raise CalibError(
+                f"{self.recordings.source}: the recorded draught is {abs(r / s):.3g} times the baseline "
+                f"model's at every condition (at {cond}: {r:.4g} against {s:.4g} N), more than any missing "
+                "physics explains: are the recordings in other units (kN, not N)? calib reads forces in N. "
+                "Convert the file and run again (the baseline's runs are cached)"
+            )
 
     def _residuals(
         self, rec: FeatureTable, sim: FeatureTable, fitted: list[str]

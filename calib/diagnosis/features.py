@@ -154,3 +154,21 @@ class FeatureTable:
 
     def finite(self) -> bool:
         return any(math.isfinite(self.stats(k)[0]) for k in self.keys())
+
+
+def unit_mismatch(rec: FeatureTable, sim: FeatureTable, factor: float) -> tuple[str, float, float] | None:
+    """A recorded steady draught (N) more than ``factor`` times larger or smaller than the
+    simulated one at every condition holding both: a unit (kN written as N), not missing
+    physics, which no candidate could explain. Returns (condition, recorded mean,
+    simulated mean) of the condition nearest to agreeing, else None."""
+    pairs = []
+    for key in rec.keys() & sim.keys():
+        if key[1:] != ("draught_N", "steady"):
+            continue
+        r, s = rec.stats(key)[0], sim.stats(key)[0]
+        if math.isfinite(r) and math.isfinite(s) and r != 0 and s != 0:
+            pairs.append((abs(math.log(abs(r / s))), key[0], r, s))
+    if not pairs or min(p[0] for p in pairs) <= math.log(factor):
+        return None
+    _, cond, r, s = min(pairs)
+    return cond, r, s

@@ -33,6 +33,10 @@ class DiagnosisSettings:
     - ``approach_scatter_inflation``: with fewer than two samples per batch, the sample
       SD / sqrt(samples) times this instead.
 
+    - ``unit_factor``: a recorded steady draught this many times larger or smaller
+      than the baseline model's at every condition stops the diagnosis as a unit error
+      (kN in a column of N): no missing physics is that large.
+
     Statistics
     - ``alpha``: the significance level of every test (located residuals are
       Bonferroni-corrected over the features).
@@ -68,6 +72,7 @@ class DiagnosisSettings:
     min_window_coverage: float = 0.5
     approach_batches: int = 5
     approach_scatter_inflation: float = 3.0
+    unit_factor: float = 30.0
     alpha: float = 0.05
     correlation_shrinkage: float = 0.5
     time_shift_min_s: float = 0.1

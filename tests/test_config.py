@@ -306,3 +306,17 @@ def _set_unchecked(case, values: dict):
         section, name = key.split(".")
         data[section][name] = value
     return Case(data=data, source=case.source, overrides=dict(case.overrides))
+
+
+def test_a_value_of_0_is_0_and_not_off():
+    """0 == False in Python: a fill friction, rolling friction or cohesion of 0 stays a
+    number (a frictionless pour), while off, false and null switch the model off."""
+    case = load_case(CASES / "smoke" / "sandbin.yaml")
+    assert case.with_values({"bin.fill_friction": 0})["bin"]["fill_friction"] == 0.0
+    assert case.with_values({"sand_sand.rolling_friction": 0})["sand_sand"]["rolling_friction"] == 0.0
+    assert case.with_values({"bin.fill_friction": False})["bin"]["fill_friction"] == OFF
+    # the levels 0 and false are two runs; off and false one
+    from calib.doe.parameters import _level_key
+
+    assert _level_key(0) != _level_key(False) and _level_key("off") == _level_key(False)
+    assert _level_key(0.1) == _level_key(1e-1) and _level_key(1) != _level_key(True)

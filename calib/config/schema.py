@@ -191,7 +191,8 @@ def type_ok(kind: Any, v: Any) -> tuple[bool, Any]:
             return True, False
         return isinstance(v, bool), v
     if kind == "float_or_off":
-        if v in (OFF, None, False):
+        # identity, not ==: 0 == False, and a friction of 0 is a friction, not 'off'
+        if v is None or v is False or (isinstance(v, str) and v == OFF):
             return True, OFF
         return is_num, float(v) if is_num else v
     if kind == "float_or_auto":

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from calib.config import keys_of, resolve_name, validate, value_problem
+from calib.config import OFF, keys_of, resolve_name, validate, value_problem
 from calib.doe.schema import PARAM_SCHEMA, check_case_path, doe_error, mapping_at
 from calib.errors import ConfigError
 from calib.space import Parameter
@@ -95,7 +95,9 @@ def _parameter(name: str, spec: Any, praw: Any, path: Path) -> Parameter:
             path,
             "levels",
         )
-    elif repeated := sorted({repr(v) for i, v in enumerate(p["levels"]) if v in p["levels"][:i]}):
+    elif repeated := sorted(
+        {repr(v) for i, v in enumerate(p["levels"]) if _level_key(v) in map(_level_key, p["levels"][:i])}
+    ):
         raise doe_error(
             f"levels repeat {', '.join(repeated)}: each level is one point of the search, give it once",
             spec,
@@ -245,3 +247,16 @@ def _off_range(p: Parameter, value: Any) -> str | None:
     if not p.bounds[0] <= value <= p.bounds[1]:
         return f"is outside its bounds [{p.bounds[0]:g}, {p.bounds[1]:g}]: widen them or change the row"
     return None
+
+
+def _level_key(v: Any) -> tuple:
+    """What a level stands for: 'off', false and null alike (one switched-off model), a
+    number by its value (0.1 and 1e-1), else the value itself; not ==, for which 0 and
+    false are one."""
+    if v is None or v is False or v == OFF:
+        return ("off",)
+    if isinstance(v, bool):
+        return ("true",)
+    if isinstance(v, (int, float)):
+        return ("number", float(v))
+    return ("value", repr(v))

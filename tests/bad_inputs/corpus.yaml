@@ -1227,6 +1227,23 @@
   message:
   - parameters.mu_r.levels
   - levels repeat 0.1
+- id: levels-repeat-off-as-false
+  command: run
+  case: smoke/aor
+  doe: smoke/doe_aor
+  doe_set:
+    parameters.mu_r: {levels: ["off", false, 0.1]}
+  exit: 2
+  message:
+  - parameters.mu_r.levels
+  - levels repeat False
+- id: bed-density-zero-is-no-off
+  command: render
+  case: smoke/sandbin
+  case_set:
+    bin.bed_density_kg_m3: 0
+  exit: 2
+  message: ["bin.bed_density_kg_m3", "must be in [100, 20000]"]
 - id: table-without-rows
   command: run
   case: smoke/aor

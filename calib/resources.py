@@ -37,16 +37,29 @@ def find_case(name: str | Path) -> Path:
     p = Path(name)
     if p.is_file():
         return p
-    for cand in (cases_dir() / p, cases_dir() / f"{p}.yaml"):
-        if cand.is_file():
-            return cand
-    if p.suffix == "" and not p.exists():
-        # a shipped name mistyped ('smoke/aorr'): say which names there are
-        shipped = sorted(str(f.relative_to(cases_dir()).with_suffix("")) for f in cases_dir().rglob("*.yaml"))
-        close = difflib.get_close_matches(str(p), shipped, n=3)
-        hint = f"did you mean {', '.join(close)}?" if close else f"shipped: {', '.join(shipped)}"
+    if shipped := shipped_case(p):
+        return shipped
+    if hint := shipped_hint(p):
         raise ConfigError(f"no such file, nor a shipped case or doe of that name; {hint}", p)
     return p  # let the loader report 'file not found' with the name the user gave
+
+
+def shipped_case(name: str | Path) -> Path | None:
+    """The shipped case or doe ``name`` names (``smoke/aor``, ``smoke/aor.yaml``), or None.
+    Only the shipped cases are looked in: not the working folder."""
+    p = Path(name)
+    return next((c for c in (cases_dir() / p, cases_dir() / f"{p}.yaml") if c.is_file()), None)
+
+
+def shipped_hint(name: str | Path) -> str | None:
+    """For a name without a suffix that is no file (a mistyped shipped name, 'smoke/aorr'):
+    the shipped names near it, or all of them. None for a path with a suffix."""
+    p = Path(name)
+    if p.suffix or p.exists():
+        return None
+    shipped = sorted(str(f.relative_to(cases_dir()).with_suffix("")) for f in cases_dir().rglob("*.yaml"))
+    close = difflib.get_close_matches(str(p), shipped, n=3)
+    return f"did you mean {', '.join(close)}?" if close else f"shipped: {', '.join(shipped)}"
 
 
 def find_stored_doe(source: str | Path, here: Path | None = None) -> Path | None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from calib.doe import load_doe
@@ -503,3 +505,21 @@ def test_a_doe_whose_case_names_itself_is_told_so(tmp_path):
     with pytest.raises(ConfigError, match="case: names this doe.yaml itself") as err:
         load_doe(p)
     assert err.value.key == "case" and err.value.line == 2
+
+
+def test_a_doe_case_is_looked_for_beside_the_doe_not_in_the_working_folder(tmp_path, monkeypatch):
+    """A case: aor.yaml missing beside the doe is an error, not the aor.yaml of the folder
+    calib happens to run in (another case, run unsaid)."""
+    from calib.errors import ConfigError
+
+    (tmp_path / "aor.yaml").write_text((CASES / "smoke" / "aor.yaml").read_text())
+    (tmp_path / "d").mkdir()
+    doe = (CASES / "smoke" / "doe_aor.yaml").read_text()
+    doe = "\n".join("case: aor.yaml" if line.startswith("case:") else line for line in doe.splitlines())
+    (tmp_path / "d" / "doe.yaml").write_text(doe)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ConfigError, match=r"case file not found: .*d/aor.yaml"):
+        load_doe(Path("d/doe.yaml"))
+    # a shipped case's name is still found among the shipped ones
+    (tmp_path / "d" / "doe.yaml").write_text(doe.replace("case: aor.yaml", "case: smoke/aor"))
+    assert load_doe(Path("d/doe.yaml")).case.source == (CASES / "smoke" / "aor.yaml").resolve()

@@ -31,7 +31,7 @@ from calib.doe.targets import (
     warn_wide_margins,
 )
 from calib.errors import ConfigError, with_article
-from calib.resources import find_case
+from calib.resources import find_case, shipped_case, shipped_hint
 from calib.space import Parameter
 
 
@@ -256,15 +256,14 @@ def _case_path(ref: str, raw: Any, path: Path) -> Path:
             path,
             "case",
         )
-    try:
-        shipped = find_case(ref)
-    except ConfigError as exc:  # a mistyped shipped name: its near names
-        raise doe_error(
-            f"case file not found: {case_path}; {exc.message}", raw, "case", path, "case"
-        ) from None
-    if not shipped.is_file():
-        raise doe_error(f"case file not found: {case_path}", raw, "case", path, "case")
-    return shipped
+    # a shipped case's name, looked up among the shipped cases only: a file of that name in
+    # the working folder is not this doe's, and taking it would run another case unsaid
+    if shipped := shipped_case(ref):
+        return shipped
+    hint = shipped_hint(ref)
+    raise doe_error(
+        f"case file not found: {case_path}" + (f"; {hint}" if hint else ""), raw, "case", path, "case"
+    )
 
 
 def _check_same_test(own_ref: str, given: Case, raw: Any, path: Path) -> None:

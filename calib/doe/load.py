@@ -108,6 +108,7 @@ def load_doe(
     check_parameter_ends(params, raw, path)
     _check_fixed_not_overridden(dict(fixed or {}), {**conditions, **vconds}, path)
     _check_set_not_overridden(raw, {**conditions, **vconds}, path)
+    _check_not_campaigns_own(raw, {**conditions, **vconds}, dict(fixed or {}), path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -420,6 +421,40 @@ def _check_set_not_overridden(raw: Any, conditions: dict, path: Path) -> None:
                 raw_set,
                 f"set.{name}",
                 path,
+                name,
+            )
+
+
+#: case keys a campaign sets itself, whatever a doe, a condition or --set gives them, and
+#: what to give instead
+CAMPAIGNS_OWN = {
+    "particles.seed": "a campaign's run takes its replicate number as its seed (1, 2, ... per point, "
+    "fresh ones to verify); give optimiser.replicates for more seeds, or calib simulate --set seed=N "
+    "for one run on one seed",
+    "run.np": "a campaign runs each simulation on the doe's np: ranks; set np: in the doe",
+}
+
+
+def _check_not_campaigns_own(raw: Any, conditions: dict, fixed: dict[str, Any], path: Path) -> None:
+    """A key the campaign sets itself (:data:`CAMPAIGNS_OWN`), in ``set:``, a condition, a
+    searched parameter or the command line, would change no run: refuse it where it was
+    given."""
+    raw_set, raw_c, raw_p = raw.get("set"), raw.get("conditions"), raw.get("parameters")
+    given = [(f"set.{n}", n, raw_set, n) for n in mapping_at(raw_set, path, "set")]
+    given += [(f"parameters.{n}", n, raw_p, n) for n in (raw_p if isinstance(raw_p, dict) else {})]
+    for c, spec in conditions.items():
+        section = raw_c.get(c) if isinstance(raw_c, dict) else None
+        given += [(f"conditions.{c}.{n}", n, section, n) for n in spec]
+    for key, name, node, line_key in given:
+        if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
+            raise doe_error(f"{own[0]} changes no run: {CAMPAIGNS_OWN[own[0]]}", node, key, path, line_key)
+    for name, value in fixed.items():
+        if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
+            raise ConfigError(
+                f"{name}={value!r}, given on the command line (--set or --params-from) for {path}, changes no "
+                f"run: {CAMPAIGNS_OWN[own[0]]}",
+                None,
+                None,
                 name,
             )
 

@@ -1244,6 +1244,29 @@
     bin.bed_density_kg_m3: 0
   exit: 2
   message: ["bin.bed_density_kg_m3", "must be in [100, 20000]"]
+- id: campaign-seed-from-the-command-line
+  command: run
+  args: ["--set", "seed=7"]
+  exit: 2
+  message: ["seed=7", "changes no run", "replicate number as its seed", "optimiser.replicates"]
+- id: campaign-seed-in-a-condition
+  command: run
+  doe_set:
+    conditions: {lift: {particles.seed: 7}}
+  exit: 2
+  message: ["conditions.lift.particles.seed", "changes no run"]
+- id: campaign-seed-searched
+  command: run
+  doe_set:
+    parameters.seed: {bounds: [1, 9]}
+  exit: 2
+  message: ["parameters.seed", "changes no run"]
+- id: campaign-np-in-set
+  command: run
+  doe_set:
+    set: {run.np: 2}
+  exit: 2
+  message: ["set.run.np", "changes no run", "set np: in the doe"]
 - id: table-without-rows
   command: run
   case: smoke/aor

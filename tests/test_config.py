@@ -320,3 +320,14 @@ def test_a_value_of_0_is_0_and_not_off():
 
     assert _level_key(0) != _level_key(False) and _level_key("off") == _level_key(False)
     assert _level_key(0.1) == _level_key(1e-1) and _level_key(1) != _level_key(True)
+
+
+def test_yaml_nested_thousands_deep_is_an_error_naming_the_file(tmp_path):
+    from calib.config.located import load_yaml
+
+    for depth in (600, 5000):  # past calib's own reading, and past PyYAML's
+        p = tmp_path / f"deep{depth}.yaml"
+        p.write_text("test: angle_of_repose\nx: " + "[" * depth + "]" * depth + "\n")
+        with pytest.raises(ConfigError, match="nested deeper than calib reads") as err:
+            load_yaml(p)
+        assert str(err.value.file) == str(p)

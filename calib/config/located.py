@@ -4,6 +4,7 @@ error can name the file, the line and the key."""
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +42,48 @@ _PLAIN_TAGS = {
 }
 
 
-def _convert(node: yaml.Node, file: str) -> Any:
+#: values a YAML file may expand to: aliases of aliases multiply (ten of ten of ten... is
+#: a file of a few lines that never finishes loading); the shipped files hold under 2000
+MAX_YAML_VALUES = 200_000
+
+
+@dataclass
+class _Walk:
+    """One file's conversion: values made so far, and the collections being made (an
+    alias inside its own anchor, &a [*a], would recurse for ever)."""
+
+    file: str
+    made: int = 0
+    open: set[int] = field(default_factory=set)
+
+
+def _convert(node: yaml.Node, file: str | _Walk) -> Any:
+    walk = file if isinstance(file, _Walk) else _Walk(file)
+    if id(node) in walk.open:
+        raise ConfigError(
+            "an alias inside its own anchor (&a [*a]): write the value out",
+            walk.file,
+            node.start_mark.line + 1,
+        )
+    walk.made += 1
+    if walk.made > MAX_YAML_VALUES:
+        raise ConfigError(
+            f"the file expands to more than {MAX_YAML_VALUES} values (aliases of aliases?): write "
+            "the values out",
+            walk.file,
+            node.start_mark.line + 1,
+        )
+    if isinstance(node, yaml.CollectionNode):
+        walk.open.add(id(node))
+        try:
+            return _convert_node(node, walk)
+        finally:
+            walk.open.discard(id(node))
+    return _convert_node(node, walk)
+
+
+def _convert_node(node: yaml.Node, walk: _Walk) -> Any:
+    file = walk.file
     if node.tag not in _PLAIN_TAGS:
         raise ConfigError(
             f"YAML tag {node.tag!r} is not supported: write the value out plainly",
@@ -56,16 +98,16 @@ def _convert(node: yaml.Node, file: str) -> Any:
             if knode.tag == _MERGE:  # '<<: *anchor': the anchor's keys, unless given here
                 merged.extend(vnode.value if isinstance(vnode, yaml.SequenceNode) else [vnode])
                 continue
-            key = _convert(knode, file)
+            key = _convert(knode, walk)
             if not isinstance(key, (str, int, float)):
                 raise ConfigError("mapping keys must be plain names", file, knode.start_mark.line + 1)
             key = str(key)
             if key in out:
                 raise ConfigError("duplicate key", file, knode.start_mark.line + 1, key)
-            out[key] = _convert(vnode, file)
+            out[key] = _convert(vnode, walk)
             out.lines[key] = knode.start_mark.line + 1
         for mnode in merged:
-            base = _convert(mnode, file)
+            base = _convert(mnode, walk)
             if not isinstance(base, Located):
                 raise ConfigError(
                     "'<<' merges a mapping (an anchored one, &name)", file, mnode.start_mark.line + 1
@@ -78,7 +120,7 @@ def _convert(node: yaml.Node, file: str) -> Any:
         out = LocatedList()
         out.line = node.start_mark.line + 1
         for v in node.value:
-            out.append(_convert(v, file))
+            out.append(_convert(v, walk))
             out.lines.append(v.start_mark.line + 1)
         return out
     # scalars: let PyYAML's resolver type them, but keep 'off'/'no' as the string 'off'
@@ -148,13 +190,22 @@ def load_yaml(path: str | Path) -> Located:
     text = read_text_file(path)
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except RecursionError:
+        raise ConfigError(
+            "nested deeper than calib reads (hundreds of [ or { inside each other)", path
+        ) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark else None
         raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", path, line) from None
     if node is None or not isinstance(node, yaml.MappingNode):
         raise ConfigError("expected a mapping of keys at the top level", path, 1)
-    return _convert(node, str(path))
+    try:
+        return _convert(node, str(path))
+    except RecursionError:
+        raise ConfigError(
+            "nested deeper than calib reads (hundreds of [ or { inside each other)", path
+        ) from None
 
 
 def key_line(path: str | Path | None, dotted: str) -> int | None:

@@ -2337,3 +2337,38 @@
   recordings: "condition;observable;mean_N;sd_N;n\nd05;draught;40;2;3\n"
   exit: 2
   message: ["separated by semicolons", "calib reads commas"]
+# found by an outside probe on 2026-12-25: each crashed, hung, or ran a wrong value
+- id: yaml-alias-bomb
+  command: render
+  case_text: 'test: angle_of_repose
+
+    a0: &a0 [x,x,x,x,x,x,x,x,x,x]
+
+    a1: &a1 [*a0,*a0,*a0,*a0,*a0,*a0,*a0,*a0,*a0,*a0]
+
+    a2: &a2 [*a1,*a1,*a1,*a1,*a1,*a1,*a1,*a1,*a1,*a1]
+
+    a3: &a3 [*a2,*a2,*a2,*a2,*a2,*a2,*a2,*a2,*a2,*a2]
+
+    a4: &a4 [*a3,*a3,*a3,*a3,*a3,*a3,*a3,*a3,*a3,*a3]
+
+    a5: &a5 [*a4,*a4,*a4,*a4,*a4,*a4,*a4,*a4,*a4,*a4]
+
+    a6: &a6 [*a5,*a5,*a5,*a5,*a5,*a5,*a5,*a5,*a5,*a5]
+
+    '
+  exit: 2
+  message:
+  - 'case.yaml:'
+  - expands to more than 200000 values
+- id: yaml-alias-in-its-own-anchor
+  command: render
+  case_text: 'test: angle_of_repose
+
+    description: &a [*a]
+
+    '
+  exit: 2
+  message:
+  - case.yaml:2
+  - an alias inside its own anchor

@@ -117,6 +117,14 @@ def test_load_missing_file(tmp_path):
     assert str(path) in str(err.value)
 
 
+def test_a_mesh_of_astronomical_size_is_refused_by_its_extent_not_an_overflow(tmp_path):
+    path = tmp_path / "huge.stl"
+    facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e160 0 0\nvertex 0 1e160 0\nendloop\nendfacet\n"
+    path.write_text(f"solid huge\n{facet}endsolid huge\n")
+    with pytest.raises(GeometryError, match=r"bounding box is 1e\+160 m across"):
+        load_stl(path)
+
+
 @pytest.mark.parametrize(
     "content",
     [b"hello world\nthis is not a mesh\n", bytes(range(256)) * 3, b"1 2 3\n4 5 6\n7 8 9\n10 11 12\n", b""],

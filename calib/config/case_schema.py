@@ -11,19 +11,24 @@ from calib.config.schema import (
     MAX_REPLICATE,
     OFF,
     F,
+    adhesion_stiffness,
     between,
+    characteristic_velocity,
     coefficient,
+    cohesion_energy,
     duration,
     duration_or_zero,
-    fraction,
+    mesh_scale,
     modulus,
     nonneg,
     particle_radius,
     plain_name,
     positive,
+    restitution,
     solid_density,
     stiffness_ratio,
     travel_window,
+    yield_strength,
 )
 
 TESTS = ("angle_of_repose", "sandbin", "plough")
@@ -113,7 +118,7 @@ def _interaction(friction: float, rolling: Any) -> dict[str, F]:
             doc="Coulomb (static) friction coefficient",
             key_default=friction,
         ),
-        "restitution": F(float, 0.3, check=fraction, doc="coefficient of restitution"),
+        "restitution": F(float, 0.3, check=restitution, doc="coefficient of restitution"),
         "rolling_friction": F(
             "float_or_off",
             None,
@@ -122,7 +127,7 @@ def _interaction(friction: float, rolling: Any) -> dict[str, F]:
             doc="epsd2 coefficient, or off",
             key_default=rolling,
         ),
-        "cohesion_J_m3": F("float_or_off", OFF, check=nonneg, doc="SJKR cohesion energy density"),
+        "cohesion_J_m3": F("float_or_off", OFF, check=cohesion_energy, doc="SJKR cohesion energy density"),
     }
 
 
@@ -134,11 +139,11 @@ def _floor_interaction() -> dict[str, F]:
         "friction": F(
             float, None, check=coefficient, doc="Coulomb friction on the floor (unset: sand_wall's)"
         ),
-        "restitution": F(float, None, check=fraction, doc="unset: sand_wall's"),
+        "restitution": F(float, None, check=restitution, doc="unset: sand_wall's"),
         "rolling_friction": F(
             "float_or_off", None, check=coefficient, doc="epsd2 coefficient, or off (unset: sand_wall's)"
         ),
-        "cohesion_J_m3": F("float_or_off", None, check=nonneg, doc="unset: sand_wall's"),
+        "cohesion_J_m3": F("float_or_off", None, check=cohesion_energy, doc="unset: sand_wall's"),
     }
 
 
@@ -196,12 +201,12 @@ CASE_SCHEMA: dict[str, F] = {
                 doc="law liggghts: coefficientMaxElasticStiffness k2/k1; auto = 1 (viscous restitution only)",
             ),
             "plasticity_depth": F(float, 0.05, check=positive),
-            "adhesion_stiffness": F(float, 0.0, check=nonneg),
-            "characteristic_velocity_m_s": F(float, 0.5, check=positive),
+            "adhesion_stiffness": F(float, 0.0, check=adhesion_stiffness),
+            "characteristic_velocity_m_s": F(float, 0.5, check=characteristic_velocity),
             "yield_strength_Pa": F(
                 "float_or_off",
                 OFF,
-                check=positive,
+                check=yield_strength,
                 doc="law edem: EDEM's hysteretic-spring yield strength, k1 = 5 R* Y",
             ),
             "cohesion_model": F(str, "sjkr", choices=("sjkr", "sjkr2")),
@@ -318,7 +323,7 @@ CASE_SCHEMA: dict[str, F] = {
                 doc="shape of the generated mouldboard body (tool.kind mouldboard; see calib.geometry.tools.mouldboard)",
             ),
             "file": F(str, ""),
-            "scale": F(float, 1.0, check=positive, doc="STL unit scale, 0.001 for mm files"),
+            "scale": F(float, 1.0, check=mesh_scale, doc="STL unit scale, 0.001 for mm files"),
             "rotate_deg": F(
                 "list",
                 [0.0, 0.0, 0.0],

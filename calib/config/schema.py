@@ -139,12 +139,18 @@ def plausible(lo: float, hi: float, unit: str, hint: str) -> Callable[[Any], str
 #: the largest sphere radius a case may state (m): DEM soils use spheres of 0.5-60 mm, so
 #: past half a metre the case is in millimetres (radius_m: 4 for 4 mm)
 MAX_PARTICLE_RADIUS_M = 0.5
+#: the smallest: past 10 µm the particle counts and the time step are nothing a bench
+#: test runs (and near 0 the volumes divide by it)
+MIN_PARTICLE_RADIUS_M = 1e-5
 
 
 def particle_radius(v: Any) -> str | None:
-    """A sphere radius in m: > 0, and at most :data:`MAX_PARTICLE_RADIUS_M`."""
+    """A sphere radius in m: at least :data:`MIN_PARTICLE_RADIUS_M`, at most
+    :data:`MAX_PARTICLE_RADIUS_M`."""
     if problem := positive(v):
         return problem
+    if isinstance(v, (int, float)) and v < MIN_PARTICLE_RADIUS_M:
+        return f"must be at least {MIN_PARTICLE_RADIUS_M:g} m (10 µm: DEM soils use spheres of 0.5-60 mm)"
     if isinstance(v, (int, float)) and v > MAX_PARTICLE_RADIUS_M:
         return (
             f"must be at most {MAX_PARTICLE_RADIUS_M:g} m (DEM soils use spheres of 0.5-60 mm; "
@@ -167,6 +173,27 @@ solid_density = plausible(*SOLID_DENSITY_RANGE_KG_M3, "kg/m3", "quartz sand is 2
 #: springs divide by it
 MODULUS_RANGE_PA = (1e3, 1e13)
 modulus = plausible(*MODULUS_RANGE_PA, "Pa", "DEM soils use about 1e5-1e10 Pa; is it a typo or another unit?")
+
+
+#: restitution as low as this and no lower: the hysteretic laws' unloading spring is
+#: k1 / e², so e 1e-3 is a million times stiffer and the time step a thousand times shorter
+MIN_RESTITUTION = 0.01
+restitution = plausible(MIN_RESTITUTION, 1.0, "", "the unloading spring is k1/e²: e 0.01 is already 10⁴ k1")
+#: SJKR cohesion energy densities soils are calibrated at (J/m³): 1e3-1e6 (ucgul2020's loam
+#: 10,540); past 1e8 a sphere of 10 mm holds more than its weight a thousandfold
+COHESION_RANGE_J_M3 = (0.0, 1e8)
+cohesion_energy = plausible(
+    *COHESION_RANGE_J_M3, "J/m3", "soils' SJKR cohesion lies within about 1e3-1e6 J/m3"
+)
+#: LIGGGHTS's hooke/hysteresis adhesion stiffness, a fraction of k1
+adhesion_stiffness = plausible(0.0, 100.0, "", "the adhesion branch's stiffness as a multiple of k1")
+characteristic_velocity = plausible(
+    1e-3, 100.0, "m/s", "the impact speed k1 is set at: tool speeds are 0.01-10 m/s"
+)
+#: EDEM's hysteretic-spring yield strength (Pa): ucgul2020 calibrates 0.5-8 MPa
+yield_strength = plausible(1e3, 1e11, "Pa", "EDEM's Y for soils lies within about 0.1-10 MPa; is it in MPa?")
+#: an STL's unit scale: 1e-6 (µm) to 1e3; a mm file is 0.001, inches 0.0254
+mesh_scale = plausible(1e-6, 1e3, "", "0.001 reads a millimetre file, 0.0254 one in inches")
 
 
 def fraction(v: Any) -> str | None:

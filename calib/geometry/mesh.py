@@ -223,6 +223,11 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
             f"{path}: {int(bad.sum())} vertices have non-finite (nan/inf) coordinates;"
             f" repair the mesh and {export}"
         )
+    # the extent first: the zero-area test squares it (a mesh in light years overflows)
+    extent = float(np.ptp(pts[np.unique(tri)], axis=0).max())
+    if extent > MAX_EXTENT_M:
+        hint = scale_hint(extent, scale, MAX_EXTENT_M)
+        raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
     mesh = Mesh(pts, tri, path.stem)
     areas = np.linalg.norm(mesh.area_vectors(), axis=1)
     good = areas > 1e-14 * max(1.0, float(np.ptp(pts, axis=0).max()) ** 2)
@@ -231,11 +236,6 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     if not good.all():
         warnings.warn(f"{path}: dropped {int((~good).sum())} zero-area triangles", stacklevel=2)
         mesh = Mesh(pts, tri[good], path.stem)
-    lo, hi = mesh.bounds()
-    extent = float((hi - lo).max())
-    if extent > MAX_EXTENT_M:
-        hint = scale_hint(extent, scale, MAX_EXTENT_M)
-        raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
     return mesh
 
 

@@ -296,7 +296,7 @@
     sand_sand.restitution: 0.0
   exit: 2
   message:
-  - (0, 1]
+  - must be in [0.01, 1]
   - restitution
 - id: restitution-1.5
   command: simulate
@@ -305,7 +305,7 @@
     sand_tool.restitution: 1.5
   exit: 2
   message:
-  - (0, 1]
+  - must be in [0.01, 1]
   - sand_tool.restitution
 - id: rolling-text
   command: simulate
@@ -332,7 +332,7 @@
     sand_sand.cohesion_J_m3: -5.0
   exit: 2
   message:
-  - must be >= 0
+  - must be in [0, 1e+08]
   - cohesion_J_m3
 - id: stiffness-ratio-negative
   command: simulate
@@ -378,7 +378,7 @@
     contact.yield_strength_Pa: -2000000.0
   exit: 2
   message:
-  - must be > 0
+  - must be in [1000, 1e+11] Pa
   - yield_strength_Pa
 - id: cohesion-model-unknown
   command: simulate
@@ -690,7 +690,7 @@
   case_set:
     sand_sand.restitution: 2.0
   exit: 2
-  message: (0, 1]
+  message: must be in [0.01, 1]
 - id: yaml-syntax
   command: simulate
   case_text: 'test: [angle_of_repose
@@ -2372,3 +2372,69 @@
   message:
   - case.yaml:2
   - an alias inside its own anchor
+- id: radius-far-too-small
+  command: render
+  case: smoke/sandbin
+  case_set:
+    particles.radius_m: 1.0e-300
+  exit: 2
+  message:
+  - particles.radius_m
+  - must be at least 1e-05 m
+- id: restitution-far-too-small
+  command: render
+  case: smoke/sandbin
+  case_set:
+    sand_sand.restitution: 1.0e-300
+  exit: 2
+  message:
+  - sand_sand.restitution
+  - must be in [0.01, 1]
+- id: cohesion-absurd
+  command: render
+  case: smoke/sandbin
+  case_set:
+    sand_sand.cohesion_J_m3: 1.0e+300
+  exit: 2
+  message:
+  - sand_sand.cohesion_J_m3
+  - must be in [0, 1e+08] J/m3
+- id: characteristic-velocity-absurd
+  command: render
+  case: smoke/sandbin
+  case_set:
+    contact.law: liggghts
+    contact.characteristic_velocity_m_s: 1.0e+300
+  exit: 2
+  message:
+  - contact.characteristic_velocity_m_s
+  - must be in [0.001, 100] m/s
+- id: yield-strength-absurd
+  command: render
+  case: smoke/sandbin
+  case_set:
+    contact.law: edem
+    contact.yield_strength_Pa: 1.0e-300
+  exit: 2
+  message:
+  - contact.yield_strength_Pa
+  - must be in [1000, 1e+11] Pa
+- id: adhesion-stiffness-absurd
+  command: render
+  case: smoke/sandbin
+  case_set:
+    contact.law: liggghts
+    contact.adhesion_stiffness: 1.0e+300
+  exit: 2
+  message:
+  - contact.adhesion_stiffness
+  - must be in [0, 100]
+- id: stl-scale-absurd
+  command: render
+  case: smoke/sandbin
+  case_set:
+    tool.scale: 1.0e+300
+  exit: 2
+  message:
+  - tool.scale
+  - must be in [1e-06, 1000]

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from calib.config.located import read_text_file
+from calib.config.located import load_yaml, read_text_file
 from calib.errors import CalibError
 from calib.jsonable import plain, significant
 from calib.optimisers import Declaration, declaration_state, out_of_reach_text
@@ -43,10 +43,9 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
     path = path / "best.yaml" if path.is_dir() else path
     if not path.is_file():
         raise CalibError(f"{path}: no such best.yaml (run the earlier campaign first)")
-    try:
-        best = yaml.safe_load(read_text_file(path)) or {}
-    except yaml.YAMLError as exc:
-        raise CalibError(f"{path}: not a readable best.yaml ({str(exc).splitlines()[0]})") from None
+    # the case files' reader: a key given twice is an error, 1e3 a number (a hand-edited
+    # best.yaml is a user's file like any other)
+    best = load_yaml(path)
     if isinstance(best, dict) and "campaign" in best and "parameters" not in best:
         # written by a campaign that ended without a point: every run failed, or none ran
         raise CalibError(
@@ -60,7 +59,7 @@ def calibrated_parameters(path: str | Path) -> dict[str, Any]:
         _warn_if_unverified(
             path, bool(best["declared"]), bool(best.get("verified", True)), best.get("out_of_reach")
         )
-    return _handed_on(params, path)
+    return _handed_on(dict(params), path)
 
 
 def _warn_if_unverified(path: Path, declared: bool, verified: bool, reach: str | None) -> None:

@@ -2438,3 +2438,10 @@
   message:
   - tool.scale
   - must be in [1e-06, 1000]
+- id: params-from-best-yaml-key-twice
+  command: run
+  files:
+    prev/best.yaml: "parameters: {mu_s: 0.5}\nparameters: {mu_s: 0.6}\n"
+  args: ["--params-from", "{tmp}/prev/best.yaml"]
+  exit: 2
+  message: ["best.yaml:2", "duplicate key"]

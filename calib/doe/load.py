@@ -341,7 +341,7 @@ def _condition_sections(raw: Any, path: Path) -> tuple[dict, dict]:
 
 def _check_name(name: Any, raw: Any, key: str, path: Path) -> None:
     """A condition name labels log lines, listings and plots: plain characters only."""
-    why = plain_name(str(name))
+    why = plain_name(str(name)) or (None if str(name) else "is empty: give the condition a name")
     if why:
         raise doe_error(f"condition name {str(name)!r} {why}", raw, key, path, name)
 

@@ -30,7 +30,7 @@ PARAM_SCHEMA = {
 }
 
 TARGET_SCHEMA = {
-    "name": F(str, ""),
+    "name": F(str, "", check=plain_name),
     "measure": F(str, required=True, doc="a result key, e.g. angle_deg or draught_N"),
     "condition": F(str, ""),
     "mean": F(float, None),

@@ -2445,3 +2445,15 @@
   args: ["--params-from", "{tmp}/prev/best.yaml"]
   exit: 2
   message: ["best.yaml:2", "duplicate key"]
+- id: condition-name-empty
+  command: run
+  doe_set:
+    conditions: {"": {}}
+  exit: 2
+  message: ["condition name ''", "is empty"]
+- id: target-name-with-a-line-break
+  command: run
+  doe_set:
+    targets: [{name: "a\nb", measure: angle_deg, condition: fast_lift, mean: 30, sd: 1, n: 3}]
+  exit: 2
+  message: ["name", "may hold only letters"]

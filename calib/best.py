@@ -187,7 +187,7 @@ def _write_best_case(doe: Doe, out: Path, point: dict[str, Any]) -> Path:
     case = doe.case_for(condition, point, 1)
     data = significant(case.data, 4)
     if data["tool"]["file"]:
-        data["tool"]["file"] = str((case.base_dir / data["tool"]["file"]).resolve())
+        data["tool"]["file"] = str((case.base_dir / Path(data["tool"]["file"]).expanduser()).resolve())
     calibrated = ", ".join(f"{k} = {significant(v, 4)}" for k, v in point.items())
     # the provenance stays inside its comment lines, whatever the doe's name holds
     head = "".join(

@@ -95,6 +95,15 @@ def test_missing_user_stl_is_clear(tmp_path):
     assert err.value.key == "tool.file"
 
 
+def test_a_user_stl_under_home_is_read_as_a_shell_reads_it(tmp_path, monkeypatch):
+    from calib.geometry import box, write_stl
+
+    monkeypatch.setenv("HOME", str(tmp_path))
+    write_stl(box((0, -0.01, 0), (0.01, 0.01, 0.2)), tmp_path / "blade.stl")
+    c = smoke("sandbin").with_values({"tool.kind": "stl", "tool.file": "~/blade.stl"})
+    assert "meshes/tool.stl" in pass_deck(c, tmp_path / "bed.restart", 0.15).text
+
+
 def test_tool_must_fit_the_box(tmp_path):
     c = smoke("sandbin").with_values({"tool.travel_m": 2.0})
     with pytest.raises(ConfigError, match="end of its travel"):

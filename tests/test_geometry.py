@@ -417,3 +417,8 @@ def test_meshes_and_decks_render_the_same_bytes_whichever_vector_path_numpy_take
     assert len(runs[0]) > 20
     differ = [a for a, b in zip(*runs, strict=True) if a != b]
     assert not differ, differ
+
+
+def test_an_stl_path_that_is_a_device_is_named_as_one():
+    with pytest.raises(GeometryError, match="is not a regular file"):
+        load_stl("/dev/null")

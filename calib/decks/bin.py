@@ -163,7 +163,7 @@ def _tool_mesh(case: Case) -> geometry.Mesh:
         return geometry.ripper_element(t["element"])
     if kind == "mouldboard":
         return geometry.mouldboard(width_m=t["width_m"], **t["mouldboard"])
-    path = Path(t["file"])
+    path = Path(t["file"]).expanduser()  # ~/meshes/tine.stl as a shell (and a doe's case:) reads it
     if not path.is_absolute():
         path = case.base_dir / path
     # a user's mesh, rotated as asked, then brought into the tool convention

@@ -198,7 +198,12 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     if not (math.isfinite(scale) and scale > 0):
         raise GeometryError(f"{path}: scale must be a positive number, got {scale}")
     if not path.is_file():
-        what = "is a directory, not a file" if path.is_dir() else "does not exist"
+        if path.is_dir():
+            what = "is a directory, not a file"
+        elif path.exists():  # a device or a pipe: nothing a mesh is read from
+            what = "is not a regular file (a device or a pipe)"
+        else:
+            what = "does not exist"
         raise GeometryError(f"{path}: STL file {what}; check the path")
     export = "export the geometry from CAD as STL (ASCII or binary)"
     if path.stat().st_size == 0:

@@ -197,7 +197,11 @@ def load_yaml(path: str | Path) -> Located:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark else None
-        raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", path, line) from None
+        problem = getattr(exc, "problem", exc)
+        if isinstance(exc, yaml.reader.ReaderError):  # a NUL or control byte: its place, no mark
+            line = text.count("\n", 0, exc.position) + 1
+            problem = f"a control character (0x{exc.character:02x}) that YAML does not allow; remove it"
+        raise ConfigError(f"not valid YAML: {problem}", path, line) from None
     if node is None or not isinstance(node, yaml.MappingNode):
         raise ConfigError("expected a mapping of keys at the top level", path, 1)
     try:

@@ -2457,3 +2457,8 @@
     targets: [{name: "a\nb", measure: angle_deg, condition: fast_lift, mean: 30, sd: 1, n: 3}]
   exit: 2
   message: ["name", "may hold only letters"]
+- id: yaml-nul-byte
+  command: render
+  case_text: "test: angle_of_repose\ndescription: a\0b\n"
+  exit: 2
+  message: ["case.yaml:2", "control character (0x00)"]

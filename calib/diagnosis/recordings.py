@@ -157,12 +157,14 @@ def _numbers(df: pd.DataFrame, path: Path, cols: list[str], allow_nan: bool = Fa
         infinite = df.index[np.isinf(values.to_numpy(dtype=float))]
         if len(infinite):
             raw = df.loc[infinite[0], col]
-            raise ConfigError(f"{raw} is not a finite number", path, int(infinite[0]) + 2, col)
+            raise ConfigError(
+                f"{raw} is not a finite number (inf, or one past 1e308)", path, int(infinite[0]) + 2, col
+            )
         if values.isna().all():
             raise ConfigError("the column holds no values (every one is empty or NaN)", path, 1, col)
         if not allow_nan and values.isna().any():
             i = int(df.index[values.isna()][0])
-            raise ConfigError("empty value", path, i + 2, col)
+            raise ConfigError("empty or NaN value: give a number, or leave the row out", path, i + 2, col)
         df[col] = values
 
 

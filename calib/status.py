@@ -182,14 +182,13 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         for r in recs
         if r.status == RunState.FAILED
     ]
-    running = _running(recs, time.time() if now is None else now)
     return CampaignStatus(
         folder=folder,
         name=(st.get_meta("doe") or {}).get("name", folder.name),
         counts=dict(Counter(r.status for r in recs)),
         wall_min=sum(r.wall_s or 0 for r in done) / 60,
         mean_run_min=sum(walls) / len(walls) / 60 if walls else None,
-        running=running,
+        running=_running(recs, time.time() if now is None else now),
         failed=failed,
         declared=st.get_meta("declared"),
         out_of_reach=st.get_meta("out_of_reach"),
@@ -202,12 +201,12 @@ def campaign_status(folder: str | Path, now: float | None = None) -> CampaignSta
         doe_file=(st.get_meta("doe") or {}).get("source"),
         command=st.get_meta("command"),
         shared=sum(r.status in _AGAIN and r.condition in twins for r in recs),
-        ahead_min=_ahead_min(recs, twins, running),
+        ahead_min=_ahead_min(recs, twins),
         **_beds_ahead(recs, folder / "beds"),
     )
 
 
-def _ahead_min(recs: list[RunRecord], twins: dict, running: list[RunningJob]) -> float | None:
+def _ahead_min(recs: list[RunRecord], twins: dict) -> float | None:
     """LIGGGHTS minutes of one core the runs a resume would run take (those
     :attr:`CampaignStatus.waiting` counts), each at the mean of its phase's completed runs,
     or of all completed runs where its phase has none. None: no completed run."""
@@ -219,14 +218,14 @@ def _ahead_min(recs: list[RunRecord], twins: dict, running: list[RunningJob]) ->
         return None
     every = [w for ws in walls.values() for w in ws]
     mean = {phase: sum(ws) / len(ws) for phase, ws in walls.items()}
-    gone = {j.label for j in running if j.alive is False}
+    fallback = sum(every) / len(every)
     ahead = [
         r
         for r in recs
         if (r.status in _AGAIN and r.condition not in twins)
-        or (r.status == RunState.RUNNING and _label(r) in gone)
+        or (r.status == RunState.RUNNING and worker_alive(r.worker) is False)  # its process is gone
     ]
-    return sum(mean.get(r.phase, sum(every) / len(every)) for r in ahead) / 60
+    return sum(mean.get(r.phase, fallback) for r in ahead) / 60
 
 
 def _beds_ahead(recs: list[RunRecord], beds_dir: Path) -> dict[str, Any]:

@@ -188,12 +188,17 @@ def read_text_file(path: str | Path) -> str:
 def load_yaml(path: str | Path) -> Located:
     """Read a YAML mapping, keeping line numbers. Raises ConfigError naming the file."""
     text = read_text_file(path)
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    try:  # PyYAML's composer and _convert both recurse once per level
+        return _load(text, path)
     except RecursionError:
         raise ConfigError(
             "nested deeper than calib reads (hundreds of [ or { inside each other)", path
         ) from None
+
+
+def _load(text: str, path: str | Path) -> Located:
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark else None
@@ -204,12 +209,7 @@ def load_yaml(path: str | Path) -> Located:
         raise ConfigError(f"not valid YAML: {problem}", path, line) from None
     if node is None or not isinstance(node, yaml.MappingNode):
         raise ConfigError("expected a mapping of keys at the top level", path, 1)
-    try:
-        return _convert(node, str(path))
-    except RecursionError:
-        raise ConfigError(
-            "nested deeper than calib reads (hundreds of [ or { inside each other)", path
-        ) from None
+    return _convert(node, str(path))
 
 
 def key_line(path: str | Path | None, dotted: str) -> int | None:

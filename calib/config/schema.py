@@ -185,7 +185,7 @@ COHESION_RANGE_J_M3 = (0.0, 1e8)
 cohesion_energy = plausible(
     *COHESION_RANGE_J_M3, "J/m3", "soils' SJKR cohesion lies within about 1e3-1e6 J/m3"
 )
-#: LIGGGHTS's hooke/hysteresis adhesion stiffness, a fraction of k1
+#: LIGGGHTS's hooke/hysteresis adhesion stiffness, as a multiple of k1
 adhesion_stiffness = plausible(0.0, 100.0, "", "the adhesion branch's stiffness as a multiple of k1")
 characteristic_velocity = plausible(
     1e-3, 100.0, "m/s", "the impact speed k1 is set at: tool speeds are 0.01-10 m/s"

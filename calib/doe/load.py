@@ -440,14 +440,15 @@ def _check_not_campaigns_own(raw: Any, conditions: dict, fixed: dict[str, Any], 
     searched parameter or the command line, would change no run: refuse it where it was
     given."""
     raw_set, raw_c, raw_p = raw.get("set"), raw.get("conditions"), raw.get("parameters")
-    given = [(f"set.{n}", n, raw_set, n) for n in mapping_at(raw_set, path, "set")]
-    given += [(f"parameters.{n}", n, raw_p, n) for n in (raw_p if isinstance(raw_p, dict) else {})]
+    # (where it was given, the name given, the mapping that holds its line)
+    given = [(f"set.{n}", n, raw_set) for n in mapping_at(raw_set, path, "set")]
+    given += [(f"parameters.{n}", n, raw_p) for n in (raw_p if isinstance(raw_p, dict) else {})]
     for c, spec in conditions.items():
         section = raw_c.get(c) if isinstance(raw_c, dict) else None
-        given += [(f"conditions.{c}.{n}", n, section, n) for n in spec]
-    for key, name, node, line_key in given:
+        given += [(f"conditions.{c}.{n}", n, section) for n in spec]
+    for key, name, node in given:
         if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
-            raise doe_error(f"{own[0]} changes no run: {CAMPAIGNS_OWN[own[0]]}", node, key, path, line_key)
+            raise doe_error(f"{own[0]} changes no run: {CAMPAIGNS_OWN[own[0]]}", node, key, path, name)
     for name, value in fixed.items():
         if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
             raise ConfigError(

@@ -217,9 +217,14 @@ def test_ucgul2020_draws_the_furrow_of_test_11(tmp_path):
     best = {"e": 0.1, "Y": 5.0e5}
     y = [-0.2, -0.1, 0.0, 0.1, 0.2]
     prof = {"furrow_y_m": y, "furrow_z_before_m": [0.45] * 5, "furrow_z_m": [0.45, 0.3, 0.25, 0.3, 0.45]}
-    rows = [("validate", "test11", 1001, best, {"draught_N": 3000.0, "furrow_area_mm2": 50000.0, **prof})]
+    rows = [
+        ("validate", c, 1001, best, {"draught_N": 3000.0, "furrow_area_mm2": 50000.0, **prof})
+        for c in ("test11", "test3")
+    ]
     cmp = write("ucgul2020", [_store(tmp_path / "c", rows, {"best_point": best})], tmp_path / "o" / "c.md")
     assert (cmp.parent / "c_furrow11.png").is_file() and "(c_furrow11.png)" in cmp.read_text()
+    # and every test that ran, a panel each
+    assert (cmp.parent / "c_furrows.png").is_file() and "(c_furrows.png)" in cmp.read_text()
 
 
 def test_katinas2025_draws_table3(tmp_path):

@@ -32,6 +32,7 @@ from calib.papers.ucgul2020 import (
     ucgul2020,
     ucgul2020_data,
     ucgul2020_furrow_plot,
+    ucgul2020_furrows_plot,
     ucgul2020_markdown,
     ucgul2020_plot,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "ucgul2020",
     "ucgul2020_data",
     "ucgul2020_furrow_plot",
+    "ucgul2020_furrows_plot",
     "ucgul2020_markdown",
     "ucgul2020_plot",
     "write",
@@ -162,6 +164,7 @@ def write(name: str, folders: list[Path], out: Path) -> Path:
         pngs = [
             (ucgul2020_plot(data, png("tests")), "Tests 1-11: draught and furrow area"),
             (ucgul2020_furrow_plot(folders[0], png("furrow11")), "The furrow of test 11"),
+            (ucgul2020_furrows_plot(folders[0], png("furrows")), "Every test's furrow at the chosen point"),
         ]
     text += "".join(f"\n![{caption}]({p.name})\n" for p, caption in pngs if p is not None)
     data["sources"] = rows = sources(folders)

@@ -357,25 +357,20 @@ def ucgul2020_plot(d: dict[str, Any], path: Path) -> Path | None:
     return save_figure(fig, path)
 
 
-def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | None:
-    """The furrow of ``test`` at the calibrated point (PNG): the surface across y before and
-    after the pass, per seed, with the measured area beside the simulated one; while no
-    point is chosen, every run of the search, each labelled with its point. None if no
-    such run kept its profile."""
-    st = _store(campaign)
-    best = _best(st)
-    recs = [
+def _furrow_runs(st: Any, best: dict[str, Any] | None, test: int) -> list[Any]:
+    """The completed runs of ``test`` that kept their furrow profile: at the chosen point,
+    or every one while no point is chosen."""
+    return [
         r
         for r in st.records()
         if r.ok and r.condition == f"test{test}" and "furrow_y_m" in r.measures
         and (best is None or same_point(r.params, best))
     ]  # fmt: skip
-    if not recs:
-        return None
-    plt = pyplot()
 
-    measured = {r[0]: r[1] for r in paper("ucgul2020")["furrow_table5"]["rows"]}.get(test)
-    fig, ax = plt.subplots(figsize=(7, 3.4))
+
+def _furrow_panel(ax: Any, recs: list[Any], best: dict[str, Any] | None) -> None:
+    """One test's profiles on ``ax``: the surface before (dotted) and after (solid) the
+    pass, in mm, a colour per run, each labelled with its area."""
     for k, r in enumerate(recs):
         m = r.measures
         y = 1e3 * np.asarray(m["furrow_y_m"], dtype=float)
@@ -385,11 +380,68 @@ def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | 
         who = f"seed {r.replicate}" if best else _pt(r.params)
         ax.plot(y, 1e3 * np.asarray(m["furrow_z_m"], dtype=float), "-", color=c, lw=1.2,
                 label=f"{who}: {m['furrow_area_mm2']:.0f} mm²")  # fmt: skip
+    ax.legend(fontsize=7)
+
+
+def _measured_furrows() -> dict[int, float]:
+    """Table 5's measured furrow area per test, mm²."""
+    return {r[0]: r[1] for r in paper("ucgul2020")["furrow_table5"]["rows"]}
+
+
+def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | None:
+    """The furrow of ``test`` at the calibrated point (PNG): the surface across y before and
+    after the pass, per seed, with the measured area beside the simulated one; while no
+    point is chosen, every run of the search, each labelled with its point. None if no
+    such run kept its profile."""
+    st = _store(campaign)
+    best = _best(st)
+    recs = _furrow_runs(st, best, test)
+    if not recs:
+        return None
+    plt = pyplot()
+    measured = _measured_furrows().get(test)
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    _furrow_panel(ax, recs, best)
     title = f"test {test}: furrow after the pass (solid) against the bed before it (dotted)"
     if measured is not None:
         title += f"; measured {measured:.0f} mm²"
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("across the travel, y (mm)")
     ax.set_ylabel("surface height (mm)")
-    ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def ucgul2020_furrows_plot(campaign: Path, path: Path) -> Path | None:
+    """Every test's furrow at the chosen point (PNG), a panel per test that has run, its
+    body width, depth and speed and the measured area in its title: where the simulated
+    furrow and the measured one part (a shallow slice that does not fall back) shows in
+    the profiles, not in the areas alone. None before a point is chosen or run."""
+    st = _store(campaign)
+    best = _best(st)
+    if best is None:
+        return None
+    rows = {r[0]: r for r in paper("ucgul2020")["tests_table1"]["rows"]}
+    runs = {t: recs for t in sorted(rows) if (recs := _furrow_runs(st, best, t))}
+    if not runs:
+        return None
+    plt = pyplot()
+    measured = _measured_furrows()
+    cols = min(3, len(runs))
+    nrows = -(-len(runs) // cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 2.9 * nrows), squeeze=False, sharey=True)
+    for ax, (t, recs) in zip(axes.flat, runs.items(), strict=False):  # spare panels stay empty
+        _furrow_panel(ax, recs, best)
+        _, width_mm, depth_m, speed = rows[t][:4]
+        title = f"test {t}: {width_mm:g} mm, {1e3 * depth_m:g} mm deep, {speed:g} m/s"
+        if t in measured:
+            title += f"\nmeasured {measured[t]:.0f} mm²"
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel("y (mm)", fontsize=8)
+    for ax in axes.flat[len(runs) :]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("surface (mm)", fontsize=8)
+    fig.suptitle(
+        "furrows at the chosen point: after the pass (solid), the bed before it (dotted)", fontsize=9
+    )
     return save_figure(fig, path)

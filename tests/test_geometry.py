@@ -422,3 +422,25 @@ def test_meshes_and_decks_render_the_same_bytes_whichever_vector_path_numpy_take
 def test_an_stl_path_that_is_a_device_is_named_as_one():
     with pytest.raises(GeometryError, match="is not a regular file"):
         load_stl("/dev/null")
+
+
+def test_an_stl_whose_edge_joins_many_faces_is_refused_before_liggghts(tmp_path):
+    """LIGGGHTS's TriMesh stops at an element of more than 5 neighbours, and a pass reads
+    the tool only after its bed is poured: the mesh is refused when it is loaded."""
+    import math as _m
+
+    facets = []
+    for k in range(8):  # eight fins on one edge, the z axis
+        a = 2 * _m.pi * k / 8
+        x, y = 0.05 * _m.cos(a), 0.05 * _m.sin(a)
+        facets.append(
+            f"facet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 0.1\nvertex {x:.6f} {y:.6f} 0.05\n"
+            "endloop\nendfacet\n"
+        )
+    path = tmp_path / "fan.stl"
+    path.write_text("solid fan\n" + "".join(facets) + "endsolid fan\n")
+    with pytest.raises(GeometryError, match=r"8 triangle\(s\) share edges with more than 5 others \(up to 7"):
+        load_stl(path)
+    # a closed box is three neighbours a triangle
+    write_stl(box((0, 0, 0), (0.1, 0.1, 0.1)), tmp_path / "box.stl")
+    assert load_stl(tmp_path / "box.stl").edge_neighbours().max() == 3

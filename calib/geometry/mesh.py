@@ -91,6 +91,14 @@ class Mesh:
         ok = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
         return Mesh(self.points[first], tri[ok], self.name)
 
+    def edge_neighbours(self) -> np.ndarray:
+        """(M,) for each triangle of the welded mesh, the triangles that share an edge with
+        it (3 on a closed manifold surface; an edge shared by k triangles gives each k - 1)."""
+        t = self.welded().triangles
+        edges = np.sort(np.stack([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]], axis=1), axis=2)  # (M, 3, 2)
+        _, inv, counts = np.unique(edges.reshape(-1, 2), axis=0, return_inverse=True, return_counts=True)
+        return (counts[inv.reshape(-1)].reshape(-1, 3) - 1).sum(axis=1)
+
     def area_vectors(self) -> np.ndarray:
         """(M, 3) normal vectors whose length is the triangle area (m^2)."""
         c = self.points[self.triangles]
@@ -188,6 +196,10 @@ def _looks_like_stl(path: Path) -> bool:
     return head.lstrip().lower().startswith(b"solid")
 
 
+#: the most triangles LIGGGHTS lets share an edge with one triangle (tri_mesh.h)
+LIGGGHTS_MAX_NEIGHBOURS = 5
+
+
 def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     """Read a user STL (ASCII or binary) and multiply its coordinates by ``scale``
     (0.001 for a file in millimetres). Degenerate (zero-area) triangles are dropped
@@ -241,6 +253,17 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     if not good.all():
         warnings.warn(f"{path}: dropped {int((~good).sum())} zero-area triangles", stacklevel=2)
         mesh = Mesh(pts, tri[good], path.stem)
+    # LIGGGHTS's TriMesh (SurfaceMesh<3,5>) stops at import on an element of more than five
+    # neighbours: a pass would fail only after its bed was poured
+    neighbours = mesh.edge_neighbours()
+    if len(neighbours) and neighbours.max() > LIGGGHTS_MAX_NEIGHBOURS:
+        many = int((neighbours > LIGGGHTS_MAX_NEIGHBOURS).sum())
+        raise GeometryError(
+            f"{path}: {many} triangle(s) share edges with more than {LIGGGHTS_MAX_NEIGHBOURS} others "
+            f"(up to {int(neighbours.max())}: an edge joins more than two faces), which LIGGGHTS refuses "
+            "('mesh elements have more than 5 neighbors'); repair the mesh so that each edge joins two "
+            f"triangles and {export}"
+        )
     return mesh
 
 

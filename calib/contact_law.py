@@ -260,7 +260,8 @@ def contact_setup(case: Case) -> ContactSetup:
     law = c["law"]
     ps = pairs(case)
     inter = {p: interaction(case, p) for p in ps}
-    rolling = any(inter[p]["rolling_friction"] != OFF for p in ps)
+    # a coefficient of 0 is no torque: the same decks as off (as cohesion's 0 is)
+    rolling = any(_num(inter[p]["rolling_friction"]) > 0 for p in ps)
     cohesive = any(_num(inter[p]["cohesion_J_m3"]) > 0 for p in ps)
     n = len(ps)  # atom types: the floor, when set, is type 4 with the walls' material
     common = dict(
@@ -472,7 +473,7 @@ def differences(case: Case) -> list[str]:
             f"where the target law gives {lo:.4g} and {hi:.4g} N/m ({(nom / lo - 1) * 100:+.0f} % and "
             f"{(nom / hi - 1) * 100:+.0f} %)"
         )
-    if any(interaction(case, q)["rolling_friction"] != OFF for q in pairs(case)):
+    if any(_num(interaction(case, q)["rolling_friction"]) > 0 for q in pairs(case)):
         if law == "edem":
             out.append(
                 "EDEM's constant directional torque is written as epsd2 with the same limit mu_r r F_n: "

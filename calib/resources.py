@@ -39,7 +39,7 @@ def find_case(name: str | Path) -> Path:
         return p
     if shipped := shipped_case(p):
         return shipped
-    if hint := shipped_hint(p):
+    if not p.exists() and (hint := shipped_hint(p)):
         raise ConfigError(f"no such file, nor a shipped case or doe of that name; {hint}", p)
     return p  # let the loader report 'file not found' with the name the user gave
 
@@ -52,10 +52,10 @@ def shipped_case(name: str | Path) -> Path | None:
 
 
 def shipped_hint(name: str | Path) -> str | None:
-    """For a name without a suffix that is no file (a mistyped shipped name, 'smoke/aorr'):
-    the shipped names near it, or all of them. None for a path with a suffix."""
+    """For a name without a suffix (a mistyped shipped name, 'smoke/aorr'): the shipped
+    names near it, or all of them. None for a path with a suffix."""
     p = Path(name)
-    if p.suffix or p.exists():
+    if p.suffix:
         return None
     shipped = sorted(str(f.relative_to(cases_dir()).with_suffix("")) for f in cases_dir().rglob("*.yaml"))
     close = difflib.get_close_matches(str(p), shipped, n=3)

@@ -299,7 +299,7 @@ def format_status(s: CampaignStatus) -> str:
                     if beds
                     else ""
                 )
-                + " (the runs asked for so far; --dry-run prices all that is left)"
+                + " (each run at its phase's mean; the runs asked for so far; --dry-run prices all that is left)"
             )
     lines.append(cost)
     for j in s.running if not s.finished else live:

@@ -235,3 +235,14 @@ def test_probe_decks_write_signed_numbers_whole_and_refuse_an_overlap_past_a_rad
     soft = case.with_values({"material.youngs_modulus_Pa": 1000.0})
     with pytest.raises(ConfigError, match="more than the particle radius"):
         probe_deck(soft, "sand_sand", load_N=10.0, duration_s=0.0)
+
+
+def test_a_rolling_friction_of_0_is_the_decks_of_off():
+    """0 is a number now, not 'off'; a rolling coefficient of 0 is no torque, so it renders
+    as no rolling model, and the two are one run."""
+    from calib.simulation import preflight
+
+    base = smoke("aor")
+    assert preflight(base.with_values({"rolling_resistance": 0})) == preflight(
+        base.with_values({"rolling_resistance": "off"})
+    )

@@ -444,3 +444,28 @@ def test_an_stl_whose_edge_joins_many_faces_is_refused_before_liggghts(tmp_path)
     # a closed box is three neighbours a triangle
     write_stl(box((0, 0, 0), (0.1, 0.1, 0.1)), tmp_path / "box.stl")
     assert load_stl(tmp_path / "box.stl").edge_neighbours().max() == 3
+
+
+def test_a_far_zero_area_sliver_is_dropped_before_the_size_check_and_a_duplicate_facet_named(tmp_path):
+    def stl(facets):
+        body = "".join(
+            "facet normal 0 0 0\nouter loop\n"
+            + "".join(f"vertex {x} {y} {z}\n" for x, y, z in f)
+            + "endloop\nendfacet\n"
+            for f in facets
+        )
+        return f"solid t\n{body}endsolid t\n"
+
+    tet = [
+        [(0, 0, 0), (0, 0.1, 0), (0.1, 0, 0)],
+        [(0, 0, 0), (0.1, 0, 0), (0, 0, 0.1)],
+        [(0, 0, 0), (0, 0, 0.1), (0, 0.1, 0)],
+        [(0.1, 0, 0), (0, 0.1, 0), (0, 0, 0.1)],
+    ]
+    path = tmp_path / "sliver.stl"
+    path.write_text(stl(tet + [[(30, 0, 0), (60, 0, 0), (90, 0, 0)]]))  # collinear: no area
+    with pytest.warns(UserWarning, match="dropped 1 zero-area"):
+        assert len(load_stl(path).triangles) == 4
+    path.write_text(stl(tet + [tet[0]]))
+    with pytest.raises(GeometryError, match=r"1 triangle\(s\) repeat another's three corners"):
+        load_stl(path)

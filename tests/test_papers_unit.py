@@ -363,7 +363,9 @@ def test_runs_note_counts_each_bed_once_from_its_record(tmp_path):
     from calib.papers.common import _runs_note
 
     rows = [("design", "test11", 1, {"Y": y}, {"draught_N": 1.0, "bed_id": "b1"}) for y in (1.0, 2.0)]
-    folder = _store(tmp_path, rows, {"state": "finished"})
+    # a folder of its own: the note reads its sibling campaigns' beds too, and tmp_path's
+    # siblings are other tests' folders
+    folder = _store(tmp_path / "c", rows, {"state": "finished"})
     st = Store(folder / "campaign.sqlite", readonly=True)
     assert _runs_note(st).endswith("for the passes, and the time of its 1 bed is not recorded here")
     (folder / "beds" / "b1").mkdir(parents=True)
@@ -377,7 +379,7 @@ def test_runs_note_sums_the_beds_with_a_record_and_says_how_many_lack_one(tmp_pa
     from calib.papers.common import _runs_note
 
     rows = [("design", "test11", s, {"Y": 1.0}, {"draught_N": 1.0, "bed_id": f"b{s}"}) for s in (1, 2, 3)]
-    folder = _store(tmp_path, rows, {"state": "finished"})
+    folder = _store(tmp_path / "c", rows, {"state": "finished"})  # its siblings are its own
     for b, wall in (("b1", 600.0), ("b2", 636.0)):
         (folder / "beds" / b).mkdir(parents=True)
         (folder / "beds" / b / "bed.json").write_text(json.dumps({"outcome": {"wall_s": wall}}))

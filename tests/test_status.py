@@ -51,7 +51,10 @@ def test_a_live_campaign_shows_its_running_job_and_what_is_left(tmp_path):
     text = format_status(s)
     assert text.startswith(f"campaign demo ({tmp_path}): running")
     assert "1 completed, 1 failed, 1 running, 1 to run on resume" in text
-    assert "the 1 to run: about 10 min of one core (the runs asked for so far; --dry-run prices all" in text
+    assert (
+        "the 1 to run: about 10 min of one core (each run at its phase's mean; the runs asked for so far"
+        in text
+    )
     # 30 steps in 120 s: the 30 left take 2 min
     assert (
         "running: test11 s3 (design) at e 0.3, Y 6.25e+06: pass 50 %, about 2 min left in it, 0 min in"

@@ -67,11 +67,10 @@ def _convert(node: yaml.Node, file: str | _Walk) -> Any:
         )
     walk.made += 1
     if walk.made > MAX_YAML_VALUES:
-        raise ConfigError(
+        raise ConfigError(  # no line: where the count runs out is not where the aliases multiply
             f"the file expands to more than {MAX_YAML_VALUES} values (aliases of aliases?): write "
             "the values out",
             walk.file,
-            node.start_mark.line + 1,
         )
     if isinstance(node, yaml.CollectionNode):
         walk.open.add(id(node))

@@ -108,7 +108,7 @@ def load_doe(
     check_parameter_ends(params, raw, path)
     _check_fixed_not_overridden(dict(fixed or {}), {**conditions, **vconds}, path)
     _check_set_not_overridden(raw, {**conditions, **vconds}, path)
-    _check_not_campaigns_own(raw, {**conditions, **vconds}, dict(fixed or {}), path)
+    _check_not_campaigns_own(raw, conditions, vconds, dict(fixed or {}), path)
     raw_t = raw.get("targets")
     if only:
         conditions, raw_t = _only(only, conditions, raw_t, raw, path)
@@ -435,25 +435,33 @@ CAMPAIGNS_OWN = {
 }
 
 
-def _check_not_campaigns_own(raw: Any, conditions: dict, fixed: dict[str, Any], path: Path) -> None:
+def _check_not_campaigns_own(
+    raw: Any, conditions: dict, vconds: dict, fixed: dict[str, Any], path: Path
+) -> None:
     """A key the campaign sets itself (:data:`CAMPAIGNS_OWN`), in ``set:``, a condition, a
-    searched parameter or the command line, would change no run: refuse it where it was
-    given."""
-    raw_set, raw_c, raw_p = raw.get("set"), raw.get("conditions"), raw.get("parameters")
+    searched parameter or the command line, is not what the runs get: refuse it where it
+    was given."""
+    raw_set, raw_p = raw.get("set"), raw.get("parameters")
+    vraw = raw.get("validation") if isinstance(raw.get("validation"), dict) else {}
     # (where it was given, the name given, the mapping that holds its line)
     given = [(f"set.{n}", n, raw_set) for n in mapping_at(raw_set, path, "set")]
     given += [(f"parameters.{n}", n, raw_p) for n in (raw_p if isinstance(raw_p, dict) else {})]
-    for c, spec in conditions.items():
-        section = raw_c.get(c) if isinstance(raw_c, dict) else None
-        given += [(f"conditions.{c}.{n}", n, section) for n in spec]
+    for section, conds, craw in (
+        ("conditions", conditions, raw.get("conditions")),
+        ("validation.conditions", vconds, vraw.get("conditions")),
+    ):
+        for c, spec in conds.items():
+            given += [(f"{section}.{c}.{n}", n, (craw or {}).get(c)) for n in spec]
     for key, name, node in given:
         if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
-            raise doe_error(f"{own[0]} changes no run: {CAMPAIGNS_OWN[own[0]]}", node, key, path, name)
+            raise doe_error(
+                f"{own[0]} is the campaign's to set: {CAMPAIGNS_OWN[own[0]]}", node, key, path, name
+            )
     for name, value in fixed.items():
         if own := sorted(keys_of(str(name)) & set(CAMPAIGNS_OWN)):
             raise ConfigError(
-                f"{name}={value!r}, given on the command line (--set or --params-from) for {path}, changes no "
-                f"run: {CAMPAIGNS_OWN[own[0]]}",
+                f"{name}={value!r}, given on the command line (--set or --params-from) for {path}: "
+                f"{own[0]} is the campaign's to set: {CAMPAIGNS_OWN[own[0]]}",
                 None,
                 None,
                 name,

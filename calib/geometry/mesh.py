@@ -198,6 +198,8 @@ def _looks_like_stl(path: Path) -> bool:
 
 #: the most triangles LIGGGHTS lets share an edge with one triangle (tri_mesh.h)
 LIGGGHTS_MAX_NEIGHBOURS = 5
+#: past this a mesh's extent, squared, overflows: refused before any area is computed
+OVERFLOW_EXTENT_M = 1e100
 
 
 def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
@@ -240,9 +242,9 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
             f"{path}: {int(bad.sum())} vertices have non-finite (nan/inf) coordinates;"
             f" repair the mesh and {export}"
         )
-    # the extent first: the zero-area test squares it (a mesh in light years overflows)
-    extent = float(np.ptp(pts[np.unique(tri)], axis=0).max())
-    if extent > MAX_EXTENT_M:
+    # a mesh of astronomical size first: the zero-area test squares its extent (and would
+    # overflow); the size check proper is made on the triangles kept, below
+    if (extent := float(np.ptp(pts[np.unique(tri)], axis=0).max())) > OVERFLOW_EXTENT_M:
         hint = scale_hint(extent, scale, MAX_EXTENT_M)
         raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
     mesh = Mesh(pts, tri, path.stem)
@@ -253,6 +255,17 @@ def load_stl(path: str | Path, scale: float = 1.0) -> Mesh:
     if not good.all():
         warnings.warn(f"{path}: dropped {int((~good).sum())} zero-area triangles", stacklevel=2)
         mesh = Mesh(pts, tri[good], path.stem)
+    lo, hi = mesh.bounds()
+    extent = float((hi - lo).max())
+    if extent > MAX_EXTENT_M:
+        hint = scale_hint(extent, scale, MAX_EXTENT_M)
+        raise GeometryError(f"{path}: bounding box is {extent:.4g} m across (scale={scale}); {hint}")
+    welded = mesh.welded().triangles
+    if (twice := len(welded) - len(np.unique(np.sort(welded, axis=1), axis=0))) > 0:
+        raise GeometryError(
+            f"{path}: {twice} triangle(s) repeat another's three corners (duplicate facets), which "
+            f"LIGGGHTS refuses ('elements ... are duplicate'); remove them and {export}"
+        )
     # LIGGGHTS's TriMesh (SurfaceMesh<3,5>) stops at import on an element of more than five
     # neighbours: a pass would fail only after its bed was poured
     neighbours = mesh.edge_neighbours()

@@ -357,12 +357,12 @@ def ucgul2020_plot(d: dict[str, Any], path: Path) -> Path | None:
     return save_figure(fig, path)
 
 
-def _furrow_runs(st: Any, best: dict[str, Any] | None, test: int) -> list[Any]:
-    """The completed runs of ``test`` that kept their furrow profile: at the chosen point,
-    or every one while no point is chosen."""
+def _furrow_runs(recs: list[Any], best: dict[str, Any] | None, test: int) -> list[Any]:
+    """The completed runs of ``test`` among ``recs`` (a store's records) that kept their
+    furrow profile: at the chosen point, or every one while no point is chosen."""
     return [
         r
-        for r in st.records()
+        for r in recs
         if r.ok and r.condition == f"test{test}" and "furrow_y_m" in r.measures
         and (best is None or same_point(r.params, best))
     ]  # fmt: skip
@@ -395,7 +395,7 @@ def ucgul2020_furrow_plot(campaign: Path, path: Path, test: int = 11) -> Path | 
     such run kept its profile."""
     st = _store(campaign)
     best = _best(st)
-    recs = _furrow_runs(st, best, test)
+    recs = _furrow_runs(st.records(), best, test)
     if not recs:
         return None
     plt = pyplot()
@@ -421,7 +421,8 @@ def ucgul2020_furrows_plot(campaign: Path, path: Path) -> Path | None:
     if best is None:
         return None
     rows = {r[0]: r for r in paper("ucgul2020")["tests_table1"]["rows"]}
-    runs = {t: recs for t in sorted(rows) if (recs := _furrow_runs(st, best, t))}
+    every = st.records()
+    runs = {t: recs for t in sorted(rows) if (recs := _furrow_runs(every, best, t))}
     if not runs:
         return None
     plt = pyplot()

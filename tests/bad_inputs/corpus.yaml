@@ -1248,25 +1248,25 @@
   command: run
   args: ["--set", "seed=7"]
   exit: 2
-  message: ["seed=7", "changes no run", "replicate number as its seed", "optimiser.replicates"]
+  message: ["seed=7", "is the campaign's to set", "replicate number as its seed", "optimiser.replicates"]
 - id: campaign-seed-in-a-condition
   command: run
   doe_set:
     conditions: {lift: {particles.seed: 7}}
   exit: 2
-  message: ["conditions.lift.particles.seed", "changes no run"]
+  message: ["conditions.lift.particles.seed", "is the campaign's to set"]
 - id: campaign-seed-searched
   command: run
   doe_set:
     parameters.seed: {bounds: [1, 9]}
   exit: 2
-  message: ["parameters.seed", "changes no run"]
+  message: ["parameters.seed", "is the campaign's to set"]
 - id: campaign-np-in-set
   command: run
   doe_set:
     set: {run.np: 2}
   exit: 2
-  message: ["set.run.np", "changes no run", "set np: in the doe"]
+  message: ["set.run.np", "is the campaign's to set", "set np: in the doe"]
 - id: table-without-rows
   command: run
   case: smoke/aor
@@ -2462,3 +2462,9 @@
   case_text: "test: angle_of_repose\ndescription: a\0b\n"
   exit: 2
   message: ["case.yaml:2", "control character (0x00)"]
+- id: campaign-seed-in-a-validation-condition
+  command: run
+  doe_set:
+    validation: {conditions: {check: {particles.seed: 4}}}
+  exit: 2
+  message: ["validation.conditions.check.particles.seed", "is the campaign's to set"]
